@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(lippmann VERSION 0.1.0 LANGUAGES CXX)
+
+# Release unless asked otherwise: the appliance and the benchmarks run optimised.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+
+option(LIPPMANN_WERROR "Treat warnings as errors" ON)
+option(LIPPMANN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(LIPPMANN_TESTS "Build the tests and benchmarks" ON)
+
+# Warnings for every target of the project (not for third-party headers,
+# which come in as SYSTEM includes).
+add_library(lippmann_warnings INTERFACE)
+target_compile_options(lippmann_warnings INTERFACE
+  -Wall -Wextra -Wpedantic -Wshadow -Wfloat-conversion
+  -Wnon-virtual-dtor -Wold-style-cast -Wcast-align -Woverloaded-virtual
+  -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+if(LIPPMANN_WERROR)
+  target_compile_options(lippmann_warnings INTERFACE -Werror)
+endif()
+if(LIPPMANN_SANITIZE)
+  target_compile_options(lippmann_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(lippmann_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Release: -O3 lets GCC vectorise the renderer's inner loops; no -march, the
+# package must run on any CPU of its architecture.
+string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")
+
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(glm REQUIRED)
+
+include(GNUInstallDirs)
+
+add_subdirectory(render)
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(service)
+
+if(LIPPMANN_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,1 @@
+# drivers/: see the issue that builds it.

@@ -1,0 +1,16 @@
+# Pure computation: display model, scenes, the CPU renderer, reconstruction.
+# Depends on nothing in drivers/ or service/ and does no I/O.
+add_library(lippmann_render STATIC
+  cpu_renderer.cpp
+  display.cpp
+  effects.cpp
+  image.cpp
+  layer_sampling.cpp
+  optics.cpp
+  ray_geometry.cpp
+  reconstruct.cpp
+  reference_renderer.cpp
+  scene.cpp
+)
+target_include_directories(lippmann_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_render PRIVATE lippmann_warnings)

@@ -1,0 +1,76 @@
+#pragma once
+// The CPU reference renderer of elemental image arrays (EIA): for every panel
+// pixel, the display ray from the pixel centre through its lens centre, the
+// layers it meets front to back (greatest z first), bilinear texture samples,
+// alpha. Ray geometry is computed once per display; moving a layer recomputes
+// only the pixels whose rays met it before or meet it now.
+
+#include <string>
+#include <vector>
+
+#include "render/layer_sampling.h"
+#include "render/parallel.h"
+#include "render/ray_geometry.h"
+#include "render/scene.h"
+
+namespace lippmann::render {
+
+/// Premultiplied RGBA in [0, 1].
+struct RGBAf {
+  float r = 0, g = 0, b = 0, a = 0;
+};
+
+struct MoveResult {
+  bool ok = false;
+  std::string error;                 // why the move was refused (the frame is unchanged)
+  long long pixels_recomputed = 0;
+};
+
+class CpuRenderer {
+ public:
+  /// `scene` must pass validate(scene). `effects` selects the code paths;
+  /// see effects.h for what a scene needs. Throws std::invalid_argument on an
+  /// invalid scene.
+  CpuRenderer(const Scene& scene, const Effects& effects, ParallelFor parallel = {});
+
+  /// Recomputes the whole frame.
+  void render();
+
+  /// Moves layer `index` to centre (cx, cy) at depth z and updates the frame
+  /// for the pixels concerned. A non-finite or out-of-range value is refused
+  /// with a reason and changes nothing.
+  MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm);
+
+  const ImageRGBA8& frame() const { return frame_; }
+  const Effects& effects() const { return effects_; }
+  const RayGeometry& geometry() const { return geometry_; }
+  const Layer& layer(int index) const { return layers_.at(index).layer; }
+  int layer_count() const { return int(layers_.size()); }
+
+ private:
+  struct Texture {
+    int width = 0, height = 0;
+    std::vector<RGBAf> texels;
+  };
+  struct LayerState {
+    Layer layer;
+    Texture texture;
+    LayerSampling sampling;
+  };
+
+  void sort_layers();
+  void render_rect(const PixelRect& rect);
+  template <bool Occlusion>
+  void render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line,
+                   std::vector<RGBAf>& acc, std::vector<RGBAf>& pix);
+
+  Effects effects_;
+  ParallelFor parallel_;
+  RayGeometry geometry_;
+  std::vector<LayerState> layers_;
+  std::vector<int> order_;  // front to back: depth descending, file order on ties
+  int max_texture_width_ = 0;
+  ImageRGBA8 frame_;
+};
+
+}  // namespace lippmann::render

@@ -1,0 +1,116 @@
+#include "render/display.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace lippmann::render {
+namespace {
+
+constexpr double kMaxLengthMm = 1.0e4;  // 10 m: no lens, panel or gap is larger
+constexpr int kMaxPanelPx = 16384;      // the largest texture a GLES 3 GPU may take
+constexpr int kMaxLenses = 8192;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+
+void check_length(std::vector<ParamIssue>& out, const char* key, double v, bool allow_zero,
+                  bool allow_negative) {
+  if (!std::isfinite(v)) {
+    out.push_back({key, num(v), "must be a finite number"});
+  } else if (!allow_negative && (v < 0.0 || (!allow_zero && v == 0.0))) {
+    out.push_back({key, num(v), allow_zero ? "must not be negative" : "must be greater than 0"});
+  } else if (std::abs(v) > kMaxLengthMm) {
+    out.push_back({key, num(v), "magnitude must be at most 10000 mm"});
+  }
+}
+
+void check_count(std::vector<ParamIssue>& out, const char* key, int v, int max) {
+  if (v < 1 || v > max)
+    out.push_back({key, std::to_string(v), "must be between 1 and " + std::to_string(max)});
+}
+
+int cell_index(double pos_mm, double pitch_mm, int count) {
+  // Index counted from the array's first cell; floor makes cells half-open.
+  const double t = pos_mm / pitch_mm + 0.5 * count;
+  if (!(t >= 0.0 && t < double(count))) return -1;  // also rejects NaN
+  return int(std::floor(t));
+}
+
+}  // namespace
+
+std::vector<ParamIssue> validate(const DisplayParams& d) {
+  std::vector<ParamIssue> out;
+  check_count(out, "display.panel_px[0]", d.panel_w_px, kMaxPanelPx);
+  check_count(out, "display.panel_px[1]", d.panel_h_px, kMaxPanelPx);
+  check_count(out, "display.lens_count[0]", d.lens_nx, kMaxLenses);
+  check_count(out, "display.lens_count[1]", d.lens_ny, kMaxLenses);
+  check_length(out, "display.pixel_pitch_mm", d.pixel_pitch_mm, false, false);
+  check_length(out, "display.lens_pitch_mm", d.lens_pitch_mm, false, false);
+  check_length(out, "display.focal_mm", d.focal_mm, false, false);
+  check_length(out, "display.gap_mm", d.gap_mm, false, false);
+  check_length(out, "display.panel_offset_mm[0]", d.panel_offset_x_mm, true, true);
+  check_length(out, "display.panel_offset_mm[1]", d.panel_offset_y_mm, true, true);
+  if (d.viewer_distance_mm)
+    check_length(out, "display.viewer_distance_mm", *d.viewer_distance_mm, false, false);
+  if (out.empty() && d.pixel_pitch_mm < 1e-6 * d.lens_pitch_mm)
+    out.push_back({"display.pixel_pitch_mm", num(d.pixel_pitch_mm),
+                   "is more than a million times smaller than the lens pitch"});
+  return out;
+}
+
+const char* to_string(IntegralMode m) { return m == IntegralMode::DPII ? "DPII" : "RPII"; }
+
+IntegralMode integral_mode(const DisplayParams& d) {
+  return std::abs(d.gap_mm - d.focal_mm) <= 1e-9 * std::max(d.gap_mm, d.focal_mm)
+             ? IntegralMode::DPII
+             : IntegralMode::RPII;
+}
+
+double inverse_central_depth_per_mm(const DisplayParams& d) {
+  if (integral_mode(d) == IntegralMode::DPII) return 0.0;
+  return (d.gap_mm - d.focal_mm) / (d.focal_mm * d.gap_mm);
+}
+
+double elemental_pitch_mm(const DisplayParams& d, bool use_viewer_distance) {
+  if (use_viewer_distance && d.viewer_distance_mm) {
+    const double D = *d.viewer_distance_mm;
+    return d.lens_pitch_mm * (D + d.gap_mm) / D;
+  }
+  return d.lens_pitch_mm;
+}
+
+double pixels_per_lens(const DisplayParams& d, bool use_viewer_distance) {
+  return elemental_pitch_mm(d, use_viewer_distance) / d.pixel_pitch_mm;
+}
+
+double viewing_angle_rad(const DisplayParams& d) {
+  return 2.0 * std::atan(d.lens_pitch_mm / (2.0 * d.gap_mm));
+}
+
+double pixel_center_x_mm(const DisplayParams& d, double col) {
+  return (col + 0.5 - 0.5 * d.panel_w_px) * d.pixel_pitch_mm + d.panel_offset_x_mm;
+}
+double pixel_center_y_mm(const DisplayParams& d, double row) {
+  return (0.5 * d.panel_h_px - row - 0.5) * d.pixel_pitch_mm + d.panel_offset_y_mm;
+}
+double lens_center_x_mm(const DisplayParams& d, int i) {
+  return (i + 0.5 - 0.5 * d.lens_nx) * d.lens_pitch_mm;
+}
+double lens_center_y_mm(const DisplayParams& d, int j) {
+  return (0.5 * d.lens_ny - j - 0.5) * d.lens_pitch_mm;
+}
+
+int lens_index_x(const DisplayParams& d, double x_mm, bool use_viewer_distance) {
+  return cell_index(x_mm, elemental_pitch_mm(d, use_viewer_distance), d.lens_nx);
+}
+int lens_index_y(const DisplayParams& d, double y_mm, bool use_viewer_distance) {
+  // Rows count downward: negate y so that the same half-open rule applies.
+  return cell_index(-y_mm, elemental_pitch_mm(d, use_viewer_distance), d.lens_ny);
+}
+
+}  // namespace lippmann::render

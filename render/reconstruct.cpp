@@ -1,0 +1,179 @@
+#include "render/reconstruct.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <vector>
+
+namespace lippmann::render {
+namespace {
+
+// Bilinear panel sample at fractional pixel coordinates (col, row) measured
+// from the top-left corner of the panel; false outside the panel.
+bool sample_panel(const ImageRGBA8& eia, double col, double row, double rgb[3]) {
+  const double u = col - 0.5, v = row - 0.5;
+  if (!(u >= -0.5 && v >= -0.5 && u <= eia.width - 0.5 && v <= eia.height - 0.5)) return false;
+  const int i = int(std::floor(u)), j = int(std::floor(v));
+  const double fu = u - i, fv = v - j;
+  const int i0 = std::clamp(i, 0, eia.width - 1), i1 = std::clamp(i + 1, 0, eia.width - 1);
+  const int j0 = std::clamp(j, 0, eia.height - 1), j1 = std::clamp(j + 1, 0, eia.height - 1);
+  for (int c = 0; c < 3; ++c) {
+    const double top = eia.at(i0, j0)[c] + (eia.at(i1, j0)[c] - eia.at(i0, j0)[c]) * fu;
+    const double bot = eia.at(i0, j1)[c] + (eia.at(i1, j1)[c] - eia.at(i0, j1)[c]) * fu;
+    rgb[c] = top + (bot - top) * fv;
+  }
+  return true;
+}
+
+void check_sizes(const ImageRGBA8& eia, const DisplayParams& d) {
+  if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)
+    throw std::invalid_argument("EIA is " + std::to_string(eia.width) + "x" +
+                                std::to_string(eia.height) + " but the display panel is " +
+                                std::to_string(d.panel_w_px) + "x" +
+                                std::to_string(d.panel_h_px));
+}
+
+// Panel column (fractional, from the left edge) of panel position x in mm.
+double col_of_x(const DisplayParams& d, double x) {
+  return (x - d.panel_offset_x_mm) / d.pixel_pitch_mm + 0.5 * d.panel_w_px;
+}
+double row_of_y(const DisplayParams& d, double y) {
+  return 0.5 * d.panel_h_px - (y - d.panel_offset_y_mm) / d.pixel_pitch_mm;
+}
+
+}  // namespace
+
+PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm) {
+  if (!(pitch_mm > 0.0) || !std::isfinite(pitch_mm))
+    throw std::invalid_argument("plane pitch must be a positive finite number");
+  PlaneGrid g;
+  const double w = d.lens_nx * d.lens_pitch_mm + 2 * margin_mm;
+  const double h = d.lens_ny * d.lens_pitch_mm + 2 * margin_mm;
+  g.pitch_mm = pitch_mm;
+  g.width = std::max(1, int(std::ceil(w / pitch_mm)));
+  g.height = std::max(1, int(std::ceil(h / pitch_mm)));
+  if (double(g.width) * g.height > 64.0e6)
+    throw std::invalid_argument("plane grid would exceed 64 Mpixel; choose a larger pitch");
+  g.left_mm = -0.5 * g.width * pitch_mm;
+  g.top_mm = 0.5 * g.height * pitch_mm;
+  return g;
+}
+
+ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double z,
+                             const PlaneGrid& grid, bool vd) {
+  check_sizes(eia, d);
+  if (!std::isfinite(z)) throw std::invalid_argument("depth must be finite");
+  std::vector<double> sum(std::size_t(grid.width) * grid.height * 4, 0.0);
+  for (int row = 0; row < eia.height; ++row) {
+    const double yp = pixel_center_y_mm(d, row);
+    const int j = lens_index_y(d, yp, vd);
+    if (j < 0) continue;
+    const double yl = lens_center_y_mm(d, j);
+    const double y = yl + (yl - yp) / d.gap_mm * z;
+    const double gv = (grid.top_mm - y) / grid.pitch_mm - 0.5;
+    if (!(gv > -1.0 && gv < grid.height)) continue;
+    const int gj = int(std::floor(gv));
+    const double fv = gv - gj;
+    for (int col = 0; col < eia.width; ++col) {
+      const double xp = pixel_center_x_mm(d, col);
+      const int i = lens_index_x(d, xp, vd);
+      if (i < 0) continue;
+      const double xl = lens_center_x_mm(d, i);
+      const double x = xl + (xl - xp) / d.gap_mm * z;
+      const double gu = (x - grid.left_mm) / grid.pitch_mm - 0.5;
+      if (!(gu > -1.0 && gu < grid.width)) continue;
+      const int gi = int(std::floor(gu));
+      const double fu = gu - gi;
+      const std::uint8_t* p = eia.at(col, row);
+      for (int dj = 0; dj < 2; ++dj) {
+        for (int di = 0; di < 2; ++di) {
+          const int ci = gi + di, cj = gj + dj;
+          if (ci < 0 || cj < 0 || ci >= grid.width || cj >= grid.height) continue;
+          const double w = (di ? fu : 1 - fu) * (dj ? fv : 1 - fv);
+          double* s = &sum[(std::size_t(cj) * grid.width + ci) * 4];
+          s[0] += w * p[0];
+          s[1] += w * p[1];
+          s[2] += w * p[2];
+          s[3] += w;
+        }
+      }
+    }
+  }
+  ImageRGBA8 out(grid.width, grid.height);
+  for (std::size_t k = 0; k < out.pixels.size(); k += 4) {
+    const double w = sum[k + 3];
+    for (int c = 0; c < 3; ++c)
+      out.pixels[k + c] = w > 1e-9 ? std::uint8_t(std::clamp(sum[k + c] / w + 0.5, 0.0, 255.0)) : 0;
+    out.pixels[k + 3] = 255;
+  }
+  return out;
+}
+
+ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax, double ay,
+                            int scale) {
+  check_sizes(eia, d);
+  if (!std::isfinite(ax) || !std::isfinite(ay) || std::abs(ax) >= M_PI / 2 ||
+      std::abs(ay) >= M_PI / 2)
+    throw std::invalid_argument("view angles must be finite and within (-90, 90) degrees");
+  if (scale < 1 || scale > 64) throw std::invalid_argument("scale must be between 1 and 64");
+  const double tx = std::tan(ax), ty = std::tan(ay);
+  ImageRGBA8 out(d.lens_nx * scale, d.lens_ny * scale);
+  for (int j = 0; j < d.lens_ny; ++j) {
+    for (int i = 0; i < d.lens_nx; ++i) {
+      // The display ray through lens centre L with direction (tx, ty) per unit
+      // z starts on the panel at L - g (tx, ty).
+      const double xp = lens_center_x_mm(d, i) - d.gap_mm * tx;
+      const double yp = lens_center_y_mm(d, j) - d.gap_mm * ty;
+      double rgb[3] = {0, 0, 0};
+      sample_panel(eia, col_of_x(d, xp), row_of_y(d, yp), rgb);
+      for (int sj = 0; sj < scale; ++sj)
+        for (int si = 0; si < scale; ++si) {
+          std::uint8_t* o = out.at(i * scale + si, j * scale + sj);
+          for (int c = 0; c < 3; ++c) o[c] = std::uint8_t(std::clamp(rgb[c] + 0.5, 0.0, 255.0));
+          o[3] = 255;
+        }
+    }
+  }
+  return out;
+}
+
+std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d,
+                                             double z, bool vd) {
+  check_sizes(eia, d);
+  if (!std::isfinite(z) || z == 0.0) return std::nullopt;
+  double sum = 0.0;
+  long long count = 0;
+  const double gz = d.gap_mm / z;
+  for (int row = 0; row < eia.height; ++row) {
+    const double yp = pixel_center_y_mm(d, row);
+    const int j = lens_index_y(d, yp, vd);
+    if (j < 0) continue;
+    const double yl = lens_center_y_mm(d, j);
+    const double y = yl + (yl - yp) / d.gap_mm * z;
+    for (int col = 0; col < eia.width; ++col) {
+      const double xp = pixel_center_x_mm(d, col);
+      const int i = lens_index_x(d, xp, vd);
+      if (i < 0) continue;
+      const double xl = lens_center_x_mm(d, i);
+      const double x = xl + (xl - xp) / d.gap_mm * z;
+      const std::uint8_t* p = eia.at(col, row);
+      static constexpr int kN[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+      for (const auto& nb : kN) {
+        const int ni = i + nb[0], nj = j + nb[1];
+        if (ni < 0 || nj < 0 || ni >= d.lens_nx || nj >= d.lens_ny) continue;
+        // The neighbour's panel point whose ray through its lens centre meets (x, y, z).
+        const double nxl = lens_center_x_mm(d, ni), nyl = lens_center_y_mm(d, nj);
+        const double nxp = nxl - (x - nxl) * gz, nyp = nyl - (y - nyl) * gz;
+        if (lens_index_x(d, nxp, vd) != ni || lens_index_y(d, nyp, vd) != nj) continue;
+        double rgb[3];
+        if (!sample_panel(eia, col_of_x(d, nxp), row_of_y(d, nyp), rgb)) continue;
+        for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
+        ++count;
+      }
+    }
+  }
+  if (count == 0) return std::nullopt;
+  return sum / double(count);
+}
+
+}  // namespace lippmann::render

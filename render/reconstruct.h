@@ -1,0 +1,46 @@
+#pragma once
+// What a viewer would see: computational reconstruction of an elemental image
+// array (EIA), for checking the renderer and for previews.
+
+#include <optional>
+
+#include "render/display.h"
+#include "render/image.h"
+
+namespace lippmann::render {
+
+/// A grid of square cells on a plane parallel to the array.
+struct PlaneGrid {
+  double left_mm = 0, top_mm = 0, pitch_mm = 0;
+  int width = 0, height = 0;
+};
+
+/// Covers the lens array (plus `margin_mm`) with cells of `pitch_mm`.
+PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm = 0.0);
+
+/// Back-projects every panel pixel along its display ray to depth z and splats
+/// its colour bilinearly into the grid; each cell is the weighted mean of the
+/// rays that reach it (black where none does).
+ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double depth_mm,
+                             const PlaneGrid& grid, bool use_viewer_distance = false);
+
+/// The image a viewer far away in direction (ax, ay) (radians from the array
+/// normal, positive toward +x / +y) sees: through each lens, the panel point
+/// whose display ray has that direction, sampled bilinearly. One pixel per lens,
+/// magnified `scale` times (nearest) for viewing. Directions outside the
+/// viewing angle show the neighbouring elemental image, as the optics would.
+ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax_rad,
+                            double ay_rad, int scale = 1);
+
+/// Agreement between neighbouring elemental images at depth z: for each pixel
+/// and each of its lens's 4 neighbours, the neighbour's pixel whose display
+/// ray meets this pixel's ray at depth z is sampled and the squared colour
+/// difference accumulated. Returns the mean squared difference (0..65025),
+/// lower = more consistent. Only a depth at which the EIA was really rendered
+/// is consistent, so a depth-reversed (pseudoscopic) EIA agrees at -z, not z.
+/// nullopt when no pair can be compared (|z| too small for the ray to reach a
+/// neighbour's cell, or no content).
+std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d,
+                                             double depth_mm, bool use_viewer_distance = false);
+
+}  // namespace lippmann::render

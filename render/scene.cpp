@@ -1,0 +1,69 @@
+#include "render/scene.h"
+
+namespace lippmann::render {
+
+int interactive_layer(const Scene& s) {
+  for (std::size_t i = 0; i < s.layers.size(); ++i)
+    if (s.layers[i].interactive) return int(i);
+  return -1;
+}
+
+int find_layer(const Scene& s, const std::string& name) {
+  for (std::size_t i = 0; i < s.layers.size(); ++i)
+    if (s.layers[i].name == name) return int(i);
+  return -1;
+}
+
+}  // namespace lippmann::render
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+namespace lippmann::render {
+namespace {
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(17);
+  s << v;
+  return s.str();
+}
+}  // namespace
+
+std::vector<ParamIssue> validate(const Scene& s) {
+  std::vector<ParamIssue> out = validate(s.display);
+  std::set<std::string> names;
+  int interactive = 0;
+  for (std::size_t i = 0; i < s.layers.size(); ++i) {
+    const Layer& l = s.layers[i];
+    const std::string k = "layer[" + std::to_string(i) + "].";
+    if (l.name.empty()) out.push_back({k + "name", "\"\"", "must not be empty"});
+    if (!names.insert(l.name).second)
+      out.push_back({k + "name", "\"" + l.name + "\"", "is used by an earlier layer"});
+    if (!l.image || l.image->empty())
+      out.push_back({k + "image", l.name, "has no pixels"});
+    if (!std::isfinite(l.depth_mm) || std::abs(l.depth_mm) > kMaxLayerDepthMm)
+      out.push_back({k + "depth_mm", num(l.depth_mm), "must be finite, |z| <= 10000 mm"});
+    auto size_ok = [](double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0e4; };
+    if (!size_ok(l.width_mm))
+      out.push_back({k + "size_mm[0]", num(l.width_mm), "must be > 0 and <= 10000 mm"});
+    if (!size_ok(l.height_mm))
+      out.push_back({k + "size_mm[1]", num(l.height_mm), "must be > 0 and <= 10000 mm"});
+    auto pos_ok = [](double v) { return std::isfinite(v) && std::abs(v) <= 1.0e4; };
+    if (!pos_ok(l.center_x_mm))
+      out.push_back({k + "center_mm[0]", num(l.center_x_mm), "must be finite, |x| <= 10000 mm"});
+    if (!pos_ok(l.center_y_mm))
+      out.push_back({k + "center_mm[1]", num(l.center_y_mm), "must be finite, |y| <= 10000 mm"});
+    if (l.interactive && ++interactive == 2)
+      out.push_back({k + "interactive", "true", "only one layer may be interactive"});
+  }
+  if (s.effects.supersample < 1 || s.effects.supersample > 16)
+    out.push_back({"effects.supersample", std::to_string(s.effects.supersample),
+                   "must be between 1 and 16"});
+  if (s.effects.viewer_distance && !s.display.viewer_distance_mm)
+    out.push_back({"effects.viewer_distance", "true",
+                   "needs display.viewer_distance_mm to be set"});
+  return out;
+}
+
+}  // namespace lippmann::render

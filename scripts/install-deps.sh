@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of Lippmann from Debian bookworm's
+# packages. Run as root on a fresh machine; safe to run again (apt-get is
+# idempotent). LIPPMANN_SKIP_APT=1 skips it (for machines set up by hand).
+set -euo pipefail
+[ "${LIPPMANN_SKIP_APT:-0}" = 1 ] && exit 0
+
+packages=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # libraries the code links against
+  libopencv-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libglm-dev
+  libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev
+  libgpiod-dev libcamera-dev libsystemd-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
+  # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package
+  systemd dpkg-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ "${#missing[@]}" -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages: ${missing[*]}; run this script as root" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"

@@ -1,0 +1,25 @@
+# All wiring lives here: file formats, the thread pool, the programs.
+add_library(lippmann_service STATIC
+  image_io.cpp
+  scene_art.cpp
+  scene_file.cpp
+  thread_pool.cpp
+  toml_reader.cpp
+)
+target_include_directories(lippmann_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_service
+  PUBLIC lippmann_render tomlplusplus::tomlplusplus Threads::Threads
+  PRIVATE lippmann_warnings opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(lippmann_service SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+add_executable(lippmann
+  lippmann_main.cpp
+  cli/export_scenes_cmd.cpp
+  cli/optics_cmd.cpp
+  cli/reconstruct_cmd.cpp
+  cli/render_cmd.cpp
+  cli/scene_option.cpp
+)
+target_link_libraries(lippmann PRIVATE lippmann_service lippmann_warnings CLI11::CLI11
+  nlohmann_json::nlohmann_json)
+install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,15 @@
+#pragma once
+// The subcommands of `lippmann`. Each adds itself to the app; its callback does
+// the work and reports bad input by throwing service::InputError (exit 2) and
+// run-time failures by any other exception (exit 1).
+
+#include <CLI/CLI.hpp>
+
+namespace lippmann::cli {
+
+void add_optics(CLI::App& app);
+void add_render(CLI::App& app);
+void add_reconstruct(CLI::App& app);
+void add_export_scenes(CLI::App& app);
+
+}  // namespace lippmann::cli

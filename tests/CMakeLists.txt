@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+find_package(rapidcheck REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# lippmann_add_gtest(NAME SOURCES... [LIBS libs...] [LABELS labels...])
+# One test executable, its tests discovered by ctest. Data files are found
+# through LIPPMANN_SOURCE_DIR (the repository root).
+function(lippmann_add_gtest name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES} ${T_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main lippmann_warnings)
+  target_compile_definitions(${name} PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    LIPPMANN_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  set(labels unit)
+  if(T_LABELS)
+    set(labels ${T_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()
+
+add_subdirectory(render)
+add_subdirectory(service)
+add_subdirectory(bench)

@@ -1,0 +1,1 @@
+# vision/: see the issue that builds it.
