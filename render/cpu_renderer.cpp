@@ -1,6 +1,10 @@
 #include "render/cpu_renderer.h"
 
 #include <algorithm>
+#include <cstring>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -10,14 +14,43 @@ namespace {
 
 constexpr int kRowsPerTask = 8;
 
-inline RGBAf lerp(const RGBAf& a, const RGBAf& b, float w) {
-  return {a.r + (b.r - a.r) * w, a.g + (b.g - a.g) * w, a.b + (b.b - a.b) * w,
-          a.a + (b.a - a.a) * w};
+inline RGBAf lerp(RGBAf a, RGBAf b, float w) { return a + (b - a) * w; }
+
+// A row of premultiplied colours to RGBA bytes: v * 255 + 0.5 truncated (=
+// rounded; colours are never negative), clamped at 255, alpha forced opaque.
+// Written as flat loops over the channels so that the compiler vectorises them.
+void store_row(const RGBAf* src, int pixels, float scale, std::uint8_t* out) {
+  const float k = 255.0f * scale;
+  int c = 0;
+#if defined(__SSE2__)
+  // 4 pixels at a time; the saturating packs clamp to [0, 255] for free.
+  const __m128i opaque = _mm_set1_epi32(int(0xff000000u));
+  for (; c + 4 <= pixels; c += 4) {
+    const __m128i p0 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c)) * k + 0.5f);
+    const __m128i p1 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c + 1)) * k + 0.5f);
+    const __m128i p2 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c + 2)) * k + 0.5f);
+    const __m128i p3 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c + 3)) * k + 0.5f);
+    const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(p0, p1), _mm_packs_epi32(p2, p3));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * c), _mm_or_si128(bytes, opaque));
+  }
+#endif
+  for (; c < pixels; ++c)  // portable path (and the tail)
+    for (int ch = 0; ch < 4; ++ch) {
+      const float v = ch == 3 ? 255.0f : std::min(src[c][ch] * k + 0.5f, 255.0f);
+      out[4 * c + ch] = std::uint8_t(int(v));
+    }
 }
 
-inline std::uint8_t to_byte(float v) {
-  const float s = v * 255.0f + 0.5f;
-  return std::uint8_t(s <= 0.0f ? 0.0f : (s >= 255.0f ? 255.0f : s));
+// Zeroes the accumulators of [v0, v1) outside the runs of the nearest layer,
+// which stores (not adds) its samples inside them.
+void zero_gaps(const std::vector<std::pair<int, int>>& runs, int v0, int v1, RGBAf* A) {
+  int k = v0;
+  for (const auto& [rb, re] : runs) {
+    if (rb >= v1) break;
+    for (; k < rb; ++k) A[k] = RGBAf{};
+    k = std::max(k, re);
+  }
+  for (; k < v1; ++k) A[k] = RGBAf{};
 }
 
 }  // namespace
@@ -41,15 +74,24 @@ CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, ParallelFor
     for (std::size_t i = 0; i < st.texture.texels.size(); ++i, p += 4) {
       // Without the alpha effect every layer is opaque over its rectangle.
       const float a = effects.alpha ? float(p[3]) / 255.0f : 1.0f;
-      st.texture.texels[i] = {float(p[0]) / 255.0f * a, float(p[1]) / 255.0f * a,
-                              float(p[2]) / 255.0f * a, a};
+      st.texture.texels[i] = RGBAf{float(p[0]) / 255.0f * a, float(p[1]) / 255.0f * a,
+                                   float(p[2]) / 255.0f * a, a};
     }
     st.sampling = sample_layer(geometry_, st.layer);
+    update_taps(st);
     max_texture_width_ = std::max(max_texture_width_, st.texture.width);
     layers_.push_back(std::move(st));
   }
   sort_layers();
   frame_ = ImageRGBA8(scene.display.panel_w_px, scene.display.panel_h_px);
+}
+
+void CpuRenderer::update_taps(LayerState& st) {
+  const AxisSampling& cs = st.sampling.cols;
+  st.taps.resize(cs.t0.size());
+  for (std::size_t k = 0; k < cs.t0.size(); ++k)
+    // At a clamped edge both taps are the same texel: weight 0 on t0 + 1 is equal.
+    st.taps[k] = cs.t0[k] == cs.t1[k] ? Tap{cs.t0[k], 0.0f} : Tap{cs.t0[k], cs.weight[k]};
 }
 
 void CpuRenderer::sort_layers() {
@@ -80,6 +122,7 @@ MoveResult CpuRenderer::move_layer(int index, double cx, double cy, double z) {
   st.layer.center_y_mm = cy;
   st.layer.depth_mm = z;
   st.sampling = sample_layer(geometry_, st.layer);
+  update_taps(st);
   if (reorder) sort_layers();
   const PixelRect after = footprint(st.sampling, geometry_.supersample);
   // Pixels outside both rectangles never met the layer: their rays are unchanged.
@@ -98,7 +141,7 @@ void CpuRenderer::render_rect(const PixelRect& rect) {
   run_parallel(parallel_, tasks, [&](int t0, int t1) {
     // Scratch per task: one vertically filtered texture line, one line of
     // sub-ray accumulators, one line of pixel sums.
-    std::vector<RGBAf> line(std::size_t(std::max(1, max_texture_width_)));
+    std::vector<RGBAf> line(std::size_t(max_texture_width_) + 1);  // + padding texel
     std::vector<RGBAf> acc, pix;
     const int r0 = rect.r0 + t0 * kRowsPerTask;
     const int r1 = std::min(rect.r1, rect.r0 + t1 * kRowsPerTask);
@@ -123,7 +166,7 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
     if (n > 1) std::fill(pix.begin(), pix.end(), RGBAf{});
     for (int sy = 0; sy < n; ++sy) {
       const int vr = row * n + sy;
-      std::fill(acc.begin(), acc.end(), RGBAf{});
+      bool first = true;  // no nearer layer yet on this sub-row: plain stores
       for (int li : order_) {
         const LayerState& L = layers_[li];
         const AxisSampling& rs = L.sampling.rows;
@@ -135,53 +178,37 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
         const float wv = rs.weight[vr];
         RGBAf* I = line.data();
         for (int t = cs.texel_min; t <= cs.texel_max; ++t) I[t] = lerp(ta[t], tb[t], wv);
+        I[cs.texel_max + 1] = I[cs.texel_max];
         // Horizontal half, per sub-ray column, composited front to back.
-        const int* t0 = cs.t0.data();
-        const int* t1 = cs.t1.data();
-        const float* wu = cs.weight.data();
+        const Tap* taps = L.taps.data();
+        if (first) zero_gaps(cs.runs, v0, v1, A);
         for (const auto& [rb, re] : cs.runs) {
           const int b = std::max(rb, v0), e = std::min(re, v1);
+          if (first) {
+            for (int k = b; k < e; ++k) A[k] = lerp(I[taps[k].t0], I[taps[k].t0 + 1], taps[k].w);
+            continue;
+          }
           for (int k = b; k < e; ++k) {
             RGBAf& a = A[k];
+            const Tap tp = taps[k];
             if constexpr (Occlusion) {
-              if (a.a >= 1.0f) continue;  // an opaque nearer layer hides this one
-              const RGBAf c = lerp(I[t0[k]], I[t1[k]], wu[k]);
-              const float tr = 1.0f - a.a;  // transmittance of the nearer layers
-              a.r += tr * c.r;
-              a.g += tr * c.g;
-              a.b += tr * c.b;
-              a.a += tr * c.a;
+              if (a[3] >= 1.0f) continue;  // an opaque nearer layer hides this one
+              a += (1.0f - a[3]) * lerp(I[tp.t0], I[tp.t0 + 1], tp.w);  // "under"
             } else {
-              const RGBAf c = lerp(I[t0[k]], I[t1[k]], wu[k]);
-              a.r += c.r;
-              a.g += c.g;
-              a.b += c.b;
-              a.a += c.a;
+              a += lerp(I[tp.t0], I[tp.t0 + 1], tp.w);
             }
           }
         }
+        first = false;
       }
+      if (first) std::fill(acc.begin(), acc.end(), RGBAf{});  // no layer on this sub-row
       if (n > 1) {
-        for (int c = c0; c < c1; ++c) {
-          RGBAf& p = pix[c - c0];
-          for (int sx = 0; sx < n; ++sx) {
-            const RGBAf& a = A[c * n + sx];
-            p.r += a.r;
-            p.g += a.g;
-            p.b += a.b;
-          }
-        }
+        for (int c = c0; c < c1; ++c)
+          for (int sx = 0; sx < n; ++sx) pix[c - c0] += A[c * n + sx];
       }
     }
-    const RGBAf* src = n > 1 ? pix.data() : acc.data();
-    const float s = n > 1 ? scale : 1.0f;
-    std::uint8_t* out = frame_.at(c0, row);
-    for (int c = 0; c < c1 - c0; ++c, out += 4) {
-      out[0] = to_byte(src[c].r * s);
-      out[1] = to_byte(src[c].g * s);
-      out[2] = to_byte(src[c].b * s);
-      out[3] = 255;
-    }
+    store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f,
+              frame_.at(c0, row));
   }
 }
 

@@ -15,10 +15,10 @@
 
 namespace lippmann::render {
 
-/// Premultiplied RGBA in [0, 1].
-struct RGBAf {
-  float r = 0, g = 0, b = 0, a = 0;
-};
+/// Premultiplied RGBA in [0, 1], as one 4-lane vector (GCC/Clang vector
+/// extension: one SSE or NEON register, so every colour operation is one
+/// instruction on either architecture).
+typedef float RGBAf __attribute__((vector_size(16)));
 
 struct MoveResult {
   bool ok = false;
@@ -52,11 +52,20 @@ class CpuRenderer {
     int width = 0, height = 0;
     std::vector<RGBAf> texels;
   };
+  /// One horizontal bilinear tap pair, packed: texels t0 and t0 + 1 of the
+  /// filtered line (which carries one padding texel past the edge), weight w
+  /// of the second. Built from the layer's AxisSampling.
+  struct Tap {
+    int t0;
+    float w;
+  };
   struct LayerState {
     Layer layer;
     Texture texture;
     LayerSampling sampling;
+    std::vector<Tap> taps;  // per sub-ray column
   };
+  void update_taps(LayerState& st);
 
   void sort_layers();
   void render_rect(const PixelRect& rect);
