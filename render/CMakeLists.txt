@@ -14,3 +14,4 @@ add_library(lippmann_render STATIC
 )
 target_include_directories(lippmann_render PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_render PRIVATE lippmann_warnings)
+add_subdirectory(gpu)

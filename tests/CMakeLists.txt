@@ -21,4 +21,5 @@ endfunction()
 
 add_subdirectory(render)
 add_subdirectory(service)
+add_subdirectory(gpu)
 add_subdirectory(bench)

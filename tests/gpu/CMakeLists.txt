@@ -1,0 +1,16 @@
+# GPU renderer tests (label gpu): headless EGL (Mesa llvmpipe in CI). They fail,
+# never skip, when no headless context can be made; only the GBM test skips
+# without a DRM device.
+lippmann_add_gtest(gpu_test
+  SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp
+  LIBS lippmann_render_gpu lippmann_service
+  LABELS gpu)
+
+# The same context layer with libglvnd pointed at no vendor library: the error
+# a machine without libegl-mesa0 gets.
+add_executable(gpu_egl_missing_test egl_missing_test.cpp)
+target_link_libraries(gpu_egl_missing_test PRIVATE lippmann_render_gpu GTest::gtest
+  GTest::gtest_main lippmann_warnings)
+add_test(NAME gpu_egl_missing_test COMMAND gpu_egl_missing_test)
+set_tests_properties(gpu_egl_missing_test PROPERTIES LABELS gpu
+  ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=${CMAKE_CURRENT_BINARY_DIR}/no-such-vendor.json")
