@@ -20,6 +20,6 @@ add_executable(lippmann
   cli/render_cmd.cpp
   cli/scene_option.cpp
 )
-target_link_libraries(lippmann PRIVATE lippmann_service lippmann_warnings CLI11::CLI11
+target_link_libraries(lippmann PRIVATE lippmann_service lippmann_render_gpu lippmann_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
 install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
