@@ -1,1 +1,21 @@
-# drivers/: see the issue that builds it.
+# drivers/: one operating-system interface per file pair (V4L2, libcamera,
+# GPIO, DRM). Each driver owns its fds, exposes a pollable fd and a
+# non-blocking "what happened" call, and knows nothing of what the frames or
+# presses mean. The pure pieces (stereo pairing, press detection) live here
+# too because they define what the drivers hand over.
+pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
+
+add_library(lippmann_drivers STATIC
+  device_error.cpp
+  frame.cpp
+  gpio_buttons.cpp
+  press_detector.cpp
+  stereo_pairer.cpp
+  v4l2_camera.cpp
+  v4l2_query.cpp
+)
+target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_drivers
+  PUBLIC PkgConfig::GPIODCXX
+  PRIVATE lippmann_warnings opencv_core opencv_imgcodecs)
+target_include_directories(lippmann_drivers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

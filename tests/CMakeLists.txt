@@ -21,5 +21,8 @@ endfunction()
 
 add_subdirectory(render)
 add_subdirectory(service)
+add_subdirectory(vision)
+add_subdirectory(drivers)
+add_subdirectory(vm)
 add_subdirectory(gpu)
 add_subdirectory(bench)

@@ -1,0 +1,35 @@
+#pragma once
+// The seam between a camera driver and the daemon's event loop: a pollable fd
+// and a non-blocking "what happened". V4L2 and libcamera both implement it.
+
+#include <string>
+
+#include "drivers/frame.h"
+
+namespace lippmann::drivers {
+
+/// What one call of CameraSource::next() found.
+struct CaptureEvent {
+  enum class Kind {
+    None,   ///< nothing ready yet: poll again
+    Frame,  ///< `frame` holds a new frame
+    Lost,   ///< the device went away or failed (ENODEV, EIO): `message` says
+            ///< why; the source is dead, destroy it and reopen with backoff
+  };
+  Kind kind = Kind::None;
+  Frame frame;
+  std::string message;
+};
+
+class CameraSource {
+ public:
+  virtual ~CameraSource() = default;
+  /// The device as the user named it, for logs and status.
+  virtual const std::string& name() const = 0;
+  /// Readable (POLLIN) when next() has something to say. Owned by the source.
+  virtual int poll_fd() const = 0;
+  /// Never blocks. Returns at most one frame per call; call until None.
+  virtual CaptureEvent next() = 0;
+};
+
+}  // namespace lippmann::drivers

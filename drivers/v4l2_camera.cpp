@@ -1,0 +1,291 @@
+#include "drivers/v4l2_camera.h"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+#include <opencv2/imgcodecs.hpp>
+
+#include "drivers/device_error.h"
+#include "drivers/v4l2_query.h"
+
+namespace lippmann::drivers {
+
+using v4l2::xioctl;
+
+std::string fourcc_to_string(std::uint32_t fourcc) {
+  std::string s(4, ' ');
+  for (int i = 0; i < 4; ++i) s[static_cast<std::size_t>(i)] = static_cast<char>((fourcc >> (8 * i)) & 0xff);
+  return s;
+}
+
+std::string resolve_v4l2_device(const std::string& name) {
+  if (name.empty()) throw DeviceError("(camera)", "no device named in the configuration");
+  if (name.find('/') != std::string::npos) return name;
+  const std::string candidates[] = {"/dev/v4l/by-id/" + name, "/dev/v4l/by-path/" + name, "/dev/" + name};
+  struct stat st{};
+  for (const auto& c : candidates) {
+    if (::stat(c.c_str(), &st) == 0) return c;
+  }
+  throw DeviceError(name, "no such camera: looked for /dev/v4l/by-id/" + name + ", /dev/v4l/by-path/" + name +
+                              " and /dev/" + name + " (is it plugged in? `lippmann devices` lists cameras)");
+}
+
+namespace {
+
+std::uint32_t choice_fourcc(V4l2FormatChoice c) {
+  switch (c) {
+    case V4l2FormatChoice::Yuyv: return V4L2_PIX_FMT_YUYV;
+    case V4l2FormatChoice::Mjpeg: return V4L2_PIX_FMT_MJPEG;
+    case V4l2FormatChoice::Bgr24: return V4L2_PIX_FMT_BGR24;
+    case V4l2FormatChoice::Auto: break;
+  }
+  return 0;
+}
+
+struct ControlName {
+  std::uint32_t id;
+  const char* name;
+};
+constexpr ControlName kControlNames[] = {
+    {V4L2_CID_EXPOSURE_AUTO, "auto_exposure"},
+    {V4L2_CID_EXPOSURE_ABSOLUTE, "exposure_time_absolute"},
+    {V4L2_CID_AUTO_WHITE_BALANCE, "white_balance_automatic"},
+    {V4L2_CID_WHITE_BALANCE_TEMPERATURE, "white_balance_temperature"},
+};
+
+std::string control_name(std::uint32_t id) {
+  for (const auto& c : kControlNames)
+    if (c.id == id) return c.name;
+  return "control 0x" + [id] {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "%08x", id);
+    return std::string(buf);
+  }();
+}
+
+}  // namespace
+
+V4l2Camera::V4l2Camera(const V4l2Config& config) : config_(config) {
+  path_ = resolve_v4l2_device(config.device);
+  fd_.reset(::open(path_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC));
+  if (!fd_.valid()) throw DeviceError(path_, errno_message("cannot open", errno));
+
+  v4l2_capability cap{};
+  if (xioctl(fd_.get(), VIDIOC_QUERYCAP, &cap) != 0)
+    throw DeviceError(path_, errno_message("not a V4L2 device (VIDIOC_QUERYCAP)", errno));
+  card_ = reinterpret_cast<const char*>(cap.card);
+  driver_ = reinterpret_cast<const char*>(cap.driver);
+  const std::uint32_t caps = (cap.capabilities & V4L2_CAP_DEVICE_CAPS) ? cap.device_caps : cap.capabilities;
+  if (!(caps & V4L2_CAP_VIDEO_CAPTURE))
+    throw DeviceError(path_, "'" + card_ + "' (" + driver_ + ") is not a video capture device");
+  if (!(caps & V4L2_CAP_STREAMING))
+    throw DeviceError(path_, "'" + card_ + "' (" + driver_ + ") cannot stream (no V4L2_CAP_STREAMING)");
+
+  negotiate_format();
+  negotiate_rate();
+  apply_controls();
+  start_streaming();
+}
+
+V4l2Camera::~V4l2Camera() {
+  if (streaming_ && !dead_) {
+    int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    xioctl(fd_.get(), VIDIOC_STREAMOFF, &type);
+  }
+  for (auto& b : buffers_)
+    if (b.data) ::munmap(b.data, b.length);
+}
+
+std::string V4l2Camera::format_label() const {
+  return "format " + fourcc_to_string(fourcc_) + " " + std::to_string(width_) + "x" + std::to_string(height_);
+}
+
+void V4l2Camera::negotiate_format() {
+  const auto formats = v4l2::capture_formats(fd_.get());
+  auto offered = [&](std::uint32_t f) {
+    for (const auto& x : formats)
+      if (x.fourcc == f) return true;
+    return false;
+  };
+  std::string offered_list;
+  for (const auto& x : formats) offered_list += (offered_list.empty() ? "" : ", ") + fourcc_to_string(x.fourcc);
+  if (offered_list.empty()) offered_list = "none";
+
+  std::uint32_t want = choice_fourcc(config_.format);
+  if (want == 0) {
+    for (std::uint32_t f : {V4L2_PIX_FMT_YUYV, V4L2_PIX_FMT_MJPEG, V4L2_PIX_FMT_BGR24})
+      if (offered(f)) {
+        want = f;
+        break;
+      }
+    if (want == 0)
+      throw DeviceError(path_, "offers none of YUYV, MJPG, BGR3 (it offers: " + offered_list + ")");
+  } else if (!offered(want)) {
+    throw DeviceError(path_, "format " + fourcc_to_string(want) + " not offered (it offers: " + offered_list + ")");
+  }
+
+  v4l2_format fmt{};
+  fmt.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  fmt.fmt.pix.width = static_cast<std::uint32_t>(config_.width);
+  fmt.fmt.pix.height = static_cast<std::uint32_t>(config_.height);
+  fmt.fmt.pix.pixelformat = want;
+  fmt.fmt.pix.field = V4L2_FIELD_NONE;
+  const std::string asked =
+      "format " + fourcc_to_string(want) + " " + std::to_string(config_.width) + "x" + std::to_string(config_.height);
+  if (xioctl(fd_.get(), VIDIOC_S_FMT, &fmt) != 0) throw DeviceError(path_, errno_message(asked + " refused", errno));
+  fourcc_ = fmt.fmt.pix.pixelformat;
+  width_ = static_cast<int>(fmt.fmt.pix.width);
+  height_ = static_cast<int>(fmt.fmt.pix.height);
+  stride_bytes_ = fmt.fmt.pix.bytesperline;
+  image_bytes_ = fmt.fmt.pix.sizeimage;
+  if (fourcc_ != want || width_ != config_.width || height_ != config_.height)
+    throw DeviceError(path_, asked + " not supported: the driver offers " + format_label() +
+                                 " instead (see `lippmann devices` for its sizes)");
+  const std::uint32_t min_stride = static_cast<std::uint32_t>(width_) * (want == V4L2_PIX_FMT_YUYV ? 2u : 3u);
+  if (want != V4L2_PIX_FMT_MJPEG && stride_bytes_ < min_stride) stride_bytes_ = min_stride;
+}
+
+void V4l2Camera::negotiate_rate() {
+  v4l2_streamparm parm{};
+  parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  if (config_.fps > 0) {
+    if (xioctl(fd_.get(), VIDIOC_G_PARM, &parm) == 0 && (parm.parm.capture.capability & V4L2_CAP_TIMEPERFRAME)) {
+      parm.parm.capture.timeperframe.numerator = 1;
+      parm.parm.capture.timeperframe.denominator = static_cast<std::uint32_t>(config_.fps);
+      xioctl(fd_.get(), VIDIOC_S_PARM, &parm);  // the driver rounds; we read back below
+    }
+  }
+  parm = {};
+  parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  if (xioctl(fd_.get(), VIDIOC_G_PARM, &parm) == 0 && parm.parm.capture.timeperframe.numerator != 0)
+    fps_ = static_cast<double>(parm.parm.capture.timeperframe.denominator) /
+           static_cast<double>(parm.parm.capture.timeperframe.numerator);
+}
+
+void V4l2Camera::set_control(std::uint32_t id, std::int32_t value) {
+  v4l2_queryctrl q{};
+  q.id = id;
+  if (xioctl(fd_.get(), VIDIOC_QUERYCTRL, &q) != 0 || (q.flags & V4L2_CTRL_FLAG_DISABLED))
+    throw DeviceError(path_, "'" + card_ + "' has no control " + control_name(id));
+  v4l2_control c{};
+  c.id = id;
+  c.value = value;
+  if (xioctl(fd_.get(), VIDIOC_S_CTRL, &c) != 0)
+    throw DeviceError(path_, errno_message(control_name(id) + " = " + std::to_string(value) + " refused (range " +
+                                               std::to_string(q.minimum) + ".." + std::to_string(q.maximum) + ")",
+                                           errno));
+}
+
+std::int32_t V4l2Camera::get_control(std::uint32_t id) const {
+  v4l2_control c{};
+  c.id = id;
+  if (xioctl(fd_.get(), VIDIOC_G_CTRL, &c) != 0)
+    throw DeviceError(path_, errno_message("cannot read " + control_name(id), errno));
+  return c.value;
+}
+
+void V4l2Camera::apply_controls() {
+  if (config_.auto_exposure)
+    set_control(V4L2_CID_EXPOSURE_AUTO, *config_.auto_exposure ? V4L2_EXPOSURE_APERTURE_PRIORITY : V4L2_EXPOSURE_MANUAL);
+  if (config_.exposure_100us) set_control(V4L2_CID_EXPOSURE_ABSOLUTE, *config_.exposure_100us);
+  if (config_.auto_white_balance) set_control(V4L2_CID_AUTO_WHITE_BALANCE, *config_.auto_white_balance ? 1 : 0);
+  if (config_.white_balance_kelvin) set_control(V4L2_CID_WHITE_BALANCE_TEMPERATURE, *config_.white_balance_kelvin);
+}
+
+void V4l2Camera::start_streaming() {
+  v4l2_requestbuffers req{};
+  req.count = static_cast<std::uint32_t>(config_.buffer_count);
+  req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  req.memory = V4L2_MEMORY_MMAP;
+  if (xioctl(fd_.get(), VIDIOC_REQBUFS, &req) != 0)
+    throw DeviceError(path_, errno_message(format_label() + ": cannot allocate mmap buffers", errno));
+  if (req.count < 2) throw DeviceError(path_, format_label() + ": driver gave " + std::to_string(req.count) + " buffers, need 2");
+  buffers_.resize(req.count);
+  for (std::uint32_t i = 0; i < req.count; ++i) {
+    v4l2_buffer b{};
+    b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+    b.memory = V4L2_MEMORY_MMAP;
+    b.index = i;
+    if (xioctl(fd_.get(), VIDIOC_QUERYBUF, &b) != 0) throw DeviceError(path_, errno_message("VIDIOC_QUERYBUF", errno));
+    void* p = ::mmap(nullptr, b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(), b.m.offset);
+    if (p == MAP_FAILED) throw DeviceError(path_, errno_message("cannot mmap capture buffer", errno));
+    buffers_[i] = {p, b.length};
+    if (xioctl(fd_.get(), VIDIOC_QBUF, &b) != 0) throw DeviceError(path_, errno_message("VIDIOC_QBUF", errno));
+  }
+  int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  if (xioctl(fd_.get(), VIDIOC_STREAMON, &type) != 0)
+    throw DeviceError(path_, errno_message(format_label() + ": cannot start streaming", errno));
+  streaming_ = true;
+}
+
+CaptureEvent V4l2Camera::lost(const std::string& what, int errno_value) {
+  dead_ = true;
+  CaptureEvent e;
+  e.kind = CaptureEvent::Kind::Lost;
+  e.message = path_ + ": " + errno_message(what, errno_value);
+  return e;
+}
+
+CaptureEvent V4l2Camera::next() {
+  CaptureEvent event;
+  if (dead_) return lost("device lost earlier", ENODEV);
+  v4l2_buffer b{};
+  b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  b.memory = V4L2_MEMORY_MMAP;
+  if (xioctl(fd_.get(), VIDIOC_DQBUF, &b) != 0) {
+    if (errno == EAGAIN) return event;
+    return lost("capture failed (VIDIOC_DQBUF)", errno);
+  }
+  struct Requeue {  // the buffer goes back to the driver whatever happens below
+    V4l2Camera* self;
+    v4l2_buffer* b;
+    ~Requeue() {
+      if (xioctl(self->fd_.get(), VIDIOC_QBUF, b) != 0 && (errno == ENODEV || errno == EIO)) self->dead_ = true;
+    }
+  } requeue{this, &b};
+
+  if (b.index >= buffers_.size()) return lost("driver returned buffer index " + std::to_string(b.index), EIO);
+  if (b.flags & V4L2_BUF_FLAG_ERROR) {
+    ++dropped_;
+    return event;
+  }
+  const auto* bytes = static_cast<const std::uint8_t*>(buffers_[b.index].data);
+  Frame& f = event.frame;
+  f.timestamp_ns = static_cast<std::int64_t>(b.timestamp.tv_sec) * 1'000'000'000 +
+                   static_cast<std::int64_t>(b.timestamp.tv_usec) * 1000;
+  f.sequence = b.sequence;
+  f.width = width_;
+  f.height = height_;
+  if (fourcc_ == V4L2_PIX_FMT_MJPEG) {
+    cv::Mat decoded = cv::imdecode(cv::Mat(1, static_cast<int>(b.bytesused), CV_8U, const_cast<std::uint8_t*>(bytes)),
+                                   cv::IMREAD_COLOR);
+    if (decoded.empty()) {
+      ++dropped_;  // USB cameras send the odd corrupt JPEG: skip it, not a fault
+      return event;
+    }
+    if (decoded.cols != width_ || decoded.rows != height_) {
+      const std::string got = std::to_string(decoded.cols) + "x" + std::to_string(decoded.rows);
+      return lost(format_label() + ": delivered a " + got + " JPEG", EIO);
+    }
+    f.format = PixelFormat::Bgr24;
+    f.stride_bytes = width_ * 3;
+    f.data.assign(decoded.data, decoded.data + decoded.total() * decoded.elemSize());
+  } else {
+    const std::size_t need = static_cast<std::size_t>(stride_bytes_) * static_cast<std::size_t>(height_);
+    if (b.bytesused < need) {
+      return lost(format_label() + ": delivered " + std::to_string(b.bytesused) + " bytes, the format needs " +
+                      std::to_string(need),
+                  EIO);
+    }
+    f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? PixelFormat::Yuyv : PixelFormat::Bgr24;
+    f.stride_bytes = static_cast<int>(stride_bytes_);
+    f.data.assign(bytes, bytes + need);
+  }
+  event.kind = CaptureEvent::Kind::Frame;
+  return event;
+}
+
+}  // namespace lippmann::drivers

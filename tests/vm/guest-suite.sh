@@ -1,0 +1,118 @@
+#!/bin/bash
+# The VM suite, run inside the guest (chrooted into the host root by
+# guest-init.sh): loads the virtual drivers, sets up the devices the tests
+# need, runs each piece and writes RESULTS/<piece>.status (PASS, FAIL or SKIP
+# with the reason) and RESULTS/<piece>.log.
+# Usage (in the guest): guest-suite.sh RESULTS_DIR KERNEL_ROOT
+set -uo pipefail
+results="$1"
+kroot="$2"
+. "$results/env"  # BUILD_DIR, SOURCE_DIR
+bin="$BUILD_DIR"
+export LIPPMANN_VM_RESULTS="$results"
+missing_note=()
+
+load() {  # module [params...]
+  if ! modprobe -d "$kroot" "$@" 2>"$results/modprobe-$1.err"; then
+    missing_note+=("module $1 did not load: $(tr '\n' ' ' <"$results/modprobe-$1.err")")
+    return 1
+  fi
+}
+
+node_named() {  # the /dev node whose V4L2 name matches the pattern
+  local n
+  for n in /sys/class/video4linux/video*; do
+    grep -qx "$1" "$n/name" 2>/dev/null && { echo "/dev/$(basename "$n")"; return; }
+  done
+}
+
+echo "guest-suite: kernel $(uname -r), build $BUILD_DIR"
+
+# --- V4L2: vivid and two v4l2loopback devices ---------------------------------
+if load vivid n_devs=1 node_types=0x1; then
+  export LIPPMANN_VM_VIVID="$(node_named 'vivid-000-vid-cap')"
+  export LIPPMANN_VM_VIVID_PLATFORM=vivid.0
+  # No udevd runs in the guest: make the by-path link the way udev's
+  # 60-persistent-v4l.rules names it, so opening by stable name is exercised.
+  mkdir -p /dev/v4l/by-path
+  ln -sf "../../$(basename "$LIPPMANN_VM_VIVID")" /dev/v4l/by-path/platform-vivid.0-video-index0
+  export LIPPMANN_VM_VIVID_BY_PATH=platform-vivid.0-video-index0
+fi
+# One pair of loopback devices per stereo test: a loopback node keeps the
+# format its first writer set.
+if load v4l2loopback devices=4 exclusive_caps=1,1,1,1 \
+    card_label=lippmann-left,lippmann-right,lippmann-mjpeg-left,lippmann-mjpeg-right; then
+  export LIPPMANN_VM_LOOP_LEFT="$(node_named 'lippmann-left')"
+  export LIPPMANN_VM_LOOP_RIGHT="$(node_named 'lippmann-right')"
+  export LIPPMANN_VM_LOOP_MJPEG_LEFT="$(node_named 'lippmann-mjpeg-left')"
+  export LIPPMANN_VM_LOOP_MJPEG_RIGHT="$(node_named 'lippmann-mjpeg-right')"
+fi
+export LIPPMANN_VM_FRAME_WRITER="$bin/tests/vm/lippmann_vm_frame_writer"
+
+# --- GPIO: a gpio-sim chip with named lines ------------------------------------
+load configfs
+mountpoint -q /sys/kernel/config || mount -t configfs none /sys/kernel/config
+if load gpio-sim; then
+  g=/sys/kernel/config/gpio-sim/lippmann
+  mkdir -p "$g/bank0/line1" "$g/bank0/line2"
+  echo 4 >"$g/bank0/num_lines"
+  echo lippmann-buttons >"$g/bank0/label"
+  echo BTN_NEXT >"$g/bank0/line1/name"
+  echo BTN_RECAL >"$g/bank0/line2/name"
+  echo 1 >"$g/live"
+  export LIPPMANN_VM_GPIO_LABEL=lippmann-buttons
+  export LIPPMANN_VM_GPIO_SYSFS="/sys/devices/platform/$(cat "$g/dev_name")/$(cat "$g/bank0/chip_name")"
+fi
+
+# --- libcamera: vimc, and DRM: vkms ----------------------------------------------
+load vimc
+load vkms
+
+# libcamera finds cameras through udev; with no udevd, give its enumerator the
+# database entries udevd would have written (initialised video4linux and media
+# nodes).
+mkdir -p /run/udev/data
+for d in /sys/class/video4linux/* /sys/class/media/*; do
+  [ -e "$d/dev" ] || continue
+  echo "I:$(date +%s%N | cut -c1-16)" >"/run/udev/data/c$(cat "$d/dev")"
+done
+
+printf '%s\n' "${missing_note[@]}" >"$results/missing.txt"
+
+# --- the pieces ------------------------------------------------------------------
+run_gtest() {  # piece filter
+  local piece="$1" filter="$2" start rc
+  start=$(date +%s.%N)
+  "$bin/tests/vm/vm_drivers_test" --gtest_filter="$filter" >"$results/$piece.log" 2>&1
+  rc=$?
+  echo "$piece: $(awk "BEGIN{print $(date +%s.%N)-$start}") s" >>"$results/times.txt"
+  if [ "$rc" -ne 0 ]; then
+    echo "FAIL" >"$results/$piece.status"
+  elif grep -q '^\[  SKIPPED \]' "$results/$piece.log"; then
+    { echo "SKIP"; grep -A1 'Skipped$' "$results/$piece.log" | grep -v '^--' ; } >"$results/$piece.status"
+    grep -h 'needs ' "$results/$piece.log" | sort -u >>"$results/$piece.status"
+  else
+    echo "PASS" >"$results/$piece.status"
+  fi
+}
+
+run_gtest v4l2 'Vivid*:Loopback*'
+run_gtest gpio 'GpioSim*'
+if [ -x "$bin/tests/vm/vm_libcamera_test" ]; then
+  cp /dev/null "$results/libcamera.log"
+  LIBCAMERA_LOG_LEVELS='*:WARN' "$bin/tests/vm/vm_libcamera_test" >"$results/libcamera.log" 2>&1
+  rc=$?
+  if [ $rc -ne 0 ]; then echo FAIL; elif grep -q '^\[  SKIPPED \]' "$results/libcamera.log"; then
+    echo SKIP; grep -h 'needs ' "$results/libcamera.log"; else echo PASS; fi >"$results/libcamera.status"
+fi
+if [ -x "$bin/service/lippmann" ]; then
+  "$bin/service/lippmann" devices >"$results/devices.log" 2>&1
+  rc=$?
+  status=PASS
+  [ $rc -eq 0 ] || status="FAIL (exit $rc)"
+  for want in vivid lippmann-left vimc lippmann-buttons BTN_NEXT vkms Virtual-1 YUYV; do
+    grep -q -- "$want" "$results/devices.log" || status="FAIL (no '$want' in the listing)"
+  done
+  echo "$status" >"$results/devices.status"
+fi
+echo "guest-suite: done"

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# Boots Debian's kernel under qemu (software emulation, no KVM needed) and runs
+# SCRIPT chrooted into this machine's root filesystem (mounted read-only in the
+# guest); RESULTS_DIR is shared writable at the same path. The guest's exit
+# status lands in RESULTS_DIR/guest.rc.
+#
+# Usage: run-vm.sh SCRIPT RESULTS_DIR
+# Env:   LIPPMANN_VM_TIMEOUT_S (default 900), LIPPMANN_VM_CACHE (see build-guest.sh)
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+script="$(realpath "$1")"
+results="$(realpath -m "$2")"
+timeout_s="${LIPPMANN_VM_TIMEOUT_S:-900}"
+
+case "$script $results" in
+  /tmp/*|*" /tmp/"*|/run/*|*" /run/"*|/var/tmp/*|*" /var/tmp/"*)
+    echo "run-vm: SCRIPT and RESULTS_DIR must not be under /tmp, /run or /var/tmp (the guest mounts tmpfs there)" >&2
+    exit 2 ;;
+esac
+guest="$(bash "$here/build-guest.sh")"  # exits 77 naming what is missing
+mkdir -p "$results"
+rm -f "$results/guest.rc" "$results/guest.log"
+
+accel=tcg,thread=multi
+cpu=max
+if [ -w /dev/kvm ] && [ "${LIPPMANN_VM_NO_KVM:-0}" != 1 ]; then accel=kvm; cpu=host; fi
+
+start=$(date +%s)
+set +e
+timeout --foreground "$timeout_s" qemu-system-x86_64 \
+  -accel "$accel" -cpu "$cpu" -smp 2 -m 2048 \
+  -nographic -no-reboot -nic none \
+  -kernel "$guest/vmlinuz" -initrd "$guest/initramfs.cpio.gz" \
+  -append "console=ttyS0 quiet loglevel=4 panic=-1 lippmann.run=$script lippmann.results=$results lippmann.kroot=$guest/root" \
+  -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
+  -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" \
+  </dev/null >"$results/console.log" 2>&1
+qemu_rc=$?
+set -e
+echo "run-vm: qemu exited $qemu_rc after $(( $(date +%s) - start )) s" >&2
+if [ ! -f "$results/guest.rc" ]; then
+  tail -40 "$results/console.log" >&2
+  echo "run-vm: the guest did not finish (timeout ${timeout_s} s or crash); console above" >&2
+  exit 1
+fi
+exit "$(cat "$results/guest.rc")"

@@ -1,0 +1,448 @@
+// The drivers on a real kernel: run by tests/vm/guest-suite.sh inside the VM,
+// where vivid, v4l2loopback and gpio-sim exist. Each test needs its device
+// named in the environment by the suite and skips loudly without it, so a
+// run outside the VM says what it lacks instead of passing.
+
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <thread>
+
+#include "drivers/device_error.h"
+#include "drivers/gpio_buttons.h"
+#include "drivers/stereo_pairer.h"
+#include "drivers/v4l2_camera.h"
+#include "tests/vm/test_pattern.h"
+
+extern char** environ;
+
+namespace lippmann::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "";
+}
+
+#define NEED_ENV(var, name, what)                                                      \
+  const std::string var = env(name);                                                   \
+  if (var.empty()) GTEST_SKIP() << "needs " << what << " (set " << name << "; run by tests/vm/guest-suite.sh)"
+
+// A figure for the closing note: on stdout and in the results directory.
+void figure(const std::string& name, double value, const std::string& unit) {
+  std::printf("FIGURE %s = %.3f %s\n", name.c_str(), value, unit.c_str());
+  const std::string dir = env("LIPPMANN_VM_RESULTS");
+  if (!dir.empty()) std::ofstream(dir + "/figures.txt", std::ios::app) << name << " = " << value << " " << unit << "\n";
+}
+
+// Waits for the source's fd and returns its next event (None on timeout).
+CaptureEvent wait_event(CameraSource& cam, std::chrono::milliseconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    CaptureEvent e = cam.next();
+    if (e.kind != CaptureEvent::Kind::None) return e;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return e;
+    pollfd p{cam.poll_fd(), POLLIN, 0};
+    ::poll(&p, 1, static_cast<int>(left.count()));
+  }
+}
+
+struct CaptureStats {
+  int frames = 0;
+  double fps = 0;
+};
+
+CaptureStats capture_frames(V4l2Camera& cam, int n, PixelFormat expect) {
+  CaptureStats s;
+  std::int64_t first_ts = 0, last_ts = 0;
+  std::uint64_t last_seq = 0;
+  for (int i = 0; i < n; ++i) {
+    CaptureEvent e = wait_event(cam, 3000ms);
+    EXPECT_EQ(e.kind, CaptureEvent::Kind::Frame) << cam.path() << ": " << e.message;
+    if (e.kind != CaptureEvent::Kind::Frame) break;
+    const Frame& f = e.frame;
+    EXPECT_EQ(f.format, expect);
+    EXPECT_EQ(f.width, cam.width());
+    EXPECT_EQ(f.height, cam.height());
+    EXPECT_GE(f.data.size(), static_cast<std::size_t>(f.stride_bytes * f.height));
+    if (i > 0) {
+      EXPECT_GT(f.timestamp_ns, last_ts) << "timestamps must increase";
+      EXPECT_GT(f.sequence, last_seq);
+    } else {
+      first_ts = f.timestamp_ns;
+      // Driver timestamps are CLOCK_MONOTONIC: close to our monotonic now.
+      EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(monotonic_now_ns()), 2e9);
+    }
+    last_ts = f.timestamp_ns;
+    last_seq = f.sequence;
+    ++s.frames;
+  }
+  if (s.frames > 1) s.fps = (s.frames - 1) * 1e9 / static_cast<double>(last_ts - first_ts);
+  return s;
+}
+
+TEST(VividCapture, StreamsYuyvWithMonotonicTimestamps) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  c.format = V4l2FormatChoice::Auto;  // vivid offers YUYV: Auto must pick it
+  V4l2Camera cam(c);
+  EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), "YUYV");
+  const auto s = capture_frames(cam, 30, PixelFormat::Yuyv);
+  EXPECT_EQ(s.frames, 30);
+  figure("vivid_yuyv_640x480_fps", s.fps, "frames/s");
+  EXPECT_GT(s.fps, 5.0);
+}
+
+TEST(VividCapture, StreamsBgr24) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  c.width = 320;
+  c.height = 240;
+  c.format = V4l2FormatChoice::Bgr24;
+  V4l2Camera cam(c);
+  EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), "BGR3");
+  const auto s = capture_frames(cam, 15, PixelFormat::Bgr24);
+  EXPECT_EQ(s.frames, 15);
+  figure("vivid_bgr24_320x240_fps", s.fps, "frames/s");
+}
+
+TEST(VividCapture, OpensByStablePathName) {
+  NEED_ENV(name, "LIPPMANN_VM_VIVID_BY_PATH", "a /dev/v4l/by-path name for vivid");
+  V4l2Config c;
+  c.device = name;  // a bare name, looked up in /dev/v4l/by-id and by-path
+  V4l2Camera cam(c);
+  EXPECT_EQ(cam.path().rfind("/dev/v4l/by-path/", 0), 0u) << cam.path();
+  EXPECT_EQ(capture_frames(cam, 3, PixelFormat::Yuyv).frames, 3);
+}
+
+TEST(VividCapture, WrongSizeNamesDeviceAndFormat) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  c.width = 4000;
+  c.height = 3000;
+  try {
+    V4l2Camera cam(c);
+    FAIL() << "4000x3000 was accepted";
+  } catch (const DeviceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(dev), std::string::npos) << m;
+    EXPECT_NE(m.find("YUYV 4000x3000"), std::string::npos) << m;
+    std::printf("message: %s\n", m.c_str());
+  }
+}
+
+TEST(VividCapture, MissingFormatNamesWhatIsOffered) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  c.format = V4l2FormatChoice::Mjpeg;  // vivid has no MJPEG
+  try {
+    V4l2Camera cam(c);
+    FAIL() << "MJPEG was accepted by vivid";
+  } catch (const DeviceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("MJPG not offered"), std::string::npos) << m;
+    EXPECT_NE(m.find("YUYV"), std::string::npos) << m;
+  }
+}
+
+TEST(VividCapture, ControlsAreSetOrNamedWhenMissing) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  {
+    V4l2Camera cam(c);
+    cam.set_control(V4L2_CID_BRIGHTNESS, 200);
+    EXPECT_EQ(cam.get_control(V4L2_CID_BRIGHTNESS), 200);
+  }
+  // vivid has no white balance: locking it must say so, naming the control.
+  V4l2Config awb = c;
+  awb.auto_white_balance = false;
+  try {
+    V4l2Camera locked(awb);
+    SUCCEED() << "this vivid has auto white balance";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("white_balance_automatic"), std::string::npos) << e.what();
+  }
+}
+
+void write_sysfs(const std::string& path, const std::string& value) {
+  std::ofstream f(path);
+  f << value;
+  f.flush();
+  ASSERT_TRUE(f.good()) << "cannot write '" << value << "' to " << path;
+}
+
+TEST(VividHotplug, RemovedMidStreamIsReportedAndReopensWhenBack) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  NEED_ENV(platform, "LIPPMANN_VM_VIVID_PLATFORM", "vivid's platform device name");
+  V4l2Config c;
+  c.device = dev;
+  auto cam = std::make_unique<V4l2Camera>(c);
+  ASSERT_EQ(capture_frames(*cam, 3, PixelFormat::Yuyv).frames, 3);
+
+  // Unbinding the driver unregisters the video node, as unplugging a USB
+  // camera does: the node goes away under the open fd.
+  const auto t0 = std::chrono::steady_clock::now();
+  write_sysfs("/sys/bus/platform/drivers/vivid/unbind", platform);
+  CaptureEvent e;
+  for (int i = 0; i < 100 && e.kind != CaptureEvent::Kind::Lost; ++i) e = wait_event(*cam, 100ms);
+  ASSERT_EQ(e.kind, CaptureEvent::Kind::Lost) << "removal not reported";
+  std::printf("lost: %s\n", e.message.c_str());
+  EXPECT_NE(e.message.find(dev), std::string::npos);
+  figure("vivid_removal_detected_ms",
+         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(), "ms");
+  cam.reset();
+  EXPECT_NE(::access(dev.c_str(), F_OK), 0) << dev << " still exists after unbind";
+
+  // While it is gone, opening fails with a clear error; once it is back, a
+  // reopen with backoff succeeds and frames flow again.
+  EXPECT_THROW(V4l2Camera{c}, DeviceError);
+  write_sysfs("/sys/bus/platform/drivers/vivid/bind", platform);
+  std::unique_ptr<V4l2Camera> back;
+  auto delay = 10ms;
+  for (int attempt = 0; attempt < 12 && !back; ++attempt) {
+    try {
+      back = std::make_unique<V4l2Camera>(c);
+    } catch (const DeviceError&) {
+      std::this_thread::sleep_for(delay);
+      delay = std::min(delay * 2, std::chrono::milliseconds(1000));
+    }
+  }
+  ASSERT_TRUE(back) << dev << " did not come back";
+  EXPECT_EQ(capture_frames(*back, 5, PixelFormat::Yuyv).frames, 5);
+}
+
+// --- two v4l2loopback cameras fed by a writer process ------------------------
+
+struct Writer {
+  pid_t pid = -1;
+  Writer(const std::string& exe, const std::string& l, const std::string& r, int fps, int frames, bool mjpeg) {
+    std::vector<std::string> args = {exe, l, r, std::to_string(fps), std::to_string(frames)};
+    if (mjpeg) args.push_back("mjpeg");
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid = -1;
+  }
+  int wait() {
+    int status = 0;
+    if (pid > 0 && ::waitpid(pid, &status, 0) == pid) {
+      pid = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    }
+    return -1;
+  }
+  ~Writer() {
+    if (pid > 0) {
+      ::kill(pid, SIGTERM);
+      ::waitpid(pid, nullptr, 0);
+    }
+  }
+};
+
+// With exclusive_caps the loopback node turns into a capture device only once
+// the writer has set its format: retry the open until then.
+std::unique_ptr<V4l2Camera> open_when_ready(const V4l2Config& c) {
+  for (int i = 0; i < 100; ++i) {
+    try {
+      return std::make_unique<V4l2Camera>(c);
+    } catch (const DeviceError& e) {
+      if (i == 99) ADD_FAILURE() << e.what();
+      std::this_thread::sleep_for(50ms);
+    }
+  }
+  return nullptr;
+}
+
+void run_stereo(bool mjpeg) {
+  NEED_ENV(left, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_LEFT" : "LIPPMANN_VM_LOOP_LEFT", "a v4l2loopback node (left)");
+  NEED_ENV(right, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_RIGHT" : "LIPPMANN_VM_LOOP_RIGHT", "a v4l2loopback node (right)");
+  NEED_ENV(writer_exe, "LIPPMANN_VM_FRAME_WRITER", "the frame writer program");
+  const int fps = 30, frames = mjpeg ? 60 : 150;
+  Writer writer(writer_exe, left, right, fps, frames, mjpeg);
+  ASSERT_GT(writer.pid, 0) << "cannot start " << writer_exe;
+  V4l2Config lc;
+  lc.device = left;
+  lc.fps = 0;
+  V4l2Config rc = lc;
+  rc.device = right;
+  auto lcam = open_when_ready(lc);
+  auto rcam = open_when_ready(rc);
+  ASSERT_TRUE(lcam && rcam);
+  EXPECT_EQ(fourcc_to_string(lcam->wire_fourcc()), mjpeg ? "MJPG" : "YUYV");
+  const PixelFormat expect = mjpeg ? PixelFormat::Bgr24 : PixelFormat::Yuyv;
+
+  StereoPairer pairer(12'000'000);  // 12 ms: well inside half a frame period at 30 fps
+  int pairs = 0, mismatched_index = 0, checked_blobs = 0;
+  double max_err_px = 0;
+  std::int64_t first_ts = 0, last_ts = 0;
+  const double tolerance_px = mjpeg ? 1.0 : 0.5;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(frames / fps + 10);
+  bool lost = false;
+  while (std::chrono::steady_clock::now() < end && !lost) {
+    pollfd p[2] = {{lcam->poll_fd(), POLLIN, 0}, {rcam->poll_fd(), POLLIN, 0}};
+    if (::poll(p, 2, 500) == 0 && writer.pid < 0) break;
+    for (int side = 0; side < 2; ++side) {
+      V4l2Camera& cam = side == 0 ? *lcam : *rcam;
+      for (CaptureEvent e = cam.next(); e.kind != CaptureEvent::Kind::None; e = cam.next()) {
+        if (e.kind == CaptureEvent::Kind::Lost) {
+          ADD_FAILURE() << e.message;
+          lost = true;
+          break;
+        }
+        EXPECT_EQ(e.frame.format, expect);
+        (side == 0 ? static_cast<void>(pairer.push_left(std::move(e.frame)))
+                   : static_cast<void>(pairer.push_right(std::move(e.frame))));
+      }
+    }
+    while (auto pair = pairer.pop()) {
+      ++pairs;
+      const std::uint32_t li = vmtest::decode_index(pair->left), ri = vmtest::decode_index(pair->right);
+      if (li != ri) {
+        ++mismatched_index;
+        continue;
+      }
+      if (pairs == 1) first_ts = pair->left.timestamp_ns;
+      last_ts = pair->left.timestamp_ns;
+      for (int side = 0; side < 2; ++side) {
+        const Frame& f = side == 0 ? pair->left : pair->right;
+        const vmtest::Point got = vmtest::blob_centroid(f), want = vmtest::ground_truth(li, side);
+        const double err = std::hypot(got.x_px - want.x_px, got.y_px - want.y_px);
+        max_err_px = std::max(max_err_px, err);
+        EXPECT_LE(err, tolerance_px) << "frame " << li << " side " << side << ": blob at " << got.x_px << ","
+                                     << got.y_px << ", truth " << want.x_px << "," << want.y_px;
+        ++checked_blobs;
+      }
+    }
+    if (writer.pid > 0) {
+      int status = 0;
+      if (::waitpid(writer.pid, &status, WNOHANG) == writer.pid) {
+        writer.pid = -1;
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << "frame writer failed";
+      }
+    }
+  }
+  const auto s = pairer.stats();
+  const std::string tag = mjpeg ? "loopback_mjpeg" : "loopback_yuyv";
+  EXPECT_EQ(mismatched_index, 0) << "pairs that joined frames of different instants";
+  EXPECT_GE(pairs, frames * 8 / 10) << "too few pairs";
+  figure(tag + "_pairs", pairs, "pairs");
+  figure(tag + "_dropped_left", static_cast<double>(s.dropped_left), "frames");
+  figure(tag + "_dropped_right", static_cast<double>(s.dropped_right), "frames");
+  if (pairs > 1) figure(tag + "_pair_rate", (pairs - 1) * 1e9 / static_cast<double>(last_ts - first_ts), "pairs/s");
+  figure(tag + "_skew_median", static_cast<double>(s.median_abs_skew_ns) / 1e6, "ms");
+  figure(tag + "_skew_p95", static_cast<double>(s.p95_abs_skew_ns) / 1e6, "ms");
+  figure(tag + "_skew_max", static_cast<double>(s.max_abs_skew_ns) / 1e6, "ms");
+  figure(tag + "_blob_max_error", max_err_px, "px");
+  EXPECT_GT(checked_blobs, 0);
+}
+
+TEST(LoopbackStereo, YuyvPairsMatchAndBlobsSitOnTheGroundTruth) { run_stereo(false); }
+TEST(LoopbackStereo, MjpegIsDecodedAndPairs) { run_stereo(true); }
+
+// --- GPIO buttons on gpio-sim -------------------------------------------------
+
+struct SimLine {
+  std::string pull_path;
+  void set(bool high) { write_sysfs(pull_path, high ? "pull-up" : "pull-down"); }
+};
+
+std::vector<ButtonEvent> collect(GpioButtons& b, std::chrono::milliseconds during) {
+  std::vector<ButtonEvent> out;
+  const auto end = std::chrono::steady_clock::now() + during;
+  for (;;) {
+    for (auto& e : b.read()) out.push_back(e);
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return out;
+    pollfd p{b.poll_fd(), POLLIN, 0};
+    ::poll(&p, 1, static_cast<int>(left.count()));
+  }
+}
+
+TEST(GpioSim, DebouncedShortAndLongPresses) {
+  NEED_ENV(label, "LIPPMANN_VM_GPIO_LABEL", "a gpio-sim chip label");
+  NEED_ENV(sysfs, "LIPPMANN_VM_GPIO_SYSFS", "the gpio-sim chip's sysfs directory");
+  SimLine next{sysfs + "/sim_gpio1/pull"}, recal{sysfs + "/sim_gpio2/pull"};
+  next.set(true);  // active-low buttons: pulled up is released
+  recal.set(true);
+  GpioButtonsConfig c;
+  c.chip = label;
+  c.buttons = {{"next_scene", "BTN_NEXT"}, {"recalibrate", "2"}};
+  c.active_low = true;
+  c.debounce_ns = 30'000'000;
+  c.long_press_ns = 600'000'000;
+  GpioButtons buttons(c);
+  EXPECT_EQ(buttons.offsets(), (std::vector<unsigned>{1, 2}));
+  EXPECT_TRUE(collect(buttons, 100ms).empty());
+
+  // A bouncing short press: three quick contacts, then held 200 ms.
+  for (int i = 0; i < 3; ++i) {
+    next.set(false);
+    next.set(true);
+  }
+  next.set(false);
+  std::this_thread::sleep_for(200ms);
+  next.set(true);
+  auto events = collect(buttons, 300ms);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].name, "next_scene");
+  EXPECT_EQ(events[0].press.kind, PressKind::Short);
+  figure("gpio_short_press_measured", static_cast<double>(events[0].press.duration_ns) / 1e6, "ms (held 200)");
+
+  // A long press is reported while still held.
+  recal.set(false);
+  events = collect(buttons, 900ms);
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].name, "recalibrate");
+  EXPECT_EQ(events[0].press.kind, PressKind::Long);
+  recal.set(true);
+  EXPECT_TRUE(collect(buttons, 200ms).empty()) << "the release of a long press reported again";
+
+  // A glitch shorter than the debounce is no press.
+  next.set(false);
+  next.set(true);
+  EXPECT_TRUE(collect(buttons, 200ms).empty());
+}
+
+TEST(GpioSim, MissingChipOrLineIsAClearError) {
+  NEED_ENV(label, "LIPPMANN_VM_GPIO_LABEL", "a gpio-sim chip label");
+  GpioButtonsConfig c;
+  c.chip = "no-such-chip";
+  c.buttons = {{"next_scene", "0"}};
+  try {
+    GpioButtons b(c);
+    FAIL() << "opened a missing chip";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-chip"), std::string::npos) << e.what();
+  }
+  c.chip = label;
+  c.buttons = {{"next_scene", "NO_SUCH_LINE"}};
+  try {
+    GpioButtons b(c);
+    FAIL() << "requested a missing line";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("NO_SUCH_LINE"), std::string::npos) << e.what();
+  }
+  c.buttons = {{"next_scene", "99"}};
+  EXPECT_THROW(GpioButtons{c}, DeviceError);
+}
+
+}  // namespace
+}  // namespace lippmann::drivers
