@@ -37,8 +37,8 @@ std::string env(const char* name) {
 }
 
 #define NEED_ENV(var, name, what)                                                      \
-  const std::string var = env(name);                                                   \
-  if (var.empty()) GTEST_SKIP() << "needs " << what << " (set " << name << "; run by tests/vm/guest-suite.sh)"
+  const std::string var = env((name));                                                 \
+  if (var.empty()) GTEST_SKIP() << "needs " << what << " (set " << (name) << "; run by tests/vm/guest-suite.sh)"
 
 // A figure for the closing note: on stdout and in the results directory.
 void figure(const std::string& name, double value, const std::string& unit) {
