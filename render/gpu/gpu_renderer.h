@@ -42,6 +42,9 @@ class GpuRenderer {
   /// framebuffer), which must be panel-sized. The display path calls this.
   void draw(unsigned framebuffer);
 
+  /// The renderer's own panel-sized RGBA8 framebuffer, which render() draws into.
+  unsigned offscreen_framebuffer() const { return fbo_.get(); }
+
   /// Moves layer `index` (uniforms only; the next draw shows it). Refuses
   /// non-finite or out-of-range values as CpuRenderer does.
   MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm);

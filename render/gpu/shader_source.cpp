@@ -64,8 +64,9 @@ ShaderSource generate_shaders(const ShaderSpec& spec) {
     << "  // Panel row 0 is the top row: GL's y runs upward.\n"
     << "  int row = " << names::kPanelH << " - 1 - int(gl_FragCoord.y);\n"
     << "  // Outside the lens array (by the pixel centre's lens): black.\n"
-    << "  if (texelFetch(" << names::kCols << ", ivec2(col, 0), 0).z == 0.0 || texelFetch("
-    << names::kRows << ", ivec2(row, 0), 0).z == 0.0) {\n"
+    << "  vec4 col0 = texelFetch(" << names::kCols << ", ivec2(col, 0), 0);\n"
+    << "  vec4 row0 = texelFetch(" << names::kRows << ", ivec2(row, 0), 0);\n"
+    << "  if (col0.z == 0.0 || row0.z == 0.0) {\n"
     << "    o_color = vec4(0.0, 0.0, 0.0, 1.0);\n"
     << "    return;\n"
     << "  }\n"
@@ -73,15 +74,18 @@ ShaderSource generate_shaders(const ShaderSpec& spec) {
     << "  // [ops:end]\n";
   const char* in = "  ";
   if (ss) {
+    // Sub-sample 0's entries were fetched above; the rest per row / column.
     f << "  for (int sy = 0; sy < kSamples; ++sy) {\n"
-      << "  for (int sx = 0; sx < kSamples; ++sx) {\n";
+      << "  // [ops:row]\n"
+      << "  vec2 ry = texelFetch(" << names::kRows << ", ivec2(row, sy), 0).xy;\n"
+      << "  // [ops:end]\n"
+      << "  for (int sx = 0; sx < kSamples; ++sx) {\n"
+      << in << "// [ops:ray]\n"
+      << in << "vec2 rx = texelFetch(" << names::kCols << ", ivec2(col, sx), 0).xy;\n";
+  } else {
+    f << in << "vec2 ry = row0.xy;\n" << in << "vec2 rx = col0.xy;\n" << in << "// [ops:ray]\n";
   }
-  f << in << "// [ops:ray]\n"
-    << in << "vec2 rx = texelFetch(" << names::kCols << ", ivec2(col, " << (ss ? "sx" : "0")
-    << "), 0).xy;\n"
-    << in << "vec2 ry = texelFetch(" << names::kRows << ", ivec2(row, " << (ss ? "sy" : "0")
-    << "), 0).xy;\n"
-    << in << "vec4 acc = vec4(0.0);\n"
+  f << in << "vec4 acc = vec4(0.0);\n"
     << in << "// [ops:end]\n"
     << in << "for (int l = 0; l < kLayers; ++l) {\n"
     << in << "  // [ops:layer]\n";
@@ -183,8 +187,9 @@ OpCount count_line(const std::string& s, const std::map<std::string, OpCount>& f
 
 OpCount ShaderOpCount::worst_pixel() const {
   const int rays = supersample * supersample;
-  return {per_pixel.alu + rays * (per_ray.alu + layers * per_layer.alu),
-          per_pixel.fetches + rays * (per_ray.fetches + layers * per_layer.fetches)};
+  return {per_pixel.alu + supersample * per_row.alu + rays * (per_ray.alu + layers * per_layer.alu),
+          per_pixel.fetches + supersample * per_row.fetches +
+              rays * (per_ray.fetches + layers * per_layer.fetches)};
 }
 
 ShaderOpCount count_ops(const std::string& fragment, int layers, int supersample) {
@@ -209,6 +214,7 @@ ShaderOpCount count_ops(const std::string& fragment, int layers, int supersample
   }
   ShaderOpCount r;
   r.per_pixel = sections["pixel"];
+  r.per_row = sections["row"];
   r.per_ray = sections["ray"];
   r.per_layer = sections["layer"];
   r.layers = layers;

@@ -50,9 +50,10 @@ struct OpCount {
 };
 
 /// The fragment shader's cost, split the way it scales: once per pixel, once
-/// per sub-ray (N x N per pixel), once per layer on each sub-ray.
+/// per sub-ray row (N per pixel), once per sub-ray (N x N per pixel), once per
+/// layer on each sub-ray.
 struct ShaderOpCount {
-  OpCount per_pixel, per_ray, per_layer;
+  OpCount per_pixel, per_row, per_ray, per_layer;
   int layers = 1;
   int supersample = 1;
   /// A pixel inside the lens array whose rays hit every layer (no early exit).
@@ -60,7 +61,7 @@ struct ShaderOpCount {
 };
 
 /// Counts the sections the generator marks with `// [ops:NAME]` ... `// [ops:end]`
-/// (`pixel`, `ray`, `layer`, and `texel` for the texel helper, whose count is
+/// (`pixel`, `row`, `ray`, `layer`, and `texel` for the texel helper, whose count is
 /// added at each call).
 ShaderOpCount count_ops(const std::string& fragment, int layers, int supersample);
 

@@ -51,15 +51,17 @@ TEST(ShaderSource, OperationCountsFollowTheEffects) {
   const auto plain = count_ops(generate_shaders({2, false, false, 1}).fragment, 2, 1);
   const auto occ = count_ops(generate_shaders({2, true, false, 1}).fragment, 2, 1);
   const auto alpha = count_ops(generate_shaders({2, false, true, 1}).fragment, 2, 1);
-  // 4 bilinear taps per layer, 2 ray-table fetches per ray, 2 validity fetches per pixel.
+  // 4 bilinear taps per layer; one column and one row table fetch per pixel,
+  // which is all the ray needs without supersampling.
   EXPECT_EQ(plain.per_layer.fetches, 4);
-  EXPECT_EQ(plain.per_ray.fetches, 2);
+  EXPECT_EQ(plain.per_ray.fetches, 0);
   EXPECT_EQ(plain.per_pixel.fetches, 2);
   EXPECT_GT(plain.per_layer.alu, 20);
   EXPECT_GT(occ.per_layer.alu, plain.per_layer.alu);    // exit test and the "under" factor
   EXPECT_GT(alpha.per_layer.alu, plain.per_layer.alu);  // 4 premultiplies
   const auto ss = count_ops(generate_shaders({2, false, false, 3}).fragment, 2, 3);
-  EXPECT_EQ(ss.worst_pixel().fetches, 2 + 9 * (2 + 2 * 4));
+  // Row table once per sub-ray row, column table once per sub-ray.
+  EXPECT_EQ(ss.worst_pixel().fetches, 2 + 3 * 1 + 9 * (1 + 2 * 4));
   std::cout << "[ops] 2 layers, occlusion: per pixel " << occ.per_pixel.alu << " ALU, per ray "
             << occ.per_ray.alu << ", per layer " << occ.per_layer.alu << " ALU + "
             << occ.per_layer.fetches << " fetches; worst pixel " << occ.worst_pixel().alu
