@@ -14,3 +14,10 @@ target_link_libraries(gpu_egl_missing_test PRIVATE lippmann_render_gpu GTest::gt
 add_test(NAME gpu_egl_missing_test COMMAND gpu_egl_missing_test)
 set_tests_properties(gpu_egl_missing_test PROPERTIES LABELS gpu
   ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=${CMAKE_CURRENT_BINARY_DIR}/no-such-vendor.json")
+
+# The program itself: lippmann render --gpu against the CPU renderer.
+lippmann_add_gtest(gpu_render_cli_test
+  SOURCES render_cli_test.cpp
+  LIBS lippmann_service nlohmann_json::nlohmann_json
+  LABELS gpu)
+add_dependencies(gpu_render_cli_test lippmann)
