@@ -53,25 +53,16 @@ using GlVertexArray = GlName<detail::delete_vertex_array>;
 using GlShader = GlName<detail::delete_shader>;
 using GlProgram = GlName<detail::delete_program>;
 
-inline GlTexture make_texture() {
+/// A new name from a glGen* function, owned.
+template <class Handle>
+Handle generate(void (*gen)(GLsizei, GLuint*)) {
   GLuint n = 0;
-  glGenTextures(1, &n);
-  return GlTexture(n);
+  gen(1, &n);
+  return Handle(n);
 }
-inline GlFramebuffer make_framebuffer() {
-  GLuint n = 0;
-  glGenFramebuffers(1, &n);
-  return GlFramebuffer(n);
-}
-inline GlRenderbuffer make_renderbuffer() {
-  GLuint n = 0;
-  glGenRenderbuffers(1, &n);
-  return GlRenderbuffer(n);
-}
-inline GlVertexArray make_vertex_array() {
-  GLuint n = 0;
-  glGenVertexArrays(1, &n);
-  return GlVertexArray(n);
-}
+inline GlTexture make_texture() { return generate<GlTexture>(glGenTextures); }
+inline GlFramebuffer make_framebuffer() { return generate<GlFramebuffer>(glGenFramebuffers); }
+inline GlRenderbuffer make_renderbuffer() { return generate<GlRenderbuffer>(glGenRenderbuffers); }
+inline GlVertexArray make_vertex_array() { return generate<GlVertexArray>(glGenVertexArrays); }
 
 }  // namespace lippmann::render::gpu

@@ -19,21 +19,31 @@ GLint get_int(GLenum e) {
   return v;
 }
 
+using GetIv = void (*)(GLuint, GLenum, GLint*);
+using GetLog = void (*)(GLuint, GLsizei, GLsizei*, GLchar*);
+
+bool status(GLuint object, GLenum what, GetIv get) {
+  GLint ok = 0;
+  get(object, what, &ok);
+  return ok != 0;
+}
+
+std::string info_log(GLuint object, GetIv get, GetLog get_log) {
+  GLint len = 0;
+  get(object, GL_INFO_LOG_LENGTH, &len);
+  std::string log(std::size_t(std::max(len, 1)), '\0');
+  get_log(object, len, nullptr, log.data());
+  return log;
+}
+
 GlShader compile(GLenum type, const std::string& src) {
   GlShader sh(glCreateShader(type));
   const char* text = src.c_str();
   glShaderSource(sh.get(), 1, &text, nullptr);
   glCompileShader(sh.get());
-  GLint ok = 0;
-  glGetShaderiv(sh.get(), GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    GLint len = 0;
-    glGetShaderiv(sh.get(), GL_INFO_LOG_LENGTH, &len);
-    std::string log(std::size_t(std::max(len, 1)), '\0');
-    glGetShaderInfoLog(sh.get(), len, nullptr, log.data());
+  if (!status(sh.get(), GL_COMPILE_STATUS, glGetShaderiv))
     throw GpuError(std::string("GLSL: the ") + (type == GL_VERTEX_SHADER ? "vertex" : "fragment") +
-                   " shader does not compile: " + log);
-  }
+                   " shader does not compile: " + info_log(sh.get(), glGetShaderiv, glGetShaderInfoLog));
   return sh;
 }
 
@@ -44,15 +54,9 @@ GlProgram link(const ShaderSource& s) {
   glAttachShader(p.get(), vs.get());
   glAttachShader(p.get(), fs.get());
   glLinkProgram(p.get());
-  GLint ok = 0;
-  glGetProgramiv(p.get(), GL_LINK_STATUS, &ok);
-  if (!ok) {
-    GLint len = 0;
-    glGetProgramiv(p.get(), GL_INFO_LOG_LENGTH, &len);
-    std::string log(std::size_t(std::max(len, 1)), '\0');
-    glGetProgramInfoLog(p.get(), len, nullptr, log.data());
-    throw GpuError("GLSL: the program does not link: " + log);
-  }
+  if (!status(p.get(), GL_LINK_STATUS, glGetProgramiv))
+    throw GpuError("GLSL: the program does not link: " +
+                   info_log(p.get(), glGetProgramiv, glGetProgramInfoLog));
   return p;
 }
 
