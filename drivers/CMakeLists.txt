@@ -4,18 +4,25 @@
 # presses mean. The pure pieces (stereo pairing, press detection) live here
 # too because they define what the drivers hand over.
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
+pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
+pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 
 add_library(lippmann_drivers STATIC
   device_error.cpp
+  drm_inventory.cpp
   frame.cpp
   gpio_buttons.cpp
+  gpio_inventory.cpp
+  libcamera_camera.cpp
   press_detector.cpp
   stereo_pairer.cpp
   v4l2_camera.cpp
+  v4l2_inventory.cpp
   v4l2_query.cpp
 )
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
   PUBLIC PkgConfig::GPIODCXX
+  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM
   PRIVATE lippmann_warnings opencv_core opencv_imgcodecs)
 target_include_directories(lippmann_drivers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -14,6 +14,7 @@ target_include_directories(lippmann_service SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 
 add_executable(lippmann
   lippmann_main.cpp
+  cli/devices_cmd.cpp
   cli/export_scenes_cmd.cpp
   cli/optics_cmd.cpp
   cli/reconstruct_cmd.cpp
@@ -22,4 +23,5 @@ add_executable(lippmann
 )
 target_link_libraries(lippmann PRIVATE lippmann_service lippmann_render_gpu lippmann_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
+target_link_libraries(lippmann PRIVATE lippmann_drivers)
 install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   lippmann::cli::add_render(app);
   lippmann::cli::add_reconstruct(app);
   lippmann::cli::add_export_scenes(app);
+  lippmann::cli::add_devices(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -11,5 +11,6 @@ void add_optics(CLI::App& app);
 void add_render(CLI::App& app);
 void add_reconstruct(CLI::App& app);
 void add_export_scenes(CLI::App& app);
+void add_devices(CLI::App& app);
 
 }  // namespace lippmann::cli

@@ -47,7 +47,6 @@ if load v4l2loopback devices=4 exclusive_caps=1,1,1,1 \
   export LIPPMANN_VM_LOOP_MJPEG_LEFT="$(node_named 'lippmann-mjpeg-left')"
   export LIPPMANN_VM_LOOP_MJPEG_RIGHT="$(node_named 'lippmann-mjpeg-right')"
 fi
-export LIPPMANN_VM_FRAME_WRITER="$bin/tests/vm/lippmann_vm_frame_writer"
 
 # --- GPIO: a gpio-sim chip with named lines ------------------------------------
 load configfs

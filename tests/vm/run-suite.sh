@@ -13,7 +13,7 @@ rm -rf "$results"
 mkdir -p "$results"
 printf 'BUILD_DIR=%q\nSOURCE_DIR=%q\n' "$build" "$src" >"$results/env"
 
-for exe in tests/vm/vm_drivers_test tests/vm/lippmann_vm_frame_writer; do
+for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test service/lippmann; do
   [ -x "$build/$exe" ] || { echo "run-suite: $build/$exe is not built"; exit 1; }
 done
 

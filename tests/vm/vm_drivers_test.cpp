@@ -6,7 +6,6 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -22,9 +21,8 @@
 #include "drivers/gpio_buttons.h"
 #include "drivers/stereo_pairer.h"
 #include "drivers/v4l2_camera.h"
+#include "tests/vm/frame_writer.h"
 #include "tests/vm/test_pattern.h"
-
-extern char** environ;
 
 namespace lippmann::drivers {
 namespace {
@@ -111,14 +109,14 @@ TEST(VividCapture, StreamsBgr24) {
   NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
   V4l2Config c;
   c.device = dev;
-  c.width = 320;
-  c.height = 240;
+  c.width = 640;  // a size of vivid's webcam input
+  c.height = 360;
   c.format = V4l2FormatChoice::Bgr24;
   V4l2Camera cam(c);
   EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), "BGR3");
   const auto s = capture_frames(cam, 15, PixelFormat::Bgr24);
   EXPECT_EQ(s.frames, 15);
-  figure("vivid_bgr24_320x240_fps", s.fps, "frames/s");
+  figure("vivid_bgr24_640x360_fps", s.fps, "frames/s");
 }
 
 TEST(VividCapture, OpensByStablePathName) {
@@ -233,21 +231,13 @@ TEST(VividHotplug, RemovedMidStreamIsReportedAndReopensWhenBack) {
 
 struct Writer {
   pid_t pid = -1;
-  Writer(const std::string& exe, const std::string& l, const std::string& r, int fps, int frames, bool mjpeg) {
-    std::vector<std::string> args = {exe, l, r, std::to_string(fps), std::to_string(frames)};
-    if (mjpeg) args.push_back("mjpeg");
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    if (posix_spawn(&pid, exe.c_str(), nullptr, nullptr, argv.data(), environ) != 0) pid = -1;
-  }
-  int wait() {
-    int status = 0;
-    if (pid > 0 && ::waitpid(pid, &status, 0) == pid) {
-      pid = -1;
-      return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  Writer(const std::string& l, const std::string& r, int fps, int frames, bool mjpeg) {
+    std::fflush(nullptr);
+    pid = ::fork();
+    if (pid == 0) {
+      cv::setNumThreads(0);  // no thread pool in a forked child
+      ::_exit(vmtest::write_stereo_frames(l, r, fps, frames, mjpeg));
     }
-    return -1;
   }
   ~Writer() {
     if (pid > 0) {
@@ -274,10 +264,9 @@ std::unique_ptr<V4l2Camera> open_when_ready(const V4l2Config& c) {
 void run_stereo(bool mjpeg) {
   NEED_ENV(left, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_LEFT" : "LIPPMANN_VM_LOOP_LEFT", "a v4l2loopback node (left)");
   NEED_ENV(right, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_RIGHT" : "LIPPMANN_VM_LOOP_RIGHT", "a v4l2loopback node (right)");
-  NEED_ENV(writer_exe, "LIPPMANN_VM_FRAME_WRITER", "the frame writer program");
   const int fps = 30, frames = mjpeg ? 60 : 150;
-  Writer writer(writer_exe, left, right, fps, frames, mjpeg);
-  ASSERT_GT(writer.pid, 0) << "cannot start " << writer_exe;
+  Writer writer(left, right, fps, frames, mjpeg);
+  ASSERT_GT(writer.pid, 0) << "cannot fork the frame writer";
   V4l2Config lc;
   lc.device = left;
   lc.fps = 0;

@@ -1,0 +1,227 @@
+#include "drivers/libcamera_camera.h"
+
+#include <sys/eventfd.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <libcamera/libcamera.h>
+
+#include "drivers/device_error.h"
+
+namespace lippmann::drivers {
+
+LibcameraManager::LibcameraManager() : manager_(std::make_unique<libcamera::CameraManager>()) {
+  const int r = manager_->start();
+  if (r != 0) throw DeviceError("libcamera", errno_message("cannot start the camera manager", -r));
+}
+
+LibcameraManager::~LibcameraManager() { manager_->stop(); }
+
+std::vector<std::string> LibcameraManager::camera_ids() const {
+  std::vector<std::string> ids;
+  for (const auto& c : manager_->cameras()) ids.push_back(c->id());
+  return ids;
+}
+
+namespace {
+
+std::string size_label(const libcamera::StreamConfiguration& s) {
+  return s.pixelFormat.toString() + " " + std::to_string(s.size.width) + "x" + std::to_string(s.size.height);
+}
+
+}  // namespace
+
+LibcameraCamera::LibcameraCamera(LibcameraManager& manager, const LibcameraConfig& config) {
+  auto cameras = manager.manager().cameras();
+  std::string known;
+  for (const auto& c : cameras) {
+    known += (known.empty() ? "" : ", ") + c->id();
+    if (!camera_ && (config.camera.empty() || c->id().find(config.camera) != std::string::npos)) camera_ = c;
+  }
+  const std::string want = config.camera.empty() ? "(first libcamera camera)" : config.camera;
+  if (!camera_)
+    throw DeviceError(want, "no such libcamera camera (cameras: " + (known.empty() ? std::string("none") : known) + ")");
+  id_ = camera_->id();
+  if (camera_->acquire() != 0) throw DeviceError(id_, "busy: another process holds it");
+  acquired_ = true;
+
+  auto cfg = camera_->generateConfiguration({libcamera::StreamRole::VideoRecording});
+  if (!cfg || cfg->size() != 1) throw DeviceError(id_, "cannot generate a video configuration");
+  libcamera::StreamConfiguration& sc = cfg->at(0);
+  // libcamera's RGB888 is DRM's: bytes B, G, R in memory, our Bgr24.
+  const auto& offered = sc.formats().pixelformats();
+  auto has = [&](const libcamera::PixelFormat& f) { return std::find(offered.begin(), offered.end(), f) != offered.end(); };
+  if (has(libcamera::formats::YUYV)) {
+    sc.pixelFormat = libcamera::formats::YUYV;
+    format_ = PixelFormat::Yuyv;
+  } else if (has(libcamera::formats::RGB888)) {
+    sc.pixelFormat = libcamera::formats::RGB888;
+    format_ = PixelFormat::Bgr24;
+  } else {
+    std::string list;
+    for (const auto& f : offered) list += (list.empty() ? "" : ", ") + f.toString();
+    throw DeviceError(id_, "offers neither YUYV nor RGB888 (it offers: " + list + ")");
+  }
+  if (config.width > 0 && config.height > 0)
+    sc.size = libcamera::Size(static_cast<unsigned>(config.width), static_cast<unsigned>(config.height));
+  sc.bufferCount = static_cast<unsigned>(config.buffer_count);
+  const std::string asked = size_label(sc);
+  if (cfg->validate() == libcamera::CameraConfiguration::Invalid) throw DeviceError(id_, asked + " is invalid");
+  if ((config.width > 0 && sc.size.width != static_cast<unsigned>(config.width)) ||
+      (config.height > 0 && sc.size.height != static_cast<unsigned>(config.height)) ||
+      sc.pixelFormat.toString() != asked.substr(0, asked.find(' ')))
+    throw DeviceError(id_, "format " + asked + " not supported: the camera offers " + size_label(sc) + " instead");
+  if (camera_->configure(cfg.get()) != 0) throw DeviceError(id_, "format " + asked + " refused by configure()");
+  stream_ = sc.stream();
+  width_ = static_cast<int>(sc.size.width);
+  height_ = static_cast<int>(sc.size.height);
+  stride_ = sc.stride;
+
+  event_.reset(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC | EFD_SEMAPHORE));
+  if (!event_.valid()) throw DeviceError(id_, errno_message("eventfd", errno));
+
+  allocator_ = std::make_unique<libcamera::FrameBufferAllocator>(camera_);
+  if (allocator_->allocate(stream_) < 0) throw DeviceError(id_, "cannot allocate frame buffers");
+  for (const auto& buffer : allocator_->buffers(stream_)) {
+    auto request = camera_->createRequest(requests_.size());
+    if (!request || request->addBuffer(stream_, buffer.get()) != 0) throw DeviceError(id_, "cannot create a request");
+    // Map the buffer's first plane from its dmabuf once; frames are copied out.
+    const auto& plane = buffer->planes()[0];
+    const std::size_t length = plane.offset + plane.length;
+    void* p = ::mmap(nullptr, length, PROT_READ, MAP_SHARED, plane.fd.get(), 0);
+    if (p == MAP_FAILED) throw DeviceError(id_, errno_message("cannot mmap a frame buffer", errno));
+    mappings_.push_back({p, length});
+    requests_.push_back(std::move(request));
+  }
+  camera_->requestCompleted.connect(this, &LibcameraCamera::on_request_completed);
+  camera_->disconnected.connect(this, &LibcameraCamera::on_disconnected);
+  if (camera_->start() != 0) throw DeviceError(id_, "format " + asked + ": cannot start");
+  started_ = true;
+  for (auto& r : requests_)
+    if (camera_->queueRequest(r.get()) != 0) throw DeviceError(id_, "cannot queue a request");
+}
+
+LibcameraCamera::~LibcameraCamera() {
+  if (started_) camera_->stop();
+  if (camera_) {
+    camera_->requestCompleted.disconnect(this);
+    camera_->disconnected.disconnect(this);
+  }
+  for (auto& m : mappings_) ::munmap(m.data, m.length);
+  requests_.clear();
+  allocator_.reset();
+  if (acquired_) camera_->release();
+}
+
+void LibcameraCamera::notify() {
+  const std::uint64_t one = 1;
+  [[maybe_unused]] const auto n = ::write(event_.get(), &one, sizeof one);
+}
+
+void LibcameraCamera::on_request_completed(libcamera::Request* request) {
+  if (request->status() == libcamera::Request::RequestCancelled) return;  // stop() in progress
+  {
+    std::lock_guard lock(mutex_);
+    completed_.push_back(request);
+  }
+  notify();
+}
+
+void LibcameraCamera::on_disconnected() {
+  {
+    std::lock_guard lock(mutex_);
+    disconnected_ = true;
+  }
+  notify();
+}
+
+CaptureEvent LibcameraCamera::next() {
+  CaptureEvent event;
+  std::uint64_t count = 0;
+  if (::read(event_.get(), &count, sizeof count) != sizeof count) return event;  // EAGAIN: nothing
+  libcamera::Request* request = nullptr;
+  {
+    std::lock_guard lock(mutex_);
+    if (disconnected_) {
+      event.kind = CaptureEvent::Kind::Lost;
+      event.message = id_ + ": camera disconnected";
+      notify();  // stays readable: the caller learns it on every call
+      return event;
+    }
+    if (completed_.empty()) return event;
+    request = completed_.front();
+    completed_.pop_front();
+  }
+  libcamera::FrameBuffer* buffer = request->buffers().begin()->second;
+  const libcamera::FrameMetadata& md = buffer->metadata();
+  if (md.status == libcamera::FrameMetadata::FrameSuccess) {
+    const Mapping& m = mappings_[request->cookie()];
+    const auto& plane = buffer->planes()[0];
+    const std::size_t need = static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height_);
+    if (plane.length < need || plane.offset + need > m.length) {
+      event.kind = CaptureEvent::Kind::Lost;
+      event.message = id_ + ": buffer of " + std::to_string(plane.length) + " bytes, " + to_string(format_) + " " +
+                      std::to_string(width_) + "x" + std::to_string(height_) + " needs " + std::to_string(need);
+      return event;
+    }
+    Frame& f = event.frame;
+    f.width = width_;
+    f.height = height_;
+    f.stride_bytes = static_cast<int>(stride_);
+    f.format = format_;
+    f.timestamp_ns = static_cast<std::int64_t>(md.timestamp);
+    f.sequence = md.sequence;
+    const auto* src = static_cast<const std::uint8_t*>(m.data) + plane.offset;
+    f.data.assign(src, src + need);
+    event.kind = CaptureEvent::Kind::Frame;
+  }
+  request->reuse(libcamera::Request::ReuseBuffers);
+  if (camera_->queueRequest(request) != 0) {
+    event.kind = CaptureEvent::Kind::Lost;
+    event.message = id_ + ": cannot requeue a request (camera gone?)";
+  }
+  return event;
+}
+
+}  // namespace lippmann::drivers
+
+// --- listing (device_inventory.h) -------------------------------------------
+
+#include "drivers/device_inventory.h"
+
+namespace lippmann::drivers {
+
+std::vector<CameraInfo> list_libcamera_cameras() {
+  std::vector<CameraInfo> out;
+  try {
+    LibcameraManager manager;
+    for (const auto& cam : manager.manager().cameras()) {
+      CameraInfo info;
+      info.interface = "libcamera";
+      info.id = cam->id();
+      auto cfg = cam->generateConfiguration({libcamera::StreamRole::VideoRecording});
+      if (!cfg || cfg->empty()) {
+        info.error = "no video configuration";
+      } else {
+        const libcamera::StreamFormats& formats = cfg->at(0).formats();
+        for (const auto& f : formats.pixelformats()) {
+          CameraFormatInfo fi{f.toString(), {}};
+          const libcamera::SizeRange range = formats.range(f);
+          fi.sizes.push_back(range.min.toString() + "-" + range.max.toString());
+          info.formats.push_back(std::move(fi));
+        }
+      }
+      out.push_back(std::move(info));
+    }
+  } catch (const std::exception& e) {
+    CameraInfo info;
+    info.interface = "libcamera";
+    info.error = e.what();
+    out.push_back(std::move(info));
+  }
+  return out;
+}
+
+}  // namespace lippmann::drivers

@@ -1,0 +1,100 @@
+#pragma once
+// The writer side of the VM's stereo tests: feeds synthetic stereo frames
+// (test_pattern.h) into two v4l2loopback output nodes at a fixed rate, the way
+// a pair of cameras would deliver them. The test runs it in a forked child
+// process: a freshly started program would spend seconds under emulation
+// loading OpenCV's libraries over 9p before its first frame.
+
+#include <fcntl.h>
+#include <linux/videodev2.h>
+#include <sys/ioctl.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "tests/vm/test_pattern.h"
+
+namespace lippmann::vmtest {
+
+namespace writer_detail {
+
+inline int open_output(const char* path, bool mjpeg) {
+  const int fd = ::open(path, O_RDWR | O_CLOEXEC);
+  if (fd < 0) {
+    std::fprintf(stderr, "frame_writer: %s: %s\n", path, std::strerror(errno));
+    return -1;
+  }
+  v4l2_format fmt{};
+  fmt.type = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+  fmt.fmt.pix.width = kWidth;
+  fmt.fmt.pix.height = kHeight;
+  fmt.fmt.pix.pixelformat = mjpeg ? V4L2_PIX_FMT_MJPEG : V4L2_PIX_FMT_YUYV;
+  fmt.fmt.pix.field = V4L2_FIELD_NONE;
+  fmt.fmt.pix.bytesperline = mjpeg ? 0 : kWidth * 2;
+  fmt.fmt.pix.sizeimage = kWidth * kHeight * 2;
+  if (::ioctl(fd, VIDIOC_S_FMT, &fmt) != 0) {
+    std::fprintf(stderr, "frame_writer: %s: VIDIOC_S_FMT output: %s\n", path, std::strerror(errno));
+    return -1;
+  }
+  return fd;
+}
+
+inline std::vector<std::uint8_t> encode(const std::vector<std::uint8_t>& yuyv, bool mjpeg) {
+  if (!mjpeg) return yuyv;
+  cv::Mat src(kHeight, kWidth, CV_8UC2, const_cast<std::uint8_t*>(yuyv.data()));
+  cv::Mat bgr;
+  cv::cvtColor(src, bgr, cv::COLOR_YUV2BGR_YUYV);
+  std::vector<std::uint8_t> jpeg;
+  cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+  // v4l2loopback hands out fixed-size buffers: pad (JPEG decoders stop at EOI).
+  jpeg.resize(static_cast<std::size_t>(kWidth * kHeight * 2), 0);
+  return jpeg;
+}
+
+}  // namespace writer_detail
+
+/// Writes `frames` frames to each device at `fps`; returns 0 or 1 (and says why
+/// on stderr).
+inline int write_stereo_frames(const std::string& left_dev, const std::string& right_dev, int fps, long frames,
+                               bool mjpeg) {
+  using namespace writer_detail;
+  const char* names[2] = {left_dev.c_str(), right_dev.c_str()};
+  const int fds[2] = {open_output(names[0], mjpeg), open_output(names[1], mjpeg)};
+  if (fds[0] < 0 || fds[1] < 0) return 1;
+  const long period_ns = 1'000'000'000L / fps;
+  timespec next{};
+  clock_gettime(CLOCK_MONOTONIC, &next);
+  for (long i = 0; i < frames; ++i) {
+    // Both images are ready before either is written: the skew between the
+    // two writes is what the pairing sees, as with two synchronised cameras.
+    const auto index = static_cast<std::uint32_t>(i);
+    const auto left = encode(make_yuyv(index, 0), mjpeg);
+    const auto right = encode(make_yuyv(index, 1), mjpeg);
+    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    for (int side = 0; side < 2; ++side) {
+      const auto& img = side == 0 ? left : right;
+      if (::write(fds[side], img.data(), img.size()) != static_cast<ssize_t>(img.size())) {
+        std::fprintf(stderr, "frame_writer: write %s: %s\n", names[side], std::strerror(errno));
+        return 1;
+      }
+    }
+    next.tv_nsec += period_ns;
+    while (next.tv_nsec >= 1'000'000'000L) {
+      next.tv_nsec -= 1'000'000'000L;
+      ++next.tv_sec;
+    }
+  }
+  ::close(fds[0]);
+  ::close(fds[1]);
+  return 0;
+}
+
+}  // namespace lippmann::vmtest

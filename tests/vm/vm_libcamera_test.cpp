@@ -1,0 +1,86 @@
+// libcamera capture on a real kernel: run by guest-suite.sh in the VM, where
+// vimc provides a camera that libcamera's vimc pipeline handler drives.
+
+#include <poll.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <gtest/gtest.h>
+
+#include "drivers/device_error.h"
+#include "drivers/gpio_buttons.h"
+#include "drivers/libcamera_camera.h"
+
+namespace lippmann::drivers {
+namespace {
+
+TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
+  LibcameraManager manager;
+  const auto ids = manager.camera_ids();
+  if (ids.empty())
+    GTEST_SKIP() << "needs a libcamera camera: vimc loaded, /run/udev/data entries, the libcamera-ipa package";
+  for (const auto& id : ids) std::printf("camera: %s\n", id.c_str());
+  LibcameraConfig c;
+  c.width = 640;
+  c.height = 480;
+  LibcameraCamera cam(manager, c);
+  std::printf("configured %s %dx%d\n", to_string(cam.format()), cam.width(), cam.height());
+
+  const int want = 20;
+  int frames = 0;
+  std::int64_t first = 0, last = 0;
+  std::uint64_t last_seq = 0;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (frames < want && std::chrono::steady_clock::now() < end) {
+    pollfd p{cam.poll_fd(), POLLIN, 0};
+    ::poll(&p, 1, 1000);
+    for (CaptureEvent e = cam.next(); e.kind != CaptureEvent::Kind::None; e = cam.next()) {
+      ASSERT_EQ(e.kind, CaptureEvent::Kind::Frame) << e.message;
+      const Frame& f = e.frame;
+      EXPECT_EQ(f.width, 640);
+      EXPECT_EQ(f.height, 480);
+      if (frames > 0) {
+        EXPECT_GT(f.timestamp_ns, last);
+        EXPECT_GT(f.sequence, last_seq);
+      } else {
+        first = f.timestamp_ns;
+        EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(monotonic_now_ns()), 2e9);
+        // vimc's sensor draws a test pattern: not a blank image.
+        int lo = 255, hi = 0;
+        for (int x = 0; x < f.width; x += 7) {
+          lo = std::min(lo, luma_at(f, x, f.height / 2));
+          hi = std::max(hi, luma_at(f, x, f.height / 2));
+        }
+        EXPECT_GT(hi - lo, 20) << "flat image";
+      }
+      last = f.timestamp_ns;
+      last_seq = f.sequence;
+      ++frames;
+    }
+  }
+  EXPECT_EQ(frames, want);
+  if (frames > 1) {
+    const double fps = (frames - 1) * 1e9 / static_cast<double>(last - first);
+    std::printf("FIGURE libcamera_vimc_640x480_fps = %.3f frames/s\n", fps);
+    if (const char* dir = std::getenv("LIPPMANN_VM_RESULTS"))
+      std::ofstream(std::string(dir) + "/figures.txt", std::ios::app) << "libcamera_vimc_640x480_fps = " << fps
+                                                                      << " frames/s\n";
+  }
+}
+
+TEST(LibcameraVimc, UnknownCameraIsAClearError) {
+  LibcameraManager manager;
+  LibcameraConfig c;
+  c.camera = "no-such-camera";
+  try {
+    LibcameraCamera cam(manager, c);
+    FAIL() << "opened a camera that does not exist";
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find("no-such-camera"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace lippmann::drivers
