@@ -253,13 +253,13 @@ std::unique_ptr<EglContext> EglContext::on_platform(EglPlatform p, const Context
 }
 
 std::unique_ptr<EglContext> EglContext::headless(const ContextOptions& opts) {
+  client_extensions_or_throw();  // no vendor library: no platform can help
   std::string errors;
   for (EglPlatform p : {EglPlatform::Surfaceless, EglPlatform::Device}) {
     try {
       return on_platform(p, opts);
     } catch (const GpuError& e) {
-      // A missing vendor library or GLES 3 is not fixed by another platform,
-      // but the other platform's reason still helps; collect both.
+      // The other platform may still work; if not, both reasons are reported.
       errors += std::string(errors.empty() ? "" : "; ") + e.what();
     }
   }
