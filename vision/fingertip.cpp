@@ -1,0 +1,305 @@
+#include "vision/fingertip.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lippmann::vision {
+namespace {
+
+std::size_t wrap(long long i, std::size_t n) {
+  const long long m = static_cast<long long>(n);
+  return std::size_t(((i % m) + m) % m);
+}
+
+// Chroma (Cb, Cr) at a sub-pixel position, bilinear between pixel centres.
+bool chroma_at(const ImageView& img, Vec2 p, double& cb, double& cr) {
+  if (!(p.x >= 0 && p.y >= 0 && p.x <= img.width - 1 && p.y <= img.height - 1)) return false;
+  const int x0 = std::min(int(p.x), img.width - 2 < 0 ? 0 : img.width - 2);
+  const int y0 = std::min(int(p.y), img.height - 2 < 0 ? 0 : img.height - 2);
+  const double fx = p.x - x0, fy = p.y - y0;
+  cb = cr = 0;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 2; ++i) {
+      const int x = std::min(x0 + i, img.width - 1), y = std::min(y0 + j, img.height - 1);
+      const double w = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
+      const std::uint8_t* row = img.row(y);
+      double b, r;
+      if (img.format == PixelFormat::bgr8) {
+        const std::uint8_t* q = row + 3 * x;
+        b = chroma_cb(q[2], q[1], q[0]);
+        r = chroma_cr(q[2], q[1], q[0]);
+      } else {
+        const std::uint8_t* q = row + 4 * (x / 2);
+        b = q[1];
+        r = q[3];
+      }
+      cb += w * b;
+      cr += w * r;
+    }
+  return true;
+}
+
+}  // namespace
+
+void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid,
+                        long long area_px, const FingertipParams& params, std::vector<TipCandidate>& out,
+                        Vec2& reference, bool& touches_border, std::vector<double>& dist,
+                        std::vector<std::uint8_t>& cut) {
+  out.clear();
+  touches_border = false;
+  reference = centroid;
+  const std::size_t n = contour.size();
+  if (n < 8) return;
+  const double m = params.border_margin_px;
+  cut.assign(n, 0);
+  std::size_t cut_count = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2 p = contour[i];
+    cut[i] = std::uint8_t(p.x <= m || p.y <= m || p.x >= window_w - 1 - m || p.y >= window_h - 1 - m);
+    cut_count += cut[i];
+  }
+  if (cut_count == n) return;  // the component fills the window: nothing sticks out
+  if (cut_count > 0) {
+    // The hand is cut by the window edge (an arm, or the ROI edge at the wrist).
+    // Measure extremities from where it enters (the middle of the longest cut
+    // stretch): the far side of the hand from the arm. The centroid would sit
+    // in the arm and make the contour beside the cut the farthest point.
+    touches_border = true;
+    std::size_t start = 0;
+    while (cut[start]) ++start;  // a non-cut point, so stretches do not wrap around it
+    std::size_t best_len = 0, best_begin = 0, len = 0, begin = 0;
+    for (std::size_t k = 1; k <= n; ++k) {
+      const std::size_t i = (start + k) % n;
+      if (cut[i]) {
+        if (len == 0) begin = i;
+        ++len;
+      } else if (len > 0) {
+        if (len > best_len) {
+          best_len = len;
+          best_begin = begin;
+        }
+        len = 0;
+      }
+    }
+    Vec2 sum{0, 0};
+    for (std::size_t k = 0; k < best_len; ++k) sum = sum + contour[(best_begin + k) % n];
+    reference = (1.0 / double(best_len)) * sum;
+  }
+  dist.resize(n);
+  for (std::size_t i = 0; i < n; ++i) dist[i] = norm(contour[i] - reference);
+
+  const double root_area = std::sqrt(double(std::max<long long>(area_px, 1)));
+  const long long w = std::max<long long>(4, static_cast<long long>(0.1 * root_area));
+  const long long wide = std::max<long long>(w, static_cast<long long>(n / 4));
+  const double min_prom = params.min_prominence_frac * root_area;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (cut[i]) continue;
+    bool peak = true;
+    for (long long k = -w; k <= w && peak; ++k) {
+      if (k == 0) continue;
+      const std::size_t j = wrap(static_cast<long long>(i) + k, n);
+      // A maximum next to a cut is where the contour runs into the border, not a tip.
+      if (cut[j] || dist[j] > dist[i] || (k < 0 && dist[j] == dist[i])) peak = false;
+    }
+    if (!peak) continue;
+    double left_min = dist[i], right_min = dist[i];
+    for (long long k = 1; k <= wide; ++k) {
+      left_min = std::min(left_min, dist[wrap(static_cast<long long>(i) - k, n)]);
+      right_min = std::min(right_min, dist[wrap(static_cast<long long>(i) + k, n)]);
+    }
+    const double prominence = dist[i] - std::max(left_min, right_min);
+    if (prominence < min_prom) continue;
+    out.push_back({contour[i], 0.0, dist[i], prominence, i});
+  }
+  std::sort(out.begin(), out.end(), [](const TipCandidate& a, const TipCandidate& b) { return a.distance_px > b.distance_px; });
+  if (out.size() > std::size_t(std::max(1, params.max_candidates))) out.resize(std::size_t(std::max(1, params.max_candidates)));
+  const double best = out.empty() ? 0.0 : out.front().distance_px;
+  for (TipCandidate& c : out) c.score = best > 0 ? c.distance_px / best : 0.0;
+}
+
+std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, double step_px, Vec2* axis) {
+  const std::size_t n = contour.size();
+  if (n < 8) return index;
+  // The point farthest from the centroid sits on the side of the rounded tip
+  // that faces away from the centroid, not on the finger's axis. The axis goes
+  // through the midpoints of the finger's two sides at two depths below the
+  // tip (8 and 20 px, measured along the current axis); the apex is the middle
+  // of the contour points most advanced along it. Repeated until the apex stays put.
+  const long long reach = std::max<long long>(8, std::lround(60.0 / step_px));
+  if (2 * reach + 1 >= static_cast<long long>(n)) return index;
+  auto at = [&](long long k) { return contour[wrap(static_cast<long long>(index) + k, n)]; };
+  // First guess of the axis: from the midpoint of the contour ~24 px of arc down both sides.
+  const long long arc = std::max<long long>(4, std::lround(24.0 / step_px));
+  Vec2 u = at(0) - 0.5 * (at(-arc) + at(arc));
+  if (!(norm(u) > 1e-9)) return index;
+  u = (1.0 / norm(u)) * u;
+  for (int round = 0; round < 6; ++round) {
+    // The side points at depth h below the current apex, walking each way.
+    auto side_mid = [&](double h, Vec2& mid) {
+      Vec2 side[2];
+      for (int dir = 0; dir < 2; ++dir) {
+        long long k = 1;
+        while (k <= reach && dot(at(0) - at(dir ? k : -k), u) < h) ++k;
+        if (k > reach) return false;
+        side[dir] = at(dir ? k : -k);
+      }
+      mid = 0.5 * (side[0] + side[1]);
+      return true;
+    };
+    Vec2 near_mid, far_mid;
+    if (!side_mid(8.0, near_mid) || !side_mid(20.0, far_mid)) break;
+    Vec2 d = near_mid - far_mid;
+    if (!(norm(d) > 1e-9)) break;
+    u = (1.0 / norm(d)) * d;
+    // The apex is the middle of the points within half a pixel of the most
+    // advanced one: a flat or pixel-stepped tip has a plateau.
+    const long long span = std::max<long long>(2, std::lround(16.0 / step_px));
+    double best = -1e300;
+    for (long long k = -span; k <= span; ++k) best = std::max(best, dot(at(k), u));
+    long long k_lo = span, k_hi = -span;
+    for (long long k = -span; k <= span; ++k)
+      if (dot(at(k), u) >= best - 0.5) {
+        k_lo = std::min(k_lo, k);
+        k_hi = std::max(k_hi, k);
+      }
+    const std::size_t next = wrap(static_cast<long long>(index) + (k_lo + k_hi) / 2, n);
+    if (next == index) break;
+    index = next;
+  }
+  if (axis) *axis = u;
+  return index;
+}
+
+Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
+                std::size_t tip_index, double step_px) {
+  const std::size_t n = contour.size();
+  const Vec2 tip = contour[tip_index];
+  if (n < 8) return tip;
+  Vec2 u{0, 0};
+  const std::size_t apex = axis_apex(contour, tip_index, step_px, &u);
+  if (!(norm(u) > 0.5)) return tip;
+  const Vec2 v{-u.y, u.x};
+  // Across the finger: the mean lateral position of the contour points on the
+  // cap (within ~2 px of the apex along the axis), symmetric about the axis.
+  const long long arc = std::max<long long>(3, std::lround(12.0 / step_px));
+  double lateral = 0;
+  int count = 0;
+  for (long long k = -arc; k <= arc; ++k) {
+    const Vec2 p = contour[wrap(static_cast<long long>(apex) + k, n)];
+    if (dot(contour[apex] - p, u) <= 2.0 * step_px) {
+      lateral += dot(p - contour[apex], v);
+      ++count;
+    }
+  }
+  const Vec2 centre = contour[apex] + (count > 0 ? lateral / count : 0.0) * v;
+  // Along the axis: the colour goes from skin (inside) to background; with
+  // t = the chroma's position between the two (0 inside, 1 outside), linear in
+  // the blend of an anti-aliased edge, the edge is where t = 1/2.
+  auto sample = [&](double s, double& cb, double& cr) {
+    cb = cr = 0;
+    int got = 0;
+    for (int l = -1; l <= 1; ++l) {
+      double b, r;
+      if (chroma_at(image, centre + s * u + double(l) * 0.75 * v, b, r)) {
+        cb += b;
+        cr += r;
+        ++got;
+      }
+    }
+    if (got == 0) return false;
+    cb /= got;
+    cr /= got;
+    return true;
+  };
+  double cb_in, cr_in, cb_out, cr_out;
+  const double s_in = -3.0 * step_px, s_out = 3.0 * step_px;
+  if (!sample(s_in, cb_in, cr_in) || !sample(s_out, cb_out, cr_out)) return centre;
+  const bool in_skin = cb_in >= skin.cb_min && cb_in <= skin.cb_max && cr_in >= skin.cr_min && cr_in <= skin.cr_max;
+  const double dcb = cb_out - cb_in, dcr = cr_out - cr_in, contrast2 = dcb * dcb + dcr * dcr;
+  if (!in_skin || contrast2 < 64) return centre;
+  double prev_s = s_in, prev_t = 0;
+  for (double s = s_in + 0.25; s <= s_out + 1e-9; s += 0.25) {
+    double cb, cr;
+    if (!sample(s, cb, cr)) break;
+    const double t = ((cb - cb_in) * dcb + (cr - cr_in) * dcr) / contrast2;
+    if (t >= 0.5) {
+      const double edge = t > prev_t ? prev_s + (s - prev_s) * (0.5 - prev_t) / (t - prev_t) : s;
+      return centre + edge * u;
+    }
+    prev_s = s;
+    prev_t = t;
+  }
+  return centre;
+}
+
+ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
+                                    const FingertipParams& params) {
+  ViewResult res;
+  window.x0 = std::clamp(window.x0, 0, image.width);
+  window.x1 = std::clamp(window.x1, window.x0, image.width);
+  window.y0 = std::clamp(window.y0, 0, image.height);
+  window.y1 = std::clamp(window.y1, window.y0, image.height);
+  const int step = params.half_resolution ? 2 : 1;
+  if (image.format == PixelFormat::yuyv) {
+    window.x0 &= ~1;
+    window.x1 = std::min((window.x1 + 1) & ~1, image.width & ~1);
+  }
+  if (step == 2) {
+    window.x0 &= ~1;
+    window.y0 &= ~1;
+  }
+  res.searched = window;
+  if (image.empty() || window.empty()) return res;
+  int median = skin.median_px;
+  if (step == 2) {
+    classify_skin_half(image, window, skin, raw_);
+    median = median <= 1 ? 1 : (((median + 1) / 2) | 1);
+  } else {
+    classify_skin(image, window, skin, raw_);
+  }
+  median_binary(raw_, median, filtered_, median_scratch_);
+  const long long min_area = std::max<long long>(1, skin.min_area_px / (step * step));
+  const auto blob = largest_component(filtered_, min_area, blobs_);
+  if (!blob) return res;
+  res.area_px = blob->area_px;
+  const Vec2 origin{double(window.x0), double(window.y0)};
+  res.centroid = origin + double(step) * blob->centroid;
+  trace_outer_contour(filtered_, int(blob->start.x), int(blob->start.y), contour_);
+  Vec2 reference;
+  contour_candidates(contour_, filtered_.width, filtered_.height, blob->centroid, blob->area_px, params,
+                     res.candidates, reference, res.touches_border, dist_, cut_);
+  res.reference = origin + double(step) * reference;
+  if (res.candidates.empty()) {
+    res.status = ViewStatus::no_tip;
+    return res;
+  }
+  for (Vec2& p : contour_) p = origin + double(step) * p;
+  for (TipCandidate& cand : res.candidates) {
+    cand.contour_index = axis_apex(contour_, cand.contour_index, double(step), nullptr);
+    cand.px = contour_[cand.contour_index];
+    cand.distance_px *= step;
+    cand.prominence_px *= step;
+  }
+  if (params.subpixel)
+    res.candidates.front().px = refine_tip(image, skin, contour_, res.candidates.front().contour_index, double(step));
+  res.tip = res.candidates.front().px;
+  res.status = ViewStatus::found;
+  return res;
+}
+
+ViewResult FingertipFinder::find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
+                                 std::optional<Vec2> hint) {
+  if (params.use_roi && hint && std::isfinite(hint->x) && std::isfinite(hint->y)) {
+    const int cx = int(std::lround(hint->x)), cy = int(std::lround(hint->y));
+    const PixelRect roi{cx - params.roi_half_px, cy - params.roi_half_px, cx + params.roi_half_px + 1,
+                        cy + params.roi_half_px + 1};
+    ViewResult r = find_in(image, roi, skin, params);
+    if (r.status == ViewStatus::found) {
+      r.used_roi = true;
+      return r;
+    }
+  }
+  return find_in(image, PixelRect{0, 0, image.width, image.height}, skin, params);
+}
+
+}  // namespace lippmann::vision

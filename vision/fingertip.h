@@ -1,0 +1,96 @@
+#pragma once
+// Fingertip of a pointing hand in one camera image: skin mask, median filter,
+// largest component, centroid, contour extremities (up to five candidates with
+// scores), the pointing one chosen, optional sub-pixel refinement, and a
+// region-of-interest search around the last tip with full-frame fallback.
+
+#include <cstddef>
+#include <optional>
+#include <vector>
+
+#include "vision/blob.h"
+#include "vision/geometry.h"
+#include "vision/image.h"
+#include "vision/skin.h"
+
+namespace lippmann::vision {
+
+struct FingertipParams {
+  /// Contour points this close to the searched window's edge (image border or
+  /// ROI edge) are cut points: never a fingertip, nor a peak beside one.
+  int border_margin_px = 2;
+  /// An extremity must stand out of the contour's distance profile by this
+  /// fraction of sqrt(component area) to be a candidate (knuckle bumps do not).
+  double min_prominence_frac = 0.12;
+  int max_candidates = 5;
+  bool subpixel = true;          ///< refine the chosen tip on the colour image (see docs/vision.md)
+  bool half_resolution = false;  ///< segment at half resolution, refine at full
+  bool use_roi = true;           ///< search around the hint first
+  int roi_half_px = 88;          ///< ROI = hint +- this, clamped to the image
+};
+
+struct TipCandidate {
+  Vec2 px;                  ///< image (col, row)
+  double score = 0;         ///< distance from the reference point / the largest such distance (1 = chosen)
+  double distance_px = 0;   ///< from the reference point (centroid, or arm entry when the hand is cut)
+  double prominence_px = 0;
+  std::size_t contour_index = 0;  ///< position on the traced contour
+};
+
+enum class ViewStatus { found, no_hand, no_tip };
+
+struct ViewResult {
+  ViewStatus status = ViewStatus::no_hand;
+  Vec2 tip;                              ///< the chosen candidate (refined if asked)
+  std::vector<TipCandidate> candidates;  ///< best first, the chosen one included
+  Vec2 centroid;                         ///< of the hand component, image pixels
+  Vec2 reference;                        ///< point the extremities are measured from
+  long long area_px = 0;                 ///< at the working resolution
+  bool touches_border = false;           ///< the hand is cut by the window edge (arm)
+  bool used_roi = false;
+  PixelRect searched;                    ///< the window that produced the answer
+};
+
+/// Holds the scratch memory of one camera's detection; not shared between threads.
+class FingertipFinder {
+ public:
+  /// Finds the tip in image. With params.use_roi and a hint, the window around
+  /// the hint is searched first and the full frame only when that finds nothing.
+  ViewResult find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
+                  std::optional<Vec2> hint = std::nullopt);
+
+  /// One window, no fallback (exposed for tests and benchmarks).
+  ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
+                     const FingertipParams& params);
+
+  /// The filtered mask of the last window searched (working resolution).
+  const Mask& last_mask() const { return filtered_; }
+
+ private:
+  Mask raw_, filtered_;
+  std::vector<std::uint16_t> median_scratch_;
+  BlobWorkspace blobs_;
+  std::vector<Vec2> contour_;
+  std::vector<double> dist_;
+  std::vector<std::uint8_t> cut_;
+};
+
+/// Candidate extremities of a traced contour (exposed for tests): window is
+/// the mask size, centroid from the moments.
+void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid,
+                        long long area_px, const FingertipParams& params, std::vector<TipCandidate>& out,
+                        Vec2& reference, bool& touches_border, std::vector<double>& dist_scratch,
+                        std::vector<std::uint8_t>& cut_scratch);
+
+/// The apex of the finger around contour point index: the contour point
+/// farthest along the finger's axis (not the point farthest from the centroid,
+/// which sits on the side of the rounded tip). axis receives the unit direction.
+std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, double step_px, Vec2* axis);
+
+/// Sub-pixel tip: the apex, centred across the finger on the contour points of
+/// the cap, then moved along the finger axis to where the colour crosses
+/// halfway from skin to background (undoes the median filter's erosion). contour in image pixels, i = index of the tip on it.
+Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
+                std::size_t tip_index, double contour_step_px);
+
+}  // namespace lippmann::vision

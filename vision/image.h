@@ -1,0 +1,94 @@
+#pragma once
+// Plain image data for the tracker: a non-owning view on camera-native pixels
+// (BGR8 or YUYV 4:2:2) and small owning images. Row 0 is the top row; pixel
+// (col, row) has its centre at integer coordinates (col, row), as in OpenCV.
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace lippmann::vision {
+
+enum class PixelFormat {
+  bgr8,  ///< 3 bytes per pixel: B, G, R (OpenCV's default order)
+  yuyv,  ///< 4:2:2, 4 bytes per 2 pixels: Y0 Cb Y1 Cr (full-range YCbCr, V4L2 YUYV)
+};
+
+/// A view on pixels owned by someone else (a cv::Mat, a V4L2 buffer, a BgrImage).
+/// stride_bytes is the distance between rows. YUYV needs an even width.
+struct ImageView {
+  const std::uint8_t* data = nullptr;
+  int width = 0;
+  int height = 0;
+  std::size_t stride_bytes = 0;
+  PixelFormat format = PixelFormat::bgr8;
+
+  bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
+  const std::uint8_t* row(int r) const { return data + std::size_t(r) * stride_bytes; }
+};
+
+/// Owning BGR8 image, tightly packed.
+struct BgrImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;  // width * height * 3
+
+  BgrImage() = default;
+  BgrImage(int w, int h) : width(w), height(h), pixels(std::size_t(w) * std::size_t(h) * 3, 0) {}
+  std::uint8_t* at(int col, int r) { return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3; }
+  const std::uint8_t* at(int col, int r) const {
+    return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
+  }
+  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 3, PixelFormat::bgr8}; }
+};
+
+/// Owning YUYV image (width even), tightly packed.
+struct YuyvImage {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> pixels;  // width * height * 2
+
+  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 2, PixelFormat::yuyv}; }
+};
+
+/// Binary (0/1) or grey mask, one byte per pixel, tightly packed.
+struct Mask {
+  int width = 0;
+  int height = 0;
+  std::vector<std::uint8_t> data;
+
+  void resize(int w, int h) {
+    width = w;
+    height = h;
+    data.assign(std::size_t(w) * std::size_t(h), 0);
+  }
+  std::uint8_t* row(int r) { return data.data() + std::size_t(r) * std::size_t(width); }
+  const std::uint8_t* row(int r) const { return data.data() + std::size_t(r) * std::size_t(width); }
+};
+
+/// Axis-aligned pixel rectangle [x0, x1) x [y0, y1).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+};
+
+/// Full-range BT.601 (JPEG) chroma of an RGB colour, in integer fixed point
+/// (8 fractional bits, rounded): the same numbers a full-range YUYV camera emits.
+/// Clamped to 255 (pure blue or red would round to 256).
+inline int chroma_cb(int r, int g, int b) {
+  const int v = (-43 * r - 85 * g + 128 * b + 32768 + 128) >> 8;
+  return v > 255 ? 255 : v;
+}
+inline int chroma_cr(int r, int g, int b) {
+  const int v = (128 * r - 107 * g - 21 * b + 32768 + 128) >> 8;
+  return v > 255 ? 255 : v;
+}
+inline int luma_y(int r, int g, int b) { return (77 * r + 150 * g + 29 * b + 128) >> 8; }
+
+/// 4:2:2 encoding of a BGR image (odd widths drop the last column): luma per
+/// pixel, chroma of the pair's mean colour. What a full-range YUYV camera would send.
+YuyvImage bgr_to_yuyv(const ImageView& bgr);
+
+}  // namespace lippmann::vision

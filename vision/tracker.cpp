@@ -1,0 +1,104 @@
+#include "vision/tracker.h"
+
+#include <algorithm>
+#include <chrono>
+
+namespace lippmann::vision {
+namespace {
+
+TrackStatus from_triangulation(TriangulationStatus s) {
+  switch (s) {
+    case TriangulationStatus::ok: return TrackStatus::ok;
+    case TriangulationStatus::parallel_rays:
+    case TriangulationStatus::behind_camera: return TrackStatus::no_intersection;
+    case TriangulationStatus::epipolar_mismatch: return TrackStatus::epipolar_mismatch;
+    case TriangulationStatus::outside_volume: return TrackStatus::outside_volume;
+    case TriangulationStatus::invalid_input: return TrackStatus::invalid_input;
+  }
+  return TrackStatus::invalid_input;
+}
+
+}  // namespace
+
+std::string to_string(TrackStatus s) {
+  switch (s) {
+    case TrackStatus::ok: return "ok";
+    case TrackStatus::no_hand: return "no_hand";
+    case TrackStatus::one_view: return "one_view";
+    case TrackStatus::no_intersection: return "no_intersection";
+    case TrackStatus::epipolar_mismatch: return "epipolar_mismatch";
+    case TrackStatus::outside_volume: return "outside_volume";
+    case TrackStatus::invalid_input: return "invalid_input";
+  }
+  return "invalid_input";
+}
+
+StereoTracker::StereoTracker(Rig rig, TrackerConfig config) : rig_(rig), config_(config) {}
+
+void StereoTracker::reset() {
+  last_[0].reset();
+  last_[1].reset();
+}
+
+StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
+  const auto t0 = std::chrono::steady_clock::now();
+  StereoResult out;
+  const ImageView* views[2] = {&left, &right};
+  bool sizes_ok = true;
+  for (const ImageView* v : views)
+    sizes_ok = sizes_ok && !v->empty() && v->width == rig_.width_px && v->height == rig_.height_px;
+  if (!sizes_ok) {
+    out.status = TrackStatus::invalid_input;
+    reset();
+    return out;
+  }
+  ViewResult res[2];
+  for (int c = 0; c < 2; ++c) res[c] = finder_[c].find(*views[c], config_.skin, config_.tip, last_[c]);
+  out.left_candidates = res[0].candidates;
+  out.right_candidates = res[1].candidates;
+  out.left_roi = res[0].used_roi;
+  out.right_roi = res[1].used_roi;
+  const bool found0 = res[0].status == ViewStatus::found, found1 = res[1].status == ViewStatus::found;
+  if (found0) out.left_px = res[0].tip;
+  if (found1) out.right_px = res[1].tip;
+  if (!found0 || !found1) {
+    out.status = found0 || found1 ? TrackStatus::one_view : TrackStatus::no_hand;
+  } else {
+    // The chosen pair first, then the other candidate pairs by combined score.
+    struct Pair {
+      std::size_t i, j;
+      double score;
+    };
+    std::vector<Pair> pairs;
+    for (std::size_t i = 0; i < res[0].candidates.size(); ++i)
+      for (std::size_t j = 0; j < res[1].candidates.size(); ++j)
+        pairs.push_back({i, j, res[0].candidates[i].score + res[1].candidates[j].score});
+    std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.score > b.score; });
+    bool first = true;
+    for (const Pair& p : pairs) {
+      const Vec2 a = res[0].candidates[p.i].px, b = res[1].candidates[p.j].px;
+      const Triangulation t = triangulate(rig_, a, b, config_.limits);
+      if (first || t.status == TriangulationStatus::ok) {
+        out.triangulation = t.status;
+        out.status = from_triangulation(t.status);
+        out.epipolar_error_px = t.epipolar_error_px;
+        out.left_px = a;
+        out.right_px = b;
+        out.tip_mm = t.point_mm;
+      }
+      first = false;
+      if (t.status == TriangulationStatus::ok) break;
+    }
+  }
+  // The ROI follows the tips that were found, even in one view only.
+  for (int c = 0; c < 2; ++c) {
+    if (res[c].status == ViewStatus::found)
+      last_[c] = c == 0 ? out.left_px : out.right_px;
+    else
+      last_[c].reset();
+  }
+  out.track_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace lippmann::vision
