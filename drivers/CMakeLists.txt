@@ -6,6 +6,7 @@
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
+pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 
 add_library(lippmann_drivers STATIC
   device_error.cpp
@@ -14,6 +15,7 @@ add_library(lippmann_drivers STATIC
   gpio_buttons.cpp
   gpio_inventory.cpp
   libcamera_camera.cpp
+  mjpeg_decoder.cpp
   press_detector.cpp
   stereo_pairer.cpp
   v4l2_camera.cpp
@@ -23,6 +25,4 @@ add_library(lippmann_drivers STATIC
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
   PUBLIC PkgConfig::GPIODCXX
-  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM
-  PRIVATE lippmann_warnings opencv_core opencv_imgcodecs)
-target_include_directories(lippmann_drivers SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBJPEG lippmann_warnings)

@@ -6,9 +6,9 @@
 
 #include <cerrno>
 #include <cstring>
-#include <opencv2/imgcodecs.hpp>
 
 #include "drivers/device_error.h"
+#include "drivers/mjpeg_decoder.h"
 #include "drivers/v4l2_query.h"
 
 namespace lippmann::drivers {
@@ -260,19 +260,19 @@ CaptureEvent V4l2Camera::next() {
   f.width = width_;
   f.height = height_;
   if (fourcc_ == V4L2_PIX_FMT_MJPEG) {
-    cv::Mat decoded = cv::imdecode(cv::Mat(1, static_cast<int>(b.bytesused), CV_8U, const_cast<std::uint8_t*>(bytes)),
-                                   cv::IMREAD_COLOR);
-    if (decoded.empty()) {
+    DecodedImage decoded;
+    std::string why;
+    if (!decode_mjpeg(bytes, b.bytesused, decoded, why)) {
       ++dropped_;  // USB cameras send the odd corrupt JPEG: skip it, not a fault
       return event;
     }
-    if (decoded.cols != width_ || decoded.rows != height_) {
-      const std::string got = std::to_string(decoded.cols) + "x" + std::to_string(decoded.rows);
+    if (decoded.width != width_ || decoded.height != height_) {
+      const std::string got = std::to_string(decoded.width) + "x" + std::to_string(decoded.height);
       return lost(format_label() + ": delivered a " + got + " JPEG", EIO);
     }
     f.format = PixelFormat::Bgr24;
     f.stride_bytes = width_ * 3;
-    f.data.assign(decoded.data, decoded.data + decoded.total() * decoded.elemSize());
+    f.data = std::move(decoded.bgr);
   } else {
     const std::size_t need = static_cast<std::size_t>(stride_bytes_) * static_cast<std::size_t>(height_);
     if (b.bytesused < need) {

@@ -12,6 +12,11 @@ packages=(
   libopencv-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libglm-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev
   libgpiod-dev libcamera-dev libsystemd-dev
+  # drivers: MJPEG decoding; the VM tests (Debian's kernel under qemu, its
+  # headers and sources for the virtual drivers it lacks; v4l2loopback's source
+  # and the kernel image itself are fetched by tests/vm/build-guest.sh)
+  libjpeg-dev qemu-system-x86 busybox-static cpio kmod xz-utils linux-headers-amd64 linux-source-6.1
+  v4l-utils gpiod libcamera-ipa libcamera-tools libdrm-tests
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
   # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package

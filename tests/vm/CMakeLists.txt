@@ -2,9 +2,7 @@
 # docs/vm-tests.md). The test programs here are run inside the guest by
 # guest-suite.sh, not discovered by ctest on the host.
 add_executable(vm_drivers_test vm_drivers_test.cpp)
-target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers GTest::gtest GTest::gtest_main lippmann_warnings
-  opencv_core opencv_imgproc opencv_imgcodecs)
-target_include_directories(vm_drivers_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers GTest::gtest GTest::gtest_main lippmann_warnings)
 
 add_test(NAME vm_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-suite.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(vm_suite PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77

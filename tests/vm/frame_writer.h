@@ -2,8 +2,7 @@
 // The writer side of the VM's stereo tests: feeds synthetic stereo frames
 // (test_pattern.h) into two v4l2loopback output nodes at a fixed rate, the way
 // a pair of cameras would deliver them. The test runs it in a forked child
-// process: a freshly started program would spend seconds under emulation
-// loading OpenCV's libraries over 9p before its first frame.
+// process, which starts writing at once.
 
 #include <fcntl.h>
 #include <linux/videodev2.h>
@@ -15,11 +14,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <string>
 
+#include "drivers/mjpeg_decoder.h"
 #include "tests/vm/test_pattern.h"
 
 namespace lippmann::vmtest {
@@ -49,11 +46,11 @@ inline int open_output(const char* path, bool mjpeg) {
 
 inline std::vector<std::uint8_t> encode(const std::vector<std::uint8_t>& yuyv, bool mjpeg) {
   if (!mjpeg) return yuyv;
-  cv::Mat src(kHeight, kWidth, CV_8UC2, const_cast<std::uint8_t*>(yuyv.data()));
-  cv::Mat bgr;
-  cv::cvtColor(src, bgr, cv::COLOR_YUV2BGR_YUYV);
-  std::vector<std::uint8_t> jpeg;
-  cv::imencode(".jpg", bgr, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90});
+  // The pattern is grey (U = V = 128): BGR is the luma three times.
+  std::vector<std::uint8_t> bgr(static_cast<std::size_t>(kWidth * kHeight * 3));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(kWidth * kHeight); ++i)
+    bgr[i * 3] = bgr[i * 3 + 1] = bgr[i * 3 + 2] = yuyv[i * 2];
+  std::vector<std::uint8_t> jpeg = drivers::encode_jpeg_bgr(bgr.data(), kWidth, kHeight, 90);
   // v4l2loopback hands out fixed-size buffers: pad (JPEG decoders stop at EOI).
   jpeg.resize(static_cast<std::size_t>(kWidth * kHeight * 2), 0);
   return jpeg;

@@ -27,8 +27,10 @@ for arg in $(cat /proc/cmdline); do
   esac
 done
 
-opts=trans=virtio,version=9p2000.L,msize=262144
-mount -t 9p -o "$opts,ro" hostroot /host || fail "cannot mount the host root (9p)"
+opts=trans=virtio,version=9p2000.L,msize=512000
+# The host root is read-only for the guest: let the guest cache it (programs
+# and their libraries load once), the results share not.
+mount -t 9p -o "$opts,ro,cache=loose" hostroot /host || fail "cannot mount the host root (9p)"
 mount -t proc proc /host/proc
 mount -o rbind /sys /host/sys
 mount -o rbind /dev /host/dev

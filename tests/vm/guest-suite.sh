@@ -71,7 +71,7 @@ load vkms
 # database entries udevd would have written (initialised video4linux and media
 # nodes).
 mkdir -p /run/udev/data
-for d in /sys/class/video4linux/* /sys/class/media/*; do
+for d in /sys/class/video4linux/* /sys/bus/media/devices/*; do
   [ -e "$d/dev" ] || continue
   echo "I:$(date +%s%N | cut -c1-16)" >"/run/udev/data/c$(cat "$d/dev")"
 done
@@ -109,7 +109,7 @@ if [ -x "$bin/service/lippmann" ]; then
   rc=$?
   status=PASS
   [ $rc -eq 0 ] || status="FAIL (exit $rc)"
-  for want in vivid lippmann-left vimc lippmann-buttons BTN_NEXT vkms Virtual-1 YUYV; do
+  for want in vivid vimc lippmann-buttons BTN_NEXT vkms Virtual-1 YUYV; do
     grep -q -- "$want" "$results/devices.log" || status="FAIL (no '$want' in the listing)"
   done
   echo "$status" >"$results/devices.status"

@@ -235,7 +235,6 @@ struct Writer {
     std::fflush(nullptr);
     pid = ::fork();
     if (pid == 0) {
-      cv::setNumThreads(0);  // no thread pool in a forked child
       ::_exit(vmtest::write_stereo_frames(l, r, fps, frames, mjpeg));
     }
   }
@@ -264,7 +263,9 @@ std::unique_ptr<V4l2Camera> open_when_ready(const V4l2Config& c) {
 void run_stereo(bool mjpeg) {
   NEED_ENV(left, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_LEFT" : "LIPPMANN_VM_LOOP_LEFT", "a v4l2loopback node (left)");
   NEED_ENV(right, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_RIGHT" : "LIPPMANN_VM_LOOP_RIGHT", "a v4l2loopback node (right)");
-  const int fps = 30, frames = mjpeg ? 60 : 150;
+  // MJPEG: encoding and decoding two JPEGs a frame under emulation cannot keep
+  // 30 frames a second; the rate is the emulator's, the pairing is the test.
+  const int fps = mjpeg ? 5 : 30, frames = mjpeg ? 30 : 150;
   Writer writer(left, right, fps, frames, mjpeg);
   ASSERT_GT(writer.pid, 0) << "cannot fork the frame writer";
   V4l2Config lc;
