@@ -25,6 +25,38 @@ bool sample_panel(const ImageRGBA8& eia, double col, double row, double rgb[3]) 
   return true;
 }
 
+// A neighbour sees the point a pixel's ray reaches at depth z for a fraction
+// 1 - g / |z| of the pixels; below this fraction no depth is reported.
+constexpr double kMinCoverage = 0.25;
+
+// As sample_panel, but only from pixels of lens (i, j): a tap on a pixel of
+// another lens is replaced by the nearest tap inside, so that an elemental
+// image is never blended with its neighbour's.
+bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double col, double row,
+                 int i, int j, double rgb[3]) {
+  const double u = col - 0.5, v = row - 0.5;
+  const int c0 = int(std::floor(u)), r0 = int(std::floor(v));
+  double fu = u - c0, fv = v - r0;
+  auto in_x = [&](int c) {
+    return c >= 0 && c < eia.width && lens_index_x(d, pixel_center_x_mm(d, c), vd) == i;
+  };
+  auto in_y = [&](int r) {
+    return r >= 0 && r < eia.height && lens_index_y(d, pixel_center_y_mm(d, r), vd) == j;
+  };
+  int ca = c0, cb = c0 + 1, ra = r0, rb = r0 + 1;
+  if (!in_x(ca)) ca = cb, fu = 0.0;
+  if (!in_x(cb)) cb = ca, fu = 0.0;
+  if (!in_y(ra)) ra = rb, fv = 0.0;
+  if (!in_y(rb)) rb = ra, fv = 0.0;
+  if (!in_x(ca) || !in_y(ra)) return false;
+  for (int c = 0; c < 3; ++c) {
+    const double top = eia.at(ca, ra)[c] + (eia.at(cb, ra)[c] - eia.at(ca, ra)[c]) * fu;
+    const double bot = eia.at(ca, rb)[c] + (eia.at(cb, rb)[c] - eia.at(ca, rb)[c]) * fu;
+    rgb[c] = top + (bot - top) * fv;
+  }
+  return true;
+}
+
 void check_sizes(const ImageRGBA8& eia, const DisplayParams& d) {
   if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)
     throw std::invalid_argument("EIA is " + std::to_string(eia.width) + "x" +
@@ -142,7 +174,7 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
   check_sizes(eia, d);
   if (!std::isfinite(z) || z == 0.0) return std::nullopt;
   double sum = 0.0;
-  long long count = 0;
+  long long count = 0, pixels = 0;
   const double gz = d.gap_mm / z;
   for (int row = 0; row < eia.height; ++row) {
     const double yp = pixel_center_y_mm(d, row);
@@ -157,6 +189,7 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
       const double xl = lens_center_x_mm(d, i);
       const double x = xl + (xl - xp) / d.gap_mm * z;
       const std::uint8_t* p = eia.at(col, row);
+      ++pixels;
       static constexpr int kN[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
       for (const auto& nb : kN) {
         const int ni = i + nb[0], nj = j + nb[1];
@@ -166,13 +199,15 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
         const double nxp = nxl - (x - nxl) * gz, nyp = nyl - (y - nyl) * gz;
         if (lens_index_x(d, nxp, vd) != ni || lens_index_y(d, nyp, vd) != nj) continue;
         double rgb[3];
-        if (!sample_panel(eia, col_of_x(d, nxp), row_of_y(d, nyp), rgb)) continue;
+        if (!sample_lens(eia, d, vd, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
         for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
         ++count;
       }
     }
   }
-  if (count == 0) return std::nullopt;
+  // Near the lens plane (|z| < g / (1 - kMinCoverage)) a point is seen by
+  // too few neighbouring lenses for their agreement to mean anything.
+  if (count == 0 || double(count) < kMinCoverage * 4.0 * double(pixels)) return std::nullopt;
   return sum / double(count);
 }
 

@@ -38,8 +38,9 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
 /// difference accumulated. Returns the mean squared difference (0..65025),
 /// lower = more consistent. Only a depth at which the EIA was really rendered
 /// is consistent, so a depth-reversed (pseudoscopic) EIA agrees at -z, not z.
-/// nullopt when no pair can be compared (|z| too small for the ray to reach a
-/// neighbour's cell, or no content).
+/// nullopt when fewer than a quarter of the comparisons are possible: a
+/// neighbour sees the point only for a fraction 1 - g/|z| of the pixels, so
+/// near the lens plane (|z| < 4 g / 3) the depth is not observable this way.
 std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d,
                                              double depth_mm, bool use_viewer_distance = false);
 
