@@ -6,3 +6,10 @@ target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_se
 target_compile_definitions(gpu_renderer_bench PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME gpu_renderer_bench_smoke COMMAND gpu_renderer_bench --benchmark_min_time=0.01)
 set_tests_properties(gpu_renderer_bench_smoke PROPERTIES LABELS "bench;gpu")
+
+# CPU renderer (issue 2): against the scalar baseline, threads, move, effects, supersampling.
+add_executable(render_bench render_bench.cpp)
+target_link_libraries(render_bench PRIVATE lippmann_service benchmark::benchmark lippmann_warnings)
+add_test(NAME render_bench_smoke COMMAND render_bench --benchmark_min_time=0.01
+  --benchmark_filter=FullFrame|Move|Effects)
+set_tests_properties(render_bench_smoke PROPERTIES LABELS bench)
