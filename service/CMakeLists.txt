@@ -24,4 +24,10 @@ add_executable(lippmann
 target_link_libraries(lippmann PRIVATE lippmann_service lippmann_render_gpu lippmann_warnings CLI11::CLI11
   nlohmann_json::nlohmann_json)
 target_link_libraries(lippmann PRIVATE lippmann_drivers)
+# Fingertip tracking (vision/): rig files and the track, synth and calibrate-stereo commands.
+target_sources(lippmann_service PRIVATE rig_file.cpp)
+target_link_libraries(lippmann_service PUBLIC lippmann_vision)
+target_sources(lippmann PRIVATE cli/track_cmd.cpp cli/synth_cmd.cpp cli/calibrate_stereo_cmd.cpp)
+target_link_libraries(lippmann PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d)
+target_include_directories(lippmann SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -14,6 +14,9 @@ int main(int argc, char** argv) {
   lippmann::cli::add_render(app);
   lippmann::cli::add_reconstruct(app);
   lippmann::cli::add_export_scenes(app);
+  lippmann::cli::add_track(app);
+  lippmann::cli::add_synth(app);
+  lippmann::cli::add_calibrate_stereo(app);
   lippmann::cli::add_devices(app);
   try {
     app.parse(argc, argv);

@@ -11,6 +11,9 @@ void add_optics(CLI::App& app);
 void add_render(CLI::App& app);
 void add_reconstruct(CLI::App& app);
 void add_export_scenes(CLI::App& app);
+void add_track(CLI::App& app);
+void add_synth(CLI::App& app);
+void add_calibrate_stereo(CLI::App& app);
 void add_devices(CLI::App& app);
 
 }  // namespace lippmann::cli

@@ -1,0 +1,193 @@
+// lippmann track --rig RIG.toml --left L --right R [--json] [--filter] [--fps N]
+// L and R: an image file, a directory of images (sorted by name) or a video file.
+
+#include <algorithm>
+#include <filesystem>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "service/cli/commands.h"
+#include "service/errors.h"
+#include "service/rig_file.h"
+#include "vision/one_euro.h"
+#include "vision/tracker.h"
+
+namespace lippmann::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+bool is_image_name(const fs::path& p) {
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".ppm" || e == ".pgm" || e == ".tif" ||
+         e == ".tiff";
+}
+
+// One camera's frames: a list of image files or a video.
+class FrameSource {
+ public:
+  FrameSource(const std::string& option, const fs::path& path) : option_(option), path_(path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) {
+      for (const auto& e : fs::directory_iterator(path))
+        if (e.is_regular_file() && is_image_name(e.path())) files_.push_back(e.path());
+      std::sort(files_.begin(), files_.end());
+      if (files_.empty()) throw service::InputError(option + " " + path.string() + ": no image files in the directory");
+      count_ = long(files_.size());
+    } else if (fs::is_regular_file(path, ec) && is_image_name(path)) {
+      files_.push_back(path);
+      count_ = 1;
+    } else if (fs::is_regular_file(path, ec)) {
+      video_ = std::make_unique<cv::VideoCapture>(path.string());
+      if (!video_->isOpened())
+        throw service::InputError(option + " " + path.string() + ": not an image, a directory or a readable video");
+      const double n = video_->get(cv::CAP_PROP_FRAME_COUNT);
+      count_ = n > 0 ? long(n) : -1;
+    } else {
+      throw service::InputError(option + " " + path.string() + ": no such file or directory");
+    }
+  }
+
+  long count() const { return count_; }  // -1: unknown (a stream)
+
+  /// The next frame as BGR, or false at the end. name receives what to blame.
+  bool next(cv::Mat& bgr, std::string& name) {
+    if (!video_) {
+      if (index_ >= files_.size()) return false;
+      name = files_[index_].string();
+      bgr = cv::imread(name, cv::IMREAD_COLOR);
+      ++index_;
+      if (bgr.empty()) throw service::InputError(name + ": not a readable image");
+      return true;
+    }
+    name = path_.string() + " frame " + std::to_string(index_);
+    ++index_;
+    if (!video_->read(bgr) || bgr.empty()) return false;
+    if (bgr.type() != CV_8UC3) throw service::InputError(name + ": not an 8-bit colour frame");
+    return true;
+  }
+
+ private:
+  std::string option_;
+  fs::path path_;
+  std::vector<fs::path> files_;
+  std::unique_ptr<cv::VideoCapture> video_;
+  std::size_t index_ = 0;
+  long count_ = 0;
+};
+
+nlohmann::ordered_json px_json(const std::optional<vision::Vec2>& p) {
+  return p ? nlohmann::ordered_json::array({p->x, p->y}) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& cands) {
+  nlohmann::ordered_json a = nlohmann::ordered_json::array();
+  for (const auto& c : cands)
+    a.push_back({{"px", {c.px.x, c.px.y}}, {"score", c.score}, {"distance_px", c.distance_px},
+                 {"prominence_px", c.prominence_px}});
+  return a;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+}  // namespace
+
+void add_track(CLI::App& app) {
+  auto* cmd = app.add_subcommand("track", "Track the pointing fingertip in stereo images");
+  struct Opts {
+    std::string rig, left, right;
+    bool json = false, filter = false;
+    double fps = 30;
+  };
+  auto o = std::make_shared<Opts>();
+  cmd->add_option("--rig", o->rig, "Rig file (TOML)")->required();
+  cmd->add_option("--left", o->left, "Left camera: image, directory of images or video")->required();
+  cmd->add_option("--right", o->right, "Right camera: image, directory of images or video")->required();
+  cmd->add_flag("--json", o->json, "One JSON object per pair, then a summary object");
+  cmd->add_flag("--filter", o->filter, "Also report the One Euro filtered tip (tip_filtered_mm)");
+  cmd->add_option("--fps", o->fps, "Frame rate for the filter's timestamps")->check(CLI::PositiveNumber);
+  cmd->callback([o] {
+    const service::RigFile rf = service::load_rig_file(o->rig);
+    FrameSource left("--left", o->left), right("--right", o->right);
+    if (left.count() >= 0 && right.count() >= 0 && left.count() != right.count())
+      throw service::InputError("--left " + o->left + " has " + std::to_string(left.count()) + " frames but --right " +
+                                o->right + " has " + std::to_string(right.count()));
+    vision::StereoTracker tracker(rf.rig, rf.tracker);
+    vision::OneEuroFilter3 filter;
+    std::map<std::string, long> counts;
+    std::vector<double> times;
+    long frame = 0;
+    cv::Mat l, r;
+    std::string lname, rname;
+    for (;; ++frame) {
+      const bool has_l = left.next(l, lname), has_r = right.next(r, rname);
+      if (!has_l && !has_r) break;
+      if (has_l != has_r)
+        throw service::InputError("--" + std::string(has_l ? "right" : "left") + " ends at frame " +
+                                  std::to_string(frame) + " but the other camera goes on: mismatched inputs");
+      for (const auto& [m, name] : {std::pair{&l, lname}, std::pair{&r, rname}})
+        if (m->cols != rf.rig.width_px || m->rows != rf.rig.height_px)
+          throw service::InputError(name + ": image is " + std::to_string(m->cols) + "x" + std::to_string(m->rows) +
+                                    " but the rig (" + o->rig + ") has image_px = [" + std::to_string(rf.rig.width_px) +
+                                    ", " + std::to_string(rf.rig.height_px) + "]");
+      const vision::ImageView lv{l.data, l.cols, l.rows, l.step[0], vision::PixelFormat::bgr8};
+      const vision::ImageView rv{r.data, r.cols, r.rows, r.step[0], vision::PixelFormat::bgr8};
+      const vision::StereoResult res = tracker.track(lv, rv);
+      const std::string status = vision::to_string(res.status);
+      ++counts[status];
+      times.push_back(res.track_us);
+      std::optional<vision::Vec3> filtered;
+      if (o->filter) {
+        if (res.tip_mm)
+          filtered = filter.filter(*res.tip_mm, double(frame) / o->fps);
+        else
+          filter.reset();
+      }
+      if (o->json) {
+        nlohmann::ordered_json j = {{"frame", frame},
+                            {"status", status},
+                            {"left", px_json(res.left_px)},
+                            {"right", px_json(res.right_px)},
+                            {"tip_mm", res.tip_mm ? nlohmann::ordered_json::array({res.tip_mm->x, res.tip_mm->y, res.tip_mm->z})
+                                                  : nlohmann::ordered_json(nullptr)},
+                            {"candidates", {{"left", candidates_json(res.left_candidates)},
+                                            {"right", candidates_json(res.right_candidates)}}},
+                            {"epipolar_error_px", res.epipolar_error_px},
+                            {"roi", {res.left_roi, res.right_roi}},
+                            {"track_us", res.track_us}};
+        if (o->filter)
+          j["tip_filtered_mm"] = filtered ? nlohmann::ordered_json::array({filtered->x, filtered->y, filtered->z})
+                                          : nlohmann::ordered_json(nullptr);
+        std::cout << j.dump() << "\n";
+      } else {
+        std::cout << "frame " << frame << ": " << status;
+        if (res.tip_mm) std::cout << "  tip " << res.tip_mm->x << " " << res.tip_mm->y << " " << res.tip_mm->z << " mm";
+        std::cout << "  (" << res.track_us << " us)\n";
+      }
+    }
+    const long ok = counts.count("ok") ? counts["ok"] : 0;
+    if (o->json) {
+      nlohmann::ordered_json s = {{"summary", true},
+                          {"frames", frame},
+                          {"ok", ok},
+                          {"detection_rate", frame > 0 ? double(ok) / double(frame) : 0.0},
+                          {"status_counts", counts},
+                          {"track_us_median", percentile(times, 0.5)},
+                          {"track_us_p90", percentile(times, 0.9)}};
+      std::cout << s.dump() << "\n";
+    } else {
+      std::cout << frame << " pairs, " << ok << " ok, median " << percentile(times, 0.5) << " us per pair\n";
+    }
+  });
+}
+
+}  // namespace lippmann::cli
