@@ -22,10 +22,11 @@ namespace {
 
 const std::string kLippmann = LIPPMANN_BINARY_DIR "/service/lippmann";
 
-// Runs a command; returns its stdout and sets `status` to its exit status.
-std::string run(const std::string& cmd, int& status) {
+// Runs a command; returns its stdout (and stderr when `with_stderr`) and sets
+// `status` to its exit status.
+std::string run(const std::string& cmd, int& status, bool with_stderr = false) {
   std::string out;
-  FILE* p = popen((cmd + " 2>/dev/null").c_str(), "r");
+  FILE* p = popen((cmd + (with_stderr ? " 2>&1" : " 2>/dev/null")).c_str(), "r");
   if (!p) return out;
   char buf[4096];
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
@@ -70,6 +71,16 @@ TEST(RenderCli, GpuBenchPrintsTheCpuKeysAndTheGlRenderer) {
   EXPECT_FALSE(jg["gpu_renderer"].get<std::string>().empty());
   EXPECT_EQ(jg["frames"], 2);
   EXPECT_GT(jg["median_ms"].get<double>(), 0.0);
+}
+
+TEST(RenderCli, WithoutAnEglVendorLibraryGpuFailsWithExitOneAndSaysWhy) {
+  int status = -1;
+  const std::string out =
+      run("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json " + kLippmann +
+              " render --gpu --out /dev/null",
+          status, true);
+  EXPECT_EQ(status, 1) << out;
+  EXPECT_NE(out.find("no EGL implementation"), std::string::npos) << out;
 }
 
 }  // namespace
