@@ -34,6 +34,15 @@ std::string size_label(const libcamera::StreamConfiguration& s) {
 }  // namespace
 
 LibcameraCamera::LibcameraCamera(LibcameraManager& manager, const LibcameraConfig& config) {
+  try {
+    open(manager, config);
+  } catch (...) {
+    teardown();  // a constructor that throws runs no destructor: release what was taken
+    throw;
+  }
+}
+
+void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& config) {
   auto cameras = manager.manager().cameras();
   std::string known;
   for (const auto& c : cameras) {
@@ -103,16 +112,22 @@ LibcameraCamera::LibcameraCamera(LibcameraManager& manager, const LibcameraConfi
     if (camera_->queueRequest(r.get()) != 0) throw DeviceError(id_, "cannot queue a request");
 }
 
-LibcameraCamera::~LibcameraCamera() {
+LibcameraCamera::~LibcameraCamera() { teardown(); }
+
+void LibcameraCamera::teardown() {
   if (started_) camera_->stop();
+  started_ = false;
   if (camera_) {
     camera_->requestCompleted.disconnect(this);
     camera_->disconnected.disconnect(this);
   }
   for (auto& m : mappings_) ::munmap(m.data, m.length);
+  mappings_.clear();
   requests_.clear();
   allocator_.reset();
   if (acquired_) camera_->release();
+  acquired_ = false;
+  camera_.reset();
 }
 
 void LibcameraCamera::notify() {

@@ -71,6 +71,8 @@ class LibcameraCamera final : public CameraSource {
     void* data = nullptr;
     std::size_t length = 0;
   };
+  void open(LibcameraManager& manager, const LibcameraConfig& config);
+  void teardown();
   void on_request_completed(libcamera::Request* request);  // libcamera's thread
   void on_disconnected();                                   // libcamera's thread
   void notify();

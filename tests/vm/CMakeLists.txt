@@ -2,7 +2,12 @@
 # docs/vm-tests.md). The test programs here are run inside the guest by
 # guest-suite.sh, not discovered by ctest on the host.
 add_executable(vm_drivers_test vm_drivers_test.cpp)
-target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers GTest::gtest GTest::gtest_main lippmann_warnings)
+target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers lippmann_vision GTest::gtest GTest::gtest_main
+  lippmann_warnings)
+
+# Renders the synthetic hand frames on the host, before the VM boots.
+add_executable(lippmann_vm_render_hand render_hand_frames.cpp)
+target_link_libraries(lippmann_vm_render_hand PRIVATE lippmann_vision lippmann_warnings)
 
 add_test(NAME vm_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-suite.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(vm_suite PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77

@@ -14,6 +14,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <array>
+#include <functional>
 #include <string>
 
 #include "drivers/mjpeg_decoder.h"
@@ -58,10 +60,17 @@ inline std::vector<std::uint8_t> encode(const std::vector<std::uint8_t>& yuyv, b
 
 }  // namespace writer_detail
 
+/// The YUYV images of frame `index` for the left and the right camera.
+using StereoImages = std::function<std::array<std::vector<std::uint8_t>, 2>(std::uint32_t index)>;
+
+inline std::array<std::vector<std::uint8_t>, 2> disk_pattern(std::uint32_t index) {
+  return {make_yuyv(index, 0), make_yuyv(index, 1)};
+}
+
 /// Writes `frames` frames to each device at `fps`; returns 0 or 1 (and says why
 /// on stderr).
 inline int write_stereo_frames(const std::string& left_dev, const std::string& right_dev, int fps, long frames,
-                               bool mjpeg) {
+                               bool mjpeg, const StereoImages& images = disk_pattern) {
   using namespace writer_detail;
   const char* names[2] = {left_dev.c_str(), right_dev.c_str()};
   const int fds[2] = {open_output(names[0], mjpeg), open_output(names[1], mjpeg)};
@@ -73,8 +82,9 @@ inline int write_stereo_frames(const std::string& left_dev, const std::string& r
     // Both images are ready before either is written: the skew between the
     // two writes is what the pairing sees, as with two synchronised cameras.
     const auto index = static_cast<std::uint32_t>(i);
-    const auto left = encode(make_yuyv(index, 0), mjpeg);
-    const auto right = encode(make_yuyv(index, 1), mjpeg);
+    const auto both = images(index);
+    const auto left = encode(both[0], mjpeg);
+    const auto right = encode(both[1], mjpeg);
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
     for (int side = 0; side < 2; ++side) {
       const auto& img = side == 0 ? left : right;

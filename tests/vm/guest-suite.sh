@@ -40,12 +40,15 @@ if load vivid n_devs=1 node_types=0x1; then
 fi
 # One pair of loopback devices per stereo test: a loopback node keeps the
 # format its first writer set.
-if load v4l2loopback devices=4 exclusive_caps=1,1,1,1 \
-    card_label=lippmann-left,lippmann-right,lippmann-mjpeg-left,lippmann-mjpeg-right; then
+if load v4l2loopback devices=6 exclusive_caps=1,1,1,1,1,1 \
+    card_label=lippmann-left,lippmann-right,lippmann-mjpeg-left,lippmann-mjpeg-right,lippmann-hand-left,lippmann-hand-right; then
   export LIPPMANN_VM_LOOP_LEFT="$(node_named 'lippmann-left')"
   export LIPPMANN_VM_LOOP_RIGHT="$(node_named 'lippmann-right')"
   export LIPPMANN_VM_LOOP_MJPEG_LEFT="$(node_named 'lippmann-mjpeg-left')"
   export LIPPMANN_VM_LOOP_MJPEG_RIGHT="$(node_named 'lippmann-mjpeg-right')"
+  export LIPPMANN_VM_LOOP_HAND_LEFT="$(node_named 'lippmann-hand-left')"
+  export LIPPMANN_VM_LOOP_HAND_RIGHT="$(node_named 'lippmann-hand-right')"
+  [ -f "$results/hand/truth.txt" ] && export LIPPMANN_VM_HAND_FRAMES="$results/hand"
 fi
 
 # --- GPIO: a gpio-sim chip with named lines ------------------------------------

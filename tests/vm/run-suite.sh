@@ -13,9 +13,14 @@ rm -rf "$results"
 mkdir -p "$results"
 printf 'BUILD_DIR=%q\nSOURCE_DIR=%q\n' "$build" "$src" >"$results/env"
 
-for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test service/lippmann; do
+for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test tests/vm/lippmann_vm_render_hand service/lippmann; do
   [ -x "$build/$exe" ] || { echo "run-suite: $build/$exe is not built"; exit 1; }
 done
+
+# The synthetic hand is ray traced here, on the host: under emulation it would
+# take minutes.
+mkdir -p "$results/hand"
+"$build/tests/vm/lippmann_vm_render_hand" "$results/hand" 4 || { echo "run-suite: rendering the hand frames failed"; exit 1; }
 
 start=$(date +%s)
 bash "$here/run-vm.sh" "$here/guest-suite.sh" "$results"

@@ -28,6 +28,18 @@ inline Point ground_truth(std::uint32_t index, int side) {
   return {static_cast<double>(x), static_cast<double>(y)};
 }
 
+/// Writes `index` as a barcode into the top rows of a kWidth x kHeight YUYV
+/// image (grey bars: chroma neutral).
+inline void stamp_index(std::vector<std::uint8_t>& yuyv, std::uint32_t index) {
+  for (int y = 0; y < kBarRows; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      const int bit = x / kBitWidthPx;
+      const std::size_t o = static_cast<std::size_t>((y * kWidth + x) * 2);
+      yuyv[o] = bit < 32 && ((index >> bit) & 1u) ? 235 : 16;
+      yuyv[o + 1] = 128;
+    }
+}
+
 /// A YUYV image (2 bytes a pixel) of frame `index` for `side`. Drawn with
 /// plain loops over the few pixels that differ: under emulation the writer
 /// must keep up with 30 frames a second for two cameras.
@@ -38,11 +50,7 @@ inline std::vector<std::uint8_t> make_yuyv(std::uint32_t index, int side) {
     img[o + 1] = 128;
   }
   auto set = [&](int x, int y, std::uint8_t luma) { img[static_cast<std::size_t>((y * kWidth + x) * 2)] = luma; };
-  for (int y = 0; y < kBarRows; ++y)
-    for (int x = 0; x < kWidth; ++x) {
-      const int bit = x / kBitWidthPx;
-      set(x, y, bit < 32 && ((index >> bit) & 1u) ? 235 : 16);
-    }
+  stamp_index(img, index);
   const Point c = ground_truth(index, side);
   const int cx = static_cast<int>(c.x_px), cy = static_cast<int>(c.y_px);
   for (int dy = -kBlobRadiusPx; dy <= kBlobRadiusPx; ++dy)

@@ -22,6 +22,7 @@
 #include "drivers/stereo_pairer.h"
 #include "drivers/v4l2_camera.h"
 #include "tests/vm/frame_writer.h"
+#include "vision/tracker.h"
 #include "tests/vm/test_pattern.h"
 
 namespace lippmann::drivers {
@@ -231,11 +232,12 @@ TEST(VividHotplug, RemovedMidStreamIsReportedAndReopensWhenBack) {
 
 struct Writer {
   pid_t pid = -1;
-  Writer(const std::string& l, const std::string& r, int fps, int frames, bool mjpeg) {
+  Writer(const std::string& l, const std::string& r, int fps, int frames, bool mjpeg,
+         const vmtest::StereoImages& images) {
     std::fflush(nullptr);
     pid = ::fork();
     if (pid == 0) {
-      ::_exit(vmtest::write_stereo_frames(l, r, fps, frames, mjpeg));
+      ::_exit(vmtest::write_stereo_frames(l, r, fps, frames, mjpeg, images));
     }
   }
   ~Writer() {
@@ -260,13 +262,69 @@ std::unique_ptr<V4l2Camera> open_when_ready(const V4l2Config& c) {
   return nullptr;
 }
 
-void run_stereo(bool mjpeg) {
-  NEED_ENV(left, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_LEFT" : "LIPPMANN_VM_LOOP_LEFT", "a v4l2loopback node (left)");
-  NEED_ENV(right, mjpeg ? "LIPPMANN_VM_LOOP_MJPEG_RIGHT" : "LIPPMANN_VM_LOOP_RIGHT", "a v4l2loopback node (right)");
+// The synthetic hand frames rendered on the host (render_hand_frames.cpp).
+struct HandFrames {
+  std::vector<std::array<std::vector<std::uint8_t>, 2>> images;
+  std::vector<vision::Vec3> truth_mm;
+};
+
+HandFrames load_hand_frames(const std::string& dir) {
+  HandFrames h;
+  std::ifstream truth(dir + "/truth.txt");
+  int k = 0;
+  vision::Vec3 t;
+  while (truth >> k >> t.x >> t.y >> t.z) {
+    std::array<std::vector<std::uint8_t>, 2> both;
+    for (int side = 0; side < 2; ++side) {
+      std::ifstream in(dir + (side == 0 ? "/left_" : "/right_") + std::to_string(k) + ".yuyv", std::ios::binary);
+      auto& img = both[static_cast<std::size_t>(side)];
+      img.resize(static_cast<std::size_t>(vmtest::kWidth * vmtest::kHeight * 2));
+      in.read(reinterpret_cast<char*>(img.data()), static_cast<std::streamsize>(img.size()));
+      EXPECT_TRUE(in.good()) << "short frame file for pose " << k;
+    }
+    h.images.push_back(std::move(both));
+    h.truth_mm.push_back(t);
+  }
+  return h;
+}
+
+enum class Feed { Disk, DiskMjpeg, Hand };
+
+void run_stereo(Feed feed) {
+  const bool mjpeg = feed == Feed::DiskMjpeg;
+  const char* left_var = feed == Feed::Hand ? "LIPPMANN_VM_LOOP_HAND_LEFT"
+                         : mjpeg            ? "LIPPMANN_VM_LOOP_MJPEG_LEFT"
+                                            : "LIPPMANN_VM_LOOP_LEFT";
+  const char* right_var = feed == Feed::Hand ? "LIPPMANN_VM_LOOP_HAND_RIGHT"
+                          : mjpeg            ? "LIPPMANN_VM_LOOP_MJPEG_RIGHT"
+                                             : "LIPPMANN_VM_LOOP_RIGHT";
+  NEED_ENV(left, left_var, "a v4l2loopback node (left)");
+  NEED_ENV(right, right_var, "a v4l2loopback node (right)");
+  HandFrames hand;
+  if (feed == Feed::Hand) {
+    NEED_ENV(dir, "LIPPMANN_VM_HAND_FRAMES", "the synthetic hand frames rendered on the host");
+    hand = load_hand_frames(dir);
+    ASSERT_FALSE(hand.images.empty()) << "no frames in " << dir;
+  }
+  vision::StereoTracker tracker(vision::Rig{}, vision::TrackerConfig{});
+  int tracked = 0;
+  double max_tip_err_mm = 0;
   // MJPEG: encoding and decoding two JPEGs a frame under emulation cannot keep
   // 30 frames a second; the rate is the emulator's, the pairing is the test.
-  const int fps = mjpeg ? 5 : 30, frames = mjpeg ? 30 : 150;
-  Writer writer(left, right, fps, frames, mjpeg);
+  // The hand: tracking a pair takes a good part of a second under emulation.
+  // YUYV: 15 frames a second is what two emulated CPUs shared with the host's
+  // other work sustain for a writer and a reader of two 640x480 streams.
+  const int fps = feed == Feed::Disk ? 15 : feed == Feed::DiskMjpeg ? 5 : 4;
+  const int frames = feed == Feed::Disk ? 90 : feed == Feed::DiskMjpeg ? 30 : 24;
+  vmtest::StereoImages images = vmtest::disk_pattern;
+  if (feed == Feed::Hand) {
+    images = [&hand](std::uint32_t index) {
+      auto both = hand.images[index % hand.images.size()];
+      for (auto& img : both) vmtest::stamp_index(img, index);
+      return both;
+    };
+  }
+  Writer writer(left, right, fps, frames, mjpeg, images);
   ASSERT_GT(writer.pid, 0) << "cannot fork the frame writer";
   V4l2Config lc;
   lc.device = left;
@@ -311,6 +369,22 @@ void run_stereo(bool mjpeg) {
       }
       if (pairs == 1) first_ts = pair->left.timestamp_ns;
       last_ts = pair->left.timestamp_ns;
+      if (feed == Feed::Hand) {
+        auto view = [](const Frame& f) {
+          return vision::ImageView{f.data.data(), f.width, f.height, static_cast<std::size_t>(f.stride_bytes),
+                                   vision::PixelFormat::yuyv};
+        };
+        const vision::StereoResult r = tracker.track(view(pair->left), view(pair->right));
+        const vision::Vec3 truth = hand.truth_mm[li % hand.truth_mm.size()];
+        EXPECT_EQ(r.status, vision::TrackStatus::ok) << "frame " << li << ": " << vision::to_string(r.status);
+        if (r.tip_mm) {
+          const double err = vision::norm(*r.tip_mm - truth);
+          max_tip_err_mm = std::max(max_tip_err_mm, err);
+          EXPECT_LT(err, 8.0) << "frame " << li;  // the tracker's own bound on these frames
+          ++tracked;
+        }
+        continue;
+      }
       for (int side = 0; side < 2; ++side) {
         const Frame& f = side == 0 ? pair->left : pair->right;
         const vmtest::Point got = vmtest::blob_centroid(f), want = vmtest::ground_truth(li, side);
@@ -330,9 +404,18 @@ void run_stereo(bool mjpeg) {
     }
   }
   const auto s = pairer.stats();
-  const std::string tag = mjpeg ? "loopback_mjpeg" : "loopback_yuyv";
+  const std::string tag = feed == Feed::Hand ? "loopback_hand" : mjpeg ? "loopback_mjpeg" : "loopback_yuyv";
   EXPECT_EQ(mismatched_index, 0) << "pairs that joined frames of different instants";
-  EXPECT_GE(pairs, frames * 8 / 10) << "too few pairs";
+  if (feed == Feed::Hand) {
+    // The reader tracks slower than the writer writes under emulation: the
+    // loopback drops what it could not hand out, and that is fine.
+    EXPECT_GE(tracked, frames / 3) << "too few pairs tracked";
+    figure(tag + "_tracked_pairs", tracked, "pairs");
+    figure(tag + "_tip_max_error", max_tip_err_mm, "mm");
+  } else {
+    EXPECT_GE(pairs, frames * 8 / 10) << "too few pairs";
+    EXPECT_GT(checked_blobs, 0);
+  }
   figure(tag + "_pairs", pairs, "pairs");
   figure(tag + "_dropped_left", static_cast<double>(s.dropped_left), "frames");
   figure(tag + "_dropped_right", static_cast<double>(s.dropped_right), "frames");
@@ -340,12 +423,12 @@ void run_stereo(bool mjpeg) {
   figure(tag + "_skew_median", static_cast<double>(s.median_abs_skew_ns) / 1e6, "ms");
   figure(tag + "_skew_p95", static_cast<double>(s.p95_abs_skew_ns) / 1e6, "ms");
   figure(tag + "_skew_max", static_cast<double>(s.max_abs_skew_ns) / 1e6, "ms");
-  figure(tag + "_blob_max_error", max_err_px, "px");
-  EXPECT_GT(checked_blobs, 0);
+  if (feed != Feed::Hand) figure(tag + "_blob_max_error", max_err_px, "px");
 }
 
-TEST(LoopbackStereo, YuyvPairsMatchAndBlobsSitOnTheGroundTruth) { run_stereo(false); }
-TEST(LoopbackStereo, MjpegIsDecodedAndPairs) { run_stereo(true); }
+TEST(LoopbackStereo, YuyvPairsMatchAndBlobsSitOnTheGroundTruth) { run_stereo(Feed::Disk); }
+TEST(LoopbackStereo, MjpegIsDecodedAndPairs) { run_stereo(Feed::DiskMjpeg); }
+TEST(LoopbackStereo, SyntheticHandIsTrackedToTheGroundTruth) { run_stereo(Feed::Hand); }
 
 // --- GPIO buttons on gpio-sim -------------------------------------------------
 

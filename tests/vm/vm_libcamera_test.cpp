@@ -23,8 +23,8 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
     GTEST_SKIP() << "needs a libcamera camera: vimc loaded, /run/udev/data entries, the libcamera-ipa package";
   for (const auto& id : ids) std::printf("camera: %s\n", id.c_str());
   LibcameraConfig c;
-  c.width = 640;
-  c.height = 480;
+  c.width = 0;  // the camera's default size
+  c.height = 0;
   LibcameraCamera cam(manager, c);
   std::printf("configured %s %dx%d\n", to_string(cam.format()), cam.width(), cam.height());
 
@@ -39,8 +39,8 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
     for (CaptureEvent e = cam.next(); e.kind != CaptureEvent::Kind::None; e = cam.next()) {
       ASSERT_EQ(e.kind, CaptureEvent::Kind::Frame) << e.message;
       const Frame& f = e.frame;
-      EXPECT_EQ(f.width, 640);
-      EXPECT_EQ(f.height, 480);
+      EXPECT_EQ(f.width, cam.width());
+      EXPECT_EQ(f.height, cam.height());
       if (frames > 0) {
         EXPECT_GT(f.timestamp_ns, last);
         EXPECT_GT(f.sequence, last_seq);
@@ -63,11 +63,32 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
   EXPECT_EQ(frames, want);
   if (frames > 1) {
     const double fps = (frames - 1) * 1e9 / static_cast<double>(last - first);
-    std::printf("FIGURE libcamera_vimc_640x480_fps = %.3f frames/s\n", fps);
+    const std::string name =
+        "libcamera_vimc_" + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + "_fps";
+    std::printf("FIGURE %s = %.3f frames/s\n", name.c_str(), fps);
     if (const char* dir = std::getenv("LIPPMANN_VM_RESULTS"))
-      std::ofstream(std::string(dir) + "/figures.txt", std::ios::app) << "libcamera_vimc_640x480_fps = " << fps
-                                                                      << " frames/s\n";
+      std::ofstream(std::string(dir) + "/figures.txt", std::ios::app) << name << " = " << fps << " frames/s\n";
   }
+}
+
+TEST(LibcameraVimc, UnsupportedSizeNamesCameraAndFormat) {
+  LibcameraManager manager;
+  if (manager.camera_ids().empty()) GTEST_SKIP() << "needs a libcamera camera (vimc)";
+  LibcameraConfig c;
+  c.width = 641;  // odd widths: no sensor pipeline produces them
+  c.height = 481;
+  try {
+    LibcameraCamera cam(manager, c);
+    FAIL() << "641x481 accepted";
+  } catch (const DeviceError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(manager.camera_ids().front()), std::string::npos) << m;
+    EXPECT_NE(m.find("641x481"), std::string::npos) << m;
+    std::printf("message: %s\n", m.c_str());
+  }
+  // The camera was released on the failed open: it can be opened again.
+  LibcameraCamera again(manager, LibcameraConfig{.camera = "", .width = 0, .height = 0, .buffer_count = 4});
+  EXPECT_GT(again.width(), 0);
 }
 
 TEST(LibcameraVimc, UnknownCameraIsAClearError) {

@@ -1,0 +1,37 @@
+// lippmann_vm_render_hand: renders the synthetic stereo hand (vision/) on the
+// host before the VM boots, since ray tracing it under emulation would take
+// minutes. Writes OUTDIR/left_K.yuyv, right_K.yuyv (640x480 YUYV) and
+// OUTDIR/truth.txt ("K x_mm y_mm z_mm": the exact fingertip of pose K).
+// Usage: lippmann_vm_render_hand OUTDIR POSES
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "vision/synth_hand.h"
+
+int main(int argc, char** argv) {
+  using namespace lippmann::vision;
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: %s OUTDIR POSES\n", argv[0]);
+    return 2;
+  }
+  const std::string dir = argv[1];
+  const int poses = std::atoi(argv[2]);
+  Rig rig;  // the default convergent rig: the guest's tracker uses the same
+  std::ofstream truth(dir + "/truth.txt");
+  for (int k = 0; k < poses; ++k) {
+    HandPose pose;
+    pose.arm = true;
+    pose.tip_mm = {20.0 + 8.0 * k, 450.0 - 5.0 * k, 40.0 + 3.0 * k};  // a short path toward the display
+    const StereoFrame f = render_stereo(rig, pose, {});
+    for (int side = 0; side < 2; ++side) {
+      const YuyvImage y = bgr_to_yuyv(f.image[static_cast<std::size_t>(side)].view());
+      std::ofstream out(dir + (side == 0 ? "/left_" : "/right_") + std::to_string(k) + ".yuyv", std::ios::binary);
+      out.write(reinterpret_cast<const char*>(y.pixels.data()), static_cast<std::streamsize>(y.pixels.size()));
+    }
+    truth << k << " " << f.tip_mm.x << " " << f.tip_mm.y << " " << f.tip_mm.z << "\n";
+  }
+  return truth.good() ? 0 : 1;
+}
