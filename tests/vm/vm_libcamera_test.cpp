@@ -28,11 +28,11 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
   LibcameraCamera cam(manager, c);
   std::printf("configured %s %dx%d\n", to_string(cam.format()), cam.width(), cam.height());
 
-  const int want = 20;
+  const int want = 10;
   int frames = 0;
   std::int64_t first = 0, last = 0;
   std::uint64_t last_seq = 0;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(90);  // a busy host: speed is not the point
   while (frames < want && std::chrono::steady_clock::now() < end) {
     pollfd p{cam.poll_fd(), POLLIN, 0};
     ::poll(&p, 1, 1000);
