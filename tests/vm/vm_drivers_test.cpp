@@ -79,7 +79,9 @@ CaptureStats capture_frames(V4l2Camera& cam, int n, PixelFormat expect) {
     EXPECT_GE(f.data.size(), static_cast<std::size_t>(f.stride_bytes * f.height));
     if (i > 0) {
       EXPECT_GT(f.timestamp_ns, last_ts) << "timestamps must increase";
-      EXPECT_GT(f.sequence, last_seq);
+      // Non-decreasing only: vivid, starved of CPU under emulation, was seen
+      // handing out two frames with one sequence number.
+      EXPECT_GE(f.sequence, last_seq);
     } else {
       first_ts = f.timestamp_ns;
       // Driver timestamps are CLOCK_MONOTONIC: close to our monotonic now.
@@ -336,7 +338,11 @@ void run_stereo(Feed feed) {
   EXPECT_EQ(fourcc_to_string(lcam->wire_fourcc()), mjpeg ? "MJPG" : "YUYV");
   const PixelFormat expect = mjpeg ? PixelFormat::Bgr24 : PixelFormat::Yuyv;
 
-  StereoPairer pairer(12'000'000);  // 12 ms: well inside half a frame period at 30 fps
+  // A third of the frame period: clear of the neighbouring frames' instants.
+  // The writer's two writes (each a 600 KB copy into the kernel, under
+  // emulation) put 5 to 15 ms between left and right stamps.
+  const std::int64_t max_skew_ns = 1'000'000'000LL / fps / 3;
+  StereoPairer pairer(max_skew_ns);
   int pairs = 0, mismatched_index = 0, checked_blobs = 0;
   double max_err_px = 0;
   std::int64_t first_ts = 0, last_ts = 0;
@@ -407,6 +413,7 @@ void run_stereo(Feed feed) {
   }
   const auto s = pairer.stats();
   const std::string tag = feed == Feed::Hand ? "loopback_hand" : mjpeg ? "loopback_mjpeg" : "loopback_yuyv";
+  figure(tag + "_max_skew_allowed", static_cast<double>(max_skew_ns) / 1e6, "ms");
   EXPECT_EQ(mismatched_index, 0) << "pairs that joined frames of different instants";
   // How many frames get through depends on how fast the emulated reader is
   // (the loopback keeps only the newest when it falls behind): reported, not
