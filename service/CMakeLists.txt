@@ -31,3 +31,30 @@ target_sources(lippmann PRIVATE cli/track_cmd.cpp cli/synth_cmd.cpp cli/calibrat
 target_link_libraries(lippmann PRIVATE opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d)
 target_include_directories(lippmann SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# The appliance daemon (issue 5): event loop, state machine, calibration,
+# control socket, systemd integration; the lippmannd program and lippmann ctl.
+add_library(lippmann_daemon STATIC
+  daemon/calibration_procedure.cpp
+  daemon/calibration_store.cpp
+  daemon/camera_pair_source.cpp
+  daemon/config.cpp
+  daemon/control_socket.cpp
+  daemon/daemon.cpp
+  daemon/headless_sink.cpp
+  daemon/latency_stats.cpp
+  daemon/log.cpp
+  daemon/rig_to_display.cpp
+  daemon/scene_library.cpp
+  daemon/sd_notify.cpp
+  daemon/simulated_stereo.cpp
+)
+target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_daemon
+  PUBLIC lippmann_service lippmann_vision lippmann_drivers nlohmann_json::nlohmann_json
+  PRIVATE lippmann_warnings opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_executable(lippmannd lippmannd_main.cpp)
+target_link_libraries(lippmannd PRIVATE lippmann_daemon lippmann_warnings CLI11::CLI11)
+target_sources(lippmann PRIVATE cli/ctl_cmd.cpp)
+target_link_libraries(lippmann PRIVATE lippmann_daemon)
+install(TARGETS lippmannd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})

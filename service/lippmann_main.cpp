@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   lippmann::cli::add_synth(app);
   lippmann::cli::add_calibrate_stereo(app);
   lippmann::cli::add_devices(app);
+  lippmann::cli::add_ctl(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -15,5 +15,6 @@ void add_track(CLI::App& app);
 void add_synth(CLI::App& app);
 void add_calibrate_stereo(CLI::App& app);
 void add_devices(CLI::App& app);
+void add_ctl(CLI::App& app);
 
 }  // namespace lippmann::cli

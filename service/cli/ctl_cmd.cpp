@@ -1,0 +1,63 @@
+// lippmann ctl status|next-scene|recalibrate|screenshot FILE: talks to a
+// running lippmannd over its control socket (docs/daemon.md).
+
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "service/cli/commands.h"
+#include "service/daemon/control_socket.h"
+
+namespace lippmann::cli {
+
+namespace {
+
+std::string default_socket() {
+  if (const char* s = std::getenv("LIPPMANN_CONTROL_SOCKET"); s && *s) return s;
+  return "/run/lippmann/control.sock";
+}
+
+nlohmann::json ask(const std::string& socket, const std::string& request, std::string* payload = nullptr) {
+  const daemon::ControlReply r = daemon::control_request(socket, request);
+  nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(socket + ": not a JSON reply: " + r.json);
+  if (!j.value("ok", false)) throw std::runtime_error(j.value("error", std::string("request refused")));
+  if (payload) *payload = r.payload;
+  return j;
+}
+
+}  // namespace
+
+void add_ctl(CLI::App& app) {
+  auto* cmd = app.add_subcommand("ctl", "Control a running lippmannd (status, next-scene, recalibrate, screenshot)");
+  auto socket = std::make_shared<std::string>(default_socket());
+  cmd->add_option("--socket", *socket, "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
+  cmd->require_subcommand(1);
+
+  cmd->add_subcommand("status", "Print the daemon's status as JSON")->callback([socket] {
+    std::cout << ask(*socket, "status").dump(2) << "\n";
+  });
+  cmd->add_subcommand("next-scene", "Show the next scene (as the button does)")->callback([socket] {
+    std::cout << ask(*socket, "next-scene").value("message", "") << "\n";
+  });
+  cmd->add_subcommand("recalibrate", "Start the guided calibration (as the button does)")->callback([socket] {
+    std::cout << ask(*socket, "recalibrate").value("message", "") << "\n";
+  });
+  auto* shot = cmd->add_subcommand("screenshot", "Write what the panel shows now as PNG");
+  auto file = std::make_shared<std::string>();
+  shot->add_option("FILE", *file, "PNG file to write")->required();
+  shot->callback([socket, file] {
+    std::string png;
+    const nlohmann::json j = ask(*socket, "screenshot", &png);
+    if (png.size() != j.value("png_bytes", std::size_t(0)))
+      throw std::runtime_error(*socket + ": screenshot truncated (" + std::to_string(png.size()) + " bytes)");
+    std::ofstream out(*file, std::ios::binary);
+    out.write(png.data(), std::streamsize(png.size()));
+    if (!out) throw std::runtime_error(*file + ": cannot write");
+    std::cout << "wrote " << *file << " (frame " << j.value("frame", 0) << ")\n";
+  });
+}
+
+}  // namespace lippmann::cli

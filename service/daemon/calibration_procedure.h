@@ -1,0 +1,47 @@
+#pragma once
+// The guided calibration (what the recalibrate button starts): the display
+// shows a marker at each target point in turn; a touch is the fingertip held
+// still (within still_mm of its mean for dwell_s) at the marker; its rig-frame
+// position is paired with the target's display position. After the last
+// target the rigid transform is fitted and checked (rig_to_display.h).
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "service/daemon/config.h"
+#include "service/daemon/rig_to_display.h"
+
+namespace lippmann::daemon {
+
+class CalibrationProcedure {
+ public:
+  enum class Step { running, finished, timed_out };
+
+  CalibrationProcedure(CalibrationConfig config, std::int64_t start_ns);
+
+  std::size_t target_index() const { return index_; }
+  std::size_t target_count() const { return config_.targets_mm.size(); }
+  /// Where the marker is now (display frame).
+  vision::Vec3 target_mm() const { return config_.targets_mm.at(index_); }
+
+  /// One frame's raw (unfiltered) tracked fingertip in the rig frame, or
+  /// nothing when none was tracked.
+  Step feed(std::optional<vision::Vec3> tip_rig_mm, std::int64_t now_ns);
+
+  /// After finished: the fit of the touches (check its status).
+  FitResult fit() const;
+
+  const std::vector<vision::Vec3>& touches_rig_mm() const { return touches_; }
+
+ private:
+  CalibrationConfig config_;
+  std::int64_t start_ns_, target_since_ns_;
+  std::size_t index_ = 0;
+  std::vector<vision::Vec3> dwell_;
+  std::int64_t dwell_start_ns_ = 0;
+  std::vector<vision::Vec3> touches_;
+};
+
+}  // namespace lippmann::daemon

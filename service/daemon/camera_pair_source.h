@@ -1,0 +1,36 @@
+#pragma once
+// Real cameras: two drivers::CameraSource (V4L2 or libcamera) whose frames
+// are paired by capture timestamp (drivers::StereoPairer); poll() hands over
+// the newest pair only.
+
+#include <memory>
+
+#include "drivers/camera_source.h"
+#include "drivers/libcamera_camera.h"
+#include "drivers/stereo_pairer.h"
+#include "service/daemon/config.h"
+#include "service/daemon/stereo_source.h"
+
+namespace lippmann::daemon {
+
+class CameraPairSource final : public StereoSource {
+ public:
+  /// Opens both cameras as configured. Throws drivers::DeviceError naming the
+  /// device when one cannot be opened (the daemon goes degraded and retries).
+  explicit CameraPairSource(const CameraConfig& config);
+  ~CameraPairSource() override;
+
+  std::string describe() const override;
+  std::vector<int> poll_fds() const override;
+  SourceEvent poll() override;
+
+  drivers::PairingStats pairing() const { return pairer_.stats(); }
+
+ private:
+  CameraConfig config_;
+  std::unique_ptr<drivers::LibcameraManager> manager_;  // libcamera only; outlives the cameras
+  std::unique_ptr<drivers::CameraSource> left_, right_;
+  drivers::StereoPairer pairer_;
+};
+
+}  // namespace lippmann::daemon

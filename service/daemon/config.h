@@ -1,0 +1,109 @@
+#pragma once
+// The daemon's configuration: /etc/lippmann/lippmann.toml, then every *.toml
+// of the drop-in directory lippmann.toml.d/ beside it in name order, each
+// overriding the keys it sets. Every value is checked with the file, the key
+// and the value in the error (service::InputError). docs/daemon.md lists the keys.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/display.h"
+#include "service/daemon/rig_to_display.h"
+#include "vision/one_euro.h"
+
+namespace lippmann::daemon {
+
+inline constexpr const char* kDefaultConfigFile = "/etc/lippmann/lippmann.toml";
+
+struct CameraConfig {
+  enum class Kind { simulated, v4l2, libcamera };
+  Kind kind = Kind::simulated;
+  std::string left = "/dev/video0";  ///< device path/stable name (v4l2) or camera id (libcamera)
+  std::string right = "/dev/video2";
+  int width_px = 640, height_px = 480, fps = 30;
+  double max_skew_ms = 20;
+  std::optional<bool> auto_white_balance;  ///< false locks it (skin colour stays put)
+};
+std::string to_string(CameraConfig::Kind k);
+
+struct ButtonsConfig {
+  std::string chip;  ///< empty: no buttons
+  std::string next_scene_line, recalibrate_line;
+  bool active_low = true;
+  double debounce_ms = 30, long_press_ms = 1500;
+};
+
+struct FollowConfig {
+  double idle_hold_s = 2.0;  ///< no hand: the image holds this long, then returns home
+  bool follow_depth = true;  ///< the layer's depth follows the fingertip's z
+  double depth_min_mm = 6, depth_max_mm = 40;  ///< the real-field range the layer may take
+  vision::OneEuroParams filter;
+};
+
+struct CalibrationConfig {
+  /// Marker positions in the display frame (mm); at least 4, not coplanar.
+  std::vector<vision::Vec3> targets_mm{{-30, -20, 12}, {30, -20, 24}, {30, 20, 12},
+                                       {-30, 20, 24}, {0, 0, 30}, {0, 0, 8}};
+  double dwell_s = 0.5;       ///< the fingertip held still this long counts as a touch
+  double still_mm = 3.0;      ///< "still": within this of the dwell's mean
+  double settle_s = 0.3;      ///< ignored after a marker appears (the user reacts)
+  double timeout_s = 60;      ///< the whole procedure
+  FitLimits limits;
+};
+
+struct OutputConfig {
+  enum class Kind { headless };
+  Kind kind = Kind::headless;
+  std::filesystem::path dir;   ///< headless: where frames and status go; empty = memory only
+  int every = 10;              ///< write every k-th presented frame as PNG (0 = none)
+  int threads = 2;             ///< renderer threads
+  double degraded_fps = 5;     ///< presentation rate while no camera delivers
+};
+
+struct SimulationConfig {
+  enum class Path { circle, still };
+  Path path = Path::circle;
+  double radius_mm = 25, period_s = 8;       ///< the circle in the display's x-y plane
+  vision::Vec3 center_mm{0, 0, 18};          ///< display frame
+  double depth_amplitude_mm = 6;             ///< z goes +- this over a period
+  double fps = 30;                           ///< camera rate; 0 = as fast as the loop runs
+  double present_s = 0, absent_s = 0;        ///< hand present/absent cycle (absent_s 0: always there)
+  /// How far the simulated rig is mounted off the default calibration: the
+  /// truth the calibration must recover.
+  vision::Vec3 mount_error_deg{0, 0, 0};
+  vision::Vec3 mount_error_mm{0, 0, 0};
+  double noise_sigma = 2;
+};
+
+struct DaemonConfig {
+  std::vector<std::filesystem::path> files;  ///< what was read, in order
+  CameraConfig cameras;
+  std::filesystem::path rig_file;            ///< empty: the seed's rig (rigs/default.toml)
+  std::optional<render::DisplayParams> display;  ///< replaces each scene's [display] when set
+  std::filesystem::path scenes_dir = "/usr/share/lippmann/scenes";
+  std::string initial_scene;                 ///< a scene's name (its directory); empty: the first
+  ButtonsConfig buttons;
+  FollowConfig follow;
+  CalibrationConfig calibration;
+  OutputConfig output;
+  SimulationConfig simulation;
+  std::filesystem::path state_dir = "/var/lib/lippmann";
+  std::filesystem::path runtime_dir = "/run/lippmann";
+  bool control_test_commands = false;        ///< test-only: enables "test-stall MS"
+  double retry_initial_s = 0.5, retry_max_s = 10;
+};
+
+/// Built-in defaults; STATE_DIRECTORY / RUNTIME_DIRECTORY (set by systemd)
+/// replace the state and runtime directories.
+DaemonConfig default_config();
+
+/// `file` then FILE.d/*.toml. A missing `file` is an error when `required`,
+/// else only the defaults (and drop-ins, if any) apply. Throws InputError.
+DaemonConfig load_config(const std::filesystem::path& file, bool required);
+
+/// Reads one file's keys over `config` (keys left out keep their value).
+void read_config_file(const std::filesystem::path& file, DaemonConfig& config);
+
+}  // namespace lippmann::daemon

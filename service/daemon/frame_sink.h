@@ -1,0 +1,24 @@
+#pragma once
+// Where presented frames go: the panel (a KMS output, to come with the DRM
+// driver) or, headless, memory plus PNG files. The seam between "what is
+// drawn" and "where pixels go", after kmscube.
+
+#include <cstdint>
+#include <string>
+
+#include "render/image.h"
+
+namespace lippmann::daemon {
+
+class FrameSink {
+ public:
+  virtual ~FrameSink() = default;
+  virtual std::string describe() const = 0;
+  /// Shows `frame` (panel-sized RGBA). Throws std::runtime_error when the
+  /// output is gone (the daemon goes degraded and retries).
+  virtual void present(const render::ImageRGBA8& frame, std::uint64_t frame_index) = 0;
+  /// What the panel shows now (for screenshots).
+  virtual const render::ImageRGBA8& shown() const = 0;
+};
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,85 @@
+#include "service/daemon/headless_sink.h"
+
+#include <cstdio>
+
+#include "service/daemon/log.h"
+#include "service/image_io.h"
+
+namespace lippmann::daemon {
+
+HeadlessSink::HeadlessSink(std::filesystem::path dir, int every) : dir_(std::move(dir)), every_(every) {
+  if (!dir_.empty() && every_ > 0) {
+    std::filesystem::create_directories(frames_dir());
+    writer_ = std::thread([this] { writer_loop(); });
+  }
+}
+
+HeadlessSink::~HeadlessSink() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_all();
+  if (writer_.joinable()) writer_.join();
+}
+
+std::string HeadlessSink::describe() const {
+  if (dir_.empty() || every_ <= 0) return "headless (memory)";
+  return "headless (every " + std::to_string(every_) + ". frame to " + frames_dir().string() + ")";
+}
+
+void HeadlessSink::present(const render::ImageRGBA8& frame, std::uint64_t frame_index) {
+  shown_.width = frame.width;
+  shown_.height = frame.height;
+  shown_.pixels.assign(frame.pixels.begin(), frame.pixels.end());
+  if (!writer_.joinable() || frame_index % std::uint64_t(every_) != 0) return;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (busy_ || pending_) {
+    ++skipped_;
+    return;
+  }
+  pending_.emplace(shown_, frame_index);
+  wake_.notify_one();
+}
+
+void HeadlessSink::flush() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  idle_.wait(lock, [&] { return !pending_ && !busy_; });
+}
+
+std::uint64_t HeadlessSink::written() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return written_;
+}
+
+std::uint64_t HeadlessSink::skipped() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return skipped_;
+}
+
+void HeadlessSink::writer_loop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [&] { return stop_ || pending_; });
+    if (!pending_) return;  // stopping with nothing left
+    auto job = std::move(*pending_);
+    pending_.reset();
+    busy_ = true;
+    lock.unlock();
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(job.second));
+    bool ok = true;
+    try {
+      service::save_image(frames_dir() / name, job.first);
+    } catch (const std::exception& e) {
+      ok = false;
+      log_warning(std::string("headless output: ") + e.what());
+    }
+    lock.lock();
+    busy_ = false;
+    if (ok) ++written_;
+    idle_.notify_all();
+  }
+}
+
+}  // namespace lippmann::daemon

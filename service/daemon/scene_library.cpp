@@ -1,0 +1,75 @@
+#include "service/daemon/scene_library.h"
+
+#include <algorithm>
+
+#include "service/daemon/log.h"
+#include "service/errors.h"
+#include "service/scene_art.h"
+
+namespace lippmann::daemon {
+
+namespace fs = std::filesystem;
+
+SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display)
+    : display_(std::move(display)) {
+  std::error_code ec;
+  if (fs::is_directory(dir, ec)) {
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.is_directory() && fs::exists(e.path() / "scene.toml"))
+        entries_.push_back({e.path().filename().string(), e.path() / "scene.toml"});
+      else if (e.is_regular_file() && e.path().extension() == ".toml")
+        entries_.push_back({e.path().stem().string(), e.path()});
+    }
+    std::sort(entries_.begin(), entries_.end(), [](const SceneEntry& a, const SceneEntry& b) { return a.name < b.name; });
+    // The seed's scene first, when it is there: it is what the appliance shows at start.
+    auto def = std::find_if(entries_.begin(), entries_.end(), [](const SceneEntry& e) { return e.name == "default"; });
+    if (def != entries_.end()) std::rotate(entries_.begin(), def, def + 1);
+  }
+  if (entries_.empty()) {
+    log_warning(dir.string() + ": no scenes there; showing the built-in default scene");
+    entries_.push_back({"default (built-in)", {}});
+  }
+}
+
+service::LoadedScene SceneLibrary::load(std::size_t index) const {
+  const SceneEntry& e = entries_.at(index);
+  if (e.file.empty()) {
+    render::Scene s = service::default_scene();
+    if (display_) s.display = *display_;
+    return service::finish_scene(std::move(s), "built-in default scene");
+  }
+  service::LoadedScene loaded = service::load_scene(e.file);
+  if (display_) {
+    loaded.scene.display = *display_;
+    return service::finish_scene(std::move(loaded.scene), e.file);
+  }
+  return loaded;
+}
+
+service::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index,
+                                             std::vector<std::string>* errors) const {
+  for (std::size_t k = 0; k < entries_.size(); ++k) {
+    const std::size_t i = (start + k) % entries_.size();
+    try {
+      service::LoadedScene s = load(i);
+      for (const std::string& w : s.warnings) log_warning("scene " + entries_[i].name + ": " + w);
+      index = i;
+      return s;
+    } catch (const std::exception& e) {
+      const std::string msg = "scene " + entries_[i].name + " skipped: " + e.what();
+      log_error(msg);
+      if (errors) errors->push_back(msg);
+    }
+  }
+  log_error("no scene could be loaded; showing the built-in default scene");
+  index = 0;
+  return service::finish_scene(service::default_scene(), "built-in default scene");
+}
+
+std::optional<std::size_t> SceneLibrary::find(const std::string& name) const {
+  for (std::size_t i = 0; i < entries_.size(); ++i)
+    if (entries_[i].name == name) return i;
+  return std::nullopt;
+}
+
+}  // namespace lippmann::daemon

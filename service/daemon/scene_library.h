@@ -1,0 +1,45 @@
+#pragma once
+// The scenes the appliance cycles through: every DIR/NAME/scene.toml and
+// DIR/NAME.toml, in name order. A scene that fails to load is skipped with a
+// logged error; when none loads (or the directory is missing or empty) the
+// built-in default scene is shown, so the display never goes dark.
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/display.h"
+#include "service/scene_file.h"
+
+namespace lippmann::daemon {
+
+struct SceneEntry {
+  std::string name;             ///< the directory (or file stem)
+  std::filesystem::path file;   ///< empty: the built-in default
+};
+
+class SceneLibrary {
+ public:
+  /// Lists the directory. `display`, when set, replaces each scene's display
+  /// (the appliance's panel is what it is, whatever the scene file says).
+  SceneLibrary(const std::filesystem::path& dir, std::optional<render::DisplayParams> display);
+
+  const std::vector<SceneEntry>& entries() const { return entries_; }
+
+  /// Loads the entry at `index` (throws InputError when it is broken).
+  service::LoadedScene load(std::size_t index) const;
+
+  /// Loads the first loadable entry from `start` on, wrapping around and
+  /// skipping (and logging) broken ones; sets `index` to the one loaded.
+  /// Falls back to the built-in default when none loads.
+  service::LoadedScene load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors = nullptr) const;
+
+  std::optional<std::size_t> find(const std::string& name) const;
+
+ private:
+  std::optional<render::DisplayParams> display_;
+  std::vector<SceneEntry> entries_;
+};
+
+}  // namespace lippmann::daemon

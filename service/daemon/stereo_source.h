@@ -1,0 +1,46 @@
+#pragma once
+// Where the daemon's stereo pairs come from: real cameras (two drivers::CameraSource
+// paired by timestamp) or the simulated rig. Like a driver, a source exposes
+// pollable fds and a non-blocking poll() that drains what is ready and hands
+// over only the newest pair: stale frames are dropped, not queued as latency.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "drivers/stereo_pairer.h"
+#include "vision/geometry.h"
+#include "vision/image.h"
+
+namespace lippmann::daemon {
+
+struct SourceEvent {
+  enum class Kind {
+    none,  ///< nothing new
+    pair,  ///< `pair` holds the newest stereo pair
+    lost,  ///< a camera went away: `message` says which; destroy the source, retry later
+  };
+  Kind kind = Kind::none;
+  drivers::StereoPair pair;
+  std::uint64_t superseded = 0;  ///< older pairs dropped in favour of this one
+  /// Simulated sources only: the fingertip's true position in the display frame.
+  std::optional<vision::Vec3> truth_display_mm;
+  std::string message;
+};
+
+class StereoSource {
+ public:
+  virtual ~StereoSource() = default;
+  /// For logs and status ("simulated", "v4l2 /dev/video0 + /dev/video2").
+  virtual std::string describe() const = 0;
+  /// Readable when poll() may have something; owned by the source.
+  virtual std::vector<int> poll_fds() const = 0;
+  /// Never blocks.
+  virtual SourceEvent poll() = 0;
+};
+
+/// A view on a frame's pixels for the tracker.
+vision::ImageView frame_view(const drivers::Frame& frame);
+
+}  // namespace lippmann::daemon
