@@ -294,7 +294,10 @@ ViewResult FingertipFinder::find(const ImageView& image, const SkinParams& skin,
     const PixelRect roi{cx - params.roi_half_px, cy - params.roi_half_px, cx + params.roi_half_px + 1,
                         cy + params.roi_half_px + 1};
     ViewResult r = find_in(image, roi, skin, params);
-    if (r.status == ViewStatus::found) {
+    // The window also cuts the hand, so its pointing extremity can be another
+    // finger; a tip that jumped more than half the window from the last one is
+    // not trusted and the full frame decides.
+    if (r.status == ViewStatus::found && norm(r.tip - *hint) <= 0.5 * params.roi_half_px) {
       r.used_roi = true;
       return r;
     }

@@ -55,7 +55,8 @@ struct ViewResult {
 class FingertipFinder {
  public:
   /// Finds the tip in image. With params.use_roi and a hint, the window around
-  /// the hint is searched first and the full frame only when that finds nothing.
+  /// the hint is searched first and the full frame only when that finds no tip
+  /// within roi_half_px / 2 of the hint.
   ViewResult find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
                   std::optional<Vec2> hint = std::nullopt);
 

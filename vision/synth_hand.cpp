@@ -18,6 +18,7 @@ struct Object {
   Vec3 bound_centre;
   double bound_radius;
   std::array<double, 3> rgb;  // 0..255
+  PixelRect screen{};         // where it can appear in the camera being rendered
 };
 
 struct WallRect {
@@ -78,10 +79,11 @@ Vec3 capsule_normal(Vec3 p, const Capsule& c) {
   return normalized(p - (c.a_mm + h * ba));
 }
 
-std::array<double, 3> trace(const Scene& s, Vec3 ro, Vec3 rd) {
+std::array<double, 3> trace(const Scene& s, Vec3 ro, Vec3 rd, int px, int py) {
   Hit best;
   for (std::size_t i = 0; i < s.objects.size(); ++i) {
     const Object& o = s.objects[i];
+    if (px < o.screen.x0 || px >= o.screen.x1 || py < o.screen.y0 || py >= o.screen.y1) continue;
     // Cheap rejection with the bounding sphere before the capsule test.
     const Vec3 oc = o.bound_centre - ro;
     const double along = dot(oc, rd);
@@ -295,32 +297,46 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     const CameraPose cam = camera_pose(rig, c);
     out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
     const PixelRect fg = foreground_rect(cam, scene.objects, w, h);
+    for (Object& o : scene.objects) o.screen = foreground_rect(cam, {o}, w, h);
     BgrImage& img = out.image[std::size_t(c)];
     img = BgrImage(w, h);
+    // Without distortion a pixel's ray direction is affine in (col, row).
+    const Mat3 cam_to_rig = transpose(cam.world_to_camera);
+    const CameraIntrinsics& k = cam.intrinsics;
+    const Vec3 dir_col = (1.0 / k.fx_px) * Vec3{cam_to_rig(0, 0), cam_to_rig(1, 0), cam_to_rig(2, 0)};
+    const Vec3 dir_row = (1.0 / k.fy_px) * Vec3{cam_to_rig(0, 1), cam_to_rig(1, 1), cam_to_rig(2, 1)};
+    const Vec3 dir_0 = Vec3{cam_to_rig(0, 2), cam_to_rig(1, 2), cam_to_rig(2, 2)} - k.cx_px * dir_col - k.cy_px * dir_row;
     render::run_parallel(pf, h, [&](int row_begin, int row_end) {
       for (int y = row_begin; y < row_end; ++y)
         for (int x = 0; x < w; ++x) {
-          const bool fine = x >= fg.x0 && x < fg.x1 && y >= fg.y0 && y < fg.y1;
+          // Several rays only where some object can be (its screen rectangle).
+          bool fine = false;
+          if (x >= fg.x0 && x < fg.x1 && y >= fg.y0 && y < fg.y1)
+            for (const Object& o : scene.objects)
+              fine = fine || (x >= o.screen.x0 && x < o.screen.x1 && y >= o.screen.y0 && y < o.screen.y1);
           const int n = fine ? ss : 1;
           double acc[3] = {0, 0, 0};
           for (int j = 0; j < n; ++j)
             for (int i = 0; i < n; ++i) {
               const Vec2 px{x + (i + 0.5) / n - 0.5, y + (j + 0.5) / n - 0.5};
-              const auto ray = pixel_ray(cam, px);
               std::array<double, 3> rgb = scene.wall_rgb;
-              if (ray) rgb = trace(scene, ray->origin_mm, normalized(ray->direction));
-              for (int k = 0; k < 3; ++k) acc[k] += rgb[std::size_t(k)];
+              if (!distorted) {
+                rgb = trace(scene, cam.center_mm, normalized(dir_0 + px.x * dir_col + px.y * dir_row), x, y);
+              } else if (const auto ray = pixel_ray(cam, px)) {
+                rgb = trace(scene, ray->origin_mm, normalized(ray->direction), x, y);
+              }
+              for (int c3 = 0; c3 < 3; ++c3) acc[c3] += rgb[std::size_t(c3)];
             }
           std::uint8_t* p = img.at(x, y);
-          for (int k = 0; k < 3; ++k)  // BGR order
-            p[2 - k] = std::uint8_t(std::clamp(std::lround(acc[k] / (n * n)), 0L, 255L));
+          for (int c3 = 0; c3 < 3; ++c3)  // BGR order
+            p[2 - c3] = std::uint8_t(std::clamp(int(acc[c3] / (n * n) + 0.5), 0, 255));
         }
     });
     if (fx.motion_blur_px > 0) motion_blur(img, fx.motion_blur_px, fx.motion_dir);
     if (fx.noise_sigma > 0) {
       std::mt19937 rng(fx.noise_seed * 2654435761u + std::uint32_t(c) * 40503u + 17u);
       std::normal_distribution<double> noise(0.0, fx.noise_sigma);
-      for (std::uint8_t& v : img.pixels) v = std::uint8_t(std::clamp(std::lround(v + noise(rng)), 0L, 255L));
+      for (std::uint8_t& v : img.pixels) v = std::uint8_t(std::clamp(int(v + noise(rng) + 256.5) - 256, 0, 255));
     }
   }
   return out;
