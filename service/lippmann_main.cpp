@@ -22,6 +22,10 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty()) {
+      std::cerr << "lippmann: unknown command '" << argv[1] << "'; run with --help for the list\n";
+      return 2;
+    }
     const int code = app.exit(e);  // prints help (code 0) or the usage error
     return code == 0 ? 0 : 2;
   } catch (const lippmann::service::InputError& e) {

@@ -1,0 +1,135 @@
+// The lippmann program end to end: exit statuses, JSON outputs, files written.
+
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "service/image_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string out, err;
+};
+
+Result run(const std::string& args) {
+  const fs::path err = fs::temp_directory_path() / ("lippmann_cli_err_" + std::to_string(::getpid()));
+  const std::string cmd = std::string(LIPPMANN_BIN) + " " + args + " 2>" + err.string();
+  Result r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf;
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  if (FILE* e = std::fopen(err.c_str(), "r")) {
+    while ((n = std::fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
+    std::fclose(e);
+  }
+  fs::remove(err);
+  return r;
+}
+
+const std::string kScenes = std::string(LIPPMANN_SOURCE_DIR) + "/scenes";
+
+TEST(Cli, OpticsJsonHasTheDocumentedKeys) {
+  const Result r = run("optics --json --scene " + kScenes + "/default/scene.toml");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_NEAR(j["viewing_angle_deg"].get<double>(), 20.41, 0.01);
+  EXPECT_NEAR(j["pixels_per_lens"].get<double>(), 6.803, 0.001);
+  EXPECT_EQ(j["mode"], "DPII");
+  EXPECT_EQ(j["layers"].size(), 2u);
+  EXPECT_TRUE(j["warnings"].empty());
+}
+
+TEST(Cli, OpticsWarnsAboutALayerOutsideTheSharpRange) {
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_cli_far_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(kScenes + "/default/boat.png", dir / "boat.png", fs::copy_options::overwrite_existing);
+  std::ofstream(dir / "s.toml") << "[[layer]]\nname=\"far\"\nimage=\"boat.png\"\ndepth_mm=60.0\nsize_mm=[20.0]\n";
+  const Result r = run("optics --json --scene " + (dir / "s.toml").string());
+  fs::remove_all(dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["warnings"].size(), 1u);
+  EXPECT_FALSE(j["layers"][0]["sharp"].get<bool>());
+  EXPECT_NE(r.err.find("'far'"), std::string::npos);
+}
+
+TEST(Cli, RenderEveryShippedSceneAndReconstruct) {
+  const fs::path out = fs::temp_directory_path() / ("lippmann_cli_out_" + std::to_string(::getpid()));
+  for (const char* scene : {"default", "fields", "tunnel", "text"}) {
+    const std::string s = kScenes + "/" + scene + "/scene.toml";
+    const fs::path eia = out / (std::string(scene) + ".png");
+    Result r = run("render --scene " + s + " --out " + eia.string() + " --threads 2");
+    ASSERT_EQ(r.status, 0) << scene << ": " << r.err;
+    EXPECT_TRUE(r.err.empty()) << r.err;  // shipped scenes load without warnings
+    const auto img = lippmann::service::load_image(eia);
+    EXPECT_EQ(img.width, 1024);
+    EXPECT_EQ(img.height, 768);
+    r = run("reconstruct --in " + eia.string() + " --scene " + s + " --view-deg 5,-3 --out " +
+            (out / "view.png").string());
+    EXPECT_EQ(r.status, 0) << r.err;
+    r = run("reconstruct --in " + eia.string() + " --scene " + s + " --depth 8 --out " +
+            (out / "plane.png").string());
+    EXPECT_EQ(r.status, 0) << r.err;
+  }
+  const Result scan = run("reconstruct --in " + (out / "default.png").string() + " --scan 17,19,1");
+  EXPECT_EQ(scan.status, 0) << scan.err;
+  EXPECT_NE(scan.out.find("\"disagreement\""), std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST(Cli, MoveAndBenchPrintOneJsonLine) {
+  const Result r = run("render --move boat=3,-2,15 --supersample 2 --threads 1 --bench 3");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["frames"], 3);
+  EXPECT_EQ(j["threads"], 1);
+  EXPECT_EQ(j["supersample"], 2);
+  EXPECT_GT(j["median_ms"].get<double>(), 0.0);
+  EXPECT_TRUE(j.contains("move_median_ms"));
+}
+
+TEST(Cli, BadInputExitsTwoWithAMessage) {
+  struct Case {
+    std::string args, expect;
+  };
+  const std::vector<Case> cases = {
+      {"render --scene /nonexistent/scene.toml --out /tmp/x.png", "/nonexistent/scene.toml"},
+      {"render --move ship=1,2,3 --out /tmp/x.png", "no layer 'ship'"},
+      {"render --move boat=1,nan,3 --out /tmp/x.png", "three finite numbers"},
+      {"render --supersample 0 --out /tmp/x.png", "supersample"},
+      {"render", "--out"},
+      {"frobnicate", "frobnicate"},
+      {"reconstruct --in /nonexistent.png --depth 3 --out /tmp/x.png", "/nonexistent.png"},
+      {"reconstruct --in " + kScenes + "/default/boat.png --depth 3 --out /tmp/x.png", "display panel is 1024x768"},
+  };
+  for (const Case& c : cases) {
+    const Result r = run(c.args);
+    EXPECT_EQ(r.status, 2) << c.args << "\n" << r.err;
+    EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.args << "\n" << r.err;
+  }
+}
+
+TEST(Cli, RuntimeFailureExitsOne) {
+  // An output path that cannot be written is not bad input but a failure.
+  const Result r = run("render --out /proc/lippmann_cannot_write.png");
+  EXPECT_EQ(r.status, 1) << r.err;
+}
+
+TEST(Cli, HelpExitsZero) {
+  EXPECT_EQ(run("--help").status, 0);
+  EXPECT_EQ(run("render --help").status, 0);
+}
+
+}  // namespace
