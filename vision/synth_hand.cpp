@@ -259,9 +259,14 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(layout); };
   for (int i = 0; i < fx.clutter_rects; ++i) {
     std::array<double, 3> rgb;
+    // Clutter is not skin as the camera sees it (after the light's gain), with
+    // a margin: skin-coloured things are the distractors' job.
     do {
       rgb = {uni(0, 255), uni(0, 255), uni(0, 255)};
-    } while (is_skin_rgb(rgb, 12));
+    } while (is_skin_rgb({std::min(255.0, rgb[0] * scene.gain[0]), std::min(255.0, rgb[1] * scene.gain[1]),
+                          std::min(255.0, rgb[2] * scene.gain[2])},
+                         12) ||
+             is_skin_rgb(rgb, 12));
     const double cx = uni(-1400, 1500), cz = uni(-1100, 1100), w = uni(60, 500), h = uni(60, 500);
     scene.rects.push_back({cx - w / 2, cx + w / 2, cz - h / 2, cz + h / 2, rgb});
   }

@@ -13,3 +13,12 @@ target_link_libraries(render_bench PRIVATE lippmann_service benchmark::benchmark
 add_test(NAME render_bench_smoke COMMAND render_bench --benchmark_min_time=0.01
   --benchmark_filter=FullFrame|Move|Effects)
 set_tests_properties(render_bench_smoke PROPERTIES LABELS bench)
+
+# Fingertip tracking (issue 3): our pipeline and its options against the plain OpenCV pipeline.
+add_executable(vision_bench vision_bench.cpp)
+target_link_libraries(vision_bench PRIVATE lippmann_vision opencv_core opencv_imgproc benchmark::benchmark
+  lippmann_warnings)
+target_include_directories(vision_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_test(NAME vision_bench_smoke COMMAND vision_bench --benchmark_min_time=0.01
+  --benchmark_filter=OpenCvBaseline|FullFrame$|Roi$)
+set_tests_properties(vision_bench_smoke PROPERTIES LABELS bench)

@@ -1,0 +1,231 @@
+// Fingertip tracking speed: microseconds per 640 x 480 stereo pair on one core
+// (OpenCV limited to one thread), our pipeline in its options against the
+// straightforward OpenCV pipeline (cvtColor YCrCb, inRange, medianBlur,
+// findContours, moments, farthest point) on the same frames in the same run.
+// Each benchmark also reports its accuracy on those frames (counters err2d_*,
+// err3d_*, detect), and the end of the run prints the speed ratios.
+//
+//   build/tests/bench/vision_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "vision/synth_sets.h"
+#include "vision/tracker.h"
+
+using namespace lippmann::vision;
+
+namespace {
+
+struct Frames {
+  Rig rig;
+  std::vector<StereoFrame> frames;
+};
+
+// A moving hand with an arm over clutter, distractors, noise and varied skin:
+// the hard set's effects on a sweep, so that consecutive frames suit the ROI.
+const Frames& frames() {
+  static const Frames f = [] {
+    Frames out;
+    auto seq = synth_sequence(out.rig, SynthSet::hard, SynthPath::sweep, 24, 5);
+    for (const SynthSample& s : seq) out.frames.push_back(render_stereo(out.rig, s.pose, s.effects));
+    return out;
+  }();
+  return f;
+}
+
+double pct(std::vector<double> v, double q) {
+  if (v.empty()) return -1;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+}
+
+struct Accuracy {
+  std::vector<double> e2, e3;
+  int ok = 0, n = 0;
+  void add(const Frames& f, std::size_t i, const std::optional<Vec2>& l, const std::optional<Vec2>& r,
+           const std::optional<Vec3>& tip) {
+    ++n;
+    if (!l || !r || !tip) return;
+    ++ok;
+    e2.push_back(norm(*l - *f.frames[i].tip_px[0]));
+    e2.push_back(norm(*r - *f.frames[i].tip_px[1]));
+    e3.push_back(norm(*tip - f.frames[i].tip_mm));
+  }
+  void report(benchmark::State& state) const {
+    state.counters["detect"] = n ? double(ok) / n : 0;
+    state.counters["err2d_med_px"] = pct(e2, 0.5);
+    state.counters["err2d_p90_px"] = pct(e2, 0.9);
+    state.counters["err3d_med_mm"] = pct(e3, 0.5);
+    state.counters["err3d_p90_mm"] = pct(e3, 0.9);
+  }
+};
+
+ImageView view(const BgrImage& i) { return i.view(); }
+
+void run_ours(benchmark::State& state, TrackerConfig cfg) {
+  cv::setNumThreads(1);
+  const Frames& f = frames();
+  {
+    StereoTracker t(f.rig, cfg);
+    Accuracy acc;
+    for (std::size_t i = 0; i < f.frames.size(); ++i) {
+      const StereoResult r = t.track(view(f.frames[i].image[0]), view(f.frames[i].image[1]));
+      acc.add(f, i, r.left_px, r.right_px, r.tip_mm);
+    }
+    acc.report(state);
+  }
+  StereoTracker t(f.rig, cfg);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == f.frames.size()) {
+      i = 0;
+      t.reset();  // the sequence restarts: the ROI must not jump back
+    }
+    benchmark::DoNotOptimize(t.track(view(f.frames[i].image[0]), view(f.frames[i].image[1])));
+    ++i;
+  }
+}
+
+TrackerConfig full_frame() {
+  TrackerConfig c;
+  c.tip.use_roi = false;
+  return c;
+}
+
+// The straightforward OpenCV pipeline on one image: the largest skin contour's
+// point farthest from its centroid.
+std::optional<Vec2> opencv_tip(const BgrImage& img, cv::Mat& ycrcb, cv::Mat& mask, cv::Mat& filtered) {
+  const cv::Mat bgr(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.pixels.data()));
+  cv::cvtColor(bgr, ycrcb, cv::COLOR_BGR2YCrCb);
+  cv::inRange(ycrcb, cv::Scalar(0, 133, 77), cv::Scalar(255, 173, 127), mask);
+  cv::medianBlur(mask, filtered, 5);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(filtered, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  int best = -1;
+  double best_area = 300;
+  for (std::size_t i = 0; i < contours.size(); ++i) {
+    const double a = cv::contourArea(contours[i]);
+    if (a > best_area) {
+      best_area = a;
+      best = int(i);
+    }
+  }
+  if (best < 0) return std::nullopt;
+  const cv::Moments m = cv::moments(contours[std::size_t(best)]);
+  if (m.m00 <= 0) return std::nullopt;
+  const Vec2 c{m.m10 / m.m00, m.m01 / m.m00};
+  double far = -1;
+  Vec2 tip;
+  for (const cv::Point& p : contours[std::size_t(best)]) {
+    const double d = norm(Vec2{double(p.x), double(p.y)} - c);
+    if (d > far) {
+      far = d;
+      tip = {double(p.x), double(p.y)};
+    }
+  }
+  return tip;
+}
+
+}  // namespace
+
+static void BM_OpenCvBaseline(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frames& f = frames();
+  cv::Mat y, m, fm;
+  Accuracy acc;
+  for (std::size_t i = 0; i < f.frames.size(); ++i) {
+    const auto l = opencv_tip(f.frames[i].image[0], y, m, fm), r = opencv_tip(f.frames[i].image[1], y, m, fm);
+    std::optional<Vec3> tip;
+    if (l && r) tip = triangulate(f.rig, *l, *r).point_mm;
+    acc.add(f, i, l, r, tip);
+  }
+  acc.report(state);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == f.frames.size()) i = 0;
+    const auto l = opencv_tip(f.frames[i].image[0], y, m, fm), r = opencv_tip(f.frames[i].image[1], y, m, fm);
+    if (l && r) benchmark::DoNotOptimize(triangulate(f.rig, *l, *r));
+    ++i;
+  }
+}
+BENCHMARK(BM_OpenCvBaseline)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrame(benchmark::State& state) { run_ours(state, full_frame()); }
+BENCHMARK(BM_FullFrame)->Unit(benchmark::kMicrosecond);
+
+static void BM_Roi(benchmark::State& state) { run_ours(state, TrackerConfig{}); }
+BENCHMARK(BM_Roi)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrameHalfRes(benchmark::State& state) {
+  TrackerConfig c = full_frame();
+  c.tip.half_resolution = true;
+  run_ours(state, c);
+}
+BENCHMARK(BM_FullFrameHalfRes)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrameNoSubpixel(benchmark::State& state) {
+  TrackerConfig c = full_frame();
+  c.tip.subpixel = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_FullFrameNoSubpixel)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrameMedian(benchmark::State& state) {
+  TrackerConfig c = full_frame();
+  c.skin.median_px = int(state.range(0));
+  run_ours(state, c);
+}
+BENCHMARK(BM_FullFrameMedian)->Arg(1)->Arg(3)->Arg(7)->Unit(benchmark::kMicrosecond);
+
+static void BM_RoiHalfRes(benchmark::State& state) {
+  TrackerConfig c;
+  c.tip.half_resolution = true;
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiHalfRes)->Unit(benchmark::kMicrosecond);
+
+// Prints, after the usual table, each benchmark's time as a ratio against the
+// OpenCV baseline of the same run (medians when repetitions are asked for).
+class RatioReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    ConsoleReporter::ReportRuns(runs);
+    for (const Run& r : runs) {
+      if (r.run_type == Run::RT_Aggregate && r.aggregate_name != "median") continue;
+      std::string name = r.benchmark_name();
+      const auto cut = name.find("_median");
+      if (cut != std::string::npos) name = name.substr(0, cut);
+      time_us_[name] = r.GetAdjustedRealTime();
+      const auto e2 = r.counters.find("err2d_med_px");
+      if (e2 != r.counters.end()) err2_[name] = e2->second.value;
+    }
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const auto base = time_us_.find("BM_OpenCvBaseline");
+    if (base == time_us_.end()) return;
+    std::printf("\nspeed against BM_OpenCvBaseline (%.0f us per pair, 2D median error %.2f px):\n", base->second,
+                err2_["BM_OpenCvBaseline"]);
+    for (const auto& [name, t] : time_us_)
+      std::printf("  %-32s %8.0f us per pair  %6.1fx faster  2D median %.2f px\n", name.c_str(), t, base->second / t,
+                  err2_[name]);
+  }
+
+ private:
+  std::map<std::string, double> time_us_, err2_;
+};
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  RatioReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}
