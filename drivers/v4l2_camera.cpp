@@ -4,6 +4,7 @@
 #include <sys/mman.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 
@@ -242,9 +243,13 @@ CaptureEvent V4l2Camera::next() {
   struct Requeue {  // the buffer goes back to the driver whatever happens below
     V4l2Camera* self;
     v4l2_buffer* b;
-    ~Requeue() {
+    bool done = false;
+    void now() {
+      if (done) return;
+      done = true;
       if (xioctl(self->fd_.get(), VIDIOC_QBUF, b) != 0 && (errno == ENODEV || errno == EIO)) self->dead_ = true;
     }
+    ~Requeue() { now(); }
   } requeue{this, &b};
 
   if (b.index >= buffers_.size()) return lost("driver returned buffer index " + std::to_string(b.index), EIO);
@@ -260,9 +265,14 @@ CaptureEvent V4l2Camera::next() {
   f.width = width_;
   f.height = height_;
   if (fourcc_ == V4L2_PIX_FMT_MJPEG) {
+    // Copy the compressed frame and give the buffer back before decoding:
+    // decoding takes milliseconds, and a driver that writes into buffers it
+    // considers free (v4l2loopback's write()) would tear the image meanwhile.
+    const std::vector<std::uint8_t> jpeg(bytes, bytes + std::min<std::size_t>(b.bytesused, buffers_[b.index].length));
+    requeue.now();
     DecodedImage decoded;
     std::string why;
-    if (!decode_mjpeg(bytes, b.bytesused, decoded, why)) {
+    if (!decode_mjpeg(jpeg.data(), jpeg.size(), decoded, why)) {
       ++dropped_;  // USB cameras send the odd corrupt JPEG: skip it, not a fault
       return event;
     }

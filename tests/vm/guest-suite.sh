@@ -39,8 +39,10 @@ if load vivid n_devs=1 node_types=0x1; then
   export LIPPMANN_VM_VIVID_BY_PATH=platform-vivid.0-video-index0
 fi
 # One pair of loopback devices per stereo test: a loopback node keeps the
-# format its first writer set.
-if load v4l2loopback devices=6 exclusive_caps=1,1,1,1,1,1 \
+# format its first writer set. max_buffers=8 (default 2): write() fills the
+# next buffer in its ring whether or not a reader still holds it, so a slow
+# (emulated) reader needs a longer ring to get whole frames.
+if load v4l2loopback devices=6 exclusive_caps=1,1,1,1,1,1 max_buffers=8 \
     card_label=lippmann-left,lippmann-right,lippmann-mjpeg-left,lippmann-mjpeg-right,lippmann-hand-left,lippmann-hand-right; then
   export LIPPMANN_VM_LOOP_LEFT="$(node_named 'lippmann-left')"
   export LIPPMANN_VM_LOOP_RIGHT="$(node_named 'lippmann-right')"

@@ -23,7 +23,7 @@ mkdir -p "$results/hand"
 "$build/tests/vm/lippmann_vm_render_hand" "$results/hand" 4 || { echo "run-suite: rendering the hand frames failed"; exit 1; }
 
 start=$(date +%s)
-bash "$here/run-vm.sh" "$here/guest-suite.sh" "$results"
+LIPPMANN_VM_KEEP="$src,$build" bash "$here/run-vm.sh" "$here/guest-suite.sh" "$results"
 rc=$?
 echo "run-suite: VM suite took $(( $(date +%s) - start )) s (guest exit $rc)"
 [ "$rc" -eq 77 ] && exit 77

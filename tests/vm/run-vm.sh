@@ -12,11 +12,10 @@ script="$(realpath "$1")"
 results="$(realpath -m "$2")"
 timeout_s="${LIPPMANN_VM_TIMEOUT_S:-900}"
 
-case "$script $results" in
-  /tmp/*|*" /tmp/"*|/run/*|*" /run/"*|/var/tmp/*|*" /var/tmp/"*)
-    echo "run-vm: SCRIPT and RESULTS_DIR must not be under /tmp, /run or /var/tmp (the guest mounts tmpfs there)" >&2
-    exit 2 ;;
-esac
+# Directories the guest must see even where it mounts tmpfs (/tmp, /run,
+# /var/tmp): the script's, the results, and LIPPMANN_VM_KEEP (comma-separated).
+keep="$(dirname "$script"),$results${LIPPMANN_VM_KEEP:+,$LIPPMANN_VM_KEEP}"
+case "$keep" in *" "*) echo "run-vm: paths with spaces are not supported: $keep" >&2; exit 2 ;; esac
 guest="$(bash "$here/build-guest.sh")"  # exits 77 naming what is missing
 mkdir -p "$results"
 rm -f "$results/guest.rc" "$results/guest.log"
@@ -31,7 +30,7 @@ timeout --foreground "$timeout_s" qemu-system-x86_64 \
   -accel "$accel" -cpu "$cpu" -smp 2 -m 2048 \
   -nographic -no-reboot -nic none \
   -kernel "$guest/vmlinuz" -initrd "$guest/initramfs.cpio.gz" \
-  -append "console=ttyS0 quiet loglevel=4 panic=-1 lippmann.run=$script lippmann.results=$results lippmann.kroot=$guest/root" \
+  -append "console=ttyS0 quiet loglevel=4 panic=-1 lippmann.run=$script lippmann.results=$results lippmann.kroot=$guest/root lippmann.keep=$keep" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
   -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" \
   </dev/null >"$results/console.log" 2>&1

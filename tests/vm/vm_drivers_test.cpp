@@ -95,31 +95,31 @@ CaptureStats capture_frames(V4l2Camera& cam, int n, PixelFormat expect) {
   return s;
 }
 
-TEST(VividCapture, StreamsYuyvWithMonotonicTimestamps) {
+// Streams `n` frames from vivid in the given format and size, checks the
+// wire format the driver agreed to and reports the rate as a figure.
+void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fourcc, PixelFormat expect, int n) {
   NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
   V4l2Config c;
   c.device = dev;
-  c.format = V4l2FormatChoice::Auto;  // vivid offers YUYV: Auto must pick it
+  c.width = width;
+  c.height = height;
+  c.format = format;
   V4l2Camera cam(c);
-  EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), "YUYV");
-  const auto s = capture_frames(cam, 30, PixelFormat::Yuyv);
-  EXPECT_EQ(s.frames, 30);
-  figure("vivid_yuyv_640x480_fps", s.fps, "frames/s");
+  EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), fourcc);
+  const auto s = capture_frames(cam, n, expect);
+  EXPECT_EQ(s.frames, n);
+  figure("vivid_" + std::string(to_string(expect)) + "_" + std::to_string(width) + "x" + std::to_string(height) +
+             "_fps",
+         s.fps, "frames/s");
 }
 
-TEST(VividCapture, StreamsBgr24) {
-  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
-  V4l2Config c;
-  c.device = dev;
-  c.width = 640;  // a size of vivid's webcam input
-  c.height = 360;
-  c.format = V4l2FormatChoice::Bgr24;
-  V4l2Camera cam(c);
-  EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), "BGR3");
-  const auto s = capture_frames(cam, 15, PixelFormat::Bgr24);
-  EXPECT_EQ(s.frames, 15);
-  figure("vivid_bgr24_640x360_fps", s.fps, "frames/s");
+// vivid offers YUYV: Auto must pick it.
+TEST(VividCapture, StreamsYuyvWithMonotonicTimestamps) {
+  stream_vivid(V4l2FormatChoice::Auto, 640, 480, "YUYV", PixelFormat::Yuyv, 30);
 }
+
+// 640x360: a size of vivid's webcam input.
+TEST(VividCapture, StreamsBgr24) { stream_vivid(V4l2FormatChoice::Bgr24, 640, 360, "BGR3", PixelFormat::Bgr24, 15); }
 
 TEST(VividCapture, OpensByStablePathName) {
   NEED_ENV(name, "LIPPMANN_VM_VIVID_BY_PATH", "a /dev/v4l/by-path name for vivid");
