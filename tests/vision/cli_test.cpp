@@ -1,0 +1,205 @@
+// The vision commands end to end through the real `lippmann` binary: synth
+// writes a sequence, track reads it back, calibrate-stereo recovers a known
+// rig from chessboard views rendered with it; bad input exits 2 with a message
+// that names the file, key and value.
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <sys/wait.h>
+
+#include "service/rig_file.h"
+#include "vision/synth_chessboard.h"
+#include "vision/triangulate.h"
+
+namespace fs = std::filesystem;
+using namespace lippmann::vision;
+
+namespace {
+
+const std::string kBin = std::string(LIPPMANN_BINARY_DIR) + "/service/lippmann";
+const std::string kRig = std::string(LIPPMANN_SOURCE_DIR) + "/rigs/default.toml";
+
+struct Output {
+  int status;
+  std::string out;
+};
+
+Output run(const std::string& args) {
+  Output o{-1, ""};
+  FILE* p = popen((kBin + " " + args + " 2>&1").c_str(), "r");
+  if (!p) return o;
+  std::array<char, 4096> buf;
+  while (std::fgets(buf.data(), int(buf.size()), p)) o.out += buf.data();
+  const int st = pclose(p);
+  o.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return o;
+}
+
+fs::path temp_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("lippmann_vision_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+}  // namespace
+
+TEST(VisionCli, SynthThenTrack) {
+  const fs::path dir = temp_dir("synth");
+  const Output s = run("synth --rig " + kRig + " --out " + dir.string() + " --frames 6 --set arm --path sweep --threads 2");
+  ASSERT_EQ(s.status, 0) << s.out;
+  ASSERT_TRUE(fs::exists(dir / "left" / "000005.png"));
+  ASSERT_TRUE(fs::exists(dir / "truth.jsonl"));
+  std::vector<nlohmann::json> truth;
+  std::ifstream tf(dir / "truth.jsonl");
+  for (std::string line; std::getline(tf, line);) truth.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(truth.size(), 6u);
+
+  const Output t = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
+                       (dir / "right").string() + " --json");
+  ASSERT_EQ(t.status, 0) << t.out;
+  std::istringstream lines(t.out);
+  std::vector<nlohmann::json> rows;
+  for (std::string line; std::getline(lines, line);) rows.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(rows.size(), 7u);  // six pairs and the summary
+  for (int i = 0; i < 6; ++i) {
+    const auto& r = rows[std::size_t(i)];
+    EXPECT_EQ(r["frame"], i);
+    ASSERT_EQ(r["status"], "ok");
+    for (const char* k : {"left", "right", "tip_mm", "candidates", "track_us"}) EXPECT_TRUE(r.contains(k)) << k;
+    double err = 0;
+    for (int k = 0; k < 3; ++k) err += std::pow(r["tip_mm"][k].get<double>() - truth[std::size_t(i)]["tip_mm"][k].get<double>(), 2);
+    EXPECT_LT(std::sqrt(err), 8.0) << "frame " << i;
+    EXPECT_LE(r["candidates"]["left"].size(), 5u);
+  }
+  EXPECT_EQ(rows[6]["summary"], true);
+  EXPECT_EQ(rows[6]["ok"], 6);
+
+  // A single image pair works too; mismatched inputs are exit 2.
+  const Output one = run("track --rig " + kRig + " --left " + (dir / "left" / "000000.png").string() + " --right " +
+                         (dir / "right" / "000000.png").string() + " --json");
+  EXPECT_EQ(one.status, 0) << one.out;
+  const Output mismatch = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
+                              (dir / "right" / "000000.png").string());
+  EXPECT_EQ(mismatch.status, 2);
+  EXPECT_NE(mismatch.out.find("frames"), std::string::npos) << mismatch.out;
+  write_file(dir / "broken.png", "not a png");
+  const Output broken = run("track --rig " + kRig + " --left " + (dir / "broken.png").string() + " --right " +
+                            (dir / "right" / "000000.png").string());
+  EXPECT_EQ(broken.status, 2) << broken.out;
+  const Output missing = run("track --rig " + kRig + " --left /nonexistent --right " + (dir / "right").string());
+  EXPECT_EQ(missing.status, 2);
+  fs::remove_all(dir);
+}
+
+TEST(VisionCli, RigFileErrorsNameFileKeyAndValue) {
+  const fs::path dir = temp_dir("rigerr");
+  struct Case {
+    std::string text, expect;
+  };
+  for (const Case& c : {Case{"[rig]\nmodel = \"stereo\"\n", "rig.model = 'stereo'"},
+                        Case{"[rig]\nbaseline_mm = 0\n", "rig.baseline_mm = 0"},
+                        Case{"[rig]\nconverge_deg = [5, 80]\n", "rig.converge_deg"},
+                        Case{"[rig]\n[skin]\ncr = [180, 140]\n", "skin.cr"},
+                        Case{"[rig]\n[skin]\nmedian_px = 4\n", "skin.median_px = 4"},
+                        Case{"[rig]\n[tracking]\nroi_half_px = 2\n", "tracking.roi_half_px = 2"},
+                        Case{"[rig]\nfocal = 554\n", "rig.focal = 554: unknown key"},
+                        Case{"[rig]\nmodel = \"calibrated\"\n", "rig.left"},
+                        Case{"[camera]\n", "rig"}}) {
+    write_file(dir / "bad.toml", c.text);
+    const Output o = run("track --rig " + (dir / "bad.toml").string() + " --left x --right y");
+    EXPECT_EQ(o.status, 2) << c.text;
+    EXPECT_NE(o.out.find((dir / "bad.toml").string()), std::string::npos) << o.out;
+    EXPECT_NE(o.out.find(c.expect), std::string::npos) << "want '" << c.expect << "' in: " << o.out;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
+  // The seed's rig renders a 9x6 board (25 mm squares) in 14 poses.
+  Rig truth;
+  const fs::path dir = temp_dir("calib");
+  fs::create_directories(dir / "left");
+  fs::create_directories(dir / "right");
+  const int cols = 9, rows = 6;
+  const double sq = 25;
+  int views = 0;
+  for (int i = 0; i < 14; ++i) {
+    const double yaw = deg_to_rad(-25 + 50.0 * (i % 5) / 4), pitch = deg_to_rad(-20 + 40.0 * (i % 3) / 2);
+    const double roll = deg_to_rad((i % 2 ? 8 : -8));
+    const Vec3 centre{50 + 40.0 * ((i % 4) - 1.5), 520 + 40.0 * (i % 3), 25.0 * ((i % 3) - 1)};
+    auto rot = [&](Vec3 p) {
+      // roll about Y, pitch about X, yaw about Z
+      Vec3 q{p.x * std::cos(roll) + p.z * std::sin(roll), p.y, -p.x * std::sin(roll) + p.z * std::cos(roll)};
+      q = {q.x, q.y * std::cos(pitch) - q.z * std::sin(pitch), q.y * std::sin(pitch) + q.z * std::cos(pitch)};
+      return Vec3{q.x * std::cos(yaw) - q.y * std::sin(yaw), q.x * std::sin(yaw) + q.y * std::cos(yaw), q.z};
+    };
+    BoardPose pose;
+    pose.axis_u = rot({1, 0, 0});
+    pose.axis_v = rot({0, 0, -1});
+    pose.origin_mm = centre - ((cols + 3) * sq / 2) * pose.axis_u - ((rows + 3) * sq / 2) * pose.axis_v;
+    char name[32];
+    std::snprintf(name, sizeof name, "view%02d.png", i);
+    for (int c = 0; c < 2; ++c) {
+      BgrImage img = render_chessboard(truth, c, pose, cols, rows, sq, 3);
+      cv::Mat m(img.height, img.width, CV_8UC3, img.pixels.data());
+      ASSERT_TRUE(cv::imwrite((dir / (c ? "right" : "left") / name).string(), m));
+    }
+    ++views;
+  }
+  const fs::path out = dir / "calibrated.toml";
+  const Output o = run("calibrate-stereo --pattern 9x6 --square-mm 25 --left " + (dir / "left").string() +
+                       " --right " + (dir / "right").string() + " --out " + out.string());
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("reprojection RMS"), std::string::npos) << o.out;
+  std::cout << o.out.substr(o.out.find("reprojection RMS"));
+  const lippmann::service::RigFile rf = lippmann::service::load_rig_file(out);
+  ASSERT_EQ(rf.rig.model, Rig::Model::calibrated);
+  EXPECT_NEAR(norm(rf.rig.translation_mm), 100.0, 1.0) << o.out;
+  for (int c = 0; c < 2; ++c) {
+    EXPECT_NEAR(rf.rig.camera[std::size_t(c)].fx_px, 554, 554 * 0.01);
+    EXPECT_NEAR(rf.rig.camera[std::size_t(c)].cx_px, 319.5, 3.0);
+  }
+  // Points triangulated through the calibration land where they are, up to
+  // the small rotation of the rig frame that the estimated baseline direction
+  // brings (the frame is built from it): distances between them are kept to
+  // 1 mm, positions to 1% of the depth.
+  const std::vector<Vec3> pts{{50, 450, 30}, {0, 350, -40}, {120, 600, 60}, {-30, 500, 80}};
+  std::vector<Vec3> got;
+  for (const Vec3 p : pts) {
+    const Triangulation t = triangulate(rf.rig, *project(truth, 0, p), *project(truth, 1, p));
+    ASSERT_EQ(t.status, TriangulationStatus::ok);
+    EXPECT_LT(norm(*t.point_mm - p), 0.01 * p.y) << p.x << " " << p.y << " " << p.z;
+    got.push_back(*t.point_mm);
+  }
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    for (std::size_t j = i + 1; j < pts.size(); ++j)
+      EXPECT_NEAR(norm(got[i] - got[j]), norm(pts[i] - pts[j]), 1.0);
+
+  // Too few usable views: a clear error, exit 2.
+  const fs::path few = dir / "few";
+  fs::create_directories(few / "l");
+  fs::create_directories(few / "r");
+  for (int i = 0; i < 3; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof name, "view%02d.png", i);
+    fs::copy_file(dir / "left" / name, few / "l" / name);
+    fs::copy_file(dir / "right" / name, few / "r" / name);
+  }
+  const Output f = run("calibrate-stereo --pattern 9x6 --square-mm 25 --left " + (few / "l").string() + " --right " +
+                       (few / "r").string() + " --out " + (dir / "x.toml").string());
+  EXPECT_EQ(f.status, 2) << f.out;
+  EXPECT_NE(f.out.find("at least"), std::string::npos) << f.out;
+  fs::remove_all(dir);
+}
