@@ -86,6 +86,11 @@ inline int write_stereo_frames(const std::string& left_dev, const std::string& r
     const auto left = encode(both[0], mjpeg);
     const auto right = encode(both[1], mjpeg);
     clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+    // The next frame starts a full period after this one really started: a
+    // writer that fell behind (a busy host) must not burst frames closer
+    // together than a camera would, or neighbouring frames fall within the
+    // pairing skew of each other.
+    clock_gettime(CLOCK_MONOTONIC, &next);
     for (int side = 0; side < 2; ++side) {
       const auto& img = side == 0 ? left : right;
       if (::write(fds[side], img.data(), img.size()) != static_cast<ssize_t>(img.size())) {
