@@ -146,7 +146,15 @@ FitResult fit_rig_to_display(const std::vector<Vec3>& rig_mm, const std::vector<
     r.message = "the fit did not give a finite rotation";
     return r;
   }
-  if (std::abs(r.scale - 1.0) > limits.scale_tolerance) {
+  // A scale far from 1 whose similarity fit is good means the rig model is
+  // off by a factor; when even the similarity fit is poor, it is just a poor fit.
+  double sim2 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 p = md + r.scale * (t.rotation * (rig_mm[i] - mr));
+    sim2 += std::pow(vision::norm(p - display_mm[i]), 2);
+  }
+  const double rms_similarity_mm = std::sqrt(sim2 / double(n));
+  if (std::abs(r.scale - 1.0) > limits.scale_tolerance && rms_similarity_mm <= limits.max_rms_mm) {
     r.status = FitStatus::scale_mismatch;
     r.message = "the touches are " + fmt(r.scale) +
                 " times the markers' size (tolerance " + fmt(limits.scale_tolerance) +

@@ -1,0 +1,12 @@
+# The daemon (issue 5): its parts in-process, then lippmannd itself as a
+# process driven through its control socket, signals and sd_notify.
+lippmann_add_gtest(daemon_unit_test SOURCES daemon_unit_test.cpp LIBS lippmann_daemon rapidcheck)
+lippmann_add_gtest(daemon_process_test SOURCES daemon_process_test.cpp LIBS lippmann_daemon LABELS integration)
+target_compile_definitions(daemon_process_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
+  LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
+add_dependencies(daemon_process_test lippmannd lippmann)
+
+# The unit file: systemd-analyze verify and the security exposure threshold.
+add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-unit.sh
+  ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:lippmannd>)
+set_tests_properties(daemon_unit_file PROPERTIES LABELS "unit;systemd" SKIP_RETURN_CODE 77 TIMEOUT 120)

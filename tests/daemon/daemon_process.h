@@ -1,0 +1,141 @@
+#pragma once
+// lippmannd as a child process for the tests: its own temporary directory
+// (config, control socket, state, output), its stderr in a file, requests over
+// its control socket.
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "service/daemon/control_socket.h"
+
+extern char** environ;
+
+namespace lippmann::daemon::test {
+
+namespace fs = std::filesystem;
+
+/// A file's bytes (C stdio: GCC 12's -Wnull-dereference misfires on istreambuf_iterator).
+inline std::string read_text(const std::filesystem::path& p) {
+  std::string s;
+  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
+    std::fclose(f);
+  }
+  return s;
+}
+
+class DaemonProcess {
+ public:
+  /// A fresh directory; config_extra is appended to a config that points the
+  /// control socket, state and scenes at it.
+  explicit DaemonProcess(const std::string& name) {
+    dir_ = fs::temp_directory_path() / ("lippmannd_" + name + "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  ~DaemonProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+
+  const fs::path& dir() const { return dir_; }
+  fs::path config_file() const { return dir_ / "lippmann.toml"; }
+  fs::path socket() const { return dir_ / "run" / "control.sock"; }
+
+  /// The base config (paths in dir) plus `extra`.
+  std::string config_text(const std::string& extra, const std::string& scenes_dir = "") const {
+    return "[control]\ndir = \"" + (dir_ / "run").string() + "\"\ntest_commands = true\n" + "[state]\ndir = \"" +
+           (dir_ / "state").string() + "\"\n" + "[scenes]\ndir = \"" +
+           (scenes_dir.empty() ? std::string(LIPPMANN_SOURCE_DIR) + "/scenes" : scenes_dir) + "\"\n" + extra;
+  }
+  void write_config(const std::string& text) const { std::ofstream(config_file()) << text; }
+
+  void start(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+    std::vector<std::string> argv_s{LIPPMANND_BIN, "--config", config_file().string()};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : argv_s) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<std::string> env_s;
+    for (char** e = environ; *e; ++e) {
+      const std::string kv = *e;
+      if (kv.rfind("NOTIFY_SOCKET=", 0) == 0 || kv.rfind("WATCHDOG_", 0) == 0) continue;
+      env_s.push_back(kv);
+    }
+    env_s.insert(env_s.end(), env.begin(), env.end());
+    std::vector<char*> envp;
+    for (auto& e : env_s) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+    posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn(&pid_, argv[0], &fa, nullptr, argv.data(), envp.data());
+    posix_spawn_file_actions_destroy(&fa);
+  }
+
+  /// Waits for exit; returns the exit status (-signal when killed, -1000 on timeout).
+  int wait(double timeout_s) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      int status = 0;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -WTERMSIG(status);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return -1000;
+  }
+  void signal(int sig) const { ::kill(pid_, sig); }
+  bool running() const { return pid_ > 0; }
+
+  /// One control request; the reply's JSON (null when the daemon does not answer).
+  nlohmann::json request(const std::string& r, std::string* payload = nullptr) const {
+    try {
+      const ControlReply reply = control_request(socket(), r, 10.0);
+      if (payload) *payload = reply.payload;
+      return nlohmann::json::parse(reply.json);
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  }
+  nlohmann::json status() const { return request("status"); }
+
+  /// Polls status until pred holds (returns that status) or the timeout (returns null).
+  nlohmann::json wait_for(const std::function<bool(const nlohmann::json&)>& pred, double timeout_s) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end) {
+      const nlohmann::json s = status();
+      if (!s.is_null() && pred(s)) return s;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    return nullptr;
+  }
+
+  std::string log() const {
+    return read_text(dir_ / "stderr.log");
+  }
+
+ private:
+  fs::path dir_;
+  pid_t pid_ = -1;
+};
+
+}  // namespace lippmann::daemon::test

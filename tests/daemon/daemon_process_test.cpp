@@ -1,0 +1,424 @@
+// lippmannd as a process: the simulated closed loop (the boat follows the
+// synthetic fingertip, measured on the presented frames by reconstruction),
+// the control socket (status, next-scene past a broken scene, screenshot,
+// recalibrate), sd_notify against a socket the test binds (READY after the
+// first frame, WATCHDOG while frames flow, none while the loop is stalled),
+// SIGHUP with a broken config, degraded mode, idle -> home, bad config exit 2.
+
+#include <gtest/gtest.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+
+#include <cmath>
+#include <array>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "render/cpu_renderer.h"
+#include "render/reconstruct.h"
+#include "service/daemon/calibration_store.h"
+#include "service/daemon/simulated_stereo.h"
+#include "service/image_io.h"
+#include "service/scene_art.h"
+#include "service/scene_file.h"
+#include "tests/daemon/daemon_process.h"
+
+namespace lippmann::daemon::test {
+namespace {
+
+using nlohmann::json;
+
+vision::Vec3 vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+
+// ------------------------------------------------------------------ measuring the boat on a frame
+
+/// Lens cells of the view from direction (ax, 0) (a far viewer sees, through
+/// each lens, the front-most layer along the ray through the lens centre)
+/// where the frame differs from the beach alone: the boat's silhouette; its
+/// centroid in mm on the lens grid.
+struct BoatMeasure {
+  int cells = 0;
+  double x_mm = 0, y_mm = 0;
+};
+
+BoatMeasure boat_in_view(const render::ImageRGBA8& eia, const render::ImageRGBA8& beach_view,
+                         const render::DisplayParams& d, double ax_rad) {
+  const render::ImageRGBA8 view = render::reconstruct_view(eia, d, ax_rad, 0, 1);
+  BoatMeasure m;
+  for (int j = 0; j < view.height; ++j)
+    for (int i = 0; i < view.width; ++i) {
+      const std::uint8_t *a = view.at(i, j), *b = beach_view.at(i, j);
+      if (std::abs(a[0] - b[0]) + std::abs(a[1] - b[1]) + std::abs(a[2] - b[2]) < 40) continue;
+      ++m.cells;
+      m.x_mm += render::lens_center_x_mm(d, i);
+      m.y_mm += render::lens_center_y_mm(d, j);
+    }
+  if (m.cells) {
+    m.x_mm /= m.cells;
+    m.y_mm /= m.cells;
+  }
+  return m;
+}
+
+TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
+  DaemonProcess d("follow");
+  d.write_config(d.config_text("[output]\nevery = 6\n[simulation]\nperiod_s = 6\n"));
+  d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", "30"});
+  ASSERT_EQ(d.wait(120), 0) << d.log();
+
+  // The status summary.
+  std::ifstream sin(d.dir() / "out" / "status.json");
+  const json status = json::parse(sin);
+  EXPECT_EQ(status["frames"], 30);
+  EXPECT_EQ(status["scene"], "default");
+  EXPECT_GT(status["fps"].get<double>(), 0.5);
+  for (const char* k : {"capture_to_present", "track", "render", "present"}) {
+    EXPECT_GT(status["latency_ms"][k]["p50"].get<double>(), 0.0) << k;
+    EXPECT_GE(status["latency_ms"][k]["p99"].get<double>(), status["latency_ms"][k]["p50"].get<double>()) << k;
+  }
+
+  // Per-frame ground truth.
+  std::map<int, json> frames;
+  std::ifstream fin(d.dir() / "out" / "frames.jsonl");
+  for (std::string line; std::getline(fin, line);) {
+    const json j = json::parse(line);
+    frames[j["frame"].get<int>()] = j;
+  }
+  ASSERT_EQ(frames.size(), 30u);
+
+  // The boat's displayed position, from two views of each presented frame:
+  // from direction a a layer at (x, z) appears at x - z tan(a), so the mean of
+  // the views at -a and +a gives x (and y) and their difference gives z.
+  // Offsets are taken against the boat rendered at its home (0, 0, 18), which
+  // removes the silhouette's own offset from its centre.
+  service::LoadedScene scene = service::finish_scene(service::default_scene(), "default");
+  const render::DisplayParams& disp = scene.scene.display;
+  service::LoadedScene beach = scene;
+  beach.scene.layers.erase(beach.scene.layers.begin());  // the boat is layer 0
+  render::CpuRenderer beach_r(beach.scene, beach.effects);
+  beach_r.render();
+  render::CpuRenderer home_r(scene.scene, scene.effects);
+  home_r.render();
+  const double a = 8.0 * vision::kPi / 180.0;
+  std::array<render::ImageRGBA8, 2> beach_view;
+  std::array<BoatMeasure, 2> home;
+  for (int k = 0; k < 2; ++k) {
+    beach_view[std::size_t(k)] = render::reconstruct_view(beach_r.frame(), disp, k ? a : -a, 0, 1);
+    home[std::size_t(k)] = boat_in_view(home_r.frame(), beach_view[std::size_t(k)], disp, k ? a : -a);
+    ASSERT_GT(home[std::size_t(k)].cells, 100);
+  }
+
+  int measured = 0;
+  double worst_xy = 0, worst_z = 0;
+  for (int f = 6; f <= 30; f += 6) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%06d.png", f);
+    const fs::path png = d.dir() / "out" / "frames" / name;
+    if (!fs::exists(png)) continue;  // the writer was busy: that frame was skipped
+    const json& j = frames.at(f);
+    ASSERT_FALSE(j["truth_display_mm"].is_null());
+    const vision::Vec3 truth = vec(j["truth_display_mm"]);
+    const render::ImageRGBA8 eia = service::load_image(png);
+    std::array<double, 2> dx{}, dy{};
+    for (int k = 0; k < 2; ++k) {
+      const BoatMeasure b = boat_in_view(eia, beach_view[std::size_t(k)], disp, k ? a : -a);
+      ASSERT_GT(b.cells, home[std::size_t(k)].cells / 2) << "frame " << f << ": no boat on the panel";
+      dx[std::size_t(k)] = b.x_mm - home[std::size_t(k)].x_mm;
+      dy[std::size_t(k)] = b.y_mm - home[std::size_t(k)].y_mm;
+    }
+    const double bx = (dx[0] + dx[1]) / 2, by = (dy[0] + dy[1]) / 2;
+    const double bz = 18.0 + (dx[0] - dx[1]) / (2 * std::tan(a));
+    const double exy = std::hypot(bx - truth.x, by - truth.y), ez = std::abs(bz - truth.z);
+    worst_xy = std::max(worst_xy, exy);
+    worst_z = std::max(worst_z, ez);
+    ++measured;
+    // Tolerances: tracking (1-2 mm across at 450 mm from the cameras), the One
+    // Euro filter's lag at up to 30 mm/s, one lens pitch (1.08 mm) of view
+    // sampling; depth from stereo is coarser (dZ = Z^2 / (f b) = 3.7 mm per
+    // pixel of disparity at 450 mm) and from the views' parallax too.
+    EXPECT_LT(exy, 5.0) << "frame " << f << ": boat at (" << bx << ", " << by << "), fingertip at (" << truth.x
+                        << ", " << truth.y << ")";
+    EXPECT_LT(ez, 6.0) << "frame " << f << ": boat at z " << bz << ", fingertip at z " << truth.z;
+  }
+  EXPECT_GE(measured, 3);
+  std::cout << "[ measured ] " << measured << " frames: worst xy error " << worst_xy << " mm, worst z error "
+            << worst_z << " mm\n";
+}
+
+// ------------------------------------------------------------------ control socket
+
+TEST(Lippmannd, ControlSocketStatusNextSceneSkipsABrokenSceneScreenshot) {
+  DaemonProcess d("control");
+  const fs::path scenes = d.dir() / "scenes";
+  fs::create_directories(scenes / "broken");
+  std::ofstream(scenes / "broken" / "scene.toml")
+      << "[[layer]]\nname = \"ghost\"\nimage = \"missing.png\"\ndepth_mm = 5\nsize_mm = [10]\n";
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "default", scenes / "default");
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "fields", scenes / "fields");
+  d.write_config(d.config_text("", scenes.string()));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 2; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["scene"], "default");
+  EXPECT_EQ(s["scenes"], json::array({"default", "broken", "fields"}));
+  for (const char* k : {"state", "fingertip", "fps", "latency_ms", "layer_mm", "calibration"})
+    EXPECT_TRUE(s.contains(k)) << k;
+  EXPECT_TRUE(s["state"] == "tracking" || s["state"] == "idle") << s["state"];
+
+  // The socket is for the service's user and group only.
+  EXPECT_EQ(fs::status(d.socket()).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::group_write);
+
+  json r = d.request("next-scene");
+  EXPECT_EQ(r["ok"], true) << r;
+  s = d.status();
+  EXPECT_EQ(s["scene"], "fields");  // broken was skipped
+  ASSERT_EQ(s["scene_errors"].size(), 1u);
+  EXPECT_NE(s["scene_errors"][0].get<std::string>().find("missing.png"), std::string::npos);
+  r = d.request("next-scene");
+  EXPECT_EQ(d.status()["scene"], "default");  // wrapped around
+
+  // The lippmann ctl client writes the panel's current frame.
+  const fs::path shot = d.dir() / "shot.png";
+  const std::string cmd = std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " screenshot " +
+                          shot.string() + " >/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const render::ImageRGBA8 img = service::load_image(shot);
+  EXPECT_EQ(img.width, 1024);
+  EXPECT_EQ(img.height, 768);
+  EXPECT_EQ(d.request("bogus")["ok"], false);
+  EXPECT_EQ(d.request("next-scene")["ok"], true);  // still alive
+
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
+TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProcedure) {
+  DaemonProcess d("calib");
+  const std::string sim = "[simulation]\nmount_error_deg = [0, 0, 2]\nmount_error_mm = [6, -4, 5]\n";
+  const std::string fast = "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 50\n";
+  // First a procedure whose markers all lie in one plane: refused, the default stays.
+  d.write_config(d.config_text(sim + fast + "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  EXPECT_EQ(d.request("recalibrate")["ok"], true);
+  EXPECT_EQ(d.status()["state"], "calibrating");
+  EXPECT_EQ(d.request("recalibrate")["ok"], false);  // already running
+  json s = d.wait_for([](const json& j) { return j["state"] != "calibrating"; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_NE(s["calibration"]["message"].get<std::string>().find("refused (degenerate)"), std::string::npos)
+      << s["calibration"];
+  EXPECT_EQ(s["calibration"]["source"], "default");
+  EXPECT_FALSE(fs::exists(calibration_path(d.dir() / "state")));
+  d.signal(SIGTERM);
+  ASSERT_EQ(d.wait(20), 0);
+
+  // Then the real procedure.
+  d.write_config(d.config_text(sim + fast));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  EXPECT_EQ(d.request("recalibrate")["ok"], true);
+  s = d.wait_for([](const json& j) { return j["state"] != "calibrating"; }, 80);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  const std::string msg = s["calibration"]["message"];
+  ASSERT_NE(msg.find("fitted from 6 points"), std::string::npos) << msg << "\n" << d.log();
+  const fs::path file = calibration_path(d.dir() / "state");
+  ASSERT_TRUE(fs::exists(file));
+  const Calibration saved = read_calibration(file);
+  SimulationConfig sc;
+  sc.mount_error_deg = {0, 0, 2};
+  sc.mount_error_mm = {6, -4, 5};
+  const RigToDisplay truth = simulated_mount(sc);
+  // Over the markers' volume the fitted mapping must beat the default (which
+  // is off by the mount error) and land within a few mm of the truth; what
+  // remains is the tracker's own position-dependent bias, which no rigid
+  // transform absorbs (so the rotation itself is only loosely pinned down by
+  // touches 60 mm apart).
+  double worst_fit = 0, worst_default = 0;
+  for (const vision::Vec3& p : CalibrationConfig{}.targets_mm) {
+    worst_fit = std::max(worst_fit, vision::norm(saved.transform.apply(truth.inverse(p)) - p));
+    worst_default = std::max(worst_default, vision::norm(default_rig_to_display().apply(truth.inverse(p)) - p));
+  }
+  const double angle = rotation_angle_deg(saved.transform.rotation, truth.rotation);
+  std::cout << "[ measured ] calibration: worst error over the markers " << worst_fit << " mm (default "
+            << worst_default << " mm), rotation off by " << angle << " deg, residual " << saved.rms_mm << " mm rms\n";
+  EXPECT_LT(worst_fit, 3.5);
+  EXPECT_LT(worst_fit, worst_default / 2);
+  d.signal(SIGTERM);
+  ASSERT_EQ(d.wait(20), 0);
+
+  // Loaded at the next start.
+  d.start({"--simulate"});
+  s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30);
+  ASSERT_FALSE(s.is_null());
+  EXPECT_EQ(s["calibration"]["source"], file.string());
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+// ------------------------------------------------------------------ systemd notification
+
+class NotifySink {
+ public:
+  explicit NotifySink(const fs::path& path) : path_(path) {
+    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    ::unlink(path.c_str());
+    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
+  }
+  ~NotifySink() { ::close(fd_); }
+  /// Messages received within timeout_s, each with its arrival time.
+  std::vector<std::pair<double, std::string>> collect(double timeout_s) {
+    std::vector<std::pair<double, std::string>> out;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (;;) {
+      const double left = timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      if (left <= 0) break;
+      timeval tv{long(left), long((left - double(long(left))) * 1e6)};
+      ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+      char buf[1024];
+      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
+      if (n <= 0) break;
+      out.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                       std::string(buf, std::size_t(n)));
+    }
+    return out;
+  }
+
+ private:
+  fs::path path_;
+  int fd_;
+};
+
+int count(const std::vector<std::pair<double, std::string>>& m, const std::string& what) {
+  int n = 0;
+  for (const auto& x : m) n += x.second == what;
+  return n;
+}
+
+TEST(Lippmannd, SdNotifyReadyAfterTheFirstFrameWatchdogWhileFramesFlowNoneWhenStalled) {
+  DaemonProcess d("notify");
+  NotifySink sink(d.dir() / "notify.sock");
+  d.write_config(d.config_text("[output]\nevery = 0\n"));
+  // A 400 ms watchdog: kicks at most every 100 ms.
+  d.start({"--simulate", "--output-dir", (d.dir() / "out").string()},
+          {"NOTIFY_SOCKET=" + (d.dir() / "notify.sock").string(), "WATCHDOG_USEC=400000"});
+  std::vector<std::pair<double, std::string>> m = sink.collect(4.0);
+  // READY=1 comes before any WATCHDOG=1 (both follow the first presented frame).
+  int ready_at = -1, first_wd = -1;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    if (m[i].second == "READY=1" && ready_at < 0) ready_at = int(i);
+    if (m[i].second == "WATCHDOG=1" && first_wd < 0) first_wd = int(i);
+  }
+  ASSERT_GE(ready_at, 0) << d.log();
+  ASSERT_GE(first_wd, 0) << d.log();
+  EXPECT_LT(ready_at, first_wd);
+  const json s0 = d.status();
+  ASSERT_FALSE(s0.is_null());
+  EXPECT_GE(s0["frames"].get<int>(), 1);
+  EXPECT_GE(count(m, "WATCHDOG=1"), 3) << "frames flowed for 4 s";
+  bool status_seen = false;
+  for (const auto& x : m) status_seen = status_seen || x.second.rfind("STATUS=", 0) == 0;
+  EXPECT_TRUE(status_seen);
+
+  // The loop stalls for 2.5 s: no WATCHDOG=1 in that time (after the frame
+  // that was in flight), then they come back.
+  ASSERT_EQ(d.request("test-stall 2500")["ok"], true);
+  std::vector<std::pair<double, std::string>> stalled = sink.collect(2.2);
+  int late = 0;
+  for (const auto& x : stalled) late += x.second == "WATCHDOG=1" && x.first > 0.4;
+  EXPECT_EQ(late, 0) << "WATCHDOG=1 sent while the loop was stalled";
+  std::vector<std::pair<double, std::string>> after = sink.collect(2.5);
+  EXPECT_GE(count(after, "WATCHDOG=1"), 1) << "no WATCHDOG=1 after the stall ended";
+
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+  EXPECT_GE(count(sink.collect(0.5), "STOPPING=1"), 1);
+  // Log lines carry sd-daemon priority prefixes.
+  EXPECT_NE(d.log().find("<6>lippmannd: first frame presented"), std::string::npos) << d.log();
+}
+
+// ------------------------------------------------------------------ configuration reload, degraded, idle
+
+TEST(Lippmannd, SighupWithABrokenConfigKeepsTheOldOneAndAGoodOneIsApplied) {
+  DaemonProcess d("sighup");
+  d.write_config(d.config_text("[follow]\nidle_hold_s = 1.5\n"));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["config"]["generation"], 1);
+
+  d.write_config(d.config_text("[follow]\nidle_hold_s = -4\n"));
+  d.signal(SIGHUP);
+  s = d.wait_for([](const json& j) { return !j["config"]["reload_error"].get<std::string>().empty(); }, 20);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_NE(s["config"]["reload_error"].get<std::string>().find("follow.idle_hold_s = -4"), std::string::npos);
+  EXPECT_EQ(s["config"]["generation"], 1);
+  EXPECT_EQ(s["config"]["idle_hold_s"], 1.5);
+  const int frames = s["frames"];
+  EXPECT_FALSE(d.wait_for([&](const json& j) { return j["frames"].get<int>() > frames; }, 20).is_null())
+      << "frames stopped after the failed reload";
+  EXPECT_NE(d.log().find("<3>lippmannd: reload failed"), std::string::npos);
+
+  d.write_config(d.config_text("[follow]\nidle_hold_s = 0.7\n"));
+  d.signal(SIGHUP);
+  s = d.wait_for([](const json& j) { return j["config"]["generation"] == 2; }, 20);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["config"]["idle_hold_s"], 0.7);
+  EXPECT_EQ(s["config"]["reload_error"], "");
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOff) {
+  DaemonProcess d("degraded");
+  d.write_config(d.config_text(
+      "[cameras]\nsource = \"v4l2\"\nleft = \"/dev/lippmann-no-such-camera\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"));
+  d.start({"--output-dir", (d.dir() / "out").string()});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3; }, 20);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["state"], "degraded");
+  EXPECT_NE(s["degraded"].get<std::string>().find("lippmann-no-such-camera"), std::string::npos) << s["degraded"];
+  EXPECT_TRUE(s["cameras"].is_null());
+  EXPECT_EQ(d.request("recalibrate")["ok"], false);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string log = d.log();
+  std::size_t retries = 0;
+  for (std::size_t p = 0; (p = log.find("cameras unavailable", p)) != std::string::npos; ++p) ++retries;
+  EXPECT_GE(retries, 3u) << log;  // 0.2, 0.4, 0.8, 0.8 s
+  EXPECT_LE(retries, 8u) << log;
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+TEST(Lippmannd, NoHandTheImageHoldsThenReturnsHome) {
+  DaemonProcess d("idle");
+  d.write_config(d.config_text(
+      "[follow]\nidle_hold_s = 1.0\n[simulation]\npresent_s = 1.5\nabsent_s = 100\nradius_mm = 30\n"));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["state"] == "tracking"; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  s = d.wait_for([](const json& j) { return j["state"] == "idle"; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  s = d.wait_for([](const json& j) { return j["layer_mm"] == j["home_mm"]; }, 10);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["state"], "idle");
+  EXPECT_EQ(vec(s["home_mm"]).z, 18.0);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+TEST(Lippmannd, ABadConfigurationExitsTwoNamingFileKeyAndValue) {
+  DaemonProcess d("badconfig");
+  d.write_config(d.config_text("[output]\nevery = \"often\"\n"));
+  d.start({"--simulate"});
+  EXPECT_EQ(d.wait(20), 2);
+  EXPECT_NE(d.log().find("lippmann.toml: output.every = 'often': must be an integer"), std::string::npos) << d.log();
+}
+
+}  // namespace
+}  // namespace lippmann::daemon::test
