@@ -191,7 +191,8 @@ static void BM_RoiHalfRes(benchmark::State& state) {
 BENCHMARK(BM_RoiHalfRes)->Unit(benchmark::kMicrosecond);
 
 // Prints, after the usual table, each benchmark's time as a ratio against the
-// OpenCV baseline of the same run (medians when repetitions are asked for).
+// OpenCV baseline of the same run (medians when repetitions are asked for),
+// on CPU time: on a shared machine the wall clock also counts other processes.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
@@ -201,7 +202,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::string name = r.benchmark_name();
       const auto cut = name.find("_median");
       if (cut != std::string::npos) name = name.substr(0, cut);
-      time_us_[name] = r.GetAdjustedRealTime();
+      time_us_[name] = r.GetAdjustedCPUTime();  // CPU time: the shared machine's wall clock is noisy
       const auto e2 = r.counters.find("err2d_med_px");
       if (e2 != r.counters.end()) err2_[name] = e2->second.value;
     }
@@ -210,7 +211,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
     ConsoleReporter::Finalize();
     const auto base = time_us_.find("BM_OpenCvBaseline");
     if (base == time_us_.end()) return;
-    std::printf("\nspeed against BM_OpenCvBaseline (%.0f us per pair, 2D median error %.2f px):\n", base->second,
+    std::printf("\nCPU time against BM_OpenCvBaseline (%.0f us per pair, 2D median error %.2f px):\n", base->second,
                 err2_["BM_OpenCvBaseline"]);
     for (const auto& [name, t] : time_us_)
       std::printf("  %-32s %8.0f us per pair  %6.1fx faster  2D median %.2f px\n", name.c_str(), t, base->second / t,
