@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
-# The main job: builds the project, then runs the display pipeline on the
-# built-in default scene (a boat at z = +18 mm over a beach at z = -15 mm)
-# and writes what the panel shows and what viewers would see to out/demo/.
+# The main job: builds the project, then runs the appliance's closed loop
+# (lippmannd --simulate: a synthetic hand moving in front of the display, seen
+# by two simulated cameras, tracked, the boat of the built-in default scene
+# following the fingertip, rendered headless) and writes what the panel shows
+# plus a status summary to out/demo/; then the optics and the still pipeline.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
 out=out/demo
 mkdir -p "$out"
 bin=build/service/lippmann
+rm -rf "$out/frames"
+build/service/lippmannd --simulate --output-dir "$out" --max-frames 90
+last=$(ls "$out"/frames/frame_*.png | tail -1)
+$bin reconstruct --in "$last" --view-deg 0,0 --scale 4 --out "$out/loop_view_last.png"
 $bin optics
 $bin render --out "$out/eia.png"
 for v in -8,0 0,0 8,0; do
@@ -15,4 +21,7 @@ for v in -8,0 0,0 8,0; do
 done
 $bin reconstruct --in "$out/eia.png" --depth 18 --out "$out/plane_z18.png"
 $bin render --bench 50 --threads 1
-echo "demo: the elemental image array is $out/eia.png; views from left, centre and right are $out/view_*.png"
+echo "demo: the closed loop wrote every 10th panel frame to $out/frames/, per-frame fingertip and boat positions"
+echo "      (with the simulated ground truth) to $out/frames.jsonl and the status summary (state, fps, latency"
+echo "      percentiles) to $out/status.json; $out/loop_view_last.png is what a viewer sees on the last frame"
+echo "demo: the still elemental image array is $out/eia.png; views from left, centre and right are $out/view_*.png"
