@@ -88,8 +88,10 @@ say "building $key in $work (log: $log)"
 start=$(date +%s)
 
 # 1. Debian's kernel image and v4l2loopback's source, straight from the archive.
-(cd "$work" && apt-get download -q "linux-image-$kver=$pkg_ver" v4l2loopback-dkms >>"$log" 2>&1) \
-  || { tail -5 "$log" >&2; missing "the archive's linux-image-$kver=$pkg_ver or v4l2loopback-dkms (apt-get download failed; apt-get update?)"; }
+download() { (cd "$work" && apt-get download -q "linux-image-$kver=$pkg_ver" v4l2loopback-dkms >>"$log" 2>&1); }
+# A machine whose package lists are missing or stale: refresh them once (as root).
+download || { [ "$(id -u)" -eq 0 ] && apt-get update -qq >>"$log" 2>&1 && download; } \
+  || { tail -5 "$log" >&2; missing "the archive's linux-image-$kver=$pkg_ver or v4l2loopback-dkms (apt-get download failed)"; }
 mkdir -p "$work/root" "$work/v4l2loopback"
 dpkg-deb -x "$work"/linux-image-"$kver"_*.deb "$work/root"
 dpkg-deb -x "$work"/v4l2loopback-dkms_*.deb "$work/v4l2loopback"
