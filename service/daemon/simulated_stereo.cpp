@@ -66,14 +66,15 @@ void add_sensor_noise(std::vector<std::uint8_t>& pixels, double sigma, std::uint
   if (sigma <= 0) return;
   std::uint32_t x = seed * 2654435761u + 0x9e3779b9u;
   if (x == 0) x = 1;
-  // Two uniforms on [0, 256) summed: variance 2 * 256^2 / 12; scaled to sigma.
-  const float scale = float(sigma / (256.0 * std::sqrt(2.0 / 12.0)));
+  // Two uniforms on [0, 256) summed: variance 2 * 256^2 / 12; scaled to sigma
+  // in 16-bit fixed point (no float or libm call per sample).
+  const int scale_fx = int(std::lround(65536.0 * sigma / (256.0 * std::sqrt(2.0 / 12.0))));
   for (std::uint8_t& v : pixels) {
     x ^= x << 13;
     x ^= x >> 17;
     x ^= x << 5;
     const int tri = int(x & 255u) + int((x >> 8) & 255u) - 255;
-    const int n = int(std::lround(float(tri) * scale));
+    const int n = (tri * scale_fx + 32768) >> 16;
     v = std::uint8_t(std::clamp(int(v) + n, 0, 255));
   }
 }

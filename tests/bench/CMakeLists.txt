@@ -22,3 +22,10 @@ target_include_directories(vision_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_test(NAME vision_bench_smoke COMMAND vision_bench --benchmark_min_time=0.01
   --benchmark_filter=OpenCvBaseline|FullFrame$|Roi$)
 set_tests_properties(vision_bench_smoke PROPERTIES LABELS bench)
+
+# The daemon (issue 5): the whole simulated loop, per stage, fps, peak RSS.
+add_executable(daemon_loop_bench daemon_loop_bench.cpp)
+target_link_libraries(daemon_loop_bench PRIVATE lippmann_daemon benchmark::benchmark lippmann_warnings)
+add_test(NAME daemon_loop_bench_smoke COMMAND daemon_loop_bench --benchmark_min_time=0.01
+  --benchmark_filter=SimulatedCamerasAlone/1)
+set_tests_properties(daemon_loop_bench_smoke PROPERTIES LABELS bench)
