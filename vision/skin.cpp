@@ -128,12 +128,19 @@ void classify_skin_half(const ImageView& image, PixelRect rect, const SkinParams
   if (image.format == PixelFormat::yuyv) rect.x1 = std::min(rect.x1, image.width & ~1);
   const int w = std::max(0, (rect.width() + 1) / 2), h = std::max(0, (rect.height() + 1) / 2);
   size_mask(mask, w, h);
+  // BGR: classify the whole row with the stride-3 loop (which vectorises; a
+  // stride-6 one does not) and keep every second pixel.
+  std::vector<std::uint8_t> full_row(image.format == PixelFormat::bgr8 ? std::size_t(2 * w) : 0);
+  const int full_w = std::min(2 * w, image.width - rect.x0);
   for (int r = 0; r < h; ++r) {
     const std::uint8_t* src = image.row(rect.y0 + 2 * r);
-    if (image.format == PixelFormat::bgr8)
-      classify_bgr_row<6>(src + std::size_t(rect.x0) * 3, w, box16(params), mask.row(r));
-    else
+    if (image.format == PixelFormat::bgr8) {
+      classify_bgr_row<3>(src + std::size_t(rect.x0) * 3, full_w, box16(params), full_row.data());
+      std::uint8_t* dst = mask.row(r);
+      for (int i = 0; i < w; ++i) dst[i] = full_row[std::size_t(2 * i)];
+    } else {
       classify_yuyv_row<1>(src + std::size_t(rect.x0) * 2, w, params, mask.row(r));
+    }
   }
 }
 
