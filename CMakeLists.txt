@@ -49,6 +49,7 @@ add_subdirectory(render)
 add_subdirectory(vision)
 add_subdirectory(drivers)
 add_subdirectory(service)
+add_subdirectory(packaging)
 
 if(LIPPMANN_TESTS)
   enable_testing()

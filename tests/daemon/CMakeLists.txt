@@ -10,3 +10,8 @@ add_dependencies(daemon_process_test lippmannd lippmann)
 add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-unit.sh
   ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:lippmannd>)
 set_tests_properties(daemon_unit_file PROPERTIES LABELS "unit;systemd" SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# The Debian package: built from this tree, with the files the appliance needs.
+add_test(NAME daemon_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-package.sh ${PROJECT_SOURCE_DIR}
+  ${PROJECT_BINARY_DIR})
+set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 120)
