@@ -7,5 +7,6 @@ lippmann_add_gtest(vision_fingertip_test SOURCES fingertip_test.cpp one_euro_tes
 lippmann_add_gtest(vision_accuracy_test SOURCES accuracy_test.cpp
   LIBS lippmann_vision lippmann_service)
 lippmann_add_gtest(vision_cli_test SOURCES cli_test.cpp
-  LIBS lippmann_vision lippmann_service nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+  LIBS lippmann_vision lippmann_service nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
+  opencv_videoio)
 add_dependencies(vision_cli_test lippmann)

@@ -13,6 +13,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/videoio.hpp>
 #include <sstream>
 #include <sys/wait.h>
 
@@ -85,6 +86,22 @@ TEST(VisionCli, SynthThenTrack) {
   }
   EXPECT_EQ(rows[6]["summary"], true);
   EXPECT_EQ(rows[6]["ok"], 6);
+
+  // The same frames as two MJPEG videos (OpenCV's built-in writer).
+  for (const char* side : {"left", "right"}) {
+    cv::VideoWriter w((dir / (std::string(side) + ".avi")).string(), cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 30,
+                      cv::Size(640, 480));
+    if (!w.isOpened()) GTEST_SKIP() << "needs OpenCV's MJPEG video writer";
+    for (int i = 0; i < 6; ++i) {
+      char name[32];
+      std::snprintf(name, sizeof name, "%06d.png", i);
+      w.write(cv::imread((dir / side / name).string()));
+    }
+  }
+  const Output v = run("track --rig " + kRig + " --left " + (dir / "left.avi").string() + " --right " +
+                       (dir / "right.avi").string() + " --json");
+  ASSERT_EQ(v.status, 0) << v.out;
+  EXPECT_NE(v.out.find("\"ok\":6"), std::string::npos) << v.out;
 
   // A single image pair works too; mismatched inputs are exit 2.
   const Output one = run("track --rig " + kRig + " --left " + (dir / "left" / "000000.png").string() + " --right " +
