@@ -106,15 +106,8 @@ void CpuRenderer::render() { render_rect({0, frame_.width, 0, frame_.height}); }
 
 MoveResult CpuRenderer::move_layer(int index, double cx, double cy, double z) {
   MoveResult r;
-  if (index < 0 || index >= int(layers_.size())) {
-    r.error = "no layer with index " + std::to_string(index);
-    return r;
-  }
-  auto bad = [](double v) { return !std::isfinite(v) || std::abs(v) > kMaxLayerDepthMm; };
-  if (bad(cx) || bad(cy) || bad(z)) {
-    r.error = "position must be finite with every coordinate within 10000 mm";
-    return r;
-  }
+  r.error = move_error(index, int(layers_.size()), cx, cy, z);
+  if (!r.error.empty()) return r;
   LayerState& st = layers_[index];
   const PixelRect before = footprint(st.sampling, geometry_.supersample);
   const bool reorder = z != st.layer.depth_mm;

@@ -73,6 +73,26 @@ double row_of_y(const DisplayParams& d, double y) {
   return 0.5 * d.panel_h_px - (y - d.panel_offset_y_mm) / d.pixel_pitch_mm;
 }
 
+// Calls fn(col, row, i, j, x, y) for every panel pixel inside the lens array,
+// with its lens (i, j) and where its display ray is at depth z.
+template <class Fn>
+void for_each_ray(const ImageRGBA8& eia, const DisplayParams& d, double z, bool vd, Fn&& fn) {
+  for (int row = 0; row < eia.height; ++row) {
+    const double yp = pixel_center_y_mm(d, row);
+    const int j = lens_index_y(d, yp, vd);
+    if (j < 0) continue;
+    const double yl = lens_center_y_mm(d, j);
+    const double y = yl + (yl - yp) / d.gap_mm * z;
+    for (int col = 0; col < eia.width; ++col) {
+      const double xp = pixel_center_x_mm(d, col);
+      const int i = lens_index_x(d, xp, vd);
+      if (i < 0) continue;
+      const double xl = lens_center_x_mm(d, i);
+      fn(col, row, i, j, xl + (xl - xp) / d.gap_mm * z, y);
+    }
+  }
+}
+
 }  // namespace
 
 PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm) {
@@ -96,41 +116,26 @@ ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, doub
   check_sizes(eia, d);
   if (!std::isfinite(z)) throw std::invalid_argument("depth must be finite");
   std::vector<double> sum(std::size_t(grid.width) * grid.height * 4, 0.0);
-  for (int row = 0; row < eia.height; ++row) {
-    const double yp = pixel_center_y_mm(d, row);
-    const int j = lens_index_y(d, yp, vd);
-    if (j < 0) continue;
-    const double yl = lens_center_y_mm(d, j);
-    const double y = yl + (yl - yp) / d.gap_mm * z;
+  for_each_ray(eia, d, z, vd, [&](int col, int row, int, int, double x, double y) {
+    const double gu = (x - grid.left_mm) / grid.pitch_mm - 0.5;
     const double gv = (grid.top_mm - y) / grid.pitch_mm - 0.5;
-    if (!(gv > -1.0 && gv < grid.height)) continue;
-    const int gj = int(std::floor(gv));
-    const double fv = gv - gj;
-    for (int col = 0; col < eia.width; ++col) {
-      const double xp = pixel_center_x_mm(d, col);
-      const int i = lens_index_x(d, xp, vd);
-      if (i < 0) continue;
-      const double xl = lens_center_x_mm(d, i);
-      const double x = xl + (xl - xp) / d.gap_mm * z;
-      const double gu = (x - grid.left_mm) / grid.pitch_mm - 0.5;
-      if (!(gu > -1.0 && gu < grid.width)) continue;
-      const int gi = int(std::floor(gu));
-      const double fu = gu - gi;
-      const std::uint8_t* p = eia.at(col, row);
-      for (int dj = 0; dj < 2; ++dj) {
-        for (int di = 0; di < 2; ++di) {
-          const int ci = gi + di, cj = gj + dj;
-          if (ci < 0 || cj < 0 || ci >= grid.width || cj >= grid.height) continue;
-          const double w = (di ? fu : 1 - fu) * (dj ? fv : 1 - fv);
-          double* s = &sum[(std::size_t(cj) * grid.width + ci) * 4];
-          s[0] += w * p[0];
-          s[1] += w * p[1];
-          s[2] += w * p[2];
-          s[3] += w;
-        }
+    if (!(gu > -1.0 && gu < grid.width && gv > -1.0 && gv < grid.height)) return;
+    const int gi = int(std::floor(gu)), gj = int(std::floor(gv));
+    const double fu = gu - gi, fv = gv - gj;
+    const std::uint8_t* p = eia.at(col, row);
+    for (int dj = 0; dj < 2; ++dj) {
+      for (int di = 0; di < 2; ++di) {
+        const int ci = gi + di, cj = gj + dj;
+        if (ci < 0 || cj < 0 || ci >= grid.width || cj >= grid.height) continue;
+        const double w = (di ? fu : 1 - fu) * (dj ? fv : 1 - fv);
+        double* s = &sum[(std::size_t(cj) * grid.width + ci) * 4];
+        s[0] += w * p[0];
+        s[1] += w * p[1];
+        s[2] += w * p[2];
+        s[3] += w;
       }
     }
-  }
+  });
   ImageRGBA8 out(grid.width, grid.height);
   for (std::size_t k = 0; k < out.pixels.size(); k += 4) {
     const double w = sum[k + 3];
@@ -176,35 +181,23 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
   double sum = 0.0;
   long long count = 0, pixels = 0;
   const double gz = d.gap_mm / z;
-  for (int row = 0; row < eia.height; ++row) {
-    const double yp = pixel_center_y_mm(d, row);
-    const int j = lens_index_y(d, yp, vd);
-    if (j < 0) continue;
-    const double yl = lens_center_y_mm(d, j);
-    const double y = yl + (yl - yp) / d.gap_mm * z;
-    for (int col = 0; col < eia.width; ++col) {
-      const double xp = pixel_center_x_mm(d, col);
-      const int i = lens_index_x(d, xp, vd);
-      if (i < 0) continue;
-      const double xl = lens_center_x_mm(d, i);
-      const double x = xl + (xl - xp) / d.gap_mm * z;
-      const std::uint8_t* p = eia.at(col, row);
-      ++pixels;
-      static constexpr int kN[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      for (const auto& nb : kN) {
-        const int ni = i + nb[0], nj = j + nb[1];
-        if (ni < 0 || nj < 0 || ni >= d.lens_nx || nj >= d.lens_ny) continue;
-        // The neighbour's panel point whose ray through its lens centre meets (x, y, z).
-        const double nxl = lens_center_x_mm(d, ni), nyl = lens_center_y_mm(d, nj);
-        const double nxp = nxl - (x - nxl) * gz, nyp = nyl - (y - nyl) * gz;
-        if (lens_index_x(d, nxp, vd) != ni || lens_index_y(d, nyp, vd) != nj) continue;
-        double rgb[3];
-        if (!sample_lens(eia, d, vd, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
-        for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
-        ++count;
-      }
+  for_each_ray(eia, d, z, vd, [&](int col, int row, int i, int j, double x, double y) {
+    const std::uint8_t* p = eia.at(col, row);
+    ++pixels;
+    static constexpr int kN[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
+    for (const auto& nb : kN) {
+      const int ni = i + nb[0], nj = j + nb[1];
+      if (ni < 0 || nj < 0 || ni >= d.lens_nx || nj >= d.lens_ny) continue;
+      // The neighbour's panel point whose ray through its lens centre meets (x, y, z).
+      const double nxl = lens_center_x_mm(d, ni), nyl = lens_center_y_mm(d, nj);
+      const double nxp = nxl - (x - nxl) * gz, nyp = nyl - (y - nyl) * gz;
+      if (lens_index_x(d, nxp, vd) != ni || lens_index_y(d, nyp, vd) != nj) continue;
+      double rgb[3];
+      if (!sample_lens(eia, d, vd, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
+      for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
+      ++count;
     }
-  }
+  });
   // Near the lens plane (|z| < g / (1 - kMinCoverage)) a point is seen by
   // too few neighbouring lenses for their agreement to mean anything.
   if (count == 0 || double(count) < kMinCoverage * 4.0 * double(pixels)) return std::nullopt;

@@ -66,4 +66,12 @@ std::vector<ParamIssue> validate(const Scene& s) {
   return out;
 }
 
+std::string move_error(int index, int count, double cx, double cy, double z) {
+  if (index < 0 || index >= count) return "no layer with index " + std::to_string(index);
+  auto bad = [](double v) { return !std::isfinite(v) || std::abs(v) > kMaxLayerDepthMm; };
+  if (bad(cx) || bad(cy) || bad(z))
+    return "position must be finite with every coordinate within 10000 mm";
+  return "";
+}
+
 }  // namespace lippmann::render

@@ -59,4 +59,8 @@ std::vector<ParamIssue> validate(const Scene& s);
 /// Largest |depth| a layer may have: 10 m.
 inline constexpr double kMaxLayerDepthMm = 1.0e4;
 
+/// Why moving layer `index` (of `count`) to (cx, cy, z) must be refused, or
+/// an empty string when the move is fine. Every renderer's move_layer uses it.
+std::string move_error(int index, int count, double cx, double cy, double z);
+
 }  // namespace lippmann::render

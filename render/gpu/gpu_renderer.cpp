@@ -258,15 +258,8 @@ void GpuRenderer::render() {
 
 MoveResult GpuRenderer::move_layer(int index, double cx, double cy, double z) {
   MoveResult r;
-  if (index < 0 || index >= layer_count()) {
-    r.error = "no layer with index " + std::to_string(index);
-    return r;
-  }
-  auto bad = [](double v) { return !std::isfinite(v) || std::abs(v) > kMaxLayerDepthMm; };
-  if (bad(cx) || bad(cy) || bad(z)) {
-    r.error = "position must be finite with every coordinate within 10000 mm";
-    return r;
-  }
+  r.error = move_error(index, layer_count(), cx, cy, z);
+  if (!r.error.empty()) return r;
   Layer& l = layers_[std::size_t(index)];
   l.center_x_mm = cx;
   l.center_y_mm = cy;
