@@ -1,0 +1,99 @@
+// The synthetic stereo rig: exact ground truth, effects computed only when
+// declared, lens distortion described by the returned rig.
+
+#include <gtest/gtest.h>
+
+#include "vision/synth_hand.h"
+#include "vision/synth_sets.h"
+#include "vision/tracker.h"
+
+using namespace lippmann::vision;
+
+namespace {
+
+bool is_skin_px(const BgrImage& img, Vec2 p) {
+  const std::uint8_t* q = img.at(int(std::lround(p.x)), int(std::lround(p.y)));
+  const int cb = chroma_cb(q[2], q[1], q[0]), cr = chroma_cr(q[2], q[1], q[0]);
+  const SkinParams s;
+  return cb >= s.cb_min && cb <= s.cb_max && cr >= s.cr_min && cr <= s.cr_max;
+}
+
+}  // namespace
+
+TEST(Synth, GroundTruthTipIsAtTheEndOfTheSilhouette) {
+  const Rig rig;
+  HandPose pose;
+  const StereoFrame f = render_stereo(rig, pose, {});
+  for (int c = 0; c < 2; ++c) {
+    ASSERT_TRUE(f.tip_px[std::size_t(c)].has_value());
+    const Vec2 tip = *f.tip_px[std::size_t(c)];
+    // Pointing up: 2 px below the tip is finger, 2 px above is background.
+    EXPECT_TRUE(is_skin_px(f.image[std::size_t(c)], {tip.x, tip.y + 2}));
+    EXPECT_FALSE(is_skin_px(f.image[std::size_t(c)], {tip.x, tip.y - 2}));
+  }
+  EXPECT_EQ(norm(f.tip_mm - pose.tip_mm), 0.0);
+  EXPECT_TRUE(hand_inside_images(rig, pose, 4));
+}
+
+TEST(Synth, EffectsAreOnlyComputedWhenDeclared) {
+  const Rig rig;
+  HandPose pose;
+  SynthEffects a, b;
+  b.noise_seed = 99;  // no noise declared: the seed changes nothing
+  EXPECT_EQ(render_stereo(rig, pose, a).image[0].pixels, render_stereo(rig, pose, b).image[0].pixels);
+  a.noise_sigma = b.noise_sigma = 3;
+  EXPECT_NE(render_stereo(rig, pose, a).image[0].pixels, render_stereo(rig, pose, b).image[0].pixels);
+  SynthEffects blur;
+  blur.motion_blur_px = 6;
+  EXPECT_NE(render_stereo(rig, pose, blur).image[0].pixels, render_stereo(rig, pose, {}).image[0].pixels);
+}
+
+TEST(Synth, DistortedImagesTrackThroughTheirCalibratedRig) {
+  const Rig rig;
+  HandPose pose;
+  pose.arm = true;
+  pose.tip_mm = {-30, 420, 75};  // off-centre, where the distortion moves pixels by several px
+  SynthEffects fx;
+  fx.distortion = {-0.25, 0.08, 0, 0, 0};
+  const StereoFrame f = render_stereo(rig, pose, fx);
+  ASSERT_EQ(f.rig.model, Rig::Model::calibrated);
+  StereoTracker tracker(f.rig, {});
+  const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+  ASSERT_EQ(r.status, TrackStatus::ok);
+  EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 5.0);
+  EXPECT_LT(norm(*r.left_px - *f.tip_px[0]), 1.5);
+  // The undistorted model misreads the same images.
+  StereoTracker wrong(rig, {});
+  const StereoResult w = wrong.track(f.image[0].view(), f.image[1].view());
+  if (w.tip_mm) {
+    EXPECT_GT(norm(*w.tip_mm - f.tip_mm), norm(*r.tip_mm - f.tip_mm) + 3.0);
+  }
+}
+
+TEST(Synth, ThumbIsACandidateButTheIndexIsChosen) {
+  const Rig rig;
+  HandPose pose;
+  pose.thumb_out = true;
+  pose.arm = true;
+  const StereoFrame f = render_stereo(rig, pose, {});
+  FingertipFinder finder;
+  const ViewResult v = finder.find(f.image[0].view(), {}, {});
+  ASSERT_EQ(v.status, ViewStatus::found);
+  ASSERT_GE(v.candidates.size(), 2u);
+  EXPECT_LT(norm(v.tip - *f.tip_px[0]), 1.5);
+  for (std::size_t i = 1; i < v.candidates.size(); ++i) EXPECT_LT(v.candidates[i].score, 1.0);
+}
+
+TEST(Synth, SequencesAreReproducibleAndKeepTheHandInView) {
+  const Rig rig;
+  for (SynthSet set : {SynthSet::easy, SynthSet::arm, SynthSet::hard}) {
+    const auto a = synth_sequence(rig, set, SynthPath::random, 40, 11);
+    const auto b = synth_sequence(rig, set, SynthPath::random, 40, 11);
+    ASSERT_EQ(a.size(), 40u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(norm(a[i].pose.tip_mm - b[i].pose.tip_mm), 0.0);
+      EXPECT_TRUE(hand_inside_images(rig, a[i].pose, 4)) << to_string(set) << " " << i;
+      EXPECT_EQ(a[i].pose.arm, set != SynthSet::easy);
+    }
+  }
+}
