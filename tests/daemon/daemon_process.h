@@ -20,23 +20,13 @@
 #include <vector>
 
 #include "service/daemon/control_socket.h"
+#include "tests/daemon/test_files.h"
 
 extern char** environ;
 
 namespace lippmann::daemon::test {
 
 namespace fs = std::filesystem;
-
-/// A file's bytes (C stdio: GCC 12's -Wnull-dereference misfires on istreambuf_iterator).
-inline std::string read_text(const std::filesystem::path& p) {
-  std::string s;
-  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
-    std::fclose(f);
-  }
-  return s;
-}
 
 class DaemonProcess {
  public:

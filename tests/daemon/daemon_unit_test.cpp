@@ -29,23 +29,14 @@
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
 #include "service/errors.h"
+#include "tests/daemon/test_files.h"
 
 namespace lippmann::daemon {
 namespace {
 
 namespace fs = std::filesystem;
 using vision::Vec3;
-
-/// A file's bytes (C stdio: GCC 12's -Wnull-dereference misfires on istreambuf_iterator).
-inline std::string read_text(const std::filesystem::path& p) {
-  std::string s;
-  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
-    char buf[4096];
-    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
-    std::fclose(f);
-  }
-  return s;
-}
+using test::read_text;
 
 fs::path temp_dir(const std::string& name) {
   fs::path d = fs::temp_directory_path() / ("lippmann_daemon_" + name + "_" + std::to_string(::getpid()));
