@@ -518,27 +518,21 @@ TEST(GpioSim, DebouncedShortAndLongPresses) {
   EXPECT_TRUE(collect(buttons, 500ms).empty());
 }
 
+// Opening `config` must fail with a DeviceError whose message contains `needle`.
+void expect_gpio_error(const GpioButtonsConfig& config, const std::string& needle) {
+  try {
+    GpioButtons b(config);
+    ADD_FAILURE() << "opened " << config.chip << " line " << config.buttons.at(0).line;
+  } catch (const DeviceError& e) {
+    EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+  }
+}
+
 TEST(GpioSim, MissingChipOrLineIsAClearError) {
   NEED_ENV(label, "LIPPMANN_VM_GPIO_LABEL", "a gpio-sim chip label");
-  GpioButtonsConfig c;
-  c.chip = "no-such-chip";
-  c.buttons = {{"next_scene", "0"}};
-  try {
-    GpioButtons b(c);
-    FAIL() << "opened a missing chip";
-  } catch (const DeviceError& e) {
-    EXPECT_NE(std::string(e.what()).find("no-such-chip"), std::string::npos) << e.what();
-  }
-  c.chip = label;
-  c.buttons = {{"next_scene", "NO_SUCH_LINE"}};
-  try {
-    GpioButtons b(c);
-    FAIL() << "requested a missing line";
-  } catch (const DeviceError& e) {
-    EXPECT_NE(std::string(e.what()).find("NO_SUCH_LINE"), std::string::npos) << e.what();
-  }
-  c.buttons = {{"next_scene", "99"}};
-  EXPECT_THROW(GpioButtons{c}, DeviceError);
+  expect_gpio_error({.chip = "no-such-chip", .buttons = {{"next_scene", "0"}}}, "no-such-chip");
+  expect_gpio_error({.chip = label, .buttons = {{"next_scene", "NO_SUCH_LINE"}}}, "NO_SUCH_LINE");
+  expect_gpio_error({.chip = label, .buttons = {{"next_scene", "99"}}}, "the chip has 4 lines");
 }
 
 }  // namespace
