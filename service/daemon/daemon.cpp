@@ -274,7 +274,7 @@ void Daemon::load_scene_at(std::size_t start) {
 void Daemon::open_source() {
   try {
     if (config_.cameras.kind == CameraConfig::Kind::simulated) {
-      auto sim = std::make_unique<SimulatedStereo>(config_.simulation, rig_, pool_->parallel_for(), start_ns_);
+      auto sim = std::make_unique<SimulatedStereo>(config_.simulation, rig_, start_ns_);
       sim_ = sim.get();
       source_ = std::move(sim);
     } else {
@@ -401,6 +401,7 @@ void Daemon::on_pair(SourceEvent& ev, double poll_us) {
   ++pairs_;
   superseded_ += ev.superseded;
   lat_source_.add(poll_us);
+  if (sim_) lat_synthesis_.add(ev.capture_us);
   truth_display_mm_ = ev.truth_display_mm;
   const std::int64_t capture_ns = std::min(ev.pair.left.timestamp_ns, ev.pair.right.timestamp_ns);
   const std::int64_t t0 = now_ns();
@@ -687,7 +688,8 @@ json Daemon::status() const {
         {"track", percentiles(lat_track_)},
         {"render", percentiles(lat_render_)},
         {"present", percentiles(lat_present_)},
-        {"source", percentiles(lat_source_)}}},
+        {"source", percentiles(lat_source_)},
+        {"simulated_capture", percentiles(lat_synthesis_)}}},
       {"cameras", source_ ? json(source_->describe()) : json(nullptr)},
       {"degraded", state_ == DaemonState::degraded ? json(source_error_) : json(nullptr)},
       {"calibration",

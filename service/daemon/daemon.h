@@ -155,7 +155,7 @@ class Daemon {
   std::int64_t start_ns_ = 0, last_present_ns_ = 0, last_status_ns_ = 0;
   std::uint64_t frames_presented_ = 0, pairs_ = 0, superseded_ = 0;
 
-  LatencyWindow lat_capture_to_present_, lat_track_, lat_render_, lat_present_, lat_source_;
+  LatencyWindow lat_capture_to_present_, lat_track_, lat_render_, lat_present_, lat_source_, lat_synthesis_;
   std::deque<std::int64_t> present_times_ns_;
 };
 

@@ -1,10 +1,10 @@
 #include "service/daemon/simulated_stereo.h"
 
 #include <sys/eventfd.h>
-#include <sys/timerfd.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -35,25 +35,25 @@ std::optional<Vec3> simulated_tip_display(const SimulationConfig& sim, double t_
               sim.center_mm.z + sim.depth_amplitude_mm * std::sin(2 * a)};
 }
 
-SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig,
-                                 render::ParallelFor parallel, std::int64_t start_ns)
-    : sim_(sim), rig_(rig), parallel_(std::move(parallel)), mount_(simulated_mount(sim)), start_ns_(start_ns) {
-  if (sim.fps <= 0) {
-    // As fast as the loop runs (benchmarks): an eventfd that is never drained
-    // stays readable.
-    free_running_ = true;
-    fd_.reset(::eventfd(1, EFD_CLOEXEC | EFD_NONBLOCK));
-    if (!fd_.valid()) throw std::runtime_error("simulated cameras: eventfd failed");
-    return;
+SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns)
+    : sim_(sim), rig_(rig), mount_(simulated_mount(sim)), start_ns_(start_ns) {
+  event_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
+  if (!event_.valid()) throw std::runtime_error("simulated cameras: eventfd failed");
+  thread_ = std::thread([this] { camera_loop(); });
+}
+
+SimulatedStereo::~SimulatedStereo() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
   }
-  fd_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
-  if (!fd_.valid()) throw std::runtime_error("simulated cameras: timerfd_create failed");
-  const long period_ns = long(std::llround(1e9 / sim.fps));
-  itimerspec spec{};
-  spec.it_interval.tv_sec = period_ns / 1000000000L;
-  spec.it_interval.tv_nsec = period_ns % 1000000000L;
-  spec.it_value = spec.it_interval;
-  ::timerfd_settime(fd_.get(), 0, &spec, nullptr);
+  wake_.notify_all();
+  thread_.join();
+}
+
+void SimulatedStereo::set_user_target(std::optional<Vec3> display_mm) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  user_target_ = display_mm;
 }
 
 namespace {
@@ -93,39 +93,74 @@ drivers::Frame to_frame(vision::BgrImage&& img, std::int64_t t_ns, std::uint64_t
 
 }  // namespace
 
-SourceEvent SimulatedStereo::poll() {
-  SourceEvent ev;
-  std::uint64_t expirations = 1;
-  if (!free_running_) {
-    if (::read(fd_.get(), &expirations, sizeof expirations) != ssize_t(sizeof expirations)) return ev;
-    // The camera ran while the loop was busy: those frames are gone, as a
-    // real camera's would be overwritten in its ring; only the newest counts.
-    if (expirations > 1) ev.superseded = expirations - 1;
+void SimulatedStereo::camera_loop() {
+  // The camera's clock: a pair every 1 / fps. When rendering takes longer
+  // than a period the simulated camera runs slower (the next pair is due at
+  // once), as an overloaded sensor pipeline would.
+  const std::int64_t period_ns = sim_.fps > 0 ? std::int64_t(std::llround(1e9 / sim_.fps)) : 0;
+  std::int64_t due_ns = drivers::monotonic_now_ns();
+  for (std::uint64_t seq = 0;; ++seq) {
+    {
+      std::unique_lock<std::mutex> lock(mutex_);
+      const auto wait = std::chrono::nanoseconds(std::max<std::int64_t>(0, due_ns - drivers::monotonic_now_ns()));
+      if (wake_.wait_for(lock, wait, [&] { return stop_; })) return;
+    }
+    SourceEvent ev = capture(seq);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (stop_) return;
+      if (slot_) ++superseded_;  // the loop did not take the previous pair in time
+      slot_ = std::move(ev);
+    }
+    const std::uint64_t one = 1;
+    [[maybe_unused]] const ssize_t w = ::write(event_.get(), &one, sizeof one);
+    // fps 0 (benchmarks): the next pair at once.
+    due_ns = period_ns > 0 ? std::max(due_ns + period_ns, drivers::monotonic_now_ns()) : 0;
   }
+}
+
+SourceEvent SimulatedStereo::poll() {
+  std::uint64_t count = 0;
+  [[maybe_unused]] const ssize_t r = ::read(event_.get(), &count, sizeof count);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!slot_) return {};
+  SourceEvent ev = std::move(*slot_);
+  slot_.reset();
+  ev.superseded = std::exchange(superseded_, 0);
+  return ev;
+}
+
+SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
+  SourceEvent ev;
   const std::int64_t now_ns = drivers::monotonic_now_ns();
   const double t_s = double(now_ns - start_ns_) * 1e-9;
-  const std::optional<Vec3> tip_d = user_target_ ? user_target_ : simulated_tip_display(sim_, t_s);
+  std::optional<Vec3> target;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    target = user_target_;
+  }
+  const std::optional<Vec3> tip_d = target ? target : simulated_tip_display(sim_, t_s);
 
   vision::HandPose pose;
-  // The finger points up (display +y, rig +Z), seen side-on by both cameras.
-  pose.direction = {0, 0, 1};
   if (tip_d) {
     pose.tip_mm = mount_.inverse(*tip_d);
+    // The finger points up (display +y), seen side-on by both cameras.
     pose.direction = vision::normalized(vision::transpose(mount_.rotation) * Vec3{0, 1, 0});
   } else {
     pose.tip_mm = {50, -800, 0};  // behind the cameras: out of both views
   }
-  vision::SynthEffects fx;
-  vision::StereoFrame f = vision::render_stereo(rig_, pose, fx, parallel_);
+  const vision::SynthEffects fx;
+  vision::StereoFrame f = vision::render_stereo(rig_, pose, fx);
   for (int c = 0; c < 2; ++c)
-    add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma, std::uint32_t(2 * sequence_ + std::uint64_t(c) + 1));
+    add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma,
+                     std::uint32_t(2 * sequence + std::uint64_t(c) + 1));
   // Timestamp at the end of the "exposure and transfer", as a driver would.
   const std::int64_t t_ns = drivers::monotonic_now_ns();
   ev.kind = SourceEvent::Kind::pair;
-  ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence_);
-  ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence_);
-  ++sequence_;
+  ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence);
+  ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence);
   ev.truth_display_mm = tip_d;
+  ev.capture_us = double(t_ns - now_ns) * 1e-3;
   return ev;
 }
 

@@ -1,17 +1,22 @@
 #pragma once
 // The simulated cameras: the synthetic stereo hand renderer (vision/synth_hand.h)
 // seen by the configured rig, the hand's fingertip moving along a path in
-// front of the display, frames delivered at the camera rate by a timerfd. The
+// front of the display. Like a real camera it runs beside the loop: a camera
+// thread renders pairs at the camera rate (serially: it is the camera, not a
+// user of the loop's thread pool) into a one-pair slot and signals an
+// eventfd; a pair the loop has not taken when the next is ready is dropped
+// (counted as superseded). The
 // rig is mounted "truly" at the default calibration plus the configured mount
 // error, which is the ground truth a calibration must recover. During a
 // calibration the simulated user touches the marker shown on the display.
 
-#include <chrono>
+#include <condition_variable>
 #include <cstdint>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "drivers/unique_fd.h"
-#include "render/parallel.h"
 #include "service/daemon/config.h"
 #include "service/daemon/rig_to_display.h"
 #include "service/daemon/stereo_source.h"
@@ -30,30 +35,40 @@ std::optional<vision::Vec3> simulated_tip_display(const SimulationConfig& sim, d
 
 class SimulatedStereo final : public StereoSource {
  public:
-  /// `start_ns` is CLOCK_MONOTONIC of the path's t = 0.
-  SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, render::ParallelFor parallel,
-                  std::int64_t start_ns);
+  /// `start_ns` is CLOCK_MONOTONIC of the path's t = 0. Starts the camera thread.
+  SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns);
+  ~SimulatedStereo() override;
+  SimulatedStereo(const SimulatedStereo&) = delete;
+  SimulatedStereo& operator=(const SimulatedStereo&) = delete;
 
   std::string describe() const override { return "simulated"; }
-  std::vector<int> poll_fds() const override { return {fd_.get()}; }
+  std::vector<int> poll_fds() const override { return {event_.get()}; }
   SourceEvent poll() override;
 
   /// The simulated user's finger goes to this display point and stays (a
-  /// calibration marker); nothing: back to the path.
-  void set_user_target(std::optional<vision::Vec3> display_mm) { user_target_ = display_mm; }
+  /// calibration marker); nothing: back to the path. Takes effect from the
+  /// next pair the camera renders.
+  void set_user_target(std::optional<vision::Vec3> display_mm);
 
   const RigToDisplay& mount() const { return mount_; }
 
  private:
+  void camera_loop();
+  SourceEvent capture(std::uint64_t sequence);
+
   SimulationConfig sim_;
   vision::Rig rig_;
-  render::ParallelFor parallel_;
   RigToDisplay mount_;
   std::int64_t start_ns_;
-  drivers::UniqueFd fd_;  // timerfd at the camera rate, or an always-readable eventfd (fps 0)
-  bool free_running_ = false;
-  std::uint64_t sequence_ = 0;
+  drivers::UniqueFd event_;  // eventfd: a pair is in the slot
+
+  std::mutex mutex_;  // guards everything below, shared with the camera thread
+  std::condition_variable wake_;
+  bool stop_ = false;
+  std::optional<SourceEvent> slot_;
+  std::uint64_t superseded_ = 0;
   std::optional<vision::Vec3> user_target_;
+  std::thread thread_;
 };
 
 }  // namespace lippmann::daemon

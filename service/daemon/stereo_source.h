@@ -26,6 +26,8 @@ struct SourceEvent {
   std::uint64_t superseded = 0;  ///< older pairs dropped in favour of this one
   /// Simulated sources only: the fingertip's true position in the display frame.
   std::optional<vision::Vec3> truth_display_mm;
+  /// Simulated sources only: how long the synthesis of this pair took.
+  double capture_us = 0;
   std::string message;
 };
 

@@ -1,9 +1,9 @@
 // The daemon's whole loop in simulated mode (issue 5): per-stage and
 // capture-to-present latency (p50, p99), frame rate and peak RSS, with the
 // simulated cameras free-running (a new pair whenever the loop asks) so the
-// loop itself sets the rate. Baseline in the same run: the simulated cameras'
-// synthesis alone, which is part of every loop iteration here but not on the
-// appliance (real cameras deliver frames in parallel with the loop).
+// loop and the camera thread set the rate. Baseline in the same run: the
+// simulated cameras' synthesis alone (it runs on its own thread beside the
+// loop, as real cameras do, and shares the machine's two cores with it).
 //
 //   build/tests/bench/daemon_loop_bench --benchmark_counters_tabular=true
 
@@ -50,7 +50,7 @@ void BM_DaemonLoop(benchmark::State& state) {
     seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     status = d.status();
   }
-  for (const char* k : {"capture_to_present", "track", "render", "present", "source"}) {
+  for (const char* k : {"capture_to_present", "track", "render", "present", "simulated_capture"}) {
     state.counters[std::string(k) + "_p50_ms"] = status["latency_ms"][k]["p50"].get<double>();
     state.counters[std::string(k) + "_p99_ms"] = status["latency_ms"][k]["p99"].get<double>();
   }

@@ -374,10 +374,11 @@ TEST(Lippmannd, SighupWithABrokenConfigKeepsTheOldOneAndAGoodOneIsApplied) {
   EXPECT_EQ(d.wait(20), 0);
 }
 
-TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOff) {
+TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOffMissingButtonsAreAWarning) {
   DaemonProcess d("degraded");
   d.write_config(d.config_text(
-      "[cameras]\nsource = \"v4l2\"\nleft = \"/dev/lippmann-no-such-camera\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"));
+      "[cameras]\nsource = \"v4l2\"\nleft = \"/dev/lippmann-no-such-camera\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"
+      "[buttons]\nchip = \"lippmann-no-such-chip\"\nnext_scene_line = \"0\"\n"));
   d.start({"--output-dir", (d.dir() / "out").string()});
   json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3; }, 20);
   ASSERT_FALSE(s.is_null()) << d.log();
@@ -391,6 +392,8 @@ TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOff) {
   for (std::size_t p = 0; (p = log.find("cameras unavailable", p)) != std::string::npos; ++p) ++retries;
   EXPECT_GE(retries, 3u) << log;  // 0.2, 0.4, 0.8, 0.8 s
   EXPECT_LE(retries, 8u) << log;
+  // No GPIO chip: a warning, and the daemon runs without buttons.
+  EXPECT_NE(log.find("<4>lippmannd: running without buttons"), std::string::npos) << log;
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0);
 }
