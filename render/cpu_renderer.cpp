@@ -163,8 +163,8 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
       for (int li : order_) {
         const LayerState& L = layers_[li];
         const AxisSampling& rs = L.sampling.rows;
-        if (!rs.inside[vr]) continue;
         const AxisSampling& cs = L.sampling.cols;
+        if (!rs.inside[vr] || !cs.any()) continue;  // no ray of this sub-row meets the layer
         // Vertical half of the bilinear filter, once per texel of this line.
         const RGBAf* ta = L.texture.texels.data() + std::size_t(rs.t0[vr]) * L.texture.width;
         const RGBAf* tb = L.texture.texels.data() + std::size_t(rs.t1[vr]) * L.texture.width;
