@@ -3,11 +3,11 @@ find_package(rapidcheck REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# lippmann_add_gtest(NAME SOURCES... [LIBS libs...] [LABELS labels...])
+# lippmann_add_gtest(NAME SOURCES... [LIBS libs...] [LABELS labels...] [ENV VAR=value...])
 # One test executable, its tests discovered by ctest. Data files are found
 # through LIPPMANN_SOURCE_DIR (the repository root).
 function(lippmann_add_gtest name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS;ENV" ${ARGN})
   add_executable(${name} ${T_SOURCES} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main lippmann_warnings)
   target_compile_definitions(${name} PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -16,7 +16,11 @@ function(lippmann_add_gtest name)
   if(T_LABELS)
     set(labels ${T_LABELS})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  if(T_ENV)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}" ENVIRONMENT "${T_ENV}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  endif()
 endfunction()
 
 add_subdirectory(render)

@@ -6,6 +6,9 @@ target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_se
 target_compile_definitions(gpu_renderer_bench PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME gpu_renderer_bench_smoke COMMAND gpu_renderer_bench --benchmark_min_time=0.01)
 set_tests_properties(gpu_renderer_bench_smoke PROPERTIES LABELS "bench;gpu")
+if(LIPPMANN_SANITIZE)  # Mesa's own allocations: see tests/gpu/CMakeLists.txt
+  set_tests_properties(gpu_renderer_bench_smoke PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
 
 # CPU renderer (issue 2): against the scalar baseline, threads, move, effects, supersampling.
 add_executable(render_bench render_bench.cpp)
