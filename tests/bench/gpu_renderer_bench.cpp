@@ -15,19 +15,13 @@
 #include <cmath>
 #include <memory>
 
-#include "render/cpu_renderer.h"
+#include "cpu_frame.h"
 #include "render/gpu/gpu_renderer.h"
-#include "service/scene_file.h"
-#include "service/thread_pool.h"
 
 namespace lippmann {
 namespace {
 
-const service::LoadedScene& default_scene() {
-  static const service::LoadedScene s =
-      service::load_scene(LIPPMANN_SOURCE_DIR "/scenes/default/scene.toml");
-  return s;
-}
+using bench::default_scene;
 
 render::gpu::EglContext& context() {
   static const std::unique_ptr<render::gpu::EglContext> ctx = render::gpu::EglContext::headless();
@@ -42,16 +36,7 @@ void add_op_counters(benchmark::State& state, const render::gpu::GpuRenderer& r)
 }
 
 // The CPU renderer, whole frame, on a pool of state.range(0) threads.
-void BM_Cpu_Render(benchmark::State& state) {
-  const auto& s = default_scene();
-  service::ThreadPool pool(int(state.range(0)));
-  render::CpuRenderer r(s.scene, s.effects, pool.parallel_for());
-  r.render();
-  for (auto _ : state) {
-    r.render();
-    benchmark::DoNotOptimize(r.frame().pixels.data());
-  }
-}
+void BM_Cpu_Render(benchmark::State& state) { bench::cpu_full_frame(state); }
 BENCHMARK(BM_Cpu_Render)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // What tests and previews get: draw into the offscreen framebuffer + glReadPixels.

@@ -10,19 +10,13 @@
 #include <cmath>
 #include <map>
 
-#include "render/cpu_renderer.h"
+#include "cpu_frame.h"
 #include "render/reference_renderer.h"
-#include "service/scene_art.h"
-#include "service/scene_file.h"
-#include "service/thread_pool.h"
 
 namespace lippmann {
 namespace {
 
-const service::LoadedScene& default_scene() {
-  static const service::LoadedScene s = service::finish_scene(service::default_scene(), "default");
-  return s;
-}
+using bench::default_scene;
 
 void BM_ScalarBaseline(benchmark::State& state) {
   const auto& s = default_scene();
@@ -33,17 +27,7 @@ void BM_ScalarBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_ScalarBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_FullFrame(benchmark::State& state) {
-  const auto& s = default_scene();
-  service::ThreadPool pool(int(state.range(0)));
-  render::CpuRenderer r(s.scene, s.effects, pool.parallel_for());
-  r.render();
-  for (auto _ : state) {
-    r.render();
-    benchmark::DoNotOptimize(r.frame().pixels.data());
-  }
-  state.counters["threads"] = double(state.range(0));
-}
+void BM_FullFrame(benchmark::State& state) { bench::cpu_full_frame(state); }
 BENCHMARK(BM_FullFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MoveInteractive(benchmark::State& state) {
