@@ -114,17 +114,7 @@ void read_rig(TomlReader& t, vision::Rig& rig) {
 }
 
 void read_skin(TomlReader& t, vision::SkinParams& s) {
-  auto range = [&](const std::string& key, int& lo, int& hi) {
-    const auto v = t.numbers(key, 2, 2);
-    if (!v) return;
-    const double a = (*v)[0], b = (*v)[1];
-    if (a != std::floor(a) || b != std::floor(b) || a < 0 || b > 255 || a > b)
-      t.fail(key, "must be [min, max], integers 0..255 with min <= max");
-    lo = int(a);
-    hi = int(b);
-  };
-  range("cb", s.cb_min, s.cb_max);
-  range("cr", s.cr_min, s.cr_max);
+  read_skin_box(t, s);
   if (auto m = t.integer("median_px")) {
     if (*m < 1 || *m > 15 || *m % 2 == 0) t.fail("median_px", "must be an odd integer 1..15 (1 = no filter)");
     s.median_px = int(*m);
@@ -168,6 +158,20 @@ std::string num(double v) {
 }
 
 }  // namespace
+
+void read_skin_box(TomlReader& t, vision::SkinParams& s) {
+  auto range = [&](const std::string& key, int& lo, int& hi) {
+    const auto v = t.numbers(key, 2, 2);
+    if (!v) return;
+    const double a = (*v)[0], b = (*v)[1];
+    if (a != std::floor(a) || b != std::floor(b) || a < 0 || b > 255 || a > b)
+      t.fail(key, "must be [min, max], integers 0..255 with min <= max");
+    lo = int(a);
+    hi = int(b);
+  };
+  range("cb", s.cb_min, s.cb_max);
+  range("cr", s.cr_min, s.cr_max);
+}
 
 RigFile load_rig_file(const std::filesystem::path& file) {
   const toml::table table = parse_toml_file(file);

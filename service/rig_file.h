@@ -12,12 +12,18 @@
 
 namespace lippmann::service {
 
+class TomlReader;
+
 struct RigFile {
   vision::Rig rig;
   vision::TrackerConfig tracker;  ///< defaults overridden by [skin] and [tracking]
 };
 
 RigFile load_rig_file(const std::filesystem::path& file);
+
+/// Reads the chroma box keys of a [skin] table, `cb = [min, max]` and
+/// `cr = [min, max]` (each optional), into s. Also used by the calibration file.
+void read_skin_box(TomlReader& t, vision::SkinParams& s);
 
 /// The TOML text of a rig (and, unless defaults, the tracker options), with
 /// comment lines in front (each prefixed with "# ").

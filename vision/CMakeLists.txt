@@ -7,6 +7,7 @@ add_library(lippmann_vision STATIC
   one_euro.cpp
   rig.cpp
   skin.cpp
+  skin_fit.cpp
   synth_chessboard.cpp
   synth_hand.cpp
   synth_sets.cpp

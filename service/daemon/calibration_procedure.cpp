@@ -5,7 +5,7 @@ namespace lippmann::daemon {
 using vision::Vec3;
 
 CalibrationProcedure::CalibrationProcedure(CalibrationConfig config, std::int64_t start_ns)
-    : config_(std::move(config)), start_ns_(start_ns), target_since_ns_(start_ns) {}
+    : config_(std::move(config)), start_ns_(start_ns), target_since_ns_(start_ns), skin_phase_(config_.renew_skin) {}
 
 namespace {
 Vec3 mean_of(const std::vector<Vec3>& p) {
@@ -35,6 +35,13 @@ CalibrationProcedure::Step CalibrationProcedure::feed(std::optional<Vec3> tip, s
       return Step::running;
     }
   if (double(now_ns - dwell_start_ns_) * 1e-9 >= config_.dwell_s && dwell_.size() >= 3) {
+    if (skin_phase_) {
+      // The hold taught the colour; the touches start now, at marker 1.
+      skin_phase_ = false;
+      dwell_.clear();
+      target_since_ns_ = now_ns;
+      return Step::skin_sampled;
+    }
     touches_.push_back(m);
     dwell_.clear();
     ++index_;

@@ -4,6 +4,10 @@
 // still (within still_mm of its mean for dwell_s) at the marker; its rig-frame
 // position is paired with the target's display position. After the last
 // target the rigid transform is fitted and checked (rig_to_display.h).
+// With renew_skin, a first hold at marker 1 is the skin phase: while it lasts
+// the daemon samples the hand's colour (vision/skin_fit.h), and when the hold
+// completes it fits the skin model; then the touches start, at marker 1
+// again, measured with the renewed model.
 
 #include <cstdint>
 #include <optional>
@@ -17,10 +21,12 @@ namespace lippmann::daemon {
 
 class CalibrationProcedure {
  public:
-  enum class Step { running, finished, timed_out };
+  enum class Step { running, skin_sampled, finished, timed_out };
 
   CalibrationProcedure(CalibrationConfig config, std::int64_t start_ns);
 
+  /// True while the hold that teaches the skin model is under way.
+  bool sampling_skin() const { return skin_phase_; }
   std::size_t target_index() const { return index_; }
   std::size_t target_count() const { return config_.targets_mm.size(); }
   /// Where the marker is now (display frame).
@@ -39,6 +45,7 @@ class CalibrationProcedure {
   CalibrationConfig config_;
   std::int64_t start_ns_, target_since_ns_;
   std::size_t index_ = 0;
+  bool skin_phase_;
   std::vector<vision::Vec3> dwell_;
   std::int64_t dwell_start_ns_ = 0;
   std::vector<vision::Vec3> touches_;

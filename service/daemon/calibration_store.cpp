@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "service/errors.h"
+#include "service/rig_file.h"
 #include "service/toml_reader.h"
 
 namespace lippmann::daemon {
@@ -31,7 +32,24 @@ std::string calibration_text(const Calibration& c) {
     << "rms_mm = " << c.rms_mm << "\n"
     << "points = " << c.points << "\n"
     << "fitted_at = \"" << c.fitted_at << "\"\n";
+  if (c.skin) {
+    s << "\n# The skin model renewed from the user's hand (full-range YCbCr chroma box).\n"
+      << "[skin]\n"
+      << "cb = [" << c.skin->cb_min << ", " << c.skin->cb_max << "]\n"
+      << "cr = [" << c.skin->cr_min << ", " << c.skin->cr_max << "]\n"
+      << "samples = " << c.skin_samples << "\n";
+  }
   return s.str();
+}
+
+vision::SkinParams skin_with_calibration(vision::SkinParams base, const Calibration& c) {
+  if (c.skin) {
+    base.cb_min = c.skin->cb_min;
+    base.cb_max = c.skin->cb_max;
+    base.cr_min = c.skin->cr_min;
+    base.cr_max = c.skin->cr_max;
+  }
+  return base;
 }
 
 Calibration read_calibration(const fs::path& file) {
@@ -53,6 +71,19 @@ Calibration read_calibration(const fs::path& file) {
   if (auto v = t.number("rms_mm")) c.rms_mm = *v;
   if (auto v = t.integer("points")) c.points = int(*v);
   if (auto v = t.string("fitted_at")) c.fitted_at = *v;
+  if (auto skin = t.table("skin")) {
+    // Both ranges are required: half a box would silently mix two models.
+    if (!skin->numbers("cb", 2, 2)) skin->fail("cb", "is required ([min, max])");
+    if (!skin->numbers("cr", 2, 2)) skin->fail("cr", "is required ([min, max])");
+    vision::SkinParams box;
+    service::read_skin_box(*skin, box);
+    if (auto n = skin->integer("samples")) {
+      if (*n < 0) skin->fail("samples", "must not be negative");
+      c.skin_samples = long(*n);
+    }
+    skin->reject_unknown();
+    c.skin = box;
+  }
   t.reject_unknown();
   return c;
 }

@@ -1,6 +1,7 @@
 #pragma once
 // The persisted calibration: the rig-to-display transform and how it was
-// obtained, in STATE_DIR/calibration.toml. Saved atomically (temporary file,
+// obtained, and the skin model renewed from the user's hand, in
+// STATE_DIR/calibration.toml. Saved atomically (temporary file,
 // fsync, rename, fsync of the directory), so a crash or a kill -9 at any
 // instant leaves the old file or the new one, never a torn one.
 
@@ -9,6 +10,7 @@
 #include <string>
 
 #include "service/daemon/rig_to_display.h"
+#include "vision/skin.h"
 
 namespace lippmann::daemon {
 
@@ -18,7 +20,14 @@ struct Calibration {
   double rms_mm = 0;               ///< residual of the fit that produced it (0 for the default)
   int points = 0;
   std::string fitted_at;           ///< UTC, ISO 8601, when it was fitted
+  /// The chroma box fitted to the user's hand (only its cb/cr ranges are
+  /// used and saved); nothing: the rig file's (or the default) box applies.
+  std::optional<vision::SkinParams> skin;
+  long skin_samples = 0;  ///< hand pixels the box was fitted from
 };
+
+/// `base` with the calibration's chroma box, when it has one.
+vision::SkinParams skin_with_calibration(vision::SkinParams base, const Calibration& c);
 
 /// STATE_DIR/calibration.toml
 std::filesystem::path calibration_path(const std::filesystem::path& state_dir);
@@ -27,7 +36,8 @@ std::filesystem::path calibration_path(const std::filesystem::path& state_dir);
 std::string calibration_text(const Calibration& c);
 
 /// Reads a calibration file. Throws InputError (file, key, value) when it is
-/// unreadable, malformed or its rotation is not a rotation.
+/// unreadable, malformed, its rotation is not a rotation or its skin box is
+/// not a box of chroma levels.
 Calibration read_calibration(const std::filesystem::path& file);
 
 /// What the daemon does at start: the file when it is good; the default plus

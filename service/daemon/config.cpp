@@ -131,6 +131,8 @@ void read_calibration(TomlReader& t, CalibrationConfig& c) {
   c.limits.max_rms_mm = positive(t, "max_rms_mm", c.limits.max_rms_mm);
   c.limits.scale_tolerance = positive(t, "scale_tolerance", c.limits.scale_tolerance);
   c.limits.min_spread_mm = positive(t, "min_spread_mm", c.limits.min_spread_mm, true);
+  if (auto v = t.boolean("renew_skin")) c.renew_skin = *v;
+  c.skin_fit.min_samples = int_in(t, "skin_min_samples", int(c.skin_fit.min_samples), 1, 10000000);
   t.reject_unknown();
 }
 
@@ -162,6 +164,20 @@ void read_simulation(TomlReader& t, SimulationConfig& s) {
   if (auto v = vec3(t, "mount_error_deg")) s.mount_error_deg = *v;
   if (auto v = vec3(t, "mount_error_mm")) s.mount_error_mm = *v;
   s.noise_sigma = positive(t, "noise_sigma", s.noise_sigma, true);
+  if (auto v = t.numbers("skin_rgb", 3, 3)) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double x = (*v)[i];
+      if (x != std::floor(x) || x < 0 || x > 255) t.fail("skin_rgb", "must be [r, g, b], integers 0..255");
+      s.skin_rgb[i] = std::uint8_t(x);
+    }
+  }
+  if (auto v = t.numbers("light_rgb", 3, 3)) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      const double x = (*v)[i];
+      if (!(x > 0 && x <= 4)) t.fail("light_rgb", "must be [r, g, b] gains, each in (0, 4]");
+      s.light_rgb[i] = x;
+    }
+  }
   if (s.absent_s > 0 && s.present_s <= 0) t.fail("present_s", "must be positive when absent_s is set");
   t.reject_unknown();
 }

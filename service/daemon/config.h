@@ -4,6 +4,8 @@
 // overriding the keys it sets. Every value is checked with the file, the key
 // and the value in the error (service::InputError). docs/daemon.md lists the keys.
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -12,6 +14,8 @@
 #include "render/display.h"
 #include "service/daemon/rig_to_display.h"
 #include "vision/one_euro.h"
+#include "vision/skin_fit.h"
+#include "vision/synth_hand.h"
 
 namespace lippmann::daemon {
 
@@ -50,6 +54,8 @@ struct CalibrationConfig {
   double still_mm = 3.0;      ///< "still": within this of the dwell's mean
   double settle_s = 0.3;      ///< ignored after a marker appears (the user reacts)
   double timeout_s = 60;      ///< the whole procedure
+  bool renew_skin = true;     ///< a first hold at marker 1 renews the skin model from the user's hand
+  vision::SkinFitParams skin_fit;
   FitLimits limits;
 };
 
@@ -75,6 +81,11 @@ struct SimulationConfig {
   vision::Vec3 mount_error_deg{0, 0, 0};
   vision::Vec3 mount_error_mm{0, 0, 0};
   double noise_sigma = 2;
+  /// The simulated user's skin and the room's light (vision::SynthEffects):
+  /// a warm light pushes the hand's chroma out of the default skin box, which
+  /// is what a calibration's skin renewal is for.
+  std::array<std::uint8_t, 3> skin_rgb = vision::SynthEffects{}.skin_rgb;
+  std::array<double, 3> light_rgb{1, 1, 1};
 };
 
 struct DaemonConfig {

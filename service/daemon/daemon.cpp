@@ -200,18 +200,19 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
 
   config_ = std::move(next);
   ++config_generation_;
-  rig_ = rig;
-  tracker_ = std::make_unique<vision::StereoTracker>(rig, tracker_config);
-  filter_ = vision::OneEuroFilter3(config_.follow.filter);
-  if (first || !pool_ || pool_->threads() != config_.output.threads)
-    pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
-  scenes_ = std::move(scenes);
-
   if (first) {
     calibration_ = load_calibration_or_default(calibration_path(config_.state_dir), calibration_warning_);
     if (!calibration_warning_.empty()) log_warning(calibration_warning_);
     else log_info("calibration loaded from " + calibration_.source);
   }
+  rig_ = rig;
+  tracker_config_ = tracker_config;
+  rebuild_tracker();
+  filter_ = vision::OneEuroFilter3(config_.follow.filter);
+  if (first || !pool_ || pool_->threads() != config_.output.threads)
+    pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
+  scenes_ = std::move(scenes);
+
   if (output_changed) {
     sink_ = std::make_unique<HeadlessSink>(config_.output.dir, config_.output.every);
     if (frames_log_) std::fclose(frames_log_);
@@ -408,6 +409,12 @@ void Daemon::on_pair(SourceEvent& ev, double poll_us) {
   const vision::StereoResult r = tracker_->track(frame_view(ev.pair.left), frame_view(ev.pair.right));
   const std::int64_t t1 = now_ns();
   track_status_ = vision::to_string(r.status);
+  if (skin_sampler_ && procedure_ && procedure_->sampling_skin()) {
+    // The skin phase: the hand around each tip found teaches the model (in
+    // the loop's time: about 10 us per view, only while this phase lasts).
+    if (r.left_px) skin_sampler_->add(frame_view(ev.pair.left), *r.left_px);
+    if (r.right_px) skin_sampler_->add(frame_view(ev.pair.right), *r.right_px);
+  }
   std::optional<Vec3> tip;
   if (r.status == vision::TrackStatus::ok && r.tip_mm) tip = *r.tip_mm;
   if (procedure_) calibrate_step(tip, t1);
@@ -437,6 +444,18 @@ void Daemon::follow(std::optional<Vec3> tip_rig, std::int64_t capture_ns, std::i
   filter_.reset();
   if (state_ == DaemonState::tracking || state_ == DaemonState::starting) set_state(DaemonState::idle);
   if (double(now - last_hand_ns_) * 1e-9 >= config_.follow.idle_hold_s) move_layer_to(home_mm_);
+}
+
+vision::SkinParams Daemon::active_skin() const {
+  // During a calibration a renewed box is tried before it is kept.
+  if (skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok) return skin_fit_->skin;
+  return skin_with_calibration(tracker_config_.skin, calibration_);
+}
+
+void Daemon::rebuild_tracker() {
+  vision::TrackerConfig c = tracker_config_;
+  c.skin = active_skin();
+  tracker_ = std::make_unique<vision::StereoTracker>(rig_, c);
 }
 
 void Daemon::move_layer_to(Vec3 target) {
@@ -562,8 +581,31 @@ void Daemon::start_calibration() {
   marker_renderer_ = std::make_unique<render::CpuRenderer>(marker.scene, marker.effects, pool_->parallel_for());
   marker_renderer_->render();
   if (sim_) sim_->set_user_target(procedure_->target_mm());
+  skin_fit_.reset();
+  skin_sampler_.reset();
+  if (procedure_->sampling_skin())
+    skin_sampler_ = std::make_unique<vision::SkinSampler>(tracker_->config().skin, config_.calibration.skin_fit);
   set_state(DaemonState::calibrating);
-  calibration_message_ = "calibrating: marker 1 of " + std::to_string(procedure_->target_count());
+  calibration_message_ = procedure_->sampling_skin()
+                             ? "calibrating: hold the fingertip on marker 1 (learning the hand's colour)"
+                             : "calibrating: marker 1 of " + std::to_string(procedure_->target_count());
+  log_info(calibration_message_);
+}
+
+void Daemon::skin_sampled() {
+  skin_fit_ = skin_sampler_->fit();
+  skin_sampler_.reset();
+  if (skin_fit_->status == vision::SkinFitStatus::ok) {
+    // The remaining touches are measured with the renewed model.
+    rebuild_tracker();
+    filter_.reset();
+    log_info(skin_fit_->message);
+  } else {
+    log_warning("skin model not renewed (" + vision::to_string(skin_fit_->status) + "): " + skin_fit_->message);
+  }
+  calibration_message_ = std::string("calibrating: ") +
+                         (skin_fit_->status == vision::SkinFitStatus::ok ? "skin model renewed" : "skin model kept") +
+                         "; marker 1 of " + std::to_string(procedure_->target_count());
   log_info(calibration_message_);
 }
 
@@ -573,9 +615,17 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
   const std::size_t before = procedure_->target_index();
   const CalibrationProcedure::Step step = procedure_->feed(tip_rig, now);
   if (step == CalibrationProcedure::Step::timed_out) {
-    end_calibration("calibration refused: timed out after " + std::to_string(procedure_->target_index()) + " of " +
-                        std::to_string(procedure_->target_count()) + " markers; the old calibration stays",
+    end_calibration(procedure_->sampling_skin()
+                        ? "calibration refused: timed out while learning the hand's colour (no fingertip held still "
+                          "on marker 1); the old calibration stays"
+                        : "calibration refused: timed out after " + std::to_string(procedure_->target_index()) +
+                              " of " + std::to_string(procedure_->target_count()) +
+                              " markers; the old calibration stays",
                     false);
+    return;
+  }
+  if (step == CalibrationProcedure::Step::skin_sampled) {
+    skin_sampled();
     return;
   }
   if (step == CalibrationProcedure::Step::finished) {
@@ -591,6 +641,17 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
     c.rms_mm = fit.rms_mm;
     c.points = int(procedure_->touches_rig_mm().size());
     c.fitted_at = utc_now();
+    // The skin box: the renewed one, or (not renewed) the one in force before.
+    std::string skin_note;
+    if (skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok) {
+      c.skin = skin_fit_->skin;
+      c.skin_samples = skin_fit_->samples;
+      skin_note = ", skin model renewed";
+    } else {
+      c.skin = calibration_.skin;
+      c.skin_samples = calibration_.skin_samples;
+      if (skin_fit_) skin_note = ", skin model kept (" + vision::to_string(skin_fit_->status) + ")";
+    }
     const fs::path file = calibration_path(config_.state_dir);
     c.source = file.string();
     calibration_ = c;
@@ -601,7 +662,7 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
       saved = std::string("NOT saved (in use until restart): ") + e.what();
       log_error(saved);
     }
-    end_calibration("calibration " + fit.message + ", " + saved, true);
+    end_calibration("calibration " + fit.message + skin_note + ", " + saved, true);
     return;
   }
   if (procedure_->target_index() != before) {
@@ -621,7 +682,10 @@ void Daemon::end_calibration(const std::string& message, bool ok) {
   procedure_.reset();
   marker_renderer_.reset();
   if (sim_) sim_->set_user_target(std::nullopt);
-  tracker_->reset();
+  // Kept: calibration_ holds the renewed box. Refused: back to the old one.
+  skin_sampler_.reset();
+  skin_fit_.reset();
+  rebuild_tracker();
   filter_.reset();
   last_hand_ns_ = now_ns();
   set_state(source_ ? DaemonState::idle : DaemonState::degraded);
@@ -702,6 +766,16 @@ json Daemon::status() const {
         {"rotation", calibration_.transform.rotation.m},
         {"translation_mm", vec_json(calibration_.transform.translation_mm)},
         {"marker_mm", procedure_ ? vec_json(procedure_->target_mm()) : json(nullptr)}}},
+      {"skin", [&] {
+         const vision::SkinParams& k = tracker_->config().skin;
+         const bool trying = skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok;
+         json k_json = {{"cb", {k.cb_min, k.cb_max}}, {"cr", {k.cr_min, k.cr_max}},
+                   {"source", trying ? "calibrating" : calibration_.skin ? "calibration" : config_.rig_file.empty() ? "default" : "rig file"},
+                   {"samples", trying ? skin_fit_->samples : calibration_.skin ? calibration_.skin_samples : 0}};
+         if (skin_sampler_) k_json["sampling"] = skin_sampler_->samples();
+         if (skin_fit_) k_json["last_fit"] = {{"status", vision::to_string(skin_fit_->status)}, {"message", skin_fit_->message}};
+         return k_json;
+       }()},
       {"config",
        {{"generation", config_generation_},
         {"files", [&] {

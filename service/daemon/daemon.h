@@ -23,6 +23,7 @@
 #include "service/daemon/sd_notify.h"
 #include "service/scene_file.h"
 #include "vision/one_euro.h"
+#include "vision/skin_fit.h"
 #include "vision/tracker.h"
 
 namespace lippmann::drivers {
@@ -93,6 +94,9 @@ class Daemon {
   void start_calibration();
   void end_calibration(const std::string& message, bool ok);
   void move_layer_to(vision::Vec3 target);
+  vision::SkinParams active_skin() const;
+  void rebuild_tracker();
+  void skin_sampled();
   void present(std::int64_t capture_ns, std::int64_t frame_start_ns, double track_us, double render_us);
   void on_tick();
   void on_signal();
@@ -125,6 +129,7 @@ class Daemon {
 
   // tracking
   vision::Rig rig_;
+  vision::TrackerConfig tracker_config_;  // the rig file's; the skin box is active_skin()
   std::unique_ptr<vision::StereoTracker> tracker_;
   vision::OneEuroFilter3 filter_;
   std::optional<vision::Vec3> tip_rig_mm_, tip_display_mm_, truth_display_mm_;
@@ -136,6 +141,8 @@ class Daemon {
   std::string calibration_warning_, calibration_message_;
   std::unique_ptr<CalibrationProcedure> procedure_;
   std::unique_ptr<render::CpuRenderer> marker_renderer_;
+  std::unique_ptr<vision::SkinSampler> skin_sampler_;  // during a calibration's skin phase
+  std::optional<vision::SkinFit> skin_fit_;            // its result, until the calibration ends
 
   // I/O
   std::unique_ptr<StereoSource> source_;

@@ -149,7 +149,9 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
   } else {
     pose.tip_mm = {50, -800, 0};  // behind the cameras: out of both views
   }
-  const vision::SynthEffects fx;
+  vision::SynthEffects fx;
+  fx.skin_rgb = sim_.skin_rgb;
+  fx.light_rgb = sim_.light_rgb;
   vision::StereoFrame f = vision::render_stereo(rig_, pose, fx);
   for (int c = 0; c < 2; ++c)
     add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma,

@@ -138,10 +138,51 @@ TEST(CalibrationStore, RoundTripsExactly) {
   EXPECT_DOUBLE_EQ(r.transform.translation_mm.z, c.transform.translation_mm.z);
   EXPECT_EQ(r.points, 6);
   EXPECT_EQ(r.source, calibration_path(d).string());
+  EXPECT_FALSE(r.skin.has_value());  // none fitted: none saved, the rig file's box applies
   // No temporary file is left behind.
   int files = 0;
   for (const auto& e : fs::directory_iterator(d)) files += e.is_regular_file();
   EXPECT_EQ(files, 1);
+
+  // With a renewed skin box: its chroma ranges come back; the rest of the
+  // tracker's skin settings are not the calibration's and stay the base's.
+  Calibration k = c;
+  k.skin = vision::SkinParams{71, 119, 133, 188, 99, 99};
+  k.skin_samples = 41234;
+  save_calibration(calibration_path(d), k);
+  const Calibration rk = read_calibration(calibration_path(d));
+  ASSERT_TRUE(rk.skin.has_value());
+  EXPECT_EQ(rk.skin_samples, 41234);
+  vision::SkinParams base;
+  base.median_px = 7;
+  const vision::SkinParams applied = skin_with_calibration(base, rk);
+  EXPECT_EQ(applied.cb_min, 71);
+  EXPECT_EQ(applied.cb_max, 119);
+  EXPECT_EQ(applied.cr_min, 133);
+  EXPECT_EQ(applied.cr_max, 188);
+  EXPECT_EQ(applied.median_px, 7);
+  EXPECT_EQ(skin_with_calibration(base, c).cr_max, base.cr_max);
+}
+
+TEST(CalibrationStore, ABadSkinBoxNamesTheKeyAndTheValueAndMeansDefaults) {
+  const fs::path d = temp_dir("badskin");
+  const std::string head = calibration_text(sample_calibration(1));
+  struct Case {
+    std::string skin, key, fragment;
+  };
+  for (const Case& k : {Case{"[skin]\ncb = [120, 80]\ncr = [133, 173]\n", "cb", "min <= max"},
+                        Case{"[skin]\ncb = [77, 127]\ncr = [133, 300]\n", "cr", "0..255"},
+                        Case{"[skin]\ncb = [77, 127]\n", "cr", "is required"},
+                        Case{"[skin]\ncb = [77, 127]\ncr = [133, 173]\nhue = 3\n", "hue", "unknown"}}) {
+    write(d / "calibration.toml", head + k.skin);
+    std::string warning;
+    const Calibration c = load_calibration_or_default(d / "calibration.toml", warning);
+    EXPECT_EQ(c.source, "default") << k.skin;
+    EXPECT_FALSE(c.skin.has_value());
+    EXPECT_NE(warning.find("calibration.toml"), std::string::npos) << warning;
+    EXPECT_NE(warning.find(k.key), std::string::npos) << warning;
+    EXPECT_NE(warning.find(k.fragment), std::string::npos) << warning;
+  }
 }
 
 TEST(CalibrationStore, MissingOrCorruptMeansDefaultsAndAWarning) {
@@ -308,35 +349,50 @@ TEST(LatencyWindow, NearestRankPercentilesOverTheRecentWindow) {
   EXPECT_EQ(w.count(), 100u);
 }
 
-TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTime) {
-  CalibrationConfig cfg;
-  cfg.targets_mm = {{-30, -20, 10}, {30, -20, 25}, {-30, 20, 30}, {30, 20, 15}, {0, 0, 8}};
-  cfg.dwell_s = 0.3;
-  cfg.settle_s = 0.2;
-  const RigToDisplay truth = default_rig_to_display();
-  CalibrationProcedure p(cfg, 0);
-  std::int64_t t = 0;
-  const std::int64_t step = 33'000'000;
-  std::mt19937 rng(3);
-  std::normal_distribution<double> jitter(0, 0.3);
-  CalibrationProcedure::Step s = CalibrationProcedure::Step::running;
-  int frames = 0;
-  while (s == CalibrationProcedure::Step::running && frames < 1000) {
-    t += step;
-    ++frames;
-    // A wobbly approach for the first 0.3 s of every marker, then still.
-    const Vec3 target = truth.inverse(p.target_mm());
-    const bool moving = (frames % 30) < 9;
-    const Vec3 tip = target + Vec3{moving ? 20.0 * std::sin(frames) : jitter(rng), jitter(rng), jitter(rng)};
-    s = p.feed(frames % 17 == 0 ? std::nullopt : std::optional<Vec3>(tip), t);
-  }
-  ASSERT_EQ(s, CalibrationProcedure::Step::finished);
-  const FitResult f = p.fit();
-  ASSERT_EQ(f.status, FitStatus::ok) << f.message;
-  EXPECT_LT(vision::norm(f.transform.translation_mm - truth.translation_mm), 3.0);
+TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComesFirst) {
+  for (const bool renew_skin : {true, false}) {
+    SCOPED_TRACE(renew_skin ? "with the skin hold" : "without the skin hold");
+    CalibrationConfig cfg;
+    cfg.targets_mm = {{-30, -20, 10}, {30, -20, 25}, {-30, 20, 30}, {30, 20, 15}, {0, 0, 8}};
+    cfg.dwell_s = 0.3;
+    cfg.settle_s = 0.2;
+    cfg.renew_skin = renew_skin;
+    const RigToDisplay truth = default_rig_to_display();
+    CalibrationProcedure p(cfg, 0);
+    EXPECT_EQ(p.sampling_skin(), renew_skin);
+    std::int64_t t = 0;
+    const std::int64_t step = 33'000'000;
+    std::mt19937 rng(3);
+    std::normal_distribution<double> jitter(0, 0.3);
+    CalibrationProcedure::Step s = CalibrationProcedure::Step::running;
+    int frames = 0, skin_holds = 0;
+    while ((s == CalibrationProcedure::Step::running || s == CalibrationProcedure::Step::skin_sampled) &&
+           frames < 1000) {
+      t += step;
+      ++frames;
+      // A wobbly approach for the first 0.3 s of every marker, then still.
+      const Vec3 target = truth.inverse(p.target_mm());
+      const bool moving = (frames % 30) < 9;
+      const Vec3 tip = target + Vec3{moving ? 20.0 * std::sin(frames) : jitter(rng), jitter(rng), jitter(rng)};
+      s = p.feed(frames % 17 == 0 ? std::nullopt : std::optional<Vec3>(tip), t);
+      if (s == CalibrationProcedure::Step::skin_sampled) {
+        ++skin_holds;
+        // The hold taught the colour only: no touch yet, marker 1 again.
+        EXPECT_TRUE(p.touches_rig_mm().empty());
+        EXPECT_EQ(p.target_index(), 0u);
+        EXPECT_FALSE(p.sampling_skin());
+      }
+    }
+    ASSERT_EQ(s, CalibrationProcedure::Step::finished);
+    EXPECT_EQ(skin_holds, renew_skin ? 1 : 0);
+    EXPECT_EQ(p.touches_rig_mm().size(), cfg.targets_mm.size());
+    const FitResult f = p.fit();
+    ASSERT_EQ(f.status, FitStatus::ok) << f.message;
+    EXPECT_LT(vision::norm(f.transform.translation_mm - truth.translation_mm), 3.0);
 
-  CalibrationProcedure never(cfg, 0);
-  EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
+    CalibrationProcedure never(cfg, 0);
+    EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
+  }
 }
 
 TEST(SimulatedStereo, PathAndMountAreTheGroundTruth) {
