@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "vision/skin_fit.h"
 #include "vision/synth_sets.h"
 #include "vision/tracker.h"
 
@@ -189,6 +190,90 @@ static void BM_RoiHalfRes(benchmark::State& state) {
   run_ours(state, c);
 }
 BENCHMARK(BM_RoiHalfRes)->Unit(benchmark::kMicrosecond);
+
+// Renewing the skin model (vision/skin_fit.h): time to sample both views of a
+// pair around the tips against the window's half size, the knob that trades
+// time for how much of the hand one pair teaches. Accuracy counters, for the
+// box fitted from the first 4 pairs (what a 0.13 s hold gives at 30 fps):
+// hand = fraction of the hand's pixels in all 12 pairs the box calls skin,
+// wall = fraction of the wall's, samples_per_pair. A warm light on a sweep,
+// where the default box sees ~15 % of the hand.
+namespace {
+
+struct SkinFrames {
+  std::vector<StereoFrame> frames;
+  std::vector<std::vector<std::uint8_t>> hand, wall;  // left view: certainly hand / certainly wall
+};
+
+const SkinFrames& skin_frames() {
+  static const SkinFrames f = [] {
+    SkinFrames out;
+    const Rig rig;
+    auto seq = synth_sequence(rig, SynthSet::easy, SynthPath::sweep, 12, 9);
+    for (SynthSample& s : seq) {
+      s.effects.light_rgb = {1.25, 1.0, 0.7};
+      s.effects.noise_sigma = 2;
+      out.frames.push_back(render_stereo(rig, s.pose, s.effects));
+      SynthEffects clean = s.effects;
+      clean.noise_sigma = 0;
+      clean.background_rgb = {0, 0, 0};
+      const StereoFrame black = render_stereo(rig, s.pose, clean);
+      clean.background_rgb = {255, 255, 255};
+      const StereoFrame white = render_stereo(rig, s.pose, clean);
+      const auto& a = black.image[0].pixels;
+      const auto& b = white.image[0].pixels;
+      std::vector<std::uint8_t> hand(a.size() / 3), wall(a.size() / 3);
+      for (std::size_t i = 0; i < hand.size(); ++i) {
+        hand[i] = a[3 * i] == b[3 * i] && a[3 * i + 1] == b[3 * i + 1] && a[3 * i + 2] == b[3 * i + 2];
+        wall[i] = a[3 * i] == 0 && a[3 * i + 1] == 0 && a[3 * i + 2] == 0 && b[3 * i] == 255;
+      }
+      out.hand.push_back(std::move(hand));
+      out.wall.push_back(std::move(wall));
+    }
+    return out;
+  }();
+  return f;
+}
+
+}  // namespace
+
+static void BM_SkinSample(benchmark::State& state) {
+  const SkinFrames& f = skin_frames();
+  SkinFitParams p;
+  p.radius_px = int(state.range(0));
+  p.min_samples = 1;
+  {
+    SkinSampler sampler(SkinParams{}, p);
+    for (std::size_t i = 0; i < 4; ++i)
+      for (std::size_t c = 0; c < 2; ++c) sampler.add(f.frames[i].image[c].view(), *f.frames[i].tip_px[c]);
+    const SkinFit fit = sampler.fit();
+    long hand = 0, hand_in = 0, wall = 0, wall_in = 0;
+    for (std::size_t i = 0; i < f.frames.size(); ++i) {
+      const BgrImage& img = f.frames[i].image[0];
+      for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+          const std::size_t k = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
+          if (!f.hand[i][k] && !f.wall[i][k]) continue;
+          const Ycbcr q = pixel_ycbcr(img.view(), x, y);
+          const bool skin = q.cb >= fit.skin.cb_min && q.cb <= fit.skin.cb_max && q.cr >= fit.skin.cr_min &&
+                            q.cr <= fit.skin.cr_max;
+          if (f.hand[i][k]) hand += 1, hand_in += skin;
+          else wall += 1, wall_in += skin;
+        }
+    }
+    state.counters["hand"] = hand ? double(hand_in) / double(hand) : 0;
+    state.counters["wall"] = wall ? double(wall_in) / double(wall) : 0;
+    state.counters["samples_per_pair"] = double(fit.samples) / 4;
+  }
+  SkinSampler sampler(SkinParams{}, p);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const StereoFrame& fr = f.frames[i];
+    benchmark::DoNotOptimize(sampler.add(fr.image[0].view(), *fr.tip_px[0]) + sampler.add(fr.image[1].view(), *fr.tip_px[1]));
+    i = (i + 1) % f.frames.size();
+  }
+}
+BENCHMARK(BM_SkinSample)->Arg(10)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMicrosecond);
 
 // Prints, after the usual table, each benchmark's time as a ratio against the
 // OpenCV baseline of the same run (medians when repetitions are asked for),

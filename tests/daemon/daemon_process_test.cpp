@@ -9,10 +9,12 @@
 #include <sys/socket.h>
 #include <sys/un.h>
 
+#include <algorithm>
 #include <cmath>
 #include <array>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -254,6 +256,99 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30);
   ASSERT_FALSE(s.is_null());
   EXPECT_EQ(s["calibration"]["source"], file.string());
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+/// Median distance between the tracked and the true fingertip (display frame)
+/// over `polls` status requests while the hand follows its path.
+double median_tip_error_mm(const DaemonProcess& d, int polls) {
+  std::vector<double> e;
+  for (int i = 0; i < polls * 4 && int(e.size()) < polls; ++i) {
+    const json s = d.status();
+    if (!s.is_null() && !s["fingertip"]["display_mm"].is_null() && !s["simulated"]["truth_display_mm"].is_null())
+      e.push_back(vision::norm(vec(s["fingertip"]["display_mm"]) - vec(s["simulated"]["truth_display_mm"])));
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  if (e.empty()) return std::numeric_limits<double>::infinity();
+  std::nth_element(e.begin(), e.begin() + std::ptrdiff_t(e.size() / 2), e.end());
+  return e[e.size() / 2];
+}
+
+TEST(Lippmannd, RecalibrateUnderAWarmLightRenewsTheSkinModelFromTheHandAndKeepsIt) {
+  // A warm room light pushes the hand's chroma out of the default box: the
+  // tracker sees a fraction of the hand and places the tip far off.
+  DaemonProcess d("skin");
+  d.write_config(d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
+                               "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["skin"]["source"], "default");
+  EXPECT_EQ(s["skin"]["cr"], json::array({133, 173}));
+  const double before = median_tip_error_mm(d, 10);
+
+  EXPECT_EQ(d.request("recalibrate")["ok"], true);
+  s = d.status();
+  EXPECT_NE(s["calibration"]["message"].get<std::string>().find("learning the hand's colour"), std::string::npos)
+      << s["calibration"];
+  s = d.wait_for([](const json& j) { return j["state"] != "calibrating"; }, 90);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  const std::string msg = s["calibration"]["message"];
+  ASSERT_NE(msg.find("skin model renewed"), std::string::npos) << msg << "\n" << d.log();
+  EXPECT_NE(msg.find("saved to"), std::string::npos) << msg;
+  EXPECT_EQ(s["skin"]["source"], "calibration");
+  EXPECT_GT(s["skin"]["samples"].get<long>(), 2000);
+  // Warm light: more red (Cr up), less blue (Cb down) than the default box allows.
+  const int cb_min = s["skin"]["cb"][0], cr_max = s["skin"]["cr"][1];
+  EXPECT_LT(cb_min, 77) << s["skin"];
+  EXPECT_GT(cr_max, 173) << s["skin"];
+  const double after = median_tip_error_mm(d, 10);
+  std::cout << "[ measured ] warm light: median fingertip error " << before << " mm with the default skin box, "
+            << after << " mm after the calibration (" << s["skin"] << ")\n";
+  EXPECT_GT(before, 20.0);
+  EXPECT_LT(after, 6.0);
+
+  const fs::path file = calibration_path(d.dir() / "state");
+  const Calibration saved = read_calibration(file);
+  ASSERT_TRUE(saved.skin.has_value());
+  EXPECT_EQ(saved.skin->cb_min, cb_min);
+  EXPECT_EQ(saved.skin->cr_max, cr_max);
+  d.signal(SIGTERM);
+  ASSERT_EQ(d.wait(20), 0);
+
+  // Loaded at the next start: the tracker sees this hand from the first frame.
+  d.start({"--simulate"});
+  s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["skin"]["source"], "calibration");
+  EXPECT_EQ(s["skin"]["cb"][0], cb_min);
+  EXPECT_EQ(s["skin"]["cr"][1], cr_max);
+  EXPECT_LT(median_tip_error_mm(d, 5), 6.0);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
+TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
+  // The markers lie in one plane: the transform fit is refused after the skin
+  // hold has renewed the box for the touches; both go back to what they were.
+  DaemonProcess d("skinrefused");
+  d.write_config(d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
+                               "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"
+                               "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  EXPECT_EQ(d.request("recalibrate")["ok"], true);
+  json s = d.wait_for([](const json& j) { return j["skin"]["source"] == "calibrating"; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();  // the renewed box is in use for the touches
+  s = d.wait_for([](const json& j) { return j["state"] != "calibrating"; }, 90);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_NE(s["calibration"]["message"].get<std::string>().find("refused (degenerate)"), std::string::npos)
+      << s["calibration"];
+  EXPECT_EQ(s["skin"]["source"], "default");
+  EXPECT_EQ(s["skin"]["cb"], json::array({77, 127}));
+  EXPECT_EQ(s["skin"]["cr"], json::array({133, 173}));
+  EXPECT_FALSE(fs::exists(calibration_path(d.dir() / "state")));
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0);
 }

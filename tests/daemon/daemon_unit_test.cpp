@@ -274,6 +274,27 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
   }
   write(d / "lippmann.toml.d/50-bad.toml", "[cameras]\nsource = \"webcam\"\n");
   EXPECT_THROW(load_config(d / "lippmann.toml", true), service::InputError);
+  // The skin renewal and the simulated light.
+  for (const auto& [text, fragment] : std::vector<std::pair<std::string, std::string>>{
+           {"[calibration]\nskin_min_samples = 0\n", "calibration.skin_min_samples = 0"},
+           {"[calibration]\nrenew_skin = \"yes\"\n", "calibration.renew_skin"},
+           {"[simulation]\nlight_rgb = [1, 0, 1]\n", "simulation.light_rgb = [ 1, 0, 1 ]"},
+           {"[simulation]\nskin_rgb = [224, 172, 300]\n", "simulation.skin_rgb"}}) {
+    write(d / "lippmann.toml.d/50-bad.toml", text);
+    try {
+      load_config(d / "lippmann.toml", true);
+      ADD_FAILURE() << "accepted " << text;
+    } catch (const service::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("50-bad.toml"), std::string::npos) << e.what();
+    }
+  }
+  write(d / "lippmann.toml.d/50-bad.toml",
+        "[calibration]\nrenew_skin = false\nskin_min_samples = 500\n[simulation]\nlight_rgb = [1.25, 1, 0.7]\n");
+  const DaemonConfig good = load_config(d / "lippmann.toml", true);
+  EXPECT_FALSE(good.calibration.renew_skin);
+  EXPECT_EQ(good.calibration.skin_fit.min_samples, 500);
+  EXPECT_DOUBLE_EQ(good.simulation.light_rgb[0], 1.25);
   EXPECT_THROW(load_config(d / "missing.toml", true), service::InputError);
   EXPECT_NO_THROW(load_config(d / "missing.toml", false));
 }
