@@ -14,6 +14,7 @@ add_library(lippmann_drivers STATIC
   frame.cpp
   gpio_buttons.cpp
   gpio_inventory.cpp
+  kms_output.cpp
   libcamera_camera.cpp
   mjpeg_decoder.cpp
   press_detector.cpp

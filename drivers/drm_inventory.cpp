@@ -9,6 +9,7 @@
 #include <filesystem>
 
 #include "drivers/device_inventory.h"
+#include "drivers/kms_output.h"
 #include "drivers/unique_fd.h"
 
 namespace lippmann::drivers {
@@ -55,8 +56,7 @@ std::vector<DrmDeviceInfo> list_drm_devices() {
       drmModeConnectorPtr c = drmModeGetConnector(fd.get(), res->connectors[i]);
       if (!c) continue;
       DrmConnectorInfo ci;
-      const char* type = drmModeGetConnectorTypeName(c->connector_type);
-      ci.name = std::string(type ? type : "Unknown") + "-" + std::to_string(c->connector_type_id);
+      ci.name = drm_connector_name(c->connector_type, c->connector_type_id);
       ci.status = connection_name(c->connection);
       for (int m = 0; m < c->count_modes; ++m)
         ci.modes.push_back(std::to_string(c->modes[m].hdisplay) + "x" + std::to_string(c->modes[m].vdisplay) + "@" +

@@ -138,8 +138,22 @@ void read_calibration(TomlReader& t, CalibrationConfig& c) {
 
 void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
   if (auto s = t.string("kind")) {
-    if (*s != "headless") t.fail("kind", "must be \"headless\" (the KMS output is not built yet)");
-    o.kind = OutputConfig::Kind::headless;
+    if (*s == "auto") o.kind = OutputConfig::Kind::automatic;
+    else if (*s == "kms") o.kind = OutputConfig::Kind::kms;
+    else if (*s == "headless") o.kind = OutputConfig::Kind::headless;
+    else t.fail("kind", "must be \"auto\", \"kms\" or \"headless\"");
+  }
+  if (auto s = t.string("device")) {
+    if (s->empty()) t.fail("device", "must be a DRM card (/dev/dri/cardN) or \"auto\"");
+    o.device = *s;
+  }
+  if (auto s = t.string("connector")) o.connector = *s;
+  if (auto m = t.numbers("mode", 2, 2)) {
+    const double w = (*m)[0], h = (*m)[1];
+    if (w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > 16384 || h > 16384)
+      t.fail("mode", "must be [width, height] in pixels, 1..16384");
+    o.mode_width_px = int(w);
+    o.mode_height_px = int(h);
   }
   o.dir = path_key(t, "dir", o.dir, base);
   o.every = int_in(t, "every", o.every, 0, 1000000);

@@ -60,9 +60,14 @@ struct CalibrationConfig {
 };
 
 struct OutputConfig {
-  enum class Kind { headless };
-  Kind kind = Kind::headless;
-  std::filesystem::path dir;   ///< headless: where frames and status go; empty = memory only
+  /// auto: the panel when a connected display can be opened at start, else
+  /// headless; kms: the panel (missing: degraded, retried); headless: memory + PNG.
+  enum class Kind { automatic, kms, headless };
+  Kind kind = Kind::automatic;
+  std::string device = "auto";   ///< kms: /dev/dri/cardN or "auto"
+  std::string connector;         ///< kms: "HDMI-A-1"…; empty: the first connected
+  int mode_width_px = 0, mode_height_px = 0;  ///< kms: 0 = the preferred mode
+  std::filesystem::path dir;   ///< where status (and, headless, frames) go; empty = memory only
   int every = 10;              ///< write every k-th presented frame as PNG (0 = none)
   int threads = 2;             ///< renderer threads
   double degraded_fps = 5;     ///< presentation rate while no camera delivers

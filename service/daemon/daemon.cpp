@@ -21,6 +21,7 @@
 #include "service/daemon/camera_pair_source.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/headless_sink.h"
+#include "service/daemon/kms_sink.h"
 #include "service/daemon/log.h"
 #include "service/daemon/scene_library.h"
 #include "service/daemon/simulated_stereo.h"
@@ -47,7 +48,7 @@ std::string to_string(DaemonState s) {
 
 namespace {
 
-enum Tag : std::uint64_t { tag_signal = 1, tag_tick, tag_retry, tag_control, tag_buttons, tag_source };
+enum Tag : std::uint64_t { tag_signal = 1, tag_tick, tag_retry, tag_control, tag_buttons, tag_source, tag_output, tag_output_retry };
 
 std::int64_t now_ns() { return drivers::monotonic_now_ns(); }
 double us_between(std::int64_t a, std::int64_t b) { return double(b - a) * 1e-3; }
@@ -130,7 +131,8 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
   epoll_.reset(::epoll_create1(EPOLL_CLOEXEC));
   tick_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
   retry_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
-  if (!signal_.valid() || !epoll_.valid() || !tick_.valid() || !retry_.valid())
+  output_retry_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
+  if (!signal_.valid() || !epoll_.valid() || !tick_.valid() || !retry_.valid() || !output_retry_.valid())
     throw std::runtime_error("cannot create the event loop's descriptors");
   if (const char* d = std::getenv("LIPPMANN_DEBUG"); d && *d == '1') set_log_threshold(LogLevel::debug);
 
@@ -143,6 +145,8 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
   watch(signal_.get(), tag_signal);
   watch(tick_.get(), tag_tick);
   watch(retry_.get(), tag_retry);
+  watch(output_retry_.get(), tag_output_retry);
+  if (sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
   arm_timer(tick_.get(), 0.1, 0.1);
 
   const fs::path sock = config_.runtime_dir / "control.sock";
@@ -195,7 +199,11 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
                                next.cameras.left != config_.cameras.left || next.cameras.right != config_.cameras.right ||
                                next.cameras.width_px != config_.cameras.width_px || next.cameras.fps != config_.cameras.fps ||
                                next.rig_file != config_.rig_file;
-  const bool output_changed = first || next.output.dir != config_.output.dir || next.output.every != config_.output.every;
+  const bool output_changed = first || next.output.dir != config_.output.dir || next.output.every != config_.output.every ||
+                              next.output.kind != config_.output.kind || next.output.device != config_.output.device ||
+                              next.output.connector != config_.output.connector ||
+                              next.output.mode_width_px != config_.output.mode_width_px ||
+                              next.output.mode_height_px != config_.output.mode_height_px;
   const std::string current_scene = first ? next.initial_scene : scenes_->entries()[scene_index_].name;
 
   config_ = std::move(next);
@@ -214,7 +222,9 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   scenes_ = std::move(scenes);
 
   if (output_changed) {
-    sink_ = std::make_unique<HeadlessSink>(config_.output.dir, config_.output.every);
+    if (!first && sink_ && sink_->poll_fd() >= 0) unwatch(sink_->poll_fd());
+    open_output(false);
+    if (!first && sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
     if (frames_log_) std::fclose(frames_log_);
     frames_log_ = nullptr;
     if (!config_.output.dir.empty()) {
@@ -261,6 +271,13 @@ void Daemon::load_scene_at(std::size_t start) {
   scene_ = std::move(s);
   renderer_ = std::move(r);
   interactive_ = render::interactive_layer(scene_.scene);
+  if (const auto* kms = dynamic_cast<const KmsSink*>(sink_.get())) {
+    const render::DisplayParams& d = scene_.scene.display;
+    if (kms->output().width() != d.panel_w_px || kms->output().height() != d.panel_h_px)
+      log_warning("the panel's mode " + std::to_string(kms->output().width()) + "x" +
+                  std::to_string(kms->output().height()) + " differs from the display's " + std::to_string(d.panel_w_px) +
+                  "x" + std::to_string(d.panel_h_px) + " pixels: frames are centred, not scaled (set [display])");
+  }
   if (interactive_ >= 0) {
     const render::Layer& l = scene_.scene.layers[std::size_t(interactive_)];
     home_mm_ = {l.center_x_mm, l.center_y_mm, l.depth_mm};
@@ -287,7 +304,7 @@ void Daemon::open_source() {
     retry_delay_s_ = 0;
     tracker_->reset();
     filter_.reset();
-    if (state_ == DaemonState::degraded) set_state(DaemonState::idle);
+    if (state_ == DaemonState::degraded && output_error_.empty()) set_state(DaemonState::idle);
     log_info("cameras: " + source_->describe());
   } catch (const std::exception& e) {
     source_.reset();
@@ -307,6 +324,52 @@ void Daemon::close_source(const std::string& reason) {
   log_info("cameras closed: " + reason);
   source_.reset();
   sim_ = nullptr;
+}
+
+void Daemon::open_output(bool retrying) {
+  const OutputConfig& o = config_.output;
+  if (o.kind != OutputConfig::Kind::headless) {
+    drivers::KmsOutputConfig k;
+    k.device = o.device;
+    k.connector = o.connector;
+    k.width_px = o.mode_width_px;
+    k.height_px = o.mode_height_px;
+    try {
+      auto kms = std::make_unique<KmsSink>(k);
+      sink_ = std::move(kms);
+      log_info("output: " + sink_->describe());
+      const bool was = !output_error_.empty();
+      output_error_.clear();
+      output_retry_s_ = 0;
+      if (was && state_ == DaemonState::degraded && source_) set_state(DaemonState::idle);
+      return;
+    } catch (const std::exception& e) {
+      if (o.kind == OutputConfig::Kind::automatic && !retrying) {
+        log_info(std::string("no panel (") + e.what() + "): headless output");
+      } else {
+        // The panel is configured but missing: frames go to memory meanwhile.
+        if (!retrying || !sink_) sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
+        output_failed(e.what());
+        return;
+      }
+    }
+  }
+  sink_ = std::make_unique<HeadlessSink>(o.dir, o.every);
+  output_error_.clear();
+}
+
+void Daemon::output_failed(const std::string& what) {
+  output_error_ = what;
+  output_retry_s_ = output_retry_s_ <= 0 ? config_.retry_initial_s : std::min(config_.retry_max_s, output_retry_s_ * 2);
+  log_warning("display unavailable (" + what + "); retrying in " + std::to_string(output_retry_s_) + " s");
+  arm_timer(output_retry_.get(), output_retry_s_, 0);
+  set_state(DaemonState::degraded);
+}
+
+std::string Daemon::degraded_reason() const {
+  std::string r = source_ ? "" : source_error_;
+  if (!output_error_.empty()) r += (r.empty() ? "" : "; ") + output_error_;
+  return r;
 }
 
 void Daemon::open_buttons() {
@@ -350,6 +413,23 @@ int Daemon::run() {
           break;
         case tag_buttons: on_buttons(); break;
         case tag_source: source_ready = true; break;
+        case tag_output:
+          try {
+            sink_->handle_events();
+          } catch (const std::exception& e) {
+            unwatch(sink_->poll_fd());
+            sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
+            output_failed(e.what());
+          }
+          break;
+        case tag_output_retry: {
+          std::uint64_t x;
+          if (::read(output_retry_.get(), &x, sizeof x) > 0 && !output_error_.empty()) {
+            open_output(true);
+            if (sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
+          }
+          break;
+        }
       }
     }
     // Both cameras may be ready in one wake-up: one poll serves them together.
@@ -479,6 +559,9 @@ void Daemon::present(std::int64_t capture_ns, std::int64_t frame_start_ns, doubl
     sink_->present(current_frame(), frames_presented_ + 1);
   } catch (const std::exception& e) {
     log_error(std::string("output failed: ") + e.what());
+    if (sink_->poll_fd() >= 0) unwatch(sink_->poll_fd());
+    sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
+    output_failed(e.what());
     return;
   }
   const std::int64_t t1 = now_ns();
@@ -514,7 +597,7 @@ void Daemon::present(std::int64_t capture_ns, std::int64_t frame_start_ns, doubl
 void Daemon::set_state(DaemonState s) {
   if (s == state_) return;
   log_info("state " + to_string(state_) + " -> " + to_string(s) +
-           (s == DaemonState::degraded ? " (" + source_error_ + ")" : ""));
+           (s == DaemonState::degraded ? " (" + degraded_reason() + ")" : ""));
   state_ = s;
   notifier_.status(to_string(state_));
 }
@@ -541,7 +624,7 @@ void Daemon::on_tick() {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.1f fps", fps());
     notifier_.status(to_string(state_) + ", " + buf + ", scene " + scenes_->entries()[scene_index_].name +
-                     (state_ == DaemonState::degraded ? ", " + source_error_ : ""));
+                     (state_ == DaemonState::degraded ? ", " + degraded_reason() : ""));
     write_status_file();
   }
 }
@@ -688,7 +771,7 @@ void Daemon::end_calibration(const std::string& message, bool ok) {
   rebuild_tracker();
   filter_.reset();
   last_hand_ns_ = now_ns();
-  set_state(source_ ? DaemonState::idle : DaemonState::degraded);
+  set_state(source_ && output_error_.empty() ? DaemonState::idle : DaemonState::degraded);
 }
 
 ControlReply Daemon::on_control(const std::string& request) {
@@ -755,7 +838,7 @@ json Daemon::status() const {
         {"source", percentiles(lat_source_)},
         {"simulated_capture", percentiles(lat_synthesis_)}}},
       {"cameras", source_ ? json(source_->describe()) : json(nullptr)},
-      {"degraded", state_ == DaemonState::degraded ? json(source_error_) : json(nullptr)},
+      {"degraded", state_ == DaemonState::degraded ? json(degraded_reason()) : json(nullptr)},
       {"calibration",
        {{"source", calibration_.source},
         {"rms_mm", calibration_.rms_mm},

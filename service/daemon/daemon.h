@@ -84,6 +84,9 @@ class Daemon {
   void open_source();
   void close_source(const std::string& reason);
   void open_buttons();
+  void open_output(bool retrying);
+  void output_failed(const std::string& what);
+  std::string degraded_reason() const;
   void reload_config();
   void apply_config(DaemonConfig next, bool first);
 
@@ -150,11 +153,13 @@ class Daemon {
   std::string source_error_;
   double retry_delay_s_ = 0;
   std::unique_ptr<FrameSink> sink_;
+  std::string output_error_;   // the panel is missing: frames go to memory meanwhile
+  double output_retry_s_ = 0;
   std::unique_ptr<ControlServer> control_;
   std::unique_ptr<drivers::GpioButtons> buttons_;
   std::FILE* frames_log_ = nullptr;
 
-  drivers::UniqueFd epoll_, signal_, tick_, retry_;
+  drivers::UniqueFd epoll_, signal_, tick_, retry_, output_retry_;
   DaemonState state_ = DaemonState::starting;
   bool ready_sent_ = false, stop_ = false;
   int exit_status_ = 0;

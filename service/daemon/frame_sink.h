@@ -1,6 +1,6 @@
 #pragma once
-// Where presented frames go: the panel (a KMS output, to come with the DRM
-// driver) or, headless, memory plus PNG files. The seam between "what is
+// Where presented frames go: the panel (KmsSink: drivers/kms_output.h) or,
+// headless, memory plus PNG files. The seam between "what is
 // drawn" and "where pixels go", after kmscube.
 
 #include <cstdint>
@@ -19,6 +19,11 @@ class FrameSink {
   virtual void present(const render::ImageRGBA8& frame, std::uint64_t frame_index) = 0;
   /// What the panel shows now (for screenshots).
   virtual const render::ImageRGBA8& shown() const = 0;
+  /// A descriptor the loop polls for the output's events (page flips), or -1.
+  virtual int poll_fd() const { return -1; }
+  /// Called when poll_fd() is readable. Throws std::runtime_error when the
+  /// output is gone.
+  virtual void handle_events() {}
 };
 
 }  // namespace lippmann::daemon

@@ -493,6 +493,43 @@ TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOffMissin
   EXPECT_EQ(d.wait(20), 0);
 }
 
+TEST(Lippmannd, AMissingPanelMeansDegradedTheLoopGoesOnInMemoryAndRetries) {
+  // output.kind = "kms" on a machine without that card: the frames still flow
+  // (to memory: screenshots work), the state says why, the panel is retried.
+  DaemonProcess d("nopanel");
+  d.write_config(d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"kms\"\n"
+                               "device = \"/dev/dri/lippmann-no-such-card\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"));
+  d.start({});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3 && j["fingertip"]["track"] == "ok"; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["state"], "degraded");
+  EXPECT_NE(s["degraded"].get<std::string>().find("/dev/dri/lippmann-no-such-card"), std::string::npos) << s["degraded"];
+  EXPECT_NE(s["output"].get<std::string>().find("headless"), std::string::npos) << s["output"];
+  EXPECT_FALSE(s["cameras"].is_null());  // the cameras are fine
+  std::string png;
+  EXPECT_EQ(d.request("screenshot", &png)["ok"], true);
+  EXPECT_GT(png.size(), 1000u);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string log = d.log();
+  std::size_t retries = 0;
+  for (std::size_t p = 0; (p = log.find("display unavailable", p)) != std::string::npos; ++p) ++retries;
+  EXPECT_GE(retries, 3u) << log;
+  EXPECT_LE(retries, 8u) << log;
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+
+  // "auto" (the default) with no card: headless, not degraded.
+  d.write_config(d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"auto\"\n"
+                               "device = \"/dev/dri/lippmann-no-such-card\"\n"));
+  d.start({});
+  s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_NE(s["state"], "degraded") << s["degraded"];
+  EXPECT_NE(d.log().find("no panel"), std::string::npos) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
 TEST(Lippmannd, NoHandTheImageHoldsThenReturnsHome) {
   DaemonProcess d("idle");
   d.write_config(d.config_text(

@@ -279,7 +279,9 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
            {"[calibration]\nskin_min_samples = 0\n", "calibration.skin_min_samples = 0"},
            {"[calibration]\nrenew_skin = \"yes\"\n", "calibration.renew_skin"},
            {"[simulation]\nlight_rgb = [1, 0, 1]\n", "simulation.light_rgb = [ 1, 0, 1 ]"},
-           {"[simulation]\nskin_rgb = [224, 172, 300]\n", "simulation.skin_rgb"}}) {
+           {"[simulation]\nskin_rgb = [224, 172, 300]\n", "simulation.skin_rgb"},
+           {"[output]\nkind = \"hdmi\"\n", "output.kind = 'hdmi'"},
+           {"[output]\nmode = [1024.5, 768]\n", "output.mode"}}) {
     write(d / "lippmann.toml.d/50-bad.toml", text);
     try {
       load_config(d / "lippmann.toml", true);
@@ -295,6 +297,15 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
   EXPECT_FALSE(good.calibration.renew_skin);
   EXPECT_EQ(good.calibration.skin_fit.min_samples, 500);
   EXPECT_DOUBLE_EQ(good.simulation.light_rgb[0], 1.25);
+  EXPECT_EQ(good.output.kind, OutputConfig::Kind::automatic);  // the default
+  write(d / "lippmann.toml.d/50-bad.toml",
+        "[output]\nkind = \"kms\"\ndevice = \"/dev/dri/card1\"\nconnector = \"HDMI-A-1\"\nmode = [1920, 1080]\n");
+  const DaemonConfig kms = load_config(d / "lippmann.toml", true);
+  EXPECT_EQ(kms.output.kind, OutputConfig::Kind::kms);
+  EXPECT_EQ(kms.output.device, "/dev/dri/card1");
+  EXPECT_EQ(kms.output.connector, "HDMI-A-1");
+  EXPECT_EQ(kms.output.mode_width_px, 1920);
+  EXPECT_EQ(kms.output.mode_height_px, 1080);
   EXPECT_THROW(load_config(d / "missing.toml", true), service::InputError);
   EXPECT_NO_THROW(load_config(d / "missing.toml", false));
 }

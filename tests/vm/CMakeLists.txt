@@ -15,3 +15,9 @@ set_tests_properties(vm_suite PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE
 
 add_executable(vm_libcamera_test vm_libcamera_test.cpp)
 target_link_libraries(vm_libcamera_test PRIVATE lippmann_drivers GTest::gtest GTest::gtest_main lippmann_warnings)
+
+# The display driver on vkms (KMS, page flips, writeback read-back).
+pkg_check_modules(VM_LIBDRM REQUIRED IMPORTED_TARGET libdrm)
+add_executable(vm_display_test vm_display_test.cpp)
+target_link_libraries(vm_display_test PRIVATE lippmann_drivers PkgConfig::VM_LIBDRM GTest::gtest GTest::gtest_main
+  lippmann_warnings)

@@ -70,7 +70,12 @@ fi
 
 # --- libcamera: vimc, and DRM: vkms ----------------------------------------------
 load vimc
-load vkms
+if load vkms; then
+  for c in /sys/class/drm/card*; do
+    [[ "$(basename "$c")" =~ ^card[0-9]+$ ]] || continue  # not card0-Virtual-1 and the like
+    case "$(realpath "$c")" in */vkms/*) export LIPPMANN_VM_VKMS="/dev/dri/$(basename "$c")" ;; esac
+  done
+fi
 
 # libcamera finds cameras through udev; with no udevd, give its enumerator the
 # database entries udevd would have written (initialised video4linux and media
@@ -108,6 +113,14 @@ if [ -x "$bin/tests/vm/vm_libcamera_test" ]; then
   rc=$?
   if [ $rc -ne 0 ]; then echo FAIL; elif grep -q '^\[  SKIPPED \]' "$results/libcamera.log"; then
     echo SKIP; grep -h 'needs ' "$results/libcamera.log"; else echo PASS; fi >"$results/libcamera.status"
+fi
+if [ -x "$bin/tests/vm/vm_display_test" ]; then
+  start=$(date +%s.%N)
+  "$bin/tests/vm/vm_display_test" >"$results/display.log" 2>&1
+  rc=$?
+  echo "display: $(awk "BEGIN{print $(date +%s.%N)-$start}") s" >>"$results/times.txt"
+  if [ $rc -ne 0 ]; then echo FAIL; elif grep -q '^\[  SKIPPED \]' "$results/display.log"; then
+    echo SKIP; grep -h 'needs ' "$results/display.log" | sort -u; else echo PASS; fi >"$results/display.status"
 fi
 if [ -x "$bin/service/lippmann" ]; then
   "$bin/service/lippmann" devices >"$results/devices.log" 2>&1
