@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "drivers/v4l2_camera.h"
+#include "service/daemon/log.h"
 
 namespace lippmann::daemon {
 
@@ -64,6 +65,9 @@ SourceEvent CameraPairSource::poll() {
         ev.message = cam.name() + ": " + e.message;
         return ev;
       }
+      if (log_enabled(LogLevel::debug))
+        log(LogLevel::debug, std::string(side == 0 ? "left" : "right") + " frame " + std::to_string(e.frame.sequence) +
+                                 " at " + std::to_string(e.frame.timestamp_ns / 1000) + " us");
       if (side == 0) pairer_.push_left(std::move(e.frame));
       else pairer_.push_right(std::move(e.frame));
     }

@@ -22,6 +22,7 @@ class CameraPairSource final : public StereoSource {
 
   std::string describe() const override;
   std::vector<int> poll_fds() const override;
+  bool rearm_after_poll() const override { return config_.kind == CameraConfig::Kind::v4l2; }
   SourceEvent poll() override;
 
   drivers::PairingStats pairing() const { return pairer_.stats(); }

@@ -475,6 +475,12 @@ void Daemon::on_source_ready() {
     set_state(DaemonState::degraded);
     return;
   }
+  if (source_->rearm_after_poll()) {
+    for (int fd : source_->poll_fds()) {
+      unwatch(fd);
+      watch(fd, tag_source);
+    }
+  }
   if (ev.kind == SourceEvent::Kind::pair) on_pair(ev, poll_us);
 }
 

@@ -17,5 +17,7 @@ inline void log_info(const std::string& m) { log(LogLevel::info, m); }
 
 /// Messages above this level are not printed (default info; LIPPMANN_DEBUG=1 sets debug).
 void set_log_threshold(LogLevel level);
+/// Whether a message of this level would be printed (to skip building it).
+bool log_enabled(LogLevel level);
 
 }  // namespace lippmann::daemon

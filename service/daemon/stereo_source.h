@@ -40,6 +40,12 @@ class StereoSource {
   virtual std::vector<int> poll_fds() const = 0;
   /// Never blocks.
   virtual SourceEvent poll() = 0;
+  /// True when the loop must register poll_fds() with epoll again after each
+  /// poll(): some drivers (v4l2loopback 0.12) add their wait queue to a poll
+  /// table only while nothing is readable, so an fd added to epoll while a
+  /// frame was waiting is never woken again. Re-adding it right after a drain
+  /// (nothing readable) registers the wait queue.
+  virtual bool rearm_after_poll() const { return false; }
 };
 
 /// A view on a frame's pixels for the tracker.

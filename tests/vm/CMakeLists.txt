@@ -2,8 +2,9 @@
 # docs/vm-tests.md). The test programs here are run inside the guest by
 # guest-suite.sh, not discovered by ctest on the host.
 add_executable(vm_drivers_test vm_drivers_test.cpp)
-target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers lippmann_vision GTest::gtest GTest::gtest_main
-  lippmann_warnings)
+target_link_libraries(vm_drivers_test PRIVATE lippmann_drivers lippmann_vision lippmann_daemon nlohmann_json::nlohmann_json
+  GTest::gtest GTest::gtest_main lippmann_warnings)
+add_dependencies(vm_drivers_test lippmannd)
 
 # Renders the synthetic hand frames on the host, before the VM boots.
 add_executable(lippmann_vm_render_hand render_hand_frames.cpp)

@@ -107,6 +107,8 @@ run_gtest() {  # piece filter
 
 run_gtest v4l2 'Vivid*:Loopback*'
 run_gtest gpio 'GpioSim*'
+export LIPPMANN_VM_LIPPMANND="$bin/service/lippmannd" LIPPMANN_VM_SCENES="$SOURCE_DIR/scenes"
+run_gtest daemon 'LippmanndOnDevices*'
 if [ -x "$bin/tests/vm/vm_libcamera_test" ]; then
   cp /dev/null "$results/libcamera.log"
   LIBCAMERA_LOG_LEVELS='*:WARN' "$bin/tests/vm/vm_libcamera_test" >"$results/libcamera.log" 2>&1

@@ -30,7 +30,7 @@ echo "run-suite: VM suite took $(( $(date +%s) - start )) s (guest exit $rc)"
 
 failed=0
 skipped=0
-for piece in v4l2 gpio libcamera display devices; do
+for piece in v4l2 gpio daemon libcamera display devices; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (no status; see $results/guest.log)"
     failed=1

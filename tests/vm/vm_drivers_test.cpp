@@ -14,13 +14,18 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <functional>
+#include <filesystem>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <thread>
 
 #include "drivers/device_error.h"
 #include "drivers/gpio_buttons.h"
 #include "drivers/stereo_pairer.h"
 #include "drivers/v4l2_camera.h"
+#include "service/daemon/control_socket.h"
+#include "tests/daemon/test_files.h"
 #include "tests/vm/frame_writer.h"
 #include "vision/tracker.h"
 #include "tests/vm/test_pattern.h"
@@ -533,6 +538,145 @@ TEST(GpioSim, MissingChipOrLineIsAClearError) {
   expect_gpio_error({.chip = "no-such-chip", .buttons = {{"next_scene", "0"}}}, "no-such-chip");
   expect_gpio_error({.chip = label, .buttons = {{"next_scene", "NO_SUCH_LINE"}}}, "NO_SUCH_LINE");
   expect_gpio_error({.chip = label, .buttons = {{"next_scene", "99"}}}, "the chip has 4 lines");
+}
+
+// --- lippmannd itself on the real drivers ----------------------------------------
+
+// The daemon as the appliance runs it: two v4l2loopback cameras fed with the
+// synthetic hand, the panel on vkms, the buttons on gpio-sim; driven and
+// observed only through its control socket and its log.
+TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
+  NEED_ENV(left, "LIPPMANN_VM_LOOP_HAND_LEFT", "a v4l2loopback node (left)");
+  NEED_ENV(right, "LIPPMANN_VM_LOOP_HAND_RIGHT", "a v4l2loopback node (right)");
+  NEED_ENV(frames_dir, "LIPPMANN_VM_HAND_FRAMES", "the synthetic hand frames rendered on the host");
+  NEED_ENV(card, "LIPPMANN_VM_VKMS", "a vkms card");
+  NEED_ENV(label, "LIPPMANN_VM_GPIO_LABEL", "a gpio-sim chip label");
+  NEED_ENV(sysfs, "LIPPMANN_VM_GPIO_SYSFS", "the gpio-sim chip's sysfs directory");
+  NEED_ENV(daemon, "LIPPMANN_VM_LIPPMANND", "the lippmannd binary");
+  NEED_ENV(scenes, "LIPPMANN_VM_SCENES", "the scenes directory");
+  NEED_ENV(results, "LIPPMANN_VM_RESULTS", "the results directory");
+  const HandFrames hand = load_hand_frames(frames_dir);
+  ASSERT_FALSE(hand.images.empty());
+  SimLine next{sysfs + "/sim_gpio1/pull"}, recal{sysfs + "/sim_gpio2/pull"};
+  next.set(true);  // active low: released
+  recal.set(true);
+
+  const std::string dir = results + "/daemon";
+  std::filesystem::create_directories(dir);
+  const std::string config = dir + "/lippmann.toml";
+  // The control socket lives on the guest's own tmpfs (9p cannot hold a socket).
+  const std::string run = "/run/lippmann-vm-daemon";
+  std::ofstream(config) << "[cameras]\nsource = \"v4l2\"\nleft = \"" << left << "\"\nright = \"" << right
+                        << "\"\nsize_px = [640, 480]\nfps = 0\nmax_skew_ms = 80\n"
+                        << "[buttons]\nchip = \"" << label
+                        << "\"\nnext_scene_line = \"BTN_NEXT\"\nrecalibrate_line = \"BTN_RECAL\"\n"
+                        << "active_low = true\ndebounce_ms = 50\n"
+                        << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\ndir = \"" << dir << "/out\"\n"
+                        << "[calibration]\ntimeout_s = 4\n"
+                        << "[scenes]\ndir = \"" << scenes << "\"\n"
+                        << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
+                        << "[retry]\ninitial_s = 0.5\nmax_s = 2\n";
+  // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
+  Writer writer(left, right, 4, 600, false, [&hand](std::uint32_t index) {
+    auto both = hand.images[index % hand.images.size()];
+    for (auto& img : both) vmtest::stamp_index(img, index);
+    return both;
+  });
+  ASSERT_GT(writer.pid, 0);
+
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int log = ::open((dir + "/lippmannd.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(log, 2);
+    ::setenv("LIPPMANN_DEBUG", "1", 1);
+    ::execl(daemon.c_str(), daemon.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ASSERT_GT(pid, 0);
+  auto log_text = [&] {
+    // With what the daemon's threads are blocked in, should it be stuck.
+    std::string t = daemon::test::read_text(dir + "/lippmannd.log");
+    std::error_code ec;
+    t += "writer " + std::to_string(writer.pid) + ": " + daemon::test::read_text("/proc/" + std::to_string(writer.pid) + "/wchan") +
+         " " + daemon::test::read_text("/proc/" + std::to_string(writer.pid) + "/stat").substr(0, 60) + "\n";
+    for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec))
+      t += "thread " + task.path().filename().string() + ": " + daemon::test::read_text(task.path() / "wchan") + " " +
+           daemon::test::read_text(task.path() / "stat").substr(0, 60) + "\n";
+    return t;
+  };
+  auto status = [&]() -> nlohmann::json {
+    try {
+      return nlohmann::json::parse(daemon::control_request(run + "/control.sock", "status", 10.0).json);
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  };
+  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) -> nlohmann::json {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      const nlohmann::json j = status();
+      if (!j.is_null() && pred(j)) return j;
+      std::this_thread::sleep_for(250ms);
+    }
+    return nullptr;
+  };
+  struct Reap {
+    pid_t pid;
+    ~Reap() {
+      if (pid > 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  } reap{pid};
+
+  // Tracking through the real capture path, shown on the real panel.
+  nlohmann::json s = wait_for([](const nlohmann::json& j) { return j["fingertip"]["track"] == "ok"; }, 120);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_NE(s["output"].get<std::string>().find("kms " + card + " Virtual-1"), std::string::npos) << s["output"];
+  EXPECT_NE(s["cameras"].get<std::string>().find(left), std::string::npos) << s["cameras"];
+  // The tip (raw, rig frame) is one of the poses the cameras show.
+  double best = 1e9;
+  const vision::Vec3 tip{s["fingertip"]["rig_mm"][0].get<double>(), s["fingertip"]["rig_mm"][1].get<double>(),
+                         s["fingertip"]["rig_mm"][2].get<double>()};
+  for (const vision::Vec3& t : hand.truth_mm) best = std::min(best, vision::norm(tip - t));
+  EXPECT_LT(best, 8.0) << s["fingertip"];
+  figure("daemon_tip_error_mm", best, "mm (nearest pose)");
+
+  // next-scene: the button on gpio-sim.
+  const int scene_before = s["scene_index"];
+  next.set(false);
+  std::this_thread::sleep_for(200ms);
+  next.set(true);
+  s = wait_for([&](const nlohmann::json& j) { return j["scene_index"].get<int>() != scene_before; }, 20);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_NE(log_text().find("button next_scene"), std::string::npos);
+
+  // recalibrate: the other button starts the procedure (which times out:
+  // the recorded hand does not move to the markers) and the old calibration stays.
+  recal.set(false);
+  std::this_thread::sleep_for(200ms);
+  recal.set(true);
+  s = wait_for([](const nlohmann::json& j) { return j["state"] == "calibrating"; }, 20);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  s = wait_for([](const nlohmann::json& j) { return j["state"] != "calibrating"; }, 30);
+  ASSERT_FALSE(s.is_null()) << "last status: " << status().dump() << "\n" << log_text();
+  EXPECT_NE(s["calibration"]["message"].get<std::string>().find("timed out"), std::string::npos) << s["calibration"];
+
+  s = status();
+  ASSERT_FALSE(s.is_null());
+  EXPECT_GT(s["frames"].get<int>(), 5);
+  figure("daemon_fps", s["fps"].get<double>(), "frames/s (4 pairs/s written)");
+  figure("daemon_capture_to_present_p50", s["latency_ms"]["capture_to_present"]["p50"].get<double>(), "ms");
+  figure("daemon_track_p50", s["latency_ms"]["track"]["p50"].get<double>(), "ms");
+  figure("daemon_render_p50", s["latency_ms"]["render"]["p50"].get<double>(), "ms");
+
+  ::kill(pid, SIGTERM);
+  int wstatus = 0;
+  for (int i = 0; i < 200 && ::waitpid(pid, &wstatus, WNOHANG) == 0; ++i) std::this_thread::sleep_for(100ms);
+  reap.pid = -1;
+  EXPECT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) << log_text();
 }
 
 }  // namespace
