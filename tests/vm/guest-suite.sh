@@ -89,41 +89,31 @@ done
 printf '%s\n' "${missing_note[@]}" >"$results/missing.txt"
 
 # --- the pieces ------------------------------------------------------------------
-run_gtest() {  # piece filter
-  local piece="$1" filter="$2" start rc
+run_piece() {  # piece program [args...]: a gtest program; PASS, FAIL or SKIP (with what it needs)
+  local piece="$1" start rc
+  shift
   start=$(date +%s.%N)
-  "$bin/tests/vm/vm_drivers_test" --gtest_filter="$filter" >"$results/$piece.log" 2>&1
+  "$@" >"$results/$piece.log" 2>&1
   rc=$?
   echo "$piece: $(awk "BEGIN{print $(date +%s.%N)-$start}") s" >>"$results/times.txt"
   if [ "$rc" -ne 0 ]; then
     echo "FAIL" >"$results/$piece.status"
   elif grep -q '^\[  SKIPPED \]' "$results/$piece.log"; then
-    { echo "SKIP"; grep -A1 'Skipped$' "$results/$piece.log" | grep -v '^--' ; } >"$results/$piece.status"
-    grep -h 'needs ' "$results/$piece.log" | sort -u >>"$results/$piece.status"
+    { echo "SKIP"; grep -h 'needs ' "$results/$piece.log" | sort -u; } >"$results/$piece.status"
   else
     echo "PASS" >"$results/$piece.status"
   fi
 }
 
-run_gtest v4l2 'Vivid*:Loopback*'
-run_gtest gpio 'GpioSim*'
+run_piece v4l2 "$bin/tests/vm/vm_drivers_test" --gtest_filter='Vivid*:Loopback*'
+run_piece gpio "$bin/tests/vm/vm_drivers_test" --gtest_filter='GpioSim*'
 export LIPPMANN_VM_LIPPMANND="$bin/service/lippmannd" LIPPMANN_VM_SCENES="$SOURCE_DIR/scenes"
-run_gtest daemon 'LippmanndOnDevices*'
-if [ -x "$bin/tests/vm/vm_libcamera_test" ]; then
-  cp /dev/null "$results/libcamera.log"
-  LIBCAMERA_LOG_LEVELS='*:WARN' "$bin/tests/vm/vm_libcamera_test" >"$results/libcamera.log" 2>&1
-  rc=$?
-  if [ $rc -ne 0 ]; then echo FAIL; elif grep -q '^\[  SKIPPED \]' "$results/libcamera.log"; then
-    echo SKIP; grep -h 'needs ' "$results/libcamera.log"; else echo PASS; fi >"$results/libcamera.status"
-fi
-if [ -x "$bin/tests/vm/vm_display_test" ]; then
-  start=$(date +%s.%N)
-  "$bin/tests/vm/vm_display_test" >"$results/display.log" 2>&1
-  rc=$?
-  echo "display: $(awk "BEGIN{print $(date +%s.%N)-$start}") s" >>"$results/times.txt"
-  if [ $rc -ne 0 ]; then echo FAIL; elif grep -q '^\[  SKIPPED \]' "$results/display.log"; then
-    echo SKIP; grep -h 'needs ' "$results/display.log" | sort -u; else echo PASS; fi >"$results/display.status"
-fi
+run_piece daemon "$bin/tests/vm/vm_drivers_test" --gtest_filter='LippmanndOnDevices*'
+LIBCAMERA_LOG_LEVELS='*:WARN' run_piece libcamera "$bin/tests/vm/vm_libcamera_test"
+run_piece display "$bin/tests/vm/vm_display_test"
+# GBM on a real DRM device (vkms, through Mesa's kms_swrast): the one GPU test
+# the host cannot run.
+run_piece gbm "$bin/tests/gpu/gpu_test" --gtest_filter='EglContext.GbmOnADrmDevice'
 if [ -x "$bin/service/lippmann" ]; then
   "$bin/service/lippmann" devices >"$results/devices.log" 2>&1
   rc=$?
