@@ -47,30 +47,10 @@ table = "\n".join([
 with open(os.path.join(root, "docs", "bench", "render.md"), "w") as f:
     f.write("<!-- written by scripts/bench-render.py; medians of 5 runs -->\n" + table + "\n")
 
-# The accuracy/time plot, plain SVG.
-W, H, L, B = 480, 300, 60, 40
-xmax = max(t for _, t, _ in ss) * 1.1
-ymin, ymax = 30.0, 60.0
-def px(t): return L + (W - L - 20) * t / xmax
-def py(p): return H - B - (H - B - 20) * (p - ymin) / (ymax - ymin)
-svg = [f'<svg xmlns="http://www.w3.org/2000/svg" width="{W}" height="{H}" font-family="sans-serif" font-size="12">',
-       f'<rect width="{W}" height="{H}" fill="white"/>',
-       f'<line x1="{L}" y1="{H-B}" x2="{W-20}" y2="{H-B}" stroke="black"/>',
-       f'<line x1="{L}" y1="20" x2="{L}" y2="{H-B}" stroke="black"/>',
-       f'<text x="{W/2}" y="{H-8}" text-anchor="middle">CPU ms per frame (1 thread)</text>',
-       f'<text x="14" y="{H/2}" transform="rotate(-90 14 {H/2})" text-anchor="middle">PSNR vs 8x8 (dB)</text>']
-for p in range(30, 61, 5):
-    svg.append(f'<text x="{L-6}" y="{py(p)+4}" text-anchor="end">{p}</text>')
-    svg.append(f'<line x1="{L}" y1="{py(p)}" x2="{W-20}" y2="{py(p)}" stroke="#ddd"/>')
-step = 10 if xmax > 40 else 5
-for t in range(0, int(xmax) + 1, step):
-    svg.append(f'<text x="{px(t)}" y="{H-B+16}" text-anchor="middle">{t}</text>')
-pts = " ".join(f"{px(t):.1f},{py(p):.1f}" for _, t, p in ss)
-svg.append(f'<polyline points="{pts}" fill="none" stroke="#1f6fb4" stroke-width="2"/>')
-for n, t, p in ss:
-    svg.append(f'<circle cx="{px(t):.1f}" cy="{py(p):.1f}" r="4" fill="#1f6fb4"/>')
-    svg.append(f'<text x="{px(t)+7:.1f}" y="{py(p)-7:.1f}">N={n}</text>')
-svg.append("</svg>")
-with open(os.path.join(root, "docs", "bench", "render_supersample.svg"), "w") as f:
-    f.write("\n".join(svg) + "\n")
+# The accuracy/time plot.
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import svgplot
+svgplot.plot(os.path.join(root, "docs", "bench", "render_supersample.svg"),
+             [("#1f6fb4", [(t, p, f"N={n}") for n, t, p in ss])],
+             "CPU ms per frame (1 thread)", "PSNR vs 8x8 (dB)", ylim=(30.0, 60.0))
 print(table)
