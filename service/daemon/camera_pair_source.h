@@ -25,7 +25,7 @@ class CameraPairSource final : public StereoSource {
   bool rearm_after_poll() const override { return config_.kind == CameraConfig::Kind::v4l2; }
   SourceEvent poll() override;
 
-  drivers::PairingStats pairing() const { return pairer_.stats(); }
+  std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
 
  private:
   CameraConfig config_;

@@ -844,6 +844,14 @@ json Daemon::status() const {
         {"source", percentiles(lat_source_)},
         {"simulated_capture", percentiles(lat_synthesis_)}}},
       {"cameras", source_ ? json(source_->describe()) : json(nullptr)},
+      {"pairing", [&]() -> json {
+         const auto p = source_ ? source_->pairing() : std::nullopt;
+         if (!p) return nullptr;
+         return {{"pairs", p->pairs}, {"dropped_left", p->dropped_left}, {"dropped_right", p->dropped_right},
+                 {"skew_ms", {{"median", double(p->median_abs_skew_ns) * 1e-6},
+                              {"p95", double(p->p95_abs_skew_ns) * 1e-6},
+                              {"max", double(p->max_abs_skew_ns) * 1e-6}}}};
+       }()},
       {"degraded", state_ == DaemonState::degraded ? json(degraded_reason()) : json(nullptr)},
       {"calibration",
        {{"source", calibration_.source},

@@ -46,6 +46,8 @@ class StereoSource {
   /// frame was waiting is never woken again. Re-adding it right after a drain
   /// (nothing readable) registers the wait queue.
   virtual bool rearm_after_poll() const { return false; }
+  /// Real cameras: how their frames paired (pairs, drops, skew); else nothing.
+  virtual std::optional<drivers::PairingStats> pairing() const { return std::nullopt; }
 };
 
 /// A view on a frame's pixels for the tracker.

@@ -671,6 +671,12 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   figure("daemon_capture_to_present_p50", s["latency_ms"]["capture_to_present"]["p50"].get<double>(), "ms");
   figure("daemon_track_p50", s["latency_ms"]["track"]["p50"].get<double>(), "ms");
   figure("daemon_render_p50", s["latency_ms"]["render"]["p50"].get<double>(), "ms");
+  // The cameras' pairing as the daemon reports it.
+  ASSERT_TRUE(s["pairing"].is_object()) << s.dump();
+  EXPECT_GE(s["pairing"]["pairs"].get<int>(), s["pairs"].get<int>());
+  figure("daemon_pairing_skew_median", s["pairing"]["skew_ms"]["median"].get<double>(), "ms");
+  figure("daemon_pairing_dropped", s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(),
+         "frames");
 
   ::kill(pid, SIGTERM);
   int wstatus = 0;
