@@ -328,6 +328,16 @@ void Daemon::close_source(const std::string& reason) {
 
 void Daemon::open_output(bool retrying) {
   const OutputConfig& o = config_.output;
+  // The panel is released before it is opened again: a DRM card has one
+  // master, and the old sink would hold it (a reload that changes the mode).
+  sink_.reset();
+  const bool had_error = !output_error_.empty();
+  auto recovered = [&] {
+    output_error_.clear();
+    output_retry_s_ = 0;
+    arm_timer(output_retry_.get(), 0, 0);
+    if (had_error && state_ == DaemonState::degraded && source_) set_state(DaemonState::idle);
+  };
   if (o.kind != OutputConfig::Kind::headless) {
     drivers::KmsOutputConfig k;
     k.device = o.device;
@@ -335,27 +345,23 @@ void Daemon::open_output(bool retrying) {
     k.width_px = o.mode_width_px;
     k.height_px = o.mode_height_px;
     try {
-      auto kms = std::make_unique<KmsSink>(k);
-      sink_ = std::move(kms);
+      sink_ = std::make_unique<KmsSink>(k);
       log_info("output: " + sink_->describe());
-      const bool was = !output_error_.empty();
-      output_error_.clear();
-      output_retry_s_ = 0;
-      if (was && state_ == DaemonState::degraded && source_) set_state(DaemonState::idle);
+      recovered();
       return;
     } catch (const std::exception& e) {
-      if (o.kind == OutputConfig::Kind::automatic && !retrying) {
-        log_info(std::string("no panel (") + e.what() + "): headless output");
-      } else {
-        // The panel is configured but missing: frames go to memory meanwhile.
-        if (!retrying || !sink_) sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
+      if (o.kind == OutputConfig::Kind::kms || retrying) {
+        // The panel is configured (or was there) but is missing: frames go to
+        // memory meanwhile, and it is retried.
+        sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
         output_failed(e.what());
         return;
       }
+      log_info(std::string("no panel (") + e.what() + "): headless output");
     }
   }
   sink_ = std::make_unique<HeadlessSink>(o.dir, o.every);
-  output_error_.clear();
+  recovered();
 }
 
 void Daemon::output_failed(const std::string& what) {

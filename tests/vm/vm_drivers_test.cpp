@@ -566,16 +566,20 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   const std::string config = dir + "/lippmann.toml";
   // The control socket lives on the guest's own tmpfs (9p cannot hold a socket).
   const std::string run = "/run/lippmann-vm-daemon";
+  auto write_config = [&](const std::string& output_extra) {
   std::ofstream(config) << "[cameras]\nsource = \"v4l2\"\nleft = \"" << left << "\"\nright = \"" << right
                         << "\"\nsize_px = [640, 480]\nfps = 0\nmax_skew_ms = 80\n"
                         << "[buttons]\nchip = \"" << label
                         << "\"\nnext_scene_line = \"BTN_NEXT\"\nrecalibrate_line = \"BTN_RECAL\"\n"
                         << "active_low = true\ndebounce_ms = 50\n"
                         << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\ndir = \"" << dir << "/out\"\n"
+                        << output_extra
                         << "[calibration]\ntimeout_s = 4\n"
                         << "[scenes]\ndir = \"" << scenes << "\"\n"
                         << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
                         << "[retry]\ninitial_s = 0.5\nmax_s = 2\n";
+  };
+  write_config("");
   // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
   Writer writer(left, right, 4, 600, false, [&hand](std::uint32_t index) {
     auto both = hand.images[index % hand.images.size()];
@@ -663,6 +667,20 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   s = wait_for([](const nlohmann::json& j) { return j["state"] != "calibrating"; }, 30);
   ASSERT_FALSE(s.is_null()) << "last status: " << status().dump() << "\n" << log_text();
   EXPECT_NE(s["calibration"]["message"].get<std::string>().find("timed out"), std::string::npos) << s["calibration"];
+
+  // SIGHUP with a changed output: the panel is released and opened again (a
+  // DRM card has one master: opening it while the old output holds it fails).
+  write_config("connector = \"Virtual-1\"\nmode = [1024, 768]\n");
+  const int frames_before = status()["frames"];
+  ::kill(pid, SIGHUP);
+  s = wait_for([&](const nlohmann::json& j) {
+    return j["config"]["generation"] == 2 && j["frames"].get<int>() > frames_before + 4;
+  }, 30);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_NE(s["state"], "degraded") << s["degraded"];
+  EXPECT_NE(s["output"].get<std::string>().find("Virtual-1 1024x768"), std::string::npos) << s["output"];
+  // Not even for a moment (a retry would hide it in the state).
+  EXPECT_EQ(log_text().find("display unavailable"), std::string::npos) << log_text();
 
   s = status();
   ASSERT_FALSE(s.is_null());
