@@ -79,6 +79,7 @@ void read_cameras(TomlReader& t, CameraConfig& c) {
   }
   c.fps = int_in(t, "fps", c.fps, 0, 240);
   c.max_skew_ms = positive(t, "max_skew_ms", c.max_skew_ms);
+  c.stall_s = positive(t, "stall_s", c.stall_s, true);
   if (auto b = t.boolean("auto_white_balance")) c.auto_white_balance = *b;
   t.reject_unknown();
 }

@@ -29,6 +29,10 @@ struct CameraConfig {
   int width_px = 640, height_px = 480, fps = 30;
   double max_skew_ms = 20;
   std::optional<bool> auto_white_balance;  ///< false locks it (skin colour stays put)
+  /// No pair for this long means the cameras are lost (a driver that stops
+  /// without an error: a stuck USB camera, a writer gone): degraded, reopened
+  /// with backoff. 0: never.
+  double stall_s = 2;
 };
 std::string to_string(CameraConfig::Kind k);
 

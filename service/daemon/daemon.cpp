@@ -302,6 +302,7 @@ void Daemon::open_source() {
     for (int fd : source_->poll_fds()) watch(fd, tag_source);
     source_error_.clear();
     retry_delay_s_ = 0;
+    last_pair_ns_ = now_ns();
     tracker_->reset();
     filter_.reset();
     if (state_ == DaemonState::degraded && output_error_.empty()) set_state(DaemonState::idle);
@@ -472,13 +473,7 @@ void Daemon::on_source_ready() {
   SourceEvent ev = source_->poll();
   const double poll_us = us_between(t0, now_ns());
   if (ev.kind == SourceEvent::Kind::lost) {
-    log_error("camera lost: " + ev.message);
-    close_source(ev.message);
-    source_error_ = ev.message;
-    retry_delay_s_ = config_.retry_initial_s;
-    arm_timer(retry_.get(), retry_delay_s_, 0);
-    if (procedure_) end_calibration("calibration aborted: a camera went away", false);
-    set_state(DaemonState::degraded);
+    source_lost(ev.message);
     return;
   }
   if (source_->rearm_after_poll()) {
@@ -490,8 +485,19 @@ void Daemon::on_source_ready() {
   if (ev.kind == SourceEvent::Kind::pair) on_pair(ev, poll_us);
 }
 
+void Daemon::source_lost(const std::string& why) {
+  log_error("camera lost: " + why);
+  close_source(why);
+  source_error_ = why;
+  retry_delay_s_ = config_.retry_initial_s;
+  arm_timer(retry_.get(), retry_delay_s_, 0);
+  if (procedure_) end_calibration("calibration aborted: a camera went away", false);
+  set_state(DaemonState::degraded);
+}
+
 void Daemon::on_pair(SourceEvent& ev, double poll_us) {
   ++pairs_;
+  last_pair_ns_ = now_ns();
   superseded_ += ev.superseded;
   lat_source_.add(poll_us);
   if (sim_) lat_synthesis_.add(ev.capture_us);
@@ -631,6 +637,14 @@ void Daemon::on_tick() {
     if (double(now - last_present_ns_) * 1e-9 >= 1.0 / config_.output.degraded_fps) present(0, now, 0, 0);
   }
   if (procedure_ && !source_) end_calibration("calibration aborted: no cameras", false);
+  // A loop that was itself blocked (ticks 100 ms apart) has not been looking
+  // at the cameras: they get a fresh window rather than the blame.
+  if (now - std::exchange(last_tick_ns_, now) > 500'000'000) last_pair_ns_ = std::max(last_pair_ns_, now);
+  if (source_ && config_.cameras.stall_s > 0 && double(now - last_pair_ns_) * 1e-9 > config_.cameras.stall_s) {
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "no stereo pair for %.1f s", double(now - last_pair_ns_) * 1e-9);
+    source_lost(source_->describe() + ": " + buf);
+  }
   if (now - last_status_ns_ >= 1'000'000'000) {
     last_status_ns_ = now;
     char buf[64];

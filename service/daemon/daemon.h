@@ -83,6 +83,7 @@ class Daemon {
   void load_scene_at(std::size_t start);
   void open_source();
   void close_source(const std::string& reason);
+  void source_lost(const std::string& why);
   void open_buttons();
   void open_output(bool retrying);
   void output_failed(const std::string& what);
@@ -138,6 +139,8 @@ class Daemon {
   std::optional<vision::Vec3> tip_rig_mm_, tip_display_mm_, truth_display_mm_;
   std::string track_status_ = "none";
   std::int64_t last_hand_ns_ = 0;
+  std::int64_t last_pair_ns_ = 0;  // or when the cameras opened
+  std::int64_t last_tick_ns_ = 0;
 
   // calibration
   Calibration calibration_;

@@ -581,12 +581,13 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   };
   write_config("");
   // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
-  Writer writer(left, right, 4, 600, false, [&hand](std::uint32_t index) {
+  const vmtest::StereoImages hand_images = [&hand](std::uint32_t index) {
     auto both = hand.images[index % hand.images.size()];
     for (auto& img : both) vmtest::stamp_index(img, index);
     return both;
-  });
-  ASSERT_GT(writer.pid, 0);
+  };
+  auto writer = std::make_unique<Writer>(left, right, 4, 600, false, hand_images);
+  ASSERT_GT(writer->pid, 0);
 
   std::fflush(nullptr);
   const pid_t pid = ::fork();
@@ -602,8 +603,10 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
     // With what the daemon's threads are blocked in, should it be stuck.
     std::string t = daemon::test::read_text(dir + "/lippmannd.log");
     std::error_code ec;
-    t += "writer " + std::to_string(writer.pid) + ": " + daemon::test::read_text("/proc/" + std::to_string(writer.pid) + "/wchan") +
-         " " + daemon::test::read_text("/proc/" + std::to_string(writer.pid) + "/stat").substr(0, 60) + "\n";
+    if (writer)
+      t += "writer " + std::to_string(writer->pid) + ": " +
+           daemon::test::read_text("/proc/" + std::to_string(writer->pid) + "/wchan") + " " +
+           daemon::test::read_text("/proc/" + std::to_string(writer->pid) + "/stat").substr(0, 60) + "\n";
     for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec))
       t += "thread " + task.path().filename().string() + ": " + daemon::test::read_text(task.path() / "wchan") + " " +
            daemon::test::read_text(task.path() / "stat").substr(0, 60) + "\n";
@@ -684,8 +687,8 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
 
   s = status();
   ASSERT_FALSE(s.is_null());
-  EXPECT_GT(s["frames"].get<int>(), 5);
   figure("daemon_fps", s["fps"].get<double>(), "frames/s (4 pairs/s written)");
+  EXPECT_GT(s["frames"].get<int>(), 5);
   figure("daemon_capture_to_present_p50", s["latency_ms"]["capture_to_present"]["p50"].get<double>(), "ms");
   figure("daemon_track_p50", s["latency_ms"]["track"]["p50"].get<double>(), "ms");
   figure("daemon_render_p50", s["latency_ms"]["render"]["p50"].get<double>(), "ms");
@@ -695,6 +698,21 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   figure("daemon_pairing_skew_median", s["pairing"]["skew_ms"]["median"].get<double>(), "ms");
   figure("daemon_pairing_dropped", s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(),
          "frames");
+
+  // The cameras stop delivering (the writer goes away, as a stuck USB camera
+  // would: no error, no frames): degraded after cameras.stall_s, the scene
+  // stays on, the cameras are retried. (Their return is not tested here:
+  // v4l2loopback 0.12 then refuses a new writer's format with EINVAL; the
+  // reopen itself is tested with vivid, VividHotplug.)
+  writer.reset();
+  s = wait_for([](const nlohmann::json& j) { return j["state"] == "degraded"; }, 20);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_NE(s["degraded"].dump().find("no stereo pair"), std::string::npos) << s["degraded"];
+  const int frames_degraded = s["frames"];
+  std::this_thread::sleep_for(1500ms);
+  s = status();
+  EXPECT_GT(s["frames"].get<int>(), frames_degraded) << "the scene is still presented while degraded";
+  EXPECT_NE(log_text().find("cameras unavailable"), std::string::npos) << "no reopen attempt";
 
   ::kill(pid, SIGTERM);
   int wstatus = 0;
