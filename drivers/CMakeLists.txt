@@ -10,6 +10,7 @@ pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 
 add_library(lippmann_drivers STATIC
   device_error.cpp
+  device_monitor.cpp
   drm_inventory.cpp
   frame.cpp
   gpio_buttons.cpp

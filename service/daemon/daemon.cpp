@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "drivers/device_error.h"
+#include "drivers/device_monitor.h"
 #include "drivers/gpio_buttons.h"
 #include "service/daemon/calibration_procedure.h"
 #include "service/daemon/camera_pair_source.h"
@@ -48,7 +49,7 @@ std::string to_string(DaemonState s) {
 
 namespace {
 
-enum Tag : std::uint64_t { tag_signal = 1, tag_tick, tag_retry, tag_control, tag_buttons, tag_source, tag_output, tag_output_retry };
+enum Tag : std::uint64_t { tag_signal = 1, tag_tick, tag_retry, tag_control, tag_buttons, tag_source, tag_output, tag_output_retry, tag_devices };
 
 std::int64_t now_ns() { return drivers::monotonic_now_ns(); }
 double us_between(std::int64_t a, std::int64_t b) { return double(b - a) * 1e-3; }
@@ -155,6 +156,12 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
     watch(control_->poll_fd(), tag_control);
   } catch (const std::exception& e) {
     log_warning(std::string("control socket disabled: ") + e.what());
+  }
+  try {
+    devices_ = std::make_unique<drivers::DeviceMonitor>();
+    watch(devices_->poll_fd(), tag_devices);
+  } catch (const std::exception& e) {
+    log_warning(std::string("no device events (devices that come back wait for the next retry): ") + e.what());
   }
   open_buttons();
   open_source();
@@ -419,6 +426,7 @@ int Daemon::run() {
           if (control_) control_->serve_ready();
           break;
         case tag_buttons: on_buttons(); break;
+        case tag_devices: on_devices(); break;
         case tag_source: source_ready = true; break;
         case tag_output:
           try {
@@ -661,6 +669,32 @@ void Daemon::on_buttons() {
     log_info("button " + e.name);
     if (e.name == "next_scene") execute(Command::next_scene);
     else if (e.name == "recalibrate") execute(Command::recalibrate);
+  }
+}
+
+void Daemon::on_devices() {
+  if (!devices_) return;
+  // A device that appeared may be what a retry waits for: retry soon (udevd,
+  // when it runs, sets the node's group a moment after the kernel's event)
+  // instead of at the end of the backoff.
+  constexpr double kSoon_s = 0.3;
+  for (const drivers::DeviceEvent& e : devices_->read()) {
+    log(LogLevel::debug, "uevent: " + e.action + " " + e.subsystem + " " + e.devname);
+    if (e.action != "add" && e.action != "bind") continue;
+    const std::string what = e.subsystem + " " + (e.devname.empty() ? std::string("device") : e.devname);
+    if ((e.subsystem == "video4linux" || e.subsystem == "media") && !source_ &&
+        config_.cameras.kind != CameraConfig::Kind::simulated) {
+      log_info("device added (" + what + "): retrying the cameras now");
+      retry_delay_s_ = 0;
+      arm_timer(retry_.get(), kSoon_s, 0);
+    } else if (e.subsystem == "drm" && !output_error_.empty()) {
+      log_info("device added (" + what + "): retrying the display now");
+      output_retry_s_ = 0;
+      arm_timer(output_retry_.get(), kSoon_s, 0);
+    } else if (e.subsystem == "gpio" && !buttons_ && !config_.buttons.chip.empty()) {
+      log_info("device added (" + what + "): opening the buttons");
+      open_buttons();
+    }
   }
 }
 

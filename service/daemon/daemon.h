@@ -27,6 +27,7 @@
 #include "vision/tracker.h"
 
 namespace lippmann::drivers {
+class DeviceMonitor;
 class GpioButtons;
 }
 namespace lippmann::service {
@@ -105,6 +106,7 @@ class Daemon {
   void on_tick();
   void on_signal();
   void on_buttons();
+  void on_devices();
   ControlReply on_control(const std::string& request);
   void set_state(DaemonState s);
   void write_status_file();
@@ -160,6 +162,7 @@ class Daemon {
   double output_retry_s_ = 0;
   std::unique_ptr<ControlServer> control_;
   std::unique_ptr<drivers::GpioButtons> buttons_;
+  std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
   std::FILE* frames_log_ = nullptr;
 
   drivers::UniqueFd epoll_, signal_, tick_, retry_, output_retry_;

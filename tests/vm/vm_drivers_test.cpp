@@ -577,7 +577,7 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
                         << "[calibration]\ntimeout_s = 4\n"
                         << "[scenes]\ndir = \"" << scenes << "\"\n"
                         << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
-                        << "[retry]\ninitial_s = 0.5\nmax_s = 2\n";
+                        << "[retry]\ninitial_s = 0.5\nmax_s = 30\n";
   };
   write_config("");
   // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
@@ -713,6 +713,27 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   s = status();
   EXPECT_GT(s["frames"].get<int>(), frames_degraded) << "the scene is still presented while degraded";
   EXPECT_NE(log_text().find("cameras unavailable"), std::string::npos) << "no reopen attempt";
+
+  // A device appearing (the kernel's uevent for the left camera's node, as a
+  // replug sends) makes the daemon retry at once, not at the end of its
+  // backoff, which has grown to 8 s by now.
+  auto count = [&](const std::string& what) {
+    const std::string t = log_text();
+    std::size_t n = 0;
+    for (std::size_t p = 0; (p = t.find(what, p)) != std::string::npos; ++p) ++n;
+    return n;
+  };
+  for (int i = 0; i < 100 && count("retrying in 8") == 0; ++i) std::this_thread::sleep_for(200ms);
+  ASSERT_GT(count("retrying in 8"), 0u) << log_text();
+  const std::size_t attempts = count("cameras unavailable");
+  const auto t0 = std::chrono::steady_clock::now();
+  write_sysfs("/sys/class/video4linux/" + std::filesystem::path(left).filename().string() + "/uevent", "add");
+  while (count("cameras unavailable") == attempts && std::chrono::steady_clock::now() - t0 < 4s)
+    std::this_thread::sleep_for(50ms);
+  EXPECT_GT(count("cameras unavailable"), attempts) << log_text();
+  EXPECT_GT(count("device added (video4linux"), 0u) << log_text();
+  figure("daemon_uevent_to_retry_ms",
+         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count(), "ms");
 
   ::kill(pid, SIGTERM);
   int wstatus = 0;
