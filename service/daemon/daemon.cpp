@@ -147,7 +147,6 @@ Daemon::Daemon(DaemonOptions options) : options_(std::move(options)) {
   watch(tick_.get(), tag_tick);
   watch(retry_.get(), tag_retry);
   watch(output_retry_.get(), tag_output_retry);
-  if (sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
   arm_timer(tick_.get(), 0.1, 0.1);
 
   const fs::path sock = config_.runtime_dir / "control.sock";
@@ -229,9 +228,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   scenes_ = std::move(scenes);
 
   if (output_changed) {
-    if (!first && sink_ && sink_->poll_fd() >= 0) unwatch(sink_->poll_fd());
     open_output(false);
-    if (!first && sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
     if (frames_log_) std::fclose(frames_log_);
     frames_log_ = nullptr;
     if (!config_.output.dir.empty()) {
@@ -338,7 +335,7 @@ void Daemon::open_output(bool retrying) {
   const OutputConfig& o = config_.output;
   // The panel is released before it is opened again: a DRM card has one
   // master, and the old sink would hold it (a reload that changes the mode).
-  sink_.reset();
+  set_sink(nullptr);
   const bool had_error = !output_error_.empty();
   auto recovered = [&] {
     output_error_.clear();
@@ -353,26 +350,32 @@ void Daemon::open_output(bool retrying) {
     k.width_px = o.mode_width_px;
     k.height_px = o.mode_height_px;
     try {
-      sink_ = std::make_unique<KmsSink>(k);
+      set_sink(std::make_unique<KmsSink>(k));
       log_info("output: " + sink_->describe());
       recovered();
       return;
     } catch (const std::exception& e) {
       if (o.kind == OutputConfig::Kind::kms || retrying) {
-        // The panel is configured (or was there) but is missing: frames go to
-        // memory meanwhile, and it is retried.
-        sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
+        // The panel is configured (or was there) but is missing.
         output_failed(e.what());
         return;
       }
       log_info(std::string("no panel (") + e.what() + "): headless output");
     }
   }
-  sink_ = std::make_unique<HeadlessSink>(o.dir, o.every);
+  set_sink(std::make_unique<HeadlessSink>(o.dir, o.every));
   recovered();
 }
 
+void Daemon::set_sink(std::unique_ptr<FrameSink> sink) {
+  if (sink_ && sink_->poll_fd() >= 0) unwatch(sink_->poll_fd());
+  sink_ = std::move(sink);
+  if (sink_ && sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
+}
+
 void Daemon::output_failed(const std::string& what) {
+  // Frames go to memory meanwhile (screenshots keep working); the panel is retried.
+  set_sink(std::make_unique<HeadlessSink>(std::filesystem::path(), 0));
   output_error_ = what;
   output_retry_s_ = output_retry_s_ <= 0 ? config_.retry_initial_s : std::min(config_.retry_max_s, output_retry_s_ * 2);
   log_warning("display unavailable (" + what + "); retrying in " + std::to_string(output_retry_s_) + " s");
@@ -432,17 +435,12 @@ int Daemon::run() {
           try {
             sink_->handle_events();
           } catch (const std::exception& e) {
-            unwatch(sink_->poll_fd());
-            sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
             output_failed(e.what());
           }
           break;
         case tag_output_retry: {
           std::uint64_t x;
-          if (::read(output_retry_.get(), &x, sizeof x) > 0 && !output_error_.empty()) {
-            open_output(true);
-            if (sink_->poll_fd() >= 0) watch(sink_->poll_fd(), tag_output);
-          }
+          if (::read(output_retry_.get(), &x, sizeof x) > 0 && !output_error_.empty()) open_output(true);
           break;
         }
       }
@@ -517,7 +515,7 @@ void Daemon::on_pair(SourceEvent& ev, double poll_us) {
   track_status_ = vision::to_string(r.status);
   if (skin_sampler_ && procedure_ && procedure_->sampling_skin()) {
     // The skin phase: the hand around each tip found teaches the model (in
-    // the loop's time: about 10 us per view, only while this phase lasts).
+    // the loop's time: about 20 us per view, only while this phase lasts).
     if (r.left_px) skin_sampler_->add(frame_view(ev.pair.left), *r.left_px);
     if (r.right_px) skin_sampler_->add(frame_view(ev.pair.right), *r.right_px);
   }
@@ -552,9 +550,11 @@ void Daemon::follow(std::optional<Vec3> tip_rig, std::int64_t capture_ns, std::i
   if (double(now - last_hand_ns_) * 1e-9 >= config_.follow.idle_hold_s) move_layer_to(home_mm_);
 }
 
+bool Daemon::skin_renewed() const { return skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok; }
+
 vision::SkinParams Daemon::active_skin() const {
   // During a calibration a renewed box is tried before it is kept.
-  if (skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok) return skin_fit_->skin;
+  if (skin_renewed()) return skin_fit_->skin;
   return skin_with_calibration(tracker_config_.skin, calibration_);
 }
 
@@ -585,8 +585,6 @@ void Daemon::present(std::int64_t capture_ns, std::int64_t frame_start_ns, doubl
     sink_->present(current_frame(), frames_presented_ + 1);
   } catch (const std::exception& e) {
     log_error(std::string("output failed: ") + e.what());
-    if (sink_->poll_fd() >= 0) unwatch(sink_->poll_fd());
-    sink_ = std::make_unique<HeadlessSink>(std::filesystem::path(), 0);
     output_failed(e.what());
     return;
   }
@@ -738,7 +736,7 @@ void Daemon::start_calibration() {
 void Daemon::skin_sampled() {
   skin_fit_ = skin_sampler_->fit();
   skin_sampler_.reset();
-  if (skin_fit_->status == vision::SkinFitStatus::ok) {
+  if (skin_renewed()) {
     // The remaining touches are measured with the renewed model.
     rebuild_tracker();
     filter_.reset();
@@ -747,7 +745,7 @@ void Daemon::skin_sampled() {
     log_warning("skin model not renewed (" + vision::to_string(skin_fit_->status) + "): " + skin_fit_->message);
   }
   calibration_message_ = std::string("calibrating: ") +
-                         (skin_fit_->status == vision::SkinFitStatus::ok ? "skin model renewed" : "skin model kept") +
+                         (skin_renewed() ? "skin model renewed" : "skin model kept") +
                          "; marker 1 of " + std::to_string(procedure_->target_count());
   log_info(calibration_message_);
 }
@@ -786,7 +784,7 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
     c.fitted_at = utc_now();
     // The skin box: the renewed one, or (not renewed) the one in force before.
     std::string skin_note;
-    if (skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok) {
+    if (skin_renewed()) {
       c.skin = skin_fit_->skin;
       c.skin_samples = skin_fit_->samples;
       skin_note = ", skin model renewed";
@@ -919,7 +917,7 @@ json Daemon::status() const {
         {"marker_mm", procedure_ ? vec_json(procedure_->target_mm()) : json(nullptr)}}},
       {"skin", [&] {
          const vision::SkinParams& k = tracker_->config().skin;
-         const bool trying = skin_fit_ && skin_fit_->status == vision::SkinFitStatus::ok;
+         const bool trying = skin_renewed();
          json k_json = {{"cb", {k.cb_min, k.cb_max}}, {"cr", {k.cr_min, k.cr_max}},
                    {"source", trying ? "calibrating" : calibration_.skin ? "calibration" : config_.rig_file.empty() ? "default" : "rig file"},
                    {"samples", trying ? skin_fit_->samples : calibration_.skin ? calibration_.skin_samples : 0}};

@@ -87,6 +87,7 @@ class Daemon {
   void source_lost(const std::string& why);
   void open_buttons();
   void open_output(bool retrying);
+  void set_sink(std::unique_ptr<FrameSink> sink);
   void output_failed(const std::string& what);
   std::string degraded_reason() const;
   void reload_config();
@@ -100,6 +101,7 @@ class Daemon {
   void end_calibration(const std::string& message, bool ok);
   void move_layer_to(vision::Vec3 target);
   vision::SkinParams active_skin() const;
+  bool skin_renewed() const;
   void rebuild_tracker();
   void skin_sampled();
   void present(std::int64_t capture_ns, std::int64_t frame_start_ns, double track_us, double render_us);
