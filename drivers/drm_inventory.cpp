@@ -3,10 +3,8 @@
 #include <xf86drm.h>
 #include <xf86drmMode.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
 
 #include "drivers/device_inventory.h"
 #include "drivers/kms_output.h"
@@ -27,13 +25,8 @@ const char* connection_name(drmModeConnection c) {
 }  // namespace
 
 std::vector<DrmDeviceInfo> list_drm_devices() {
-  std::vector<std::string> nodes;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/dev/dri", ec))
-    if (e.path().filename().string().rfind("card", 0) == 0) nodes.push_back(e.path().string());
-  std::sort(nodes.begin(), nodes.end());
   std::vector<DrmDeviceInfo> out;
-  for (const auto& node : nodes) {
+  for (const auto& node : drm_card_nodes()) {
     DrmDeviceInfo info;
     info.path = node;
     UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC));

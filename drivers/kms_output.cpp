@@ -18,6 +18,15 @@ namespace lippmann::drivers {
 
 static_assert(sizeof(drmModeModeInfo) == 68, "KmsOutput keeps the mode as 68 opaque bytes");
 
+std::vector<std::string> drm_card_nodes() {
+  std::vector<std::string> nodes;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/dri", ec))
+    if (e.path().filename().string().rfind("card", 0) == 0) nodes.push_back(e.path().string());
+  std::sort(nodes.begin(), nodes.end());
+  return nodes;
+}
+
 std::string drm_connector_name(std::uint32_t connector_type, std::uint32_t connector_type_id) {
   const char* type = drmModeGetConnectorTypeName(connector_type);
   return std::string(type ? type : "Unknown") + "-" + std::to_string(connector_type_id);
@@ -72,21 +81,12 @@ std::uint32_t find_crtc(int fd, const drmModeRes* res, const drmModeConnector* c
   return 0;
 }
 
-std::vector<std::string> card_nodes() {
-  std::vector<std::string> nodes;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/dev/dri", ec))
-    if (e.path().filename().string().rfind("card", 0) == 0) nodes.push_back(e.path().string());
-  std::sort(nodes.begin(), nodes.end());
-  return nodes;
-}
-
 }  // namespace
 
 KmsOutput::KmsOutput(const KmsOutputConfig& config) {
   // The device: the one named, or the first card with the connector wanted.
   std::vector<std::string> candidates =
-      config.device == "auto" || config.device.empty() ? card_nodes() : std::vector<std::string>{config.device};
+      config.device == "auto" || config.device.empty() ? drm_card_nodes() : std::vector<std::string>{config.device};
   if (candidates.empty()) throw DeviceError("/dev/dri", "no DRM card (no display driver loaded)");
   std::string reasons;
   for (const std::string& node : candidates) {

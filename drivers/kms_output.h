@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "drivers/unique_fd.h"
 
@@ -33,6 +34,9 @@ struct RgbaView {
   int width = 0, height = 0;
   std::size_t stride_bytes = 0;
 };
+
+/// /dev/dri/card* in name order (the primary nodes, which can modeset).
+std::vector<std::string> drm_card_nodes();
 
 /// "HDMI-A-1" from the connector's type and type id (the kernel's naming).
 std::string drm_connector_name(std::uint32_t connector_type, std::uint32_t connector_type_id);
