@@ -1,7 +1,7 @@
 #pragma once
 // The panel: presented frames go to a DRM/KMS output (drivers/kms_output.h),
-// page flips complete through the daemon's event loop, and a copy of the last
-// frame is kept for screenshots.
+// page flips complete through the daemon's event loop; a screenshot reads the
+// buffer on screen back (only when asked: nothing is copied per frame).
 
 #include <memory>
 
@@ -17,16 +17,29 @@ class KmsSink final : public FrameSink {
   std::string describe() const override { return out_.describe(); }
   void present(const render::ImageRGBA8& frame, std::uint64_t) override {
     out_.present({frame.pixels.data(), frame.width, frame.height, std::size_t(frame.width) * 4});
-    shown_ = frame;
   }
-  const render::ImageRGBA8& shown() const override { return shown_; }
+  /// The buffer on screen, XRGB8888 read back as RGBA.
+  const render::ImageRGBA8& shown() const override {
+    shown_ = render::ImageRGBA8(out_.width(), out_.height());
+    for (int y = 0; y < out_.height(); ++y) {
+      const std::uint8_t* src = out_.front_pixels() + std::size_t(y) * out_.pitch();
+      std::uint8_t* dst = shown_.row(y);
+      for (int x = 0; x < out_.width(); ++x) {
+        dst[4 * x] = src[4 * x + 2];
+        dst[4 * x + 1] = src[4 * x + 1];
+        dst[4 * x + 2] = src[4 * x];
+        dst[4 * x + 3] = 255;
+      }
+    }
+    return shown_;
+  }
   int poll_fd() const override { return out_.poll_fd(); }
   void handle_events() override { out_.handle_events(); }
   const drivers::KmsOutput& output() const { return out_; }
 
  private:
   drivers::KmsOutput out_;
-  render::ImageRGBA8 shown_;
+  mutable render::ImageRGBA8 shown_;  // the last screenshot
 };
 
 }  // namespace lippmann::daemon

@@ -651,6 +651,15 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   EXPECT_LT(best, 8.0) << s["fingertip"];
   figure("daemon_tip_error_mm", best, "mm (nearest pose)");
 
+  // A screenshot is the buffer on screen, read back from the panel.
+  {
+    const daemon::ControlReply shot = daemon::control_request(run + "/control.sock", "screenshot", 10.0);
+    const nlohmann::json j = nlohmann::json::parse(shot.json);
+    EXPECT_EQ(j["width"], 1024) << shot.json;
+    EXPECT_EQ(j["height"], 768) << shot.json;
+    EXPECT_GT(shot.payload.size(), 10000u);  // a PNG of the scene, not of a black panel
+  }
+
   // next-scene: the button on gpio-sim.
   const int scene_before = s["scene_index"];
   next.set(false);
