@@ -51,7 +51,7 @@ skin = ["| radius_px | CPU us per pair | samples per pair | hand pixels in the f
 for r_px in (10, 20, 40, 80):
     r = runs[f"BM_SkinSample/{r_px}"]
     skin.append(f"| {r_px}{' (default)' if r_px == 40 else ''} | {r['cpu_time']:.1f} | {r['samples_per_pair']:.0f} | "
-                f"{100 * r['hand']:.1f} % | {100 * r['wall']:.1f} % |")
+                f"{100 * r['hand']:.1f} % | {100 * r['wall']:.3f} % |")
 
 text = "\n".join(["<!-- written by scripts/bench-vision.py; medians of 3 runs, one core -->",
                   "Fingertip tracking, 24 pairs of the hard set, 640 x 480 (docs/vision.md, Speed);",

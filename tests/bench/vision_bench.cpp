@@ -15,6 +15,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "tests/vision/hand_truth.h"
 #include "vision/skin_fit.h"
 #include "vision/synth_sets.h"
 #include "vision/tracker.h"
@@ -213,22 +214,10 @@ const SkinFrames& skin_frames() {
     for (SynthSample& s : seq) {
       s.effects.light_rgb = {1.25, 1.0, 0.7};
       s.effects.noise_sigma = 2;
-      out.frames.push_back(render_stereo(rig, s.pose, s.effects));
-      SynthEffects clean = s.effects;
-      clean.noise_sigma = 0;
-      clean.background_rgb = {0, 0, 0};
-      const StereoFrame black = render_stereo(rig, s.pose, clean);
-      clean.background_rgb = {255, 255, 255};
-      const StereoFrame white = render_stereo(rig, s.pose, clean);
-      const auto& a = black.image[0].pixels;
-      const auto& b = white.image[0].pixels;
-      std::vector<std::uint8_t> hand(a.size() / 3), wall(a.size() / 3);
-      for (std::size_t i = 0; i < hand.size(); ++i) {
-        hand[i] = a[3 * i] == b[3 * i] && a[3 * i + 1] == b[3 * i + 1] && a[3 * i + 2] == b[3 * i + 2];
-        wall[i] = a[3 * i] == 0 && a[3 * i + 1] == 0 && a[3 * i + 2] == 0 && b[3 * i] == 255;
-      }
-      out.hand.push_back(std::move(hand));
-      out.wall.push_back(std::move(wall));
+      test::HandTruth t = test::render_with_truth(rig, s.pose, s.effects);
+      out.frames.push_back(std::move(t.frame));
+      out.hand.push_back(std::move(t.hand[0]));
+      out.wall.push_back(std::move(t.wall[0]));
     }
     return out;
   }();

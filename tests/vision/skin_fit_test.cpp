@@ -16,6 +16,7 @@
 
 #include "vision/skin_fit.h"
 #include "vision/synth_hand.h"
+#include "tests/vision/hand_truth.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
@@ -26,32 +27,8 @@ bool in_box(const SkinParams& b, const Ycbcr& c) {
   return c.cb >= b.cb_min && c.cb <= b.cb_max && c.cr >= b.cr_min && c.cr <= b.cr_max;
 }
 
-/// A synthetic view with the pixels that are certainly hand: the same pose
-/// rendered over a black and a white wall without noise gives the same colour
-/// there (edge pixels, which mix in the wall, differ).
-struct HandView {
-  StereoFrame frame;
-  std::vector<std::uint8_t> hand[2];
-};
-
-HandView hand_view(const HandPose& pose, SynthEffects fx) {
-  const Rig rig;
-  HandView v;
-  v.frame = render_stereo(rig, pose, fx);
-  fx.noise_sigma = 0;
-  fx.background_rgb = {0, 0, 0};
-  const StereoFrame black = render_stereo(rig, pose, fx);
-  fx.background_rgb = {255, 255, 255};
-  const StereoFrame white = render_stereo(rig, pose, fx);
-  for (std::size_t c = 0; c < 2; ++c) {
-    const BgrImage &a = black.image[c], &b = white.image[c];
-    v.hand[c].resize(a.pixels.size() / 3);
-    for (std::size_t i = 0; i < v.hand[c].size(); ++i)
-      v.hand[c][i] = a.pixels[3 * i] == b.pixels[3 * i] && a.pixels[3 * i + 1] == b.pixels[3 * i + 1] &&
-                     a.pixels[3 * i + 2] == b.pixels[3 * i + 2];
-  }
-  return v;
-}
+using HandView = test::HandTruth;
+HandView hand_view(const HandPose& pose, const SynthEffects& fx) { return test::render_with_truth(Rig{}, pose, fx); }
 
 /// Fraction of the hand's pixels (left view) that the box calls skin.
 double hand_coverage(const HandView& v, const SkinParams& box) {
