@@ -45,8 +45,14 @@ find_package(glm REQUIRED)
 
 include(GNUInstallDirs)
 
+# Pure computation first (common, render, vision, synth, calibration), then
+# the files (formats), the operating system (drivers) and the wiring (service).
+add_subdirectory(common)
 add_subdirectory(render)
 add_subdirectory(vision)
+add_subdirectory(synth)
+add_subdirectory(calibration)
+add_subdirectory(formats)
 add_subdirectory(drivers)
 add_subdirectory(service)
 add_subdirectory(packaging)

@@ -13,5 +13,6 @@ add_library(lippmann_render STATIC
   scene.cpp
 )
 target_include_directories(lippmann_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(lippmann_render PRIVATE lippmann_warnings)
+target_link_libraries(lippmann_render PUBLIC lippmann_common PRIVATE lippmann_warnings)
+
 add_subdirectory(gpu)

@@ -55,7 +55,7 @@ void zero_gaps(const std::vector<std::pair<int, int>>& runs, int v0, int v1, RGB
 
 }  // namespace
 
-CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, ParallelFor parallel)
+CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::ParallelFor parallel)
     : effects_(effects), parallel_(std::move(parallel)) {
   const auto issues = validate(scene);
   if (!issues.empty())
@@ -131,7 +131,7 @@ MoveResult CpuRenderer::move_layer(int index, double cx, double cy, double z) {
 void CpuRenderer::render_rect(const PixelRect& rect) {
   if (rect.empty()) return;
   const int tasks = (rect.r1 - rect.r0 + kRowsPerTask - 1) / kRowsPerTask;
-  run_parallel(parallel_, tasks, [&](int t0, int t1) {
+  common::run_parallel(parallel_, tasks, [&](int t0, int t1) {
     // Scratch per task: one vertically filtered texture line, one line of
     // sub-ray accumulators, one line of pixel sums.
     std::vector<RGBAf> line(std::size_t(max_texture_width_) + 1);  // + padding texel

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "render/layer_sampling.h"
-#include "render/parallel.h"
+#include "common/parallel.h"
 #include "render/ray_geometry.h"
 #include "render/scene.h"
 
@@ -31,7 +31,7 @@ class CpuRenderer {
   /// `scene` must pass validate(scene). `effects` selects the code paths;
   /// see effects.h for what a scene needs. Throws std::invalid_argument on an
   /// invalid scene.
-  CpuRenderer(const Scene& scene, const Effects& effects, ParallelFor parallel = {});
+  CpuRenderer(const Scene& scene, const Effects& effects, common::ParallelFor parallel = {});
 
   /// Recomputes the whole frame.
   void render();
@@ -74,7 +74,7 @@ class CpuRenderer {
                    std::vector<RGBAf>& acc, std::vector<RGBAf>& pix);
 
   Effects effects_;
-  ParallelFor parallel_;
+  common::ParallelFor parallel_;
   RayGeometry geometry_;
   std::vector<LayerState> layers_;
   std::vector<int> order_;  // front to back: depth descending, file order on ties

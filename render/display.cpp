@@ -1,3 +1,4 @@
+#include "common/format.h"
 #include "render/display.h"
 
 #include <cmath>
@@ -11,21 +12,16 @@ constexpr double kMaxLengthMm = 1.0e4;  // 10 m: no lens, panel or gap is larger
 constexpr int kMaxPanelPx = 16384;      // the largest texture a GLES 3 GPU may take
 constexpr int kMaxLenses = 8192;
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+using common::format_number;
 
 void check_length(std::vector<ParamIssue>& out, const char* key, double v, bool allow_zero,
                   bool allow_negative) {
   if (!std::isfinite(v)) {
-    out.push_back({key, num(v), "must be a finite number"});
+    out.push_back({key, format_number(v), "must be a finite number"});
   } else if (!allow_negative && (v < 0.0 || (!allow_zero && v == 0.0))) {
-    out.push_back({key, num(v), allow_zero ? "must not be negative" : "must be greater than 0"});
+    out.push_back({key, format_number(v), allow_zero ? "must not be negative" : "must be greater than 0"});
   } else if (std::abs(v) > kMaxLengthMm) {
-    out.push_back({key, num(v), "magnitude must be at most 10000 mm"});
+    out.push_back({key, format_number(v), "magnitude must be at most 10000 mm"});
   }
 }
 
@@ -58,7 +54,7 @@ std::vector<ParamIssue> validate(const DisplayParams& d) {
   if (d.viewer_distance_mm)
     check_length(out, "display.viewer_distance_mm", *d.viewer_distance_mm, false, false);
   if (out.empty() && d.pixel_pitch_mm < 1e-6 * d.lens_pitch_mm)
-    out.push_back({"display.pixel_pitch_mm", num(d.pixel_pitch_mm),
+    out.push_back({"display.pixel_pitch_mm", format_number(d.pixel_pitch_mm),
                    "is more than a million times smaller than the lens pitch"});
   return out;
 }

@@ -1,3 +1,4 @@
+#include "common/format.h"
 #include "render/scene.h"
 
 namespace lippmann::render {
@@ -22,12 +23,7 @@ int find_layer(const Scene& s, const std::string& name) {
 
 namespace lippmann::render {
 namespace {
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(17);
-  s << v;
-  return s.str();
-}
+using common::format_number;
 }  // namespace
 
 std::vector<ParamIssue> validate(const Scene& s) {
@@ -43,17 +39,17 @@ std::vector<ParamIssue> validate(const Scene& s) {
     if (!l.image || l.image->empty())
       out.push_back({k + "image", l.name, "has no pixels"});
     if (!std::isfinite(l.depth_mm) || std::abs(l.depth_mm) > kMaxLayerDepthMm)
-      out.push_back({k + "depth_mm", num(l.depth_mm), "must be finite, |z| <= 10000 mm"});
+      out.push_back({k + "depth_mm", format_number(l.depth_mm), "must be finite, |z| <= 10000 mm"});
     auto size_ok = [](double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0e4; };
     if (!size_ok(l.width_mm))
-      out.push_back({k + "size_mm[0]", num(l.width_mm), "must be > 0 and <= 10000 mm"});
+      out.push_back({k + "size_mm[0]", format_number(l.width_mm), "must be > 0 and <= 10000 mm"});
     if (!size_ok(l.height_mm))
-      out.push_back({k + "size_mm[1]", num(l.height_mm), "must be > 0 and <= 10000 mm"});
+      out.push_back({k + "size_mm[1]", format_number(l.height_mm), "must be > 0 and <= 10000 mm"});
     auto pos_ok = [](double v) { return std::isfinite(v) && std::abs(v) <= 1.0e4; };
     if (!pos_ok(l.center_x_mm))
-      out.push_back({k + "center_mm[0]", num(l.center_x_mm), "must be finite, |x| <= 10000 mm"});
+      out.push_back({k + "center_mm[0]", format_number(l.center_x_mm), "must be finite, |x| <= 10000 mm"});
     if (!pos_ok(l.center_y_mm))
-      out.push_back({k + "center_mm[1]", num(l.center_y_mm), "must be finite, |y| <= 10000 mm"});
+      out.push_back({k + "center_mm[1]", format_number(l.center_y_mm), "must be finite, |y| <= 10000 mm"});
     if (l.interactive && ++interactive == 2)
       out.push_back({k + "interactive", "true", "only one layer may be interactive"});
   }

@@ -9,9 +9,9 @@ cd "$(dirname "$0")/.."
 bash scripts/build.sh
 out=out/demo
 mkdir -p "$out"
-bin=build/service/lippmann
+bin=build/bin/lippmann
 rm -rf "$out/frames"
-build/service/lippmannd --simulate --output-dir "$out" --max-frames 90
+build/bin/lippmannd --simulate --output-dir "$out" --max-frames 90
 last=$(ls "$out"/frames/frame_*.png | tail -1)
 $bin reconstruct --in "$last" --view-deg 0,0 --scale 4 --out "$out/loop_view_last.png"
 $bin optics

@@ -19,7 +19,7 @@ void ThreadPool::drain(std::unique_lock<std::mutex>& lock) {
   // Takes one index at a time until none is left; the lock is held between.
   while (next_ < count_) {
     const int i = next_++;
-    const render::ParallelBody* body = body_;
+    const common::ParallelBody* body = body_;
     ++active_;
     lock.unlock();
     (*body)(i, i + 1);
@@ -40,7 +40,7 @@ void ThreadPool::work_loop() {
   }
 }
 
-void ThreadPool::run(int count, const render::ParallelBody& body) {
+void ThreadPool::run(int count, const common::ParallelBody& body) {
   if (count <= 0) return;
   if (workers_.empty()) {
     body(0, count);
@@ -57,8 +57,8 @@ void ThreadPool::run(int count, const render::ParallelBody& body) {
   body_ = nullptr;
 }
 
-render::ParallelFor ThreadPool::parallel_for() {
-  return [this](int count, const render::ParallelBody& body) { run(count, body); };
+common::ParallelFor ThreadPool::parallel_for() {
+  return [this](int count, const common::ParallelBody& body) { run(count, body); };
 }
 
 }  // namespace lippmann::service

@@ -1,5 +1,5 @@
 #pragma once
-// A fixed pool of worker threads that runs render::ParallelFor bodies. The
+// A fixed pool of worker threads that runs common::ParallelFor bodies. The
 // calling thread works too, so a pool of N threads starts N - 1 workers.
 
 #include <condition_variable>
@@ -8,7 +8,7 @@
 #include <thread>
 #include <vector>
 
-#include "render/parallel.h"
+#include "common/parallel.h"
 
 namespace lippmann::service {
 
@@ -22,10 +22,10 @@ class ThreadPool {
   int threads() const { return int(workers_.size()) + 1; }
 
   /// Runs body(i, i + 1) for every i in [0, count) across the pool and waits.
-  void run(int count, const render::ParallelBody& body);
+  void run(int count, const common::ParallelBody& body);
 
   /// This pool as the renderer's ParallelFor (the pool must outlive its use).
-  render::ParallelFor parallel_for();
+  common::ParallelFor parallel_for();
 
  private:
   void work_loop();
@@ -34,7 +34,7 @@ class ThreadPool {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  const render::ParallelBody* body_ = nullptr;
+  const common::ParallelBody* body_ = nullptr;
   int count_ = 0, next_ = 0, active_ = 0;
   unsigned long long generation_ = 0;
   bool stop_ = false;

@@ -1,6 +1,6 @@
 # Pure computation for fingertip tracking: skin segmentation, the hand region,
-# fingertip candidates, stereo triangulation, filtering, and the synthetic
-# stereo rig. No I/O, no threads, no globals.
+# fingertip candidates, stereo triangulation, filtering. No I/O, no threads,
+# no globals. The synthetic rig and hands that test it are in synth/.
 add_library(lippmann_vision STATIC
   blob.cpp
   fingertip.cpp
@@ -8,9 +8,6 @@ add_library(lippmann_vision STATIC
   rig.cpp
   skin.cpp
   skin_fit.cpp
-  synth_chessboard.cpp
-  synth_hand.cpp
-  synth_sets.cpp
   tracker.cpp
   triangulate.cpp
 )

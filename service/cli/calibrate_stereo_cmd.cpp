@@ -11,8 +11,8 @@
 #include <regex>
 
 #include "service/cli/commands.h"
-#include "service/errors.h"
-#include "service/rig_file.h"
+#include "formats/errors.h"
+#include "formats/rig_file.h"
 
 namespace lippmann::cli {
 namespace {
@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 std::vector<fs::path> images_in(const std::string& option, const std::string& dir) {
   std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw service::InputError(option + " " + dir + ": not a directory");
+  if (!fs::is_directory(dir, ec)) throw formats::InputError(option + " " + dir + ": not a directory");
   std::vector<fs::path> out;
   for (const auto& e : fs::directory_iterator(dir)) {
     std::string ext = e.path().extension().string();
@@ -30,16 +30,16 @@ std::vector<fs::path> images_in(const std::string& option, const std::string& di
       out.push_back(e.path());
   }
   std::sort(out.begin(), out.end());
-  if (out.empty()) throw service::InputError(option + " " + dir + ": no PNG, JPEG or BMP images");
+  if (out.empty()) throw formats::InputError(option + " " + dir + ": no PNG, JPEG or BMP images");
   return out;
 }
 
 bool find_corners(const fs::path& file, cv::Size pattern, cv::Size& size, std::vector<cv::Point2f>& corners) {
   const cv::Mat grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (grey.empty()) throw service::InputError(file.string() + ": not a readable image");
+  if (grey.empty()) throw formats::InputError(file.string() + ": not a readable image");
   if (size.width == 0) size = grey.size();
   if (grey.size() != size)
-    throw service::InputError(file.string() + ": image is " + std::to_string(grey.cols) + "x" +
+    throw formats::InputError(file.string() + ": image is " + std::to_string(grey.cols) + "x" +
                               std::to_string(grey.rows) + ", the first one was " + std::to_string(size.width) + "x" +
                               std::to_string(size.height));
   if (!cv::findChessboardCorners(grey, pattern, corners, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE))
@@ -69,11 +69,11 @@ void add_calibrate_stereo(CLI::App& app) {
     std::smatch m;
     const std::regex re("([0-9]+)x([0-9]+)");
     if (!std::regex_match(o->pattern, m, re) || std::stoi(m[1]) < 2 || std::stoi(m[2]) < 2)
-      throw service::InputError("--pattern " + o->pattern + ": expected COLSxROWS inner corners, e.g. 9x6");
+      throw formats::InputError("--pattern " + o->pattern + ": expected COLSxROWS inner corners, e.g. 9x6");
     const cv::Size pattern(std::stoi(m[1]), std::stoi(m[2]));
     const auto lf = images_in("--left", o->left), rf = images_in("--right", o->right);
     if (lf.size() != rf.size())
-      throw service::InputError("--left " + o->left + " has " + std::to_string(lf.size()) + " images but --right " +
+      throw formats::InputError("--left " + o->left + " has " + std::to_string(lf.size()) + " images but --right " +
                                 o->right + " has " + std::to_string(rf.size()) + ": views are paired by name");
     std::vector<cv::Point3f> board;
     for (int j = 0; j < pattern.height; ++j)
@@ -96,7 +96,7 @@ void add_calibrate_stereo(CLI::App& app) {
       }
     }
     if (int(object.size()) < o->min_views)
-      throw service::InputError("--left " + o->left + ", --right " + o->right + ": only " +
+      throw formats::InputError("--left " + o->left + ", --right " + o->right + ": only " +
                                 std::to_string(object.size()) + " of " + std::to_string(lf.size()) + " pairs show the " +
                                 o->pattern + " chessboard in both views; at least " + std::to_string(o->min_views) +
                                 " are needed (vary the board's position and tilt)");
@@ -130,7 +130,7 @@ void add_calibrate_stereo(CLI::App& app) {
     note << "lippmann calibrate-stereo --pattern " << o->pattern << " --square-mm " << o->square_mm << ": "
          << object.size() << " of " << lf.size() << " pairs used\nreprojection RMS: left " << rms1 << " px, right "
          << rms2 << " px, stereo " << rms << " px; baseline " << vision::norm(rig.translation_mm) << " mm";
-    service::save_rig_file(o->out, rig, note.str());
+    formats::save_rig_file(o->out, rig, note.str());
     std::cout << note.str() << "\nwrote " << o->out << "\n";
   });
 }

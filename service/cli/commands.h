@@ -1,6 +1,6 @@
 #pragma once
 // The subcommands of `lippmann`. Each adds itself to the app; its callback does
-// the work and reports bad input by throwing service::InputError (exit 2) and
+// the work and reports bad input by throwing formats::InputError (exit 2) and
 // run-time failures by any other exception (exit 1).
 
 #include <CLI/CLI.hpp>

@@ -17,7 +17,7 @@ void add_optics(CLI::App& app) {
   cmd->add_option("--scene", *scene, "Scene file (default: the built-in default scene)");
   cmd->add_flag("--json", *json, "Print one JSON object");
   cmd->callback([scene, json] {
-    const service::LoadedScene s = load_scene_or_default(*scene);
+    const formats::LoadedScene s = load_scene_or_default(*scene);
     const render::DisplayParams& d = s.scene.display;
     const render::OpticsReport r = render::optics_report(d, s.effects.viewer_distance);
     nlohmann::json layers = nlohmann::json::array();

@@ -8,8 +8,8 @@
 #include "render/reconstruct.h"
 #include "service/cli/commands.h"
 #include "service/cli/scene_option.h"
-#include "service/errors.h"
-#include "service/image_io.h"
+#include "formats/errors.h"
+#include "formats/image_io.h"
 
 namespace lippmann::cli {
 
@@ -40,18 +40,18 @@ void add_reconstruct(CLI::App& app) {
   cmd->add_option("--scale", o->scale, "Magnification of a view image (pixels per lens)")
       ->check(CLI::Range(1, 64));
   cmd->callback([o] {
-    const service::LoadedScene s = load_scene_or_default(o->scene);
+    const formats::LoadedScene s = load_scene_or_default(o->scene);
     const render::DisplayParams& d = s.scene.display;
     const bool vd = s.effects.viewer_distance;
-    const render::ImageRGBA8 eia = service::load_image(o->in);
+    const render::ImageRGBA8 eia = formats::load_image(o->in);
     if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)
-      throw service::InputError(o->in + ": image is " + std::to_string(eia.width) + "x" +
+      throw formats::InputError(o->in + ": image is " + std::to_string(eia.width) + "x" +
                                 std::to_string(eia.height) + ", the display panel is " +
                                 std::to_string(d.panel_w_px) + "x" + std::to_string(d.panel_h_px));
     if (!o->scan.empty()) {
       const double z0 = o->scan[0], z1 = o->scan[1], step = o->scan[2];
       if (!(step > 0) || !std::isfinite(z0) || !std::isfinite(z1) || (z1 - z0) / step > 100000)
-        throw service::InputError("--scan: expected Z0,Z1,STEP with STEP > 0 and at most 100000 steps");
+        throw formats::InputError("--scan: expected Z0,Z1,STEP with STEP > 0 and at most 100000 steps");
       for (double z = z0; z <= z1 + 1e-9; z += step) {
         const auto cost = render::elemental_disagreement(eia, d, z, vd);
         std::cout << nlohmann::json({{"depth_mm", z},
@@ -61,25 +61,25 @@ void add_reconstruct(CLI::App& app) {
       }
       return;
     }
-    if (o->out.empty()) throw service::InputError("reconstruct: --out is required with --depth or --view-deg");
+    if (o->out.empty()) throw formats::InputError("reconstruct: --out is required with --depth or --view-deg");
     if (o->depth) {
       if (!std::isfinite(*o->depth) || std::abs(*o->depth) > render::kMaxLayerDepthMm)
-        throw service::InputError("--depth: must be finite and within 10000 mm");
+        throw formats::InputError("--depth: must be finite and within 10000 mm");
       const double pitch = o->pitch_mm > 0 ? o->pitch_mm : 2.0 * d.pixel_pitch_mm;
       try {
-        service::save_image(o->out, render::reconstruct_plane(eia, d, *o->depth,
+        formats::save_image(o->out, render::reconstruct_plane(eia, d, *o->depth,
                                                               render::array_grid(d, pitch), vd));
       } catch (const std::invalid_argument& e) {
-        throw service::InputError(std::string("--pitch-mm: ") + e.what());
+        throw formats::InputError(std::string("--pitch-mm: ") + e.what());
       }
     } else if (!o->view.empty()) {
       const double ax = o->view[0], ay = o->view[1];
       if (!(std::abs(ax) < 89.0 && std::abs(ay) < 89.0))
-        throw service::InputError("--view-deg: angles must be within (-89, 89) degrees");
-      service::save_image(o->out, render::reconstruct_view(eia, d, ax * M_PI / 180.0,
+        throw formats::InputError("--view-deg: angles must be within (-89, 89) degrees");
+      formats::save_image(o->out, render::reconstruct_view(eia, d, ax * M_PI / 180.0,
                                                            ay * M_PI / 180.0, o->scale));
     } else {
-      throw service::InputError("reconstruct: give --depth Z, --view-deg AX,AY or --scan Z0,Z1,STEP");
+      throw formats::InputError("reconstruct: give --depth Z, --view-deg AX,AY or --scan Z0,Z1,STEP");
     }
   });
 }

@@ -12,8 +12,8 @@
 #include "render/gpu/gpu_renderer.h"
 #include "service/cli/commands.h"
 #include "service/cli/scene_option.h"
-#include "service/errors.h"
-#include "service/image_io.h"
+#include "formats/errors.h"
+#include "formats/image_io.h"
 #include "service/thread_pool.h"
 
 namespace lippmann::cli {
@@ -24,13 +24,13 @@ struct Move {
   double x, y, z;
 };
 
-Move parse_move(const service::LoadedScene& s, const std::string& spec) {
+Move parse_move(const formats::LoadedScene& s, const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos)
-    throw service::InputError("--move " + spec + ": expected NAME=X,Y,Z (mm)");
+    throw formats::InputError("--move " + spec + ": expected NAME=X,Y,Z (mm)");
   const std::string name = spec.substr(0, eq);
   const int idx = render::find_layer(s.scene, name);
-  if (idx < 0) throw service::InputError("--move " + spec + ": the scene has no layer '" + name + "'");
+  if (idx < 0) throw formats::InputError("--move " + spec + ": the scene has no layer '" + name + "'");
   double v[3];
   std::size_t pos = eq + 1;
   for (int k = 0; k < 3; ++k) {
@@ -42,7 +42,7 @@ Move parse_move(const service::LoadedScene& s, const std::string& spec) {
       v[k] = std::stod(part, &used);
       if (used != part.size() || !std::isfinite(v[k])) throw std::invalid_argument("");
     } catch (const std::exception&) {
-      throw service::InputError("--move " + spec + ": expected NAME=X,Y,Z with three finite numbers");
+      throw formats::InputError("--move " + spec + ": expected NAME=X,Y,Z with three finite numbers");
     }
     pos = end + 1;
   }
@@ -78,8 +78,8 @@ void add_render(CLI::App& app) {
                 "Render with the GPU (GLES 3 through headless EGL); --bench adds gpu_renderer");
   cmd->callback([o] {
     if (o->out.empty() && o->bench == 0)
-      throw service::InputError("render: give --out FILE, --bench N, or both");
-    service::LoadedScene s = load_scene_or_default(o->scene);
+      throw formats::InputError("render: give --out FILE, --bench N, or both");
+    formats::LoadedScene s = load_scene_or_default(o->scene);
     std::vector<Move> moves;
     for (const std::string& m : o->moves) moves.push_back(parse_move(s, m));
     render::Effects fx = s.effects;
@@ -93,10 +93,10 @@ void add_render(CLI::App& app) {
                    bool render_after_move) {
       for (const Move& m : moves) {
         const render::MoveResult res = r.move_layer(m.layer, m.x, m.y, m.z);
-        if (!res.ok) throw service::InputError("--move: " + res.error);
+        if (!res.ok) throw formats::InputError("--move: " + res.error);
       }
       r.render();
-      if (!o->out.empty()) service::save_image(o->out, r.frame());
+      if (!o->out.empty()) formats::save_image(o->out, r.frame());
       if (o->bench > 0) {
         using clock = std::chrono::steady_clock;
         auto ms_since = [](clock::time_point t0) {

@@ -2,14 +2,14 @@
 
 #include <iostream>
 
-#include "service/scene_art.h"
+#include "synth/scene_art.h"
 
 namespace lippmann::cli {
 
-service::LoadedScene load_scene_or_default(const std::string& path) {
-  service::LoadedScene s = path.empty()
-                               ? service::finish_scene(service::default_scene(), "<built-in default scene>")
-                               : service::load_scene(path);
+formats::LoadedScene load_scene_or_default(const std::string& path) {
+  formats::LoadedScene s = path.empty()
+                               ? formats::finish_scene(synth::default_scene(), "<built-in default scene>")
+                               : formats::load_scene(path);
   for (const std::string& w : s.warnings) std::cerr << "lippmann: warning: " << w << "\n";
   return s;
 }

@@ -4,10 +4,10 @@
 
 #include <string>
 
-#include "service/scene_file.h"
+#include "formats/scene_file.h"
 
 namespace lippmann::cli {
 
-service::LoadedScene load_scene_or_default(const std::string& path);
+formats::LoadedScene load_scene_or_default(const std::string& path);
 
 }  // namespace lippmann::cli

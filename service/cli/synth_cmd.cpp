@@ -12,10 +12,10 @@
 #include <thread>
 
 #include "service/cli/commands.h"
-#include "service/errors.h"
-#include "service/rig_file.h"
+#include "formats/errors.h"
+#include "formats/rig_file.h"
 #include "service/thread_pool.h"
-#include "vision/synth_sets.h"
+#include "synth/sets.h"
 
 namespace lippmann::cli {
 
@@ -36,12 +36,12 @@ void add_synth(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "Random seed (poses, layout, noise)");
   cmd->add_option("--threads", o->threads, "Render threads (default: all cores)")->check(CLI::Range(0, 256));
   cmd->callback([o] {
-    const service::RigFile rf = service::load_rig_file(o->rig);
-    const auto set = vision::parse_synth_set(o->set);
-    if (!set) throw service::InputError("--set " + o->set + ": must be easy, arm or hard");
-    const auto path = vision::parse_synth_path(o->path);
-    if (!path) throw service::InputError("--path " + o->path + ": must be random, sweep or circle");
-    const std::vector<vision::SynthSample> seq = vision::synth_sequence(rf.rig, *set, *path, o->frames, o->seed);
+    const formats::RigFile rf = formats::load_rig_file(o->rig);
+    const auto set = synth::parse_synth_set(o->set);
+    if (!set) throw formats::InputError("--set " + o->set + ": must be easy, arm or hard");
+    const auto path = synth::parse_synth_path(o->path);
+    if (!path) throw formats::InputError("--path " + o->path + ": must be random, sweep or circle");
+    const std::vector<synth::SynthSample> seq = synth::synth_sequence(rf.rig, *set, *path, o->frames, o->seed);
     const int threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     service::ThreadPool pool(threads);
     const std::filesystem::path out(o->out);
@@ -51,8 +51,8 @@ void add_synth(CLI::App& app) {
     if (!truth) throw std::runtime_error((out / "truth.jsonl").string() + ": cannot write");
     vision::Rig described = rf.rig;
     for (int f = 0; f < o->frames; ++f) {
-      const vision::SynthSample& s = seq[std::size_t(f)];
-      const vision::StereoFrame frame = vision::render_stereo(rf.rig, s.pose, s.effects, pool.parallel_for());
+      const synth::SynthSample& s = seq[std::size_t(f)];
+      const synth::StereoFrame frame = synth::render_stereo(rf.rig, s.pose, s.effects, pool.parallel_for());
       described = frame.rig;
       char name[32];
       std::snprintf(name, sizeof name, "%06d.png", f);
@@ -78,7 +78,7 @@ void add_synth(CLI::App& app) {
                    .dump()
             << "\n";
     }
-    service::save_rig_file(out / "rig.toml", described,
+    formats::save_rig_file(out / "rig.toml", described,
                            "Rig of the synthetic sequence in this directory (lippmann synth --set " + o->set +
                                " --path " + o->path + " --seed " + std::to_string(o->seed) + ")");
     std::cout << "wrote " << o->frames << " stereo pairs and truth.jsonl to " << out.string() << "\n";

@@ -11,8 +11,8 @@
 #include <opencv2/videoio.hpp>
 
 #include "service/cli/commands.h"
-#include "service/errors.h"
-#include "service/rig_file.h"
+#include "formats/errors.h"
+#include "formats/rig_file.h"
 #include "vision/one_euro.h"
 #include "vision/tracker.h"
 
@@ -37,7 +37,7 @@ class FrameSource {
       for (const auto& e : fs::directory_iterator(path))
         if (e.is_regular_file() && is_image_name(e.path())) files_.push_back(e.path());
       std::sort(files_.begin(), files_.end());
-      if (files_.empty()) throw service::InputError(option + " " + path.string() + ": no image files in the directory");
+      if (files_.empty()) throw formats::InputError(option + " " + path.string() + ": no image files in the directory");
       count_ = long(files_.size());
     } else if (fs::is_regular_file(path, ec) && is_image_name(path)) {
       files_.push_back(path);
@@ -45,11 +45,11 @@ class FrameSource {
     } else if (fs::is_regular_file(path, ec)) {
       video_ = std::make_unique<cv::VideoCapture>(path.string());
       if (!video_->isOpened())
-        throw service::InputError(option + " " + path.string() + ": not an image, a directory or a readable video");
+        throw formats::InputError(option + " " + path.string() + ": not an image, a directory or a readable video");
       const double n = video_->get(cv::CAP_PROP_FRAME_COUNT);
       count_ = n > 0 ? long(n) : -1;
     } else {
-      throw service::InputError(option + " " + path.string() + ": no such file or directory");
+      throw formats::InputError(option + " " + path.string() + ": no such file or directory");
     }
   }
 
@@ -62,13 +62,13 @@ class FrameSource {
       name = files_[index_].string();
       bgr = cv::imread(name, cv::IMREAD_COLOR);
       ++index_;
-      if (bgr.empty()) throw service::InputError(name + ": not a readable image");
+      if (bgr.empty()) throw formats::InputError(name + ": not a readable image");
       return true;
     }
     name = path_.string() + " frame " + std::to_string(index_);
     ++index_;
     if (!video_->read(bgr) || bgr.empty()) return false;
-    if (bgr.type() != CV_8UC3) throw service::InputError(name + ": not an 8-bit colour frame");
+    if (bgr.type() != CV_8UC3) throw formats::InputError(name + ": not an 8-bit colour frame");
     return true;
   }
 
@@ -116,10 +116,10 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--filter", o->filter, "Also report the One Euro filtered tip (tip_filtered_mm)");
   cmd->add_option("--fps", o->fps, "Frame rate for the filter's timestamps")->check(CLI::PositiveNumber);
   cmd->callback([o] {
-    const service::RigFile rf = service::load_rig_file(o->rig);
+    const formats::RigFile rf = formats::load_rig_file(o->rig);
     FrameSource left("--left", o->left), right("--right", o->right);
     if (left.count() >= 0 && right.count() >= 0 && left.count() != right.count())
-      throw service::InputError("--left " + o->left + " has " + std::to_string(left.count()) + " frames but --right " +
+      throw formats::InputError("--left " + o->left + " has " + std::to_string(left.count()) + " frames but --right " +
                                 o->right + " has " + std::to_string(right.count()));
     vision::StereoTracker tracker(rf.rig, rf.tracker);
     vision::OneEuroFilter3 filter;
@@ -132,11 +132,11 @@ void add_track(CLI::App& app) {
       const bool has_l = left.next(l, lname), has_r = right.next(r, rname);
       if (!has_l && !has_r) break;
       if (has_l != has_r)
-        throw service::InputError("--" + std::string(has_l ? "right" : "left") + " ends at frame " +
+        throw formats::InputError("--" + std::string(has_l ? "right" : "left") + " ends at frame " +
                                   std::to_string(frame) + " but the other camera goes on: mismatched inputs");
       for (const auto& [m, name] : {std::pair{&l, lname}, std::pair{&r, rname}})
         if (m->cols != rf.rig.width_px || m->rows != rf.rig.height_px)
-          throw service::InputError(name + ": image is " + std::to_string(m->cols) + "x" + std::to_string(m->rows) +
+          throw formats::InputError(name + ": image is " + std::to_string(m->cols) + "x" + std::to_string(m->rows) +
                                     " but the rig (" + o->rig + ") has image_px = [" + std::to_string(rf.rig.width_px) +
                                     ", " + std::to_string(rf.rig.height_px) + "]");
       const vision::ImageView lv{l.data, l.cols, l.rows, l.step[0], vision::PixelFormat::bgr8};

@@ -4,14 +4,14 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "service/errors.h"
-#include "service/scene_file.h"
-#include "service/toml_reader.h"
+#include "formats/errors.h"
+#include "formats/scene_file.h"
+#include "formats/toml_reader.h"
 
 namespace lippmann::daemon {
 
 namespace fs = std::filesystem;
-using service::TomlReader;
+using formats::TomlReader;
 
 std::string to_string(CameraConfig::Kind k) {
   switch (k) {
@@ -115,7 +115,7 @@ void read_filter(TomlReader& t, vision::OneEuroParams& p) {
   t.reject_unknown();
 }
 
-void read_calibration(TomlReader& t, CalibrationConfig& c) {
+void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
   if (auto v = t.numbers("targets_mm", 12, 3 * 64)) {
     if (v->size() % 3 != 0) t.fail("targets_mm", "must be a flat list of x, y, z triples");
     c.targets_mm.clear();
@@ -200,7 +200,7 @@ void read_simulation(TomlReader& t, SimulationConfig& s) {
 }  // namespace
 
 void read_config_file(const fs::path& file, DaemonConfig& c) {
-  const toml::table table = service::parse_toml_file(file);
+  const toml::table table = formats::parse_toml_file(file);
   TomlReader top(table, file);
   const fs::path base = file.parent_path();
   if (auto t = top.table("cameras")) read_cameras(*t, c.cameras);
@@ -210,8 +210,8 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   }
   if (auto t = top.table("display")) {
     render::DisplayParams d = c.display.value_or(render::DisplayParams{});
-    service::read_display(*t, d);
-    for (const auto& issue : render::validate(d)) service::throw_input(file, issue.key, issue.value, issue.message);
+    formats::read_display(*t, d);
+    for (const auto& issue : render::validate(d)) formats::throw_input(file, issue.key, issue.value, issue.message);
     c.display = d;
   }
   if (auto t = top.table("scenes")) {
@@ -222,7 +222,7 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   if (auto t = top.table("buttons")) read_buttons(*t, c.buttons);
   if (auto t = top.table("follow")) read_follow(*t, c.follow);
   if (auto t = top.table("filter")) read_filter(*t, c.follow.filter);
-  if (auto t = top.table("calibration")) read_calibration(*t, c.calibration);
+  if (auto t = top.table("calibration")) read_calibration_keys(*t, c.calibration);
   if (auto t = top.table("output")) read_output(*t, c.output, base);
   if (auto t = top.table("simulation")) read_simulation(*t, c.simulation);
   if (auto t = top.table("state")) {
@@ -242,7 +242,7 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   }
   top.reject_unknown();
   if (c.buttons.chip.empty() == false && c.buttons.next_scene_line.empty() && c.buttons.recalibrate_line.empty())
-    service::throw_input(file, "buttons.chip", c.buttons.chip,
+    formats::throw_input(file, "buttons.chip", c.buttons.chip,
                          "a chip is set but no line (set next_scene_line and/or recalibrate_line)");
   c.files.push_back(file);
 }
@@ -251,7 +251,7 @@ DaemonConfig load_config(const fs::path& file, bool required) {
   DaemonConfig c = default_config();
   std::error_code ec;
   if (fs::exists(file, ec)) read_config_file(file, c);
-  else if (required) throw service::InputError(file.string() + ": configuration file not found");
+  else if (required) throw formats::InputError(file.string() + ": configuration file not found");
   const fs::path dropins = file.string() + ".d";
   if (fs::is_directory(dropins, ec)) {
     std::vector<fs::path> files;

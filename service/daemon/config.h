@@ -2,7 +2,7 @@
 // The daemon's configuration: /etc/lippmann/lippmann.toml, then every *.toml
 // of the drop-in directory lippmann.toml.d/ beside it in name order, each
 // overriding the keys it sets. Every value is checked with the file, the key
-// and the value in the error (service::InputError). docs/daemon.md lists the keys.
+// and the value in the error (formats::InputError). docs/daemon.md lists the keys.
 
 #include <array>
 #include <cstdint>
@@ -12,10 +12,11 @@
 #include <vector>
 
 #include "render/display.h"
-#include "service/daemon/rig_to_display.h"
+#include "calibration/procedure.h"
+#include "calibration/rig_to_display.h"
 #include "vision/one_euro.h"
 #include "vision/skin_fit.h"
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 
 namespace lippmann::daemon {
 
@@ -50,18 +51,6 @@ struct FollowConfig {
   vision::OneEuroParams filter;
 };
 
-struct CalibrationConfig {
-  /// Marker positions in the display frame (mm); at least 4, not coplanar.
-  std::vector<vision::Vec3> targets_mm{{-30, -20, 12}, {30, -20, 24}, {30, 20, 12},
-                                       {-30, 20, 24}, {0, 0, 30}, {0, 0, 8}};
-  double dwell_s = 0.5;       ///< the fingertip held still this long counts as a touch
-  double still_mm = 3.0;      ///< "still": within this of the dwell's mean
-  double settle_s = 0.3;      ///< ignored after a marker appears (the user reacts)
-  double timeout_s = 60;      ///< the whole procedure
-  bool renew_skin = true;     ///< a first hold at marker 1 renews the skin model from the user's hand
-  vision::SkinFitParams skin_fit;
-  FitLimits limits;
-};
 
 struct OutputConfig {
   /// auto: the panel when a connected display can be opened at start, else
@@ -90,10 +79,10 @@ struct SimulationConfig {
   vision::Vec3 mount_error_deg{0, 0, 0};
   vision::Vec3 mount_error_mm{0, 0, 0};
   double noise_sigma = 2;
-  /// The simulated user's skin and the room's light (vision::SynthEffects):
+  /// The simulated user's skin and the room's light (synth::SynthEffects):
   /// a warm light pushes the hand's chroma out of the default skin box, which
   /// is what a calibration's skin renewal is for.
-  std::array<std::uint8_t, 3> skin_rgb = vision::SynthEffects{}.skin_rgb;
+  std::array<std::uint8_t, 3> skin_rgb = synth::SynthEffects{}.skin_rgb;
   std::array<double, 3> light_rgb{1, 1, 1};
 };
 
@@ -106,7 +95,7 @@ struct DaemonConfig {
   std::string initial_scene;                 ///< a scene's name (its directory); empty: the first
   ButtonsConfig buttons;
   FollowConfig follow;
-  CalibrationConfig calibration;
+  calibration::ProcedureConfig calibration;
   OutputConfig output;
   SimulationConfig simulation;
   std::filesystem::path state_dir = "/var/lib/lippmann";

@@ -18,7 +18,7 @@
 #include "drivers/device_error.h"
 #include "drivers/device_monitor.h"
 #include "drivers/gpio_buttons.h"
-#include "service/daemon/calibration_procedure.h"
+#include "calibration/procedure.h"
 #include "service/daemon/camera_pair_source.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/headless_sink.h"
@@ -26,8 +26,8 @@
 #include "service/daemon/log.h"
 #include "service/daemon/scene_library.h"
 #include "service/daemon/simulated_stereo.h"
-#include "service/errors.h"
-#include "service/rig_file.h"
+#include "formats/errors.h"
+#include "formats/rig_file.h"
 #include "service/thread_pool.h"
 
 namespace lippmann::daemon {
@@ -195,7 +195,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   vision::Rig rig;
   vision::TrackerConfig tracker_config;
   if (!next.rig_file.empty()) {
-    const service::RigFile rf = service::load_rig_file(next.rig_file);
+    const formats::RigFile rf = formats::load_rig_file(next.rig_file);
     rig = rf.rig;
     tracker_config = rf.tracker;
   }
@@ -215,7 +215,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   config_ = std::move(next);
   ++config_generation_;
   if (first) {
-    calibration_ = load_calibration_or_default(calibration_path(config_.state_dir), calibration_warning_);
+    calibration_ = formats::load_calibration_or_default(formats::calibration_path(config_.state_dir), calibration_warning_);
     if (!calibration_warning_.empty()) log_warning(calibration_warning_);
     else log_info("calibration loaded from " + calibration_.source);
   }
@@ -267,7 +267,7 @@ void Daemon::reload_config() {
 
 void Daemon::load_scene_at(std::size_t start) {
   std::vector<std::string> errors;
-  service::LoadedScene s = scenes_->load_from(start, scene_index_, &errors);
+  formats::LoadedScene s = scenes_->load_from(start, scene_index_, &errors);
   for (auto& e : errors) scene_errors_.push_back(std::move(e));
   if (scene_errors_.size() > 16) scene_errors_.erase(scene_errors_.begin(), scene_errors_.end() - 16);
   auto r = std::make_unique<render::CpuRenderer>(s.scene, s.effects, pool_->parallel_for());
@@ -555,7 +555,7 @@ bool Daemon::skin_renewed() const { return skin_fit_ && skin_fit_->status == vis
 vision::SkinParams Daemon::active_skin() const {
   // During a calibration a renewed box is tried before it is kept.
   if (skin_renewed()) return skin_fit_->skin;
-  return skin_with_calibration(tracker_config_.skin, calibration_);
+  return formats::skin_with_calibration(tracker_config_.skin, calibration_);
 }
 
 void Daemon::rebuild_tracker() {
@@ -716,9 +716,9 @@ std::pair<bool, std::string> Daemon::execute(Command c) {
 }
 
 void Daemon::start_calibration() {
-  procedure_ = std::make_unique<CalibrationProcedure>(config_.calibration, now_ns());
-  const service::LoadedScene marker =
-      service::finish_scene(marker_scene(scene_.scene.display, procedure_->target_mm()), "calibration marker");
+  procedure_ = std::make_unique<calibration::CalibrationProcedure>(config_.calibration, now_ns());
+  const formats::LoadedScene marker =
+      formats::finish_scene(marker_scene(scene_.scene.display, procedure_->target_mm()), "calibration marker");
   marker_renderer_ = std::make_unique<render::CpuRenderer>(marker.scene, marker.effects, pool_->parallel_for());
   marker_renderer_->render();
   if (sim_) sim_->set_user_target(procedure_->target_mm());
@@ -754,8 +754,8 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
   tip_rig_mm_ = tip_rig;
   tip_display_mm_ = tip_rig ? std::optional<Vec3>(calibration_.transform.apply(*tip_rig)) : std::nullopt;
   const std::size_t before = procedure_->target_index();
-  const CalibrationProcedure::Step step = procedure_->feed(tip_rig, now);
-  if (step == CalibrationProcedure::Step::timed_out) {
+  const calibration::CalibrationProcedure::Step step = procedure_->feed(tip_rig, now);
+  if (step == calibration::CalibrationProcedure::Step::timed_out) {
     end_calibration(procedure_->sampling_skin()
                         ? "calibration refused: timed out while learning the hand's colour (no fingertip held still "
                           "on marker 1); the old calibration stays"
@@ -765,19 +765,19 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
                     false);
     return;
   }
-  if (step == CalibrationProcedure::Step::skin_sampled) {
+  if (step == calibration::CalibrationProcedure::Step::skin_sampled) {
     skin_sampled();
     return;
   }
-  if (step == CalibrationProcedure::Step::finished) {
-    const FitResult fit = procedure_->fit();
-    if (fit.status != FitStatus::ok) {
+  if (step == calibration::CalibrationProcedure::Step::finished) {
+    const calibration::FitResult fit = procedure_->fit();
+    if (fit.status != calibration::FitStatus::ok) {
       end_calibration("calibration refused (" + to_string(fit.status) + "): " + fit.message +
                           "; the old calibration stays",
                       false);
       return;
     }
-    Calibration c;
+    formats::Calibration c;
     c.transform = fit.transform;
     c.rms_mm = fit.rms_mm;
     c.points = int(procedure_->touches_rig_mm().size());
@@ -793,12 +793,12 @@ void Daemon::calibrate_step(std::optional<Vec3> tip_rig, std::int64_t now) {
       c.skin_samples = calibration_.skin_samples;
       if (skin_fit_) skin_note = ", skin model kept (" + vision::to_string(skin_fit_->status) + ")";
     }
-    const fs::path file = calibration_path(config_.state_dir);
+    const fs::path file = formats::calibration_path(config_.state_dir);
     c.source = file.string();
     calibration_ = c;
     std::string saved = "saved to " + file.string();
     try {
-      save_calibration(file, c);
+      formats::save_calibration(file, c);
     } catch (const std::exception& e) {
       saved = std::string("NOT saved (in use until restart): ") + e.what();
       log_error(saved);
@@ -944,7 +944,7 @@ json Daemon::status() const {
 void Daemon::write_status_file() {
   if (config_.output.dir.empty()) return;
   try {
-    write_file_atomically(config_.output.dir / "status.json", status().dump(2) + "\n");
+    formats::write_file_atomically(config_.output.dir / "status.json", status().dump(2) + "\n");
   } catch (const std::exception& e) {
     log_warning(std::string("status file: ") + e.what());
   }

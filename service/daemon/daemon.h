@@ -17,15 +17,18 @@
 
 #include "drivers/unique_fd.h"
 #include "render/cpu_renderer.h"
-#include "service/daemon/calibration_store.h"
+#include "formats/calibration_file.h"
 #include "service/daemon/config.h"
 #include "service/daemon/latency_stats.h"
 #include "service/daemon/sd_notify.h"
-#include "service/scene_file.h"
+#include "formats/scene_file.h"
 #include "vision/one_euro.h"
 #include "vision/skin_fit.h"
 #include "vision/tracker.h"
 
+namespace lippmann::calibration {
+class CalibrationProcedure;
+}
 namespace lippmann::drivers {
 class DeviceMonitor;
 class GpioButtons;
@@ -36,7 +39,7 @@ class ThreadPool;
 
 namespace lippmann::daemon {
 
-class CalibrationProcedure;
+
 class ControlServer;
 class FrameSink;
 class SceneLibrary;
@@ -62,7 +65,7 @@ class Daemon {
  public:
   /// Loads the configuration, calibration and first scene, opens the output,
   /// the control socket, the buttons and the cameras (a camera that cannot be
-  /// opened means degraded, not failure). Throws service::InputError on a bad
+  /// opened means degraded, not failure). Throws formats::InputError on a bad
   /// configuration, std::runtime_error when the daemon cannot run at all.
   explicit Daemon(DaemonOptions options);
   ~Daemon();
@@ -129,7 +132,7 @@ class Daemon {
   // scene and renderer
   std::unique_ptr<SceneLibrary> scenes_;
   std::size_t scene_index_ = 0;
-  service::LoadedScene scene_;
+  formats::LoadedScene scene_;
   std::unique_ptr<render::CpuRenderer> renderer_;
   int interactive_ = -1;
   vision::Vec3 home_mm_, layer_mm_;
@@ -147,9 +150,9 @@ class Daemon {
   std::int64_t last_tick_ns_ = 0;
 
   // calibration
-  Calibration calibration_;
+  formats::Calibration calibration_;
   std::string calibration_warning_, calibration_message_;
-  std::unique_ptr<CalibrationProcedure> procedure_;
+  std::unique_ptr<calibration::CalibrationProcedure> procedure_;
   std::unique_ptr<render::CpuRenderer> marker_renderer_;
   std::unique_ptr<vision::SkinSampler> skin_sampler_;  // during a calibration's skin phase
   std::optional<vision::SkinFit> skin_fit_;            // its result, until the calibration ends

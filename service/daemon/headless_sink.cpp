@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "service/daemon/log.h"
-#include "service/image_io.h"
+#include "formats/image_io.h"
 
 namespace lippmann::daemon {
 
@@ -70,7 +70,7 @@ void HeadlessSink::writer_loop() {
     std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(job.second));
     bool ok = true;
     try {
-      service::save_image(frames_dir() / name, job.first);
+      formats::save_image(frames_dir() / name, job.first);
     } catch (const std::exception& e) {
       ok = false;
       log_warning(std::string("headless output: ") + e.what());

@@ -3,8 +3,8 @@
 #include <algorithm>
 
 #include "service/daemon/log.h"
-#include "service/errors.h"
-#include "service/scene_art.h"
+#include "formats/errors.h"
+#include "synth/scene_art.h"
 
 namespace lippmann::daemon {
 
@@ -31,27 +31,27 @@ SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayPar
   }
 }
 
-service::LoadedScene SceneLibrary::load(std::size_t index) const {
+formats::LoadedScene SceneLibrary::load(std::size_t index) const {
   const SceneEntry& e = entries_.at(index);
   if (e.file.empty()) {
-    render::Scene s = service::default_scene();
+    render::Scene s = synth::default_scene();
     if (display_) s.display = *display_;
-    return service::finish_scene(std::move(s), "built-in default scene");
+    return formats::finish_scene(std::move(s), "built-in default scene");
   }
-  service::LoadedScene loaded = service::load_scene(e.file);
+  formats::LoadedScene loaded = formats::load_scene(e.file);
   if (display_) {
     loaded.scene.display = *display_;
-    return service::finish_scene(std::move(loaded.scene), e.file);
+    return formats::finish_scene(std::move(loaded.scene), e.file);
   }
   return loaded;
 }
 
-service::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index,
+formats::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index,
                                              std::vector<std::string>* errors) const {
   for (std::size_t k = 0; k < entries_.size(); ++k) {
     const std::size_t i = (start + k) % entries_.size();
     try {
-      service::LoadedScene s = load(i);
+      formats::LoadedScene s = load(i);
       for (const std::string& w : s.warnings) log_warning("scene " + entries_[i].name + ": " + w);
       index = i;
       return s;
@@ -63,7 +63,7 @@ service::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& ind
   }
   log_error("no scene could be loaded; showing the built-in default scene");
   index = 0;
-  return service::finish_scene(service::default_scene(), "built-in default scene");
+  return formats::finish_scene(synth::default_scene(), "built-in default scene");
 }
 
 std::optional<std::size_t> SceneLibrary::find(const std::string& name) const {

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "render/display.h"
-#include "service/scene_file.h"
+#include "formats/scene_file.h"
 
 namespace lippmann::daemon {
 
@@ -28,12 +28,12 @@ class SceneLibrary {
   const std::vector<SceneEntry>& entries() const { return entries_; }
 
   /// Loads the entry at `index` (throws InputError when it is broken).
-  service::LoadedScene load(std::size_t index) const;
+  formats::LoadedScene load(std::size_t index) const;
 
   /// Loads the first loadable entry from `start` on, wrapping around and
   /// skipping (and logging) broken ones; sets `index` to the one loaded.
   /// Falls back to the built-in default when none loads.
-  service::LoadedScene load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors = nullptr) const;
+  formats::LoadedScene load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors = nullptr) const;
 
   std::optional<std::size_t> find(const std::string& name) const;
 

@@ -15,10 +15,10 @@ namespace lippmann::daemon {
 
 using vision::Vec3;
 
-RigToDisplay simulated_mount(const SimulationConfig& sim) {
-  RigToDisplay t = default_rig_to_display();
+calibration::RigToDisplay simulated_mount(const SimulationConfig& sim) {
+  calibration::RigToDisplay t = calibration::default_rig_to_display();
   const vision::Mat3 err =
-      rotation_from_degrees(sim.mount_error_deg.x, sim.mount_error_deg.y, sim.mount_error_deg.z);
+      calibration::rotation_from_degrees(sim.mount_error_deg.x, sim.mount_error_deg.y, sim.mount_error_deg.z);
   t.rotation = err * t.rotation;
   t.translation_mm = err * t.translation_mm + sim.mount_error_mm;
   return t;
@@ -141,7 +141,7 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
   }
   const std::optional<Vec3> tip_d = target ? target : simulated_tip_display(sim_, t_s);
 
-  vision::HandPose pose;
+  synth::HandPose pose;
   if (tip_d) {
     pose.tip_mm = mount_.inverse(*tip_d);
     // The finger points up (display +y), seen side-on by both cameras.
@@ -149,10 +149,10 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
   } else {
     pose.tip_mm = {50, -800, 0};  // behind the cameras: out of both views
   }
-  vision::SynthEffects fx;
+  synth::SynthEffects fx;
   fx.skin_rgb = sim_.skin_rgb;
   fx.light_rgb = sim_.light_rgb;
-  vision::StereoFrame f = vision::render_stereo(rig_, pose, fx);
+  synth::StereoFrame f = synth::render_stereo(rig_, pose, fx);
   for (int c = 0; c < 2; ++c)
     add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma,
                      std::uint32_t(2 * sequence + std::uint64_t(c) + 1));

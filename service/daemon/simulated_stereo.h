@@ -1,5 +1,5 @@
 #pragma once
-// The simulated cameras: the synthetic stereo hand renderer (vision/synth_hand.h)
+// The simulated cameras: the synthetic stereo hand renderer (synth/hand.h)
 // seen by the configured rig, the hand's fingertip moving along a path in
 // front of the display. Like a real camera it runs beside the loop: a camera
 // thread renders pairs at the camera rate (serially: it is the camera, not a
@@ -18,16 +18,16 @@
 
 #include "drivers/unique_fd.h"
 #include "service/daemon/config.h"
-#include "service/daemon/rig_to_display.h"
+#include "calibration/rig_to_display.h"
 #include "service/daemon/stereo_source.h"
 #include "vision/rig.h"
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 
 namespace lippmann::daemon {
 
 /// The rig's true mounting in the simulation: the default calibration turned
 /// and shifted by the configured mount error.
-RigToDisplay simulated_mount(const SimulationConfig& sim);
+calibration::RigToDisplay simulated_mount(const SimulationConfig& sim);
 
 /// The path's fingertip in the display frame at time t_s, or nothing while
 /// the hand is away (the present/absent cycle).
@@ -50,7 +50,7 @@ class SimulatedStereo final : public StereoSource {
   /// next pair the camera renders.
   void set_user_target(std::optional<vision::Vec3> display_mm);
 
-  const RigToDisplay& mount() const { return mount_; }
+  const calibration::RigToDisplay& mount() const { return mount_; }
 
  private:
   void camera_loop();
@@ -58,7 +58,7 @@ class SimulatedStereo final : public StereoSource {
 
   SimulationConfig sim_;
   vision::Rig rig_;
-  RigToDisplay mount_;
+  calibration::RigToDisplay mount_;
   std::int64_t start_ns_;
   drivers::UniqueFd event_;  // eventfd: a pair is in the slot
 

@@ -1,7 +1,7 @@
 
 # GPU renderer (issue 4): draw + readback on headless EGL against the CPU renderer.
 add_executable(gpu_renderer_bench gpu_renderer_bench.cpp)
-target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_service
+target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool
   benchmark::benchmark lippmann_warnings)
 target_compile_definitions(gpu_renderer_bench PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME gpu_renderer_bench_smoke COMMAND gpu_renderer_bench --benchmark_min_time=0.01)
@@ -12,14 +12,14 @@ endif()
 
 # CPU renderer (issue 2): against the scalar baseline, threads, move, effects, supersampling.
 add_executable(render_bench render_bench.cpp)
-target_link_libraries(render_bench PRIVATE lippmann_service benchmark::benchmark lippmann_warnings)
+target_link_libraries(render_bench PRIVATE lippmann_formats lippmann_synth lippmann_thread_pool benchmark::benchmark lippmann_warnings)
 add_test(NAME render_bench_smoke COMMAND render_bench --benchmark_min_time=0.01
   --benchmark_filter=FullFrame|Move|Effects)
 set_tests_properties(render_bench_smoke PROPERTIES LABELS bench)
 
 # Fingertip tracking (issue 3): our pipeline and its options against the plain OpenCV pipeline.
 add_executable(vision_bench vision_bench.cpp)
-target_link_libraries(vision_bench PRIVATE lippmann_vision opencv_core opencv_imgproc benchmark::benchmark
+target_link_libraries(vision_bench PRIVATE lippmann_vision lippmann_synth opencv_core opencv_imgproc benchmark::benchmark
   lippmann_warnings)
 target_include_directories(vision_bench SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_test(NAME vision_bench_smoke COMMAND vision_bench --benchmark_min_time=0.01

@@ -6,14 +6,14 @@
 #include <benchmark/benchmark.h>
 
 #include "render/cpu_renderer.h"
-#include "service/scene_art.h"
-#include "service/scene_file.h"
+#include "synth/scene_art.h"
+#include "formats/scene_file.h"
 #include "service/thread_pool.h"
 
 namespace lippmann::bench {
 
-inline const service::LoadedScene& default_scene() {
-  static const service::LoadedScene s = service::finish_scene(service::default_scene(), "default");
+inline const formats::LoadedScene& default_scene() {
+  static const formats::LoadedScene s = formats::finish_scene(synth::default_scene(), "default");
   return s;
 }
 

@@ -17,7 +17,7 @@
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
 #include "service/thread_pool.h"
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 
 namespace {
 
@@ -64,10 +64,10 @@ BENCHMARK(BM_DaemonLoop)->Args({120, 1})->Args({120, 2})->Unit(benchmark::kMilli
 void BM_SimulatedCamerasAlone(benchmark::State& state) {
   service::ThreadPool pool(int(state.range(0)));
   const vision::Rig rig;
-  vision::HandPose pose;
-  const vision::SynthEffects fx;
+  synth::HandPose pose;
+  const synth::SynthEffects fx;
   for (auto _ : state) {
-    vision::StereoFrame f = vision::render_stereo(rig, pose, fx, pool.parallel_for());
+    synth::StereoFrame f = synth::render_stereo(rig, pose, fx, pool.parallel_for());
     benchmark::DoNotOptimize(f.image[0].pixels.data());
   }
 }

@@ -17,16 +17,17 @@
 
 #include "tests/vision/hand_truth.h"
 #include "vision/skin_fit.h"
-#include "vision/synth_sets.h"
+#include "synth/sets.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
 struct Frames {
   Rig rig;
-  std::vector<StereoFrame> frames;
+  std::vector<synth::StereoFrame> frames;
 };
 
 // A moving hand with an arm over clutter, distractors, noise and varied skin:
@@ -34,8 +35,8 @@ struct Frames {
 const Frames& frames() {
   static const Frames f = [] {
     Frames out;
-    auto seq = synth_sequence(out.rig, SynthSet::hard, SynthPath::sweep, 24, 5);
-    for (const SynthSample& s : seq) out.frames.push_back(render_stereo(out.rig, s.pose, s.effects));
+    auto seq = synth::synth_sequence(out.rig, synth::SynthSet::hard, synth::SynthPath::sweep, 24, 5);
+    for (const synth::SynthSample& s : seq) out.frames.push_back(synth::render_stereo(out.rig, s.pose, s.effects));
     return out;
   }();
   return f;
@@ -202,7 +203,7 @@ BENCHMARK(BM_RoiHalfRes)->Unit(benchmark::kMicrosecond);
 namespace {
 
 struct SkinFrames {
-  std::vector<StereoFrame> frames;
+  std::vector<synth::StereoFrame> frames;
   std::vector<std::vector<std::uint8_t>> hand, wall;  // left view: certainly hand / certainly wall
 };
 
@@ -210,8 +211,8 @@ const SkinFrames& skin_frames() {
   static const SkinFrames f = [] {
     SkinFrames out;
     const Rig rig;
-    auto seq = synth_sequence(rig, SynthSet::easy, SynthPath::sweep, 12, 9);
-    for (SynthSample& s : seq) {
+    auto seq = synth::synth_sequence(rig, synth::SynthSet::easy, synth::SynthPath::sweep, 12, 9);
+    for (synth::SynthSample& s : seq) {
       s.effects.light_rgb = {1.25, 1.0, 0.7};
       s.effects.noise_sigma = 2;
       test::HandTruth t = test::render_with_truth(rig, s.pose, s.effects);
@@ -257,7 +258,7 @@ static void BM_SkinSample(benchmark::State& state) {
   SkinSampler sampler(SkinParams{}, p);
   std::size_t i = 0;
   for (auto _ : state) {
-    const StereoFrame& fr = f.frames[i];
+    const synth::StereoFrame& fr = f.frames[i];
     benchmark::DoNotOptimize(sampler.add(fr.image[0].view(), *fr.tip_px[0]) + sampler.add(fr.image[1].view(), *fr.tip_px[1]));
     i = (i + 1) % f.frames.size();
   }

@@ -20,11 +20,11 @@
 
 #include "render/cpu_renderer.h"
 #include "render/reconstruct.h"
-#include "service/daemon/calibration_store.h"
+#include "formats/calibration_file.h"
 #include "service/daemon/simulated_stereo.h"
-#include "service/image_io.h"
-#include "service/scene_art.h"
-#include "service/scene_file.h"
+#include "formats/image_io.h"
+#include "synth/scene_art.h"
+#include "formats/scene_file.h"
 #include "tests/daemon/daemon_process.h"
 
 namespace lippmann::daemon::test {
@@ -95,9 +95,9 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
   // the views at -a and +a gives x (and y) and their difference gives z.
   // Offsets are taken against the boat rendered at its home (0, 0, 18), which
   // removes the silhouette's own offset from its centre.
-  service::LoadedScene scene = service::finish_scene(service::default_scene(), "default");
+  formats::LoadedScene scene = formats::finish_scene(synth::default_scene(), "default");
   const render::DisplayParams& disp = scene.scene.display;
-  service::LoadedScene beach = scene;
+  formats::LoadedScene beach = scene;
   beach.scene.layers.erase(beach.scene.layers.begin());  // the boat is layer 0
   render::CpuRenderer beach_r(beach.scene, beach.effects);
   beach_r.render();
@@ -122,7 +122,7 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     const json& j = frames.at(f);
     ASSERT_FALSE(j["truth_display_mm"].is_null());
     const vision::Vec3 truth = vec(j["truth_display_mm"]);
-    const render::ImageRGBA8 eia = service::load_image(png);
+    const render::ImageRGBA8 eia = formats::load_image(png);
     std::array<double, 2> dx{}, dy{};
     for (int k = 0; k < 2; ++k) {
       const BoatMeasure b = boat_in_view(eia, beach_view[std::size_t(k)], disp, k ? a : -a);
@@ -187,7 +187,7 @@ TEST(Lippmannd, ControlSocketStatusNextSceneSkipsABrokenSceneScreenshot) {
   const std::string cmd = std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " screenshot " +
                           shot.string() + " >/dev/null";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const render::ImageRGBA8 img = service::load_image(shot);
+  const render::ImageRGBA8 img = formats::load_image(shot);
   EXPECT_EQ(img.width, 1024);
   EXPECT_EQ(img.height, 768);
   EXPECT_EQ(d.request("bogus")["ok"], false);
@@ -213,7 +213,7 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   EXPECT_NE(s["calibration"]["message"].get<std::string>().find("refused (degenerate)"), std::string::npos)
       << s["calibration"];
   EXPECT_EQ(s["calibration"]["source"], "default");
-  EXPECT_FALSE(fs::exists(calibration_path(d.dir() / "state")));
+  EXPECT_FALSE(fs::exists(formats::calibration_path(d.dir() / "state")));
   d.signal(SIGTERM);
   ASSERT_EQ(d.wait(20), 0);
 
@@ -226,24 +226,24 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   ASSERT_FALSE(s.is_null()) << d.log();
   const std::string msg = s["calibration"]["message"];
   ASSERT_NE(msg.find("fitted from 6 points"), std::string::npos) << msg << "\n" << d.log();
-  const fs::path file = calibration_path(d.dir() / "state");
+  const fs::path file = formats::calibration_path(d.dir() / "state");
   ASSERT_TRUE(fs::exists(file));
-  const Calibration saved = read_calibration(file);
+  const formats::Calibration saved = formats::read_calibration(file);
   SimulationConfig sc;
   sc.mount_error_deg = {0, 0, 2};
   sc.mount_error_mm = {6, -4, 5};
-  const RigToDisplay truth = simulated_mount(sc);
+  const calibration::RigToDisplay truth = simulated_mount(sc);
   // Over the markers' volume the fitted mapping must beat the default (which
   // is off by the mount error) and land within a few mm of the truth; what
   // remains is the tracker's own position-dependent bias, which no rigid
   // transform absorbs (so the rotation itself is only loosely pinned down by
   // touches 60 mm apart).
   double worst_fit = 0, worst_default = 0;
-  for (const vision::Vec3& p : CalibrationConfig{}.targets_mm) {
+  for (const vision::Vec3& p : calibration::ProcedureConfig{}.targets_mm) {
     worst_fit = std::max(worst_fit, vision::norm(saved.transform.apply(truth.inverse(p)) - p));
-    worst_default = std::max(worst_default, vision::norm(default_rig_to_display().apply(truth.inverse(p)) - p));
+    worst_default = std::max(worst_default, vision::norm(calibration::default_rig_to_display().apply(truth.inverse(p)) - p));
   }
-  const double angle = rotation_angle_deg(saved.transform.rotation, truth.rotation);
+  const double angle = calibration::rotation_angle_deg(saved.transform.rotation, truth.rotation);
   std::cout << "[ measured ] calibration: worst error over the markers " << worst_fit << " mm (default "
             << worst_default << " mm), rotation off by " << angle << " deg, residual " << saved.rms_mm << " mm rms\n";
   EXPECT_LT(worst_fit, 3.5);
@@ -309,8 +309,8 @@ TEST(Lippmannd, RecalibrateUnderAWarmLightRenewsTheSkinModelFromTheHandAndKeepsI
   EXPECT_GT(before, 20.0);
   EXPECT_LT(after, 6.0);
 
-  const fs::path file = calibration_path(d.dir() / "state");
-  const Calibration saved = read_calibration(file);
+  const fs::path file = formats::calibration_path(d.dir() / "state");
+  const formats::Calibration saved = formats::read_calibration(file);
   ASSERT_TRUE(saved.skin.has_value());
   EXPECT_EQ(saved.skin->cb_min, cb_min);
   EXPECT_EQ(saved.skin->cr_max, cr_max);
@@ -348,7 +348,7 @@ TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
   EXPECT_EQ(s["skin"]["source"], "default");
   EXPECT_EQ(s["skin"]["cb"], json::array({77, 127}));
   EXPECT_EQ(s["skin"]["cr"], json::array({133, 173}));
-  EXPECT_FALSE(fs::exists(calibration_path(d.dir() / "state")));
+  EXPECT_FALSE(fs::exists(formats::calibration_path(d.dir() / "state")));
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0);
 }

@@ -20,15 +20,15 @@
 #include <random>
 #include <thread>
 
-#include "service/daemon/calibration_procedure.h"
-#include "service/daemon/calibration_store.h"
+#include "calibration/procedure.h"
+#include "formats/calibration_file.h"
 #include "service/daemon/config.h"
 #include "service/daemon/latency_stats.h"
-#include "service/daemon/rig_to_display.h"
+#include "calibration/rig_to_display.h"
 #include "service/daemon/scene_library.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
-#include "service/errors.h"
+#include "formats/errors.h"
 #include "tests/daemon/test_files.h"
 
 namespace lippmann::daemon {
@@ -50,7 +50,7 @@ void write(const fs::path& p, const std::string& text) {
   std::ofstream(p) << text;
 }
 
-std::vector<Vec3> targets() { return CalibrationConfig{}.targets_mm; }
+std::vector<Vec3> targets() { return calibration::ProcedureConfig{}.targets_mm; }
 
 // ------------------------------------------------------------------ fit
 
@@ -59,69 +59,69 @@ TEST(RigToDisplayFit, RecoversRandomRigidTransforms) {
     const double rx = *rc::gen::inRange(-30, 30), ry = *rc::gen::inRange(-30, 30), rz = *rc::gen::inRange(-180, 180);
     const Vec3 t{double(*rc::gen::inRange(-500, 500)), double(*rc::gen::inRange(-500, 500)),
                  double(*rc::gen::inRange(-500, 500))};
-    RigToDisplay truth{rotation_from_degrees(rx, ry, rz), t};
+    calibration::RigToDisplay truth{calibration::rotation_from_degrees(rx, ry, rz), t};
     std::vector<Vec3> rig, disp = targets();
     for (const Vec3& d : disp) rig.push_back(truth.inverse(d));
-    const FitResult f = fit_rig_to_display(rig, disp, FitLimits{});
-    RC_ASSERT(f.status == FitStatus::ok);
-    RC_ASSERT(rotation_angle_deg(f.transform.rotation, truth.rotation) < 1e-6);
+    const calibration::FitResult f = calibration::fit_rig_to_display(rig, disp, calibration::FitLimits{});
+    RC_ASSERT(f.status == calibration::FitStatus::ok);
+    RC_ASSERT(calibration::rotation_angle_deg(f.transform.rotation, truth.rotation) < 1e-6);
     RC_ASSERT(vision::norm(f.transform.translation_mm - truth.translation_mm) < 1e-6);
     RC_ASSERT(f.rms_mm < 1e-6);
   });
 }
 
 TEST(RigToDisplayFit, ToleratesTouchNoiseWithinTheResidualLimit) {
-  const RigToDisplay truth = default_rig_to_display();
+  const calibration::RigToDisplay truth = calibration::default_rig_to_display();
   std::mt19937 rng(7);
   std::normal_distribution<double> n(0, 1.0);
   std::vector<Vec3> rig, disp = targets();
   for (const Vec3& d : disp) rig.push_back(truth.inverse(d) + Vec3{n(rng), n(rng), n(rng)});
-  const FitResult f = fit_rig_to_display(rig, disp, FitLimits{});
-  ASSERT_EQ(f.status, FitStatus::ok) << f.message;
-  EXPECT_LT(rotation_angle_deg(f.transform.rotation, truth.rotation), 3.0);
+  const calibration::FitResult f = calibration::fit_rig_to_display(rig, disp, calibration::FitLimits{});
+  ASSERT_EQ(f.status, calibration::FitStatus::ok) << f.message;
+  EXPECT_LT(calibration::rotation_angle_deg(f.transform.rotation, truth.rotation), 3.0);
   EXPECT_GT(f.rms_mm, 0.2);
   EXPECT_LT(f.rms_mm, 2.5);
 }
 
 TEST(RigToDisplayFit, RefusesTooFewCoplanarScaledAndPoorFits) {
-  const RigToDisplay truth = default_rig_to_display();
+  const calibration::RigToDisplay truth = calibration::default_rig_to_display();
   std::vector<Vec3> disp = targets(), rig;
   for (const Vec3& d : disp) rig.push_back(truth.inverse(d));
 
-  EXPECT_EQ(fit_rig_to_display({rig.begin(), rig.begin() + 3}, {disp.begin(), disp.begin() + 3}, {}).status,
-            FitStatus::too_few_points);
+  EXPECT_EQ(calibration::fit_rig_to_display({rig.begin(), rig.begin() + 3}, {disp.begin(), disp.begin() + 3}, {}).status,
+            calibration::FitStatus::too_few_points);
 
   std::vector<Vec3> flat_d, flat_r;  // all on z = 12: a plane
   for (const Vec3& d : disp) {
     flat_d.push_back({d.x, d.y, 12});
     flat_r.push_back(truth.inverse(flat_d.back()));
   }
-  const FitResult planar = fit_rig_to_display(flat_r, flat_d, {});
-  EXPECT_EQ(planar.status, FitStatus::degenerate) << planar.message;
+  const calibration::FitResult planar = calibration::fit_rig_to_display(flat_r, flat_d, {});
+  EXPECT_EQ(planar.status, calibration::FitStatus::degenerate) << planar.message;
   EXPECT_NE(planar.message.find("plane"), std::string::npos);
 
   std::vector<Vec3> scaled;  // the rig model is 20 % too large
   for (const Vec3& r : rig) scaled.push_back(rig[0] + 1.2 * (r - rig[0]));
-  const FitResult s = fit_rig_to_display(scaled, disp, {});
-  EXPECT_EQ(s.status, FitStatus::scale_mismatch) << s.message;
+  const calibration::FitResult s = calibration::fit_rig_to_display(scaled, disp, {});
+  EXPECT_EQ(s.status, calibration::FitStatus::scale_mismatch) << s.message;
   EXPECT_NEAR(s.scale, 1 / 1.2, 0.01);
 
   std::vector<Vec3> bad = rig;  // one touch 30 mm off
   bad[2] = bad[2] + Vec3{30, 0, 0};
-  const FitResult p = fit_rig_to_display(bad, disp, {});
-  EXPECT_EQ(p.status, FitStatus::poor_fit) << p.message;
+  const calibration::FitResult p = calibration::fit_rig_to_display(bad, disp, {});
+  EXPECT_EQ(p.status, calibration::FitStatus::poor_fit) << p.message;
   EXPECT_FALSE(p.message.empty());
 
   std::vector<Vec3> nan = rig;
   nan[1].y = std::nan("");
-  EXPECT_EQ(fit_rig_to_display(nan, disp, {}).status, FitStatus::not_finite);
+  EXPECT_EQ(calibration::fit_rig_to_display(nan, disp, {}).status, calibration::FitStatus::not_finite);
 }
 
 // ------------------------------------------------------------------ calibration file
 
-Calibration sample_calibration(double angle_deg) {
-  Calibration c;
-  c.transform.rotation = rotation_from_degrees(angle_deg, 2 * angle_deg, -angle_deg) * default_rig_to_display().rotation;
+formats::Calibration sample_calibration(double angle_deg) {
+  formats::Calibration c;
+  c.transform.rotation = calibration::rotation_from_degrees(angle_deg, 2 * angle_deg, -angle_deg) * calibration::default_rig_to_display().rotation;
   c.transform.translation_mm = {angle_deg, -40, 468 + angle_deg};
   c.rms_mm = 0.5 + angle_deg;
   c.points = 6;
@@ -131,13 +131,13 @@ Calibration sample_calibration(double angle_deg) {
 
 TEST(CalibrationStore, RoundTripsExactly) {
   const fs::path d = temp_dir("roundtrip");
-  const Calibration c = sample_calibration(3);
-  save_calibration(calibration_path(d), c);
-  const Calibration r = read_calibration(calibration_path(d));
+  const formats::Calibration c = sample_calibration(3);
+  formats::save_calibration(formats::calibration_path(d), c);
+  const formats::Calibration r = formats::read_calibration(formats::calibration_path(d));
   for (std::size_t i = 0; i < 9; ++i) EXPECT_DOUBLE_EQ(r.transform.rotation.m[i], c.transform.rotation.m[i]);
   EXPECT_DOUBLE_EQ(r.transform.translation_mm.z, c.transform.translation_mm.z);
   EXPECT_EQ(r.points, 6);
-  EXPECT_EQ(r.source, calibration_path(d).string());
+  EXPECT_EQ(r.source, formats::calibration_path(d).string());
   EXPECT_FALSE(r.skin.has_value());  // none fitted: none saved, the rig file's box applies
   // No temporary file is left behind.
   int files = 0;
@@ -146,27 +146,27 @@ TEST(CalibrationStore, RoundTripsExactly) {
 
   // With a renewed skin box: its chroma ranges come back; the rest of the
   // tracker's skin settings are not the calibration's and stay the base's.
-  Calibration k = c;
+  formats::Calibration k = c;
   k.skin = vision::SkinParams{71, 119, 133, 188, 99, 99};
   k.skin_samples = 41234;
-  save_calibration(calibration_path(d), k);
-  const Calibration rk = read_calibration(calibration_path(d));
+  formats::save_calibration(formats::calibration_path(d), k);
+  const formats::Calibration rk = formats::read_calibration(formats::calibration_path(d));
   ASSERT_TRUE(rk.skin.has_value());
   EXPECT_EQ(rk.skin_samples, 41234);
   vision::SkinParams base;
   base.median_px = 7;
-  const vision::SkinParams applied = skin_with_calibration(base, rk);
+  const vision::SkinParams applied = formats::skin_with_calibration(base, rk);
   EXPECT_EQ(applied.cb_min, 71);
   EXPECT_EQ(applied.cb_max, 119);
   EXPECT_EQ(applied.cr_min, 133);
   EXPECT_EQ(applied.cr_max, 188);
   EXPECT_EQ(applied.median_px, 7);
-  EXPECT_EQ(skin_with_calibration(base, c).cr_max, base.cr_max);
+  EXPECT_EQ(formats::skin_with_calibration(base, c).cr_max, base.cr_max);
 }
 
 TEST(CalibrationStore, ABadSkinBoxNamesTheKeyAndTheValueAndMeansDefaults) {
   const fs::path d = temp_dir("badskin");
-  const std::string head = calibration_text(sample_calibration(1));
+  const std::string head = formats::calibration_text(sample_calibration(1));
   struct Case {
     std::string skin, key, fragment;
   };
@@ -176,7 +176,7 @@ TEST(CalibrationStore, ABadSkinBoxNamesTheKeyAndTheValueAndMeansDefaults) {
                         Case{"[skin]\ncb = [77, 127]\ncr = [133, 173]\nhue = 3\n", "hue", "unknown"}}) {
     write(d / "calibration.toml", head + k.skin);
     std::string warning;
-    const Calibration c = load_calibration_or_default(d / "calibration.toml", warning);
+    const formats::Calibration c = formats::load_calibration_or_default(d / "calibration.toml", warning);
     EXPECT_EQ(c.source, "default") << k.skin;
     EXPECT_FALSE(c.skin.has_value());
     EXPECT_NE(warning.find("calibration.toml"), std::string::npos) << warning;
@@ -188,17 +188,17 @@ TEST(CalibrationStore, ABadSkinBoxNamesTheKeyAndTheValueAndMeansDefaults) {
 TEST(CalibrationStore, MissingOrCorruptMeansDefaultsAndAWarning) {
   const fs::path d = temp_dir("corrupt");
   std::string warning;
-  Calibration c = load_calibration_or_default(d / "calibration.toml", warning);
+  formats::Calibration c = formats::load_calibration_or_default(d / "calibration.toml", warning);
   EXPECT_EQ(c.source, "default");
   EXPECT_NE(warning.find("no calibration saved"), std::string::npos);
 
   write(d / "calibration.toml", "version = 1\nrotation = [1, 0, 0, 0, 1");  // torn
-  c = load_calibration_or_default(d / "calibration.toml", warning);
+  c = formats::load_calibration_or_default(d / "calibration.toml", warning);
   EXPECT_EQ(c.source, "default");
   EXPECT_NE(warning.find("calibration.toml"), std::string::npos) << warning;
 
   write(d / "calibration.toml", "version = 1\nrotation = [2, 0, 0, 0, 1, 0, 0, 0, 1]\ntranslation_mm = [0, 0, 0]\n");
-  c = load_calibration_or_default(d / "calibration.toml", warning);
+  c = formats::load_calibration_or_default(d / "calibration.toml", warning);
   EXPECT_EQ(c.source, "default");
   EXPECT_NE(warning.find("rotation = [ 2, 0, 0"), std::string::npos) << warning;
   EXPECT_NE(warning.find("not orthonormal"), std::string::npos) << warning;
@@ -206,10 +206,10 @@ TEST(CalibrationStore, MissingOrCorruptMeansDefaultsAndAWarning) {
 
 TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne) {
   const fs::path d = temp_dir("kill9");
-  const fs::path file = calibration_path(d);
-  const Calibration a = sample_calibration(1), b = sample_calibration(2);
-  save_calibration(file, a);
-  const std::string text_a = calibration_text(a), text_b = calibration_text(b);
+  const fs::path file = formats::calibration_path(d);
+  const formats::Calibration a = sample_calibration(1), b = sample_calibration(2);
+  formats::save_calibration(file, a);
+  const std::string text_a = formats::calibration_text(a), text_b = formats::calibration_text(b);
   std::mt19937 rng(42);
   int saw_b = 0;
   for (int round = 0; round < 25; ++round) {
@@ -217,7 +217,7 @@ TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne)
     ASSERT_GE(child, 0);
     if (child == 0) {
       // Saves alternately, as fast as it can, until killed.
-      for (long i = 0;; ++i) save_calibration(file, i % 2 ? a : b);
+      for (long i = 0;; ++i) formats::save_calibration(file, i % 2 ? a : b);
     }
     std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(200, 20000)(rng)));
     ::kill(child, SIGKILL);
@@ -227,7 +227,7 @@ TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne)
     const std::string now = read_text(file);
     ASSERT_TRUE(now == text_a || now == text_b) << "round " << round << ": torn file:\n" << now;
     saw_b += now == text_b;
-    EXPECT_NO_THROW(read_calibration(file));
+    EXPECT_NO_THROW(formats::read_calibration(file));
     // The killed writer's temporary file may remain; it is never the file read.
     for (const auto& e : fs::directory_iterator(d))
       if (e.path() != file) fs::remove(e.path());
@@ -260,7 +260,7 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
   try {
     load_config(d / "lippmann.toml", true);
     FAIL() << "accepted a negative hold time";
-  } catch (const service::InputError& e) {
+  } catch (const formats::InputError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("50-bad.toml"), std::string::npos) << m;
     EXPECT_NE(m.find("follow.idle_hold_s = -2"), std::string::npos) << m;
@@ -269,11 +269,11 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
   try {
     load_config(d / "lippmann.toml", true);
     FAIL() << "accepted a misspelt key";
-  } catch (const service::InputError& e) {
+  } catch (const formats::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cameras.sorce"), std::string::npos) << e.what();
   }
   write(d / "lippmann.toml.d/50-bad.toml", "[cameras]\nsource = \"webcam\"\n");
-  EXPECT_THROW(load_config(d / "lippmann.toml", true), service::InputError);
+  EXPECT_THROW(load_config(d / "lippmann.toml", true), formats::InputError);
   // The skin renewal and the simulated light.
   for (const auto& [text, fragment] : std::vector<std::pair<std::string, std::string>>{
            {"[calibration]\nskin_min_samples = 0\n", "calibration.skin_min_samples = 0"},
@@ -286,7 +286,7 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
     try {
       load_config(d / "lippmann.toml", true);
       ADD_FAILURE() << "accepted " << text;
-    } catch (const service::InputError& e) {
+    } catch (const formats::InputError& e) {
       EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
       EXPECT_NE(std::string(e.what()).find("50-bad.toml"), std::string::npos) << e.what();
     }
@@ -306,7 +306,7 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
   EXPECT_EQ(kms.output.connector, "HDMI-A-1");
   EXPECT_EQ(kms.output.mode_width_px, 1920);
   EXPECT_EQ(kms.output.mode_height_px, 1080);
-  EXPECT_THROW(load_config(d / "missing.toml", true), service::InputError);
+  EXPECT_THROW(load_config(d / "missing.toml", true), formats::InputError);
   EXPECT_NO_THROW(load_config(d / "missing.toml", false));
 }
 
@@ -384,21 +384,21 @@ TEST(LatencyWindow, NearestRankPercentilesOverTheRecentWindow) {
 TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComesFirst) {
   for (const bool renew_skin : {true, false}) {
     SCOPED_TRACE(renew_skin ? "with the skin hold" : "without the skin hold");
-    CalibrationConfig cfg;
+    calibration::ProcedureConfig cfg;
     cfg.targets_mm = {{-30, -20, 10}, {30, -20, 25}, {-30, 20, 30}, {30, 20, 15}, {0, 0, 8}};
     cfg.dwell_s = 0.3;
     cfg.settle_s = 0.2;
     cfg.renew_skin = renew_skin;
-    const RigToDisplay truth = default_rig_to_display();
-    CalibrationProcedure p(cfg, 0);
+    const calibration::RigToDisplay truth = calibration::default_rig_to_display();
+    calibration::CalibrationProcedure p(cfg, 0);
     EXPECT_EQ(p.sampling_skin(), renew_skin);
     std::int64_t t = 0;
     const std::int64_t step = 33'000'000;
     std::mt19937 rng(3);
     std::normal_distribution<double> jitter(0, 0.3);
-    CalibrationProcedure::Step s = CalibrationProcedure::Step::running;
+    calibration::CalibrationProcedure::Step s = calibration::CalibrationProcedure::Step::running;
     int frames = 0, skin_holds = 0;
-    while ((s == CalibrationProcedure::Step::running || s == CalibrationProcedure::Step::skin_sampled) &&
+    while ((s == calibration::CalibrationProcedure::Step::running || s == calibration::CalibrationProcedure::Step::skin_sampled) &&
            frames < 1000) {
       t += step;
       ++frames;
@@ -407,7 +407,7 @@ TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComes
       const bool moving = (frames % 30) < 9;
       const Vec3 tip = target + Vec3{moving ? 20.0 * std::sin(frames) : jitter(rng), jitter(rng), jitter(rng)};
       s = p.feed(frames % 17 == 0 ? std::nullopt : std::optional<Vec3>(tip), t);
-      if (s == CalibrationProcedure::Step::skin_sampled) {
+      if (s == calibration::CalibrationProcedure::Step::skin_sampled) {
         ++skin_holds;
         // The hold taught the colour only: no touch yet, marker 1 again.
         EXPECT_TRUE(p.touches_rig_mm().empty());
@@ -415,15 +415,15 @@ TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComes
         EXPECT_FALSE(p.sampling_skin());
       }
     }
-    ASSERT_EQ(s, CalibrationProcedure::Step::finished);
+    ASSERT_EQ(s, calibration::CalibrationProcedure::Step::finished);
     EXPECT_EQ(skin_holds, renew_skin ? 1 : 0);
     EXPECT_EQ(p.touches_rig_mm().size(), cfg.targets_mm.size());
-    const FitResult f = p.fit();
-    ASSERT_EQ(f.status, FitStatus::ok) << f.message;
+    const calibration::FitResult f = p.fit();
+    ASSERT_EQ(f.status, calibration::FitStatus::ok) << f.message;
     EXPECT_LT(vision::norm(f.transform.translation_mm - truth.translation_mm), 3.0);
 
-    CalibrationProcedure never(cfg, 0);
-    EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
+    calibration::CalibrationProcedure never(cfg, 0);
+    EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), calibration::CalibrationProcedure::Step::timed_out);
   }
 }
 
@@ -431,8 +431,8 @@ TEST(SimulatedStereo, PathAndMountAreTheGroundTruth) {
   SimulationConfig sim;
   sim.mount_error_deg = {2, 0, 1};
   sim.mount_error_mm = {5, -3, 4};
-  const RigToDisplay m = simulated_mount(sim);
-  EXPECT_NEAR(rotation_angle_deg(m.rotation, default_rig_to_display().rotation), std::hypot(2.0, 1.0), 0.05);
+  const calibration::RigToDisplay m = simulated_mount(sim);
+  EXPECT_NEAR(calibration::rotation_angle_deg(m.rotation, calibration::default_rig_to_display().rotation), std::hypot(2.0, 1.0), 0.05);
   const Vec3 p{3, 4, 18};
   EXPECT_LT(vision::norm(m.apply(m.inverse(p)) - p), 1e-9);
   sim.present_s = 1;
@@ -455,7 +455,7 @@ TEST(SceneLibrary, ABrokenSceneIsSkippedAndTheNextOneLoads) {
   ASSERT_EQ(lib.entries().size(), 2u);
   std::size_t index = 99;
   std::vector<std::string> errors;
-  const service::LoadedScene s = lib.load_from(0, index, &errors);
+  const formats::LoadedScene s = lib.load_from(0, index, &errors);
   EXPECT_EQ(index, 1u);
   EXPECT_EQ(s.scene.layers.size(), 2u);
   ASSERT_EQ(errors.size(), 1u);

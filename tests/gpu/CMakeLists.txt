@@ -10,7 +10,7 @@ if(LIPPMANN_SANITIZE)
 endif()
 lippmann_add_gtest(gpu_test
   SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp
-  LIBS lippmann_render_gpu lippmann_service
+  LIBS lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool
   LABELS gpu ENV ${gpu_env})
 
 # The same context layer with libglvnd pointed at no vendor library: the error
@@ -25,6 +25,6 @@ set_tests_properties(gpu_egl_missing_test PROPERTIES LABELS gpu
 # The program itself: lippmann render --gpu against the CPU renderer.
 lippmann_add_gtest(gpu_render_cli_test
   SOURCES render_cli_test.cpp
-  LIBS lippmann_service nlohmann_json::nlohmann_json
+  LIBS lippmann_formats lippmann_synth lippmann_thread_pool nlohmann_json::nlohmann_json
   LABELS gpu ENV ${gpu_env})
 add_dependencies(gpu_render_cli_test lippmann)

@@ -8,14 +8,14 @@
 #include "render/cpu_renderer.h"
 #include "render/gpu/gpu_renderer.h"
 #include "render/gpu/shader_source.h"
-#include "service/scene_file.h"
+#include "formats/scene_file.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann::render::gpu {
 namespace {
 
-service::LoadedScene load(const char* name) {
-  return service::load_scene(std::string(LIPPMANN_SOURCE_DIR "/scenes/") + name + "/scene.toml");
+formats::LoadedScene load(const char* name) {
+  return formats::load_scene(std::string(LIPPMANN_SOURCE_DIR "/scenes/") + name + "/scene.toml");
 }
 
 bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
@@ -70,7 +70,7 @@ TEST(ShaderSource, OperationCountsFollowTheEffects) {
 
 TEST(GpuRenderer, ASceneWithoutOcclusionCompilesNoOcclusionCodeAndStillMatches) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = load("default");
+  const formats::LoadedScene s = load("default");
   Effects fx = s.effects;
   fx.occlusion = false;  // the boat is then added to the beach where they overlap
   GpuRenderer gpu(*ctx, s.scene, fx);
@@ -90,7 +90,7 @@ TEST(GpuRenderer, ASceneWithoutOcclusionCompilesNoOcclusionCodeAndStillMatches) 
 
 TEST(GpuRenderer, CompilesOnceAndUploadsLayersOnceAcrossFrames) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = load("fields");
+  const formats::LoadedScene s = load("fields");
   GpuRenderer gpu(*ctx, s.scene, s.effects);
   const int inter = interactive_layer(s.scene);
   ASSERT_GE(inter, 0);
@@ -116,7 +116,7 @@ TEST(GpuRenderer, CompilesOnceAndUploadsLayersOnceAcrossFrames) {
 
 TEST(GpuRenderer, ALargerImageReallocatesTheLayerArray) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = load("default");
+  const formats::LoadedScene s = load("default");
   GpuRenderer gpu(*ctx, s.scene, s.effects);
   auto big = std::make_shared<ImageRGBA8>(700, 500);
   for (int r = 0; r < 500; ++r)
@@ -139,7 +139,7 @@ TEST(GpuRenderer, ALargerImageReallocatesTheLayerArray) {
 TEST(GpuRenderer, TwoRenderersOnTwoContextsInterleaved) {
   auto ctx_a = EglContext::headless();
   auto ctx_b = EglContext::on_platform(EglPlatform::Device);
-  const service::LoadedScene sa = load("default"), sb = load("text");
+  const formats::LoadedScene sa = load("default"), sb = load("text");
   GpuRenderer a(*ctx_a, sa.scene, sa.effects);
   GpuRenderer b(*ctx_b, sb.scene, sb.effects);
   CpuRenderer ca(sa.scene, sa.effects), cb(sb.scene, sb.effects);
@@ -155,7 +155,7 @@ TEST(GpuRenderer, TwoRenderersOnTwoContextsInterleaved) {
 
 TEST(GpuRenderer, APanelResizeKeepsTheProgramAndMatchesTheCpu) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = load("default");
+  const formats::LoadedScene s = load("default");
   GpuRenderer gpu(*ctx, s.scene, s.effects);
   gpu.render();
   for (auto [w, h] : {std::pair{800, 600}, std::pair{1280, 720}, std::pair{37, 1}}) {
@@ -179,7 +179,7 @@ TEST(GpuRenderer, APanelResizeKeepsTheProgramAndMatchesTheCpu) {
 
 TEST(GpuRenderer, BadMovesAreRefusedAndChangeNothing) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = load("default");
+  const formats::LoadedScene s = load("default");
   GpuRenderer gpu(*ctx, s.scene, s.effects);
   gpu.render();
   const ImageRGBA8 before = gpu.frame();
@@ -192,7 +192,7 @@ TEST(GpuRenderer, BadMovesAreRefusedAndChangeNothing) {
 
 TEST(GpuRenderer, AnInvalidSceneIsRefused) {
   auto ctx = EglContext::headless();
-  service::LoadedScene s = load("default");
+  formats::LoadedScene s = load("default");
   s.scene.layers[0].depth_mm = std::nan("");
   EXPECT_THROW(GpuRenderer(*ctx, s.scene, s.effects), std::invalid_argument);
 }

@@ -10,7 +10,7 @@
 #include "render/cpu_renderer.h"
 #include "render/effects.h"
 #include "render/gpu/gpu_renderer.h"
-#include "service/scene_file.h"
+#include "formats/scene_file.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann {
@@ -43,7 +43,7 @@ TEST(GpuVsCpu, EveryShippedSceneAsDeclared) {
   const auto scenes = shipped_scenes();
   ASSERT_GE(scenes.size(), 4u) << "expected the shipped scenes under scenes/";
   for (const auto& file : scenes) {
-    const service::LoadedScene s = service::load_scene(file);
+    const formats::LoadedScene s = formats::load_scene(file);
     const auto a = render_both(*ctx, s.scene, s.effects, file.parent_path().filename().string());
     EXPECT_TRUE(a.ok()) << file << ": " << test::describe(a);
   }
@@ -52,7 +52,7 @@ TEST(GpuVsCpu, EveryShippedSceneAsDeclared) {
 TEST(GpuVsCpu, EveryShippedSceneWithEveryEffectAndSupersampling) {
   auto ctx = EglContext::headless();
   for (const auto& file : shipped_scenes()) {
-    const service::LoadedScene s = service::load_scene(file);
+    const formats::LoadedScene s = formats::load_scene(file);
     for (int n : {2, 3}) {
       render::Effects fx{true, true, false, n};
       const auto a = render_both(*ctx, s.scene, fx,
@@ -65,7 +65,7 @@ TEST(GpuVsCpu, EveryShippedSceneWithEveryEffectAndSupersampling) {
 
 TEST(GpuVsCpu, MovingTheInteractiveLayerMatchesTheCpuMove) {
   auto ctx = EglContext::headless();
-  const service::LoadedScene s = service::load_scene(LIPPMANN_SOURCE_DIR "/scenes/default/scene.toml");
+  const formats::LoadedScene s = formats::load_scene(LIPPMANN_SOURCE_DIR "/scenes/default/scene.toml");
   const int inter = render::interactive_layer(s.scene);
   ASSERT_GE(inter, 0);
   render::CpuRenderer cpu(s.scene, s.effects);

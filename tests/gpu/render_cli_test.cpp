@@ -13,14 +13,14 @@
 #include <string>
 
 #include "render/cpu_renderer.h"
-#include "service/image_io.h"
-#include "service/scene_file.h"
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann {
 namespace {
 
-const std::string kLippmann = LIPPMANN_BINARY_DIR "/service/lippmann";
+const std::string kLippmann = LIPPMANN_BINARY_DIR "/bin/lippmann";
 
 // Runs a command; returns its stdout (and stderr when `with_stderr`) and sets
 // `status` to its exit status.
@@ -47,13 +47,13 @@ TEST(RenderCli, GpuOutputMatchesTheCpuRendererOnEveryScene) {
             (move ? " --move boat=4,-2,16" : ""),
         status);
     ASSERT_EQ(status, 0) << name;
-    const service::LoadedScene s = service::load_scene(scene);
+    const formats::LoadedScene s = formats::load_scene(scene);
     render::CpuRenderer cpu(s.scene, s.effects);
     if (move) {
       ASSERT_TRUE(cpu.move_layer(render::find_layer(s.scene, "boat"), 4, -2, 16).ok);
     }
     cpu.render();
-    const auto a = test::compare(cpu, service::load_image(out));
+    const auto a = test::compare(cpu, formats::load_image(out));
     EXPECT_TRUE(a.ok()) << name << ": " << test::describe(a);
   }
   std::filesystem::remove_all(tmp);

@@ -8,9 +8,9 @@
 
 #include "render/cpu_renderer.h"
 #include "render/reconstruct.h"
-#include "service/image_io.h"
-#include "service/scene_art.h"
-#include "service/scene_file.h"
+#include "formats/image_io.h"
+#include "synth/scene_art.h"
+#include "formats/scene_file.h"
 
 namespace lippmann {
 namespace {
@@ -20,10 +20,10 @@ const std::filesystem::path kGolden = std::filesystem::path(LIPPMANN_SOURCE_DIR)
 void compare_or_update(const render::ImageRGBA8& img, const std::string& name) {
   const auto file = kGolden / name;
   if (std::getenv("LIPPMANN_UPDATE_GOLDEN")) {
-    service::save_image(file, img);
+    formats::save_image(file, img);
     GTEST_SKIP() << "rewrote " << file;
   }
-  const render::ImageRGBA8 golden = service::load_image(file);
+  const render::ImageRGBA8 golden = formats::load_image(file);
   ASSERT_EQ(golden.width, img.width);
   ASSERT_EQ(golden.height, img.height);
   // Tolerance: float rounding may differ across compilers by a level; 45 dB
@@ -33,7 +33,7 @@ void compare_or_update(const render::ImageRGBA8& img, const std::string& name) {
 }
 
 TEST(Golden, DefaultSceneElementalImagesAndCentreView) {
-  const service::LoadedScene s = service::finish_scene(service::default_scene(), "default");
+  const formats::LoadedScene s = formats::finish_scene(synth::default_scene(), "default");
   render::CpuRenderer r(s.scene, s.effects);
   r.render();
   compare_or_update(r.frame(), "default_eia.png");
@@ -43,11 +43,11 @@ TEST(Golden, DefaultSceneElementalImagesAndCentreView) {
 
 TEST(Golden, ShippedSceneFilesEqualTheirGenerator) {
   // scenes/ is written by `lippmann export-scenes`; a stale copy fails here.
-  for (const service::ShippedScene& sh : service::shipped_scenes()) {
+  for (const synth::ShippedScene& sh : synth::shipped_scenes()) {
     const auto file = std::filesystem::path(LIPPMANN_SOURCE_DIR) / "scenes" / sh.name / "scene.toml";
-    const service::LoadedScene loaded = service::load_scene(file);
+    const formats::LoadedScene loaded = formats::load_scene(file);
     EXPECT_TRUE(loaded.warnings.empty()) << file;
-    const service::LoadedScene built = service::finish_scene(sh.scene, sh.name);
+    const formats::LoadedScene built = formats::finish_scene(sh.scene, sh.name);
     render::CpuRenderer a(loaded.scene, loaded.effects), b(built.scene, built.effects);
     a.render();
     b.render();

@@ -67,7 +67,7 @@ TEST(CpuRenderer, ThreadsDoNotChangeTheResult) {
   CpuRenderer serial(s, all_effects());
   serial.render();
   // A ParallelFor that runs the tasks in reverse order, as a pool might.
-  ParallelFor reverse = [](int n, const ParallelBody& body) {
+  lippmann::common::ParallelFor reverse = [](int n, const lippmann::common::ParallelBody& body) {
     for (int i = n - 1; i >= 0; --i) body(i, i + 1);
   };
   CpuRenderer par(s, all_effects(), reverse);

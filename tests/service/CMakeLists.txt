@@ -1,5 +1,4 @@
-lippmann_add_gtest(service_scene_file_test SOURCES scene_file_test.cpp LIBS lippmann_service)
-lippmann_add_gtest(service_cli_test SOURCES cli_test.cpp LIBS lippmann_service nlohmann_json::nlohmann_json
+lippmann_add_gtest(service_cli_test SOURCES cli_test.cpp LIBS lippmann_formats lippmann_synth lippmann_thread_pool nlohmann_json::nlohmann_json
   LABELS integration)
 target_compile_definitions(service_cli_test PRIVATE LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
 add_dependencies(service_cli_test lippmann)

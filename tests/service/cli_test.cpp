@@ -9,7 +9,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "service/image_io.h"
+#include "formats/image_io.h"
 
 namespace {
 
@@ -73,7 +73,7 @@ TEST(Cli, RenderEveryShippedSceneAndReconstruct) {
     Result r = run("render --scene " + s + " --out " + eia.string() + " --threads 2");
     ASSERT_EQ(r.status, 0) << scene << ": " << r.err;
     EXPECT_TRUE(r.err.empty()) << r.err;  // shipped scenes load without warnings
-    const auto img = lippmann::service::load_image(eia);
+    const auto img = lippmann::formats::load_image(eia);
     EXPECT_EQ(img.width, 1024);
     EXPECT_EQ(img.height, 768);
     r = run("reconstruct --in " + eia.string() + " --scene " + s + " --view-deg 5,-3 --out " +

@@ -11,10 +11,11 @@
 #include <optional>
 
 #include "service/thread_pool.h"
-#include "vision/synth_sets.h"
+#include "synth/sets.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
@@ -38,7 +39,7 @@ double pct(std::vector<double> v, double q) {
 // "silhouette tip"; its offset from the 3D tip is the systematic bias. Found
 // numerically: sample each camera's rim circle, keep the point farthest along
 // the finger's image direction, triangulate.
-std::optional<Vec3> silhouette_tip(const Rig& rig, const HandPose& pose, Vec2 apex_px[2]) {
+std::optional<Vec3> silhouette_tip(const Rig& rig, const synth::HandPose& pose, Vec2 apex_px[2]) {
   const Vec3 d = normalized(pose.direction);
   const double r = pose.finger_radius_mm;
   const Vec3 centre = pose.tip_mm - r * d;
@@ -66,15 +67,15 @@ std::optional<Vec3> silhouette_tip(const Rig& rig, const HandPose& pose, Vec2 ap
   return triangulate(rig, apex_px[0], apex_px[1]).point_mm;
 }
 
-Stats run_set(const Rig& rig, SynthSet set, SynthPath path, bool roi, lippmann::service::ThreadPool& pool,
+Stats run_set(const Rig& rig, synth::SynthSet set, synth::SynthPath path, bool roi, lippmann::service::ThreadPool& pool,
              int frames = 40) {
-  const auto seq = synth_sequence(rig, set, path, frames, 11);
+  const auto seq = synth::synth_sequence(rig, set, path, frames, 11);
   TrackerConfig cfg;
   cfg.tip.use_roi = roi;
   StereoTracker tracker(rig, cfg);
   Stats s;
-  for (const SynthSample& sample : seq) {
-    const StereoFrame f = render_stereo(rig, sample.pose, sample.effects, pool.parallel_for());
+  for (const synth::SynthSample& sample : seq) {
+    const synth::StereoFrame f = synth::render_stereo(rig, sample.pose, sample.effects, pool.parallel_for());
     const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
     ++s.frames;
     if (r.status != TrackStatus::ok) continue;
@@ -130,7 +131,7 @@ class Accuracy : public ::testing::Test {
 };
 
 TEST_F(Accuracy, EasyAndTheSilhouetteBias) {
-  const Stats s = run_set(rig, SynthSet::easy, SynthPath::random, false, pool());
+  const Stats s = run_set(rig, synth::SynthSet::easy, synth::SynthPath::random, false, pool());
   check("easy", s, rig);
   // The tracker's mean error is the silhouette bias (within 1 mm per axis):
   // what is left is detection noise, not a modelling error.
@@ -139,11 +140,11 @@ TEST_F(Accuracy, EasyAndTheSilhouetteBias) {
   EXPECT_LT(std::abs(s.mean_error_mm.y - s.bias_mm.y), 1.0);
   EXPECT_LT(std::abs(s.mean_error_mm.z - s.bias_mm.z), 1.0);
 }
-TEST_F(Accuracy, Arm) { check("arm", run_set(rig, SynthSet::arm, SynthPath::random, false, pool()), rig); }
-TEST_F(Accuracy, Hard) { check("hard", run_set(rig, SynthSet::hard, SynthPath::random, false, pool()), rig); }
+TEST_F(Accuracy, Arm) { check("arm", run_set(rig, synth::SynthSet::arm, synth::SynthPath::random, false, pool()), rig); }
+TEST_F(Accuracy, Hard) { check("hard", run_set(rig, synth::SynthSet::hard, synth::SynthPath::random, false, pool()), rig); }
 
 TEST_F(Accuracy, RoiOnASweepIsAsAccurate) {
   // A moving hand (20 frames), searched around the last tip.
-  const Stats roi = run_set(rig, SynthSet::arm, SynthPath::sweep, true, pool(), 20);
+  const Stats roi = run_set(rig, synth::SynthSet::arm, synth::SynthPath::sweep, true, pool(), 20);
   check("arm sweep, ROI", roi, rig);
 }

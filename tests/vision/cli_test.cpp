@@ -17,16 +17,17 @@
 #include <sstream>
 #include <sys/wait.h>
 
-#include "service/rig_file.h"
-#include "vision/synth_chessboard.h"
+#include "formats/rig_file.h"
+#include "synth/chessboard.h"
 #include "vision/triangulate.h"
 
 namespace fs = std::filesystem;
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
-const std::string kBin = std::string(LIPPMANN_BINARY_DIR) + "/service/lippmann";
+const std::string kBin = std::string(LIPPMANN_BINARY_DIR) + "/bin/lippmann";
 const std::string kRig = std::string(LIPPMANN_SOURCE_DIR) + "/rigs/default.toml";
 
 struct Output {
@@ -162,14 +163,14 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
       q = {q.x, q.y * std::cos(pitch) - q.z * std::sin(pitch), q.y * std::sin(pitch) + q.z * std::cos(pitch)};
       return Vec3{q.x * std::cos(yaw) - q.y * std::sin(yaw), q.x * std::sin(yaw) + q.y * std::cos(yaw), q.z};
     };
-    BoardPose pose;
+    synth::BoardPose pose;
     pose.axis_u = rot({1, 0, 0});
     pose.axis_v = rot({0, 0, -1});
     pose.origin_mm = centre - ((cols + 3) * sq / 2) * pose.axis_u - ((rows + 3) * sq / 2) * pose.axis_v;
     char name[32];
     std::snprintf(name, sizeof name, "view%02d.png", i);
     for (int c = 0; c < 2; ++c) {
-      BgrImage img = render_chessboard(truth, c, pose, cols, rows, sq, 3);
+      BgrImage img = synth::render_chessboard(truth, c, pose, cols, rows, sq, 3);
       cv::Mat m(img.height, img.width, CV_8UC3, img.pixels.data());
       ASSERT_TRUE(cv::imwrite((dir / (c ? "right" : "left") / name).string(), m));
     }
@@ -181,7 +182,7 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("reprojection RMS"), std::string::npos) << o.out;
   std::cout << o.out.substr(o.out.find("reprojection RMS"));
-  const lippmann::service::RigFile rf = lippmann::service::load_rig_file(out);
+  const lippmann::formats::RigFile rf = lippmann::formats::load_rig_file(out);
   ASSERT_EQ(rf.rig.model, Rig::Model::calibrated);
   EXPECT_NEAR(norm(rf.rig.translation_mm), 100.0, 1.0) << o.out;
   for (int c = 0; c < 2; ++c) {

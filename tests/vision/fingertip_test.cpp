@@ -6,10 +6,11 @@
 
 #include <cmath>
 
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
@@ -136,9 +137,9 @@ TEST(Fingertip, RoiAgreesWithTheFullFrameAndFallsBack) {
 
 TEST(Fingertip, YuyvPathFindsTheSameTip) {
   Rig rig;
-  HandPose pose;
+  synth::HandPose pose;
   pose.arm = true;
-  const StereoFrame frame = render_stereo(rig, pose, {});
+  const synth::StereoFrame frame = synth::render_stereo(rig, pose, {});
   const YuyvImage yuyv = bgr_to_yuyv(frame.image[0].view());
   FingertipFinder f;
   const ViewResult a = f.find(frame.image[0].view(), {}, {});
@@ -153,9 +154,9 @@ TEST(Tracker, StatusesOfTheHardPairs) {
   Rig rig;
   TrackerConfig cfg;
   StereoTracker tracker(rig, cfg);
-  HandPose pose;
+  synth::HandPose pose;
   pose.arm = true;
-  const StereoFrame frame = render_stereo(rig, pose, {});
+  const synth::StereoFrame frame = synth::render_stereo(rig, pose, {});
   const BgrImage empty = plain(640, 480);
 
   StereoResult r = tracker.track(frame.image[0].view(), frame.image[1].view());
@@ -192,10 +193,10 @@ TEST(Tracker, RoiFollowsAMovingHand) {
   StereoTracker tracker(rig, {});
   int roi_frames = 0;
   for (int i = 0; i < 6; ++i) {
-    HandPose pose;
+    synth::HandPose pose;
     pose.arm = true;
     pose.tip_mm = {20.0 + 8 * i, 450, 40};
-    const StereoFrame frame = render_stereo(rig, pose, {});
+    const synth::StereoFrame frame = synth::render_stereo(rig, pose, {});
     const StereoResult r = tracker.track(frame.image[0].view(), frame.image[1].view());
     ASSERT_EQ(r.status, TrackStatus::ok) << i;
     EXPECT_LT(norm(*r.tip_mm - frame.tip_mm), 8.0) << i;

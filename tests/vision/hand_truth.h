@@ -9,24 +9,24 @@
 #include <cstdint>
 #include <vector>
 
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 
 namespace lippmann::vision::test {
 
 struct HandTruth {
-  StereoFrame frame;                               ///< with the effects as given (noise included)
+  synth::StereoFrame frame;                               ///< with the effects as given (noise included)
   std::array<std::vector<std::uint8_t>, 2> hand;   ///< per camera, 1 = certainly hand
   std::array<std::vector<std::uint8_t>, 2> wall;   ///< per camera, 1 = certainly wall
 };
 
-inline HandTruth render_with_truth(const Rig& rig, const HandPose& pose, SynthEffects fx) {
+inline HandTruth render_with_truth(const Rig& rig, const synth::HandPose& pose, synth::SynthEffects fx) {
   HandTruth t;
-  t.frame = render_stereo(rig, pose, fx);
+  t.frame = synth::render_stereo(rig, pose, fx);
   fx.noise_sigma = 0;
   fx.background_rgb = {0, 0, 0};
-  const StereoFrame black = render_stereo(rig, pose, fx);
+  const synth::StereoFrame black = synth::render_stereo(rig, pose, fx);
   fx.background_rgb = {255, 255, 255};
-  const StereoFrame white = render_stereo(rig, pose, fx);
+  const synth::StereoFrame white = synth::render_stereo(rig, pose, fx);
   for (std::size_t c = 0; c < 2; ++c) {
     const auto &a = black.image[c].pixels, &b = white.image[c].pixels;
     t.hand[c].resize(a.size() / 3);

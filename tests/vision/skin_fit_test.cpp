@@ -15,11 +15,12 @@
 #include <random>
 
 #include "vision/skin_fit.h"
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 #include "tests/vision/hand_truth.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
@@ -28,7 +29,7 @@ bool in_box(const SkinParams& b, const Ycbcr& c) {
 }
 
 using HandView = test::HandTruth;
-HandView hand_view(const HandPose& pose, const SynthEffects& fx) { return test::render_with_truth(Rig{}, pose, fx); }
+HandView hand_view(const synth::HandPose& pose, const synth::SynthEffects& fx) { return test::render_with_truth(Rig{}, pose, fx); }
 
 /// Fraction of the hand's pixels (left view) that the box calls skin.
 double hand_coverage(const HandView& v, const SkinParams& box) {
@@ -43,7 +44,7 @@ double hand_coverage(const HandView& v, const SkinParams& box) {
   return n ? double(in) / double(n) : 0;
 }
 
-double tip_error_mm(const StereoFrame& f, const SkinParams& box) {
+double tip_error_mm(const synth::StereoFrame& f, const SkinParams& box) {
   TrackerConfig tc;
   tc.skin = box;
   StereoTracker tracker(f.rig, tc);
@@ -51,8 +52,8 @@ double tip_error_mm(const StereoFrame& f, const SkinParams& box) {
   return r.status == TrackStatus::ok ? norm(*r.tip_mm - f.tip_mm) : std::numeric_limits<double>::infinity();
 }
 
-std::vector<HandPose> a_few_poses() {
-  std::vector<HandPose> poses(3);
+std::vector<synth::HandPose> a_few_poses() {
+  std::vector<synth::HandPose> poses(3);
   poses[1].tip_mm = poses[0].tip_mm + Vec3{-25, 10, 15};
   poses[2].tip_mm = poses[0].tip_mm + Vec3{20, -15, -10};
   return poses;
@@ -60,10 +61,10 @@ std::vector<HandPose> a_few_poses() {
 
 /// Samples several poses from the tips the tracker (with `box`) reports, as
 /// the daemon does during a calibration; returns the fit.
-SkinFit fit_from_tracked_tips(const SynthEffects& fx, const SkinParams& box) {
+SkinFit fit_from_tracked_tips(const synth::SynthEffects& fx, const SkinParams& box) {
   SkinSampler sampler(box);
-  for (const HandPose& pose : a_few_poses()) {
-    const StereoFrame f = hand_view(pose, fx).frame;
+  for (const synth::HandPose& pose : a_few_poses()) {
+    const synth::StereoFrame f = hand_view(pose, fx).frame;
     TrackerConfig tc;
     tc.skin = box;
     StereoTracker tracker(f.rig, tc);
@@ -117,7 +118,7 @@ TEST(SkinFit, AWarmOrCoolLightLosesTheHandAndTheRenewedBoxGetsItBack) {
   };
   for (const Light& light : {Light{"warm", {1.25, 1.0, 0.7}}, Light{"cool", {0.85, 1.0, 1.25}}}) {
     SCOPED_TRACE(light.name);
-    SynthEffects fx;
+    synth::SynthEffects fx;
     fx.light_rgb = light.rgb;
     fx.noise_sigma = 2;
     const SkinParams def;
@@ -125,7 +126,7 @@ TEST(SkinFit, AWarmOrCoolLightLosesTheHandAndTheRenewedBoxGetsItBack) {
     ASSERT_EQ(fit.status, SkinFitStatus::ok) << fit.message;
     expect_plausible(fit.skin);
     EXPECT_LT(fit.inside_current, 0.8) << fit.message;  // the old box missed much of what was sampled
-    const HandView v = hand_view(HandPose{}, fx);
+    const HandView v = hand_view(synth::HandPose{}, fx);
     const double before = hand_coverage(v, def), after = hand_coverage(v, fit.skin);
     const double err_before = tip_error_mm(v.frame, def), err_after = tip_error_mm(v.frame, fit.skin);
     std::cout << "[ measured ] " << light.name << " light: hand pixels seen " << before << " -> " << after
@@ -143,9 +144,9 @@ TEST(SkinFit, AWarmOrCoolLightLosesTheHandAndTheRenewedBoxGetsItBack) {
 TEST(SkinFit, ABackgroundObjectTheDefaultBoxCallsSkinIsLeftOut) {
   // An orange box on the wall, away from the hand: Cb ~ 86, Cr ~ 168, inside
   // the default box, outside this hand's chroma.
-  SynthEffects fx;
+  synth::SynthEffects fx;
   fx.noise_sigma = 2;
-  HandView v = hand_view(HandPose{}, fx);
+  HandView v = hand_view(synth::HandPose{}, fx);
   BgrImage& img = v.frame.image[0];
   const int x0 = 20, y0 = 20, x1 = 120, y1 = 90;
   for (int y = y0; y < y1; ++y)
@@ -221,7 +222,7 @@ TEST(SkinFit, ASampleWiderThanOneHandIsRefused) {
 }
 
 TEST(SkinFit, NanOffImageAndEmptyInputsAddNothing) {
-  const StereoFrame f = render_stereo(Rig{}, HandPose{}, {});
+  const synth::StereoFrame f = synth::render_stereo(Rig{}, synth::HandPose{}, {});
   SkinSampler sampler(SkinParams{});
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   for (const Vec2 tip : {Vec2{nan, 10}, Vec2{10, inf}, Vec2{-1e300, 5}, Vec2{5, 1e300}, Vec2{-3, -3},

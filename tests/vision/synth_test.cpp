@@ -3,11 +3,12 @@
 
 #include <gtest/gtest.h>
 
-#include "vision/synth_hand.h"
-#include "vision/synth_sets.h"
+#include "synth/hand.h"
+#include "synth/sets.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
+namespace synth = lippmann::synth;
 
 namespace {
 
@@ -22,8 +23,8 @@ bool is_skin_px(const BgrImage& img, Vec2 p) {
 
 TEST(Synth, GroundTruthTipIsAtTheEndOfTheSilhouette) {
   const Rig rig;
-  HandPose pose;
-  const StereoFrame f = render_stereo(rig, pose, {});
+  synth::HandPose pose;
+  const synth::StereoFrame f = synth::render_stereo(rig, pose, {});
   for (int c = 0; c < 2; ++c) {
     ASSERT_TRUE(f.tip_px[std::size_t(c)].has_value());
     const Vec2 tip = *f.tip_px[std::size_t(c)];
@@ -32,30 +33,30 @@ TEST(Synth, GroundTruthTipIsAtTheEndOfTheSilhouette) {
     EXPECT_FALSE(is_skin_px(f.image[std::size_t(c)], {tip.x, tip.y - 2}));
   }
   EXPECT_EQ(norm(f.tip_mm - pose.tip_mm), 0.0);
-  EXPECT_TRUE(hand_inside_images(rig, pose, 4));
+  EXPECT_TRUE(synth::hand_inside_images(rig, pose, 4));
 }
 
 TEST(Synth, EffectsAreOnlyComputedWhenDeclared) {
   const Rig rig;
-  HandPose pose;
-  SynthEffects a, b;
+  synth::HandPose pose;
+  synth::SynthEffects a, b;
   b.noise_seed = 99;  // no noise declared: the seed changes nothing
-  EXPECT_EQ(render_stereo(rig, pose, a).image[0].pixels, render_stereo(rig, pose, b).image[0].pixels);
+  EXPECT_EQ(synth::render_stereo(rig, pose, a).image[0].pixels, synth::render_stereo(rig, pose, b).image[0].pixels);
   a.noise_sigma = b.noise_sigma = 3;
-  EXPECT_NE(render_stereo(rig, pose, a).image[0].pixels, render_stereo(rig, pose, b).image[0].pixels);
-  SynthEffects blur;
+  EXPECT_NE(synth::render_stereo(rig, pose, a).image[0].pixels, synth::render_stereo(rig, pose, b).image[0].pixels);
+  synth::SynthEffects blur;
   blur.motion_blur_px = 6;
-  EXPECT_NE(render_stereo(rig, pose, blur).image[0].pixels, render_stereo(rig, pose, {}).image[0].pixels);
+  EXPECT_NE(synth::render_stereo(rig, pose, blur).image[0].pixels, synth::render_stereo(rig, pose, {}).image[0].pixels);
 }
 
 TEST(Synth, DistortedImagesTrackThroughTheirCalibratedRig) {
   const Rig rig;
-  HandPose pose;
+  synth::HandPose pose;
   pose.arm = true;
   pose.tip_mm = {-30, 420, 75};  // off-centre, where the distortion moves pixels by several px
-  SynthEffects fx;
+  synth::SynthEffects fx;
   fx.distortion = {-0.25, 0.08, 0, 0, 0};
-  const StereoFrame f = render_stereo(rig, pose, fx);
+  const synth::StereoFrame f = synth::render_stereo(rig, pose, fx);
   ASSERT_EQ(f.rig.model, Rig::Model::calibrated);
   StereoTracker tracker(f.rig, {});
   const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
@@ -72,10 +73,10 @@ TEST(Synth, DistortedImagesTrackThroughTheirCalibratedRig) {
 
 TEST(Synth, ThumbIsACandidateButTheIndexIsChosen) {
   const Rig rig;
-  HandPose pose;
+  synth::HandPose pose;
   pose.thumb_out = true;
   pose.arm = true;
-  const StereoFrame f = render_stereo(rig, pose, {});
+  const synth::StereoFrame f = synth::render_stereo(rig, pose, {});
   FingertipFinder finder;
   const ViewResult v = finder.find(f.image[0].view(), {}, {});
   ASSERT_EQ(v.status, ViewStatus::found);
@@ -86,14 +87,14 @@ TEST(Synth, ThumbIsACandidateButTheIndexIsChosen) {
 
 TEST(Synth, SequencesAreReproducibleAndKeepTheHandInView) {
   const Rig rig;
-  for (SynthSet set : {SynthSet::easy, SynthSet::arm, SynthSet::hard}) {
-    const auto a = synth_sequence(rig, set, SynthPath::random, 40, 11);
-    const auto b = synth_sequence(rig, set, SynthPath::random, 40, 11);
+  for (synth::SynthSet set : {synth::SynthSet::easy, synth::SynthSet::arm, synth::SynthSet::hard}) {
+    const auto a = synth::synth_sequence(rig, set, synth::SynthPath::random, 40, 11);
+    const auto b = synth::synth_sequence(rig, set, synth::SynthPath::random, 40, 11);
     ASSERT_EQ(a.size(), 40u);
     for (std::size_t i = 0; i < a.size(); ++i) {
       EXPECT_EQ(norm(a[i].pose.tip_mm - b[i].pose.tip_mm), 0.0);
-      EXPECT_TRUE(hand_inside_images(rig, a[i].pose, 4)) << to_string(set) << " " << i;
-      EXPECT_EQ(a[i].pose.arm, set != SynthSet::easy);
+      EXPECT_TRUE(synth::hand_inside_images(rig, a[i].pose, 4)) << to_string(set) << " " << i;
+      EXPECT_EQ(a[i].pose.arm, set != synth::SynthSet::easy);
     }
   }
 }

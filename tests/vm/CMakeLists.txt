@@ -8,7 +8,7 @@ add_dependencies(vm_drivers_test lippmannd)
 
 # Renders the synthetic hand frames on the host, before the VM boots.
 add_executable(lippmann_vm_render_hand render_hand_frames.cpp)
-target_link_libraries(lippmann_vm_render_hand PRIVATE lippmann_vision lippmann_warnings)
+target_link_libraries(lippmann_vm_render_hand PRIVATE lippmann_vision lippmann_synth lippmann_warnings)
 
 add_test(NAME vm_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-suite.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(vm_suite PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77

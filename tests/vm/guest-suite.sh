@@ -107,15 +107,15 @@ run_piece() {  # piece program [args...]: a gtest program; PASS, FAIL or SKIP (w
 
 run_piece v4l2 "$bin/tests/vm/vm_drivers_test" --gtest_filter='Vivid*:Loopback*'
 run_piece gpio "$bin/tests/vm/vm_drivers_test" --gtest_filter='GpioSim*'
-export LIPPMANN_VM_LIPPMANND="$bin/service/lippmannd" LIPPMANN_VM_SCENES="$SOURCE_DIR/scenes"
+export LIPPMANN_VM_LIPPMANND="$bin/bin/lippmannd" LIPPMANN_VM_SCENES="$SOURCE_DIR/scenes"
 run_piece daemon "$bin/tests/vm/vm_drivers_test" --gtest_filter='LippmanndOnDevices*'
 LIBCAMERA_LOG_LEVELS='*:WARN' run_piece libcamera "$bin/tests/vm/vm_libcamera_test"
 run_piece display "$bin/tests/vm/vm_display_test"
 # GBM on a real DRM device (vkms, through Mesa's kms_swrast): the one GPU test
 # the host cannot run.
 run_piece gbm "$bin/tests/gpu/gpu_test" --gtest_filter='EglContext.GbmOnADrmDevice'
-if [ -x "$bin/service/lippmann" ]; then
-  "$bin/service/lippmann" devices >"$results/devices.log" 2>&1
+if [ -x "$bin/bin/lippmann" ]; then
+  "$bin/bin/lippmann" devices >"$results/devices.log" 2>&1
   rc=$?
   status=PASS
   [ $rc -eq 0 ] || status="FAIL (exit $rc)"

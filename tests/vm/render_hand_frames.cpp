@@ -9,10 +9,12 @@
 #include <fstream>
 #include <string>
 
-#include "vision/synth_hand.h"
+#include "synth/hand.h"
 
 int main(int argc, char** argv) {
   using namespace lippmann::vision;
+  namespace synth = lippmann::synth;
+namespace synth = lippmann::synth;
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s OUTDIR POSES\n", argv[0]);
     return 2;
@@ -22,10 +24,10 @@ int main(int argc, char** argv) {
   Rig rig;  // the default convergent rig: the guest's tracker uses the same
   std::ofstream truth(dir + "/truth.txt");
   for (int k = 0; k < poses; ++k) {
-    HandPose pose;
+    synth::HandPose pose;
     pose.arm = true;
     pose.tip_mm = {20.0 + 8.0 * k, 450.0 - 5.0 * k, 40.0 + 3.0 * k};  // a short path toward the display
-    const StereoFrame f = render_stereo(rig, pose, {});
+    const synth::StereoFrame f = synth::render_stereo(rig, pose, {});
     for (int side = 0; side < 2; ++side) {
       const YuyvImage y = bgr_to_yuyv(f.image[static_cast<std::size_t>(side)].view());
       std::ofstream out(dir + (side == 0 ? "/left_" : "/right_") + std::to_string(k) + ".yuyv", std::ios::binary);

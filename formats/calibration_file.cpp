@@ -1,0 +1,164 @@
+#include "formats/calibration_file.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <sstream>
+#include <stdexcept>
+
+#include "formats/errors.h"
+#include "formats/rig_file.h"
+#include "formats/toml_reader.h"
+
+namespace lippmann::formats {
+
+namespace fs = std::filesystem;
+
+fs::path calibration_path(const fs::path& state_dir) { return state_dir / "calibration.toml"; }
+
+std::string calibration_text(const Calibration& c) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "# The rig-to-display transform fitted by lippmannd's calibration:\n"
+    << "# p_display = rotation * p_rig + translation_mm (rotation row-major).\n"
+    << "version = 1\n"
+    << "rotation = [";
+  for (int i = 0; i < 9; ++i) s << (i ? ", " : "") << c.transform.rotation.m[std::size_t(i)];
+  s << "]\n"
+    << "translation_mm = [" << c.transform.translation_mm.x << ", " << c.transform.translation_mm.y << ", "
+    << c.transform.translation_mm.z << "]\n"
+    << "rms_mm = " << c.rms_mm << "\n"
+    << "points = " << c.points << "\n"
+    << "fitted_at = \"" << c.fitted_at << "\"\n";
+  if (c.skin) {
+    s << "\n# The skin model renewed from the user's hand (full-range YCbCr chroma box).\n"
+      << "[skin]\n"
+      << "cb = [" << c.skin->cb_min << ", " << c.skin->cb_max << "]\n"
+      << "cr = [" << c.skin->cr_min << ", " << c.skin->cr_max << "]\n"
+      << "samples = " << c.skin_samples << "\n";
+  }
+  return s.str();
+}
+
+vision::SkinParams skin_with_calibration(vision::SkinParams base, const Calibration& c) {
+  if (c.skin) {
+    base.cb_min = c.skin->cb_min;
+    base.cb_max = c.skin->cb_max;
+    base.cr_min = c.skin->cr_min;
+    base.cr_max = c.skin->cr_max;
+  }
+  return base;
+}
+
+Calibration read_calibration(const fs::path& file) {
+  const toml::table table = formats::parse_toml_file(file);
+  formats::TomlReader t(table, file);
+  Calibration c;
+  c.source = file.string();
+  const auto version = t.integer("version");
+  if (!version || *version != 1) t.fail("version", "must be 1");
+  const auto rot = t.numbers("rotation", 9, 9);
+  if (!rot) t.fail("rotation", "is required (9 numbers, row-major)");
+  for (std::size_t i = 0; i < 9; ++i) c.transform.rotation.m[i] = (*rot)[i];
+  if (const std::string p = calibration::rotation_problem(c.transform.rotation, 1e-6); !p.empty())
+    t.fail("rotation", p);
+  const auto tr = t.numbers("translation_mm", 3, 3);
+  if (!tr) t.fail("translation_mm", "is required ([x, y, z])");
+  c.transform.translation_mm = {(*tr)[0], (*tr)[1], (*tr)[2]};
+  if (!vision::finite(c.transform.translation_mm)) t.fail("translation_mm", "must be finite");
+  if (auto v = t.number("rms_mm")) c.rms_mm = *v;
+  if (auto v = t.integer("points")) c.points = int(*v);
+  if (auto v = t.string("fitted_at")) c.fitted_at = *v;
+  if (auto skin = t.table("skin")) {
+    // Both ranges are required: half a box would silently mix two models.
+    if (!skin->numbers("cb", 2, 2)) skin->fail("cb", "is required ([min, max])");
+    if (!skin->numbers("cr", 2, 2)) skin->fail("cr", "is required ([min, max])");
+    vision::SkinParams box;
+    formats::read_skin_box(*skin, box);
+    if (auto n = skin->integer("samples")) {
+      if (*n < 0) skin->fail("samples", "must not be negative");
+      c.skin_samples = long(*n);
+    }
+    skin->reject_unknown();
+    c.skin = box;
+  }
+  t.reject_unknown();
+  return c;
+}
+
+Calibration load_calibration_or_default(const fs::path& file, std::string& warning) {
+  warning.clear();
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    warning = file.string() + ": no calibration saved yet; using the default mounting (press recalibrate)";
+    return Calibration{};
+  }
+  try {
+    return read_calibration(file);
+  } catch (const std::exception& e) {
+    warning = std::string(e.what()) + "; using the default mounting (press recalibrate)";
+    return Calibration{};
+  }
+}
+
+namespace {
+
+[[noreturn]] void fail_errno(const std::string& what, const fs::path& p) {
+  throw std::runtime_error(p.string() + ": " + what + ": " + std::strerror(errno));
+}
+
+}  // namespace
+
+void write_file_atomically(const fs::path& file, const std::string& text) {
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail_errno("cannot create", tmp);
+  const char* p = text.data();
+  std::size_t left = text.size();
+  while (left > 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int e = errno;
+      ::close(fd);
+      ::unlink(tmp.c_str());
+      errno = e;
+      fail_errno("cannot write", tmp);
+    }
+    p += n;
+    left -= std::size_t(n);
+  }
+  // The data must be on disk before the rename makes it the file, or a power
+  // cut could leave the new name pointing at an empty inode.
+  if (::fsync(fd) != 0) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    errno = e;
+    fail_errno("cannot fsync", tmp);
+  }
+  ::close(fd);
+  if (::rename(tmp.c_str(), file.c_str()) != 0) {
+    const int e = errno;
+    ::unlink(tmp.c_str());
+    errno = e;
+    fail_errno("cannot rename into place", file);
+  }
+  // And the rename itself must reach the disk: fsync the directory.
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail_errno("cannot open directory", dir);
+  const int rc = ::fsync(dfd);
+  ::close(dfd);
+  if (rc != 0) fail_errno("cannot fsync directory", dir);
+}
+
+void save_calibration(const fs::path& file, const Calibration& c) {
+  write_file_atomically(file, calibration_text(c));
+}
+
+}  // namespace lippmann::formats

@@ -1,0 +1,44 @@
+#include "formats/image_io.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <cstring>
+#include <system_error>
+
+#include "formats/errors.h"
+
+namespace lippmann::formats {
+
+render::ImageRGBA8 load_image(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec))
+    throw InputError(file.string() + ": image file not found");
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw InputError(file.string() + ": not a readable PNG or JPEG image");
+  if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
+  if (m.depth() != CV_8U)
+    throw InputError(file.string() + ": unsupported pixel depth (8 or 16 bit expected)");
+  cv::Mat rgba;
+  switch (m.channels()) {
+    case 1: cv::cvtColor(m, rgba, cv::COLOR_GRAY2RGBA); break;
+    case 3: cv::cvtColor(m, rgba, cv::COLOR_BGR2RGBA); break;
+    case 4: cv::cvtColor(m, rgba, cv::COLOR_BGRA2RGBA); break;
+    default: throw InputError(file.string() + ": unsupported channel count");
+  }
+  render::ImageRGBA8 out(rgba.cols, rgba.rows);
+  for (int r = 0; r < rgba.rows; ++r)
+    std::memcpy(out.row(r), rgba.ptr(r), std::size_t(rgba.cols) * 4);
+  return out;
+}
+
+void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
+  cv::Mat rgba(image.height, image.width, CV_8UC4,
+               const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat bgra;
+  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  if (!cv::imwrite(file.string(), bgra))
+    throw std::runtime_error(file.string() + ": cannot write image");
+}
+
+}  // namespace lippmann::formats

@@ -1,0 +1,17 @@
+#pragma once
+// Image files <-> render::ImageRGBA8 (PNG and JPEG through OpenCV's codecs).
+
+#include <filesystem>
+
+#include "render/image.h"
+
+namespace lippmann::formats {
+
+/// Loads PNG/JPEG (any depth, grey, RGB or RGBA) as RGBA8. Throws InputError
+/// naming the file when it is missing or cannot be decoded.
+render::ImageRGBA8 load_image(const std::filesystem::path& file);
+
+/// Writes PNG (by extension .png) or JPEG (.jpg/.jpeg). Throws std::runtime_error.
+void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image);
+
+}  // namespace lippmann::formats

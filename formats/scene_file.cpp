@@ -1,0 +1,140 @@
+#include "formats/scene_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "common/format.h"
+
+#include "formats/errors.h"
+#include "formats/image_io.h"
+
+namespace lippmann::formats {
+
+void read_display(TomlReader& t, render::DisplayParams& d) {
+  auto count = [&](const char* key, int& a, int& b) {
+    if (auto v = t.integer_pair(key)) {
+      for (long long x : *v)
+        if (x < 1 || x > 100000) t.fail(key, "entries must be between 1 and 100000");
+      a = int((*v)[0]);
+      b = int((*v)[1]);
+    }
+  };
+  count("panel_px", d.panel_w_px, d.panel_h_px);
+  count("lens_count", d.lens_nx, d.lens_ny);
+  if (auto v = t.number("pixel_pitch_mm")) d.pixel_pitch_mm = *v;
+  if (auto v = t.number("lens_pitch_mm")) d.lens_pitch_mm = *v;
+  if (auto v = t.number("focal_mm")) d.focal_mm = *v;
+  if (auto v = t.number("gap_mm")) d.gap_mm = *v;
+  if (auto v = t.numbers("panel_offset_mm", 2, 2)) {
+    d.panel_offset_x_mm = (*v)[0];
+    d.panel_offset_y_mm = (*v)[1];
+  }
+  if (auto v = t.number("viewer_distance_mm")) d.viewer_distance_mm = *v;
+  t.reject_unknown();
+}
+
+namespace {
+
+render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir) {
+  render::Layer l;
+  auto name = t.string("name");
+  if (!name) t.fail("name", "is required");
+  l.name = *name;
+  auto image = t.string("image");
+  if (!image) t.fail("image", "is required (a PNG or JPEG path, relative to the scene file)");
+  const std::filesystem::path path = dir / *image;
+  try {
+    l.image = std::make_shared<render::ImageRGBA8>(load_image(path));
+  } catch (const InputError& e) {
+    t.fail("image", e.what());
+  }
+  auto depth = t.number("depth_mm");
+  if (!depth) t.fail("depth_mm", "is required");
+  l.depth_mm = *depth;
+  auto size = t.numbers("size_mm", 1, 2);
+  if (!size) t.fail("size_mm", "is required ([w, h] or [w] to keep the image's aspect)");
+  l.width_mm = (*size)[0];
+  l.height_mm = size->size() == 2 ? (*size)[1]
+                                  : l.width_mm * l.image->height / double(l.image->width);
+  if (auto c = t.numbers("center_mm", 2, 2)) {
+    l.center_x_mm = (*c)[0];
+    l.center_y_mm = (*c)[1];
+  }
+  if (auto v = t.boolean("interactive")) l.interactive = *v;
+  t.reject_unknown();
+  return l;
+}
+
+void read_effects(TomlReader& t, render::Effects& e) {
+  if (auto v = t.boolean("occlusion")) e.occlusion = *v;
+  if (auto v = t.boolean("alpha")) e.alpha = *v;
+  if (auto v = t.boolean("viewer_distance")) e.viewer_distance = *v;
+  if (auto v = t.integer("supersample")) {
+    if (*v < 1 || *v > 16) t.fail("supersample", "must be between 1 and 16");
+    e.supersample = int(*v);
+  }
+  t.reject_unknown();
+}
+
+}  // namespace
+
+LoadedScene load_scene(const std::filesystem::path& file) {
+  const toml::table root = parse_toml_file(file);
+  TomlReader t(root, file);
+  render::Scene s;
+  if (auto d = t.table("display")) read_display(*d, s.display);
+  for (TomlReader& l : t.table_array("layer")) s.layers.push_back(read_layer(l, file.parent_path()));
+  if (auto e = t.table("effects")) {
+    read_effects(*e, s.effects);
+    s.effects_declared = true;
+  }
+  t.reject_unknown();
+  if (s.layers.empty()) throw_input(file, "layer", "", "a scene needs at least one [[layer]]");
+  return finish_scene(std::move(s), file);
+}
+
+LoadedScene finish_scene(render::Scene s, const std::filesystem::path& origin) {
+  const auto issues = render::validate(s);
+  if (!issues.empty()) {
+    const auto& i = issues.front();
+    throw_input(origin, i.key, i.value, i.message);
+  }
+  LoadedScene out;
+  out.file = origin;
+  out.needs = render::needed_effects(s);
+  if (s.effects_declared) {
+    out.effects = s.effects;
+    for (const auto& m : render::missing_effects(out.needs, s.effects))
+      out.warnings.push_back(origin.string() + ": effects." + m.effect +
+                             " is not declared but the scene needs it (" + m.reason +
+                             "); rendering without it");
+  } else {
+    out.effects = render::effects_from_needs(out.needs);
+  }
+  out.scene = std::move(s);
+  return out;
+}
+
+void save_scene(const std::filesystem::path& dir, const render::Scene& scene, const std::string& description) {
+  std::filesystem::create_directories(dir);
+  std::ostringstream t;
+  t << "# " << description << "\n# Written by `lippmann export-scenes` from synth/scene_art.cpp.\n";
+  t << "# The display is the seed's panel (all [display] keys at their defaults).\n";
+  for (const render::Layer& l : scene.layers) {
+    const std::string png = l.name + ".png";
+    save_image(dir / png, *l.image);
+    t << "\n[[layer]]\nname = \"" << l.name << "\"\nimage = \"" << png << "\"\n"
+      << "depth_mm = " << common::toml_float(l.depth_mm, 6) << "\nsize_mm = [" << common::toml_float(l.width_mm, 6)
+      << "]\n"
+      << "center_mm = [" << common::toml_float(l.center_x_mm, 6) << ", " << common::toml_float(l.center_y_mm, 6)
+      << "]\n";
+    if (l.interactive) t << "interactive = true\n";
+  }
+  std::ofstream out(dir / "scene.toml");
+  out << t.str();
+  if (!out) throw std::runtime_error("cannot write " + (dir / "scene.toml").string());
+}
+
+}  // namespace lippmann::formats

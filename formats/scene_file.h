@@ -1,0 +1,38 @@
+#pragma once
+// Scene files (TOML): an optional [display] table, [[layer]] entries and an
+// optional [effects] table. Every problem is reported at load time with the
+// file, the key and the value (docs/scenes.md).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "render/effects.h"
+#include "render/scene.h"
+#include "formats/toml_reader.h"
+
+namespace lippmann::formats {
+
+struct LoadedScene {
+  std::filesystem::path file;  // empty for a built-in scene
+  render::Scene scene;
+  render::Effects effects;  // what to render with: the declared table, or the inferred needs
+  std::vector<render::EffectNote> needs;
+  std::vector<std::string> warnings;
+};
+
+/// Reads the keys of a [display] table into `d` (keys left out keep their value).
+void read_display(TomlReader& table, render::DisplayParams& d);
+
+/// Loads and validates a scene file. Throws InputError.
+LoadedScene load_scene(const std::filesystem::path& file);
+
+/// Validates an in-memory scene (as load_scene does after parsing) and decides
+/// its effects. `origin` names it in messages. Throws InputError.
+LoadedScene finish_scene(render::Scene scene, const std::filesystem::path& origin);
+
+/// Writes DIR/scene.toml and one PNG per layer (the [display] is left at its
+/// defaults), with `description` as the file's first comment line.
+void save_scene(const std::filesystem::path& dir, const render::Scene& scene, const std::string& description);
+
+}  // namespace lippmann::formats

@@ -1,0 +1,25 @@
+# The appliance daemon: event loop, its parts, sinks and sources, the control
+# socket, systemd integration (lippmann_daemon), and the lippmannd program.
+add_library(lippmann_daemon STATIC
+  camera_pair_source.cpp
+  config.cpp
+  control_socket.cpp
+  daemon.cpp
+  headless_sink.cpp
+  latency_stats.cpp
+  log.cpp
+  scene_library.cpp
+  sd_notify.cpp
+  simulated_stereo.cpp
+)
+target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_daemon
+  PUBLIC lippmann_formats lippmann_calibration lippmann_synth lippmann_vision lippmann_drivers
+    lippmann_thread_pool nlohmann_json::nlohmann_json
+  PRIVATE lippmann_warnings opencv_core opencv_imgproc opencv_imgcodecs)
+target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+
+add_executable(lippmannd main.cpp)
+target_link_libraries(lippmannd PRIVATE lippmann_daemon lippmann_warnings CLI11::CLI11)
+install(TARGETS lippmannd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
+set_target_properties(lippmannd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,352 @@
+#include "synth/hand.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+namespace lippmann::synth {
+
+using namespace vision;  // the synthetic world is made of vision's types
+namespace {
+
+struct Hit {
+  double t = -1;
+  Vec3 normal;
+  int object = -1;  // index into the scene's objects
+};
+
+struct Object {
+  Capsule shape;
+  Vec3 bound_centre;
+  double bound_radius;
+  std::array<double, 3> rgb;  // 0..255
+  PixelRect screen{};         // where it can appear in the camera being rendered
+};
+
+struct WallRect {
+  double x0, x1, z0, z1;
+  std::array<double, 3> rgb;
+};
+
+struct Scene {
+  std::vector<Object> objects;
+  std::vector<WallRect> rects;
+  double wall_y;
+  std::array<double, 3> wall_rgb;
+  Vec3 light_dir;
+  std::array<double, 3> gain;  // light level * colour
+};
+
+// Ray (unit direction) against a capsule; t > 0 of the first hit or -1.
+double capsule_hit(Vec3 ro, Vec3 rd, const Capsule& c) {
+  const Vec3 ba = c.b_mm - c.a_mm, oa = ro - c.a_mm;
+  const double baba = dot(ba, ba), bard = dot(ba, rd), baoa = dot(ba, oa);
+  const double rdoa = dot(rd, oa), oaoa = dot(oa, oa), rr = c.radius_mm * c.radius_mm;
+  if (baba > 1e-12) {
+    const double a = baba - bard * bard;
+    const double b = baba * rdoa - baoa * bard;
+    const double cc = baba * oaoa - baoa * baoa - rr * baba;
+    const double h = b * b - a * cc;
+    if (h < 0) return -1;
+    if (a > 1e-12) {
+      const double t = (-b - std::sqrt(h)) / a;
+      const double y = baoa + t * bard;
+      if (y > 0 && y < baba) return t > 0 ? t : -1;
+      const Vec3 oc = y <= 0 ? oa : ro - c.b_mm;
+      const double b2 = dot(rd, oc), c2 = dot(oc, oc) - rr, h2 = b2 * b2 - c2;
+      if (h2 > 0) {
+        const double t2 = -b2 - std::sqrt(h2);
+        return t2 > 0 ? t2 : -1;
+      }
+      return -1;
+    }
+  }
+  // Degenerate (a sphere, or a ray along the axis): the nearer cap.
+  double best = -1;
+  for (const Vec3 centre : {c.a_mm, c.b_mm}) {
+    const Vec3 oc = ro - centre;
+    const double b2 = dot(rd, oc), c2 = dot(oc, oc) - rr, h2 = b2 * b2 - c2;
+    if (h2 > 0) {
+      const double t2 = -b2 - std::sqrt(h2);
+      if (t2 > 0 && (best < 0 || t2 < best)) best = t2;
+    }
+  }
+  return best;
+}
+
+Vec3 capsule_normal(Vec3 p, const Capsule& c) {
+  const Vec3 ba = c.b_mm - c.a_mm;
+  const double baba = dot(ba, ba);
+  const double h = baba > 0 ? std::clamp(dot(p - c.a_mm, ba) / baba, 0.0, 1.0) : 0.0;
+  return normalized(p - (c.a_mm + h * ba));
+}
+
+std::array<double, 3> trace(const Scene& s, Vec3 ro, Vec3 rd, int px, int py) {
+  Hit best;
+  for (std::size_t i = 0; i < s.objects.size(); ++i) {
+    const Object& o = s.objects[i];
+    if (px < o.screen.x0 || px >= o.screen.x1 || py < o.screen.y0 || py >= o.screen.y1) continue;
+    // Cheap rejection with the bounding sphere before the capsule test.
+    const Vec3 oc = o.bound_centre - ro;
+    const double along = dot(oc, rd);
+    if (dot(oc, oc) - along * along > o.bound_radius * o.bound_radius) continue;
+    const double t = capsule_hit(ro, rd, o.shape);
+    if (t > 0 && (best.t < 0 || t < best.t)) {
+      best.t = t;
+      best.object = int(i);
+    }
+  }
+  std::array<double, 3> rgb;
+  if (best.object >= 0) {
+    const Object& o = s.objects[std::size_t(best.object)];
+    const Vec3 n = capsule_normal(ro + best.t * rd, o.shape);
+    const double shade = 0.55 + 0.45 * std::max(0.0, dot(n, s.light_dir));
+    for (int k = 0; k < 3; ++k) rgb[std::size_t(k)] = o.rgb[std::size_t(k)] * shade;
+  } else {
+    rgb = s.wall_rgb;
+    if (rd.y > 1e-9) {
+      const double t = (s.wall_y - ro.y) / rd.y;
+      const Vec3 p = ro + t * rd;
+      for (const WallRect& r : s.rects)
+        if (p.x >= r.x0 && p.x <= r.x1 && p.z >= r.z0 && p.z <= r.z1) rgb = r.rgb;
+    }
+  }
+  for (int k = 0; k < 3; ++k) rgb[std::size_t(k)] *= s.gain[std::size_t(k)];
+  return rgb;
+}
+
+bool is_skin_rgb(const std::array<double, 3>& c, int margin) {
+  const int r = int(c[0]), g = int(c[1]), b = int(c[2]);
+  const int cb = chroma_cb(r, g, b), cr = chroma_cr(r, g, b);
+  return cb >= 77 - margin && cb <= 127 + margin && cr >= 133 - margin && cr <= 173 + margin;
+}
+
+// Screen rectangle (with margin) covering the objects in one camera; the whole
+// image when some object reaches behind the camera.
+PixelRect foreground_rect(const CameraPose& pose, const std::vector<Object>& objects, int w, int h) {
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const Object& o : objects) {
+    for (const Vec3 end : {o.shape.a_mm, o.shape.b_mm}) {
+      const Vec3 q = pose.world_to_camera * (end - pose.center_mm);
+      if (q.z <= o.shape.radius_mm + 1) return {0, 0, w, h};
+      const auto px = project(pose, end);
+      if (!px) return {0, 0, w, h};
+      const double r = 1.6 * o.shape.radius_mm * pose.intrinsics.fx_px / (q.z - o.shape.radius_mm) + 3;
+      x0 = std::min(x0, px->x - r);
+      x1 = std::max(x1, px->x + r);
+      y0 = std::min(y0, px->y - r);
+      y1 = std::max(y1, px->y + r);
+    }
+  }
+  if (objects.empty()) return {};
+  auto clampi = [](double v, int hi) { return int(std::clamp(v, 0.0, double(hi))); };
+  return {clampi(std::floor(x0), w), clampi(std::floor(y0), h), clampi(std::ceil(x1) + 1, w),
+          clampi(std::ceil(y1) + 1, h)};
+}
+
+void motion_blur(BgrImage& img, double length_px, Vec2 dir) {
+  const double n = norm(dir);
+  if (!(n > 0) || !(length_px > 0)) return;
+  dir = (1.0 / n) * dir;
+  const int taps = std::max(2, int(std::ceil(length_px)) + 1);
+  const BgrImage src = img;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      double acc[3] = {0, 0, 0};
+      for (int k = 0; k < taps; ++k) {
+        const double s = (double(k) / double(taps - 1) - 0.5) * length_px;
+        const double sx = std::clamp(x + s * dir.x, 0.0, double(img.width - 1));
+        const double sy = std::clamp(y + s * dir.y, 0.0, double(img.height - 1));
+        const int ix = std::min(int(sx), img.width - 2 < 0 ? 0 : img.width - 2);
+        const int iy = std::min(int(sy), img.height - 2 < 0 ? 0 : img.height - 2);
+        const double fx = sx - ix, fy = sy - iy;
+        for (int c = 0; c < 3; ++c) {
+          auto at = [&](int xx, int yy) {
+            return double(src.at(std::min(xx, img.width - 1), std::min(yy, img.height - 1))[c]);
+          };
+          acc[c] += (1 - fy) * ((1 - fx) * at(ix, iy) + fx * at(ix + 1, iy)) +
+                    fy * ((1 - fx) * at(ix, iy + 1) + fx * at(ix + 1, iy + 1));
+        }
+      }
+      for (int c = 0; c < 3; ++c) img.at(x, y)[c] = std::uint8_t(std::lround(acc[c] / taps));
+    }
+}
+
+}  // namespace
+
+std::vector<Capsule> hand_capsules(const HandPose& pose) {
+  const Vec3 d = normalized(pose.direction);
+  Vec3 n = pose.palm_facing - dot(pose.palm_facing, d) * d;
+  if (norm(n) < 1e-6) n = std::abs(d.z) < 0.9 ? Vec3{0, 0, 1} - d.z * d : Vec3{1, 0, 0} - d.x * d;
+  n = normalized(n);
+  const Vec3 side = normalized(cross(d, n));
+  const double r = pose.finger_radius_mm, s = r / 8.0;  // everything scales with the finger
+  std::vector<Capsule> caps;
+  const Vec3 tip_centre = pose.tip_mm - r * d;
+  const Vec3 knuckle = tip_centre - 72 * s * d;
+  caps.push_back({knuckle, tip_centre, r});  // index finger
+  for (int i = 0; i < 4; ++i) {
+    const Vec3 k = knuckle - (20.0 * s * i) * side;
+    caps.push_back({k - 8 * s * d, k - 80 * s * d, 12 * s});  // palm, one strip per finger
+    if (i > 0) {  // curled middle, ring and little fingers
+      const Vec3 m1 = k + 16 * s * d + 14 * s * n;
+      const Vec3 m2 = m1 - 14 * s * d + 10 * s * n;
+      caps.push_back({k, m1, 8.5 * s});
+      caps.push_back({m1, m2, 8 * s});
+    }
+  }
+  const Vec3 thumb_base = knuckle - 50 * s * d + 6 * s * side + 6 * s * n;
+  const Vec3 thumb_dir = pose.thumb_out ? normalized(0.75 * d + 0.55 * side + 0.35 * n)
+                                        : normalized(0.8 * d - 0.3 * side + 0.5 * n);
+  caps.push_back({thumb_base, thumb_base + 42 * s * thumb_dir, 9.5 * s});
+  const Vec3 wrist = knuckle - 30 * s * side - 88 * s * d;
+  if (pose.arm) {
+    Vec3 a = pose.arm_direction;
+    a = norm(a) > 0 ? normalized(a) : -1.0 * d;
+    caps.push_back({wrist + 10 * s * d, wrist + pose.arm_length_mm * a, 27 * s});
+  } else {
+    caps.push_back({wrist + 8 * s * d, wrist - 12 * s * d, 24 * s});
+  }
+  return caps;
+}
+
+bool hand_inside_images(const Rig& rig, const HandPose& pose, double margin_px) {
+  std::vector<Capsule> caps = hand_capsules(pose);
+  if (pose.arm) caps.pop_back();
+  for (int c = 0; c < 2; ++c) {
+    const CameraPose cp = camera_pose(rig, c);
+    for (const Capsule& cap : caps)
+      for (const Vec3 end : {cap.a_mm, cap.b_mm}) {
+        const Vec3 q = cp.world_to_camera * (end - cp.center_mm);
+        const auto px = project(cp, end);
+        if (!px || q.z <= cap.radius_mm) return false;
+        const double r = cap.radius_mm * cp.intrinsics.fx_px / q.z + margin_px;
+        if (px->x - r < 0 || px->y - r < 0 || px->x + r > rig.width_px - 1 || px->y + r > rig.height_px - 1)
+          return false;
+      }
+  }
+  return true;
+}
+
+StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEffects& fx,
+                          const common::ParallelFor& pf) {
+  StereoFrame out;
+  const bool distorted = std::any_of(fx.distortion.begin(), fx.distortion.end(), [](double v) { return v != 0; });
+  out.rig = rig_in;
+  if (distorted) {
+    if (rig_in.model == Rig::Model::convergent) {
+      out.rig = to_calibrated(rig_in, fx.distortion);
+    } else {
+      for (auto& cam : out.rig.camera) cam.distortion = fx.distortion;
+    }
+  }
+  const Rig& rig = out.rig;
+  out.tip_mm = pose.tip_mm;
+
+  Scene scene;
+  scene.wall_y = fx.wall_depth_mm;
+  for (int k = 0; k < 3; ++k) {
+    scene.wall_rgb[std::size_t(k)] = fx.background_rgb[std::size_t(k)];
+    scene.gain[std::size_t(k)] = fx.light_level * fx.light_rgb[std::size_t(k)];
+  }
+  scene.light_dir = normalized(Vec3{-0.3, -1.0, 0.6});
+  const std::array<double, 3> skin{double(fx.skin_rgb[0]), double(fx.skin_rgb[1]), double(fx.skin_rgb[2])};
+  for (const Capsule& c : hand_capsules(pose)) {
+    const Vec3 mid = 0.5 * (c.a_mm + c.b_mm);
+    scene.objects.push_back({c, mid, 0.5 * norm(c.b_mm - c.a_mm) + c.radius_mm, skin});
+  }
+  const std::size_t hand_objects = scene.objects.size();
+
+  std::mt19937 layout(fx.layout_seed);
+  auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(layout); };
+  for (int i = 0; i < fx.clutter_rects; ++i) {
+    std::array<double, 3> rgb;
+    // Clutter is not skin as the camera sees it (after the light's gain), with
+    // a margin: skin-coloured things are the distractors' job.
+    do {
+      rgb = {uni(0, 255), uni(0, 255), uni(0, 255)};
+    } while (is_skin_rgb({std::min(255.0, rgb[0] * scene.gain[0]), std::min(255.0, rgb[1] * scene.gain[1]),
+                          std::min(255.0, rgb[2] * scene.gain[2])},
+                         12) ||
+             is_skin_rgb(rgb, 12));
+    const double cx = uni(-1400, 1500), cz = uni(-1100, 1100), w = uni(60, 500), h = uni(60, 500);
+    scene.rects.push_back({cx - w / 2, cx + w / 2, cz - h / 2, cz + h / 2, rgb});
+  }
+  if (fx.distractors > 0) {
+    // Skin-coloured balls in the background, kept off the hand in both views
+    // so that they are separate components (a merged blob is another problem).
+    std::array<PixelRect, 2> hand_rect;
+    std::vector<Object> hand(scene.objects.begin(), scene.objects.end());
+    if (pose.arm) hand.pop_back();
+    for (int c = 0; c < 2; ++c)
+      hand_rect[std::size_t(c)] = foreground_rect(camera_pose(rig, c), hand, rig.width_px, rig.height_px);
+    for (int i = 0, tries = 0; i < fx.distractors && tries < 200; ++tries) {
+      const double radius = uni(22, 38);
+      const Vec3 centre{uni(-350, 450), uni(700, 1200), uni(-300, 300)};
+      const Object o{{centre, centre, radius}, centre, radius, {skin[0] * uni(0.85, 1.05), skin[1] * uni(0.85, 1.0), skin[2] * uni(0.85, 1.0)}};
+      bool ok = is_skin_rgb(o.rgb, 0) && is_skin_rgb({o.rgb[0] * 0.55, o.rgb[1] * 0.55, o.rgb[2] * 0.55}, 0);
+      for (int c = 0; c < 2 && ok; ++c) {
+        const PixelRect r = foreground_rect(camera_pose(rig, c), {o}, rig.width_px, rig.height_px);
+        const PixelRect& hr = hand_rect[std::size_t(c)];
+        const bool overlap = !(r.x1 < hr.x0 || hr.x1 < r.x0 || r.y1 < hr.y0 || hr.y1 < r.y0);
+        const bool inside = r.x0 > 0 && r.y0 > 0 && r.x1 < rig.width_px && r.y1 < rig.height_px;
+        ok = !overlap && inside;
+      }
+      if (!ok) continue;
+      scene.objects.push_back(o);
+      ++i;
+    }
+  }
+  (void)hand_objects;
+
+  const int w = rig.width_px, h = rig.height_px, ss = std::max(1, fx.supersample);
+  for (int c = 0; c < 2; ++c) {
+    const CameraPose cam = camera_pose(rig, c);
+    out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
+    const PixelRect fg = foreground_rect(cam, scene.objects, w, h);
+    for (Object& o : scene.objects) o.screen = foreground_rect(cam, {o}, w, h);
+    BgrImage& img = out.image[std::size_t(c)];
+    img = BgrImage(w, h);
+    // Without distortion a pixel's ray direction is affine in (col, row).
+    const Mat3 cam_to_rig = transpose(cam.world_to_camera);
+    const CameraIntrinsics& k = cam.intrinsics;
+    const Vec3 dir_col = (1.0 / k.fx_px) * Vec3{cam_to_rig(0, 0), cam_to_rig(1, 0), cam_to_rig(2, 0)};
+    const Vec3 dir_row = (1.0 / k.fy_px) * Vec3{cam_to_rig(0, 1), cam_to_rig(1, 1), cam_to_rig(2, 1)};
+    const Vec3 dir_0 = Vec3{cam_to_rig(0, 2), cam_to_rig(1, 2), cam_to_rig(2, 2)} - k.cx_px * dir_col - k.cy_px * dir_row;
+    common::run_parallel(pf, h, [&](int row_begin, int row_end) {
+      for (int y = row_begin; y < row_end; ++y)
+        for (int x = 0; x < w; ++x) {
+          // Several rays only where some object can be (its screen rectangle).
+          bool fine = false;
+          if (x >= fg.x0 && x < fg.x1 && y >= fg.y0 && y < fg.y1)
+            for (const Object& o : scene.objects)
+              fine = fine || (x >= o.screen.x0 && x < o.screen.x1 && y >= o.screen.y0 && y < o.screen.y1);
+          const int n = fine ? ss : 1;
+          double acc[3] = {0, 0, 0};
+          for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) {
+              const Vec2 px{x + (i + 0.5) / n - 0.5, y + (j + 0.5) / n - 0.5};
+              std::array<double, 3> rgb = scene.wall_rgb;
+              if (!distorted) {
+                rgb = trace(scene, cam.center_mm, normalized(dir_0 + px.x * dir_col + px.y * dir_row), x, y);
+              } else if (const auto ray = pixel_ray(cam, px)) {
+                rgb = trace(scene, ray->origin_mm, normalized(ray->direction), x, y);
+              }
+              for (int c3 = 0; c3 < 3; ++c3) acc[c3] += rgb[std::size_t(c3)];
+            }
+          std::uint8_t* p = img.at(x, y);
+          for (int c3 = 0; c3 < 3; ++c3)  // BGR order
+            p[2 - c3] = std::uint8_t(std::clamp(int(acc[c3] / (n * n) + 0.5), 0, 255));
+        }
+    });
+    if (fx.motion_blur_px > 0) motion_blur(img, fx.motion_blur_px, fx.motion_dir);
+    if (fx.noise_sigma > 0) {
+      std::mt19937 rng(fx.noise_seed * 2654435761u + std::uint32_t(c) * 40503u + 17u);
+      std::normal_distribution<double> noise(0.0, fx.noise_sigma);
+      for (std::uint8_t& v : img.pixels) v = std::uint8_t(std::clamp(int(v + noise(rng) + 256.5) - 256, 0, 255));
+    }
+  }
+  return out;
+}
+
+}  // namespace lippmann::synth

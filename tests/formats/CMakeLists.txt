@@ -1,0 +1,1 @@
+lippmann_add_gtest(formats_scene_file_test SOURCES scene_file_test.cpp LIBS lippmann_formats)

@@ -1,0 +1,131 @@
+// Scene files: every problem is reported at load time with file, key, value.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "formats/errors.h"
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
+
+namespace lippmann::formats {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SceneFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("lippmann_scene_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::create_directories(dir_);
+    render::ImageRGBA8 img(8, 4);
+    for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 255;
+    save_image(dir_ / "a.png", img);
+    img.pixels[3] = 0;  // one transparent pixel
+    save_image(dir_ / "t.png", img);
+    std::ofstream(dir_ / "broken.png") << "not a png";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  fs::path write(const std::string& text) {
+    const fs::path f = dir_ / "scene.toml";
+    std::ofstream(f) << text;
+    return f;
+  }
+  // The InputError message, which must name the file, the key and the value.
+  std::string error_of(const std::string& text) {
+    try {
+      load_scene(write(text));
+    } catch (const InputError& e) {
+      return e.what();
+    }
+    return "";
+  }
+  fs::path dir_;
+};
+
+const char* kLayer = "[[layer]]\nname = \"a\"\nimage = \"a.png\"\ndepth_mm = 5.0\nsize_mm = [10.0]\n";
+
+TEST_F(SceneFile, LoadsAndKeepsTheImageAspect) {
+  const LoadedScene s = load_scene(write(kLayer));
+  ASSERT_EQ(s.scene.layers.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.scene.layers[0].width_mm, 10.0);
+  EXPECT_DOUBLE_EQ(s.scene.layers[0].height_mm, 5.0);  // 8 x 4 image
+  EXPECT_FALSE(s.effects.occlusion);
+  EXPECT_FALSE(s.effects.alpha);
+  EXPECT_TRUE(s.warnings.empty());
+  EXPECT_EQ(s.scene.display.panel_w_px, 1024);
+}
+
+TEST_F(SceneFile, DisplayTableOverridesDefaults) {
+  const LoadedScene s = load_scene(write(std::string("[display]\ngap_mm = 3.3\nlens_count = [10, 12]\n"
+                                                     "viewer_distance_mm = 400\n") + kLayer));
+  EXPECT_DOUBLE_EQ(s.scene.display.gap_mm, 3.3);
+  EXPECT_EQ(s.scene.display.lens_ny, 12);
+  EXPECT_TRUE(s.effects.viewer_distance);  // inferred from the display
+}
+
+struct BadCase {
+  const char* what;
+  std::string text;
+  std::vector<std::string> expect;  // substrings of the message
+};
+
+TEST_F(SceneFile, EveryProblemNamesFileKeyAndValue) {
+  const std::string L = "[[layer]]\nname = \"a\"\nimage = \"a.png\"\n";
+  const std::vector<BadCase> cases = {
+      {"missing image", "[[layer]]\nname=\"a\"\nimage=\"nope.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
+       {"layer[0].image", "nope.png", "not found"}},
+      {"unreadable image", "[[layer]]\nname=\"a\"\nimage=\"broken.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
+       {"layer[0].image", "broken.png", "not a readable"}},
+      {"negative size", L + "depth_mm = 1.0\nsize_mm = [-4.0]\n", {"layer[0].size_mm[0]", "-4"}},
+      {"NaN depth", L + "depth_mm = nan\nsize_mm = [4.0]\n", {"layer[0].depth_mm", "nan"}},
+      {"infinite depth", L + "depth_mm = inf\nsize_mm = [4.0]\n", {"layer[0].depth_mm", "inf"}},
+      {"duplicate names", std::string(kLayer) + kLayer, {"layer[1].name", "\"a\"", "earlier layer"}},
+      {"two interactive",
+       std::string(kLayer) + "interactive = true\n" +
+           "[[layer]]\nname=\"b\"\nimage=\"a.png\"\ndepth_mm=2.0\nsize_mm=[1.0]\ninteractive=true\n",
+       {"layer[1].interactive", "only one"}},
+      {"unknown key", std::string(kLayer) + "depth_m = 4.0\n", {"layer[0].depth_m", "4", "unknown key"}},
+      {"unknown table", std::string(kLayer) + "[colour]\nx = 1\n", {"colour", "unknown key"}},
+      {"wrong type", L + "depth_mm = \"near\"\nsize_mm = [4.0]\n", {"layer[0].depth_mm", "near", "number"}},
+      {"missing depth", L + "size_mm = [4.0]\n", {"layer[0].depth_mm", "required"}},
+      {"bad display", std::string("[display]\ngap_mm = 0.0\n") + kLayer, {"display.gap_mm", "0"}},
+      {"bad lens count", std::string("[display]\nlens_count = [0, 5]\n") + kLayer, {"display.lens_count"}},
+      {"bad supersample", std::string(kLayer) + "[effects]\nsupersample = 99\n", {"effects.supersample", "99"}},
+      {"no layer", "[display]\ngap_mm = 3.0\n", {"layer", "at least one"}},
+      {"syntax error", "[[layer]\nname = ", {"scene.toml:1:"}},
+  };
+  for (const BadCase& c : cases) {
+    const std::string msg = error_of(c.text);
+    ASSERT_FALSE(msg.empty()) << c.what << ": no error";
+    EXPECT_NE(msg.find("scene.toml"), std::string::npos) << c.what << ": " << msg;
+    for (const std::string& e : c.expect) EXPECT_NE(msg.find(e), std::string::npos) << c.what << ": " << msg;
+  }
+}
+
+TEST_F(SceneFile, DeclaredEffectsThatLeaveOutANeedWarn) {
+  const std::string two = std::string(kLayer) +
+                          "[[layer]]\nname=\"back\"\nimage=\"t.png\"\ndepth_mm=-5.0\nsize_mm=[40.0]\n";
+  const LoadedScene inferred = load_scene(write(two));
+  EXPECT_TRUE(inferred.effects.occlusion);
+  EXPECT_TRUE(inferred.effects.alpha);
+  EXPECT_TRUE(inferred.warnings.empty());
+  const LoadedScene declared = load_scene(write(two + "[effects]\nalpha = true\nsupersample = 2\n"));
+  EXPECT_FALSE(declared.effects.occlusion);  // the table is obeyed
+  EXPECT_EQ(declared.effects.supersample, 2);
+  ASSERT_EQ(declared.warnings.size(), 1u);
+  EXPECT_NE(declared.warnings[0].find("effects.occlusion"), std::string::npos);
+  EXPECT_NE(declared.warnings[0].find("'a' and 'back'"), std::string::npos);
+}
+
+TEST_F(SceneFile, ViewerDistanceEffectWithoutADistanceIsAnError) {
+  const std::string msg = error_of(std::string(kLayer) + "[effects]\nviewer_distance = true\n");
+  EXPECT_NE(msg.find("effects.viewer_distance"), std::string::npos) << msg;
+}
+
+}  // namespace
+}  // namespace lippmann::formats
