@@ -1,5 +1,5 @@
 #pragma once
-// The explicit rig-to-display transform (../shared/notes/geometry.md, "Rig to
+// The explicit rig-to-display transform (docs/geometry.md, "Rig to
 // display"): p_display = rotation * p_rig + translation_mm. It is what the
 // calibration fits and persists; neither the tracker nor the renderer knows it.
 

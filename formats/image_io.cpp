@@ -41,4 +41,13 @@ void save_image(const std::filesystem::path& file, const render::ImageRGBA8& ima
     throw std::runtime_error(file.string() + ": cannot write image");
 }
 
+std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image) {
+  cv::Mat rgba(image.height, image.width, CV_8UC4, const_cast<std::uint8_t*>(image.pixels.data()));
+  cv::Mat bgra;
+  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+  std::vector<std::uint8_t> png;
+  cv::imencode(".png", bgra, png);
+  return png;
+}
+
 }  // namespace lippmann::formats

@@ -1,7 +1,9 @@
 #pragma once
 // Image files <-> render::ImageRGBA8 (PNG and JPEG through OpenCV's codecs).
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "render/image.h"
 
@@ -13,5 +15,8 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file);
 
 /// Writes PNG (by extension .png) or JPEG (.jpg/.jpeg). Throws std::runtime_error.
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image);
+
+/// The image as PNG bytes in memory (a screenshot sent over a socket).
+std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image);
 
 }  // namespace lippmann::formats

@@ -24,6 +24,7 @@ function(lippmann_add_gtest name)
 endfunction()
 
 add_subdirectory(render)
+add_subdirectory(calibration)
 add_subdirectory(formats)
 add_subdirectory(service)
 add_subdirectory(vision)

@@ -2,13 +2,21 @@
 # socket, systemd integration (lippmann_daemon), and the lippmannd program.
 add_library(lippmann_daemon STATIC
   camera_pair_source.cpp
+  cameras.cpp
   config.cpp
   control_socket.cpp
   daemon.cpp
+  daemon_state.cpp
+  daemon_status.cpp
+  event_loop.cpp
+  follower.cpp
+  frame_stats.cpp
   headless_sink.cpp
   latency_stats.cpp
   log.cpp
+  output.cpp
   scene_library.cpp
+  scene_player.cpp
   sd_notify.cpp
   simulated_stereo.cpp
 )

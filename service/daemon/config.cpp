@@ -263,4 +263,15 @@ DaemonConfig load_config(const fs::path& file, bool required) {
   return c;
 }
 
+ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first) {
+  if (first) return {true, true, true};
+  const bool simulated = next.cameras.kind == CameraConfig::Kind::simulated;
+  ReloadPlan p;
+  p.reopen_cameras = next.cameras != old.cameras || next.rig_file != old.rig_file ||
+                     (simulated && next.simulation != old.simulation);
+  p.reopen_output = next.output != old.output;
+  p.new_thread_pool = next.output.threads != old.output.threads;
+  return p;
+}
+
 }  // namespace lippmann::daemon

@@ -34,6 +34,8 @@ struct CameraConfig {
   /// without an error: a stuck USB camera, a writer gone): degraded, reopened
   /// with backoff. 0: never.
   double stall_s = 2;
+
+  bool operator==(const CameraConfig&) const = default;
 };
 std::string to_string(CameraConfig::Kind k);
 
@@ -64,6 +66,8 @@ struct OutputConfig {
   int every = 10;              ///< write every k-th presented frame as PNG (0 = none)
   int threads = 2;             ///< renderer threads
   double degraded_fps = 5;     ///< presentation rate while no camera delivers
+
+  bool operator==(const OutputConfig&) const = default;
 };
 
 struct SimulationConfig {
@@ -84,6 +88,8 @@ struct SimulationConfig {
   /// is what a calibration's skin renewal is for.
   std::array<std::uint8_t, 3> skin_rgb = synth::SynthEffects{}.skin_rgb;
   std::array<double, 3> light_rgb{1, 1, 1};
+
+  bool operator==(const SimulationConfig&) const = default;
 };
 
 struct DaemonConfig {
@@ -103,6 +109,15 @@ struct DaemonConfig {
   bool control_test_commands = false;        ///< test-only: enables "test-stall MS"
   double retry_initial_s = 0.5, retry_max_s = 10;
 };
+
+/// What a reload from `old` to `next` must redo. A section compares as a
+/// whole (defaulted operator==): any change in [cameras] (or, when simulated,
+/// [simulation]) or the rig file reopens the cameras; any change in [output]
+/// reopens the output; a new thread count makes a new pool. `first`: all.
+struct ReloadPlan {
+  bool reopen_cameras = false, reopen_output = false, new_thread_pool = false;
+};
+ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first);
 
 /// Built-in defaults; STATE_DIRECTORY / RUNTIME_DIRECTORY (set by systemd)
 /// replace the state and runtime directories.

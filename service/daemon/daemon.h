@@ -1,13 +1,14 @@
 #pragma once
-// lippmannd's core: one epoll loop over the stereo source, the output, the
-// buttons, signals (signalfd), timers (timerfd) and the control socket, and
-// the state machine around it (starting, tracking, idle, calibrating,
-// degraded). Per stereo pair: track, map rig -> display with the persisted
-// calibration, move the interactive layer, render, present. docs/daemon.md.
+// lippmannd's core: the epoll loop and the dispatch. Every descriptor the
+// loop waits on (signals, the tick, the cameras and their retry, the output
+// and its retry, the buttons, device events, the control socket) is tagged;
+// run() hands each event to the part that owns it. Per stereo pair: track,
+// then follow the fingertip (Follower) or feed the calibration
+// (CalibrationSession), then present. The state is derived from the parts'
+// facts after each event (daemon_state.h); the status document is built
+// from the parts' own reports (daemon_status.cpp). docs/daemon.md.
 
 #include <cstdint>
-#include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -15,41 +16,33 @@
 
 #include <nlohmann/json.hpp>
 
-#include "drivers/unique_fd.h"
-#include "render/cpu_renderer.h"
 #include "formats/calibration_file.h"
+#include "service/daemon/cameras.h"
 #include "service/daemon/config.h"
-#include "service/daemon/latency_stats.h"
+#include "service/daemon/daemon_state.h"
+#include "service/daemon/event_loop.h"
+#include "service/daemon/follower.h"
+#include "service/daemon/frame_stats.h"
+#include "service/daemon/output.h"
+#include "service/daemon/scene_player.h"
 #include "service/daemon/sd_notify.h"
-#include "formats/scene_file.h"
-#include "vision/one_euro.h"
-#include "vision/skin_fit.h"
 #include "vision/tracker.h"
 
 namespace lippmann::calibration {
-class CalibrationProcedure;
+class CalibrationSession;
 }
 namespace lippmann::drivers {
 class DeviceMonitor;
 class GpioButtons;
-}
+}  // namespace lippmann::drivers
 namespace lippmann::service {
 class ThreadPool;
 }
 
 namespace lippmann::daemon {
 
-
 class ControlServer;
-class FrameSink;
-class SceneLibrary;
-class SimulatedStereo;
-class StereoSource;
 struct ControlReply;
-struct SourceEvent;
-
-enum class DaemonState { starting, tracking, idle, calibrating, degraded };
-std::string to_string(DaemonState s);
 
 struct DaemonOptions {
   std::optional<std::filesystem::path> config_file;  ///< none: /etc/lippmann/lippmann.toml if present
@@ -78,47 +71,44 @@ class Daemon {
   /// Both the buttons and the control socket end here. Returns a message for the caller.
   std::pair<bool, std::string> execute(Command c);
 
+  /// The status document (`lippmann ctl status`, OUTPUT_DIR/status.json).
   nlohmann::json status() const;
-  DaemonState state() const { return state_; }
+  DaemonState state() const { return derive_state(facts()); }
   std::uint64_t frames_presented() const { return frames_presented_; }
   const DaemonConfig& config() const { return config_; }
 
  private:
-  void load_scene_at(std::size_t start);
-  void open_source();
-  void close_source(const std::string& reason);
-  void source_lost(const std::string& why);
-  void open_buttons();
-  void open_output(bool retrying);
-  void set_sink(std::unique_ptr<FrameSink> sink);
-  void output_failed(const std::string& what);
-  std::string degraded_reason() const;
-  void reload_config();
+  // configuration and scenes
   void apply_config(DaemonConfig next, bool first);
-
-  void on_source_ready();
-  void on_pair(SourceEvent& ev, double poll_us);
-  void follow(std::optional<vision::Vec3> tip_rig_mm, std::int64_t capture_ns, std::int64_t now_ns);
-  void calibrate_step(std::optional<vision::Vec3> tip_rig_mm, std::int64_t now_ns);
-  void start_calibration();
-  void end_calibration(const std::string& message, bool ok);
-  void move_layer_to(vision::Vec3 target);
-  vision::SkinParams active_skin() const;
-  bool skin_renewed() const;
+  void reload_config();
+  void load_scene_at(std::size_t start);
   void rebuild_tracker();
-  void skin_sampled();
-  void present(std::int64_t capture_ns, std::int64_t frame_start_ns, double track_us, double render_us);
-  void on_tick();
+  vision::SkinParams active_skin() const;
+
+  // events
+  void dispatch(std::uint64_t tag, bool& source_ready);
   void on_signal();
+  void on_tick();
+  void on_source_ready();
+  void on_pair(const SourceEvent& ev);
+  void open_buttons();
   void on_buttons();
   void on_devices();
   ControlReply on_control(const std::string& request);
-  void set_state(DaemonState s);
-  void write_status_file();
-  void watch(int fd, std::uint64_t tag);
-  void unwatch(int fd);
-  double fps() const;
+  void cameras_opened();
+  void cameras_gone(const std::string& why);
+
+  // calibration
+  void start_calibration();
+  void on_calibration_event(int event);
+  void end_calibration(const std::string& message, bool ok);
+
+  void present(const StageTimes& times);
   const render::ImageRGBA8& current_frame() const;
+  StateFacts facts() const;
+  void update_state();
+  std::string degraded_reason() const;
+  void write_status_file();
 
   DaemonOptions options_;
   std::filesystem::path config_file_;
@@ -129,57 +119,36 @@ class Daemon {
   Notifier notifier_;
   std::unique_ptr<service::ThreadPool> pool_;
 
-  // scene and renderer
-  std::unique_ptr<SceneLibrary> scenes_;
-  std::size_t scene_index_ = 0;
-  formats::LoadedScene scene_;
-  std::unique_ptr<render::CpuRenderer> renderer_;
-  int interactive_ = -1;
-  vision::Vec3 home_mm_, layer_mm_;
-  std::vector<std::string> scene_errors_;
+  EventLoop loop_;
+  Timer tick_;
+  drivers::UniqueFd signal_;
+  std::unique_ptr<Cameras> cameras_;
+  std::unique_ptr<Output> output_;
+  std::unique_ptr<ControlServer> control_;
+  std::unique_ptr<drivers::GpioButtons> buttons_;
+  std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
+
+  ScenePlayer scenes_;
+  Follower follower_;
 
   // tracking
   vision::Rig rig_;
   vision::TrackerConfig tracker_config_;  // the rig file's; the skin box is active_skin()
   std::unique_ptr<vision::StereoTracker> tracker_;
-  vision::OneEuroFilter3 filter_;
   std::optional<vision::Vec3> tip_rig_mm_, tip_display_mm_, truth_display_mm_;
   std::string track_status_ = "none";
-  std::int64_t last_hand_ns_ = 0;
-  std::int64_t last_pair_ns_ = 0;  // or when the cameras opened
-  std::int64_t last_tick_ns_ = 0;
 
   // calibration
   formats::Calibration calibration_;
   std::string calibration_warning_, calibration_message_;
-  std::unique_ptr<calibration::CalibrationProcedure> procedure_;
-  std::unique_ptr<render::CpuRenderer> marker_renderer_;
-  std::unique_ptr<vision::SkinSampler> skin_sampler_;  // during a calibration's skin phase
-  std::optional<vision::SkinFit> skin_fit_;            // its result, until the calibration ends
+  std::unique_ptr<calibration::CalibrationSession> session_;
 
-  // I/O
-  std::unique_ptr<StereoSource> source_;
-  SimulatedStereo* sim_ = nullptr;  // source_ when simulated
-  std::string source_error_;
-  double retry_delay_s_ = 0;
-  std::unique_ptr<FrameSink> sink_;
-  std::string output_error_;   // the panel is missing: frames go to memory meanwhile
-  double output_retry_s_ = 0;
-  std::unique_ptr<ControlServer> control_;
-  std::unique_ptr<drivers::GpioButtons> buttons_;
-  std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
-  std::FILE* frames_log_ = nullptr;
-
-  drivers::UniqueFd epoll_, signal_, tick_, retry_, output_retry_;
-  DaemonState state_ = DaemonState::starting;
+  DaemonState logged_state_ = DaemonState::starting;
   bool ready_sent_ = false, stop_ = false;
-  int exit_status_ = 0;
   int stall_ms_ = 0;  // test hook (control.test_commands)
-  std::int64_t start_ns_ = 0, last_present_ns_ = 0, last_status_ns_ = 0;
+  std::int64_t start_ns_ = 0, last_present_ns_ = 0, last_status_ns_ = 0, last_tick_ns_ = 0;
   std::uint64_t frames_presented_ = 0, pairs_ = 0, superseded_ = 0;
-
-  LatencyWindow lat_capture_to_present_, lat_track_, lat_render_, lat_present_, lat_source_, lat_synthesis_;
-  std::deque<std::int64_t> present_times_ns_;
+  FrameStats stats_;
 };
 
 }  // namespace lippmann::daemon

@@ -4,6 +4,8 @@
 // drawn" and "where pixels go", after kmscube.
 
 #include <cstdint>
+#include <optional>
+#include <utility>
 #include <string>
 
 #include "render/image.h"
@@ -24,6 +26,11 @@ class FrameSink {
   /// Called when poll_fd() is readable. Throws std::runtime_error when the
   /// output is gone.
   virtual void handle_events() {}
+  /// The panel's mode, when the sink is a panel: frames of another size are
+  /// centred, not scaled. Nothing: any size is shown as it is.
+  virtual std::optional<std::pair<int, int>> mode_px() const { return std::nullopt; }
+  /// Finishes pending work (files being written) before the daemon exits.
+  virtual void flush() {}
 };
 
 }  // namespace lippmann::daemon

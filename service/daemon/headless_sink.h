@@ -28,7 +28,7 @@ class HeadlessSink final : public FrameSink {
   const render::ImageRGBA8& shown() const override { return shown_; }
 
   /// Waits until the pending file (if any) is written.
-  void flush();
+  void flush() override;
   std::uint64_t written() const;
   std::uint64_t skipped() const;
   std::filesystem::path frames_dir() const { return dir_.empty() ? dir_ : dir_ / "frames"; }

@@ -35,7 +35,7 @@ class KmsSink final : public FrameSink {
   }
   int poll_fd() const override { return out_.poll_fd(); }
   void handle_events() override { out_.handle_events(); }
-  const drivers::KmsOutput& output() const { return out_; }
+  std::optional<std::pair<int, int>> mode_px() const override { return std::pair{out_.width(), out_.height()}; }
 
  private:
   drivers::KmsOutput out_;

@@ -51,7 +51,7 @@ SimulatedStereo::~SimulatedStereo() {
   thread_.join();
 }
 
-void SimulatedStereo::set_user_target(std::optional<Vec3> display_mm) {
+void SimulatedStereo::marker_shown(std::optional<Vec3> display_mm) {
   std::lock_guard<std::mutex> lock(mutex_);
   user_target_ = display_mm;
 }
@@ -162,7 +162,7 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
   ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence);
   ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence);
   ev.truth_display_mm = tip_d;
-  ev.capture_us = double(t_ns - now_ns) * 1e-3;
+  ev.synthesis_us = double(t_ns - now_ns) * 1e-3;
   return ev;
 }
 

@@ -48,7 +48,7 @@ class SimulatedStereo final : public StereoSource {
   /// The simulated user's finger goes to this display point and stays (a
   /// calibration marker); nothing: back to the path. Takes effect from the
   /// next pair the camera renders.
-  void set_user_target(std::optional<vision::Vec3> display_mm);
+  void marker_shown(std::optional<vision::Vec3> display_mm) override;
 
   const calibration::RigToDisplay& mount() const { return mount_; }
 

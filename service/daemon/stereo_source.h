@@ -26,8 +26,8 @@ struct SourceEvent {
   std::uint64_t superseded = 0;  ///< older pairs dropped in favour of this one
   /// Simulated sources only: the fingertip's true position in the display frame.
   std::optional<vision::Vec3> truth_display_mm;
-  /// Simulated sources only: how long the synthesis of this pair took.
-  double capture_us = 0;
+  /// Simulated sources only: how long rendering this synthetic pair took.
+  std::optional<double> synthesis_us;
   std::string message;
 };
 
@@ -48,9 +48,19 @@ class StereoSource {
   virtual bool rearm_after_poll() const { return false; }
   /// Real cameras: how their frames paired (pairs, drops, skew); else nothing.
   virtual std::optional<drivers::PairingStats> pairing() const { return std::nullopt; }
+  /// The display shows a calibration marker at this point (display frame),
+  /// or none any more. Real cameras have nothing to do with it; the simulated
+  /// user's finger goes there and stays, as a person's would.
+  virtual void marker_shown(std::optional<vision::Vec3> /*display_mm*/) {}
 };
 
 /// A view on a frame's pixels for the tracker.
 vision::ImageView frame_view(const drivers::Frame& frame);
+
+/// Both views of a pair, made once per pair.
+struct PairViews {
+  vision::ImageView left, right;
+};
+inline PairViews pair_views(const drivers::StereoPair& p) { return {frame_view(p.left), frame_view(p.right)}; }
 
 }  // namespace lippmann::daemon

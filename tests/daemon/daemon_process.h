@@ -20,11 +20,13 @@
 #include <vector>
 
 #include "service/daemon/control_socket.h"
-#include "tests/daemon/test_files.h"
+#include "tests/common/test_files.h"
 
 extern char** environ;
 
 namespace lippmann::daemon::test {
+
+using lippmann::test::read_text;
 
 namespace fs = std::filesystem;
 

@@ -25,7 +25,7 @@
 #include "drivers/stereo_pairer.h"
 #include "drivers/v4l2_camera.h"
 #include "service/daemon/control_socket.h"
-#include "tests/daemon/test_files.h"
+#include "tests/common/test_files.h"
 #include "tests/vm/frame_writer.h"
 #include "vision/tracker.h"
 #include "tests/vm/test_pattern.h"
@@ -601,15 +601,15 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   ASSERT_GT(pid, 0);
   auto log_text = [&] {
     // With what the daemon's threads are blocked in, should it be stuck.
-    std::string t = daemon::test::read_text(dir + "/lippmannd.log");
+    std::string t = lippmann::test::read_text(dir + "/lippmannd.log");
     std::error_code ec;
     if (writer)
       t += "writer " + std::to_string(writer->pid) + ": " +
-           daemon::test::read_text("/proc/" + std::to_string(writer->pid) + "/wchan") + " " +
-           daemon::test::read_text("/proc/" + std::to_string(writer->pid) + "/stat").substr(0, 60) + "\n";
+           lippmann::test::read_text("/proc/" + std::to_string(writer->pid) + "/wchan") + " " +
+           lippmann::test::read_text("/proc/" + std::to_string(writer->pid) + "/stat").substr(0, 60) + "\n";
     for (const auto& task : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec))
-      t += "thread " + task.path().filename().string() + ": " + daemon::test::read_text(task.path() / "wchan") + " " +
-           daemon::test::read_text(task.path() / "stat").substr(0, 60) + "\n";
+      t += "thread " + task.path().filename().string() + ": " + lippmann::test::read_text(task.path() / "wchan") + " " +
+           lippmann::test::read_text(task.path() / "stat").substr(0, 60) + "\n";
     return t;
   };
   auto status = [&]() -> nlohmann::json {

@@ -1,0 +1,80 @@
+// The status document (`lippmann ctl status`, OUTPUT_DIR/status.json), built
+// from the parts' own reports; its keys are listed in docs/daemon.md.
+
+#include "calibration/session.h"
+#include "drivers/gpio_buttons.h"
+#include "service/daemon/daemon.h"
+#include "service/daemon/status_json.h"
+
+namespace lippmann::daemon {
+
+using nlohmann::json;
+
+namespace {
+
+json calibration_report(const formats::Calibration& c, const std::string& warning, const std::string& message,
+                        const calibration::CalibrationSession* session) {
+  return {{"source", c.source},
+          {"rms_mm", c.rms_mm},
+          {"points", c.points},
+          {"fitted_at", c.fitted_at},
+          {"warning", warning},
+          {"message", message},
+          {"rotation", c.transform.rotation.m},
+          {"translation_mm", vec_json(c.transform.translation_mm)},
+          {"marker_mm", session ? vec_json(session->marker_mm()) : json(nullptr)}};
+}
+
+/// The box in force and where it came from: a calibration's first hold
+/// (being tried), the saved calibration, the rig file, or the default.
+json skin_report(const vision::SkinParams& k, const formats::Calibration& c, bool rig_file,
+                 const calibration::CalibrationSession* session) {
+  const bool trying = session && session->renewed_skin();
+  json j = {{"cb", {k.cb_min, k.cb_max}},
+            {"cr", {k.cr_min, k.cr_max}},
+            {"source", trying ? "calibrating" : c.skin ? "calibration" : rig_file ? "rig file" : "default"},
+            {"samples", trying ? session->skin_fit()->samples : c.skin ? c.skin_samples : 0}};
+  if (session && session->sampling_skin()) j["sampling"] = session->skin_samples();
+  if (session && session->skin_fit())
+    j["last_fit"] = {{"status", vision::to_string(session->skin_fit()->status)},
+                     {"message", session->skin_fit()->message}};
+  return j;
+}
+
+}  // namespace
+
+json Daemon::status() const {
+  const DaemonState s = state();
+  json j = {
+      {"state", to_string(s)},
+      {"fingertip",
+       {{"track", track_status_}, {"rig_mm", vec_json(tip_rig_mm_)}, {"display_mm", vec_json(tip_display_mm_)}}},
+      {"fps", stats_.fps()},
+      {"frames", frames_presented_},
+      {"pairs", pairs_},
+      {"superseded_pairs", superseded_},
+      {"latency_ms", stats_.latency_report()},
+      {"degraded", s == DaemonState::degraded ? json(degraded_reason()) : json(nullptr)},
+      {"calibration", calibration_report(calibration_, calibration_warning_, calibration_message_, session_.get())},
+      {"skin", skin_report(tracker_->config().skin, calibration_, !config_.rig_file.empty(), session_.get())},
+      {"config",
+       {{"generation", config_generation_},
+        {"files",
+         [&] {
+           json f = json::array();
+           for (const auto& p : config_.files) f.push_back(p.string());
+           return f;
+         }()},
+        {"reload_error", reload_error_},
+        {"idle_hold_s", config_.follow.idle_hold_s}}},
+      {"output", output_->describe()},
+      {"uptime_s", double(drivers::monotonic_now_ns() - start_ns_) * 1e-9},
+  };
+  j.update(scenes_.report());
+  j.update(cameras_->report());
+  if (config_.cameras.kind == CameraConfig::Kind::simulated && cameras_->is_open())
+    j["simulated"] = {{"truth_display_mm", vec_json(truth_display_mm_)}};
+  return j;
+}
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,53 @@
+#include "service/daemon/follower.h"
+
+#include <algorithm>
+
+namespace lippmann::daemon {
+
+using vision::Vec3;
+
+Follower::Follower(const FollowConfig& config) : config_(config), filter_(config.filter) {}
+
+void Follower::set_config(const FollowConfig& config) {
+  config_ = config;
+  filter_ = vision::OneEuroFilter3(config_.filter);
+}
+
+void Follower::set_scene(Vec3 home_mm, double half_width_mm, double half_height_mm) {
+  home_mm_ = home_mm;
+  half_w_mm_ = half_width_mm;
+  half_h_mm_ = half_height_mm;
+}
+
+Follower::Step Follower::feed(std::optional<Vec3> tip_rig, const calibration::RigToDisplay& to_display,
+                              double capture_s, std::int64_t now_ns) {
+  Step s;
+  hand_ = tip_rig.has_value();
+  if (!tip_rig) {
+    filter_.reset();
+    s.target_mm = idle(now_ns);
+    return s;
+  }
+  const Vec3 d = to_display.apply(filter_.filter(*tip_rig, capture_s));
+  s.tip_display_mm = d;
+  last_hand_ns_ = now_ns;
+  // The layer stays over the array and inside the real-field depth range the
+  // display can show; the fingertip itself may wander further.
+  Vec3 target{std::clamp(d.x, -half_w_mm_, half_w_mm_), std::clamp(d.y, -half_h_mm_, half_h_mm_), home_mm_.z};
+  if (config_.follow_depth) target.z = std::clamp(d.z, config_.depth_min_mm, config_.depth_max_mm);
+  s.target_mm = target;
+  return s;
+}
+
+std::optional<Vec3> Follower::idle(std::int64_t now_ns) const {
+  if (double(now_ns - last_hand_ns_) * 1e-9 >= config_.idle_hold_s) return home_mm_;
+  return std::nullopt;
+}
+
+void Follower::restart(std::int64_t now_ns) {
+  filter_.reset();
+  last_hand_ns_ = now_ns;
+  hand_ = false;
+}
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,53 @@
+#pragma once
+// Following the fingertip, pure: a raw fingertip (rig frame) or none per
+// stereo pair in, where the interactive layer should be out. The tip is
+// smoothed (One Euro filter), mapped to the display frame by the calibration,
+// clamped over the array and into the real-field depth range; with no hand
+// the layer holds where it is for idle_hold_s, then goes home.
+
+#include <cstdint>
+#include <optional>
+
+#include "calibration/rig_to_display.h"
+#include "service/daemon/config.h"
+#include "vision/geometry.h"
+#include "vision/one_euro.h"
+
+namespace lippmann::daemon {
+
+class Follower {
+ public:
+  explicit Follower(const FollowConfig& config);
+
+  /// A new scene: its interactive layer's home and the array's half size.
+  void set_scene(vision::Vec3 home_mm, double half_width_mm, double half_height_mm);
+  void set_config(const FollowConfig& config);
+
+  struct Step {
+    std::optional<vision::Vec3> tip_display_mm;  ///< the filtered tip in the display frame
+    std::optional<vision::Vec3> target_mm;       ///< move the layer here; nothing: leave it
+  };
+  /// One pair's fingertip (nothing: no hand), captured at capture_s, seen at now_ns.
+  Step feed(std::optional<vision::Vec3> tip_rig_mm, const calibration::RigToDisplay& to_display,
+            double capture_s, std::int64_t now_ns);
+  /// No pairs arrive (no cameras): home once the hold has passed, else nothing.
+  std::optional<vision::Vec3> idle(std::int64_t now_ns) const;
+  /// Forget the filter's history and count the hand as seen at now_ns (after a
+  /// calibration, a reopened source): the layer holds rather than jumps home.
+  void restart(std::int64_t now_ns);
+  /// Forget the filter's history only (the tracker changed).
+  void reset_filter() { filter_.reset(); }
+
+  bool hand() const { return hand_; }
+  vision::Vec3 home_mm() const { return home_mm_; }
+
+ private:
+  FollowConfig config_;
+  vision::OneEuroFilter3 filter_;
+  vision::Vec3 home_mm_;
+  double half_w_mm_ = 0, half_h_mm_ = 0;
+  std::int64_t last_hand_ns_ = 0;
+  bool hand_ = false;
+};
+
+}  // namespace lippmann::daemon

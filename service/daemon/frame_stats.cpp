@@ -1,0 +1,48 @@
+#include "service/daemon/frame_stats.h"
+
+namespace lippmann::daemon {
+
+using nlohmann::json;
+
+namespace {
+json percentiles(const LatencyWindow& w) {
+  return {{"p50", w.percentile(0.5) * 1e-3}, {"p99", w.percentile(0.99) * 1e-3}, {"samples", w.count()}};
+}
+}  // namespace
+
+void FrameStats::pair_taken(double poll_us, std::optional<double> synthesis_us) {
+  source_.add(poll_us);
+  if (synthesis_us) synthesis_.add(*synthesis_us);
+}
+
+void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns) {
+  if (t.capture_ns > 0) {
+    capture_to_present_.add(double(presented_ns - t.capture_ns) * 1e-3);
+    track_.add(t.track_us);
+    follow_.add(t.follow_us);
+    present_.add(double(presented_ns - present_start_ns) * 1e-3);
+  }
+  present_times_ns_.push_back(presented_ns);
+  while (!present_times_ns_.empty() && presented_ns - present_times_ns_.front() > 2'000'000'000)
+    present_times_ns_.pop_front();
+}
+
+double FrameStats::fps() const {
+  if (present_times_ns_.size() < 2) return 0;
+  const double span_s = double(present_times_ns_.back() - present_times_ns_.front()) * 1e-9;
+  return span_s > 0 ? double(present_times_ns_.size() - 1) / span_s : 0;
+}
+
+json FrameStats::latency_report() const {
+  // "render" is the stage after tracking: following (or calibrating) and the
+  // renderer's update of the frame; the key keeps its name for the tools
+  // that read it.
+  return {{"capture_to_present", percentiles(capture_to_present_)},
+          {"track", percentiles(track_)},
+          {"render", percentiles(follow_)},
+          {"present", percentiles(present_)},
+          {"source", percentiles(source_)},
+          {"simulated_capture", percentiles(synthesis_)}};
+}
+
+}  // namespace lippmann::daemon

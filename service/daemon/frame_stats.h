@@ -1,0 +1,39 @@
+#pragma once
+// What the loop measures per frame: the latency of each stage (percentiles
+// over the recent frames) and the presentation rate over the last 2 s.
+
+#include <cstdint>
+#include <deque>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "service/daemon/latency_stats.h"
+
+namespace lippmann::daemon {
+
+struct StageTimes {
+  std::int64_t capture_ns = 0;  ///< the pair's capture time (0: no pair behind this frame)
+  double track_us = 0;          ///< the tracker on the pair
+  double follow_us = 0;         ///< following or calibrating, and the renderer's update
+};
+
+class FrameStats {
+ public:
+  /// A pair was taken from the source: how long the poll took, and (simulated
+  /// cameras) how long rendering the synthetic pair took.
+  void pair_taken(double poll_us, std::optional<double> synthesis_us);
+  /// A frame was presented at presented_ns, from t0_ns to then in the sink.
+  void presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns);
+  /// Frames per second over the last 2 s.
+  double fps() const;
+
+  /// The "latency_ms" object of the status document.
+  nlohmann::json latency_report() const;
+
+ private:
+  LatencyWindow capture_to_present_, track_, follow_, present_, source_, synthesis_;
+  std::deque<std::int64_t> present_times_ns_;
+};
+
+}  // namespace lippmann::daemon

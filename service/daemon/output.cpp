@@ -1,0 +1,119 @@
+#include "service/daemon/output.h"
+
+#include <filesystem>
+
+#include "service/daemon/headless_sink.h"
+#include "service/daemon/kms_sink.h"
+#include "service/daemon/log.h"
+
+namespace lippmann::daemon {
+
+Output::Output(EventLoop& loop, std::uint64_t sink_tag, std::uint64_t retry_tag)
+    : loop_(loop), sink_tag_(sink_tag), sink_(std::make_unique<HeadlessSink>(std::filesystem::path(), 0)) {
+  loop_.watch(retry_.fd(), retry_tag);
+}
+
+Output::~Output() {
+  if (frames_log_) std::fclose(frames_log_);
+}
+
+void Output::open(const OutputConfig& config, double retry_initial_s, double retry_max_s) {
+  config_ = config;
+  backoff_.set_limits(retry_initial_s, retry_max_s);
+  open_sink(false);
+  if (frames_log_) std::fclose(frames_log_);
+  frames_log_ = nullptr;
+  if (!config_.dir.empty()) {
+    std::filesystem::create_directories(config_.dir);
+    frames_log_ = std::fopen((config_.dir / "frames.jsonl").c_str(), "w");
+  }
+}
+
+void Output::open_sink(bool retrying) {
+  // The panel is released before it is opened again: a DRM card has one
+  // master, and the old sink would hold it (a reload that changes the mode).
+  set_sink(nullptr);
+  auto recovered = [&] {
+    error_.clear();
+    backoff_.reset();
+    retry_.disarm();
+  };
+  if (config_.kind != OutputConfig::Kind::headless) {
+    drivers::KmsOutputConfig k;
+    k.device = config_.device;
+    k.connector = config_.connector;
+    k.width_px = config_.mode_width_px;
+    k.height_px = config_.mode_height_px;
+    try {
+      set_sink(std::make_unique<KmsSink>(k));
+      log_info("output: " + sink_->describe());
+      recovered();
+      return;
+    } catch (const std::exception& e) {
+      if (config_.kind == OutputConfig::Kind::kms || retrying) {
+        fail(e.what());
+        return;
+      }
+      log_info(std::string("no panel (") + e.what() + "): headless output");
+    }
+  }
+  set_sink(std::make_unique<HeadlessSink>(config_.dir, config_.every));
+  recovered();
+}
+
+void Output::set_sink(std::unique_ptr<FrameSink> sink) {
+  if (sink_ && sink_->poll_fd() >= 0) loop_.unwatch(sink_->poll_fd());
+  sink_ = std::move(sink);
+  if (sink_ && sink_->poll_fd() >= 0) loop_.watch(sink_->poll_fd(), sink_tag_);
+}
+
+void Output::fail(const std::string& what) {
+  // Frames go to memory meanwhile (screenshots keep working); the panel is retried.
+  set_sink(std::make_unique<HeadlessSink>(std::filesystem::path(), 0));
+  error_ = what;
+  const double delay_s = backoff_.next_s();
+  log_warning("display unavailable (" + what + "); retrying in " + std::to_string(delay_s) + " s");
+  retry_.arm(delay_s);
+}
+
+void Output::on_retry_timer() {
+  if (retry_.consume() && failed()) open_sink(true);
+}
+
+void Output::device_added(const std::string& what) {
+  if (!failed()) return;
+  constexpr double kSoon_s = 0.3;  // as for the cameras: udevd sets the node's group a moment later
+  log_info("device added (" + what + "): retrying the display now");
+  backoff_.reset();
+  retry_.arm(kSoon_s);
+}
+
+void Output::handle_events() {
+  try {
+    sink_->handle_events();
+  } catch (const std::exception& e) {
+    fail(e.what());
+  }
+}
+
+bool Output::present(const render::ImageRGBA8& frame, std::uint64_t frame_index) {
+  try {
+    sink_->present(frame, frame_index);
+    return true;
+  } catch (const std::exception& e) {
+    log_error(std::string("output failed: ") + e.what());
+    fail(e.what());
+    return false;
+  }
+}
+
+void Output::flush() {
+  sink_->flush();
+  if (frames_log_) std::fflush(frames_log_);
+}
+
+void Output::log_frame(const nlohmann::json& line) {
+  if (frames_log_) std::fprintf(frames_log_, "%s\n", line.dump().c_str());
+}
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,65 @@
+#pragma once
+// The output as the daemon keeps it: the frame sink (the panel through
+// DRM/KMS, or headless), chosen by output.kind; a panel that is missing or
+// fails means frames go to memory meanwhile (screenshots keep working) and
+// the panel is retried with backoff. Also the per-frame log
+// (OUTPUT_DIR/frames.jsonl).
+
+#include <cstdint>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "service/daemon/backoff.h"
+#include "service/daemon/config.h"
+#include "service/daemon/event_loop.h"
+#include "service/daemon/frame_sink.h"
+
+namespace lippmann::daemon {
+
+class Output {
+ public:
+  Output(EventLoop& loop, std::uint64_t sink_tag, std::uint64_t retry_tag);
+  ~Output();
+  Output(const Output&) = delete;
+  Output& operator=(const Output&) = delete;
+
+  /// Opens the output `config` asks for (a reload that changed it, or the start).
+  void open(const OutputConfig& config, double retry_initial_s, double retry_max_s);
+  /// The retry timer fired.
+  void on_retry_timer();
+  /// A DRM device appeared: retry the panel soon.
+  void device_added(const std::string& what);
+  /// The sink's fd is readable (page flips).
+  void handle_events();
+  /// Shows a frame; false when the output failed (now in memory, retried).
+  bool present(const render::ImageRGBA8& frame, std::uint64_t frame_index);
+  void flush();
+
+  /// The panel is configured (or was there) but is missing.
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+  std::string describe() const { return sink_->describe(); }
+  const FrameSink& sink() const { return *sink_; }
+
+  /// One line in frames.jsonl (when an output directory is set).
+  void log_frame(const nlohmann::json& line);
+
+ private:
+  void open_sink(bool retrying);
+  void set_sink(std::unique_ptr<FrameSink> sink);
+  void fail(const std::string& what);
+
+  EventLoop& loop_;
+  std::uint64_t sink_tag_;
+  Timer retry_;
+  OutputConfig config_;
+  std::unique_ptr<FrameSink> sink_;
+  std::string error_;
+  Backoff backoff_{0.5, 10};
+  std::FILE* frames_log_ = nullptr;
+};
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,58 @@
+#include "service/daemon/scene_player.h"
+
+#include "service/daemon/log.h"
+#include "service/daemon/status_json.h"
+
+namespace lippmann::daemon {
+
+using nlohmann::json;
+
+void ScenePlayer::load_at(std::size_t start, const common::ParallelFor& parallel) {
+  std::vector<std::string> errors;
+  formats::LoadedScene s = library_->load_from(start, index_, &errors);
+  for (auto& e : errors) errors_.push_back(std::move(e));
+  if (errors_.size() > 16) errors_.erase(errors_.begin(), errors_.end() - 16);
+  auto r = std::make_unique<render::CpuRenderer>(s.scene, s.effects, parallel);
+  r->render();
+  scene_ = std::move(s);
+  renderer_ = std::move(r);
+  interactive_ = render::interactive_layer(scene_.scene);
+  if (interactive_ >= 0) {
+    const render::Layer& l = scene_.scene.layers[std::size_t(interactive_)];
+    home_mm_ = {l.center_x_mm, l.center_y_mm, l.depth_mm};
+    layer_mm_ = home_mm_;
+  }
+  log_info("scene " + name() + " (" + std::to_string(scene_.scene.layers.size()) + " layers" +
+           (interactive_ >= 0 ? ", interactive " + scene_.scene.layers[std::size_t(interactive_)].name : "") + ")");
+}
+
+double ScenePlayer::half_width_mm() const {
+  return scene_.scene.display.lens_nx * scene_.scene.display.lens_pitch_mm / 2;
+}
+double ScenePlayer::half_height_mm() const {
+  return scene_.scene.display.lens_ny * scene_.scene.display.lens_pitch_mm / 2;
+}
+
+void ScenePlayer::move_layer_to(vision::Vec3 target) {
+  if (interactive_ < 0) return;
+  if (vision::norm(target - layer_mm_) < 1e-6) return;
+  const render::MoveResult m = renderer_->move_layer(interactive_, target.x, target.y, target.z);
+  if (!m.ok) {
+    log(LogLevel::debug, "move refused: " + m.error);
+    return;
+  }
+  layer_mm_ = target;
+}
+
+json ScenePlayer::report() const {
+  json names = json::array();
+  for (const auto& e : library_->entries()) names.push_back(e.name);
+  return {{"scene", name()},
+          {"scene_index", index_},
+          {"scenes", names},
+          {"scene_errors", errors_},
+          {"layer_mm", interactive_ >= 0 ? vec_json(layer_mm_) : json(nullptr)},
+          {"home_mm", interactive_ >= 0 ? vec_json(home_mm_) : json(nullptr)}};
+}
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,2 @@
+lippmann_add_gtest(calibration_test SOURCES calibration_test.cpp session_test.cpp
+  LIBS lippmann_calibration lippmann_synth rapidcheck rapidcheck_gtest)

@@ -1,0 +1,170 @@
+// The daemon's pure parts on their own: the retry backoff, the state derived
+// from facts, the follower (tip in, layer target out), what a reload must
+// redo, the frame statistics.
+
+#include <gtest/gtest.h>
+
+#include "service/daemon/backoff.h"
+#include "service/daemon/config.h"
+#include "service/daemon/daemon_state.h"
+#include "service/daemon/follower.h"
+#include "service/daemon/frame_stats.h"
+
+namespace lippmann::daemon {
+namespace {
+
+using vision::Vec3;
+
+TEST(Backoff, DoublesFromTheInitialDelayUpToTheMaximumAndResets) {
+  Backoff b(0.5, 3);
+  EXPECT_EQ(b.current_s(), 0);
+  EXPECT_EQ(b.next_s(), 0.5);
+  EXPECT_EQ(b.next_s(), 1.0);
+  EXPECT_EQ(b.next_s(), 2.0);
+  EXPECT_EQ(b.next_s(), 3.0);
+  EXPECT_EQ(b.next_s(), 3.0);
+  b.reset();
+  EXPECT_EQ(b.next_s(), 0.5);
+  b.next_s();
+  b.set_limits(2, 4);  // a reload: the current delay is brought inside the new limits
+  EXPECT_EQ(b.current_s(), 2.0);
+  EXPECT_EQ(b.next_s(), 4.0);
+}
+
+TEST(DaemonState, IsDerivedFromTheFactsDegradedFirst) {
+  StateFacts f;
+  EXPECT_EQ(derive_state(f), DaemonState::degraded);  // no cameras
+  f.cameras = true;
+  EXPECT_EQ(derive_state(f), DaemonState::starting);
+  f.presented = true;
+  EXPECT_EQ(derive_state(f), DaemonState::idle);
+  f.hand = true;
+  EXPECT_EQ(derive_state(f), DaemonState::tracking);
+  f.calibrating = true;
+  EXPECT_EQ(derive_state(f), DaemonState::calibrating);
+  f.output_failed = true;
+  EXPECT_EQ(derive_state(f), DaemonState::degraded);
+  for (DaemonState s : {DaemonState::starting, DaemonState::tracking, DaemonState::idle, DaemonState::calibrating,
+                        DaemonState::degraded})
+    EXPECT_NE(to_string(s), "unknown");
+}
+
+constexpr std::int64_t kMs = 1'000'000;
+
+TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
+  FollowConfig cfg;
+  Follower f(cfg);
+  f.set_scene({0, 0, 18}, 30, 20);
+  const calibration::RigToDisplay identity{};
+  // Inside: the target is the (filtered) tip itself; the first sample passes the filter as it is.
+  Follower::Step s = f.feed(Vec3{5, -4, 20}, identity, 0.0, 0);
+  ASSERT_TRUE(s.target_mm && s.tip_display_mm);
+  EXPECT_NEAR(s.target_mm->x, 5, 1e-9);
+  EXPECT_NEAR(s.target_mm->z, 20, 1e-9);
+  EXPECT_TRUE(f.hand());
+  // Far out: the layer stays over the array and within [depth_min, depth_max].
+  f.restart(0);
+  s = f.feed(Vec3{500, -500, 900}, identity, 1.0, 1000 * kMs);
+  ASSERT_TRUE(s.target_mm);
+  EXPECT_EQ(s.target_mm->x, 30);
+  EXPECT_EQ(s.target_mm->y, -20);
+  EXPECT_EQ(s.target_mm->z, cfg.depth_max_mm);
+  EXPECT_EQ(s.tip_display_mm->x, 500) << "the tip itself is reported unclamped";
+  // Depth not followed: the layer keeps its home depth.
+  cfg.follow_depth = false;
+  f.set_config(cfg);
+  s = f.feed(Vec3{1, 1, 35}, identity, 2.0, 2000 * kMs);
+  EXPECT_EQ(s.target_mm->z, 18);
+  // The calibration maps rig to display.
+  calibration::RigToDisplay shift{};
+  shift.translation_mm = {10, 0, 0};
+  f.restart(0);
+  s = f.feed(Vec3{1, 1, 20}, shift, 3.0, 3000 * kMs);
+  EXPECT_NEAR(s.tip_display_mm->x, 11, 1e-9);
+}
+
+TEST(Follower, WithoutAHandTheLayerHoldsThenGoesHome) {
+  FollowConfig cfg;
+  cfg.idle_hold_s = 2;
+  Follower f(cfg);
+  f.set_scene({1, 2, 18}, 30, 20);
+  f.feed(Vec3{5, 5, 20}, {}, 0.0, 0);
+  Follower::Step s = f.feed(std::nullopt, {}, 1.0, 1000 * kMs);
+  EXPECT_FALSE(f.hand());
+  EXPECT_FALSE(s.tip_display_mm);
+  EXPECT_FALSE(s.target_mm) << "held for idle_hold_s";
+  EXPECT_FALSE(f.idle(1999 * kMs));
+  s = f.feed(std::nullopt, {}, 2.0, 2000 * kMs);
+  ASSERT_TRUE(s.target_mm);
+  EXPECT_EQ(s.target_mm->x, 1);
+  EXPECT_EQ(s.target_mm->z, 18);
+  ASSERT_TRUE(f.idle(5000 * kMs));
+  // After a calibration (restart) the hold starts again.
+  f.restart(5000 * kMs);
+  EXPECT_FALSE(f.idle(6000 * kMs));
+}
+
+TEST(ReloadPlan, EveryCameraKeyReopensTheCamerasOnlyTheirSectionsCount) {
+  const DaemonConfig base = default_config();
+  EXPECT_TRUE(plan_reload(base, base, true).reopen_cameras);
+  const ReloadPlan same = plan_reload(base, base, false);
+  EXPECT_FALSE(same.reopen_cameras || same.reopen_output || same.new_thread_pool);
+
+  // Keys the hand-written comparison used to miss: height_px, max_skew_ms, auto_white_balance.
+  for (int k = 0; k < 6; ++k) {
+    DaemonConfig next = base;
+    next.cameras.kind = CameraConfig::Kind::v4l2;
+    DaemonConfig old = next;
+    switch (k) {
+      case 0: next.cameras.height_px = 720; break;
+      case 1: next.cameras.max_skew_ms = 5; break;
+      case 2: next.cameras.auto_white_balance = false; break;
+      case 3: next.cameras.left = "/dev/video9"; break;
+      case 4: next.rig_file = "/etc/lippmann/rig.toml"; break;
+      case 5: next.cameras.fps = 60; break;
+    }
+    EXPECT_TRUE(plan_reload(old, next, false).reopen_cameras) << "change " << k;
+    EXPECT_FALSE(plan_reload(old, next, false).reopen_output) << "change " << k;
+  }
+  // [simulation] matters only to simulated cameras.
+  DaemonConfig sim = base, sim2 = base;
+  sim.cameras.kind = sim2.cameras.kind = CameraConfig::Kind::simulated;
+  sim2.simulation.radius_mm = 10;
+  EXPECT_TRUE(plan_reload(sim, sim2, false).reopen_cameras);
+  sim.cameras.kind = sim2.cameras.kind = CameraConfig::Kind::v4l2;
+  EXPECT_FALSE(plan_reload(sim, sim2, false).reopen_cameras);
+
+  DaemonConfig out = base;
+  out.output.connector = "HDMI-A-2";
+  EXPECT_TRUE(plan_reload(base, out, false).reopen_output);
+  out = base;
+  out.output.threads = base.output.threads + 1;
+  EXPECT_TRUE(plan_reload(base, out, false).new_thread_pool);
+  DaemonConfig follow = base;
+  follow.follow.idle_hold_s = 9;
+  const ReloadPlan p = plan_reload(base, follow, false);
+  EXPECT_FALSE(p.reopen_cameras || p.reopen_output || p.new_thread_pool);
+}
+
+TEST(FrameStats, RateOverTheLastTwoSecondsAndStagePercentiles) {
+  FrameStats s;
+  EXPECT_EQ(s.fps(), 0);
+  StageTimes t;
+  for (int i = 0; i <= 100; ++i) {
+    t.capture_ns = std::int64_t(i) * 50 * kMs;
+    t.track_us = 500;
+    t.follow_us = 100;
+    s.presented(t, t.capture_ns + 2 * kMs, t.capture_ns + 3 * kMs);  // 20 frames/s, 3 ms capture to present
+  }
+  EXPECT_NEAR(s.fps(), 20, 0.01);
+  s.pair_taken(40, std::nullopt);
+  const auto r = s.latency_report();
+  EXPECT_NEAR(r["capture_to_present"]["p50"].get<double>(), 3.0, 1e-9);
+  EXPECT_NEAR(r["present"]["p99"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(r["track"]["p50"].get<double>(), 0.5, 1e-9);
+  EXPECT_EQ(r["simulated_capture"]["samples"], 0);
+  EXPECT_EQ(r["source"]["samples"], 1);
+}
+
+}  // namespace
+}  // namespace lippmann::daemon
