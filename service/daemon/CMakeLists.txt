@@ -6,6 +6,8 @@ add_library(lippmann_daemon STATIC
   config.cpp
   control_socket.cpp
   daemon.cpp
+  daemon_calibration.cpp
+  daemon_config.cpp
   daemon_state.cpp
   daemon_status.cpp
   event_loop.cpp

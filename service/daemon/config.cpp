@@ -274,4 +274,15 @@ ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool f
   return p;
 }
 
+drivers::GpioButtonsConfig buttons_config(const ButtonsConfig& b) {
+  drivers::GpioButtonsConfig bc;
+  bc.chip = b.chip;
+  bc.active_low = b.active_low;
+  bc.debounce_ns = std::int64_t(b.debounce_ms * 1e6);
+  bc.long_press_ns = std::int64_t(b.long_press_ms * 1e6);
+  if (!b.next_scene_line.empty()) bc.buttons.push_back({"next_scene", b.next_scene_line});
+  if (!b.recalibrate_line.empty()) bc.buttons.push_back({"recalibrate", b.recalibrate_line});
+  return bc;
+}
+
 }  // namespace lippmann::daemon

@@ -13,6 +13,7 @@
 
 #include "render/display.h"
 #include "calibration/procedure.h"
+#include "drivers/gpio_buttons.h"
 #include "calibration/rig_to_display.h"
 #include "vision/one_euro.h"
 #include "vision/skin_fit.h"
@@ -118,6 +119,9 @@ struct ReloadPlan {
   bool reopen_cameras = false, reopen_output = false, new_thread_pool = false;
 };
 ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first);
+
+/// The GPIO driver's settings for the [buttons] keys.
+drivers::GpioButtonsConfig buttons_config(const ButtonsConfig& b);
 
 /// Built-in defaults; STATE_DIRECTORY / RUNTIME_DIRECTORY (set by systemd)
 /// replace the state and runtime directories.

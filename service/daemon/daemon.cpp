@@ -44,15 +44,6 @@ enum Tag : std::uint64_t {
 std::int64_t now_ns() { return drivers::monotonic_now_ns(); }
 double us_between(std::int64_t a, std::int64_t b) { return double(b - a) * 1e-3; }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 sigset_t handled_signals() {
   sigset_t set;
   sigemptyset(&set);
@@ -113,95 +104,6 @@ Daemon::Daemon(DaemonOptions options)
 }
 
 Daemon::~Daemon() = default;
-
-// ---------------------------------------------------------------- configuration
-
-void Daemon::apply_config(DaemonConfig next, bool first) {
-  if (options_.simulate) {
-    next.cameras.kind = CameraConfig::Kind::simulated;
-    next.output.kind = OutputConfig::Kind::headless;
-  }
-  if (options_.output_dir) next.output.dir = *options_.output_dir;
-
-  // Everything that can fail is built first, so a failure leaves the old state.
-  vision::Rig rig;
-  vision::TrackerConfig tracker_config;
-  if (!next.rig_file.empty()) {
-    const formats::RigFile rf = formats::load_rig_file(next.rig_file);
-    rig = rf.rig;
-    tracker_config = rf.tracker;
-  }
-  auto library = std::make_unique<SceneLibrary>(next.scenes_dir, next.display);
-
-  const ReloadPlan plan = plan_reload(config_, next, first);
-  const std::string current_scene = first ? next.initial_scene : scenes_.name();
-  config_ = std::move(next);
-  ++config_generation_;
-  if (first) {
-    calibration_ = formats::load_calibration_or_default(formats::calibration_path(config_.state_dir),
-                                                        calibration_warning_);
-    if (!calibration_warning_.empty()) log_warning(calibration_warning_);
-    else log_info("calibration loaded from " + calibration_.source);
-  }
-  rig_ = rig;
-  tracker_config_ = tracker_config;
-  rebuild_tracker();
-  follower_.set_config(config_.follow);
-  if (plan.new_thread_pool || !pool_) pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
-  scenes_.set_library(std::move(library));
-  cameras_->configure(config_, rig_, start_ns_);
-
-  if (plan.reopen_output) output_->open(config_.output, config_.retry_initial_s, config_.retry_max_s);
-  const auto idx = scenes_.library().find(current_scene);
-  if (!current_scene.empty() && !idx) log_warning("scene " + current_scene + " not found; starting with the first");
-  load_scene_at(idx.value_or(0));
-  if (!first && plan.reopen_cameras) {
-    cameras_->close("configuration changed");
-    if (cameras_->open()) cameras_opened();
-    else cameras_gone(cameras_->error());
-  }
-}
-
-void Daemon::reload_config() {
-  notifier_.reloading();
-  try {
-    DaemonConfig next = load_config(config_file_, config_required_);
-    if (next.runtime_dir != config_.runtime_dir || next.state_dir != config_.state_dir)
-      log_warning("reload: the control and state directories change only on restart");
-    next.runtime_dir = config_.runtime_dir;
-    next.state_dir = config_.state_dir;
-    apply_config(std::move(next), false);
-    reload_error_.clear();
-    log_info("configuration reloaded (generation " + std::to_string(config_generation_) + ")");
-  } catch (const std::exception& e) {
-    reload_error_ = e.what();
-    log_error(std::string("reload failed, the previous configuration stays in force: ") + e.what());
-  }
-  notifier_.send("READY=1");
-}
-
-void Daemon::load_scene_at(std::size_t start) {
-  scenes_.load_at(start, pool_->parallel_for());
-  follower_.set_scene(scenes_.home_mm(), scenes_.half_width_mm(), scenes_.half_height_mm());
-  const render::DisplayParams& d = scenes_.scene().display;
-  if (const auto m = output_->sink().mode_px(); m && (m->first != d.panel_w_px || m->second != d.panel_h_px))
-    log_warning("the panel's mode " + std::to_string(m->first) + "x" + std::to_string(m->second) +
-                " differs from the display's " + std::to_string(d.panel_w_px) + "x" + std::to_string(d.panel_h_px) +
-                " pixels: frames are centred, not scaled (set [display])");
-}
-
-vision::SkinParams Daemon::active_skin() const {
-  // During a calibration a renewed box is tried before it is kept.
-  if (session_)
-    if (const auto renewed = session_->renewed_skin()) return *renewed;
-  return formats::skin_with_calibration(tracker_config_.skin, calibration_);
-}
-
-void Daemon::rebuild_tracker() {
-  vision::TrackerConfig c = tracker_config_;
-  c.skin = active_skin();
-  tracker_ = std::make_unique<vision::StereoTracker>(rig_, c);
-}
 
 // ---------------------------------------------------------------- the loop
 
@@ -325,22 +227,12 @@ void Daemon::on_pair(const SourceEvent& ev) {
 
 void Daemon::open_buttons() {
   if (config_.buttons.chip.empty()) return;
-  {
-    drivers::GpioButtonsConfig bc;
-    bc.chip = config_.buttons.chip;
-    bc.active_low = config_.buttons.active_low;
-    bc.debounce_ns = std::int64_t(config_.buttons.debounce_ms * 1e6);
-    bc.long_press_ns = std::int64_t(config_.buttons.long_press_ms * 1e6);
-    if (!config_.buttons.next_scene_line.empty()) bc.buttons.push_back({"next_scene", config_.buttons.next_scene_line});
-    if (!config_.buttons.recalibrate_line.empty())
-      bc.buttons.push_back({"recalibrate", config_.buttons.recalibrate_line});
-    try {
-      buttons_ = std::make_unique<drivers::GpioButtons>(bc);
-      loop_.watch(buttons_->poll_fd(), tag_buttons);
-      log_info("buttons on " + buttons_->chip_name());
-    } catch (const std::exception& e) {
-      log_warning(std::string("running without buttons: ") + e.what());
-    }
+  try {
+    buttons_ = std::make_unique<drivers::GpioButtons>(buttons_config(config_.buttons));
+    loop_.watch(buttons_->poll_fd(), tag_buttons);
+    log_info("buttons on " + buttons_->chip_name());
+  } catch (const std::exception& e) {
+    log_warning(std::string("running without buttons: ") + e.what());
   }
 }
 
@@ -433,80 +325,6 @@ ControlReply Daemon::on_control(const std::string& request) {
     reply.json = result({false, "unknown request \"" + verb + "\" (status, next-scene, recalibrate, screenshot)"});
   }
   return reply;
-}
-
-// ---------------------------------------------------------------- calibration
-
-void Daemon::start_calibration() {
-  session_ = std::make_unique<calibration::CalibrationSession>(
-      config_.calibration, scenes_.scene().display, pool_->parallel_for(), tracker_->config().skin, now_ns());
-  cameras_->marker_shown(session_->marker_mm());
-  calibration_message_ = session_->message();
-  log_info(calibration_message_);
-}
-
-void Daemon::on_calibration_event(int event) {
-  using Event = calibration::CalibrationSession::Event;
-  switch (Event(event)) {
-    case Event::none: return;
-    case Event::marker_moved:
-      cameras_->marker_shown(session_->marker_mm());
-      calibration_message_ = session_->message();
-      log_info(calibration_message_);
-      return;
-    case Event::skin_fitted: {
-      const vision::SkinFit& fit = *session_->skin_fit();
-      if (session_->renewed_skin()) {
-        // The remaining touches are measured with the renewed model.
-        rebuild_tracker();
-        follower_.reset_filter();
-        log_info(fit.message);
-      } else {
-        log_warning("skin model not renewed (" + vision::to_string(fit.status) + "): " + fit.message);
-      }
-      calibration_message_ = session_->message();
-      log_info(calibration_message_);
-      return;
-    }
-    case Event::refused: end_calibration(session_->message(), false); return;
-    case Event::finished: break;
-  }
-  const calibration::FitResult& fit = session_->fit();
-  formats::Calibration c;
-  c.transform = fit.transform;
-  c.rms_mm = fit.rms_mm;
-  c.points = session_->points();
-  c.fitted_at = utc_now();
-  // The skin box: the renewed one, or (not renewed) the one in force before.
-  if (const auto renewed = session_->renewed_skin()) {
-    c.skin = *renewed;
-    c.skin_samples = session_->skin_fit()->samples;
-  } else {
-    c.skin = calibration_.skin;
-    c.skin_samples = calibration_.skin_samples;
-  }
-  const fs::path file = formats::calibration_path(config_.state_dir);
-  c.source = file.string();
-  calibration_ = c;
-  std::string saved = "saved to " + file.string();
-  try {
-    formats::save_calibration(file, c);
-  } catch (const std::exception& e) {
-    saved = std::string("NOT saved (in use until restart): ") + e.what();
-    log_error(saved);
-  }
-  end_calibration(session_->message() + ", " + saved, true);
-}
-
-void Daemon::end_calibration(const std::string& message, bool ok) {
-  calibration_message_ = message;
-  if (ok) log_info(message);
-  else log_error(message);
-  session_.reset();
-  cameras_->marker_shown(std::nullopt);
-  // Kept: calibration_ holds the renewed box. Refused: back to the old one.
-  rebuild_tracker();
-  follower_.restart(now_ns());
 }
 
 // ---------------------------------------------------------------- frames and state

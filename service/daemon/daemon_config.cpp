@@ -1,0 +1,99 @@
+// The daemon's configuration at start and on SIGHUP: what a reload rebuilds
+// (plan_reload), the scene shown, the tracker and its skin box.
+
+#include "calibration/session.h"
+#include "formats/rig_file.h"
+#include "service/daemon/daemon.h"
+#include "service/daemon/log.h"
+#include "service/thread_pool.h"
+
+namespace lippmann::daemon {
+
+void Daemon::apply_config(DaemonConfig next, bool first) {
+  if (options_.simulate) {
+    next.cameras.kind = CameraConfig::Kind::simulated;
+    next.output.kind = OutputConfig::Kind::headless;
+  }
+  if (options_.output_dir) next.output.dir = *options_.output_dir;
+
+  // Everything that can fail is built first, so a failure leaves the old state.
+  vision::Rig rig;
+  vision::TrackerConfig tracker_config;
+  if (!next.rig_file.empty()) {
+    const formats::RigFile rf = formats::load_rig_file(next.rig_file);
+    rig = rf.rig;
+    tracker_config = rf.tracker;
+  }
+  auto library = std::make_unique<SceneLibrary>(next.scenes_dir, next.display);
+
+  const ReloadPlan plan = plan_reload(config_, next, first);
+  const std::string current_scene = first ? next.initial_scene : scenes_.name();
+  config_ = std::move(next);
+  ++config_generation_;
+  if (first) {
+    calibration_ = formats::load_calibration_or_default(formats::calibration_path(config_.state_dir),
+                                                        calibration_warning_);
+    if (!calibration_warning_.empty()) log_warning(calibration_warning_);
+    else log_info("calibration loaded from " + calibration_.source);
+  }
+  rig_ = rig;
+  tracker_config_ = tracker_config;
+  rebuild_tracker();
+  follower_.set_config(config_.follow);
+  if (plan.new_thread_pool || !pool_) pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
+  scenes_.set_library(std::move(library));
+  cameras_->configure(config_, rig_, start_ns_);
+
+  if (plan.reopen_output) output_->open(config_.output, config_.retry_initial_s, config_.retry_max_s);
+  const auto idx = scenes_.library().find(current_scene);
+  if (!current_scene.empty() && !idx) log_warning("scene " + current_scene + " not found; starting with the first");
+  load_scene_at(idx.value_or(0));
+  if (!first && plan.reopen_cameras) {
+    cameras_->close("configuration changed");
+    if (cameras_->open()) cameras_opened();
+    else cameras_gone(cameras_->error());
+  }
+}
+
+void Daemon::reload_config() {
+  notifier_.reloading();
+  try {
+    DaemonConfig next = load_config(config_file_, config_required_);
+    if (next.runtime_dir != config_.runtime_dir || next.state_dir != config_.state_dir)
+      log_warning("reload: the control and state directories change only on restart");
+    next.runtime_dir = config_.runtime_dir;
+    next.state_dir = config_.state_dir;
+    apply_config(std::move(next), false);
+    reload_error_.clear();
+    log_info("configuration reloaded (generation " + std::to_string(config_generation_) + ")");
+  } catch (const std::exception& e) {
+    reload_error_ = e.what();
+    log_error(std::string("reload failed, the previous configuration stays in force: ") + e.what());
+  }
+  notifier_.send("READY=1");
+}
+
+void Daemon::load_scene_at(std::size_t start) {
+  scenes_.load_at(start, pool_->parallel_for());
+  follower_.set_scene(scenes_.home_mm(), scenes_.half_width_mm(), scenes_.half_height_mm());
+  const render::DisplayParams& d = scenes_.scene().display;
+  if (const auto m = output_->sink().mode_px(); m && (m->first != d.panel_w_px || m->second != d.panel_h_px))
+    log_warning("the panel's mode " + std::to_string(m->first) + "x" + std::to_string(m->second) +
+                " differs from the display's " + std::to_string(d.panel_w_px) + "x" + std::to_string(d.panel_h_px) +
+                " pixels: frames are centred, not scaled (set [display])");
+}
+
+vision::SkinParams Daemon::active_skin() const {
+  // During a calibration a renewed box is tried before it is kept.
+  if (session_)
+    if (const auto renewed = session_->renewed_skin()) return *renewed;
+  return formats::skin_with_calibration(tracker_config_.skin, calibration_);
+}
+
+void Daemon::rebuild_tracker() {
+  vision::TrackerConfig c = tracker_config_;
+  c.skin = active_skin();
+  tracker_ = std::make_unique<vision::StereoTracker>(rig_, c);
+}
+
+}  // namespace lippmann::daemon
