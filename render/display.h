@@ -1,6 +1,6 @@
 #pragma once
 // The display model: an LCD panel at z = -g behind a lenslet array centred on
-// the origin (../shared/notes/geometry.md is the contract). Lengths in mm.
+// the origin (docs/geometry.md, "Display frame", is the contract). Lengths in mm.
 
 #include <optional>
 #include <string>

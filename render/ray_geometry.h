@@ -2,8 +2,9 @@
 // Per-pixel display-ray geometry, computed once per display (and supersampling
 // factor). The display ray of a panel point through its lens centre is
 // separable: its x at depth z depends on the column only and its y on the row
-// only (geometry.md: x = x_L + (x_L - x_p) z / g). So the whole panel is
-// described by one table per axis, of W*N and H*N entries, not W*H.
+// only (docs/geometry.md, "The display ray": x = x_L + (x_L - x_p) z / g). So
+// the whole panel is described by one table per axis, of W*N and H*N entries,
+// not W*H.
 
 #include <vector>
 

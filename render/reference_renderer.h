@@ -1,8 +1,8 @@
 #pragma once
 // The straightforward scalar renderer: every pixel on its own, every formula
-// from geometry.md evaluated in place (lens by cell, display ray, layers front
-// to back, 4-tap bilinear from the 8-bit image, "under" compositing). It is
-// the oracle the fast renderer is tested against and the benchmark's baseline.
+// from docs/geometry.md evaluated in place (lens by cell, display ray, layers
+// front to back, 4-tap bilinear from the 8-bit image, "under" compositing). It
+// is the oracle the fast renderer is tested against and the benchmark's baseline.
 // Not used by the product.
 
 #include "render/scene.h"

@@ -1,9 +1,9 @@
 #pragma once
 // The stereo rig: the paper's convergent model and OpenCV's calibrated model,
-// with projection and back-projection in the rig frame of
-// ../shared/notes/geometry.md (origin camera 1, X toward camera 2, Y forward,
-// Z up; millimetres). Image pixel (col, row), row 0 at the top, centres at
-// integer coordinates.
+// with projection and back-projection in the rig frame of docs/geometry.md,
+// "Stereo rig frame" (origin camera 1, X toward camera 2, Y forward, Z up;
+// millimetres). Image pixel (col, row), row 0 at the top, centres at integer
+// coordinates.
 
 #include <array>
 #include <optional>
@@ -46,7 +46,8 @@ struct CameraPose {
 
 /// Pose of camera 0 (left) or 1 (right). For the calibrated model the rig frame
 /// is built from the calibration: X along the baseline, Z camera 1's up made
-/// orthogonal to X, Y = Z x X; it is geometry.md's frame for a convergent rig.
+/// orthogonal to X, Y = Z x X; for a convergent rig it is the frame of
+/// docs/geometry.md.
 CameraPose camera_pose(const Rig& rig, int camera);
 
 /// The calibrated description of a convergent rig (same geometry, zero

@@ -11,7 +11,7 @@ namespace {
 
 TEST(Display, SeedPanelFigures) {
   const DisplayParams d;
-  EXPECT_NEAR(viewing_angle_rad(d) * 180.0 / M_PI, 20.41, 0.005);  // eq. 1, geometry.md
+  EXPECT_NEAR(viewing_angle_rad(d) * 180.0 / M_PI, 20.41, 0.005);  // eq. 1, docs/geometry.md
   EXPECT_NEAR(pixels_per_lens(d, false), 1.08 / 0.15875, 1e-12);
   EXPECT_NE(pixels_per_lens(d, false), std::round(pixels_per_lens(d, false)));
   EXPECT_EQ(integral_mode(d), IntegralMode::DPII);

@@ -43,7 +43,7 @@ TriangulationLimits wide_open() {
 }  // namespace
 
 TEST(Triangulate, ParallelRigReducesToTheTextbookForm) {
-  // geometry.md's check: at t1 = t2 = 0, X = b x1/(x1-x2), Y = b f/(x1-x2), Z = b z1/(x1-x2).
+  // docs/geometry.md's check: at t1 = t2 = 0, X = b x1/(x1-x2), Y = b f/(x1-x2), Z = b z1/(x1-x2).
   const Rig rig = convergent(100, 554, 0, 0);
   const double x1 = 80, x2 = -60, z = 25;
   const Triangulation t =
@@ -192,7 +192,7 @@ TEST(Rig, CalibratedDescriptionProjectsLikeTheConvergentOne) {
 }
 
 TEST(Rig, ProjectionMatchesGeometryNotes) {
-  // geometry.md: x = col - cx = f (Q.right)/(Q.forward), z = cy - row = f (Q.up)/(Q.forward).
+  // docs/geometry.md: x = col - cx = f (Q.right)/(Q.forward), z = cy - row = f (Q.up)/(Q.forward).
   const Rig rig = convergent(100, 554, 5, 7);
   const Vec3 p{30, 500, 40};
   const double t2 = deg_to_rad(7);
