@@ -17,8 +17,8 @@ packages=(
   # and the kernel image itself are fetched by tests/vm/build-guest.sh)
   libjpeg-dev qemu-system-x86 busybox-static cpio kmod xz-utils linux-headers-amd64 linux-source-6.1
   v4l-utils gpiod libcamera-ipa libcamera-tools libdrm-tests
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev
+  # tests and benchmarks (matplotlib draws the benchmark figures: scripts/benchplot.py)
+  libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev python3-matplotlib
   # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package
   systemd dpkg-dev
 )
