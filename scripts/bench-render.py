@@ -4,16 +4,22 @@ and docs/bench/render_supersample.svg (PSNR against milliseconds).
 
 Usage: python3 scripts/bench-render.py [BUILD_DIR]   (default: build)
 Medians of 5 repetitions; CPU time is reported beside wall time because the
-machines are shared (wall time includes waiting for the other core's jobs)."""
+machines are shared (wall time includes waiting for the other core's jobs).
+The plot's error bars span the fastest to the slowest of the 5 repetitions."""
 import json, os, subprocess, sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import benchplot  # before the run: a missing matplotlib fails at once
 
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build")
 exe = os.path.join(build, "tests", "bench", "render_bench")
+# Every repetition as well as the aggregates: the plot's error bars need them.
 out = subprocess.run([exe, "--benchmark_format=json", "--benchmark_repetitions=5",
-                      "--benchmark_report_aggregates_only=true"],
+                      "--benchmark_report_aggregates_only=false"],
                      check=True, capture_output=True, text=True).stdout
-runs = {b["run_name"]: b for b in json.loads(out)["benchmarks"] if b.get("aggregate_name") == "median"}
+benchmarks = json.loads(out)["benchmarks"]
+runs = {b["run_name"]: b for b in benchmarks if b.get("aggregate_name") == "median"}
 
 def ms(name, key="real_time"):
     return runs[name][key]
@@ -38,7 +44,8 @@ for k in range(4):
 ss = []
 for n in (1, 2, 3, 4):
     name = f"BM_Supersample/{n}/real_time"
-    ss.append((n, ms(name, "cpu_time"), runs[name]["psnr_db"]))
+    ss.append(benchplot.point(benchplot.repetitions(benchmarks, name), "cpu_time", "psnr_db",
+                              f"{n}x{n} rays per pixel"))
     row(f"supersample {n}x{n}", name, f"PSNR {runs[name]['psnr_db']:.1f} dB vs 8x8")
 
 table = "\n".join([
@@ -48,9 +55,9 @@ with open(os.path.join(root, "docs", "bench", "render.md"), "w") as f:
     f.write("<!-- written by scripts/bench-render.py; medians of 5 runs -->\n" + table + "\n")
 
 # The accuracy/time plot.
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import svgplot
-svgplot.plot(os.path.join(root, "docs", "bench", "render_supersample.svg"),
-             [("#1f6fb4", [(t, p, f"N={n}") for n, t, p in ss])],
-             "CPU ms per frame (1 thread)", "PSNR vs 8x8 (dB)", ylim=(30.0, 60.0))
+benchplot.speed_accuracy(os.path.join(root, "docs", "bench", "render_supersample.svg"), ss,
+                         "CPU time per frame (ms, 1 thread)", "PSNR against 8x8 supersampling (dB)",
+                         higher_is_better=True,
+                         title="CPU renderer: supersampling N x N, default scene, 1024 x 768",
+                         note="median of 5 repetitions,\nbars: fastest to slowest")
 print(table)

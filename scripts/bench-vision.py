@@ -7,15 +7,19 @@ stereo pair).
 Usage: python3 scripts/bench-vision.py [BUILD_DIR]   (default: build)
 One core (taskset -c 1, OpenCV limited to one thread), medians of 3
 repetitions of CPU time: on a shared machine the wall clock counts the other
-jobs too."""
+jobs too. The plot's error bars span the fastest to the slowest of the 3
+repetitions (the accuracy is the same in every repetition: same frames)."""
 import json, os, subprocess, sys, tempfile
 
 here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(here)
+sys.path.insert(0, here)
+import benchplot  # before the run: a missing matplotlib fails at once
 build = sys.argv[1] if len(sys.argv) > 1 else os.path.join(root, "build")
 exe = os.path.join(build, "tests", "bench", "vision_bench")
 with tempfile.NamedTemporaryFile(suffix=".json") as tmp:
-    cmd = [exe, "--benchmark_repetitions=3", "--benchmark_report_aggregates_only=true",
+    # Every repetition as well as the aggregates: the plot's error bars need them.
+    cmd = [exe, "--benchmark_repetitions=3", "--benchmark_report_aggregates_only=false",
            f"--benchmark_out={tmp.name}", "--benchmark_out_format=json"]
     try:
         subprocess.run(["taskset", "-c", "1"] + cmd, check=True, capture_output=True)
@@ -25,26 +29,27 @@ with tempfile.NamedTemporaryFile(suffix=".json") as tmp:
 runs = {b["run_name"]: b for b in data["benchmarks"] if b.get("aggregate_name") == "median"}
 
 base = runs["BM_OpenCvBaseline"]["cpu_time"]
-variants = [
-    ("OpenCV baseline (median 5, farthest point)", "BM_OpenCvBaseline"),
-    ("full frame (defaults: median 5, sub-pixel)", "BM_FullFrame"),
-    ("full frame, no sub-pixel", "BM_FullFrameNoSubpixel"),
-    ("full frame, median off (1)", "BM_FullFrameMedian/1"),
-    ("full frame, median 3", "BM_FullFrameMedian/3"),
-    ("full frame, median 7", "BM_FullFrameMedian/7"),
-    ("full frame, half resolution", "BM_FullFrameHalfRes"),
-    ("ROI (defaults)", "BM_Roi"),
-    ("ROI, half resolution", "BM_RoiHalfRes"),
+variants = [  # (table, plot label, benchmark)
+    ("OpenCV baseline (median 5, farthest point)", "OpenCV baseline", "BM_OpenCvBaseline"),
+    ("full frame (defaults: median 5, sub-pixel)", "full frame (defaults)", "BM_FullFrame"),
+    ("full frame, no sub-pixel", "no sub-pixel", "BM_FullFrameNoSubpixel"),
+    ("full frame, median off (1)", "median off", "BM_FullFrameMedian/1"),
+    ("full frame, median 3", "median 3", "BM_FullFrameMedian/3"),
+    ("full frame, median 7", "median 7", "BM_FullFrameMedian/7"),
+    ("full frame, half resolution", "half resolution", "BM_FullFrameHalfRes"),
+    ("ROI (defaults)", "ROI (defaults)", "BM_Roi"),
+    ("ROI, half resolution", "ROI, half resolution", "BM_RoiHalfRes"),
 ]
 rows = ["| in the plot | variant | CPU us per pair | vs OpenCV | detected | 2D median px | 2D p90 px | 3D median mm | 3D p90 mm |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 points = []
-for k, (label, name) in enumerate(variants, 1):
+for k, (label, short, name) in enumerate(variants, 1):
     r = runs[name]
     t = r["cpu_time"]
     rows.append(f"| {k} | {label} | {t:.0f} | {base / t:.1f}x | {100 * r['detect']:.0f} % | {r['err2d_med_px']:.2f} | "
                 f"{r['err2d_p90_px']:.2f} | {r['err3d_med_mm']:.2f} | {r['err3d_p90_mm']:.2f} |")
-    points.append((t, r["err3d_med_mm"], str(k)))  # numbered: the labels would overlap
+    points.append(benchplot.point(benchplot.repetitions(data["benchmarks"], name), "cpu_time", "err3d_med_mm",
+                                  f"{k} {short}"))  # numbered as in the table
 
 skin = ["| radius_px | CPU us per pair | samples per pair | hand pixels in the fitted box | wall pixels in it |",
         "| --- | --- | --- | --- | --- |"]
@@ -60,9 +65,10 @@ text = "\n".join(["<!-- written by scripts/bench-vision.py; medians of 3 runs, o
 with open(os.path.join(root, "docs", "bench", "vision.md"), "w") as f:
     f.write(text)
 
-sys.path.insert(0, here)
-import svgplot
-svgplot.plot(os.path.join(root, "docs", "bench", "vision_speed_accuracy.svg"),
-             [("#1f6fb4", sorted(points))], "CPU us per stereo pair (one core)", "3D median error (mm)",
-             ylim=(0.0, max(p[1] for p in points) * 1.2), connect=False)
+benchplot.speed_accuracy(os.path.join(root, "docs", "bench", "vision_speed_accuracy.svg"), points,
+                         "CPU time per stereo pair (\u00b5s, one core)", "3D median error of the fingertip (mm)",
+                         higher_is_better=False,
+                         title="Fingertip tracking: 24 pairs of the hard set, 640 x 480",
+                         note="median of 3 repetitions,\nbars: fastest to slowest",
+                         ylim=(0.0, max(p["yhi"] for p in points) * 1.15))
 print(text)
