@@ -36,6 +36,7 @@ matplotlib.rcParams.update({
 
 FRONT = "#c0392b"
 OTHER = "#1f6fb4"
+BARS = "#333333"
 
 
 def repetitions(benchmarks, run_name):
@@ -186,21 +187,20 @@ def speed_accuracy(path, points, xlabel, ylabel, higher_is_better, title, note, 
     stairs = [(fx[0], fy[0])]
     for x, y in zip(fx[1:], fy[1:]):
         stairs += [(x, stairs[-1][1]), (x, y)]
-    ax.plot(*zip(*stairs), color=FRONT, lw=1.2, ls="--", zorder=2,
+    ax.plot(*zip(*stairs), color=FRONT, alpha=0.5, lw=1.6, ls="--", zorder=2,
             label="Pareto front: no other configuration is both faster and more accurate")
     for k, p in enumerate(points):
         on_front = k in front
         ax.errorbar([p["x"]], [p["y"]],
                     xerr=[[p["x"] - p["xlo"]], [p["xhi"] - p["x"]]],
                     yerr=[[p["y"] - p["ylo"]], [p["yhi"] - p["y"]]] if p["yhi"] > p["ylo"] else None,
-                    fmt="o", ms=6, capsize=3, elinewidth=1, zorder=3,
+                    fmt="o", ms=6, capsize=3, elinewidth=1, zorder=3, ecolor=BARS,
                     color=FRONT if on_front else OTHER,
                     mfc=FRONT if on_front else "white", mew=1.4)
     # Legend entries for the two kinds of marker (drawn once, off the data).
-    ax.errorbar([], [], xerr=[], fmt="o", ms=6, capsize=3, color=FRONT, mfc=FRONT, label="on the front")
+    ax.plot([], [], "o", ms=6, color=FRONT, label="on the front")
     if len(front) < len(points):
-        ax.errorbar([], [], xerr=[], fmt="o", ms=6, capsize=3, color=OTHER, mfc="white", mew=1.4,
-                    label="dominated")
+        ax.plot([], [], "o", ms=6, color=OTHER, mfc="white", mew=1.4, label="dominated")
 
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
