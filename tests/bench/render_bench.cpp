@@ -1,9 +1,9 @@
 // CPU renderer benchmarks (issue 2): the default scene at 1024 x 768 on 1 and
 // 2 threads against the straightforward scalar renderer in the same run, the
 // cost of moving the interactive layer, the cost of each effect, and what
-// accuracy costs: supersampling N = 1, 2, 4 against an 8 x 8 reference
-// (counter psnr_db). scripts/bench-render.sh turns the JSON into the table
-// and the plot of docs/benchmarks.md.
+// accuracy costs: supersampling N = 1..4 against an 8 x 8 reference
+// (counter psnr_db). scripts/bench-render.py turns the JSON into the table
+// and the plot in docs/bench/ (shown in docs/benchmarks.md).
 
 #include <benchmark/benchmark.h>
 
