@@ -7,13 +7,6 @@ using vision::Vec3;
 CalibrationProcedure::CalibrationProcedure(ProcedureConfig config, std::int64_t start_ns)
     : config_(std::move(config)), start_ns_(start_ns), target_since_ns_(start_ns), skin_phase_(config_.renew_skin) {}
 
-namespace {
-Vec3 mean_of(const std::vector<Vec3>& p) {
-  Vec3 m;
-  for (const Vec3& v : p) m = m + v;
-  return p.empty() ? m : (1.0 / double(p.size())) * m;
-}
-}  // namespace
 
 CalibrationProcedure::Step CalibrationProcedure::feed(std::optional<Vec3> tip, std::int64_t now_ns) {
   if (index_ >= config_.targets_mm.size()) return Step::finished;

@@ -60,11 +60,6 @@ std::string to_string(FitStatus s) {
 
 namespace {
 
-Vec3 mean_of(const std::vector<Vec3>& p) {
-  Vec3 m;
-  for (const Vec3& v : p) m = m + v;
-  return (1.0 / double(p.size())) * m;
-}
 
 std::string fmt(double v) { return common::format_number(v, 3); }
 

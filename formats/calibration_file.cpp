@@ -118,30 +118,26 @@ void write_file_atomically(const fs::path& file, const std::string& text) {
   const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail_errno("cannot create", tmp);
+  // A failure leaves no temporary file behind, and reports the errno it had.
+  auto give_up = [&](const char* what) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    errno = e;
+    fail_errno(what, tmp);
+  };
   const char* p = text.data();
   std::size_t left = text.size();
   while (left > 0) {
     const ssize_t n = ::write(fd, p, left);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      errno = e;
-      fail_errno("cannot write", tmp);
-    }
+    if (n <= 0) give_up("cannot write");
     p += n;
     left -= std::size_t(n);
   }
   // The data must be on disk before the rename makes it the file, or a power
   // cut could leave the new name pointing at an empty inode.
-  if (::fsync(fd) != 0) {
-    const int e = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    errno = e;
-    fail_errno("cannot fsync", tmp);
-  }
+  if (::fsync(fd) != 0) give_up("cannot fsync");
   ::close(fd);
   if (::rename(tmp.c_str(), file.c_str()) != 0) {
     const int e = errno;

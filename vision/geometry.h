@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cmath>
+#include <vector>
 
 namespace lippmann::vision {
 
@@ -24,6 +25,12 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
+/// The mean of the points; (0, 0, 0) for none.
+inline Vec3 mean_of(const std::vector<Vec3>& p) {
+  Vec3 m;
+  for (const Vec3& v : p) m = m + v;
+  return p.empty() ? m : (1.0 / double(p.size())) * m;
+}
 inline Vec3 normalized(Vec3 a) {
   const double n = norm(a);
   return n > 0 ? (1.0 / n) * a : a;

@@ -25,7 +25,7 @@ void Cameras::configure(const DaemonConfig& config, const vision::Rig& rig, std:
   simulation_ = config.simulation;
   rig_ = rig;
   start_ns_ = start_ns;
-  backoff_.set_limits(config.retry_initial_s, config.retry_max_s);
+  retry_.set_limits(config.retry_initial_s, config.retry_max_s);
 }
 
 bool Cameras::open() {
@@ -36,16 +36,15 @@ bool Cameras::open() {
       source_ = std::make_unique<CameraPairSource>(config_);
     for (int fd : source_->poll_fds()) loop_.watch(fd, source_tag_);
     error_.clear();
-    backoff_.reset();
+    retry_.succeeded();
     last_pair_ns_ = drivers::monotonic_now_ns();
     log_info("cameras: " + source_->describe());
     return true;
   } catch (const std::exception& e) {
     source_.reset();
     error_ = e.what();
-    const double delay_s = backoff_.next_s();
+    const double delay_s = retry_.after_failure();
     log_warning("cameras unavailable (" + error_ + "); retrying in " + std::to_string(delay_s) + " s");
-    retry_.arm(delay_s);
     return false;
   }
 }
@@ -61,8 +60,7 @@ void Cameras::lost(const std::string& why) {
   log_error("camera lost: " + why);
   close(why);
   error_ = why;
-  backoff_.reset();
-  retry_.arm(backoff_.next_s());
+  retry_.after_loss();
 }
 
 bool Cameras::on_retry_timer() {
@@ -72,12 +70,8 @@ bool Cameras::on_retry_timer() {
 
 void Cameras::device_added(const std::string& what) {
   if (source_ || config_.kind == CameraConfig::Kind::simulated) return;
-  // udevd, when it runs, sets the node's group a moment after the kernel's
-  // event: retry soon rather than at once.
-  constexpr double kSoon_s = 0.3;
   log_info("device added (" + what + "): retrying the cameras now");
-  backoff_.reset();
-  retry_.arm(kSoon_s);
+  retry_.soon();
 }
 
 SourceEvent Cameras::poll() {

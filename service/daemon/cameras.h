@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "service/daemon/backoff.h"
 #include "service/daemon/config.h"
 #include "service/daemon/event_loop.h"
+#include "service/daemon/retry_timer.h"
 #include "service/daemon/stereo_source.h"
 #include "vision/rig.h"
 
@@ -59,14 +59,13 @@ class Cameras {
  private:
   EventLoop& loop_;
   std::uint64_t source_tag_;
-  Timer retry_;
+  RetryTimer retry_;
   CameraConfig config_;
   SimulationConfig simulation_;
   vision::Rig rig_;
   std::int64_t start_ns_ = 0;
   std::unique_ptr<StereoSource> source_;
   std::string error_;
-  Backoff backoff_{0.5, 10};
   std::int64_t last_pair_ns_ = 0;  // or when the cameras opened
 };
 

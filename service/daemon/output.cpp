@@ -19,7 +19,7 @@ Output::~Output() {
 
 void Output::open(const OutputConfig& config, double retry_initial_s, double retry_max_s) {
   config_ = config;
-  backoff_.set_limits(retry_initial_s, retry_max_s);
+  retry_.set_limits(retry_initial_s, retry_max_s);
   open_sink(false);
   if (frames_log_) std::fclose(frames_log_);
   frames_log_ = nullptr;
@@ -35,8 +35,7 @@ void Output::open_sink(bool retrying) {
   set_sink(nullptr);
   auto recovered = [&] {
     error_.clear();
-    backoff_.reset();
-    retry_.disarm();
+    retry_.succeeded();
   };
   if (config_.kind != OutputConfig::Kind::headless) {
     drivers::KmsOutputConfig k;
@@ -71,9 +70,8 @@ void Output::fail(const std::string& what) {
   // Frames go to memory meanwhile (screenshots keep working); the panel is retried.
   set_sink(std::make_unique<HeadlessSink>(std::filesystem::path(), 0));
   error_ = what;
-  const double delay_s = backoff_.next_s();
+  const double delay_s = retry_.after_failure();
   log_warning("display unavailable (" + what + "); retrying in " + std::to_string(delay_s) + " s");
-  retry_.arm(delay_s);
 }
 
 void Output::on_retry_timer() {
@@ -82,10 +80,8 @@ void Output::on_retry_timer() {
 
 void Output::device_added(const std::string& what) {
   if (!failed()) return;
-  constexpr double kSoon_s = 0.3;  // as for the cameras: udevd sets the node's group a moment later
   log_info("device added (" + what + "): retrying the display now");
-  backoff_.reset();
-  retry_.arm(kSoon_s);
+  retry_.soon();
 }
 
 void Output::handle_events() {

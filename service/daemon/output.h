@@ -12,9 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "service/daemon/backoff.h"
 #include "service/daemon/config.h"
 #include "service/daemon/event_loop.h"
+#include "service/daemon/retry_timer.h"
 #include "service/daemon/frame_sink.h"
 
 namespace lippmann::daemon {
@@ -54,11 +54,10 @@ class Output {
 
   EventLoop& loop_;
   std::uint64_t sink_tag_;
-  Timer retry_;
+  RetryTimer retry_;
   OutputConfig config_;
   std::unique_ptr<FrameSink> sink_;
   std::string error_;
-  Backoff backoff_{0.5, 10};
   std::FILE* frames_log_ = nullptr;
 };
 
