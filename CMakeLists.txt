@@ -37,7 +37,7 @@ string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio calib3d)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -1,7 +1,8 @@
 # Pure computation for fingertip tracking: skin segmentation, the hand region,
 # fingertip candidates, stereo triangulation, filtering. No I/O, no threads,
-# no globals. The synthetic rig and hands that test it are in synth/.
+# no globals (the background model is state a caller owns). The synthetic rig and hands that test it are in synth/.
 add_library(lippmann_vision STATIC
+  background.cpp
   blob.cpp
   fingertip.cpp
   one_euro.cpp
@@ -10,6 +11,9 @@ add_library(lippmann_vision STATIC
   skin_fit.cpp
   tracker.cpp
   triangulate.cpp
+  volume.cpp
 )
 target_include_directories(lippmann_vision PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(lippmann_vision PRIVATE lippmann_warnings)
+# OpenCV's background subtractor (video) learns the room behind the hand.
+target_link_libraries(lippmann_vision PRIVATE lippmann_warnings opencv_core opencv_video)
+target_include_directories(lippmann_vision SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

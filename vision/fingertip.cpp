@@ -233,7 +233,7 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
 }
 
 ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
-                                    const FingertipParams& params) {
+                                    const FingertipParams& params, const BackgroundModel* background) {
   ViewResult res;
   window.x0 = std::clamp(window.x0, 0, image.width);
   window.x1 = std::clamp(window.x1, window.x0, image.width);
@@ -256,6 +256,16 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
     median = median <= 1 ? 1 : (((median + 1) / 2) | 1);
   } else {
     classify_skin(image, window, skin, raw_);
+  }
+  if (background && !background->foreground().data.empty()) {
+    // Skin AND foreground: the wooden table, the poster's face, the cat on
+    // the sofa are skin-coloured but were there before the hand.
+    for (int r = 0; r < raw_.height; ++r) {
+      std::uint8_t* m = raw_.row(r);
+      const int y = window.y0 + r * step;
+      for (int c = 0; c < raw_.width; ++c)
+        if (m[c] && !background->is_foreground(window.x0 + c * step, y)) m[c] = 0;
+    }
   }
   median_binary(raw_, median, filtered_, median_scratch_);
   const long long min_area = std::max<long long>(1, skin.min_area_px / (step * step));
@@ -288,12 +298,13 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
 }
 
 ViewResult FingertipFinder::find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
-                                 std::optional<Vec2> hint) {
+                                 std::optional<Vec2> hint, std::optional<PixelRect> bounds,
+                                 const BackgroundModel* background) {
   if (params.use_roi && hint && std::isfinite(hint->x) && std::isfinite(hint->y)) {
     const int cx = int(std::lround(hint->x)), cy = int(std::lround(hint->y));
     const PixelRect roi{cx - params.roi_half_px, cy - params.roi_half_px, cx + params.roi_half_px + 1,
                         cy + params.roi_half_px + 1};
-    ViewResult r = find_in(image, roi, skin, params);
+    ViewResult r = find_in(image, roi, skin, params, background);
     // The window also cuts the hand, so its pointing extremity can be another
     // finger; a tip that jumped more than half the window from the last one is
     // not trusted and the full frame decides.
@@ -302,7 +313,7 @@ ViewResult FingertipFinder::find(const ImageView& image, const SkinParams& skin,
       return r;
     }
   }
-  return find_in(image, PixelRect{0, 0, image.width, image.height}, skin, params);
+  return find_in(image, bounds.value_or(PixelRect{0, 0, image.width, image.height}), skin, params, background);
 }
 
 }  // namespace lippmann::vision

@@ -8,6 +8,7 @@
 #include <optional>
 #include <vector>
 
+#include "vision/background.h"
 #include "vision/blob.h"
 #include "vision/geometry.h"
 #include "vision/image.h"
@@ -57,12 +58,15 @@ class FingertipFinder {
   /// Finds the tip in image. With params.use_roi and a hint, the window around
   /// the hint is searched first and the full frame only when that finds no tip
   /// within roi_half_px / 2 of the hint.
+  /// `bounds` limits the full-frame search (the interaction volume's
+  /// projection); with `background`, only its foreground can be the hand.
   ViewResult find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
-                  std::optional<Vec2> hint = std::nullopt);
+                  std::optional<Vec2> hint = std::nullopt, std::optional<PixelRect> bounds = std::nullopt,
+                  const BackgroundModel* background = nullptr);
 
   /// One window, no fallback (exposed for tests and benchmarks).
   ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
-                     const FingertipParams& params);
+                     const FingertipParams& params, const BackgroundModel* background = nullptr);
 
   /// The filtered mask of the last window searched (working resolution).
   const Mask& last_mask() const { return filtered_; }

@@ -33,11 +33,23 @@ std::string to_string(TrackStatus s) {
   return "invalid_input";
 }
 
-StereoTracker::StereoTracker(Rig rig, TrackerConfig config) : rig_(rig), config_(config) {}
+StereoTracker::StereoTracker(Rig rig, TrackerConfig config)
+    : rig_(rig),
+      config_(config),
+      volume_(config.volume.value_or(default_volume(rig))),
+      background_{BackgroundModel(config.background), BackgroundModel(config.background)} {
+  for (int c = 0; c < 2; ++c)
+    window_[c] = config_.gate_volume ? volume_window(rig_, c, volume_) : PixelRect{0, 0, rig_.width_px, rig_.height_px};
+}
 
 void StereoTracker::reset() {
   last_[0].reset();
   last_[1].reset();
+  // The stream restarts (a reopened camera may have moved): learn the room again.
+  background_[0].reset();
+  background_[1].reset();
+  since_tip_ = 1 << 20;
+  last_status_ = TrackStatus::no_hand;
 }
 
 StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
@@ -52,8 +64,20 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
     reset();
     return out;
   }
+  // The room is learned while no hand is in view: the last pair found no
+  // hand, or only skin beyond the volume (the wall), and no tip for a while.
+  // A hand half seen (one view, rays that miss) is not learned either.
+  const bool learn = since_tip_ > config_.learn_pause_frames &&
+                     (last_status_ == TrackStatus::no_hand || last_status_ == TrackStatus::outside_volume);
   ViewResult res[2];
-  for (int c = 0; c < 2; ++c) res[c] = finder_[c].find(*views[c], config_.skin, config_.tip, last_[c]);
+  for (int c = 0; c < 2; ++c) {
+    const BackgroundModel* bg = nullptr;
+    if (config_.background.enabled) {
+      background_[c].apply(*views[c], learn);
+      if (background_[c].established()) bg = &background_[c];
+    }
+    res[c] = finder_[c].find(*views[c], config_.skin, config_.tip, last_[c], window_[c], bg);
+  }
   out.left_candidates = res[0].candidates;
   out.right_candidates = res[1].candidates;
   out.left_roi = res[0].used_roi;
@@ -74,10 +98,18 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
       for (std::size_t j = 0; j < res[1].candidates.size(); ++j)
         pairs.push_back({i, j, res[0].candidates[i].score + res[1].candidates[j].score});
     std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.score > b.score; });
-    bool first = true;
+    // A tip is a pair of candidates whose rays meet inside the volume: the
+    // first such pair in score order wins. Without one, the best pair's
+    // reason is reported (outside_volume when some pair met, but outside).
+    bool first = true, met_outside = false;
     for (const Pair& p : pairs) {
       const Vec2 a = res[0].candidates[p.i].px, b = res[1].candidates[p.j].px;
-      const Triangulation t = triangulate(rig_, a, b, config_.limits);
+      Triangulation t = triangulate(rig_, a, b, config_.limits);
+      if (t.status == TriangulationStatus::ok && config_.gate_volume && !in_volume(rig_, volume_, *t.point_mm)) {
+        t.status = TriangulationStatus::outside_volume;
+        t.point_mm.reset();
+        met_outside = true;
+      }
       if (first || t.status == TriangulationStatus::ok) {
         out.triangulation = t.status;
         out.status = from_triangulation(t.status);
@@ -89,7 +121,11 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
       first = false;
       if (t.status == TriangulationStatus::ok) break;
     }
+    if (out.status != TrackStatus::ok && met_outside) out.status = TrackStatus::outside_volume;
+    if (out.status != TrackStatus::ok) out.tip_mm.reset();
   }
+  since_tip_ = out.status == TrackStatus::ok ? 0 : std::min(since_tip_ + 1, 1 << 20);
+  last_status_ = out.status;
   // The ROI follows the tips that were found, even in one view only.
   for (int c = 0; c < 2; ++c) {
     if (res[c].status == ViewStatus::found)

@@ -18,7 +18,9 @@
 #include "vision/image.h"
 #include "vision/rig.h"
 #include "vision/skin.h"
+#include "vision/background.h"
 #include "vision/triangulate.h"
+#include "vision/volume.h"
 
 namespace lippmann::vision {
 
@@ -26,6 +28,13 @@ struct TrackerConfig {
   SkinParams skin;
   FingertipParams tip;
   TriangulationLimits limits;
+  /// Where a tip is accepted (rig frame); nothing: default_volume(rig).
+  std::optional<InteractionVolume> volume;
+  bool gate_volume = true;  ///< false: any triangulated tip (the tracker before the volume)
+  BackgroundParams background;
+  /// After a tip in the volume, the background learns nothing for this many
+  /// frames (a hand lost for a moment is still there).
+  int learn_pause_frames = 15;
 };
 
 enum class TrackStatus {
@@ -64,12 +73,20 @@ class StereoTracker {
 
   const Rig& rig() const { return rig_; }
   const TrackerConfig& config() const { return config_; }
+  const InteractionVolume& volume() const { return volume_; }
+  /// Each camera's background model (for status and tests).
+  const BackgroundModel& background(int camera) const { return background_[camera]; }
 
  private:
   Rig rig_;
   TrackerConfig config_;
+  InteractionVolume volume_;
+  PixelRect window_[2];
   FingertipFinder finder_[2];
+  BackgroundModel background_[2];
   std::optional<Vec2> last_[2];
+  int since_tip_ = 1 << 20;  // frames since the last tip in the volume
+  TrackStatus last_status_ = TrackStatus::no_hand;
 };
 
 }  // namespace lippmann::vision
