@@ -104,6 +104,16 @@ void read_follow(TomlReader& t, FollowConfig& f) {
     f.depth_min_mm = (*v)[0];
     f.depth_max_mm = (*v)[1];
   }
+  const auto lo = vec3(t, "volume_min_mm"), hi = vec3(t, "volume_max_mm");
+  if (lo.has_value() != hi.has_value()) t.fail(lo ? "volume_max_mm" : "volume_min_mm", "volume_min_mm and volume_max_mm go together");
+  if (lo && hi) {
+    if (lo->x >= hi->x || lo->y >= hi->y || lo->z >= hi->z)
+      t.fail("volume_max_mm", "must exceed volume_min_mm in x, y and z");
+    f.volume_mm = std::pair{*lo, *hi};
+  }
+  f.reach_mm = positive(t, "reach_mm", f.reach_mm);
+  f.volume_margin_mm = positive(t, "volume_margin_mm", f.volume_margin_mm, true);
+  f.enter_frames = int_in(t, "enter_frames", f.enter_frames, 1, 1000);
   t.reject_unknown();
 }
 

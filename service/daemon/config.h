@@ -52,6 +52,14 @@ struct FollowConfig {
   bool follow_depth = true;  ///< the layer's depth follows the fingertip's z
   double depth_min_mm = 6, depth_max_mm = 40;  ///< the real-field range the layer may take
   vision::OneEuroParams filter;
+  /// Where a fingertip is accepted, display frame (mm). Nothing: the array
+  /// plus volume_margin_mm sideways, from volume_margin_mm behind the panel to
+  /// reach_mm in front of it.
+  std::optional<std::pair<vision::Vec3, vision::Vec3>> volume_mm;
+  double reach_mm = 200, volume_margin_mm = 30;
+  /// The layer moves only after the tip has been inside the volume for this
+  /// many consecutive pairs (a stray detection moves nothing).
+  int enter_frames = 3;
 };
 
 

@@ -208,6 +208,7 @@ void Daemon::on_pair(const SourceEvent& ev) {
   const vision::StereoResult r = tracker_->track(views.left, views.right);
   const std::int64_t t1 = now_ns();
   track_status_ = vision::to_string(r.status);
+  if (r.status != vision::TrackStatus::ok) ++rejected_[track_status_];
   std::optional<Vec3> tip;
   if (r.status == vision::TrackStatus::ok && r.tip_mm) tip = *r.tip_mm;
   tip_rig_mm_ = tip;
@@ -218,6 +219,8 @@ void Daemon::on_pair(const SourceEvent& ev) {
     const Follower::Step step = follower_.feed(tip, calibration_.transform, double(times.capture_ns) * 1e-9, t1);
     tip_display_mm_ = step.tip_display_mm;
     if (step.target_mm) scenes_.move_layer_to(*step.target_mm);
+    if (step.verdict == Follower::Verdict::outside_volume) ++rejected_["outside_display_volume"];
+    if (step.verdict == Follower::Verdict::entering) ++rejected_["entering"];
   }
   const std::int64_t t2 = now_ns();
   times.track_us = us_between(t0, t1);

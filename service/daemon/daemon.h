@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -137,6 +138,9 @@ class Daemon {
   std::unique_ptr<vision::StereoTracker> tracker_;
   std::optional<vision::Vec3> tip_rig_mm_, tip_display_mm_, truth_display_mm_;
   std::string track_status_ = "none";
+  /// Pairs whose tip moved nothing, by reason: the tracker's status, or the
+  /// follower's (outside_display_volume, entering).
+  std::map<std::string, std::uint64_t> rejected_;
 
   // calibration
   formats::Calibration calibration_;

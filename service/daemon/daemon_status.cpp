@@ -48,7 +48,10 @@ json Daemon::status() const {
   json j = {
       {"state", to_string(s)},
       {"fingertip",
-       {{"track", track_status_}, {"rig_mm", vec_json(tip_rig_mm_)}, {"display_mm", vec_json(tip_display_mm_)}}},
+       {{"track", track_status_},
+        {"rig_mm", vec_json(tip_rig_mm_)},
+        {"display_mm", vec_json(tip_display_mm_)},
+        {"rejected", rejected_}}},
       {"fps", stats_.fps()},
       {"frames", frames_presented_},
       {"pairs", pairs_},

@@ -19,15 +19,37 @@ void Follower::set_scene(Vec3 home_mm, double half_width_mm, double half_height_
   half_h_mm_ = half_height_mm;
 }
 
+std::pair<Vec3, Vec3> Follower::volume_mm() const {
+  if (config_.volume_mm) return *config_.volume_mm;
+  const double m = config_.volume_margin_mm;
+  return {{-half_w_mm_ - m, -half_h_mm_ - m, -m}, {half_w_mm_ + m, half_h_mm_ + m, config_.reach_mm}};
+}
+
 Follower::Step Follower::feed(std::optional<Vec3> tip_rig, const calibration::RigToDisplay& to_display,
                               double capture_s, std::int64_t now_ns) {
   Step s;
+  if (tip_rig) {
+    const Vec3 raw = to_display.apply(*tip_rig);
+    const auto [lo, hi] = volume_mm();
+    const bool inside = raw.x >= lo.x && raw.x <= hi.x && raw.y >= lo.y && raw.y <= hi.y && raw.z >= lo.z &&
+                        raw.z <= hi.z;
+    if (!inside) {
+      s.verdict = Verdict::outside_volume;
+      tip_rig.reset();
+    } else if (++inside_run_ < config_.enter_frames) {
+      s.verdict = Verdict::entering;
+      s.tip_display_mm = raw;
+      return s;  // not yet trusted: nothing moves, nothing is idle either
+    }
+  }
   hand_ = tip_rig.has_value();
   if (!tip_rig) {
+    inside_run_ = 0;
     filter_.reset();
     s.target_mm = idle(now_ns);
     return s;
   }
+  s.verdict = Verdict::followed;
   const Vec3 d = to_display.apply(filter_.filter(*tip_rig, capture_s));
   s.tip_display_mm = d;
   last_hand_ns_ = now_ns;
@@ -46,6 +68,7 @@ std::optional<Vec3> Follower::idle(std::int64_t now_ns) const {
 
 void Follower::restart(std::int64_t now_ns) {
   filter_.reset();
+  inside_run_ = 0;
   last_hand_ns_ = now_ns;
   hand_ = false;
 }

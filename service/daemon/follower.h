@@ -3,7 +3,10 @@
 // stereo pair in, where the interactive layer should be out. The tip is
 // smoothed (One Euro filter), mapped to the display frame by the calibration,
 // clamped over the array and into the real-field depth range; with no hand
-// the layer holds where it is for idle_hold_s, then goes home.
+// the layer holds where it is for idle_hold_s, then goes home. A tip outside
+// the display-frame volume, or inside it for fewer than enter_frames
+// consecutive pairs, moves nothing: a stray detection in a cluttered room
+// never makes the image jump.
 
 #include <cstdint>
 #include <optional>
@@ -23,9 +26,12 @@ class Follower {
   void set_scene(vision::Vec3 home_mm, double half_width_mm, double half_height_mm);
   void set_config(const FollowConfig& config);
 
+  /// What happened to a pair's tip.
+  enum class Verdict { none, followed, entering, outside_volume };
   struct Step {
     std::optional<vision::Vec3> tip_display_mm;  ///< the filtered tip in the display frame
     std::optional<vision::Vec3> target_mm;       ///< move the layer here; nothing: leave it
+    Verdict verdict = Verdict::none;
   };
   /// One pair's fingertip (nothing: no hand), captured at capture_s, seen at now_ns.
   Step feed(std::optional<vision::Vec3> tip_rig_mm, const calibration::RigToDisplay& to_display,
@@ -40,6 +46,8 @@ class Follower {
 
   bool hand() const { return hand_; }
   vision::Vec3 home_mm() const { return home_mm_; }
+  /// The volume in force (display frame): the configured one or the default.
+  std::pair<vision::Vec3, vision::Vec3> volume_mm() const;
 
  private:
   FollowConfig config_;
@@ -48,6 +56,7 @@ class Follower {
   double half_w_mm_ = 0, half_h_mm_ = 0;
   std::int64_t last_hand_ns_ = 0;
   bool hand_ = false;
+  int inside_run_ = 0;  // consecutive pairs with the tip inside the volume
 };
 
 }  // namespace lippmann::daemon

@@ -53,6 +53,8 @@ constexpr std::int64_t kMs = 1'000'000;
 
 TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
   FollowConfig cfg;
+  cfg.enter_frames = 1;
+  cfg.volume_mm = std::pair{Vec3{-1000, -1000, -1000}, Vec3{1000, 1000, 1000}};
   Follower f(cfg);
   f.set_scene({0, 0, 18}, 30, 20);
   const calibration::RigToDisplay identity{};
@@ -86,6 +88,7 @@ TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
 TEST(Follower, WithoutAHandTheLayerHoldsThenGoesHome) {
   FollowConfig cfg;
   cfg.idle_hold_s = 2;
+  cfg.enter_frames = 1;
   Follower f(cfg);
   f.set_scene({1, 2, 18}, 30, 20);
   f.feed(Vec3{5, 5, 20}, {}, 0.0, 0);
@@ -102,6 +105,48 @@ TEST(Follower, WithoutAHandTheLayerHoldsThenGoesHome) {
   // After a calibration (restart) the hold starts again.
   f.restart(5000 * kMs);
   EXPECT_FALSE(f.idle(6000 * kMs));
+}
+
+TEST(Follower, ATipMovesNothingUntilItHasBeenInsideTheVolumeForEnterFrames) {
+  FollowConfig cfg;
+  cfg.enter_frames = 3;
+  cfg.idle_hold_s = 0.5;
+  Follower f(cfg);
+  f.set_scene({0, 0, 18}, 30, 20);
+  const auto [lo, hi] = f.volume_mm();
+  EXPECT_EQ(lo.x, -60);  // the array +- the 30 mm margin
+  EXPECT_EQ(hi.y, 50);
+  EXPECT_EQ(lo.z, -30);
+  EXPECT_EQ(hi.z, cfg.reach_mm);
+  std::int64_t t = 0;
+  auto at = [&](std::optional<Vec3> tip) {
+    t += 33 * kMs;
+    return f.feed(tip, {}, double(t) * 1e-9, t);
+  };
+  // Two pairs inside, then one outside (a wall 1 m away): the run starts again.
+  EXPECT_EQ(at(Vec3{5, 5, 20}).verdict, Follower::Verdict::entering);
+  EXPECT_EQ(at(Vec3{5, 5, 20}).verdict, Follower::Verdict::entering);
+  const Follower::Step wall = at(Vec3{5, 5, 1000});
+  EXPECT_EQ(wall.verdict, Follower::Verdict::outside_volume);
+  EXPECT_FALSE(wall.target_mm);
+  EXPECT_FALSE(f.hand());
+  for (int k = 0; k < 2; ++k) {
+    const Follower::Step s = at(Vec3{5, 5, 20});
+    EXPECT_EQ(s.verdict, Follower::Verdict::entering);
+    EXPECT_FALSE(s.target_mm) << "entering moves nothing";
+  }
+  const Follower::Step in = at(Vec3{5, 5, 20});
+  EXPECT_EQ(in.verdict, Follower::Verdict::followed);
+  ASSERT_TRUE(in.target_mm);
+  EXPECT_TRUE(f.hand());
+  // A tip only ever outside: the layer holds, then goes home, never follows it.
+  for (int k = 0; k < 30; ++k) {
+    const Follower::Step s = at(Vec3{300, 0, 20});
+    EXPECT_EQ(s.verdict, Follower::Verdict::outside_volume);
+    if (s.target_mm) {
+      EXPECT_EQ(*s.target_mm, (Vec3{0, 0, 18}));
+    }
+  }
 }
 
 TEST(ReloadPlan, EveryCameraKeyReopensTheCamerasOnlyTheirSectionsCount) {
