@@ -2,7 +2,8 @@
 # GPIO, DRM). Each driver owns its fds, exposes a pollable fd and a
 # non-blocking "what happened" call, and knows nothing of what the frames or
 # presses mean. The pure pieces (stereo pairing, press detection) live here
-# too because they define what the drivers hand over.
+# too because they define what the drivers hand over. Frames come in the
+# tracker's pixel layouts (vision/image.h), so that no one converts them.
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
@@ -26,5 +27,5 @@ add_library(lippmann_drivers STATIC
 )
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
-  PUBLIC PkgConfig::GPIODCXX
+  PUBLIC PkgConfig::GPIODCXX lippmann_vision
   PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBJPEG lippmann_warnings)

@@ -3,32 +3,39 @@
 // interface (V4L2, libcamera) it came through.
 
 #include <cstdint>
-#include <string>
 #include <vector>
+
+#include "vision/image.h"
 
 namespace lippmann::drivers {
 
-/// Pixel layouts a Frame can carry. MJPEG from a camera is decoded to Bgr24
-/// by the driver, so downstream code sees only these two.
-enum class PixelFormat {
-  Yuyv,   ///< packed 4:2:2, Y0 U Y1 V, 2 bytes a pixel
-  Bgr24,  ///< packed B G R, 3 bytes a pixel
+/// The spellings drivers::PixelFormat had before the drivers used the
+/// tracker's vision::PixelFormat, kept only so that service/daemon/ (being
+/// rewritten, issue 12) builds until it says vision::PixelFormat::yuyv and
+/// ::bgr8; delete then.
+struct PixelFormat {
+  static constexpr vision::PixelFormat Yuyv = vision::PixelFormat::yuyv;
+  static constexpr vision::PixelFormat Bgr24 = vision::PixelFormat::bgr8;
 };
-
-const char* to_string(PixelFormat format);
-int bytes_per_pixel(PixelFormat format);
 
 struct Frame {
   int width = 0;
   int height = 0;
   int stride_bytes = 0;  ///< bytes from one row to the next in `data`
-  PixelFormat format = PixelFormat::Yuyv;
+  /// MJPEG from a camera is decoded to bgr8 by the driver, so a Frame carries
+  /// only the two layouts the tracker reads.
+  vision::PixelFormat format = vision::PixelFormat::yuyv;
   /// CLOCK_MONOTONIC time at which the driver captured the frame (start of
   /// exposure or end of transfer, whatever the kernel driver reports).
   std::int64_t timestamp_ns = 0;
   /// The driver's frame counter: a gap means frames were dropped.
   std::uint64_t sequence = 0;
   std::vector<std::uint8_t> data;
+
+  /// The tracker's view on these pixels; valid while the frame lives.
+  vision::ImageView view() const {
+    return {data.data(), width, height, static_cast<std::size_t>(stride_bytes), format};
+  }
 };
 
 /// Luma of pixel (x, y) for either format (Bgr24: Rec. 601 weights).

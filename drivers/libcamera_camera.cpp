@@ -64,10 +64,10 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   auto has = [&](const libcamera::PixelFormat& f) { return std::find(offered.begin(), offered.end(), f) != offered.end(); };
   if (has(libcamera::formats::YUYV)) {
     sc.pixelFormat = libcamera::formats::YUYV;
-    format_ = PixelFormat::Yuyv;
+    format_ = vision::PixelFormat::yuyv;
   } else if (has(libcamera::formats::RGB888)) {
     sc.pixelFormat = libcamera::formats::RGB888;
-    format_ = PixelFormat::Bgr24;
+    format_ = vision::PixelFormat::bgr8;
   } else {
     std::string list;
     for (const auto& f : offered) list += (list.empty() ? "" : ", ") + f.toString();

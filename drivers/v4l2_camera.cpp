@@ -280,7 +280,7 @@ CaptureEvent V4l2Camera::next() {
       const std::string got = std::to_string(decoded.width) + "x" + std::to_string(decoded.height);
       return lost(format_label() + ": delivered a " + got + " JPEG", EIO);
     }
-    f.format = PixelFormat::Bgr24;
+    f.format = vision::PixelFormat::bgr8;
     f.stride_bytes = width_ * 3;
     f.data = std::move(decoded.bgr);
   } else {
@@ -290,7 +290,7 @@ CaptureEvent V4l2Camera::next() {
                       std::to_string(need),
                   EIO);
     }
-    f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? PixelFormat::Yuyv : PixelFormat::Bgr24;
+    f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? vision::PixelFormat::yuyv : vision::PixelFormat::bgr8;
     f.stride_bytes = static_cast<int>(stride_bytes_);
     f.data.assign(bytes, bytes + need);
   }

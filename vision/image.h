@@ -14,6 +14,18 @@ enum class PixelFormat {
   yuyv,  ///< 4:2:2, 4 bytes per 2 pixels: Y0 Cb Y1 Cr (full-range YCbCr, V4L2 YUYV)
 };
 
+/// The V4L2 name of the layout ("BGR24", "YUYV"): the name the camera drivers'
+/// messages and the device documentation use.
+inline const char* to_string(PixelFormat format) {
+  switch (format) {
+    case PixelFormat::bgr8:
+      return "BGR24";
+    case PixelFormat::yuyv:
+      return "YUYV";
+  }
+  return "?";
+}
+
 /// A view on pixels owned by someone else (a cv::Mat, a V4L2 buffer, a BgrImage).
 /// stride_bytes is the distance between rows. YUYV needs an even width.
 struct ImageView {

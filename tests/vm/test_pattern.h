@@ -70,7 +70,7 @@ inline std::uint32_t decode_index(const drivers::Frame& f) {
 inline Point blob_centroid(const drivers::Frame& f) {
   double sx = 0, sy = 0;
   long n = 0;
-  const bool yuyv = f.format == drivers::PixelFormat::Yuyv;
+  const bool yuyv = f.format == vision::PixelFormat::yuyv;
   for (int y = kBarRows + 4; y < f.height; ++y) {
     const std::uint8_t* row = f.data.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(f.stride_bytes);
     for (int x = 0; x < f.width; ++x) {
