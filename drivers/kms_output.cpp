@@ -48,7 +48,6 @@ struct Connector {
   ~Connector() {
     if (p) drmModeFreeConnector(p);
   }
-  Connector(Connector&& o) noexcept : p(std::exchange(o.p, nullptr)) {}
   Connector(const Connector&) = delete;
 };
 

@@ -68,7 +68,6 @@ class KmsOutput {
   const std::string& connector_name() const { return connector_name_; }
   int width() const { return width_; }
   int height() const { return height_; }
-  int refresh_hz() const { return refresh_hz_; }
   std::uint32_t crtc_id() const { return crtc_id_; }
   std::uint32_t connector_id() const { return connector_id_; }
 

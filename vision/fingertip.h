@@ -64,9 +64,6 @@ class FingertipFinder {
   ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
                      const FingertipParams& params);
 
-  /// The filtered mask of the last window searched (working resolution).
-  const Mask& last_mask() const { return filtered_; }
-
  private:
   Mask raw_, filtered_;
   std::vector<std::uint16_t> median_scratch_;

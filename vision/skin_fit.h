@@ -71,7 +71,6 @@ class SkinSampler {
   int add(const ImageView& image, Vec2 tip_px);
 
   long samples() const { return samples_; }
-  int views_accepted() const { return accepted_; }
   int views_rejected() const { return rejected_; }  ///< regions larger than a finger
   SkinFit fit() const;
   void clear();

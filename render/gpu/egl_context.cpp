@@ -295,9 +295,6 @@ void EglContext::make_current() {
 }
 
 void* EglContext::gbm_device() const { return impl_->gbm.get(); }
-void* EglContext::egl_display() const { return impl_->display->get(); }
-void* EglContext::egl_context() const { return impl_->context; }
-void* EglContext::egl_config() const { return impl_->config; }
 
 void check_gl(const char* what) {
   GLenum e = glGetError();

@@ -72,12 +72,6 @@ class EglContext {
   /// platform, else nullptr. The KMS display creates its surfaces from it.
   void* gbm_device() const;
 
-  /// The raw EGL handles (EGLDisplay, EGLContext, EGLConfig), for the
-  /// display path that creates window surfaces.
-  void* egl_display() const;
-  void* egl_context() const;
-  void* egl_config() const;
-
   struct Impl;
 
  private:
