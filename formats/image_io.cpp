@@ -1,8 +1,10 @@
 #include "formats/image_io.h"
 
+#include <cstring>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <cstring>
+#include <string>
 #include <system_error>
 
 #include "formats/errors.h"
@@ -31,14 +33,35 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file) {
   return out;
 }
 
-void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
+namespace {
+
+// The image in the codec a file extension names (".png", ".jpg"); false when
+// the codec fails. OpenCV's encoders take B, G, R, A order.
+bool encode(const render::ImageRGBA8& image, const std::string& extension,
+            std::vector<std::uint8_t>& bytes) {
   cv::Mat rgba(image.height, image.width, CV_8UC4,
                const_cast<std::uint8_t*>(image.pixels.data()));
   cv::Mat bgra;
   cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
+  return cv::imencode(extension, bgra, bytes);
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image) {
+  std::vector<std::uint8_t> bytes;
+  if (!encode(image, ".png", bytes)) throw std::runtime_error("cannot encode the image as PNG");
+  return bytes;
+}
+
+void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
+  const std::string failed = file.string() + ": cannot write image";
+  std::vector<std::uint8_t> bytes;
+  if (!encode(image, file.extension().string(), bytes)) throw std::runtime_error(failed);
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  if (!cv::imwrite(file.string(), bgra))
-    throw std::runtime_error(file.string() + ": cannot write image");
+  std::ofstream out(file, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  if (!out.flush()) throw std::runtime_error(failed);
 }
 
 }  // namespace lippmann::formats
