@@ -7,7 +7,6 @@
 #endif
 #include <cmath>
 #include <numeric>
-#include <stdexcept>
 
 namespace lippmann::render {
 namespace {
@@ -57,12 +56,7 @@ void zero_gaps(const std::vector<std::pair<int, int>>& runs, int v0, int v1, RGB
 
 CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::ParallelFor parallel)
     : effects_(effects), parallel_(std::move(parallel)) {
-  const auto issues = validate(scene);
-  if (!issues.empty())
-    throw std::invalid_argument("invalid scene: " + issues.front().key + " = " +
-                                issues.front().value + ": " + issues.front().message);
-  if (effects.supersample < 1 || effects.supersample > 16)
-    throw std::invalid_argument("supersample must be between 1 and 16");
+  check_renderable(scene, effects);
   geometry_ = make_ray_geometry(scene.display, effects.supersample, effects.viewer_distance);
   for (const Layer& l : scene.layers) {
     LayerState st;

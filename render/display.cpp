@@ -39,6 +39,10 @@ int cell_index(double pos_mm, double pitch_mm, int count) {
 
 }  // namespace
 
+std::string to_string(const ParamIssue& issue) {
+  return issue.key + " = " + issue.value + ": " + issue.message;
+}
+
 std::vector<ParamIssue> validate(const DisplayParams& d) {
   std::vector<ParamIssue> out;
   check_count(out, "display.panel_px[0]", d.panel_w_px, kMaxPanelPx);

@@ -32,6 +32,9 @@ struct ParamIssue {
   std::string message;
 };
 
+/// "key = value: message", as the renderers' exceptions say it.
+std::string to_string(const ParamIssue& issue);
+
 /// Checks every value for finiteness and range. Empty result = usable.
 /// Keys are given as `display.<name>`.
 std::vector<ParamIssue> validate(const DisplayParams& d);

@@ -1,7 +1,15 @@
-#include "common/format.h"
 #include "render/scene.h"
 
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include "common/format.h"
+
 namespace lippmann::render {
+namespace {
+using common::format_number;
+}  // namespace
 
 int interactive_layer(const Scene& s) {
   for (std::size_t i = 0; i < s.layers.size(); ++i)
@@ -14,17 +22,6 @@ int find_layer(const Scene& s, const std::string& name) {
     if (s.layers[i].name == name) return int(i);
   return -1;
 }
-
-}  // namespace lippmann::render
-
-#include <cmath>
-#include <set>
-#include <sstream>
-
-namespace lippmann::render {
-namespace {
-using common::format_number;
-}  // namespace
 
 std::vector<ParamIssue> validate(const Scene& s) {
   std::vector<ParamIssue> out = validate(s.display);
@@ -60,6 +57,13 @@ std::vector<ParamIssue> validate(const Scene& s) {
     out.push_back({"effects.viewer_distance", "true",
                    "needs display.viewer_distance_mm to be set"});
   return out;
+}
+
+void check_renderable(const Scene& scene, const Effects& effects) {
+  const auto issues = validate(scene);
+  if (!issues.empty()) throw std::invalid_argument("invalid scene: " + to_string(issues.front()));
+  if (effects.supersample < 1 || effects.supersample > 16)
+    throw std::invalid_argument("supersample must be between 1 and 16");
 }
 
 std::string move_error(int index, int count, double cx, double cy, double z) {

@@ -47,14 +47,15 @@ int interactive_layer(const Scene& s);
 /// Index of the layer with this name, or -1.
 int find_layer(const Scene& s, const std::string& name);
 
-}  // namespace lippmann::render
-
-namespace lippmann::render {
-
 /// Checks every layer and the effects for finiteness, range and consistency
 /// (unique names, at most one interactive layer). Keys as in a scene file:
 /// `layer[2].depth_mm`, `effects.supersample`. Includes validate(display).
 std::vector<ParamIssue> validate(const Scene& s);
+
+/// What every renderer's constructor checks first: throws std::invalid_argument
+/// naming the first issue validate(scene) finds, or a supersample outside 1..16
+/// in `effects` (the renderer's own, which may differ from scene.effects).
+void check_renderable(const Scene& scene, const Effects& effects);
 
 /// Largest |depth| a layer may have: 10 m.
 inline constexpr double kMaxLayerDepthMm = 1.0e4;

@@ -98,13 +98,8 @@ void check_layer_fits(const Layer& l, int max_size) {
 
 GpuRenderer::GpuRenderer(EglContext& context, const Scene& scene, const Effects& effects)
     : context_(context), display_(scene.display), effects_(effects), layers_(scene.layers) {
-  const auto issues = validate(scene);
-  if (!issues.empty())
-    throw std::invalid_argument("invalid scene: " + issues.front().key + " = " +
-                                issues.front().value + ": " + issues.front().message);
+  check_renderable(scene, effects);
   if (layers_.empty()) throw std::invalid_argument("invalid scene: it has no layers");
-  if (effects.supersample < 1 || effects.supersample > 16)
-    throw std::invalid_argument("supersample must be between 1 and 16");
   context_.make_current();
 
   spec_ = {int(layers_.size()), effects.occlusion, effects.alpha, effects.supersample};
@@ -289,9 +284,7 @@ void GpuRenderer::set_layer_image(int index, std::shared_ptr<const ImageRGBA8> i
 
 void GpuRenderer::set_display(const DisplayParams& display) {
   const auto issues = validate(display);
-  if (!issues.empty())
-    throw std::invalid_argument("invalid display: " + issues.front().key + " = " +
-                                issues.front().value + ": " + issues.front().message);
+  if (!issues.empty()) throw std::invalid_argument("invalid display: " + to_string(issues.front()));
   context_.make_current();
   display_ = display;
   geometry_ = make_ray_geometry(display_, effects_.supersample, effects_.viewer_distance);
