@@ -8,6 +8,17 @@
 namespace lippmann::render {
 namespace {
 
+// The RGB of the four panel pixels (c0 or c1, r0 or r1) blended with weight
+// fu towards c1 and fv towards r1.
+void blend_taps(const ImageRGBA8& eia, int c0, int c1, int r0, int r1, double fu, double fv,
+                double rgb[3]) {
+  for (int c = 0; c < 3; ++c) {
+    const double top = eia.at(c0, r0)[c] + (eia.at(c1, r0)[c] - eia.at(c0, r0)[c]) * fu;
+    const double bot = eia.at(c0, r1)[c] + (eia.at(c1, r1)[c] - eia.at(c0, r1)[c]) * fu;
+    rgb[c] = top + (bot - top) * fv;
+  }
+}
+
 // Bilinear panel sample at fractional pixel coordinates (col, row) measured
 // from the top-left corner of the panel; false outside the panel.
 bool sample_panel(const ImageRGBA8& eia, double col, double row, double rgb[3]) {
@@ -17,11 +28,7 @@ bool sample_panel(const ImageRGBA8& eia, double col, double row, double rgb[3]) 
   const double fu = u - i, fv = v - j;
   const int i0 = std::clamp(i, 0, eia.width - 1), i1 = std::clamp(i + 1, 0, eia.width - 1);
   const int j0 = std::clamp(j, 0, eia.height - 1), j1 = std::clamp(j + 1, 0, eia.height - 1);
-  for (int c = 0; c < 3; ++c) {
-    const double top = eia.at(i0, j0)[c] + (eia.at(i1, j0)[c] - eia.at(i0, j0)[c]) * fu;
-    const double bot = eia.at(i0, j1)[c] + (eia.at(i1, j1)[c] - eia.at(i0, j1)[c]) * fu;
-    rgb[c] = top + (bot - top) * fv;
-  }
+  blend_taps(eia, i0, i1, j0, j1, fu, fv, rgb);
   return true;
 }
 
@@ -49,11 +56,7 @@ bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double 
   if (!in_y(ra)) ra = rb, fv = 0.0;
   if (!in_y(rb)) rb = ra, fv = 0.0;
   if (!in_x(ca) || !in_y(ra)) return false;
-  for (int c = 0; c < 3; ++c) {
-    const double top = eia.at(ca, ra)[c] + (eia.at(cb, ra)[c] - eia.at(ca, ra)[c]) * fu;
-    const double bot = eia.at(ca, rb)[c] + (eia.at(cb, rb)[c] - eia.at(ca, rb)[c]) * fu;
-    rgb[c] = top + (bot - top) * fv;
-  }
+  blend_taps(eia, ca, cb, ra, rb, fu, fv, rgb);
   return true;
 }
 
