@@ -235,10 +235,7 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
 ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
                                     const FingertipParams& params) {
   ViewResult res;
-  window.x0 = std::clamp(window.x0, 0, image.width);
-  window.x1 = std::clamp(window.x1, window.x0, image.width);
-  window.y0 = std::clamp(window.y0, 0, image.height);
-  window.y1 = std::clamp(window.y1, window.y0, image.height);
+  window = clamp_rect(window, image);
   const int step = params.half_resolution ? 2 : 1;
   if (image.format == PixelFormat::yuyv) {
     window.x0 &= ~1;

@@ -3,6 +3,7 @@
 // (BGR8 or YUYV 4:2:2) and small owning images. Row 0 is the top row; pixel
 // (col, row) has its centre at integer coordinates (col, row), as in OpenCV.
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -85,6 +86,15 @@ struct PixelRect {
   int height() const { return y1 - y0; }
   bool empty() const { return x1 <= x0 || y1 <= y0; }
 };
+
+/// The part of rect inside the image (empty when they do not overlap).
+inline PixelRect clamp_rect(PixelRect rect, const ImageView& image) {
+  rect.x0 = std::clamp(rect.x0, 0, image.width);
+  rect.x1 = std::clamp(rect.x1, rect.x0, image.width);
+  rect.y0 = std::clamp(rect.y0, 0, image.height);
+  rect.y1 = std::clamp(rect.y1, rect.y0, image.height);
+  return rect;
+}
 
 /// Full-range BT.601 (JPEG) chroma of an RGB colour, in integer fixed point
 /// (8 fractional bits, rounded): the same numbers a full-range YUYV camera emits.

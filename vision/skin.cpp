@@ -54,14 +54,6 @@ LIPPMANN_VECTOR_CLONES void classify_yuyv_row(const std::uint8_t* yuyv, int pair
   }
 }
 
-PixelRect clamp_rect(PixelRect rect, const ImageView& image) {
-  rect.x0 = std::clamp(rect.x0, 0, image.width);
-  rect.x1 = std::clamp(rect.x1, rect.x0, image.width);
-  rect.y0 = std::clamp(rect.y0, 0, image.height);
-  rect.y1 = std::clamp(rect.y1, rect.y0, image.height);
-  return rect;
-}
-
 void size_mask(Mask& mask, int w, int h) {
   if (mask.width != w || mask.height != h || mask.data.size() != std::size_t(w) * std::size_t(h)) {
     mask.width = w;
