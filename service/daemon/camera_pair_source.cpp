@@ -7,16 +7,6 @@
 
 namespace lippmann::daemon {
 
-vision::ImageView frame_view(const drivers::Frame& f) {
-  vision::ImageView v;
-  v.data = f.data.data();
-  v.width = f.width;
-  v.height = f.height;
-  v.stride_bytes = std::size_t(f.stride_bytes);
-  v.format = f.format == drivers::PixelFormat::Yuyv ? vision::PixelFormat::yuyv : vision::PixelFormat::bgr8;
-  return v;
-}
-
 CameraPairSource::CameraPairSource(const CameraConfig& c)
     : config_(c), pairer_(std::int64_t(std::llround(c.max_skew_ms * 1e6))) {
   if (c.kind == CameraConfig::Kind::libcamera) {

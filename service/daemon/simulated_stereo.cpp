@@ -84,7 +84,7 @@ drivers::Frame to_frame(vision::BgrImage&& img, std::int64_t t_ns, std::uint64_t
   f.width = img.width;
   f.height = img.height;
   f.stride_bytes = img.width * 3;
-  f.format = drivers::PixelFormat::Bgr24;
+  f.format = vision::PixelFormat::bgr8;
   f.timestamp_ns = t_ns;
   f.sequence = seq;
   f.data = std::move(img.pixels);

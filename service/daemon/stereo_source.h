@@ -54,13 +54,10 @@ class StereoSource {
   virtual void marker_shown(std::optional<vision::Vec3> /*display_mm*/) {}
 };
 
-/// A view on a frame's pixels for the tracker.
-vision::ImageView frame_view(const drivers::Frame& frame);
-
 /// Both views of a pair, made once per pair.
 struct PairViews {
   vision::ImageView left, right;
 };
-inline PairViews pair_views(const drivers::StereoPair& p) { return {frame_view(p.left), frame_view(p.right)}; }
+inline PairViews pair_views(const drivers::StereoPair& p) { return {p.left.view(), p.right.view()}; }
 
 }  // namespace lippmann::daemon
