@@ -4,14 +4,9 @@
 
 #include "vision/image.h"
 #include "vision/rig.h"
+#include "synth/vision_types.h"
 
 namespace lippmann::synth {
-
-// The synthetic world is made of vision's own types.
-using vision::BgrImage;
-using vision::Rig;
-using vision::Vec2;
-using vision::Vec3;
 
 /// A planar board: its top-left outer corner and two orthonormal in-plane axes
 /// (along the rows of squares, and down the columns), rig frame.

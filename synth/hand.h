@@ -19,14 +19,9 @@
 #include "vision/geometry.h"
 #include "vision/image.h"
 #include "vision/rig.h"
+#include "synth/vision_types.h"
 
 namespace lippmann::synth {
-
-// The synthetic world is made of vision's own types.
-using vision::BgrImage;
-using vision::Rig;
-using vision::Vec2;
-using vision::Vec3;
 
 /// A pointing hand: the index fingertip (its most distal surface point) and
 /// the direction the finger points, both in the rig frame.

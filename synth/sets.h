@@ -10,14 +10,9 @@
 
 #include "vision/rig.h"
 #include "synth/hand.h"
+#include "synth/vision_types.h"
 
 namespace lippmann::synth {
-
-// The synthetic world is made of vision's own types.
-using vision::BgrImage;
-using vision::Rig;
-using vision::Vec2;
-using vision::Vec3;
 
 enum class SynthSet {
   easy,  ///< hand only, fully in view, plain background
