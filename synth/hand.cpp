@@ -28,11 +28,64 @@ struct WallRect {
   std::array<double, 3> rgb;
 };
 
+// Where the wall's photo lies: photo pixel (col, row) has its centre at
+// X = centre_x + (col - (w - 1) / 2) mm_per_px, Z = centre_z - (row - (h - 1) / 2) mm_per_px.
+struct WallPhoto {
+  const BgrImage* image = nullptr;
+  double centre_x_mm = 0, centre_z_mm = 0, mm_per_px = 1;
+};
+
+// Mirrored repeat of a pixel-centre coordinate onto [-0.5, n - 0.5]: the
+// photo and its mirror images alternate, so the wall has no seams.
+double mirror_coordinate(double u, int n) {
+  const double period = 2.0 * n;
+  double m = std::fmod(u + 0.5, period);
+  if (m < 0) m += period;
+  if (m > n) m = period - m;
+  return m - 0.5;
+}
+
+std::array<double, 3> photo_rgb(const WallPhoto& wp, double x_mm, double z_mm) {
+  const BgrImage& img = *wp.image;
+  const double u =
+      mirror_coordinate((x_mm - wp.centre_x_mm) / wp.mm_per_px + 0.5 * (img.width - 1), img.width);
+  const double v = mirror_coordinate(
+      (wp.centre_z_mm - z_mm) / wp.mm_per_px + 0.5 * (img.height - 1), img.height);
+  // Bilinear between the four nearest pixel centres (edge pixels repeat out to the half pixel).
+  const double uc = std::clamp(u, 0.0, double(img.width - 1)),
+               vc = std::clamp(v, 0.0, double(img.height - 1));
+  const int x0 = std::min(int(uc), img.width - 1), y0 = std::min(int(vc), img.height - 1);
+  const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+  const double fx = uc - x0, fy = vc - y0;
+  const std::uint8_t *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1),
+                     *d = img.at(x1, y1);
+  std::array<double, 3> rgb;
+  for (int k = 0; k < 3; ++k) {  // BGR in the image
+    const int i = 2 - k;
+    rgb[std::size_t(k)] =
+        (1 - fy) * ((1 - fx) * a[i] + fx * b[i]) + fy * ((1 - fx) * c[i] + fx * d[i]);
+  }
+  return rgb;
+}
+
+WallPhoto wall_photo(const Rig& rig, const SynthEffects& fx) {
+  WallPhoto wp;
+  if (!fx.wall_photo || fx.wall_photo->width <= 0 || fx.wall_photo->height <= 0) return wp;
+  wp.image = fx.wall_photo.get();
+  const Vec3 mid = 0.5 * (camera_pose(rig, 0).center_mm + camera_pose(rig, 1).center_mm);
+  wp.centre_x_mm = mid.x;
+  wp.centre_z_mm = mid.z;
+  wp.mm_per_px =
+      (fx.wall_photo_width_mm > 0 ? fx.wall_photo_width_mm : 2000.0) / fx.wall_photo->width;
+  return wp;
+}
+
 struct Scene {
   std::vector<Object> objects;
   std::vector<WallRect> rects;
   double wall_y;
   std::array<double, 3> wall_rgb;
+  WallPhoto photo;
   Vec3 light_dir;
   std::array<double, 3> gain;  // light level * colour
 };
@@ -107,6 +160,7 @@ std::array<double, 3> trace(const Scene& s, Vec3 ro, Vec3 rd, int px, int py) {
     if (rd.y > 1e-9) {
       const double t = (s.wall_y - ro.y) / rd.y;
       const Vec3 p = ro + t * rd;
+      if (s.photo.image) rgb = photo_rgb(s.photo, p.x, p.z);
       for (const WallRect& r : s.rects)
         if (p.x >= r.x0 && p.x <= r.x1 && p.z >= r.z0 && p.z <= r.z1) rgb = r.rgb;
     }
@@ -210,6 +264,26 @@ std::vector<Capsule> hand_capsules(const HandPose& pose) {
   return caps;
 }
 
+std::vector<Capsule> person_capsules(const WalkingPerson& p) {
+  const double x = p.x_mm, y = p.depth_mm;
+  // About 1.75 m tall with the cameras at chest height: the head at the top
+  // of the view, the torso filling its middle at 1.35 m.
+  return {
+      {{x, y, 450}, {x, y, 450}, 100},              // head
+      {{x, y, 320}, {x, y, 380}, 55},               // neck
+      {{x, y, -450}, {x, y, 180}, 170},             // torso
+      {{x - 205, y, 180}, {x - 225, y, -500}, 45},  // arms, hanging (touching the torso)
+      {{x + 205, y, 180}, {x + 225, y, -500}, 45},
+  };
+}
+
+std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& fx, double x_mm,
+                                  double z_mm) {
+  const WallPhoto wp = wall_photo(rig, fx);
+  if (wp.image) return photo_rgb(wp, x_mm, z_mm);
+  return {double(fx.background_rgb[0]), double(fx.background_rgb[1]), double(fx.background_rgb[2])};
+}
+
 bool hand_inside_images(const Rig& rig, const HandPose& pose, double margin_px) {
   std::vector<Capsule> caps = hand_capsules(pose);
   if (pose.arm) caps.pop_back();
@@ -242,19 +316,22 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
   }
   const Rig& rig = out.rig;
   out.tip_mm = pose.tip_mm;
+  out.hand = pose.present;
 
   Scene scene;
   scene.wall_y = fx.wall_depth_mm;
+  scene.photo = wall_photo(rig, fx);
   for (int k = 0; k < 3; ++k) {
     scene.wall_rgb[std::size_t(k)] = fx.background_rgb[std::size_t(k)];
     scene.gain[std::size_t(k)] = fx.light_level * fx.light_rgb[std::size_t(k)];
   }
   scene.light_dir = normalized(Vec3{-0.3, -1.0, 0.6});
   const std::array<double, 3> skin{double(fx.skin_rgb[0]), double(fx.skin_rgb[1]), double(fx.skin_rgb[2])};
-  for (const Capsule& c : hand_capsules(pose)) {
-    const Vec3 mid = 0.5 * (c.a_mm + c.b_mm);
-    scene.objects.push_back({c, mid, 0.5 * norm(c.b_mm - c.a_mm) + c.radius_mm, skin});
-  }
+  if (pose.present)
+    for (const Capsule& c : hand_capsules(pose)) {
+      const Vec3 mid = 0.5 * (c.a_mm + c.b_mm);
+      scene.objects.push_back({c, mid, 0.5 * norm(c.b_mm - c.a_mm) + c.radius_mm, skin});
+    }
   const std::size_t hand_objects = scene.objects.size();
 
   std::mt19937 layout(fx.layout_seed);
@@ -277,7 +354,7 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     // so that they are separate components (a merged blob is another problem).
     std::array<PixelRect, 2> hand_rect;
     std::vector<Object> hand(scene.objects.begin(), scene.objects.end());
-    if (pose.arm) hand.pop_back();
+    if (pose.arm && !hand.empty()) hand.pop_back();
     for (int c = 0; c < 2; ++c)
       hand_rect[std::size_t(c)] = foreground_rect(camera_pose(rig, c), hand, rig.width_px, rig.height_px);
     for (int i = 0, tries = 0; i < fx.distractors && tries < 200; ++tries) {
@@ -298,11 +375,21 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     }
   }
   (void)hand_objects;
+  if (fx.person) {
+    // Added after the distractors, which keep clear of the hand only: the
+    // person may pass behind it (one merged blob is the case it is there for).
+    const std::array<double, 3> rgb{double(fx.person->skin_rgb[0]), double(fx.person->skin_rgb[1]),
+                                    double(fx.person->skin_rgb[2])};
+    for (const Capsule& c : person_capsules(*fx.person)) {
+      const Vec3 mid = 0.5 * (c.a_mm + c.b_mm);
+      scene.objects.push_back({c, mid, 0.5 * norm(c.b_mm - c.a_mm) + c.radius_mm, rgb});
+    }
+  }
 
   const int w = rig.width_px, h = rig.height_px, ss = std::max(1, fx.supersample);
   for (int c = 0; c < 2; ++c) {
     const CameraPose cam = camera_pose(rig, c);
-    out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
+    if (pose.present) out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
     const PixelRect fg = foreground_rect(cam, scene.objects, w, h);
     for (Object& o : scene.objects) o.screen = foreground_rect(cam, {o}, w, h);
     BgrImage& img = out.image[std::size_t(c)];

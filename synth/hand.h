@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -31,6 +32,7 @@ using vision::Vec3;
 /// A pointing hand: the index fingertip (its most distal surface point) and
 /// the direction the finger points, both in the rig frame.
 struct HandPose {
+  bool present = true;  ///< false: no hand in the room (the frame is wall and distractors only)
   Vec3 tip_mm{50, 450, 40};
   Vec3 direction{0, 0, 1};
   Vec3 palm_facing{0, -1, 0};  ///< the side the palm faces (made orthogonal to direction)
@@ -49,11 +51,32 @@ struct Capsule {
 /// The hand's capsules; the first is the index finger, whose far cap ends at tip_mm.
 std::vector<Capsule> hand_capsules(const HandPose& pose);
 
+/// Someone walking past behind the hand, close to the wall: head, torso and
+/// arms as capsules, all of them skin-coloured (a bare-armed person in a
+/// skin-coloured shirt, the worst case for a colour segmentation). Rig frame.
+struct WalkingPerson {
+  double x_mm = 0;         ///< the body's axis (it walks along X)
+  double depth_mm = 1350;  ///< Y of the body's axis (a wall at 1500 mm: 150 mm in front of it)
+  std::array<std::uint8_t, 3> skin_rgb{198, 134, 96};
+};
+
+/// The capsules of a walking person (head, neck, torso, two arms).
+std::vector<Capsule> person_capsules(const WalkingPerson& person);
+
 /// Camera effects; each is computed only when it differs from the default.
 struct SynthEffects {
   std::array<std::uint8_t, 3> skin_rgb{224, 172, 140};
-  std::array<std::uint8_t, 3> background_rgb{70, 90, 110};
+  std::array<std::uint8_t, 3> background_rgb{70, 90, 110};  ///< the wall's colour where no photo is
   double wall_depth_mm = 1500;  ///< background wall (plane Y = this)
+  /// A photograph on the wall (shared: copies of the effects are cheap). It
+  /// spans wall_photo_width_mm along X, its height in proportion, centred on
+  /// the point of the wall straight ahead of the middle of the baseline (X and
+  /// Z of the midpoint of the two camera centres); beyond its edges it repeats
+  /// mirrored (no seams: the wall has no edges of its own). Sampled bilinearly
+  /// at the wall point a ray hits, so both cameras see one plane. Null = plain wall.
+  std::shared_ptr<const BgrImage> wall_photo;
+  double wall_photo_width_mm = 2000;    ///< the seed's views at 1.5 m span about 1.7 m x 1.3 m
+  std::optional<WalkingPerson> person;  ///< someone walking behind the hand
   double noise_sigma = 0;       ///< Gaussian sensor noise, 8-bit levels per channel
   double light_level = 1;       ///< overall exposure
   std::array<double, 3> light_rgb{1, 1, 1};  ///< light colour (R, G, B gains)
@@ -69,14 +92,21 @@ struct SynthEffects {
 
 struct StereoFrame {
   std::array<BgrImage, 2> image;
+  bool hand = true;                         ///< false: no hand was rendered, tip_mm means nothing
   Vec3 tip_mm;                              ///< exact 3D fingertip
-  std::array<std::optional<Vec2>, 2> tip_px;  ///< its projection in each camera (may lie off-image)
+  std::array<std::optional<Vec2>, 2>
+      tip_px;  ///< its projection in each camera (may lie off-image; none without a hand)
   Rig rig;                                  ///< the rig that describes the images
 };
 
 /// Renders the pose seen by both cameras. pf runs rows in parallel (empty = serial).
 StereoFrame render_stereo(const Rig& rig, const HandPose& pose, const SynthEffects& effects,
                           const common::ParallelFor& pf = {});
+
+/// The wall's own colour (R, G, B, 0..255, before the light's gain) at the
+/// wall point (x_mm, wall_depth_mm, z_mm): the photo's or background_rgb.
+std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& effects, double x_mm,
+                                  double z_mm);
 
 /// True when every part of the hand but the arm projects inside both images,
 /// margin_px away from the borders (used to draw poses for the test sets).

@@ -1,5 +1,6 @@
 #include "synth/sets.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -85,6 +86,41 @@ std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath 
       e.distractors = 2;
     }
     out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
+                                        std::uint32_t seed, const RoomOptions& room) {
+  frames = std::max(frames, 0);
+  const int hand_free = room.no_hand ? frames : std::clamp(room.hand_free_frames, 0, frames);
+  // The hand frames' path and noise are those of a sequence as long as they
+  // are; with no hand frame at all, one is drawn only for its effects.
+  std::vector<SynthSample> hands =
+      synth_sequence(rig, set, path, std::max(1, frames - hand_free), seed);
+  std::vector<SynthSample> out;
+  out.reserve(std::size_t(frames));
+  for (int f = 0; f < hand_free; ++f) {
+    SynthSample s = hands.front();
+    s.pose.present = false;
+    // Noise seeds after the hand frames' (seed * 7919 + 0 .. n - 1): none repeats.
+    s.effects.noise_seed = seed * 7919u + std::uint32_t(frames + f);
+    out.push_back(s);
+  }
+  for (int f = hand_free; f < frames; ++f) out.push_back(hands[std::size_t(f - hand_free)]);
+  for (int f = 0; f < frames; ++f) {
+    SynthEffects& e = out[std::size_t(f)].effects;
+    e.wall_photo = room.wall_photo;
+    e.wall_photo_width_mm = room.wall_photo_width_mm;
+    if (room.wall_rgb) e.background_rgb = *room.wall_rgb;
+    if (room.noise_sigma) e.noise_sigma = *room.noise_sigma;
+    if (room.person) {
+      WalkingPerson p;
+      const double phase = frames > 1 ? double(f) / double(frames - 1) : 0.5;
+      p.x_mm = -900 + 1900 * phase;
+      p.depth_mm = e.wall_depth_mm - 150;
+      e.person = p;
+    }
   }
   return out;
 }

@@ -3,13 +3,15 @@
 // always gives the same poses and effects, so `lippmann synth` writes exactly
 // the data the accuracy tests use.
 
+#include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include "vision/rig.h"
 #include "synth/hand.h"
+#include "vision/rig.h"
 
 namespace lippmann::synth {
 
@@ -35,7 +37,7 @@ enum class SynthPath {
 std::optional<SynthPath> parse_synth_path(const std::string& name);
 
 struct SynthSample {
-  HandPose pose;
+  HandPose pose;  ///< pose.present == false: a frame without a hand
   SynthEffects effects;
 };
 
@@ -43,5 +45,30 @@ struct SynthSample {
 /// (only the arm may leave them).
 std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
                                         std::uint32_t seed);
+
+/// A fixed camera in a room: what stays the same over a run (the wall) and
+/// when the hand is there. The defaults give synth_sequence's frames.
+struct RoomOptions {
+  std::shared_ptr<const BgrImage> wall_photo;  ///< SynthEffects::wall_photo (null: a plain wall)
+  double wall_photo_width_mm = 2000;
+  std::optional<std::array<std::uint8_t, 3>>
+      wall_rgb;  ///< the plain wall's colour (default: the set's)
+  int hand_free_frames =
+      0;                 ///< the first frames have no hand (a background can be learned from them)
+  bool no_hand = false;  ///< no frame has a hand
+  bool person = false;   ///< someone walks behind, across the whole view, over the run
+  std::optional<double> noise_sigma;  ///< sensor noise instead of the set's
+};
+
+/// frames samples: the first hand_free_frames (all of them with no_hand) have
+/// no hand; the hand frames after them are exactly synth_sequence(rig, set,
+/// path, frames - hand_free_frames, seed), so the path runs over them. Each
+/// hand-free frame has the effects of the first hand frame (same wall, light
+/// and skin) with a noise seed of its own. The person walks from X = -900 to
+/// +1000 mm (left edge to right edge of the seed's views at the wall) over the
+/// whole run, hand-free frames included. Reproducible from (set, path, frames,
+/// seed, options).
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
+                                        std::uint32_t seed, const RoomOptions& room);
 
 }  // namespace lippmann::synth
