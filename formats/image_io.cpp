@@ -31,6 +31,20 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file) {
   return out;
 }
 
+vision::BgrImage load_bgr_image(const std::filesystem::path& file) {
+  const render::ImageRGBA8 rgba = load_image(file);
+  vision::BgrImage out(rgba.width, rgba.height);
+  for (int r = 0; r < rgba.height; ++r)
+    for (int c = 0; c < rgba.width; ++c) {
+      const std::uint8_t* s = rgba.at(c, r);
+      std::uint8_t* d = out.at(c, r);
+      d[0] = s[2];
+      d[1] = s[1];
+      d[2] = s[0];
+    }
+  return out;
+}
+
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
   cv::Mat rgba(image.height, image.width, CV_8UC4,
                const_cast<std::uint8_t*>(image.pixels.data()));

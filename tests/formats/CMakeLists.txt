@@ -1,2 +1,3 @@
 lippmann_add_gtest(formats_scene_file_test SOURCES scene_file_test.cpp LIBS lippmann_formats)
 lippmann_add_gtest(formats_calibration_file_test SOURCES calibration_file_test.cpp LIBS lippmann_formats)
+lippmann_add_gtest(formats_image_io_test SOURCES image_io_test.cpp LIBS lippmann_formats)
