@@ -4,6 +4,7 @@
 // that names the file, key and value.
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cmath>
@@ -15,10 +16,10 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 #include <sstream>
-#include <sys/wait.h>
 
 #include "formats/rig_file.h"
 #include "synth/chessboard.h"
+#include "tests/common/test_files.h"
 #include "vision/triangulate.h"
 
 namespace fs = std::filesystem;
@@ -119,6 +120,69 @@ TEST(VisionCli, SynthThenTrack) {
   const Output missing = run("track --rig " + kRig + " --left /nonexistent --right " + (dir / "right").string());
   EXPECT_EQ(missing.status, 2);
   fs::remove_all(dir);
+}
+
+TEST(VisionCli, SynthInARoom) {
+  // A photo on the wall, two hand-free frames first: those frames say so and carry no truth.
+  const fs::path dir = temp_dir("room");
+  const std::string photo = "/usr/share/doc/opencv-doc/examples/data/fruits.jpg";
+  const Output s =
+      run("synth --rig " + kRig + " --out " + dir.string() + " --frames 4 --set arm --path sweep" +
+          " --background " + photo + " --hand-free 2 --noise 2 --threads 2");
+  ASSERT_EQ(s.status, 0) << s.out;
+  std::vector<nlohmann::json> truth;
+  std::ifstream tf(dir / "truth.jsonl");
+  for (std::string line; std::getline(tf, line);) truth.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(truth.size(), 4u);
+  for (int i = 0; i < 4; ++i) {
+    const auto& t = truth[std::size_t(i)];
+    EXPECT_EQ(t["hand"], i >= 2) << i;
+    for (const char* k : {"tip_mm", "left", "right", "direction"})
+      EXPECT_EQ(t[k].is_null(), i < 2) << i << " " << k;
+  }
+  EXPECT_NE(lippmann::test::read_text(dir / "rig.toml").find("--background " + photo),
+            std::string::npos);
+  // The photo is on the wall: the hand-free frame is mostly not the plain wall's colour.
+  const cv::Mat left = cv::imread((dir / "left" / "000000.png").string());
+  ASSERT_FALSE(left.empty());
+  EXPECT_GT(
+      cv::norm(left, cv::Mat(left.size(), left.type(), cv::Scalar(110, 90, 70)), cv::NORM_L1) /
+          left.total(),
+      60.0);
+
+  // No hand at all, someone walking past.
+  const fs::path none = temp_dir("room_none");
+  const Output n = run("synth --rig " + kRig + " --out " + none.string() +
+                       " --frames 3 --no-hand --person --threads 2");
+  ASSERT_EQ(n.status, 0) << n.out;
+  std::ifstream nf(none / "truth.jsonl");
+  int lines = 0;
+  for (std::string line; std::getline(nf, line); ++lines) {
+    const auto t = nlohmann::json::parse(line);
+    EXPECT_EQ(t["hand"], false);
+    EXPECT_TRUE(t.contains("person_x_mm"));
+  }
+  EXPECT_EQ(lines, 3);
+
+  // Errors name the file or the value; exit 2.
+  const Output missing = run("synth --rig " + kRig + " --out " + none.string() +
+                             " --frames 1 --background /nonexistent.jpg");
+  EXPECT_EQ(missing.status, 2);
+  EXPECT_NE(missing.out.find("/nonexistent.jpg"), std::string::npos) << missing.out;
+  write_file(none / "broken.jpg", "not a jpeg");
+  const Output broken = run("synth --rig " + kRig + " --out " + none.string() +
+                            " --frames 1 --background " + (none / "broken.jpg").string());
+  EXPECT_EQ(broken.status, 2);
+  EXPECT_NE(broken.out.find("broken.jpg"), std::string::npos) << broken.out;
+  const Output rgb =
+      run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --wall-rgb 300,1,1");
+  EXPECT_EQ(rgb.status, 2);
+  EXPECT_NE(rgb.out.find("--wall-rgb 300,1,1"), std::string::npos) << rgb.out;
+  const Output both = run("synth --rig " + kRig + " --out " + none.string() +
+                          " --frames 1 --no-hand --hand-free 1");
+  EXPECT_EQ(both.status, 2) << both.out;
+  fs::remove_all(dir);
+  fs::remove_all(none);
 }
 
 TEST(VisionCli, RigFileErrorsNameFileKeyAndValue) {
