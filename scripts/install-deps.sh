@@ -19,6 +19,8 @@ packages=(
   v4l-utils gpiod libcamera-ipa libcamera-tools libdrm-tests
   # tests and benchmarks (matplotlib draws the benchmark figures: scripts/benchplot.py)
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev python3-matplotlib
+  # OpenCV's sample photographs: the walls of the rooms set (tests/vision/rooms.h, docs/vision.md)
+  opencv-doc
   # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package
   systemd dpkg-dev
 )

@@ -26,6 +26,16 @@ add_test(NAME vision_bench_smoke COMMAND vision_bench --benchmark_min_time=0.01
   --benchmark_filter=OpenCvBaseline|FullFrame$|Roi$)
 set_tests_properties(vision_bench_smoke PROPERTIES LABELS bench)
 
+# Tracking in real rooms (issue 10): the tracker over photographed walls, hand-free
+# frames and runs without a hand; scripts/bench-rooms.py writes docs/bench/rooms.md.
+add_executable(rooms_eval rooms_eval.cpp)
+target_link_libraries(rooms_eval PRIVATE lippmann_rooms lippmann_thread_pool nlohmann_json::nlohmann_json
+  lippmann_warnings)
+target_compile_definitions(rooms_eval PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_test(NAME rooms_eval_smoke COMMAND rooms_eval --walls fruits.jpg,plain --paths sweep --frames 6 --hand-free 2
+  --no-hand-frames 3)
+set_tests_properties(rooms_eval_smoke PROPERTIES LABELS bench)
+
 # The daemon (issue 5): the whole simulated loop, per stage, fps, peak RSS.
 add_executable(daemon_loop_bench daemon_loop_bench.cpp)
 target_link_libraries(daemon_loop_bench PRIVATE lippmann_daemon benchmark::benchmark lippmann_warnings)

@@ -12,3 +12,12 @@ lippmann_add_gtest(vision_cli_test SOURCES cli_test.cpp
   LIBS lippmann_vision lippmann_synth lippmann_formats lippmann_synth lippmann_thread_pool nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs
   opencv_videoio)
 add_dependencies(vision_cli_test lippmann)
+
+# Tracking in real rooms (issue 10): the walls, runs and figures shared by
+# rooms_test (a small version) and tests/bench/rooms_eval (the full set).
+add_library(lippmann_rooms STATIC rooms.cpp)
+target_include_directories(lippmann_rooms PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_rooms PUBLIC lippmann_vision lippmann_synth lippmann_formats PRIVATE lippmann_warnings)
+lippmann_add_gtest(vision_rooms_test SOURCES rooms_test.cpp
+  LIBS lippmann_rooms lippmann_thread_pool)
+add_dependencies(vision_rooms_test lippmann)  # a run's command is checked against its frames
