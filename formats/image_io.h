@@ -6,12 +6,17 @@
 #include <vector>
 
 #include "render/image.h"
+#include "vision/image.h"
 
 namespace lippmann::formats {
 
 /// Loads PNG/JPEG (any depth, grey, RGB or RGBA) as RGBA8. Throws InputError
 /// naming the file when it is missing or cannot be decoded.
 render::ImageRGBA8 load_image(const std::filesystem::path& file);
+
+/// The same as BGR8 for vision and synth (a wall photo, a camera frame read
+/// back): load_image's pixels in B, G, R order, alpha dropped. Same errors.
+vision::BgrImage load_bgr_image(const std::filesystem::path& file);
 
 /// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg).
 /// Throws std::runtime_error.
