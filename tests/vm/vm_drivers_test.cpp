@@ -638,7 +638,11 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   } reap{pid};
 
   // Tracking through the real capture path, shown on the real panel.
-  nlohmann::json s = wait_for([](const nlohmann::json& j) { return j["fingertip"]["track"] == "ok"; }, 120);
+  // Three frames presented: the first page flip has completed, so the panel's
+  // front buffer is the scene and no longer the black one the modeset showed
+  // (a screenshot right after the first "ok" raced that flip: 5470 bytes).
+  nlohmann::json s = wait_for(
+      [](const nlohmann::json& j) { return j["fingertip"]["track"] == "ok" && j["frames"].get<int>() >= 3; }, 120);
   ASSERT_FALSE(s.is_null()) << log_text();
   EXPECT_NE(s["output"].get<std::string>().find("kms " + card + " Virtual-1"), std::string::npos) << s["output"];
   EXPECT_NE(s["cameras"].get<std::string>().find(left), std::string::npos) << s["cameras"];
