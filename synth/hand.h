@@ -32,7 +32,6 @@ using vision::Vec3;
 /// A pointing hand: the index fingertip (its most distal surface point) and
 /// the direction the finger points, both in the rig frame.
 struct HandPose {
-  bool present = true;  ///< false: no hand in the room (the frame is wall and distractors only)
   Vec3 tip_mm{50, 450, 40};
   Vec3 direction{0, 0, 1};
   Vec3 palm_facing{0, -1, 0};  ///< the side the palm faces (made orthogonal to direction)
@@ -41,6 +40,9 @@ struct HandPose {
   double arm_length_mm = 500;
   double finger_radius_mm = 8;
   bool thumb_out = true;  ///< the thumb sticks out sideways: a second candidate extremity
+  /// false: no hand in the room (the frame is the wall, distractors and person
+  /// only). Last, so that positional initialisers written before it still mean the same.
+  bool present = true;
 };
 
 struct Capsule {
