@@ -31,6 +31,14 @@ if(LIPPMANN_SANITIZE)
   target_link_options(lippmann_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+# Builds through ccache (scripts/build.sh) in more than one clone: debug
+# information names the repository root as "." so that the clone's folder is
+# no part of the object (ccache then maps the build folder the same way).
+set(LIPPMANN_PREFIX_MAP "" CACHE PATH "Repository root to map to . in debug information")
+if(LIPPMANN_PREFIX_MAP)
+  target_compile_options(lippmann_warnings INTERFACE "-fdebug-prefix-map=${LIPPMANN_PREFIX_MAP}=.")
+endif()
+
 # Release: -O3 lets GCC vectorise the renderer's inner loops; no -march, the
 # package must run on any CPU of its architecture.
 string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")

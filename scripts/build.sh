@@ -1,8 +1,41 @@
 #!/usr/bin/env bash
 # Installs the dependencies (as root, from Debian's packages) and builds the
-# project in build/ (Release). Used by demo.sh and test.sh.
+# project. Used by demo.sh and test.sh.
+#
+# Usage: build.sh                 Release, in build/
+#        build.sh debug-asan      the debug-asan preset (ASan + UBSan), in build-asan/
+#
+# Compiles go through ccache when it is installed, with a cache that outlives
+# the clone (CI builds a fresh clone each run, on the same machine):
+#   CCACHE_DIR       default /var/cache/lippmann/ccache (root) or ccache's own default
+#   CCACHE_BASEDIR   default the repository root, so that a clone in another
+#                    folder hits the entries another clone left
+# LIPPMANN_JOBS sets the build's parallelism (default: nproc).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build build -j "$(nproc)"
+
+preset="${1:-release}"
+case "$preset" in
+  release) dir=build args=(-G Ninja -DCMAKE_BUILD_TYPE=Release) ;;
+  debug-asan) dir=build-asan args=(--preset debug-asan) ;;
+  *) echo "build.sh: unknown preset '$preset' (release or debug-asan)" >&2; exit 2 ;;
+esac
+
+if command -v ccache >/dev/null; then
+  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
+     [ -w /var/cache/lippmann/ccache ]; then
+    export CCACHE_DIR=/var/cache/lippmann/ccache
+  fi
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+  # Debug builds (-g) put the build folder in the object: map the repository
+  # root away so that the folder is no part of the cache key either.
+  args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")
+fi
+
+if [ "$preset" = release ]; then
+  cmake -S . -B "$dir" "${args[@]}" >/dev/null
+else
+  cmake "${args[@]}" >/dev/null
+fi
+cmake --build "$dir" -j "${LIPPMANN_JOBS:-$(nproc)}"

@@ -8,6 +8,8 @@ set -euo pipefail
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
+  # CI's compiler cache and style checks (scripts/check-format.sh, check-tidy.sh)
+  ccache clang-format-14 clang-tidy-14
   # libraries the code links against
   libopencv-dev libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libglm-dev
   libegl-dev libgles-dev libegl-mesa0 libgl1-mesa-dri libgbm-dev libdrm-dev
