@@ -32,3 +32,8 @@ add_subdirectory(vm)
 add_subdirectory(gpu)
 add_subdirectory(daemon)
 add_subdirectory(bench)
+
+# Style (label style): every tracked C++ file as clang-format 14 formats it
+# (scripts/check-format.sh; clang-tidy is scripts/check-tidy.sh, see docs/ci.md).
+add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)
+set_tests_properties(format_check PROPERTIES LABELS style TIMEOUT 120)
