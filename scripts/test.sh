@@ -1,9 +1,47 @@
 #!/usr/bin/env bash
-# The whole test suite: installs what it needs, builds, runs every ctest test
-# (unit, property, golden-image, integration, GPU-headless, VM) and then the
-# benchmarks' smoke run. Tests that need what the machine lacks skip loudly.
+# The whole test suite, as CI runs it (docs/ci.md): installs what it needs, then
+#  1. Release build in build/ and every ctest test (unit, property,
+#     golden-image, integration, GPU-headless, VM, the benchmarks' smoke run,
+#     the format check);
+#  2. clang-tidy (scripts/check-tidy.sh) over every source, re-checking only
+#     the sources whose preprocessed text changed since a run on this machine
+#     (its result cache), and starting none after LIPPMANN_TIDY_BUDGET_S
+#     (default 900 s: a cold cache costs more; the next run goes on from there);
+#  3. the debug-asan preset (ASan + UBSan) in build-asan/ and the same tests
+#     less the VM suite, the style check and the package (built from the
+#     Release tree; the debug binaries take minutes to compress).
+# Every step runs even when an earlier one failed; the exit status is 1 when
+# any failed, and the last lines are ctest's own. Tests that need what the
+# machine lacks skip loudly.
+# LIPPMANN_TEST_TIDY=0 or LIPPMANN_TEST_ASAN=0 leave out step 2 or 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+jobs="${LIPPMANN_JOBS:-$(nproc)}"
+failed=()
+step() { echo "test.sh: == $* ($(date +%T))"; }
+
+step "Release build"
 bash scripts/build.sh
-cd build
-ctest --output-on-failure -j "$(nproc)" --timeout 1500
+step "Release tests"
+(cd build && ctest --output-on-failure -j "$jobs" --timeout 1500) || failed+=("release tests")
+
+if [ "${LIPPMANN_TEST_TIDY:-1}" != 0 ]; then
+  step "clang-tidy"
+  bash scripts/check-tidy.sh --budget "${LIPPMANN_TIDY_BUDGET_S:-900}" || failed+=("clang-tidy")
+fi
+
+if [ "${LIPPMANN_TEST_ASAN:-1}" != 0 ]; then
+  step "debug-asan build"
+  if bash scripts/build.sh debug-asan; then
+    step "debug-asan tests (all but labels vm, style and package)"
+    (cd build-asan && ctest --output-on-failure -j "$jobs" --timeout 1500 -LE '^(vm|style|package)$') ||
+      failed+=("debug-asan tests")
+  else
+    failed+=("debug-asan build")
+  fi
+fi
+
+if [ "${#failed[@]}" -gt 0 ]; then
+  echo "test.sh: failed: $(IFS=,; echo "${failed[*]}")"
+  exit 1
+fi
