@@ -20,7 +20,7 @@ class DeviceError : public std::runtime_error {
   std::string device_;
 };
 
-/// Builds "MESSAGE: strerror(errno_value)".
+/// Builds "MESSAGE: the errno value's message" (common/errno_text.h).
 std::string errno_message(const std::string& message, int errno_value);
 
 }  // namespace lippmann::drivers

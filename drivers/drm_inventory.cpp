@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "common/errno_text.h"
 #include "drivers/device_inventory.h"
 #include "drivers/kms_output.h"
 #include "drivers/unique_fd.h"
@@ -31,7 +32,7 @@ std::vector<DrmDeviceInfo> list_drm_devices() {
     info.path = node;
     UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC));
     if (!fd.valid()) {
-      info.error = std::strerror(errno);
+      info.error = errno_text(errno);
       out.push_back(std::move(info));
       continue;
     }

@@ -4,7 +4,7 @@
 #include <poll.h>
 #include <sys/epoll.h>
 #include <sys/timerfd.h>
-#include <time.h>
+#include <ctime>
 
 #include <algorithm>
 #include <cerrno>

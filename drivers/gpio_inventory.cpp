@@ -7,9 +7,9 @@ namespace lippmann::drivers {
 std::vector<GpioChipInfo> list_gpio_chips() {
   std::vector<GpioChipInfo> out;
   try {
-    for (auto& chip : gpiod::make_chip_iter()) {
+    for (const auto& chip : gpiod::make_chip_iter()) {
       GpioChipInfo info{chip.name(), chip.label(), {}};
-      for (auto& line : gpiod::line_iter(chip)) {
+      for (const auto& line : gpiod::line_iter(chip)) {
         info.lines.push_back({line.offset(), line.name(), line.consumer(),
                               line.direction() == gpiod::line::DIRECTION_OUTPUT,
                               line.active_state() == gpiod::line::ACTIVE_LOW, line.is_used()});

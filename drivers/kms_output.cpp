@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "common/errno_text.h"
 #include "drivers/device_error.h"
 
 namespace lippmann::drivers {
@@ -92,7 +93,7 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
   for (const std::string& node : candidates) {
     UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK));
     if (!fd.valid()) {
-      reasons += "; " + node + ": " + std::strerror(errno);
+      reasons += "; " + node + ": " + errno_text(errno);
       continue;
     }
     Resources res(fd.get());
@@ -106,7 +107,7 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
       const std::string name = drm_connector_name(c.p->connector_type, c.p->connector_type_id);
       if (!config.connector.empty() && name != config.connector) continue;
       if (c.p->connection != DRM_MODE_CONNECTED || c.p->count_modes == 0) {
-        reasons += "; " + node + ": " + name + " is not connected";
+        reasons.append("; ").append(node).append(": ").append(name).append(" is not connected");
         continue;
       }
       // The mode: the one asked for, else the preferred one, else the first.
@@ -122,13 +123,14 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
       }
       if (pick < 0 && config.width_px <= 0) pick = 0;
       if (pick < 0) {
-        reasons += "; " + node + ": " + name + " has no mode " + std::to_string(config.width_px) + "x" +
-                   std::to_string(config.height_px) + " (modes: " + modes_text(c.p) + ")";
+        reasons.append("; ").append(node).append(": ").append(name).append(" has no mode ")
+            .append(std::to_string(config.width_px)).append("x").append(std::to_string(config.height_px))
+            .append(" (modes: ").append(modes_text(c.p)).append(")");
         continue;
       }
       const std::uint32_t crtc = find_crtc(fd.get(), res.p, c.p);
       if (!crtc) {
-        reasons += "; " + node + ": no CRTC can drive " + name;
+        reasons.append("; ").append(node).append(": no CRTC can drive ").append(name);
         continue;
       }
       const drmModeModeInfo& mi = c.p->modes[pick];
@@ -207,7 +209,7 @@ void KmsOutput::destroy_buffer(Buffer& b) {
   b = Buffer{};
 }
 
-void KmsOutput::fill(Buffer& b, const RgbaView& f) {
+void KmsOutput::fill(Buffer& b, const RgbaView& f) const {
   // XRGB8888 is little-endian B, G, R, X in memory. The frame is centred:
   // the panel's pixel grid is the lens array's, so it is never scaled.
   const int ox = (width_ - f.width) / 2, oy = (height_ - f.height) / 2;
@@ -254,7 +256,7 @@ void KmsOutput::present(const RgbaView& frame) {
   waiting_ = b;
 }
 
-void KmsOutput::on_flip(int, unsigned int, unsigned int, unsigned int, void* data) {
+void KmsOutput::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int /*sec*/, unsigned int /*usec*/, void* data) {
   auto* self = static_cast<KmsOutput*>(data);
   self->front_ = self->pending_;
   self->pending_ = -1;

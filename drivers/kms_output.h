@@ -87,7 +87,7 @@ class KmsOutput {
   };
   void create_buffer(Buffer& b);
   void destroy_buffer(Buffer& b);
-  void fill(Buffer& b, const RgbaView& frame);
+  void fill(Buffer& b, const RgbaView& frame) const;
   void flip_to(int index);
   static void on_flip(int fd, unsigned int sequence, unsigned int sec, unsigned int usec, void* data);
 

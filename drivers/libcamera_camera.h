@@ -15,7 +15,7 @@
 #include "drivers/unique_fd.h"
 
 namespace libcamera {
-class Camera;
+class Camera;  // NOLINT(cppcoreguidelines-virtual-class-destructor): libcamera's own class, reported here
 class CameraManager;
 class FrameBufferAllocator;
 class Request;

@@ -23,7 +23,7 @@ void on_error(j_common_ptr info) {
   std::longjmp(err->jump, 1);
 }
 
-void on_message(j_common_ptr, int) {}  // corrupt-data warnings: the image is still used
+void on_message(j_common_ptr /*info*/, int /*level*/) {}  // corrupt-data warnings: the image is still used
 
 }  // namespace
 

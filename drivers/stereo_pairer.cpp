@@ -12,7 +12,7 @@ StereoPairer::StereoPairer(std::int64_t max_skew_ns, std::size_t max_queue)
   if (max_queue < 1) throw std::invalid_argument("StereoPairer: max_queue must be >= 1");
 }
 
-void StereoPairer::push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame frame) {
+void StereoPairer::push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame frame) const {
   // A timestamp going backwards (a camera reopened, a driver bug) would break
   // the ordering every decision below relies on: drop what is queued.
   if (!queue.empty() && frame.timestamp_ns < queue.back().timestamp_ns) {

@@ -54,7 +54,7 @@ class StereoPairer {
   std::int64_t max_skew_ns() const { return max_skew_ns_; }
 
  private:
-  void push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame frame);
+  void push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame frame) const;
   void record_skew(std::int64_t skew_ns);
 
   std::int64_t max_skew_ns_;

@@ -62,7 +62,7 @@ std::string control_name(std::uint32_t id) {
     if (c.id == id) return c.name;
   return "control 0x" + [id] {
     char buf[16];
-    std::snprintf(buf, sizeof buf, "%08x", id);
+    static_cast<void>(std::snprintf(buf, sizeof buf, "%08x", id));
     return std::string(buf);
   }();
 }

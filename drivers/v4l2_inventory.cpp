@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "common/errno_text.h"
 #include "drivers/device_inventory.h"
 #include "drivers/unique_fd.h"
 #include "drivers/v4l2_camera.h"
@@ -35,7 +36,7 @@ std::vector<CameraInfo> list_v4l2_cameras() {
     }
     UniqueFd fd(::open(node.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC));
     if (!fd.valid()) {
-      info.error = std::strerror(errno);
+      info.error = errno_text(errno);
       out.push_back(std::move(info));
       continue;
     }

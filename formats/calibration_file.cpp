@@ -8,6 +8,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/errno_text.h"
 #include "formats/errors.h"
 #include "formats/rig_file.h"
 #include "formats/toml_reader.h"
@@ -106,7 +107,7 @@ Calibration load_calibration_or_default(const fs::path& file, std::string& warni
 namespace {
 
 [[noreturn]] void fail_errno(const std::string& what, const fs::path& p) {
-  throw std::runtime_error(p.string() + ": " + what + ": " + std::strerror(errno));
+  throw std::runtime_error(p.string() + ": " + what + ": " + errno_text(errno));
 }
 
 }  // namespace

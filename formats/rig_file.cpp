@@ -109,7 +109,7 @@ void read_rig(TomlReader& t, vision::Rig& rig) {
     if (!(vision::norm(rig.translation_mm) > 1e-6) || !vision::finite(rig.translation_mm))
       t.fail("translation_mm", "must be a finite, nonzero baseline");
   } else {
-    t.fail("model", "must be \"convergent\" or \"calibrated\"");
+    t.fail("model", R"(must be "convergent" or "calibrated")");
   }
   t.reject_unknown();
 }
@@ -173,7 +173,7 @@ RigFile load_rig_file(const std::filesystem::path& file) {
   TomlReader root(table, file);
   RigFile out;
   auto rig = root.table("rig");
-  if (!rig) root.fail("rig", "is required: a [rig] table (model = \"convergent\" or \"calibrated\")");
+  if (!rig) root.fail("rig", R"(is required: a [rig] table (model = "convergent" or "calibrated"))");
   read_rig(*rig, out.rig);
   if (auto skin = root.table("skin")) read_skin(*skin, out.tracker.skin);
   if (auto tracking = root.table("tracking")) read_tracking(*tracking, out.tracker);

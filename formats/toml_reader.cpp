@@ -120,7 +120,7 @@ std::vector<TomlReader> TomlReader::table_array(const std::string& key) {
 void TomlReader::reject_unknown() const {
   for (const auto& [k, v] : *table_) {
     const std::string key(k.str());
-    if (!asked_.count(key)) throw_input(file_, full_key(key), text(key), "unknown key");
+    if (!asked_.contains(key)) throw_input(file_, full_key(key), text(key), "unknown key");
   }
 }
 

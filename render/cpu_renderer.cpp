@@ -31,7 +31,7 @@ void store_row(const RGBAf* src, int pixels, float scale, std::uint8_t* out) {
     const __m128i p2 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c + 2)) * k + 0.5f);
     const __m128i p3 = _mm_cvttps_epi32(_mm_load_ps(reinterpret_cast<const float*>(src + c + 3)) * k + 0.5f);
     const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(p0, p1), _mm_packs_epi32(p2, p3));
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * c), _mm_or_si128(bytes, opaque));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * std::ptrdiff_t(c)), _mm_or_si128(bytes, opaque));
   }
 #endif
   for (; c < pixels; ++c)  // portable path (and the tail)

@@ -18,7 +18,7 @@ namespace lippmann::render {
 /// Premultiplied RGBA in [0, 1], as one 4-lane vector (GCC/Clang vector
 /// extension: one SSE or NEON register, so every colour operation is one
 /// instruction on either architecture).
-typedef float RGBAf __attribute__((vector_size(16)));
+using RGBAf = float __attribute__((vector_size(16)));
 
 struct MoveResult {
   bool ok = false;
@@ -65,7 +65,7 @@ class CpuRenderer {
     LayerSampling sampling;
     std::vector<Tap> taps;  // per sub-ray column
   };
-  void update_taps(LayerState& st);
+  static void update_taps(LayerState& st);
 
   void sort_layers();
   void render_rect(const PixelRect& rect);

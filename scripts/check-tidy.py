@@ -26,6 +26,7 @@ MARK = "@LIPPMANN_ROOT@"
 DIAG = re.compile(r"^(?P<file>[^\s:][^:]*):(?P<line>\d+):(?P<col>\d+): (?P<kind>warning|error): "
                   r"(?P<msg>.*?)(?: \[(?P<check>[^\]]+)\])?$")
 SOURCE_EXT = (".cpp", ".cc", ".cxx")
+KEY_VERSION = "1"  # raise when a change here changes what clang-tidy reports
 HEADER_EXT = (".h", ".hpp")
 
 
@@ -204,7 +205,7 @@ def main():
             else os.path.expanduser("~/.cache/lippmann-clang-tidy"))
         os.makedirs(cache_dir, exist_ok=True)
     with open(os.path.join(ROOT, ".clang-tidy"), "rb") as f:
-        common = version.encode() + b"\0" + f.read() + b"\0" + open(__file__, "rb").read()
+        common = f"{KEY_VERSION}\0{version}\0".encode() + f.read()
 
     print(f"check-tidy: {what}, {opt.jobs} at a time ({tidy}"
           f"{', cache ' + cache_dir if cache_dir else ''})", flush=True)

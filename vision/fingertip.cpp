@@ -7,7 +7,7 @@ namespace lippmann::vision {
 namespace {
 
 std::size_t wrap(long long i, std::size_t n) {
-  const long long m = static_cast<long long>(n);
+  const auto m = static_cast<long long>(n);
   return std::size_t(((i % m) + m) % m);
 }
 
@@ -25,11 +25,11 @@ bool chroma_at(const ImageView& img, Vec2 p, double& cb, double& cr) {
       const std::uint8_t* row = img.row(y);
       double b, r;
       if (img.format == PixelFormat::bgr8) {
-        const std::uint8_t* q = row + 3 * x;
+        const std::uint8_t* q = row + 3 * std::ptrdiff_t(x);
         b = chroma_cb(q[2], q[1], q[0]);
         r = chroma_cr(q[2], q[1], q[0]);
       } else {
-        const std::uint8_t* q = row + 4 * (x / 2);
+        const std::uint8_t* q = row + 4 * std::ptrdiff_t(x / 2);
         b = q[1];
         r = q[3];
       }
@@ -218,7 +218,8 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
   const double dcb = cb_out - cb_in, dcr = cr_out - cr_in, contrast2 = dcb * dcb + dcr * dcr;
   if (!in_skin || contrast2 < 64) return centre;
   double prev_s = s_in, prev_t = 0;
-  for (double s = s_in + 0.25; s <= s_out + 1e-9; s += 0.25) {
+  for (int k = 1; s_in + 0.25 * k <= s_out + 1e-9; ++k) {  // quarter-pixel steps
+    const double s = s_in + 0.25 * k;
     double cb, cr;
     if (!sample(s, cb, cr)) break;
     const double t = ((cb - cb_in) * dcb + (cr - cr_in) * dcr) / contrast2;

@@ -38,8 +38,8 @@ inline double norm(Vec2 a) { return std::sqrt(dot(a, a)); }
 /// Row-major 3x3 matrix.
 struct Mat3 {
   std::array<double, 9> m{1, 0, 0, 0, 1, 0, 0, 0, 1};
-  double operator()(int r, int c) const { return m[std::size_t(r * 3 + c)]; }
-  double& operator()(int r, int c) { return m[std::size_t(r * 3 + c)]; }
+  double operator()(int r, int c) const { return m[std::size_t(r) * 3 + std::size_t(c)]; }
+  double& operator()(int r, int c) { return m[std::size_t(r) * 3 + std::size_t(c)]; }
 };
 
 inline Vec3 operator*(const Mat3& a, Vec3 v) {

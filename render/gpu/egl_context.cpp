@@ -96,7 +96,7 @@ struct EglContext::Impl {
 
   ~Impl() {
     if (!display) return;
-    const EGLDisplay d = display->get();
+    EGLDisplay d = display->get();
     if (eglGetCurrentContext() == context) eglMakeCurrent(d, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
     if (surface != EGL_NO_SURFACE) eglDestroySurface(d, surface);
     if (context != EGL_NO_CONTEXT) eglDestroyContext(d, context);
@@ -131,7 +131,7 @@ std::unique_ptr<EglContext::Impl> make_context(std::shared_ptr<DisplayRef> displ
                                                const char* platform_name) {
   auto impl = std::make_unique<EglContext::Impl>();
   impl->display = std::move(display);
-  const EGLDisplay d = impl->display->get();
+  EGLDisplay d = impl->display->get();
   const std::string where = std::string("EGL (") + platform_name + " platform): ";
   if (!eglBindAPI(EGL_OPENGL_ES_API))
     throw GpuError(where + "no OpenGL ES API (eglBindAPI failed: " +
@@ -172,7 +172,7 @@ std::unique_ptr<EglContext::Impl> try_surfaceless(const ContextOptions& opts, st
     return nullptr;
   }
   auto get = egl_proc<GetPlatformDisplay>("eglGetPlatformDisplayEXT");
-  const EGLDisplay d = get ? get(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr)
+  EGLDisplay d = get ? get(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr)
                            : EGL_NO_DISPLAY;
   if (d == EGL_NO_DISPLAY) {
     why = "eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA) gave no display";
@@ -203,7 +203,7 @@ std::unique_ptr<EglContext::Impl> try_device(const ContextOptions& opts, std::st
   std::string reasons;
   for (EGLint i = 0; i < n; ++i) {
     const char* dext = query_string ? query_string(devices[i], EGL_EXTENSIONS) : nullptr;
-    const EGLDisplay d = get(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
+    EGLDisplay d = get(EGL_PLATFORM_DEVICE_EXT, devices[i], nullptr);
     std::string w;
     auto ref = d == EGL_NO_DISPLAY ? nullptr : acquire_display(d, w);
     if (ref) {
@@ -275,7 +275,7 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
     throw GpuError("EGL: no usable display on the gbm platform: gbm_create_device(fd " +
                    std::to_string(drm_fd) + ") failed (not a DRM device?)");
   auto get = egl_proc<GetPlatformDisplay>("eglGetPlatformDisplayEXT");
-  const EGLDisplay d = get ? get(EGL_PLATFORM_GBM_KHR, gbm.get(), nullptr) : EGL_NO_DISPLAY;
+  EGLDisplay d = get ? get(EGL_PLATFORM_GBM_KHR, gbm.get(), nullptr) : EGL_NO_DISPLAY;
   std::string why = "eglGetPlatformDisplayEXT(EGL_PLATFORM_GBM_KHR) gave no display";
   auto ref = d == EGL_NO_DISPLAY ? nullptr : acquire_display(d, why);
   if (!ref) throw GpuError("EGL: no usable display on the gbm platform: " + why);

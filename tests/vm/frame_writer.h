@@ -18,6 +18,7 @@
 #include <functional>
 #include <string>
 
+#include "common/errno_text.h"
 #include "drivers/mjpeg_decoder.h"
 #include "tests/vm/test_pattern.h"
 
@@ -28,7 +29,7 @@ namespace writer_detail {
 inline int open_output(const char* path, bool mjpeg) {
   const int fd = ::open(path, O_RDWR | O_CLOEXEC);
   if (fd < 0) {
-    std::fprintf(stderr, "frame_writer: %s: %s\n", path, std::strerror(errno));
+    std::fprintf(stderr, "frame_writer: %s: %s\n", path, errno_text(errno).c_str());
     return -1;
   }
   v4l2_format fmt{};
@@ -40,7 +41,7 @@ inline int open_output(const char* path, bool mjpeg) {
   fmt.fmt.pix.bytesperline = mjpeg ? 0 : kWidth * 2;
   fmt.fmt.pix.sizeimage = kWidth * kHeight * 2;
   if (::ioctl(fd, VIDIOC_S_FMT, &fmt) != 0) {
-    std::fprintf(stderr, "frame_writer: %s: VIDIOC_S_FMT output: %s\n", path, std::strerror(errno));
+    std::fprintf(stderr, "frame_writer: %s: VIDIOC_S_FMT output: %s\n", path, errno_text(errno).c_str());
     return -1;
   }
   return fd;
@@ -94,7 +95,7 @@ inline int write_stereo_frames(const std::string& left_dev, const std::string& r
     for (int side = 0; side < 2; ++side) {
       const auto& img = side == 0 ? left : right;
       if (::write(fds[side], img.data(), img.size()) != static_cast<ssize_t>(img.size())) {
-        std::fprintf(stderr, "frame_writer: write %s: %s\n", names[side], std::strerror(errno));
+        std::fprintf(stderr, "frame_writer: write %s: %s\n", names[side], errno_text(errno).c_str());
         return 1;
       }
     }

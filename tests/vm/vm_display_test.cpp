@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "common/errno_text.h"
 #include "drivers/device_error.h"
 #include "drivers/kms_output.h"
 
@@ -147,7 +148,7 @@ class Writeback {
     const int rc = drmModeAtomicCommit(fd_, req, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
     drmModeAtomicFree(req);
     if (rc != 0) {
-      std::string why = std::string("writeback commit failed: ") + std::strerror(errno) + "; kernel log:\n";
+      std::string why = std::string("writeback commit failed: ") + errno_text(errno) + "; kernel log:\n";
       if (FILE* p = ::popen("dmesg | tail -40", "r")) {
         char line[512];
         while (std::fgets(line, sizeof line, p)) why += line;
@@ -166,7 +167,7 @@ class Writeback {
     const int rc2 = drmModeAtomicCommit(fd_, back, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
     drmModeAtomicFree(back);
     if (n != 1) return std::string("the writeback fence did not signal in 5 s");
-    if (rc2 != 0) return std::string("moving the CRTC back to the output failed: ") + std::strerror(errno);
+    if (rc2 != 0) return std::string("moving the CRTC back to the output failed: ") + errno_text(errno);
     return std::nullopt;
   }
   const std::uint8_t* pixels() const { return map_; }
