@@ -15,6 +15,7 @@ namespace lippmann::cli {
 namespace {
 
 std::string default_socket() {
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): the tool is one thread and nothing here sets the environment
   if (const char* s = std::getenv("LIPPMANN_CONTROL_SOCKET"); s && *s) return s;
   return "/run/lippmann/control.sock";
 }
