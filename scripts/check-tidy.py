@@ -236,6 +236,11 @@ def main():
     for src in sorted(results):
         for m, text in blocks(results[src]):
             k = (os.path.realpath(m["file"]), int(m["line"]), int(m["col"]), m["msg"], m["check"])
+            # A check may report in a system header when its note is in ours
+            # (bugprone-forward-declaration-namespace pairs OpenCV's cv::Stream
+            # with our libcamera::Stream forward declaration): not our code.
+            if not k[0].startswith(ROOT + os.sep):
+                continue
             seen.setdefault(k, (m, text))
     for _, (m, text) in sorted(seen.items()):
         print(text)
