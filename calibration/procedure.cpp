@@ -7,7 +7,6 @@ using vision::Vec3;
 CalibrationProcedure::CalibrationProcedure(ProcedureConfig config, std::int64_t start_ns)
     : config_(std::move(config)), start_ns_(start_ns), target_since_ns_(start_ns), skin_phase_(config_.renew_skin) {}
 
-
 CalibrationProcedure::Step CalibrationProcedure::feed(std::optional<Vec3> tip, std::int64_t now_ns) {
   if (index_ >= config_.targets_mm.size()) return Step::finished;
   if (double(now_ns - start_ns_) * 1e-9 > config_.timeout_s) return Step::timed_out;
@@ -45,8 +44,7 @@ CalibrationProcedure::Step CalibrationProcedure::feed(std::optional<Vec3> tip, s
 }
 
 FitResult CalibrationProcedure::fit() const {
-  std::vector<Vec3> targets(config_.targets_mm.begin(),
-                            config_.targets_mm.begin() + std::ptrdiff_t(touches_.size()));
+  std::vector<Vec3> targets(config_.targets_mm.begin(), config_.targets_mm.begin() + std::ptrdiff_t(touches_.size()));
   return fit_rig_to_display(touches_, targets, config_.limits);
 }
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "vision/skin_fit.h"
 #include "calibration/rig_to_display.h"
+#include "vision/skin_fit.h"
 
 namespace lippmann::calibration {
 
@@ -23,12 +23,12 @@ namespace lippmann::calibration {
 struct ProcedureConfig {
   /// Marker positions in the display frame (mm); at least 4, not coplanar.
   std::vector<vision::Vec3> targets_mm{{-30, -20, 12}, {30, -20, 24}, {30, 20, 12},
-                                       {-30, 20, 24}, {0, 0, 30}, {0, 0, 8}};
-  double dwell_s = 0.5;       ///< the fingertip held still this long counts as a touch
-  double still_mm = 3.0;      ///< "still": within this of the dwell's mean
-  double settle_s = 0.3;      ///< ignored after a marker appears (the user reacts)
-  double timeout_s = 60;      ///< the whole procedure
-  bool renew_skin = true;     ///< a first hold at marker 1 renews the skin model from the user's hand
+                                       {-30, 20, 24},  {0, 0, 30},    {0, 0, 8}};
+  double dwell_s = 0.5;    ///< the fingertip held still this long counts as a touch
+  double still_mm = 3.0;   ///< "still": within this of the dwell's mean
+  double settle_s = 0.3;   ///< ignored after a marker appears (the user reacts)
+  double timeout_s = 60;   ///< the whole procedure
+  bool renew_skin = true;  ///< a first hold at marker 1 renews the skin model from the user's hand
   vision::SkinFitParams skin_fit;
   FitLimits limits;
 };

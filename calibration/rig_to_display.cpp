@@ -1,10 +1,11 @@
-#include "common/format.h"
 #include "calibration/rig_to_display.h"
 
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <sstream>
+
+#include "common/format.h"
 
 namespace lippmann::calibration {
 
@@ -48,20 +49,27 @@ std::string rotation_problem(const Mat3& r, double tolerance) {
 
 std::string to_string(FitStatus s) {
   switch (s) {
-    case FitStatus::ok: return "ok";
-    case FitStatus::too_few_points: return "too_few_points";
-    case FitStatus::degenerate: return "degenerate";
-    case FitStatus::scale_mismatch: return "scale_mismatch";
-    case FitStatus::poor_fit: return "poor_fit";
-    case FitStatus::not_finite: return "not_finite";
+    case FitStatus::ok:
+      return "ok";
+    case FitStatus::too_few_points:
+      return "too_few_points";
+    case FitStatus::degenerate:
+      return "degenerate";
+    case FitStatus::scale_mismatch:
+      return "scale_mismatch";
+    case FitStatus::poor_fit:
+      return "poor_fit";
+    case FitStatus::not_finite:
+      return "not_finite";
   }
   return "unknown";
 }
 
 namespace {
 
-
-std::string fmt(double v) { return common::format_number(v, 3); }
+std::string fmt(double v) {
+  return common::format_number(v, 3);
+}
 
 }  // namespace
 
@@ -105,9 +113,8 @@ FitResult fit_rig_to_display(const std::vector<Vec3>& rig_mm, const std::vector<
   r.spread_mm = std::sqrt(std::max(0.0, eig(2)));
   if (r.spread_mm < limits.min_spread_mm) {
     r.status = FitStatus::degenerate;
-    r.message = "the touched points lie within " + fmt(r.spread_mm) +
-                " mm of a plane or a line (need " + fmt(limits.min_spread_mm) +
-                "): the fingertip was not seen at the markers";
+    r.message = "the touched points lie within " + fmt(r.spread_mm) + " mm of a plane or a line (need " +
+                fmt(limits.min_spread_mm) + "): the fingertip was not seen at the markers";
     return r;
   }
 
@@ -147,15 +154,14 @@ FitResult fit_rig_to_display(const std::vector<Vec3>& rig_mm, const std::vector<
   const double rms_similarity_mm = std::sqrt(sim2 / double(n));
   if (std::abs(r.scale - 1.0) > limits.scale_tolerance && rms_similarity_mm <= limits.max_rms_mm) {
     r.status = FitStatus::scale_mismatch;
-    r.message = "the touches are " + fmt(r.scale) +
-                " times the markers' size (tolerance " + fmt(limits.scale_tolerance) +
-                "): the rig file's baseline or focal length does not match the cameras";
+    r.message = "the touches are " + fmt(r.scale) + " times the markers' size (tolerance " +
+                fmt(limits.scale_tolerance) + "): the rig file's baseline or focal length does not match the cameras";
     return r;
   }
   if (r.rms_mm > limits.max_rms_mm) {
     r.status = FitStatus::poor_fit;
-    r.message = "residual " + fmt(r.rms_mm) + " mm rms (max " + fmt(r.max_error_mm) +
-                " mm) is above " + fmt(limits.max_rms_mm) + " mm: touch each marker again";
+    r.message = "residual " + fmt(r.rms_mm) + " mm rms (max " + fmt(r.max_error_mm) + " mm) is above " +
+                fmt(limits.max_rms_mm) + " mm: touch each marker again";
     return r;
   }
   r.status = FitStatus::ok;

@@ -43,25 +43,25 @@ std::string to_string(FitStatus s);
 
 struct FitResult {
   FitStatus status = FitStatus::too_few_points;
-  RigToDisplay transform;     ///< set only when status == ok
-  double rms_mm = 0;          ///< residual of the rigid (scale 1) fit
+  RigToDisplay transform;  ///< set only when status == ok
+  double rms_mm = 0;       ///< residual of the rigid (scale 1) fit
   double max_error_mm = 0;
-  double scale = 1;           ///< Umeyama's similarity scale, for the scale check
-  double spread_mm = 0;       ///< the smallest standard deviation of the points along any axis
-  std::string message;        ///< why the fit was refused, or what it achieved
+  double scale = 1;      ///< Umeyama's similarity scale, for the scale check
+  double spread_mm = 0;  ///< the smallest standard deviation of the points along any axis
+  std::string message;   ///< why the fit was refused, or what it achieved
 };
 
 struct FitLimits {
-  double max_rms_mm = 4.0;         ///< residual above this: poor fit
-  double scale_tolerance = 0.05;   ///< |scale - 1| above this: the rig model is wrong
-  double min_spread_mm = 5.0;      ///< points closer to a plane or line than this: degenerate
+  double max_rms_mm = 4.0;        ///< residual above this: poor fit
+  double scale_tolerance = 0.05;  ///< |scale - 1| above this: the rig model is wrong
+  double min_spread_mm = 5.0;     ///< points closer to a plane or line than this: degenerate
 };
 
 /// Fits rotation + translation mapping rig_mm[i] to display_mm[i] (Kabsch /
 /// Umeyama through the SVD of the cross-covariance, reflection excluded) and
 /// checks it: at least 4 points, spread in all three directions, scale within
 /// tolerance of 1, residual within limits. A refused fit carries no transform.
-FitResult fit_rig_to_display(const std::vector<vision::Vec3>& rig_mm,
-                             const std::vector<vision::Vec3>& display_mm, const FitLimits& limits);
+FitResult fit_rig_to_display(const std::vector<vision::Vec3>& rig_mm, const std::vector<vision::Vec3>& display_mm,
+                             const FitLimits& limits);
 
 }  // namespace lippmann::calibration

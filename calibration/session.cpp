@@ -42,8 +42,8 @@ CalibrationSession::CalibrationSession(const ProcedureConfig& config, const rend
                                        std::int64_t now_ns)
     : procedure_(config, now_ns) {
   const render::Scene marker = marker_scene(display, procedure_.target_mm());
-  marker_ = std::make_unique<render::CpuRenderer>(
-      marker, render::effects_from_needs(render::needed_effects(marker)), std::move(parallel));
+  marker_ = std::make_unique<render::CpuRenderer>(marker, render::effects_from_needs(render::needed_effects(marker)),
+                                                  std::move(parallel));
   marker_->render();
   if (procedure_.sampling_skin()) sampler_ = std::make_unique<vision::SkinSampler>(tracking_skin, config.skin_fit);
   message_ = procedure_.sampling_skin() ? "calibrating: hold the fingertip on marker 1 (learning the hand's colour)"
@@ -90,13 +90,14 @@ CalibrationSession::Event CalibrationSession::feed(const vision::StereoResult& r
     case CalibrationProcedure::Step::finished:
       fit_ = procedure_.fit();
       if (fit_.status != FitStatus::ok) {
-        message_ = "calibration refused (" + to_string(fit_.status) + "): " + fit_.message +
-                   "; the old calibration stays";
+        message_ =
+            "calibration refused (" + to_string(fit_.status) + "): " + fit_.message + "; the old calibration stays";
         return Event::refused;
       }
       message_ = "calibration " + fit_.message + skin_note();
       return Event::finished;
-    case CalibrationProcedure::Step::running: break;
+    case CalibrationProcedure::Step::running:
+      break;
   }
   if (procedure_.target_index() == before) return Event::none;
   const Vec3 t = procedure_.target_mm();

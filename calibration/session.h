@@ -29,8 +29,8 @@ class CalibrationSession {
  public:
   /// `tracking_skin` is the box the tracker uses now: the skin sampler grows
   /// its regions from it.
-  CalibrationSession(const ProcedureConfig& config, const render::DisplayParams& display,
-                     common::ParallelFor parallel, const vision::SkinParams& tracking_skin, std::int64_t now_ns);
+  CalibrationSession(const ProcedureConfig& config, const render::DisplayParams& display, common::ParallelFor parallel,
+                     const vision::SkinParams& tracking_skin, std::int64_t now_ns);
 
   enum class Event {
     none,          ///< nothing changed

@@ -14,9 +14,9 @@ struct CameraFormatInfo {
 };
 
 struct CameraInfo {
-  std::string interface;  ///< "v4l2" or "libcamera"
-  std::string id;         ///< /dev/videoN or the libcamera id
-  std::string card;       ///< the driver's name for it
+  std::string interface;                  ///< "v4l2" or "libcamera"
+  std::string id;                         ///< /dev/videoN or the libcamera id
+  std::string card;                       ///< the driver's name for it
   std::vector<std::string> stable_names;  ///< /dev/v4l/by-id, by-path links to it
   std::vector<CameraFormatInfo> formats;
   std::string error;  ///< why it could not be queried, if it could not

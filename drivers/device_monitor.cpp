@@ -28,9 +28,12 @@ std::vector<DeviceEvent> parse_uevent(const char* data, std::size_t size) {
     const auto eq = field.find('=');
     if (eq == std::string::npos) continue;
     const std::string key = field.substr(0, eq), value = field.substr(eq + 1);
-    if (key == "ACTION") e.action = value;
-    else if (key == "SUBSYSTEM") e.subsystem = value;
-    else if (key == "DEVNAME") e.devname = value;
+    if (key == "ACTION")
+      e.action = value;
+    else if (key == "SUBSYSTEM")
+      e.subsystem = value;
+    else if (key == "DEVNAME")
+      e.devname = value;
   }
   if (e.action.empty() || e.subsystem.empty()) return {};
   return {e};
@@ -53,7 +56,7 @@ std::vector<DeviceEvent> DeviceMonitor::read() {
     sockaddr_nl from{};
     socklen_t len = sizeof from;
     const ssize_t n = ::recvfrom(fd_.get(), buf, sizeof buf, 0, reinterpret_cast<sockaddr*>(&from), &len);
-    if (n <= 0) break;  // EAGAIN: drained (ENOBUFS: events were lost; the backoff retry covers them)
+    if (n <= 0) break;               // EAGAIN: drained (ENOBUFS: events were lost; the backoff retry covers them)
     if (from.nl_pid != 0) continue;  // only the kernel speaks on this group
     for (DeviceEvent& e : parse_uevent(buf, std::size_t(n))) out.push_back(std::move(e));
   }

@@ -17,9 +17,12 @@ namespace {
 
 const char* connection_name(drmModeConnection c) {
   switch (c) {
-    case DRM_MODE_CONNECTED: return "connected";
-    case DRM_MODE_DISCONNECTED: return "disconnected";
-    default: return "unknown";
+    case DRM_MODE_CONNECTED:
+      return "connected";
+    case DRM_MODE_DISCONNECTED:
+      return "disconnected";
+    default:
+      return "unknown";
   }
 }
 

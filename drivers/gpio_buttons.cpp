@@ -4,11 +4,11 @@
 #include <poll.h>
 #include <sys/epoll.h>
 #include <sys/timerfd.h>
-#include <ctime>
 
 #include <algorithm>
 #include <cerrno>
 #include <charconv>
+#include <ctime>
 #include <system_error>
 
 #include "drivers/device_error.h"
@@ -27,10 +27,17 @@ std::bitset<32> request_flags(const GpioButtonsConfig& c) {
   std::bitset<32> flags;
   if (c.active_low) flags |= gpiod::line_request::FLAG_ACTIVE_LOW;
   switch (c.bias) {
-    case GpioBias::PullUp: flags |= gpiod::line_request::FLAG_BIAS_PULL_UP; break;
-    case GpioBias::PullDown: flags |= gpiod::line_request::FLAG_BIAS_PULL_DOWN; break;
-    case GpioBias::Disable: flags |= gpiod::line_request::FLAG_BIAS_DISABLE; break;
-    case GpioBias::AsIs: break;
+    case GpioBias::PullUp:
+      flags |= gpiod::line_request::FLAG_BIAS_PULL_UP;
+      break;
+    case GpioBias::PullDown:
+      flags |= gpiod::line_request::FLAG_BIAS_PULL_DOWN;
+      break;
+    case GpioBias::Disable:
+      flags |= gpiod::line_request::FLAG_BIAS_DISABLE;
+      break;
+    case GpioBias::AsIs:
+      break;
   }
   return flags;
 }
@@ -78,8 +85,7 @@ GpioButtons::GpioButtons(const GpioButtonsConfig& config) : config_(config) {
         line = chip_.find_line(b.line);
         if (!line) throw DeviceError(line_where, "no line of that name on " + chip_name_ + " (`gpioinfo` lists them)");
       }
-      if (line.is_used())
-        throw DeviceError(line_where, "busy: already used by '" + line.consumer() + "'");
+      if (line.is_used()) throw DeviceError(line_where, "busy: already used by '" + line.consumer() + "'");
       line.request({config.consumer, gpiod::line_request::EVENT_BOTH_EDGES, request_flags(config)});
     } catch (const DeviceError&) {
       throw;

@@ -122,9 +122,17 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
       }
       if (pick < 0 && config.width_px <= 0) pick = 0;
       if (pick < 0) {
-        reasons.append("; ").append(node).append(": ").append(name).append(" has no mode ")
-            .append(std::to_string(config.width_px)).append("x").append(std::to_string(config.height_px))
-            .append(" (modes: ").append(modes_text(c.p)).append(")");
+        reasons.append("; ")
+            .append(node)
+            .append(": ")
+            .append(name)
+            .append(" has no mode ")
+            .append(std::to_string(config.width_px))
+            .append("x")
+            .append(std::to_string(config.height_px))
+            .append(" (modes: ")
+            .append(modes_text(c.p))
+            .append(")");
         continue;
       }
       const std::uint32_t crtc = find_crtc(fd.get(), res.p, c.p);
@@ -151,7 +159,8 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
   }
   if (!connector_id_) {
     const std::string dev = config.device == "auto" || config.device.empty() ? "/dev/dri" : config.device;
-    throw DeviceError(dev, "no usable display output" + (reasons.empty() ? std::string() : " (" + reasons.substr(2) + ")"));
+    throw DeviceError(dev,
+                      "no usable display output" + (reasons.empty() ? std::string() : " (" + reasons.substr(2) + ")"));
   }
 
   saved_crtc_ = drmModeGetCrtc(fd_.get(), crtc_id_);
@@ -255,7 +264,8 @@ void KmsOutput::present(const RgbaView& frame) {
   waiting_ = b;
 }
 
-void KmsOutput::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int /*sec*/, unsigned int /*usec*/, void* data) {
+void KmsOutput::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int /*sec*/, unsigned int /*usec*/,
+                        void* data) {
   auto* self = static_cast<KmsOutput*>(data);
   self->front_ = self->pending_;
   self->pending_ = -1;

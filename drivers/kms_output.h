@@ -23,8 +23,8 @@
 namespace lippmann::drivers {
 
 struct KmsOutputConfig {
-  std::string device = "auto";  ///< /dev/dri/cardN, or "auto": the first card with a connected connector
-  std::string connector;        ///< "HDMI-A-1", "DSI-1", "Virtual-1"…; empty: the first connected one
+  std::string device = "auto";      ///< /dev/dri/cardN, or "auto": the first card with a connected connector
+  std::string connector;            ///< "HDMI-A-1", "DSI-1", "Virtual-1"…; empty: the first connected one
   int width_px = 0, height_px = 0;  ///< the mode; 0: the connector's preferred mode
 };
 

@@ -1,12 +1,12 @@
 #include "drivers/libcamera_camera.h"
 
+#include <libcamera/libcamera.h>
 #include <sys/eventfd.h>
 #include <sys/mman.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
-#include <libcamera/libcamera.h>
 
 #include "drivers/device_error.h"
 
@@ -17,7 +17,9 @@ LibcameraManager::LibcameraManager() : manager_(std::make_unique<libcamera::Came
   if (r != 0) throw DeviceError("libcamera", errno_message("cannot start the camera manager", -r));
 }
 
-LibcameraManager::~LibcameraManager() { manager_->stop(); }
+LibcameraManager::~LibcameraManager() {
+  manager_->stop();
+}
 
 std::vector<std::string> LibcameraManager::camera_ids() const {
   std::vector<std::string> ids;
@@ -51,7 +53,8 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   }
   const std::string want = config.camera.empty() ? "(first libcamera camera)" : config.camera;
   if (!camera_)
-    throw DeviceError(want, "no such libcamera camera (cameras: " + (known.empty() ? std::string("none") : known) + ")");
+    throw DeviceError(want,
+                      "no such libcamera camera (cameras: " + (known.empty() ? std::string("none") : known) + ")");
   id_ = camera_->id();
   if (camera_->acquire() != 0) throw DeviceError(id_, "busy: another process holds it");
   acquired_ = true;
@@ -61,7 +64,9 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   libcamera::StreamConfiguration& sc = cfg->at(0);
   // libcamera's RGB888 is DRM's: bytes B, G, R in memory, our Bgr24.
   const auto& offered = sc.formats().pixelformats();
-  auto has = [&](const libcamera::PixelFormat& f) { return std::find(offered.begin(), offered.end(), f) != offered.end(); };
+  auto has = [&](const libcamera::PixelFormat& f) {
+    return std::find(offered.begin(), offered.end(), f) != offered.end();
+  };
   if (has(libcamera::formats::YUYV)) {
     sc.pixelFormat = libcamera::formats::YUYV;
     format_ = vision::PixelFormat::yuyv;
@@ -112,7 +117,9 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
     if (camera_->queueRequest(r.get()) != 0) throw DeviceError(id_, "cannot queue a request");
 }
 
-LibcameraCamera::~LibcameraCamera() { teardown(); }
+LibcameraCamera::~LibcameraCamera() {
+  teardown();
+}
 
 void LibcameraCamera::teardown() {
   if (started_) camera_->stop();

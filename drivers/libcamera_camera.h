@@ -74,7 +74,7 @@ class LibcameraCamera final : public CameraSource {
   void open(LibcameraManager& manager, const LibcameraConfig& config);
   void teardown();
   void on_request_completed(libcamera::Request* request);  // libcamera's thread
-  void on_disconnected();                                   // libcamera's thread
+  void on_disconnected();                                  // libcamera's thread
   void notify();
 
   std::string id_;

@@ -12,8 +12,8 @@ enum class PressKind { Short, Long };
 
 struct Press {
   PressKind kind = PressKind::Short;
-  std::int64_t pressed_ns = 0;  ///< when the (debounced) press began
-  std::int64_t duration_ns = 0; ///< held this long (for Long: at least long_press_ns)
+  std::int64_t pressed_ns = 0;   ///< when the (debounced) press began
+  std::int64_t duration_ns = 0;  ///< held this long (for Long: at least long_press_ns)
 };
 
 class PressDetector {

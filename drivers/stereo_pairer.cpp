@@ -26,8 +26,12 @@ void StereoPairer::push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame 
   }
 }
 
-void StereoPairer::push_left(Frame frame) { push(left_, stats_.dropped_left, std::move(frame)); }
-void StereoPairer::push_right(Frame frame) { push(right_, stats_.dropped_right, std::move(frame)); }
+void StereoPairer::push_left(Frame frame) {
+  push(left_, stats_.dropped_left, std::move(frame));
+}
+void StereoPairer::push_right(Frame frame) {
+  push(right_, stats_.dropped_right, std::move(frame));
+}
 
 std::optional<StereoPair> StereoPairer::pop() {
   while (!left_.empty() && !right_.empty()) {

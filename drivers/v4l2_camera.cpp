@@ -26,7 +26,7 @@ std::string resolve_v4l2_device(const std::string& name) {
   if (name.empty()) throw DeviceError("(camera)", "no device named in the configuration");
   if (name.find('/') != std::string::npos) return name;
   const std::string candidates[] = {"/dev/v4l/by-id/" + name, "/dev/v4l/by-path/" + name, "/dev/" + name};
-  struct stat st{};
+  struct stat st {};
   for (const auto& c : candidates) {
     if (::stat(c.c_str(), &st) == 0) return c;
   }
@@ -38,10 +38,14 @@ namespace {
 
 std::uint32_t choice_fourcc(V4l2FormatChoice c) {
   switch (c) {
-    case V4l2FormatChoice::Yuyv: return V4L2_PIX_FMT_YUYV;
-    case V4l2FormatChoice::Mjpeg: return V4L2_PIX_FMT_MJPEG;
-    case V4l2FormatChoice::Bgr24: return V4L2_PIX_FMT_BGR24;
-    case V4l2FormatChoice::Auto: break;
+    case V4l2FormatChoice::Yuyv:
+      return V4L2_PIX_FMT_YUYV;
+    case V4l2FormatChoice::Mjpeg:
+      return V4L2_PIX_FMT_MJPEG;
+    case V4l2FormatChoice::Bgr24:
+      return V4L2_PIX_FMT_BGR24;
+    case V4l2FormatChoice::Auto:
+      break;
   }
   return 0;
 }
@@ -122,8 +126,7 @@ void V4l2Camera::negotiate_format() {
         want = f;
         break;
       }
-    if (want == 0)
-      throw DeviceError(path_, "offers none of YUYV, MJPG, BGR3 (it offers: " + offered_list + ")");
+    if (want == 0) throw DeviceError(path_, "offers none of YUYV, MJPG, BGR3 (it offers: " + offered_list + ")");
   } else if (!offered(want)) {
     throw DeviceError(path_, "format " + fourcc_to_string(want) + " not offered (it offers: " + offered_list + ")");
   }
@@ -190,7 +193,8 @@ std::int32_t V4l2Camera::get_control(std::uint32_t id) const {
 
 void V4l2Camera::apply_controls() {
   if (config_.auto_exposure)
-    set_control(V4L2_CID_EXPOSURE_AUTO, *config_.auto_exposure ? V4L2_EXPOSURE_APERTURE_PRIORITY : V4L2_EXPOSURE_MANUAL);
+    set_control(V4L2_CID_EXPOSURE_AUTO,
+                *config_.auto_exposure ? V4L2_EXPOSURE_APERTURE_PRIORITY : V4L2_EXPOSURE_MANUAL);
   if (config_.exposure_100us) set_control(V4L2_CID_EXPOSURE_ABSOLUTE, *config_.exposure_100us);
   if (config_.auto_white_balance) set_control(V4L2_CID_AUTO_WHITE_BALANCE, *config_.auto_white_balance ? 1 : 0);
   if (config_.white_balance_kelvin) set_control(V4L2_CID_WHITE_BALANCE_TEMPERATURE, *config_.white_balance_kelvin);
@@ -203,7 +207,8 @@ void V4l2Camera::start_streaming() {
   req.memory = V4L2_MEMORY_MMAP;
   if (xioctl(fd_.get(), VIDIOC_REQBUFS, &req) != 0)
     throw DeviceError(path_, errno_message(format_label() + ": cannot allocate mmap buffers", errno));
-  if (req.count < 2) throw DeviceError(path_, format_label() + ": driver gave " + std::to_string(req.count) + " buffers, need 2");
+  if (req.count < 2)
+    throw DeviceError(path_, format_label() + ": driver gave " + std::to_string(req.count) + " buffers, need 2");
   buffers_.resize(req.count);
   for (std::uint32_t i = 0; i < req.count; ++i) {
     v4l2_buffer b{};

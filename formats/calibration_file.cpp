@@ -17,7 +17,9 @@ namespace lippmann::formats {
 
 namespace fs = std::filesystem;
 
-fs::path calibration_path(const fs::path& state_dir) { return state_dir / "calibration.toml"; }
+fs::path calibration_path(const fs::path& state_dir) {
+  return state_dir / "calibration.toml";
+}
 
 std::string calibration_text(const Calibration& c) {
   std::ostringstream s;

@@ -19,7 +19,7 @@ struct Calibration {
   std::string source = "default";  ///< "default" or the file it came from
   double rms_mm = 0;               ///< residual of the fit that produced it (0 for the default)
   int points = 0;
-  std::string fitted_at;           ///< UTC, ISO 8601, when it was fitted
+  std::string fitted_at;  ///< UTC, ISO 8601, when it was fitted
   /// The chroma box fitted to the user's hand (only its cb/cr ranges are
   /// used and saved); nothing: the rig file's (or the default) box applies.
   std::optional<vision::SkinParams> skin;

@@ -15,8 +15,8 @@ class InputError : public std::runtime_error {
 };
 
 /// "FILE: KEY = VALUE: MESSAGE", the one format every input error uses.
-inline std::string input_message(const std::filesystem::path& file, const std::string& key,
-                                 const std::string& value, const std::string& message) {
+inline std::string input_message(const std::filesystem::path& file, const std::string& key, const std::string& value,
+                                 const std::string& message) {
   std::string s = file.string();
   if (!key.empty()) s += ": " + key;
   if (!value.empty()) s += " = " + value;

@@ -1,4 +1,3 @@
-#include "common/format.h"
 #include "formats/rig_file.h"
 
 #include <cmath>
@@ -6,6 +5,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "common/format.h"
 #include "formats/errors.h"
 #include "formats/toml_reader.h"
 

@@ -6,7 +6,6 @@
 #include <stdexcept>
 
 #include "common/format.h"
-
 #include "formats/errors.h"
 #include "formats/image_io.h"
 
@@ -56,8 +55,7 @@ render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir) {
   auto size = t.numbers("size_mm", 1, 2);
   if (!size) t.fail("size_mm", "is required ([w, h] or [w] to keep the image's aspect)");
   l.width_mm = (*size)[0];
-  l.height_mm = size->size() == 2 ? (*size)[1]
-                                  : l.width_mm * l.image->height / double(l.image->width);
+  l.height_mm = size->size() == 2 ? (*size)[1] : l.width_mm * l.image->height / double(l.image->width);
   if (auto c = t.numbers("center_mm", 2, 2)) {
     l.center_x_mm = (*c)[0];
     l.center_y_mm = (*c)[1];
@@ -107,9 +105,8 @@ LoadedScene finish_scene(render::Scene s, const std::filesystem::path& origin) {
   if (s.effects_declared) {
     out.effects = s.effects;
     for (const auto& m : render::missing_effects(out.needs, s.effects))
-      out.warnings.push_back(origin.string() + ": effects." + m.effect +
-                             " is not declared but the scene needs it (" + m.reason +
-                             "); rendering without it");
+      out.warnings.push_back(origin.string() + ": effects." + m.effect + " is not declared but the scene needs it (" +
+                             m.reason + "); rendering without it");
   } else {
     out.effects = render::effects_from_needs(out.needs);
   }

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "formats/toml_reader.h"
 #include "render/effects.h"
 #include "render/scene.h"
-#include "formats/toml_reader.h"
 
 namespace lippmann::formats {
 

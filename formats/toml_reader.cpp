@@ -13,8 +13,7 @@ toml::table parse_toml_file(const std::filesystem::path& file) {
     return toml::parse_file(file.string());
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
-    s << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": "
-      << e.description();
+    s << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
     throw InputError(s.str());
   }
 }
@@ -73,10 +72,9 @@ std::optional<std::vector<double>> TomlReader::numbers(const std::string& key, s
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   const toml::array* a = n->as_array();
-  const std::string want = min_len == max_len
-                               ? "an array of " + std::to_string(min_len) + " numbers"
-                               : "an array of " + std::to_string(min_len) + " to " +
-                                     std::to_string(max_len) + " numbers";
+  const std::string want =
+      min_len == max_len ? "an array of " + std::to_string(min_len) + " numbers"
+                         : "an array of " + std::to_string(min_len) + " to " + std::to_string(max_len) + " numbers";
   if (!a || a->size() < min_len || a->size() > max_len) fail(key, "must be " + want);
   std::vector<double> out;
   for (const toml::node& e : *a) {

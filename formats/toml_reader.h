@@ -4,12 +4,13 @@
 // asked for are reported by reject_unknown(): a misspelt key is an error, not
 // a silently ignored line.
 
+#include <toml++/toml.h>
+
 #include <array>
 #include <filesystem>
 #include <optional>
 #include <set>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 namespace lippmann::formats {
@@ -27,8 +28,7 @@ class TomlReader {
   std::optional<bool> boolean(const std::string& key);
   std::optional<std::string> string(const std::string& key);
   /// An array of numbers of length between min_len and max_len.
-  std::optional<std::vector<double>> numbers(const std::string& key, std::size_t min_len,
-                                             std::size_t max_len);
+  std::optional<std::vector<double>> numbers(const std::string& key, std::size_t min_len, std::size_t max_len);
   /// An array of exactly two integers.
   std::optional<std::array<long long, 2>> integer_pair(const std::string& key);
   std::optional<TomlReader> table(const std::string& key);

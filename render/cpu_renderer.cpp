@@ -13,7 +13,9 @@ namespace {
 
 constexpr int kRowsPerTask = 8;
 
-inline RGBAf lerp(RGBAf a, RGBAf b, float w) { return a + (b - a) * w; }
+inline RGBAf lerp(RGBAf a, RGBAf b, float w) {
+  return a + (b - a) * w;
+}
 
 // A row of premultiplied colours to RGBA bytes: v * 255 + 0.5 truncated (=
 // rounded; colours are never negative), clamped at 255, alpha forced opaque.
@@ -68,8 +70,7 @@ CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::Par
     for (std::size_t i = 0; i < st.texture.texels.size(); ++i, p += 4) {
       // Without the alpha effect every layer is opaque over its rectangle.
       const float a = effects.alpha ? float(p[3]) / 255.0f : 1.0f;
-      st.texture.texels[i] = RGBAf{float(p[0]) / 255.0f * a, float(p[1]) / 255.0f * a,
-                                   float(p[2]) / 255.0f * a, a};
+      st.texture.texels[i] = RGBAf{float(p[0]) / 255.0f * a, float(p[1]) / 255.0f * a, float(p[2]) / 255.0f * a, a};
     }
     st.sampling = sample_layer(geometry_, st.layer);
     update_taps(st);
@@ -91,12 +92,13 @@ void CpuRenderer::update_taps(LayerState& st) {
 void CpuRenderer::sort_layers() {
   order_.resize(layers_.size());
   std::iota(order_.begin(), order_.end(), 0);
-  std::stable_sort(order_.begin(), order_.end(), [&](int a, int b) {
-    return layers_[a].layer.depth_mm > layers_[b].layer.depth_mm;
-  });
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](int a, int b) { return layers_[a].layer.depth_mm > layers_[b].layer.depth_mm; });
 }
 
-void CpuRenderer::render() { render_rect({0, frame_.width, 0, frame_.height}); }
+void CpuRenderer::render() {
+  render_rect({0, frame_.width, 0, frame_.height});
+}
 
 MoveResult CpuRenderer::move_layer(int index, double cx, double cy, double z) {
   MoveResult r;
@@ -140,8 +142,8 @@ void CpuRenderer::render_rect(const PixelRect& rect) {
 }
 
 template <bool Occlusion>
-void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line,
-                              std::vector<RGBAf>& acc, std::vector<RGBAf>& pix) {
+void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line, std::vector<RGBAf>& acc,
+                              std::vector<RGBAf>& pix) {
   const int n = geometry_.supersample;
   const int v0 = c0 * n, v1 = c1 * n;  // sub-ray columns of this rectangle
   acc.assign(std::size_t(v1 - v0), RGBAf{});
@@ -179,7 +181,7 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
             RGBAf& a = A[k];
             const Tap tp = taps[k];
             if constexpr (Occlusion) {
-              if (a[3] >= 1.0f) continue;  // an opaque nearer layer hides this one
+              if (a[3] >= 1.0f) continue;                               // an opaque nearer layer hides this one
               a += (1.0f - a[3]) * lerp(I[tp.t0], I[tp.t0 + 1], tp.w);  // "under"
             } else {
               a += lerp(I[tp.t0], I[tp.t0 + 1], tp.w);
@@ -194,8 +196,7 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
           for (int sx = 0; sx < n; ++sx) pix[c - c0] += A[c * n + sx];
       }
     }
-    store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f,
-              frame_.at(c0, row));
+    store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
   }
 }
 

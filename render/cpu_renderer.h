@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "render/layer_sampling.h"
 #include "common/parallel.h"
+#include "render/layer_sampling.h"
 #include "render/ray_geometry.h"
 #include "render/scene.h"
 
@@ -22,7 +22,7 @@ using RGBAf = float __attribute__((vector_size(16)));
 
 struct MoveResult {
   bool ok = false;
-  std::string error;                 // why the move was refused (the frame is unchanged)
+  std::string error;  // why the move was refused (the frame is unchanged)
   long long pixels_recomputed = 0;
 };
 
@@ -70,8 +70,8 @@ class CpuRenderer {
   void sort_layers();
   void render_rect(const PixelRect& rect);
   template <bool Occlusion>
-  void render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line,
-                   std::vector<RGBAf>& acc, std::vector<RGBAf>& pix);
+  void render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line, std::vector<RGBAf>& acc,
+                   std::vector<RGBAf>& pix);
 
   Effects effects_;
   common::ParallelFor parallel_;

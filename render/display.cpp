@@ -1,9 +1,10 @@
-#include "common/format.h"
 #include "render/display.h"
 
 #include <cmath>
 #include <limits>
 #include <sstream>
+
+#include "common/format.h"
 
 namespace lippmann::render {
 namespace {
@@ -14,8 +15,7 @@ constexpr int kMaxLenses = 8192;
 
 using common::format_number;
 
-void check_length(std::vector<ParamIssue>& out, const char* key, double v, bool allow_zero,
-                  bool allow_negative) {
+void check_length(std::vector<ParamIssue>& out, const char* key, double v, bool allow_zero, bool allow_negative) {
   if (!std::isfinite(v)) {
     out.push_back({key, format_number(v), "must be a finite number"});
   } else if (!allow_negative && (v < 0.0 || (!allow_zero && v == 0.0))) {
@@ -26,8 +26,7 @@ void check_length(std::vector<ParamIssue>& out, const char* key, double v, bool 
 }
 
 void check_count(std::vector<ParamIssue>& out, const char* key, int v, int max) {
-  if (v < 1 || v > max)
-    out.push_back({key, std::to_string(v), "must be between 1 and " + std::to_string(max)});
+  if (v < 1 || v > max) out.push_back({key, std::to_string(v), "must be between 1 and " + std::to_string(max)});
 }
 
 int cell_index(double pos_mm, double pitch_mm, int count) {
@@ -55,20 +54,20 @@ std::vector<ParamIssue> validate(const DisplayParams& d) {
   check_length(out, "display.gap_mm", d.gap_mm, false, false);
   check_length(out, "display.panel_offset_mm[0]", d.panel_offset_x_mm, true, true);
   check_length(out, "display.panel_offset_mm[1]", d.panel_offset_y_mm, true, true);
-  if (d.viewer_distance_mm)
-    check_length(out, "display.viewer_distance_mm", *d.viewer_distance_mm, false, false);
+  if (d.viewer_distance_mm) check_length(out, "display.viewer_distance_mm", *d.viewer_distance_mm, false, false);
   if (out.empty() && d.pixel_pitch_mm < 1e-6 * d.lens_pitch_mm)
     out.push_back({"display.pixel_pitch_mm", format_number(d.pixel_pitch_mm),
                    "is more than a million times smaller than the lens pitch"});
   return out;
 }
 
-const char* to_string(IntegralMode m) { return m == IntegralMode::DPII ? "DPII" : "RPII"; }
+const char* to_string(IntegralMode m) {
+  return m == IntegralMode::DPII ? "DPII" : "RPII";
+}
 
 IntegralMode integral_mode(const DisplayParams& d) {
-  return std::abs(d.gap_mm - d.focal_mm) <= 1e-9 * std::max(d.gap_mm, d.focal_mm)
-             ? IntegralMode::DPII
-             : IntegralMode::RPII;
+  return std::abs(d.gap_mm - d.focal_mm) <= 1e-9 * std::max(d.gap_mm, d.focal_mm) ? IntegralMode::DPII
+                                                                                  : IntegralMode::RPII;
 }
 
 double inverse_central_depth_per_mm(const DisplayParams& d) {

@@ -8,8 +8,8 @@ std::vector<EffectNote> needed_effects(const Scene& s) {
   std::vector<EffectNote> needs;
   const int inter = interactive_layer(s);
   if (s.layers.size() >= 2 && inter >= 0) {
-    needs.push_back({"occlusion", "layer '" + s.layers[inter].name +
-                                      "' is interactive and can move in front of another layer"});
+    needs.push_back(
+        {"occlusion", "layer '" + s.layers[inter].name + "' is interactive and can move in front of another layer"});
   } else if (s.layers.size() >= 2) {
     const RayGeometry g = make_ray_geometry(s.display, 1, s.display.viewer_distance_mm.has_value());
     std::vector<LayerSampling> samples;
@@ -17,8 +17,8 @@ std::vector<EffectNote> needed_effects(const Scene& s) {
     for (std::size_t a = 0; a < samples.size() && needs.empty(); ++a)
       for (std::size_t b = a + 1; b < samples.size(); ++b)
         if (footprints_intersect(samples[a], samples[b])) {
-          needs.push_back({"occlusion", "layers '" + s.layers[a].name + "' and '" +
-                                            s.layers[b].name + "' overlap in some view"});
+          needs.push_back(
+              {"occlusion", "layers '" + s.layers[a].name + "' and '" + s.layers[b].name + "' overlap in some view"});
           break;
         }
   }
@@ -27,8 +27,7 @@ std::vector<EffectNote> needed_effects(const Scene& s) {
       needs.push_back({"alpha", "image of layer '" + l.name + "' has transparent pixels"});
       break;
     }
-  if (s.display.viewer_distance_mm)
-    needs.push_back({"viewer_distance", "display.viewer_distance_mm is set"});
+  if (s.display.viewer_distance_mm) needs.push_back({"viewer_distance", "display.viewer_distance_mm is set"});
   return needs;
 }
 
@@ -42,12 +41,10 @@ Effects effects_from_needs(const std::vector<EffectNote>& needs) {
   return e;
 }
 
-std::vector<EffectNote> missing_effects(const std::vector<EffectNote>& needs,
-                                        const Effects& declared) {
+std::vector<EffectNote> missing_effects(const std::vector<EffectNote>& needs, const Effects& declared) {
   std::vector<EffectNote> missing;
   for (const EffectNote& n : needs) {
-    const bool on = (n.effect == "occlusion" && declared.occlusion) ||
-                    (n.effect == "alpha" && declared.alpha) ||
+    const bool on = (n.effect == "occlusion" && declared.occlusion) || (n.effect == "alpha" && declared.alpha) ||
                     (n.effect == "viewer_distance" && declared.viewer_distance);
     if (!on) missing.push_back(n);
   }

@@ -25,7 +25,6 @@ std::vector<EffectNote> needed_effects(const Scene& s);
 Effects effects_from_needs(const std::vector<EffectNote>& needs);
 
 /// Needs that `declared` leaves out: each is a load-time warning.
-std::vector<EffectNote> missing_effects(const std::vector<EffectNote>& needs,
-                                        const Effects& declared);
+std::vector<EffectNote> missing_effects(const std::vector<EffectNote>& needs, const Effects& declared);
 
 }  // namespace lippmann::render

@@ -8,8 +8,7 @@
 namespace lippmann::render {
 
 double psnr_rgb(const ImageRGBA8& a, const ImageRGBA8& b) {
-  if (a.width != b.width || a.height != b.height)
-    throw std::invalid_argument("psnr_rgb: image sizes differ");
+  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("psnr_rgb: image sizes differ");
   double sum = 0.0;
   std::size_t n = 0;
   for (std::size_t i = 0; i < a.pixels.size(); i += 4) {
@@ -25,12 +24,10 @@ double psnr_rgb(const ImageRGBA8& a, const ImageRGBA8& b) {
 }
 
 int max_abs_diff_rgb(const ImageRGBA8& a, const ImageRGBA8& b) {
-  if (a.width != b.width || a.height != b.height)
-    throw std::invalid_argument("max_abs_diff_rgb: image sizes differ");
+  if (a.width != b.width || a.height != b.height) throw std::invalid_argument("max_abs_diff_rgb: image sizes differ");
   int m = 0;
   for (std::size_t i = 0; i < a.pixels.size(); i += 4)
-    for (std::size_t c = 0; c < 3; ++c)
-      m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
+    for (std::size_t c = 0; c < 3; ++c) m = std::max(m, std::abs(int(a.pixels[i + c]) - int(b.pixels[i + c])));
   return m;
 }
 

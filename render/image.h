@@ -18,9 +18,7 @@ struct ImageRGBA8 {
 
   bool empty() const { return width <= 0 || height <= 0; }
   std::uint8_t* row(int r) { return pixels.data() + std::size_t(r) * std::size_t(width) * 4; }
-  const std::uint8_t* row(int r) const {
-    return pixels.data() + std::size_t(r) * std::size_t(width) * 4;
-  }
+  const std::uint8_t* row(int r) const { return pixels.data() + std::size_t(r) * std::size_t(width) * 4; }
   const std::uint8_t* at(int col, int r) const { return row(r) + std::size_t(col) * 4; }
   std::uint8_t* at(int col, int r) { return row(r) + std::size_t(col) * 4; }
 

@@ -8,8 +8,7 @@ namespace {
 
 // t: position on the layer in texels from its first edge (may be anything).
 AxisSampling sample_axis(const RayAxis& axis, double z, int texels,
-                         double (*to_texels)(double pos, double edge, double scale), double edge,
-                         double scale) {
+                         double (*to_texels)(double pos, double edge, double scale), double edge, double scale) {
   AxisSampling s;
   const int n = axis.size();
   s.t0.assign(n, 0);
@@ -63,10 +62,10 @@ std::pair<int, int> pixel_span(const AxisSampling& s, int n) {
 LayerSampling sample_layer(const RayGeometry& g, const Layer& layer) {
   LayerSampling out;
   const int tw = layer.image->width, th = layer.image->height;
-  out.cols = sample_axis(g.cols, layer.depth_mm, tw, x_to_texels,
-                         layer.center_x_mm - 0.5 * layer.width_mm, tw / layer.width_mm);
-  out.rows = sample_axis(g.rows, layer.depth_mm, th, y_to_texels,
-                         layer.center_y_mm + 0.5 * layer.height_mm, th / layer.height_mm);
+  out.cols = sample_axis(g.cols, layer.depth_mm, tw, x_to_texels, layer.center_x_mm - 0.5 * layer.width_mm,
+                         tw / layer.width_mm);
+  out.rows = sample_axis(g.rows, layer.depth_mm, th, y_to_texels, layer.center_y_mm + 0.5 * layer.height_mm,
+                         th / layer.height_mm);
   return out;
 }
 

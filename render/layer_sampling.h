@@ -13,9 +13,9 @@
 namespace lippmann::render {
 
 struct AxisSampling {
-  std::vector<int> t0, t1;    // texel indices of the two bilinear taps (clamped to the edge)
-  std::vector<float> weight;  // weight of t1
-  std::vector<unsigned char> inside;  // the ray hits the layer's rectangle on this axis
+  std::vector<int> t0, t1;                // texel indices of the two bilinear taps (clamped to the edge)
+  std::vector<float> weight;              // weight of t1
+  std::vector<unsigned char> inside;      // the ray hits the layer's rectangle on this axis
   std::vector<std::pair<int, int>> runs;  // maximal [begin, end) ranges of `inside` entries
   int texel_min = 0, texel_max = -1;      // texels referenced by any inside entry
 

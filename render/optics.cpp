@@ -23,8 +23,7 @@ OpticsReport optics_report(const DisplayParams& d, bool vd) {
   // is at one of them and the sharp set is one interval around it; each end is
   // found by bisection on the side where s grows monotonically.
   double zmin = 0.0;
-  if (r.central_depth_mm && spot_size_mm(d, *r.central_depth_mm) < spot_size_mm(d, 0.0))
-    zmin = *r.central_depth_mm;
+  if (r.central_depth_mm && spot_size_mm(d, *r.central_depth_mm) < spot_size_mm(d, 0.0)) zmin = *r.central_depth_mm;
   const double limit = r.spot_limit_mm;
   if (spot_size_mm(d, zmin) > limit) return r;
   r.has_sharp_range = true;

@@ -6,8 +6,7 @@ namespace lippmann::render {
 namespace {
 
 template <class PixelPos, class LensIndex, class LensPos>
-RayAxis make_axis(int pixels, int n, double gap_mm, PixelPos pixel_pos, LensIndex lens_index,
-                  LensPos lens_pos) {
+RayAxis make_axis(int pixels, int n, double gap_mm, PixelPos pixel_pos, LensIndex lens_index, LensPos lens_pos) {
   RayAxis a;
   const std::size_t size = std::size_t(pixels) * std::size_t(n);
   a.lens_mm.resize(size);
@@ -30,8 +29,7 @@ RayAxis make_axis(int pixels, int n, double gap_mm, PixelPos pixel_pos, LensInde
 }  // namespace
 
 RayGeometry make_ray_geometry(const DisplayParams& d, int supersample, bool use_viewer_distance) {
-  if (supersample < 1 || supersample > 16)
-    throw std::invalid_argument("supersample must be between 1 and 16");
+  if (supersample < 1 || supersample > 16) throw std::invalid_argument("supersample must be between 1 and 16");
   RayGeometry g;
   g.width = d.panel_w_px;
   g.height = d.panel_h_px;
@@ -40,12 +38,10 @@ RayGeometry make_ray_geometry(const DisplayParams& d, int supersample, bool use_
   const bool vd = g.viewer_distance;
   g.cols = make_axis(
       d.panel_w_px, supersample, d.gap_mm, [&](double c) { return pixel_center_x_mm(d, c); },
-      [&](double x) { return lens_index_x(d, x, vd); },
-      [&](int i) { return lens_center_x_mm(d, i); });
+      [&](double x) { return lens_index_x(d, x, vd); }, [&](int i) { return lens_center_x_mm(d, i); });
   g.rows = make_axis(
       d.panel_h_px, supersample, d.gap_mm, [&](double r) { return pixel_center_y_mm(d, r); },
-      [&](double y) { return lens_index_y(d, y, vd); },
-      [&](int j) { return lens_center_y_mm(d, j); });
+      [&](double y) { return lens_index_y(d, y, vd); }, [&](int j) { return lens_center_y_mm(d, j); });
   return g;
 }
 

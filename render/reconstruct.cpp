@@ -10,8 +10,7 @@ namespace {
 
 // The RGB of the four panel pixels (c0 or c1, r0 or r1) blended with weight
 // fu towards c1 and fv towards r1.
-void blend_taps(const ImageRGBA8& eia, int c0, int c1, int r0, int r1, double fu, double fv,
-                double rgb[3]) {
+void blend_taps(const ImageRGBA8& eia, int c0, int c1, int r0, int r1, double fu, double fv, double rgb[3]) {
   for (int c = 0; c < 3; ++c) {
     const double top = eia.at(c0, r0)[c] + (eia.at(c1, r0)[c] - eia.at(c0, r0)[c]) * fu;
     const double bot = eia.at(c0, r1)[c] + (eia.at(c1, r1)[c] - eia.at(c0, r1)[c]) * fu;
@@ -39,17 +38,13 @@ constexpr double kMinCoverage = 0.25;
 // As sample_panel, but only from pixels of lens (i, j): a tap on a pixel of
 // another lens is replaced by the nearest tap inside, so that an elemental
 // image is never blended with its neighbour's.
-bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double col, double row,
-                 int i, int j, double rgb[3]) {
+bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double col, double row, int i, int j,
+                 double rgb[3]) {
   const double u = col - 0.5, v = row - 0.5;
   const int c0 = int(std::floor(u)), r0 = int(std::floor(v));
   double fu = u - c0, fv = v - r0;
-  auto in_x = [&](int c) {
-    return c >= 0 && c < eia.width && lens_index_x(d, pixel_center_x_mm(d, c), vd) == i;
-  };
-  auto in_y = [&](int r) {
-    return r >= 0 && r < eia.height && lens_index_y(d, pixel_center_y_mm(d, r), vd) == j;
-  };
+  auto in_x = [&](int c) { return c >= 0 && c < eia.width && lens_index_x(d, pixel_center_x_mm(d, c), vd) == i; };
+  auto in_y = [&](int r) { return r >= 0 && r < eia.height && lens_index_y(d, pixel_center_y_mm(d, r), vd) == j; };
   int ca = c0, cb = c0 + 1, ra = r0, rb = r0 + 1;
   if (!in_x(ca)) ca = cb, fu = 0.0;
   if (!in_x(cb)) cb = ca, fu = 0.0;
@@ -62,9 +57,8 @@ bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double 
 
 void check_sizes(const ImageRGBA8& eia, const DisplayParams& d) {
   if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)
-    throw std::invalid_argument("EIA is " + std::to_string(eia.width) + "x" +
-                                std::to_string(eia.height) + " but the display panel is " +
-                                std::to_string(d.panel_w_px) + "x" +
+    throw std::invalid_argument("EIA is " + std::to_string(eia.width) + "x" + std::to_string(eia.height) +
+                                " but the display panel is " + std::to_string(d.panel_w_px) + "x" +
                                 std::to_string(d.panel_h_px));
 }
 
@@ -114,8 +108,7 @@ PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm) 
   return g;
 }
 
-ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double z,
-                             const PlaneGrid& grid, bool vd) {
+ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double z, const PlaneGrid& grid, bool vd) {
   check_sizes(eia, d);
   if (!std::isfinite(z)) throw std::invalid_argument("depth must be finite");
   std::vector<double> sum(std::size_t(grid.width) * grid.height * 4, 0.0);
@@ -149,11 +142,9 @@ ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, doub
   return out;
 }
 
-ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax, double ay,
-                            int scale) {
+ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax, double ay, int scale) {
   check_sizes(eia, d);
-  if (!std::isfinite(ax) || !std::isfinite(ay) || std::abs(ax) >= M_PI / 2 ||
-      std::abs(ay) >= M_PI / 2)
+  if (!std::isfinite(ax) || !std::isfinite(ay) || std::abs(ax) >= M_PI / 2 || std::abs(ay) >= M_PI / 2)
     throw std::invalid_argument("view angles must be finite and within (-90, 90) degrees");
   if (scale < 1 || scale > 64) throw std::invalid_argument("scale must be between 1 and 64");
   const double tx = std::tan(ax), ty = std::tan(ay);
@@ -177,8 +168,7 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
   return out;
 }
 
-std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d,
-                                             double z, bool vd) {
+std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d, double z, bool vd) {
   check_sizes(eia, d);
   if (!std::isfinite(z) || z == 0.0) return std::nullopt;
   double sum = 0.0;

@@ -21,16 +21,15 @@ PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm =
 /// Back-projects every panel pixel along its display ray to depth z and splats
 /// its colour bilinearly into the grid; each cell is the weighted mean of the
 /// rays that reach it (black where none does).
-ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double depth_mm,
-                             const PlaneGrid& grid, bool use_viewer_distance = false);
+ImageRGBA8 reconstruct_plane(const ImageRGBA8& eia, const DisplayParams& d, double depth_mm, const PlaneGrid& grid,
+                             bool use_viewer_distance = false);
 
 /// The image a viewer far away in direction (ax, ay) (radians from the array
 /// normal, positive toward +x / +y) sees: through each lens, the panel point
 /// whose display ray has that direction, sampled bilinearly. One pixel per lens,
 /// magnified `scale` times (nearest) for viewing. Directions outside the
 /// viewing angle show the neighbouring elemental image, as the optics would.
-ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax_rad,
-                            double ay_rad, int scale = 1);
+ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, double ax_rad, double ay_rad, int scale = 1);
 
 /// Agreement between neighbouring elemental images at depth z: for each pixel
 /// and each of its lens's 4 neighbours, the neighbour's pixel whose display
@@ -41,7 +40,7 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
 /// nullopt when fewer than a quarter of the comparisons are possible: a
 /// neighbour sees the point only for a fraction 1 - g/|z| of the pixels, so
 /// near the lens plane (|z| < 4 g / 3) the depth is not observable this way.
-std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d,
-                                             double depth_mm, bool use_viewer_distance = false);
+std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d, double depth_mm,
+                                             bool use_viewer_distance = false);
 
 }  // namespace lippmann::render

@@ -27,14 +27,13 @@ bool sample(const Layer& l, bool alpha, double x, double y, Sample& out) {
     const double a = alpha ? p[3] / 255.0 : 1.0;
     return Sample{p[0] / 255.0 * a, p[1] / 255.0 * a, p[2] / 255.0 * a, a};
   };
-  const Sample s00 = texel(i0, j0), s10 = texel(i1, j0), s01 = texel(i0, j1),
-               s11 = texel(i1, j1);
+  const Sample s00 = texel(i0, j0), s10 = texel(i1, j0), s01 = texel(i0, j1), s11 = texel(i1, j1);
   auto mix = [&](double a00, double a10, double a01, double a11) {
     const double top = a00 + (a10 - a00) * fu, bottom = a01 + (a11 - a01) * fu;
     return top + (bottom - top) * fv;
   };
-  out = {mix(s00.r, s10.r, s01.r, s11.r), mix(s00.g, s10.g, s01.g, s11.g),
-         mix(s00.b, s10.b, s01.b, s11.b), mix(s00.a, s10.a, s01.a, s11.a)};
+  out = {mix(s00.r, s10.r, s01.r, s11.r), mix(s00.g, s10.g, s01.g, s11.g), mix(s00.b, s10.b, s01.b, s11.b),
+         mix(s00.a, s10.a, s01.a, s11.a)};
   return true;
 }
 
@@ -79,9 +78,7 @@ ImageRGBA8 render_reference(const Scene& scene, const Effects& fx) {
           b += ab;
         }
       }
-      auto byte = [&](double v) {
-        return std::uint8_t(std::clamp(v / (n * n) * 255.0 + 0.5, 0.0, 255.0));
-      };
+      auto byte = [&](double v) { return std::uint8_t(std::clamp(v / (n * n) * 255.0 + 0.5, 0.0, 255.0)); };
       o[0] = byte(r);
       o[1] = byte(g);
       o[2] = byte(b);

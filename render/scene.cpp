@@ -31,10 +31,8 @@ std::vector<ParamIssue> validate(const Scene& s) {
     const Layer& l = s.layers[i];
     const std::string k = "layer[" + std::to_string(i) + "].";
     if (l.name.empty()) out.push_back({k + "name", "\"\"", "must not be empty"});
-    if (!names.insert(l.name).second)
-      out.push_back({k + "name", "\"" + l.name + "\"", "is used by an earlier layer"});
-    if (!l.image || l.image->empty())
-      out.push_back({k + "image", l.name, "has no pixels"});
+    if (!names.insert(l.name).second) out.push_back({k + "name", "\"" + l.name + "\"", "is used by an earlier layer"});
+    if (!l.image || l.image->empty()) out.push_back({k + "image", l.name, "has no pixels"});
     if (!std::isfinite(l.depth_mm) || std::abs(l.depth_mm) > kMaxLayerDepthMm)
       out.push_back({k + "depth_mm", format_number(l.depth_mm), "must be finite, |z| <= 10000 mm"});
     auto size_ok = [](double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0e4; };
@@ -51,11 +49,9 @@ std::vector<ParamIssue> validate(const Scene& s) {
       out.push_back({k + "interactive", "true", "only one layer may be interactive"});
   }
   if (s.effects.supersample < 1 || s.effects.supersample > 16)
-    out.push_back({"effects.supersample", std::to_string(s.effects.supersample),
-                   "must be between 1 and 16"});
+    out.push_back({"effects.supersample", std::to_string(s.effects.supersample), "must be between 1 and 16"});
   if (s.effects.viewer_distance && !s.display.viewer_distance_mm)
-    out.push_back({"effects.viewer_distance", "true",
-                   "needs display.viewer_distance_mm to be set"});
+    out.push_back({"effects.viewer_distance", "true", "needs display.viewer_distance_mm to be set"});
   return out;
 }
 
@@ -69,8 +65,7 @@ void check_renderable(const Scene& scene, const Effects& effects) {
 std::string move_error(int index, int count, double cx, double cy, double z) {
   if (index < 0 || index >= count) return "no layer with index " + std::to_string(index);
   auto bad = [](double v) { return !std::isfinite(v) || std::abs(v) > kMaxLayerDepthMm; };
-  if (bad(cx) || bad(cy) || bad(z))
-    return "position must be finite with every coordinate within 10000 mm";
+  if (bad(cx) || bad(cy) || bad(z)) return "position must be finite with every coordinate within 10000 mm";
   return "";
 }
 

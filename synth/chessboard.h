@@ -2,9 +2,9 @@
 // Synthetic chessboard views of a known rig, to test stereo calibration
 // without a camera.
 
+#include "synth/vision_types.h"
 #include "vision/image.h"
 #include "vision/rig.h"
-#include "synth/vision_types.h"
 
 namespace lippmann::synth {
 

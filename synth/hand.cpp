@@ -47,23 +47,18 @@ double mirror_coordinate(double u, int n) {
 
 std::array<double, 3> photo_rgb(const WallPhoto& wp, double x_mm, double z_mm) {
   const BgrImage& img = *wp.image;
-  const double u =
-      mirror_coordinate((x_mm - wp.centre_x_mm) / wp.mm_per_px + 0.5 * (img.width - 1), img.width);
-  const double v = mirror_coordinate(
-      (wp.centre_z_mm - z_mm) / wp.mm_per_px + 0.5 * (img.height - 1), img.height);
+  const double u = mirror_coordinate((x_mm - wp.centre_x_mm) / wp.mm_per_px + 0.5 * (img.width - 1), img.width);
+  const double v = mirror_coordinate((wp.centre_z_mm - z_mm) / wp.mm_per_px + 0.5 * (img.height - 1), img.height);
   // Bilinear between the four nearest pixel centres (edge pixels repeat out to the half pixel).
-  const double uc = std::clamp(u, 0.0, double(img.width - 1)),
-               vc = std::clamp(v, 0.0, double(img.height - 1));
+  const double uc = std::clamp(u, 0.0, double(img.width - 1)), vc = std::clamp(v, 0.0, double(img.height - 1));
   const int x0 = std::min(int(uc), img.width - 1), y0 = std::min(int(vc), img.height - 1);
   const int x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
   const double fx = uc - x0, fy = vc - y0;
-  const std::uint8_t *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1),
-                     *d = img.at(x1, y1);
+  const std::uint8_t *a = img.at(x0, y0), *b = img.at(x1, y0), *c = img.at(x0, y1), *d = img.at(x1, y1);
   std::array<double, 3> rgb;
   for (int k = 0; k < 3; ++k) {  // BGR in the image
     const int i = 2 - k;
-    rgb[std::size_t(k)] =
-        (1 - fy) * ((1 - fx) * a[i] + fx * b[i]) + fy * ((1 - fx) * c[i] + fx * d[i]);
+    rgb[std::size_t(k)] = (1 - fy) * ((1 - fx) * a[i] + fx * b[i]) + fy * ((1 - fx) * c[i] + fx * d[i]);
   }
   return rgb;
 }
@@ -75,8 +70,7 @@ WallPhoto wall_photo(const Rig& rig, const SynthEffects& fx) {
   const Vec3 mid = 0.5 * (camera_pose(rig, 0).center_mm + camera_pose(rig, 1).center_mm);
   wp.centre_x_mm = mid.x;
   wp.centre_z_mm = mid.z;
-  wp.mm_per_px =
-      (fx.wall_photo_width_mm > 0 ? fx.wall_photo_width_mm : 2000.0) / fx.wall_photo->width;
+  wp.mm_per_px = (fx.wall_photo_width_mm > 0 ? fx.wall_photo_width_mm : 2000.0) / fx.wall_photo->width;
   return wp;
 }
 
@@ -242,7 +236,7 @@ std::vector<Capsule> hand_capsules(const HandPose& pose) {
   for (int i = 0; i < 4; ++i) {
     const Vec3 k = knuckle - (20.0 * s * i) * side;
     caps.push_back({k - 8 * s * d, k - 80 * s * d, 12 * s});  // palm, one strip per finger
-    if (i > 0) {  // curled middle, ring and little fingers
+    if (i > 0) {                                              // curled middle, ring and little fingers
       const Vec3 m1 = k + 16 * s * d + 14 * s * n;
       const Vec3 m2 = m1 - 14 * s * d + 10 * s * n;
       caps.push_back({k, m1, 8.5 * s});
@@ -250,8 +244,8 @@ std::vector<Capsule> hand_capsules(const HandPose& pose) {
     }
   }
   const Vec3 thumb_base = knuckle - 50 * s * d + 6 * s * side + 6 * s * n;
-  const Vec3 thumb_dir = pose.thumb_out ? normalized(0.75 * d + 0.55 * side + 0.35 * n)
-                                        : normalized(0.8 * d - 0.3 * side + 0.5 * n);
+  const Vec3 thumb_dir =
+      pose.thumb_out ? normalized(0.75 * d + 0.55 * side + 0.35 * n) : normalized(0.8 * d - 0.3 * side + 0.5 * n);
   caps.push_back({thumb_base, thumb_base + 42 * s * thumb_dir, 9.5 * s});
   const Vec3 wrist = knuckle - 30 * s * side - 88 * s * d;
   if (pose.arm) {
@@ -277,8 +271,7 @@ std::vector<Capsule> person_capsules(const WalkingPerson& p) {
   };
 }
 
-std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& fx, double x_mm,
-                                  double z_mm) {
+std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& fx, double x_mm, double z_mm) {
   const WallPhoto wp = wall_photo(rig, fx);
   if (wp.image) return photo_rgb(wp, x_mm, z_mm);
   return {double(fx.background_rgb[0]), double(fx.background_rgb[1]), double(fx.background_rgb[2])};
@@ -360,7 +353,10 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     for (int i = 0, tries = 0; i < fx.distractors && tries < 200; ++tries) {
       const double radius = uni(22, 38);
       const Vec3 centre{uni(-350, 450), uni(700, 1200), uni(-300, 300)};
-      const Object o{{centre, centre, radius}, centre, radius, {skin[0] * uni(0.85, 1.05), skin[1] * uni(0.85, 1.0), skin[2] * uni(0.85, 1.0)}};
+      const Object o{{centre, centre, radius},
+                     centre,
+                     radius,
+                     {skin[0] * uni(0.85, 1.05), skin[1] * uni(0.85, 1.0), skin[2] * uni(0.85, 1.0)}};
       bool ok = is_skin_rgb(o.rgb, 0) && is_skin_rgb({o.rgb[0] * 0.55, o.rgb[1] * 0.55, o.rgb[2] * 0.55}, 0);
       for (int c = 0; c < 2 && ok; ++c) {
         const PixelRect r = foreground_rect(camera_pose(rig, c), {o}, rig.width_px, rig.height_px);
@@ -399,7 +395,8 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     const CameraIntrinsics& k = cam.intrinsics;
     const Vec3 dir_col = (1.0 / k.fx_px) * Vec3{cam_to_rig(0, 0), cam_to_rig(1, 0), cam_to_rig(2, 0)};
     const Vec3 dir_row = (1.0 / k.fy_px) * Vec3{cam_to_rig(0, 1), cam_to_rig(1, 1), cam_to_rig(2, 1)};
-    const Vec3 dir_0 = Vec3{cam_to_rig(0, 2), cam_to_rig(1, 2), cam_to_rig(2, 2)} - k.cx_px * dir_col - k.cy_px * dir_row;
+    const Vec3 dir_0 =
+        Vec3{cam_to_rig(0, 2), cam_to_rig(1, 2), cam_to_rig(2, 2)} - k.cx_px * dir_col - k.cy_px * dir_row;
     common::run_parallel(pf, h, [&](int row_begin, int row_end) {
       for (int y = row_begin; y < row_end; ++y)
         for (int x = 0; x < w; ++x) {

@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "common/parallel.h"
+#include "synth/vision_types.h"
 #include "vision/geometry.h"
 #include "vision/image.h"
 #include "vision/rig.h"
-#include "synth/vision_types.h"
 
 namespace lippmann::synth {
 
@@ -29,8 +29,8 @@ namespace lippmann::synth {
 struct HandPose {
   Vec3 tip_mm{50, 450, 40};
   Vec3 direction{0, 0, 1};
-  Vec3 palm_facing{0, -1, 0};  ///< the side the palm faces (made orthogonal to direction)
-  bool arm = false;            ///< a forearm from the wrist (long enough to cross an image border)
+  Vec3 palm_facing{0, -1, 0};   ///< the side the palm faces (made orthogonal to direction)
+  bool arm = false;             ///< a forearm from the wrist (long enough to cross an image border)
   Vec3 arm_direction{0, 0, 0};  ///< from the wrist toward the elbow; zero = opposite the finger
   double arm_length_mm = 500;
   double finger_radius_mm = 8;
@@ -64,7 +64,7 @@ std::vector<Capsule> person_capsules(const WalkingPerson& person);
 struct SynthEffects {
   std::array<std::uint8_t, 3> skin_rgb{224, 172, 140};
   std::array<std::uint8_t, 3> background_rgb{70, 90, 110};  ///< the wall's colour where no photo is
-  double wall_depth_mm = 1500;  ///< background wall (plane Y = this)
+  double wall_depth_mm = 1500;                              ///< background wall (plane Y = this)
   /// A photograph on the wall (shared: copies of the effects are cheap). It
   /// spans wall_photo_width_mm along X, its height in proportion, centred on
   /// the point of the wall straight ahead of the middle of the baseline (X and
@@ -72,28 +72,28 @@ struct SynthEffects {
   /// mirrored (no seams: the wall has no edges of its own). Sampled bilinearly
   /// at the wall point a ray hits, so both cameras see one plane. Null = plain wall.
   std::shared_ptr<const BgrImage> wall_photo;
-  double wall_photo_width_mm = 2000;    ///< the seed's views at 1.5 m span about 1.7 m x 1.3 m
-  std::optional<WalkingPerson> person;  ///< someone walking behind the hand
-  double noise_sigma = 0;       ///< Gaussian sensor noise, 8-bit levels per channel
-  double light_level = 1;       ///< overall exposure
+  double wall_photo_width_mm = 2000;         ///< the seed's views at 1.5 m span about 1.7 m x 1.3 m
+  std::optional<WalkingPerson> person;       ///< someone walking behind the hand
+  double noise_sigma = 0;                    ///< Gaussian sensor noise, 8-bit levels per channel
+  double light_level = 1;                    ///< overall exposure
   std::array<double, 3> light_rgb{1, 1, 1};  ///< light colour (R, G, B gains)
-  int clutter_rects = 0;    ///< coloured (non-skin) rectangles on the wall
-  int distractors = 0;      ///< skin-coloured balls in the background, away from the hand
-  double motion_blur_px = 0;  ///< box blur length along motion_dir
+  int clutter_rects = 0;                     ///< coloured (non-skin) rectangles on the wall
+  int distractors = 0;                       ///< skin-coloured balls in the background, away from the hand
+  double motion_blur_px = 0;                 ///< box blur length along motion_dir
   Vec2 motion_dir{1, 0};
   std::array<double, 5> distortion{0, 0, 0, 0, 0};  ///< OpenCV k1 k2 p1 p2 k3; nonzero renders through it
-  std::uint32_t layout_seed = 1;  ///< clutter and distractor placement
-  std::uint32_t noise_seed = 1;   ///< per frame
-  int supersample = 2;            ///< rays per pixel side where the foreground is (anti-aliasing)
+  std::uint32_t layout_seed = 1;                    ///< clutter and distractor placement
+  std::uint32_t noise_seed = 1;                     ///< per frame
+  int supersample = 2;                              ///< rays per pixel side where the foreground is (anti-aliasing)
 };
 
 struct StereoFrame {
   std::array<BgrImage, 2> image;
-  bool hand = true;                         ///< false: no hand was rendered, tip_mm means nothing
-  Vec3 tip_mm;                              ///< exact 3D fingertip
+  bool hand = true;  ///< false: no hand was rendered, tip_mm means nothing
+  Vec3 tip_mm;       ///< exact 3D fingertip
   std::array<std::optional<Vec2>, 2>
       tip_px;  ///< its projection in each camera (may lie off-image; none without a hand)
-  Rig rig;                                  ///< the rig that describes the images
+  Rig rig;     ///< the rig that describes the images
 };
 
 /// Renders the pose seen by both cameras. pf runs rows in parallel (empty = serial).
@@ -102,8 +102,7 @@ StereoFrame render_stereo(const Rig& rig, const HandPose& pose, const SynthEffec
 
 /// The wall's own colour (R, G, B, 0..255, before the light's gain) at the
 /// wall point (x_mm, wall_depth_mm, z_mm): the photo's or background_rgb.
-std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& effects, double x_mm,
-                                  double z_mm);
+std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& effects, double x_mm, double z_mm);
 
 /// True when every part of the hand but the arm projects inside both images,
 /// margin_px away from the borders (used to draw poses for the test sets).

@@ -4,13 +4,14 @@
 #include <cstring>
 #include <opencv2/imgproc.hpp>
 
-
 namespace lippmann::synth {
 namespace {
 
 using Canvas = cv::Mat;  // CV_8UC4, RGBA
 
-Canvas canvas(int w, int h, cv::Scalar rgba = {0, 0, 0, 0}) { return Canvas(h, w, CV_8UC4, rgba); }
+Canvas canvas(int w, int h, cv::Scalar rgba = {0, 0, 0, 0}) {
+  return Canvas(h, w, CV_8UC4, rgba);
+}
 
 std::shared_ptr<const render::ImageRGBA8> to_image(const Canvas& c) {
   auto img = std::make_shared<render::ImageRGBA8>(c.cols, c.rows);
@@ -22,8 +23,8 @@ void poly(Canvas& c, std::vector<cv::Point> pts, cv::Scalar rgba) {
   cv::fillPoly(c, std::vector<std::vector<cv::Point>>{std::move(pts)}, rgba, cv::LINE_AA);
 }
 
-render::Layer layer(std::string name, const Canvas& c, double z, double w_mm, double cx = 0,
-                    double cy = 0, bool interactive = false) {
+render::Layer layer(std::string name, const Canvas& c, double z, double w_mm, double cx = 0, double cy = 0,
+                    bool interactive = false) {
   render::Layer l;
   l.name = std::move(name);
   l.image = to_image(c);
@@ -39,11 +40,11 @@ render::Layer layer(std::string name, const Canvas& c, double z, double w_mm, do
 Canvas draw_boat() {
   Canvas c = canvas(240, 160);
   poly(c, {{10, 112}, {230, 112}, {196, 150}, {44, 150}}, {150, 40, 30, 255});  // hull
-  cv::rectangle(c, {10, 106}, {230, 114}, {235, 200, 60, 255}, cv::FILLED);      // gunwale
-  cv::line(c, {118, 10}, {118, 108}, {70, 45, 25, 255}, 6, cv::LINE_AA);          // mast
-  poly(c, {{124, 14}, {124, 100}, {210, 100}}, {250, 250, 245, 255});             // mainsail
-  poly(c, {{112, 26}, {112, 100}, {42, 100}}, {230, 80, 70, 255});                // jib
-  poly(c, {{118, 4}, {150, 12}, {118, 20}}, {40, 90, 200, 255});                  // flag
+  cv::rectangle(c, {10, 106}, {230, 114}, {235, 200, 60, 255}, cv::FILLED);     // gunwale
+  cv::line(c, {118, 10}, {118, 108}, {70, 45, 25, 255}, 6, cv::LINE_AA);        // mast
+  poly(c, {{124, 14}, {124, 100}, {210, 100}}, {250, 250, 245, 255});           // mainsail
+  poly(c, {{112, 26}, {112, 100}, {42, 100}}, {230, 80, 70, 255});              // jib
+  poly(c, {{118, 4}, {150, 12}, {118, 20}}, {40, 90, 200, 255});                // flag
   for (int i = 0; i < 4; ++i) cv::circle(c, {70 + 34 * i, 130}, 6, {250, 240, 200, 255}, cv::FILLED);
   return c;
 }
@@ -65,11 +66,10 @@ Canvas draw_beach() {
     cv::line(c, {0, r}, {w - 1, r}, col);
   }
   cv::circle(c, {400, 70}, 34, {255, 230, 90, 255}, cv::FILLED, cv::LINE_AA);  // sun
-  for (int k = 0; k < 6; ++k) {                                                  // waves
+  for (int k = 0; k < 6; ++k) {                                                // waves
     std::vector<cv::Point> pts;
     const int y0 = 185 + 15 * k;
-    for (int x = 0; x < w; x += 4)
-      pts.emplace_back(x, y0 + int(std::lround(4 * std::sin(x * 0.05 + k))));
+    for (int x = 0; x < w; x += 4) pts.emplace_back(x, y0 + int(std::lround(4 * std::sin(x * 0.05 + k))));
     cv::polylines(c, pts, false, {200, 235, 250, 255}, 2, cv::LINE_AA);
   }
   cv::RNG rng(1908);  // pebbles: deterministic texture on the sand
@@ -102,8 +102,8 @@ Canvas draw_moon() {
 
 Canvas draw_ring(cv::Scalar rgba, int thickness) {
   Canvas c = canvas(240, 240);
-  cv::rectangle(c, {thickness / 2, thickness / 2}, {239 - thickness / 2, 239 - thickness / 2},
-                rgba, thickness, cv::LINE_8);
+  cv::rectangle(c, {thickness / 2, thickness / 2}, {239 - thickness / 2, 239 - thickness / 2}, rgba, thickness,
+                cv::LINE_8);
   return c;
 }
 
@@ -111,8 +111,7 @@ Canvas draw_text(const std::string& text, cv::Scalar rgba, int w, int h, double 
   Canvas c = canvas(w, h);
   int base = 0;
   const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, scale, 4, &base);
-  cv::putText(c, text, {(w - sz.width) / 2, (h + sz.height) / 2}, cv::FONT_HERSHEY_DUPLEX, scale,
-              rgba, 4, cv::LINE_AA);
+  cv::putText(c, text, {(w - sz.width) / 2, (h + sz.height) / 2}, cv::FONT_HERSHEY_DUPLEX, scale, rgba, 4, cv::LINE_AA);
   return c;
 }
 
@@ -134,15 +133,15 @@ render::Scene default_scene() {
 
 std::vector<ShippedScene> shipped_scenes() {
   std::vector<ShippedScene> out;
-  out.push_back({"default", "The seed's experiment: a boat at z = +18 mm over a beach at z = -15 mm.",
-                 default_scene()});
+  out.push_back(
+      {"default", "The seed's experiment: a boat at z = +18 mm over a beach at z = -15 mm.", default_scene()});
   {
     render::Scene s;
     s.layers.push_back(layer("star", draw_star({250, 200, 40, 255}), 12.0, 40.0, -30.0, 12.0, true));
     s.layers.push_back(layer("ring", draw_ring({90, 220, 120, 255}, 14), 0.0, 50.0));
     s.layers.push_back(layer("moon", draw_moon(), -12.0, 40.0, 30.0, -12.0));
-    out.push_back({"fields", "A star in the real field, a ring on the lens plane, a moon in the virtual field.",
-                   std::move(s)});
+    out.push_back(
+        {"fields", "A star in the real field, a ring on the lens plane, a moon in the virtual field.", std::move(s)});
   }
   {
     render::Scene s;
@@ -151,18 +150,15 @@ std::vector<ShippedScene> shipped_scenes() {
       const double z = -20.0 + 40.0 * k / (n - 1);
       const double t = k / double(n - 1);
       s.layers.push_back(layer("ring" + std::to_string(k),
-                               draw_ring({40 + 210 * t, 80 + 100 * (1 - t), 250 - 200 * t, 255}, 10),
-                               z, 44.0));
+                               draw_ring({40 + 210 * t, 80 + 100 * (1 - t), 250 - 200 * t, 255}, 10), z, 44.0));
     }
-    out.push_back({"tunnel", "One object spanning depth: nine square frames from z = -20 to +20 mm.",
-                   std::move(s)});
+    out.push_back({"tunnel", "One object spanning depth: nine square frames from z = -20 to +20 mm.", std::move(s)});
   }
   {
     render::Scene s;
-    s.layers.push_back(layer("title", draw_text("LIPPMANN", {200, 30, 40, 255}, 560, 120, 2.6), 8.0,
-                             90.0, 0.0, 10.0, true));
-    s.layers.push_back(layer("year", draw_text("1908", {30, 60, 160, 255}, 300, 120, 2.6), -8.0, 50.0,
-                             0.0, -25.0));
+    s.layers.push_back(
+        layer("title", draw_text("LIPPMANN", {200, 30, 40, 255}, 560, 120, 2.6), 8.0, 90.0, 0.0, 10.0, true));
+    s.layers.push_back(layer("year", draw_text("1908", {30, 60, 160, 255}, 300, 120, 2.6), -8.0, 50.0, 0.0, -25.0));
     s.layers.push_back(layer("paper", draw_paper(), -16.0, 172.0));
     out.push_back({"text", "Text at two depths over a sheet of lined paper.", std::move(s)});
   }

@@ -17,9 +17,12 @@ std::optional<SynthSet> parse_synth_set(const std::string& n) {
 
 std::string to_string(SynthSet s) {
   switch (s) {
-    case SynthSet::easy: return "easy";
-    case SynthSet::arm: return "arm";
-    case SynthSet::hard: return "hard";
+    case SynthSet::easy:
+      return "easy";
+    case SynthSet::arm:
+      return "arm";
+    case SynthSet::hard:
+      return "hard";
   }
   return "easy";
 }
@@ -31,8 +34,7 @@ std::optional<SynthPath> parse_synth_path(const std::string& n) {
   return std::nullopt;
 }
 
-std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
-                                        std::uint32_t seed) {
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames, std::uint32_t seed) {
   std::mt19937 rng(seed);
   auto uni = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const double mid_x = rig.model == Rig::Model::convergent ? rig.baseline_mm / 2 : 0.5 * norm(rig.translation_mm);
@@ -90,14 +92,13 @@ std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath 
   return out;
 }
 
-std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
-                                        std::uint32_t seed, const RoomOptions& room) {
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames, std::uint32_t seed,
+                                        const RoomOptions& room) {
   frames = std::max(frames, 0);
   const int hand_free = room.no_hand ? frames : std::clamp(room.hand_free_frames, 0, frames);
   // The hand frames' path and noise are those of a sequence as long as they
   // are; with no hand frame at all, one is drawn only for its effects.
-  std::vector<SynthSample> hands =
-      synth_sequence(rig, set, path, std::max(1, frames - hand_free), seed);
+  std::vector<SynthSample> hands = synth_sequence(rig, set, path, std::max(1, frames - hand_free), seed);
   std::vector<SynthSample> out;
   out.reserve(std::size_t(frames));
   for (int f = 0; f < hand_free; ++f) {

@@ -38,20 +38,17 @@ struct SynthSample {
 
 /// frames poses and effects for the set; every hand stays inside both images
 /// (only the arm may leave them).
-std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
-                                        std::uint32_t seed);
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames, std::uint32_t seed);
 
 /// A fixed camera in a room: what stays the same over a run (the wall) and
 /// when the hand is there. The defaults give synth_sequence's frames.
 struct RoomOptions {
   std::shared_ptr<const BgrImage> wall_photo;  ///< SynthEffects::wall_photo (null: a plain wall)
   double wall_photo_width_mm = 2000;
-  std::optional<std::array<std::uint8_t, 3>>
-      wall_rgb;  ///< the plain wall's colour (default: the set's)
-  int hand_free_frames =
-      0;                 ///< the first frames have no hand (a background can be learned from them)
-  bool no_hand = false;  ///< no frame has a hand
-  bool person = false;   ///< someone walks behind, across the whole view, over the run
+  std::optional<std::array<std::uint8_t, 3>> wall_rgb;  ///< the plain wall's colour (default: the set's)
+  int hand_free_frames = 0;           ///< the first frames have no hand (a background can be learned from them)
+  bool no_hand = false;               ///< no frame has a hand
+  bool person = false;                ///< someone walks behind, across the whole view, over the run
   std::optional<double> noise_sigma;  ///< sensor noise instead of the set's
 };
 
@@ -63,7 +60,7 @@ struct RoomOptions {
 /// +1000 mm (left edge to right edge of the seed's views at the wall) over the
 /// whole run, hand-free frames included. Reproducible from (set, path, frames,
 /// seed, options).
-std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames,
-                                        std::uint32_t seed, const RoomOptions& room);
+std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath path, int frames, std::uint32_t seed,
+                                        const RoomOptions& room);
 
 }  // namespace lippmann::synth

@@ -18,9 +18,9 @@ namespace lippmann::vision {
 
 struct BackgroundParams {
   bool enabled = true;
-  int scale = 4;               ///< the model's resolution: 1/scale of the image in each direction
-  int history = 300;           ///< frames the mixture remembers (10 s at 30 fps)
-  double var_threshold = 16;   ///< MOG2's squared Mahalanobis distance for "not background"
+  int scale = 4;              ///< the model's resolution: 1/scale of the image in each direction
+  int history = 300;          ///< frames the mixture remembers (10 s at 30 fps)
+  double var_threshold = 16;  ///< MOG2's squared Mahalanobis distance for "not background"
   /// While a hand is in view: a pixel differs from the background image by
   /// more than this (largest channel difference, 8-bit levels) = foreground.
   int frozen_threshold = 24;

@@ -107,9 +107,7 @@ void trace_outer_contour(const Mask& mask, int start_x, int start_y, std::vector
   // Clockwise on screen (rows grow downward): E, SE, S, SW, W, NW, N, NE.
   static constexpr int dx[8] = {1, 1, 0, -1, -1, -1, 0, 1};
   static constexpr int dy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
-  auto set = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < mask.width && y < mask.height && mask.row(y)[x] != 0;
-  };
+  auto set = [&](int x, int y) { return x >= 0 && y >= 0 && x < mask.width && y < mask.height && mask.row(y)[x] != 0; };
   auto dir_of = [](int ox, int oy) {
     for (int d = 0; d < 8; ++d)
       if (dx[d] == ox && dy[d] == oy) return d;

@@ -19,9 +19,9 @@ struct Run {
 /// One connected component: area, first-order moments, bounding box.
 struct Blob {
   long long area_px = 0;
-  Vec2 centroid;     ///< from the geometric moments m10/m00, m01/m00 (pixel centres at integers)
-  PixelRect bbox;    ///< in mask coordinates
-  Vec2 start;        ///< its top-left pixel: a pixel of the outer contour
+  Vec2 centroid;   ///< from the geometric moments m10/m00, m01/m00 (pixel centres at integers)
+  PixelRect bbox;  ///< in mask coordinates
+  Vec2 start;      ///< its top-left pixel: a pixel of the outer contour
 };
 
 /// Scratch memory reused between frames (no allocation in the steady state).

@@ -41,10 +41,9 @@ bool chroma_at(const ImageView& img, Vec2 p, double& cb, double& cr) {
 
 }  // namespace
 
-void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid,
-                        long long area_px, const FingertipParams& params, std::vector<TipCandidate>& out,
-                        Vec2& reference, bool& touches_border, std::vector<double>& dist,
-                        std::vector<std::uint8_t>& cut) {
+void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid, long long area_px,
+                        const FingertipParams& params, std::vector<TipCandidate>& out, Vec2& reference,
+                        bool& touches_border, std::vector<double>& dist, std::vector<std::uint8_t>& cut) {
   out.clear();
   touches_border = false;
   reference = centroid;
@@ -111,8 +110,10 @@ void contour_candidates(const std::vector<Vec2>& contour, int window_w, int wind
     if (prominence < min_prom) continue;
     out.push_back({contour[i], 0.0, dist[i], prominence, i});
   }
-  std::sort(out.begin(), out.end(), [](const TipCandidate& a, const TipCandidate& b) { return a.distance_px > b.distance_px; });
-  if (out.size() > std::size_t(std::max(1, params.max_candidates))) out.resize(std::size_t(std::max(1, params.max_candidates)));
+  std::sort(out.begin(), out.end(),
+            [](const TipCandidate& a, const TipCandidate& b) { return a.distance_px > b.distance_px; });
+  if (out.size() > std::size_t(std::max(1, params.max_candidates)))
+    out.resize(std::size_t(std::max(1, params.max_candidates)));
   const double best = out.empty() ? 0.0 : out.front().distance_px;
   for (TipCandidate& c : out) c.score = best > 0 ? c.distance_px / best : 0.0;
 }
@@ -170,8 +171,8 @@ std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, doubl
   return index;
 }
 
-Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                std::size_t tip_index, double step_px) {
+Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
+                double step_px) {
   const std::size_t n = contour.size();
   const Vec2 tip = contour[tip_index];
   if (n < 8) return tip;
@@ -274,8 +275,8 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
   res.centroid = origin + double(step) * blob->centroid;
   trace_outer_contour(filtered_, int(blob->start.x), int(blob->start.y), contour_);
   Vec2 reference;
-  contour_candidates(contour_, filtered_.width, filtered_.height, blob->centroid, blob->area_px, params,
-                     res.candidates, reference, res.touches_border, dist_, cut_);
+  contour_candidates(contour_, filtered_.width, filtered_.height, blob->centroid, blob->area_px, params, res.candidates,
+                     reference, res.touches_border, dist_, cut_);
   res.reference = origin + double(step) * reference;
   if (res.candidates.empty()) {
     res.status = ViewStatus::no_tip;

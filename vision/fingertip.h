@@ -31,9 +31,9 @@ struct FingertipParams {
 };
 
 struct TipCandidate {
-  Vec2 px;                  ///< image (col, row)
-  double score = 0;         ///< distance from the reference point / the largest such distance (1 = chosen)
-  double distance_px = 0;   ///< from the reference point (centroid, or arm entry when the hand is cut)
+  Vec2 px;                 ///< image (col, row)
+  double score = 0;        ///< distance from the reference point / the largest such distance (1 = chosen)
+  double distance_px = 0;  ///< from the reference point (centroid, or arm entry when the hand is cut)
   double prominence_px = 0;
   std::size_t contour_index = 0;  ///< position on the traced contour
 };
@@ -49,7 +49,7 @@ struct ViewResult {
   long long area_px = 0;                 ///< at the working resolution
   bool touches_border = false;           ///< the hand is cut by the window edge (arm)
   bool used_roi = false;
-  PixelRect searched;                    ///< the window that produced the answer
+  PixelRect searched;  ///< the window that produced the answer
 };
 
 /// Holds the scratch memory of one camera's detection; not shared between threads.
@@ -65,8 +65,8 @@ class FingertipFinder {
                   const BackgroundModel* background = nullptr);
 
   /// One window, no fallback (exposed for tests and benchmarks).
-  ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin,
-                     const FingertipParams& params, const BackgroundModel* background = nullptr);
+  ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin, const FingertipParams& params,
+                     const BackgroundModel* background = nullptr);
 
  private:
   Mask raw_, filtered_;
@@ -79,9 +79,9 @@ class FingertipFinder {
 
 /// Candidate extremities of a traced contour (exposed for tests): window is
 /// the mask size, centroid from the moments.
-void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid,
-                        long long area_px, const FingertipParams& params, std::vector<TipCandidate>& out,
-                        Vec2& reference, bool& touches_border, std::vector<double>& dist_scratch,
+void contour_candidates(const std::vector<Vec2>& contour, int window_w, int window_h, Vec2 centroid, long long area_px,
+                        const FingertipParams& params, std::vector<TipCandidate>& out, Vec2& reference,
+                        bool& touches_border, std::vector<double>& dist_scratch,
                         std::vector<std::uint8_t>& cut_scratch);
 
 /// The apex of the finger around contour point index: the contour point
@@ -91,8 +91,9 @@ std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, doubl
 
 /// Sub-pixel tip: the apex, centred across the finger on the contour points of
 /// the cap, then moved along the finger axis to where the colour crosses
-/// halfway from skin to background (undoes the median filter's erosion). contour in image pixels, i = index of the tip on it.
-Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                std::size_t tip_index, double contour_step_px);
+/// halfway from skin to background (undoes the median filter's erosion). contour in image pixels, i = index of the tip
+/// on it.
+Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
+                double contour_step_px);
 
 }  // namespace lippmann::vision

@@ -48,7 +48,9 @@ struct BgrImage {
 
   BgrImage() = default;
   BgrImage(int w, int h) : width(w), height(h), pixels(std::size_t(w) * std::size_t(h) * 3, 0) {}
-  std::uint8_t* at(int col, int r) { return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3; }
+  std::uint8_t* at(int col, int r) {
+    return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
+  }
   const std::uint8_t* at(int col, int r) const {
     return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
   }
@@ -107,7 +109,9 @@ inline int chroma_cr(int r, int g, int b) {
   const int v = (128 * r - 107 * g - 21 * b + 32768 + 128) >> 8;
   return v > 255 ? 255 : v;
 }
-inline int luma_y(int r, int g, int b) { return (77 * r + 150 * g + 29 * b + 128) >> 8; }
+inline int luma_y(int r, int g, int b) {
+  return (77 * r + 150 * g + 29 * b + 128) >> 8;
+}
 
 /// 4:2:2 encoding of a BGR image (odd widths drop the last column): luma per
 /// pixel, chroma of the pair's mean colour. What a full-range YUYV camera would send.

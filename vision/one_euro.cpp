@@ -15,7 +15,9 @@ double alpha(double cutoff_hz, double dt_s) {
 
 OneEuroFilter3::OneEuroFilter3(OneEuroParams params) : params_(params) {}
 
-void OneEuroFilter3::reset() { has_ = false; }
+void OneEuroFilter3::reset() {
+  has_ = false;
+}
 
 std::optional<Vec3> OneEuroFilter3::value() const {
   if (!has_) return std::nullopt;

@@ -86,12 +86,15 @@ std::optional<Vec2> project(const CameraPose& pose, Vec3 p) {
   const Vec3 q = pose.world_to_camera * (p - pose.center_mm);
   if (!(q.z > 0) || !finite(q)) return std::nullopt;
   const Vec2 d = distort_normalized(pose.intrinsics, {q.x / q.z, q.y / q.z});
-  const Vec2 px{pose.intrinsics.fx_px * d.x + pose.intrinsics.cx_px, pose.intrinsics.fy_px * d.y + pose.intrinsics.cy_px};
+  const Vec2 px{pose.intrinsics.fx_px * d.x + pose.intrinsics.cx_px,
+                pose.intrinsics.fy_px * d.y + pose.intrinsics.cy_px};
   if (!std::isfinite(px.x) || !std::isfinite(px.y)) return std::nullopt;
   return px;
 }
 
-std::optional<Vec2> project(const Rig& rig, int camera, Vec3 p) { return project(camera_pose(rig, camera), p); }
+std::optional<Vec2> project(const Rig& rig, int camera, Vec3 p) {
+  return project(camera_pose(rig, camera), p);
+}
 
 std::optional<Ray> pixel_ray(const CameraPose& pose, Vec2 px) {
   const CameraIntrinsics& k = pose.intrinsics;

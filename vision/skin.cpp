@@ -24,8 +24,12 @@ struct Box16 {
   std::int16_t cb_lo, cb_hi, cr_lo, cr_hi;
 };
 
-std::int16_t lower_bound16(int lo) { return std::int16_t(std::clamp(256 * lo - 32896, -32768, 32767)); }
-std::int16_t upper_bound16(int hi) { return hi >= 255 ? std::int16_t(32767) : std::int16_t(std::clamp(256 * hi - 32641, -32768, 32767)); }
+std::int16_t lower_bound16(int lo) {
+  return std::int16_t(std::clamp(256 * lo - 32896, -32768, 32767));
+}
+std::int16_t upper_bound16(int hi) {
+  return hi >= 255 ? std::int16_t(32767) : std::int16_t(std::clamp(256 * hi - 32641, -32768, 32767));
+}
 Box16 box16(const SkinParams& p) {
   return {lower_bound16(p.cb_min), upper_bound16(p.cb_max), lower_bound16(p.cr_min), upper_bound16(p.cr_max)};
 }
@@ -45,7 +49,8 @@ LIPPMANN_VECTOR_CLONES void classify_bgr_row(const std::uint8_t* bgr, int n, Box
 // One row of YUYV pairs: the camera's chroma is tested as it is. Repeat = 2
 // writes both pixels of a pair, 1 one mask pixel per pair (half resolution).
 template <int Repeat>
-LIPPMANN_VECTOR_CLONES void classify_yuyv_row(const std::uint8_t* yuyv, int pairs, const SkinParams& p, std::uint8_t* out) {
+LIPPMANN_VECTOR_CLONES void classify_yuyv_row(const std::uint8_t* yuyv, int pairs, const SkinParams& p,
+                                              std::uint8_t* out) {
   const int cb_lo = p.cb_min, cb_hi = p.cb_max, cr_lo = p.cr_min, cr_hi = p.cr_max;
   for (int i = 0; i < pairs; ++i) {
     const int cb = yuyv[4 * i + 1], cr = yuyv[4 * i + 3];
@@ -174,9 +179,15 @@ void median_binary(const Mask& in, int window_px, Mask& out, std::vector<std::ui
     }
     std::uint8_t* dst = out.row(y);
     switch (k) {
-      case 3: horizontal_vote<3>(scratch.data(), w, threshold, dst); break;
-      case 5: horizontal_vote<5>(scratch.data(), w, threshold, dst); break;
-      case 7: horizontal_vote<7>(scratch.data(), w, threshold, dst); break;
+      case 3:
+        horizontal_vote<3>(scratch.data(), w, threshold, dst);
+        break;
+      case 5:
+        horizontal_vote<5>(scratch.data(), w, threshold, dst);
+        break;
+      case 7:
+        horizontal_vote<7>(scratch.data(), w, threshold, dst);
+        break;
       default: {
         int s = 0;
         for (int j = 0; j < k; ++j) s += scratch[std::size_t(j)];

@@ -8,9 +8,12 @@ namespace lippmann::vision {
 
 std::string to_string(SkinFitStatus s) {
   switch (s) {
-    case SkinFitStatus::ok: return "ok";
-    case SkinFitStatus::too_few_samples: return "too_few_samples";
-    case SkinFitStatus::too_wide: return "too_wide";
+    case SkinFitStatus::ok:
+      return "ok";
+    case SkinFitStatus::too_few_samples:
+      return "too_few_samples";
+    case SkinFitStatus::too_wide:
+      return "too_wide";
   }
   return "unknown";
 }
@@ -75,7 +78,8 @@ void fitted_axis(int lo, int hi, const SkinFitParams& p, int plo, int phi, int& 
 
 }  // namespace
 
-SkinSampler::SkinSampler(SkinParams current, SkinFitParams params) : current_(current), search_(current), params_(params) {
+SkinSampler::SkinSampler(SkinParams current, SkinFitParams params)
+    : current_(current), search_(current), params_(params) {
   const SkinParams& pl = params_.plausible;
   widened(current.cb_min, current.cb_max, params_.widen, pl.cb_min, pl.cb_max, search_.cb_min, search_.cb_max);
   widened(current.cr_min, current.cr_max, params_.widen, pl.cr_min, pl.cr_max, search_.cr_min, search_.cr_max);
@@ -172,8 +176,8 @@ SkinFit SkinSampler::fit() const {
                              std::to_string(cr_lo) + ".." + std::to_string(cr_hi);
   if (cb_hi - cb_lo > params_.max_width || cr_hi - cr_lo > params_.max_width) {
     f.status = SkinFitStatus::too_wide;
-    f.message = "the sampled chroma (" + ranges + ") is wider than one hand's (" +
-                std::to_string(params_.max_width) + " levels); the skin model stays";
+    f.message = "the sampled chroma (" + ranges + ") is wider than one hand's (" + std::to_string(params_.max_width) +
+                " levels); the skin model stays";
     return f;
   }
   const SkinParams& pl = params_.plausible;

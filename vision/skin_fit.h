@@ -26,10 +26,10 @@ struct SkinFitParams {
   /// Where any skin box must lie. The neutral axis (Cb = Cr = 128: grey,
   /// white, black walls) stays outside because cr_min is above 128.
   SkinParams plausible{60, 140, 131, 195, 5, 300};
-  double trim = 0.01;   ///< fraction of the samples ignored at each end of each chroma axis
-  int pad = 4;          ///< levels added on each side of the trimmed range
-  int min_width = 12;   ///< a fitted range narrower than this is widened about its centre
-  int max_width = 64;   ///< a trimmed range wider than this means the sample is not one hand: no fit
+  double trim = 0.01;       ///< fraction of the samples ignored at each end of each chroma axis
+  int pad = 4;              ///< levels added on each side of the trimmed range
+  int min_width = 12;       ///< a fitted range narrower than this is widened about its centre
+  int max_width = 64;       ///< a trimmed range wider than this means the sample is not one hand: no fit
   long min_samples = 2000;  ///< fewer sampled pixels (all frames, both cameras): no fit
   double max_fill = 0.5;    ///< a view whose sampled region fills more of the window is not sampled
 };
@@ -43,10 +43,10 @@ std::string to_string(SkinFitStatus s);
 
 struct SkinFit {
   SkinFitStatus status = SkinFitStatus::too_few_samples;
-  SkinParams skin;        ///< the fitted box (current median/area kept); the current box unless ok
-  long samples = 0;       ///< pixels the fit used
+  SkinParams skin;            ///< the fitted box (current median/area kept); the current box unless ok
+  long samples = 0;           ///< pixels the fit used
   double inside_current = 0;  ///< fraction of them the current box already called skin
-  std::string message;    ///< one line for the log and the status
+  std::string message;        ///< one line for the log and the status
 };
 
 /// Y, Cb, Cr of pixel (x, y) with the segmentation's own integer BT.601

@@ -8,12 +8,17 @@ namespace {
 
 TrackStatus from_triangulation(TriangulationStatus s) {
   switch (s) {
-    case TriangulationStatus::ok: return TrackStatus::ok;
+    case TriangulationStatus::ok:
+      return TrackStatus::ok;
     case TriangulationStatus::parallel_rays:
-    case TriangulationStatus::behind_camera: return TrackStatus::no_intersection;
-    case TriangulationStatus::epipolar_mismatch: return TrackStatus::epipolar_mismatch;
-    case TriangulationStatus::outside_volume: return TrackStatus::outside_volume;
-    case TriangulationStatus::invalid_input: return TrackStatus::invalid_input;
+    case TriangulationStatus::behind_camera:
+      return TrackStatus::no_intersection;
+    case TriangulationStatus::epipolar_mismatch:
+      return TrackStatus::epipolar_mismatch;
+    case TriangulationStatus::outside_volume:
+      return TrackStatus::outside_volume;
+    case TriangulationStatus::invalid_input:
+      return TrackStatus::invalid_input;
   }
   return TrackStatus::invalid_input;
 }
@@ -22,13 +27,20 @@ TrackStatus from_triangulation(TriangulationStatus s) {
 
 std::string to_string(TrackStatus s) {
   switch (s) {
-    case TrackStatus::ok: return "ok";
-    case TrackStatus::no_hand: return "no_hand";
-    case TrackStatus::one_view: return "one_view";
-    case TrackStatus::no_intersection: return "no_intersection";
-    case TrackStatus::epipolar_mismatch: return "epipolar_mismatch";
-    case TrackStatus::outside_volume: return "outside_volume";
-    case TrackStatus::invalid_input: return "invalid_input";
+    case TrackStatus::ok:
+      return "ok";
+    case TrackStatus::no_hand:
+      return "no_hand";
+    case TrackStatus::one_view:
+      return "one_view";
+    case TrackStatus::no_intersection:
+      return "no_intersection";
+    case TrackStatus::epipolar_mismatch:
+      return "epipolar_mismatch";
+    case TrackStatus::outside_volume:
+      return "outside_volume";
+    case TrackStatus::invalid_input:
+      return "invalid_input";
   }
   return "invalid_input";
 }

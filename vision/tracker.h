@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "vision/background.h"
 #include "vision/fingertip.h"
 #include "vision/image.h"
 #include "vision/rig.h"
 #include "vision/skin.h"
-#include "vision/background.h"
 #include "vision/triangulate.h"
 #include "vision/volume.h"
 
@@ -51,8 +51,8 @@ std::string to_string(TrackStatus s);
 struct StereoResult {
   TrackStatus status = TrackStatus::no_hand;
   TriangulationStatus triangulation = TriangulationStatus::invalid_input;  ///< of the pair reported
-  std::optional<Vec2> left_px, right_px;  ///< the tips used (image col, row)
-  std::optional<Vec3> tip_mm;             ///< rig frame; only when status == ok
+  std::optional<Vec2> left_px, right_px;                                   ///< the tips used (image col, row)
+  std::optional<Vec3> tip_mm;                                              ///< rig frame; only when status == ok
   double epipolar_error_px = 0;
   std::vector<TipCandidate> left_candidates, right_candidates;
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest

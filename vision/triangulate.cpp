@@ -6,11 +6,13 @@
 namespace lippmann::vision {
 namespace {
 
-bool finite2(Vec2 p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+bool finite2(Vec2 p) {
+  return std::isfinite(p.x) && std::isfinite(p.y);
+}
 
 // Shared tail of both paths: depths, the gate and the working volume.
-Triangulation finish(const Rig& rig, Vec3 point, double depth1, double depth2, double miss_mm,
-                     double focal_px, const TriangulationLimits& lim) {
+Triangulation finish(const Rig& rig, Vec3 point, double depth1, double depth2, double miss_mm, double focal_px,
+                     const TriangulationLimits& lim) {
   Triangulation t;
   if (!finite(point) || !std::isfinite(depth1) || !std::isfinite(depth2) || !std::isfinite(miss_mm)) {
     // Only reachable for astronomically far intersections: outside any volume.
@@ -29,7 +31,8 @@ Triangulation finish(const Rig& rig, Vec3 point, double depth1, double depth2, d
     t.status = TriangulationStatus::epipolar_mismatch;
     return t;
   }
-  const double half_baseline = rig.model == Rig::Model::convergent ? rig.baseline_mm / 2 : 0.5 * norm(rig.translation_mm);
+  const double half_baseline =
+      rig.model == Rig::Model::convergent ? rig.baseline_mm / 2 : 0.5 * norm(rig.translation_mm);
   if (point.y < lim.min_depth_mm || point.y > lim.max_depth_mm ||
       std::abs(point.x - half_baseline) > lim.max_lateral_mm || std::abs(point.z) > lim.max_lateral_mm) {
     t.status = TriangulationStatus::outside_volume;
@@ -44,12 +47,18 @@ Triangulation finish(const Rig& rig, Vec3 point, double depth1, double depth2, d
 
 std::string to_string(TriangulationStatus s) {
   switch (s) {
-    case TriangulationStatus::ok: return "ok";
-    case TriangulationStatus::invalid_input: return "invalid_input";
-    case TriangulationStatus::parallel_rays: return "parallel_rays";
-    case TriangulationStatus::behind_camera: return "behind_camera";
-    case TriangulationStatus::epipolar_mismatch: return "epipolar_mismatch";
-    case TriangulationStatus::outside_volume: return "outside_volume";
+    case TriangulationStatus::ok:
+      return "ok";
+    case TriangulationStatus::invalid_input:
+      return "invalid_input";
+    case TriangulationStatus::parallel_rays:
+      return "parallel_rays";
+    case TriangulationStatus::behind_camera:
+      return "behind_camera";
+    case TriangulationStatus::epipolar_mismatch:
+      return "epipolar_mismatch";
+    case TriangulationStatus::outside_volume:
+      return "outside_volume";
   }
   return "invalid_input";
 }

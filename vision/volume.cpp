@@ -13,7 +13,9 @@ bool inside_image(const Rig& rig, std::optional<Vec2> px, double margin_px) {
          px->y <= rig.height_px - 1 - margin_px;
 }
 
-bool all_finite(Vec3 v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool all_finite(Vec3 v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 }  // namespace
 

@@ -15,17 +15,28 @@ namespace {
 
 std::string egl_error_name(EGLint e) {
   switch (e) {
-    case EGL_SUCCESS: return "EGL_SUCCESS";
-    case EGL_NOT_INITIALIZED: return "EGL_NOT_INITIALIZED";
-    case EGL_BAD_ACCESS: return "EGL_BAD_ACCESS";
-    case EGL_BAD_ALLOC: return "EGL_BAD_ALLOC";
-    case EGL_BAD_ATTRIBUTE: return "EGL_BAD_ATTRIBUTE";
-    case EGL_BAD_CONFIG: return "EGL_BAD_CONFIG";
-    case EGL_BAD_CONTEXT: return "EGL_BAD_CONTEXT";
-    case EGL_BAD_DISPLAY: return "EGL_BAD_DISPLAY";
-    case EGL_BAD_MATCH: return "EGL_BAD_MATCH";
-    case EGL_BAD_PARAMETER: return "EGL_BAD_PARAMETER";
-    case EGL_BAD_SURFACE: return "EGL_BAD_SURFACE";
+    case EGL_SUCCESS:
+      return "EGL_SUCCESS";
+    case EGL_NOT_INITIALIZED:
+      return "EGL_NOT_INITIALIZED";
+    case EGL_BAD_ACCESS:
+      return "EGL_BAD_ACCESS";
+    case EGL_BAD_ALLOC:
+      return "EGL_BAD_ALLOC";
+    case EGL_BAD_ATTRIBUTE:
+      return "EGL_BAD_ATTRIBUTE";
+    case EGL_BAD_CONFIG:
+      return "EGL_BAD_CONFIG";
+    case EGL_BAD_CONTEXT:
+      return "EGL_BAD_CONTEXT";
+    case EGL_BAD_DISPLAY:
+      return "EGL_BAD_DISPLAY";
+    case EGL_BAD_MATCH:
+      return "EGL_BAD_MATCH";
+    case EGL_BAD_PARAMETER:
+      return "EGL_BAD_PARAMETER";
+    case EGL_BAD_SURFACE:
+      return "EGL_BAD_SURFACE";
     default: {
       std::ostringstream s;
       s << "EGL error 0x" << std::hex << e;
@@ -105,9 +116,12 @@ struct EglContext::Impl {
 
 const char* to_string(EglPlatform p) {
   switch (p) {
-    case EglPlatform::Surfaceless: return "surfaceless";
-    case EglPlatform::Device: return "device";
-    case EglPlatform::Gbm: return "gbm";
+    case EglPlatform::Surfaceless:
+      return "surfaceless";
+    case EglPlatform::Device:
+      return "device";
+    case EglPlatform::Gbm:
+      return "gbm";
   }
   return "?";
 }
@@ -126,32 +140,34 @@ const char* client_extensions_or_throw() {
 using GetPlatformDisplay = PFNEGLGETPLATFORMDISPLAYEXTPROC;
 
 // Builds the context on an initialised display. Throws GpuError.
-std::unique_ptr<EglContext::Impl> make_context(std::shared_ptr<DisplayRef> display,
-                                               EGLint surface_type, const ContextOptions& opts,
-                                               const char* platform_name) {
+std::unique_ptr<EglContext::Impl> make_context(std::shared_ptr<DisplayRef> display, EGLint surface_type,
+                                               const ContextOptions& opts, const char* platform_name) {
   auto impl = std::make_unique<EglContext::Impl>();
   impl->display = std::move(display);
   EGLDisplay d = impl->display->get();
   const std::string where = std::string("EGL (") + platform_name + " platform): ";
   if (!eglBindAPI(EGL_OPENGL_ES_API))
-    throw GpuError(where + "no OpenGL ES API (eglBindAPI failed: " +
-                   egl_error_name(eglGetError()) + ")");
-  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE, EGL_OPENGL_ES3_BIT,
-                                   EGL_SURFACE_TYPE,    surface_type,
-                                   EGL_RED_SIZE,        8,
-                                   EGL_GREEN_SIZE,      8,
-                                   EGL_BLUE_SIZE,       8,
+    throw GpuError(where + "no OpenGL ES API (eglBindAPI failed: " + egl_error_name(eglGetError()) + ")");
+  const EGLint config_attribs[] = {EGL_RENDERABLE_TYPE,
+                                   EGL_OPENGL_ES3_BIT,
+                                   EGL_SURFACE_TYPE,
+                                   surface_type,
+                                   EGL_RED_SIZE,
+                                   8,
+                                   EGL_GREEN_SIZE,
+                                   8,
+                                   EGL_BLUE_SIZE,
+                                   8,
                                    EGL_NONE};
   EGLint count = 0;
   if (!eglChooseConfig(d, config_attribs, &impl->config, 1, &count) || count < 1)
     throw GpuError(where + "no GLES 3 context: no EGLConfig with EGL_OPENGL_ES3_BIT and 8-bit RGB");
-  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, opts.gles_major,
-                                    EGL_CONTEXT_MINOR_VERSION, opts.gles_minor, EGL_NONE};
+  const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, opts.gles_major, EGL_CONTEXT_MINOR_VERSION,
+                                    opts.gles_minor, EGL_NONE};
   impl->context = eglCreateContext(d, impl->config, EGL_NO_CONTEXT, context_attribs);
   if (impl->context == EGL_NO_CONTEXT)
-    throw GpuError(where + "no GLES " + std::to_string(opts.gles_major) + "." +
-                   std::to_string(opts.gles_minor) + " context (eglCreateContext failed: " +
-                   egl_error_name(eglGetError()) + ")");
+    throw GpuError(where + "no GLES " + std::to_string(opts.gles_major) + "." + std::to_string(opts.gles_minor) +
+                   " context (eglCreateContext failed: " + egl_error_name(eglGetError()) + ")");
   if (!has_extension(eglQueryString(d, EGL_EXTENSIONS), "EGL_KHR_surfaceless_context")) {
     // Drawing goes to framebuffer objects; a 1x1 pbuffer only makes the
     // context current where surfaceless contexts are not supported.
@@ -172,8 +188,7 @@ std::unique_ptr<EglContext::Impl> try_surfaceless(const ContextOptions& opts, st
     return nullptr;
   }
   auto get = egl_proc<GetPlatformDisplay>("eglGetPlatformDisplayEXT");
-  EGLDisplay d = get ? get(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr)
-                           : EGL_NO_DISPLAY;
+  EGLDisplay d = get ? get(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr) : EGL_NO_DISPLAY;
   if (d == EGL_NO_DISPLAY) {
     why = "eglGetPlatformDisplayEXT(EGL_PLATFORM_SURFACELESS_MESA) gave no display";
     return nullptr;
@@ -183,11 +198,9 @@ std::unique_ptr<EglContext::Impl> try_surfaceless(const ContextOptions& opts, st
   return make_context(std::move(ref), EGL_PBUFFER_BIT, opts, "surfaceless");
 }
 
-std::unique_ptr<EglContext::Impl> try_device(const ContextOptions& opts, std::string& why,
-                                             std::string& device) {
+std::unique_ptr<EglContext::Impl> try_device(const ContextOptions& opts, std::string& why, std::string& device) {
   const char* ext = client_extensions_or_throw();
-  if (!has_extension(ext, "EGL_EXT_platform_device") ||
-      !has_extension(ext, "EGL_EXT_device_enumeration")) {
+  if (!has_extension(ext, "EGL_EXT_platform_device") || !has_extension(ext, "EGL_EXT_device_enumeration")) {
     why = "EGL_EXT_platform_device or EGL_EXT_device_enumeration not supported";
     return nullptr;
   }
@@ -242,9 +255,7 @@ std::unique_ptr<EglContext> EglContext::on_platform(EglPlatform p, const Context
     impl = try_device(opts, why, device);
   else
     throw GpuError("EGL: the gbm platform needs a DRM device: use EglContext::on_gbm");
-  if (!impl)
-    throw GpuError(std::string("EGL: no usable display on the ") + to_string(p) +
-                   " platform: " + why);
+  if (!impl) throw GpuError(std::string("EGL: no usable display on the ") + to_string(p) + " platform: " + why);
   std::unique_ptr<EglContext> ctx(new EglContext(std::move(impl)));
   ctx->info_.platform = p;
   ctx->info_.device = device;
@@ -272,8 +283,8 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
     throw GpuError("EGL: no usable display on the gbm platform: EGL_KHR_platform_gbm not supported");
   std::unique_ptr<::gbm_device, GbmDeviceDeleter> gbm(gbm_create_device(drm_fd));
   if (!gbm)
-    throw GpuError("EGL: no usable display on the gbm platform: gbm_create_device(fd " +
-                   std::to_string(drm_fd) + ") failed (not a DRM device?)");
+    throw GpuError("EGL: no usable display on the gbm platform: gbm_create_device(fd " + std::to_string(drm_fd) +
+                   ") failed (not a DRM device?)");
   auto get = egl_proc<GetPlatformDisplay>("eglGetPlatformDisplayEXT");
   EGLDisplay d = get ? get(EGL_PLATFORM_GBM_KHR, gbm.get(), nullptr) : EGL_NO_DISPLAY;
   std::string why = "eglGetPlatformDisplayEXT(EGL_PLATFORM_GBM_KHR) gave no display";
@@ -294,15 +305,16 @@ void EglContext::make_current() {
     throw GpuError("EGL: eglMakeCurrent failed (" + egl_error_name(eglGetError()) + ")");
 }
 
-void* EglContext::gbm_device() const { return impl_->gbm.get(); }
+void* EglContext::gbm_device() const {
+  return impl_->gbm.get();
+}
 
 void check_gl(const char* what) {
   GLenum e = glGetError();
   if (e == GL_NO_ERROR) return;
   std::ostringstream s;
   s << "GL error during " << what << ":";
-  for (int guard = 0; e != GL_NO_ERROR && guard < 16; e = glGetError(), ++guard)
-    s << " 0x" << std::hex << e;
+  for (int guard = 0; e != GL_NO_ERROR && guard < 16; e = glGetError(), ++guard) s << " 0x" << std::hex << e;
   throw GpuError(s.str());
 }
 

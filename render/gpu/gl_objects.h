@@ -38,12 +38,24 @@ class GlName {
 };
 
 namespace detail {
-inline void delete_texture(GLuint n) { glDeleteTextures(1, &n); }
-inline void delete_framebuffer(GLuint n) { glDeleteFramebuffers(1, &n); }
-inline void delete_renderbuffer(GLuint n) { glDeleteRenderbuffers(1, &n); }
-inline void delete_vertex_array(GLuint n) { glDeleteVertexArrays(1, &n); }
-inline void delete_shader(GLuint n) { glDeleteShader(n); }
-inline void delete_program(GLuint n) { glDeleteProgram(n); }
+inline void delete_texture(GLuint n) {
+  glDeleteTextures(1, &n);
+}
+inline void delete_framebuffer(GLuint n) {
+  glDeleteFramebuffers(1, &n);
+}
+inline void delete_renderbuffer(GLuint n) {
+  glDeleteRenderbuffers(1, &n);
+}
+inline void delete_vertex_array(GLuint n) {
+  glDeleteVertexArrays(1, &n);
+}
+inline void delete_shader(GLuint n) {
+  glDeleteShader(n);
+}
+inline void delete_program(GLuint n) {
+  glDeleteProgram(n);
+}
 }  // namespace detail
 
 using GlTexture = GlName<detail::delete_texture>;
@@ -60,9 +72,17 @@ Handle generate(void (*gen)(GLsizei, GLuint*)) {
   gen(1, &n);
   return Handle(n);
 }
-inline GlTexture make_texture() { return generate<GlTexture>(glGenTextures); }
-inline GlFramebuffer make_framebuffer() { return generate<GlFramebuffer>(glGenFramebuffers); }
-inline GlRenderbuffer make_renderbuffer() { return generate<GlRenderbuffer>(glGenRenderbuffers); }
-inline GlVertexArray make_vertex_array() { return generate<GlVertexArray>(glGenVertexArrays); }
+inline GlTexture make_texture() {
+  return generate<GlTexture>(glGenTextures);
+}
+inline GlFramebuffer make_framebuffer() {
+  return generate<GlFramebuffer>(glGenFramebuffers);
+}
+inline GlRenderbuffer make_renderbuffer() {
+  return generate<GlRenderbuffer>(glGenRenderbuffers);
+}
+inline GlVertexArray make_vertex_array() {
+  return generate<GlVertexArray>(glGenVertexArrays);
+}
 
 }  // namespace lippmann::render::gpu

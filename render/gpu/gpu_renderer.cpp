@@ -55,8 +55,7 @@ GlProgram link(const ShaderSource& s) {
   glAttachShader(p.get(), fs.get());
   glLinkProgram(p.get());
   if (!status(p.get(), GL_LINK_STATUS, glGetProgramiv))
-    throw GpuError("GLSL: the program does not link: " +
-                   info_log(p.get(), glGetProgramiv, glGetProgramInfoLog));
+    throw GpuError("GLSL: the program does not link: " + info_log(p.get(), glGetProgramiv, glGetProgramInfoLog));
   return p;
 }
 
@@ -90,8 +89,7 @@ GlTexture upload_axis(const RayAxis& a, int pixels, int n) {
 void check_layer_fits(const Layer& l, int max_size) {
   if (l.image->width > max_size || l.image->height > max_size)
     throw GpuError("GPU: layer '" + l.name + "' image " + std::to_string(l.image->width) + " x " +
-                   std::to_string(l.image->height) + " exceeds GL_MAX_TEXTURE_SIZE " +
-                   std::to_string(max_size));
+                   std::to_string(l.image->height) + " exceeds GL_MAX_TEXTURE_SIZE " + std::to_string(max_size));
 }
 
 }  // namespace
@@ -110,8 +108,7 @@ GpuRenderer::GpuRenderer(EglContext& context, const Scene& scene, const Effects&
                    " layers need more fragment uniforms than GL_MAX_FRAGMENT_UNIFORM_VECTORS = " +
                    std::to_string(get_int(GL_MAX_FRAGMENT_UNIFORM_VECTORS)));
   if (spec_.layers > get_int(GL_MAX_ARRAY_TEXTURE_LAYERS))
-    throw GpuError("GPU: " + std::to_string(spec_.layers) +
-                   " layers exceed GL_MAX_ARRAY_TEXTURE_LAYERS");
+    throw GpuError("GPU: " + std::to_string(spec_.layers) + " layers exceed GL_MAX_ARRAY_TEXTURE_LAYERS");
   source_ = generate_shaders(spec_);
   program_ = link(source_);
   ++program_compiles_;
@@ -145,9 +142,8 @@ void GpuRenderer::upload_ray_tables() {
   const int max_size = get_int(GL_MAX_TEXTURE_SIZE);
   const int n = geometry_.supersample;
   if (geometry_.width > max_size || geometry_.height > max_size || n > max_size)
-    throw GpuError("GPU: panel " + std::to_string(geometry_.width) + " x " +
-                   std::to_string(geometry_.height) + " exceeds GL_MAX_TEXTURE_SIZE " +
-                   std::to_string(max_size));
+    throw GpuError("GPU: panel " + std::to_string(geometry_.width) + " x " + std::to_string(geometry_.height) +
+                   " exceeds GL_MAX_TEXTURE_SIZE " + std::to_string(max_size));
   cols_ = upload_axis(geometry_.cols, geometry_.width, n);
   rows_ = upload_axis(geometry_.rows, geometry_.height, n);
 }
@@ -171,8 +167,8 @@ void GpuRenderer::upload_layer(int index) {
   const ImageRGBA8& im = *layers_[std::size_t(index)].image;
   glBindTexture(GL_TEXTURE_2D_ARRAY, layer_array_.get());
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-  glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, index, im.width, im.height, 1, GL_RGBA,
-                  GL_UNSIGNED_BYTE, im.pixels.data());
+  glTexSubImage3D(GL_TEXTURE_2D_ARRAY, 0, 0, 0, index, im.width, im.height, 1, GL_RGBA, GL_UNSIGNED_BYTE,
+                  im.pixels.data());
   ++layer_uploads_;
 }
 
@@ -191,8 +187,7 @@ void GpuRenderer::make_target() {
   const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   if (status != GL_FRAMEBUFFER_COMPLETE)
-    throw GpuError("GPU: the RGBA8 offscreen framebuffer is incomplete (status " +
-                   std::to_string(status) + ")");
+    throw GpuError("GPU: the RGBA8 offscreen framebuffer is incomplete (status " + std::to_string(status) + ")");
   frame_ = ImageRGBA8(w, h);
   uniforms_dirty_ = true;
 }
@@ -266,10 +261,8 @@ MoveResult GpuRenderer::move_layer(int index, double cx, double cy, double z) {
 }
 
 void GpuRenderer::set_layer_image(int index, std::shared_ptr<const ImageRGBA8> image) {
-  if (index < 0 || index >= layer_count())
-    throw std::invalid_argument("no layer with index " + std::to_string(index));
-  if (!image || image->empty() ||
-      image->pixels.size() != std::size_t(image->width) * std::size_t(image->height) * 4)
+  if (index < 0 || index >= layer_count()) throw std::invalid_argument("no layer with index " + std::to_string(index));
+  if (!image || image->empty() || image->pixels.size() != std::size_t(image->width) * std::size_t(image->height) * 4)
     throw std::invalid_argument("layer image must be a non-empty RGBA8 image");
   context_.make_current();
   layers_[std::size_t(index)].image = std::move(image);

@@ -89,16 +89,14 @@ ShaderSource generate_shaders(const ShaderSpec& spec) {
     << in << "// [ops:end]\n"
     << in << "for (int l = 0; l < kLayers; ++l) {\n"
     << in << "  // [ops:layer]\n";
-  if (spec.occlusion)
-    f << in << "  if (acc.a >= 1.0) break;  // an opaque nearer layer hides the rest\n";
+  if (spec.occlusion) f << in << "  if (acc.a >= 1.0) break;  // an opaque nearer layer hides the rest\n";
   f << in << "  float z = " << names::kDepth << "[l];\n"
     << in << "  vec4 rect = " << names::kRect << "[l];\n"
     << in << "  ivec3 tex = " << names::kTexture << "[l];\n"
     << in << "  float tx = (rx.x + rx.y * z - rect.x) * rect.z;\n"
     << in << "  float ty = (rect.y - (ry.x + ry.y * z)) * rect.w;\n"
     << in << "  // The layer covers [0, width) x [0, height) texels.\n"
-    << in
-    << "  if (!(tx >= 0.0 && tx < float(tex.y) && ty >= 0.0 && ty < float(tex.z))) continue;\n"
+    << in << "  if (!(tx >= 0.0 && tx < float(tex.y) && ty >= 0.0 && ty < float(tex.z))) continue;\n"
     << in << "  float u = tx - 0.5;  // texel centres at integer + 0.5\n"
     << in << "  float v = ty - 0.5;\n"
     << in << "  float fu = floor(u);\n"
@@ -164,8 +162,8 @@ OpCount count_line(const std::string& s, const std::map<std::string, OpCount>& f
       continue;
     }
     const std::string two = s.substr(i, 2);
-    if (two == "&&" || two == "||" || two == "<=" || two == ">=" || two == "==" || two == "!=" ||
-        two == "+=" || two == "-=" || two == "*=" || two == "/=" || two == "<<" || two == ">>") {
+    if (two == "&&" || two == "||" || two == "<=" || two == ">=" || two == "==" || two == "!=" || two == "+=" ||
+        two == "-=" || two == "*=" || two == "/=" || two == "<<" || two == ">>") {
       ++c.alu;
       i += 2;
       continue;
@@ -175,8 +173,8 @@ OpCount count_line(const std::string& s, const std::map<std::string, OpCount>& f
       i += 2;
       continue;
     }
-    if (ch == '+' || ch == '-' || ch == '*' || ch == '/' || ch == '<' || ch == '>' || ch == '!' ||
-        ch == '&' || ch == '|')
+    if (ch == '+' || ch == '-' || ch == '*' || ch == '/' || ch == '<' || ch == '>' || ch == '!' || ch == '&' ||
+        ch == '|')
       ++c.alu;
     ++i;
   }
@@ -188,8 +186,7 @@ OpCount count_line(const std::string& s, const std::map<std::string, OpCount>& f
 OpCount ShaderOpCount::worst_pixel() const {
   const int rays = supersample * supersample;
   return {per_pixel.alu + supersample * per_row.alu + rays * (per_ray.alu + layers * per_layer.alu),
-          per_pixel.fetches + supersample * per_row.fetches +
-              rays * (per_ray.fetches + layers * per_layer.fetches)};
+          per_pixel.fetches + supersample * per_row.fetches + rays * (per_ray.fetches + layers * per_layer.fetches)};
 }
 
 ShaderOpCount count_ops(const std::string& fragment, int layers, int supersample) {

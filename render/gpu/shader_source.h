@@ -10,7 +10,7 @@
 namespace lippmann::render::gpu {
 
 struct ShaderSpec {
-  int layers = 1;       // >= 1
+  int layers = 1;  // >= 1
   bool occlusion = false;
   bool alpha = false;
   int supersample = 1;  // N: N x N rays per pixel, 1..16

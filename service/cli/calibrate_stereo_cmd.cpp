@@ -10,9 +10,9 @@
 #include <opencv2/imgproc.hpp>
 #include <regex>
 
-#include "service/cli/commands.h"
 #include "formats/errors.h"
 #include "formats/rig_file.h"
+#include "service/cli/commands.h"
 
 namespace lippmann::cli {
 namespace {
@@ -62,7 +62,8 @@ void add_calibrate_stereo(CLI::App& app) {
   cmd->add_option("--pattern", o->pattern, "Inner corners per row x per column, e.g. 9x6");
   cmd->add_option("--square-mm", o->square_mm, "Side of one square (mm)")->required()->check(CLI::PositiveNumber);
   cmd->add_option("--left", o->left, "Directory of left-camera views")->required();
-  cmd->add_option("--right", o->right, "Directory of right-camera views (same count, paired by sorted name)")->required();
+  cmd->add_option("--right", o->right, "Directory of right-camera views (same count, paired by sorted name)")
+      ->required();
   cmd->add_option("--out", o->out, "Rig file to write (model = \"calibrated\")")->required();
   cmd->add_option("--min-views", o->min_views, "Fewest usable pairs accepted")->check(CLI::Range(3, 1000));
   cmd->callback([o] {
@@ -87,7 +88,10 @@ void add_calibrate_stereo(CLI::App& app) {
       const bool fa = find_corners(lf[i], pattern, size, a);
       const bool fb = find_corners(rf[i], pattern, size, b);
       std::cout << lf[i].filename().string() << " / " << rf[i].filename().string() << ": "
-                << (fa && fb ? "used" : fa ? "no board in the right view" : fb ? "no board in the left view" : "no board")
+                << (fa && fb ? "used"
+                    : fa     ? "no board in the right view"
+                    : fb     ? "no board in the left view"
+                             : "no board")
                 << "\n";
       if (fa && fb) {
         object.push_back(board);
@@ -97,18 +101,18 @@ void add_calibrate_stereo(CLI::App& app) {
     }
     if (int(object.size()) < o->min_views)
       throw formats::InputError("--left " + o->left + ", --right " + o->right + ": only " +
-                                std::to_string(object.size()) + " of " + std::to_string(lf.size()) + " pairs show the " +
-                                o->pattern + " chessboard in both views; at least " + std::to_string(o->min_views) +
-                                " are needed (vary the board's position and tilt)");
+                                std::to_string(object.size()) + " of " + std::to_string(lf.size()) +
+                                " pairs show the " + o->pattern + " chessboard in both views; at least " +
+                                std::to_string(o->min_views) + " are needed (vary the board's position and tilt)");
     // k3 stays zero: webcam lenses do not need it and it overfits few views.
     const int flags = cv::CALIB_FIX_K3;
     cv::Mat k1, d1, k2, d2, r, t, e, f;
     std::vector<cv::Mat> rv, tv;
     const double rms1 = cv::calibrateCamera(object, left_pts, size, k1, d1, rv, tv, flags);
     const double rms2 = cv::calibrateCamera(object, right_pts, size, k2, d2, rv, tv, flags);
-    const double rms = cv::stereoCalibrate(object, left_pts, right_pts, k1, d1, k2, d2, size, r, t, e, f,
-                                           cv::CALIB_FIX_INTRINSIC,
-                                           cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-9));
+    const double rms =
+        cv::stereoCalibrate(object, left_pts, right_pts, k1, d1, k2, d2, size, r, t, e, f, cv::CALIB_FIX_INTRINSIC,
+                            cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-9));
     vision::Rig rig;
     rig.model = vision::Rig::Model::calibrated;
     rig.width_px = size.width;

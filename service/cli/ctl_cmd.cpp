@@ -34,7 +34,8 @@ nlohmann::json ask(const std::string& socket, const std::string& request, std::s
 void add_ctl(CLI::App& app) {
   auto* cmd = app.add_subcommand("ctl", "Control a running lippmannd (status, next-scene, recalibrate, screenshot)");
   auto socket = std::make_shared<std::string>(default_socket());
-  cmd->add_option("--socket", *socket, "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
+  cmd->add_option("--socket", *socket,
+                  "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
   cmd->require_subcommand(1);
 
   cmd->add_subcommand("status", "Print the daemon's status as JSON")->callback([socket] {

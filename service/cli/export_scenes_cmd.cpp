@@ -2,8 +2,8 @@
 
 #include <iostream>
 
-#include "service/cli/commands.h"
 #include "formats/scene_file.h"
+#include "service/cli/commands.h"
 #include "synth/scene_art.h"
 
 namespace lippmann::cli {
@@ -15,7 +15,8 @@ void add_export_scenes(CLI::App& app) {
   auto dir = std::make_shared<std::string>();
   cmd->add_option("DIR", *dir, "Output directory")->required();
   cmd->callback([dir] {
-    for (const synth::ShippedScene& sh : synth::shipped_scenes()) formats::save_scene(fs::path(*dir) / sh.name, sh.scene, sh.description);
+    for (const synth::ShippedScene& sh : synth::shipped_scenes())
+      formats::save_scene(fs::path(*dir) / sh.name, sh.scene, sh.description);
     std::cout << "wrote scenes to " << *dir << "\n";
   });
 }

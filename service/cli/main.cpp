@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "service/cli/commands.h"
 #include "formats/errors.h"
+#include "service/cli/commands.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"lippmann: integral-imaging display with fingertip interaction"};
@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (argc > 1 && argv[1][0] != '-' && app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty()) {
+    if (argc > 1 && argv[1][0] != '-' &&
+        app.get_subcommands([&](const CLI::App* c) { return c->check_name(argv[1]); }).empty()) {
       std::cerr << "lippmann: unknown command '" << argv[1] << "'; run with --help for the list\n";
       return 2;
     }

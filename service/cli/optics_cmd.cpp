@@ -38,18 +38,17 @@ void add_optics(CLI::App& app) {
     if (r.pixels_per_lens < 2.0)
       warnings.push_back("fewer than 2 pixels per lens: elemental images cannot carry parallax");
     if (*json) {
-      nlohmann::json j = {{"viewing_angle_deg", r.viewing_angle_deg},
-                          {"pixels_per_lens", r.pixels_per_lens},
-                          {"elemental_pitch_mm", r.elemental_pitch_mm},
-                          {"mode", render::to_string(r.mode)},
-                          {"central_depth_mm", r.central_depth_mm ? nlohmann::json(*r.central_depth_mm)
-                                                                  : nlohmann::json(nullptr)},
-                          {"spot_limit_mm", r.spot_limit_mm},
-                          {"sharp_range_mm", r.has_sharp_range
-                                                 ? nlohmann::json({r.sharp_min_mm, r.sharp_max_mm})
-                                                 : nlohmann::json(nullptr)},
-                          {"layers", layers},
-                          {"warnings", warnings}};
+      nlohmann::json j = {
+          {"viewing_angle_deg", r.viewing_angle_deg},
+          {"pixels_per_lens", r.pixels_per_lens},
+          {"elemental_pitch_mm", r.elemental_pitch_mm},
+          {"mode", render::to_string(r.mode)},
+          {"central_depth_mm", r.central_depth_mm ? nlohmann::json(*r.central_depth_mm) : nlohmann::json(nullptr)},
+          {"spot_limit_mm", r.spot_limit_mm},
+          {"sharp_range_mm",
+           r.has_sharp_range ? nlohmann::json({r.sharp_min_mm, r.sharp_max_mm}) : nlohmann::json(nullptr)},
+          {"layers", layers},
+          {"warnings", warnings}};
       std::cout << j.dump() << "\n";
     } else {
       std::cout.precision(4);
@@ -65,8 +64,8 @@ void add_optics(CLI::App& app) {
         std::cout << "none";
       std::cout << " (spot <= " << r.spot_limit_mm << " mm, 2 lens pitches)\n";
       for (const auto& l : layers)
-        std::cout << "layer " << l["name"].get<std::string>() << ": z = " << l["depth_mm"].get<double>()
-                  << " mm, spot " << l["spot_mm"].get<double>() << " mm\n";
+        std::cout << "layer " << l["name"].get<std::string>() << ": z = " << l["depth_mm"].get<double>() << " mm, spot "
+                  << l["spot_mm"].get<double>() << " mm\n";
     }
     for (const std::string& w : warnings) std::cerr << "lippmann: warning: " << w << "\n";
   });

@@ -5,11 +5,11 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "formats/errors.h"
+#include "formats/image_io.h"
 #include "render/reconstruct.h"
 #include "service/cli/commands.h"
 #include "service/cli/scene_option.h"
-#include "formats/errors.h"
-#include "formats/image_io.h"
 
 namespace lippmann::cli {
 
@@ -26,36 +26,32 @@ void add_reconstruct(CLI::App& app) {
   cmd->add_option("--in", o->in, "Elemental image array (PNG)")->required();
   cmd->add_option("--scene", o->scene, "Scene file whose display shows it (default: built-in)");
   auto* depth = cmd->add_option("--depth", o->depth, "Reconstruct the plane at depth Z mm");
-  auto* view = cmd->add_option("--view-deg", o->view, "View from direction AX,AY degrees")
-                   ->delimiter(',')
-                   ->expected(2);
-  auto* scan = cmd->add_option("--scan", o->scan,
-                               "Print the elemental-image disagreement for Z0,Z1,STEP (JSON lines)")
+  auto* view = cmd->add_option("--view-deg", o->view, "View from direction AX,AY degrees")->delimiter(',')->expected(2);
+  auto* scan = cmd->add_option("--scan", o->scan, "Print the elemental-image disagreement for Z0,Z1,STEP (JSON lines)")
                    ->delimiter(',')
                    ->expected(3);
   depth->excludes(view)->excludes(scan);
   view->excludes(scan);
   cmd->add_option("--out", o->out, "Output PNG");
   cmd->add_option("--pitch-mm", o->pitch_mm, "Plane cell size (default: 2 pixel pitches)");
-  cmd->add_option("--scale", o->scale, "Magnification of a view image (pixels per lens)")
-      ->check(CLI::Range(1, 64));
+  cmd->add_option("--scale", o->scale, "Magnification of a view image (pixels per lens)")->check(CLI::Range(1, 64));
   cmd->callback([o] {
     const formats::LoadedScene s = load_scene_or_default(o->scene);
     const render::DisplayParams& d = s.scene.display;
     const bool vd = s.effects.viewer_distance;
     const render::ImageRGBA8 eia = formats::load_image(o->in);
     if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)
-      throw formats::InputError(o->in + ": image is " + std::to_string(eia.width) + "x" +
-                                std::to_string(eia.height) + ", the display panel is " +
-                                std::to_string(d.panel_w_px) + "x" + std::to_string(d.panel_h_px));
+      throw formats::InputError(o->in + ": image is " + std::to_string(eia.width) + "x" + std::to_string(eia.height) +
+                                ", the display panel is " + std::to_string(d.panel_w_px) + "x" +
+                                std::to_string(d.panel_h_px));
     if (!o->scan.empty()) {
       const double z0 = o->scan[0], z1 = o->scan[1], step = o->scan[2];
       if (!(step > 0) || !std::isfinite(z0) || !std::isfinite(z1) || (z1 - z0) / step > 100000)
         throw formats::InputError("--scan: expected Z0,Z1,STEP with STEP > 0 and at most 100000 steps");
       for (double z = z0; z <= z1 + 1e-9; z += step) {
         const auto cost = render::elemental_disagreement(eia, d, z, vd);
-        std::cout << nlohmann::json({{"depth_mm", z},
-                                     {"disagreement", cost ? nlohmann::json(*cost) : nlohmann::json(nullptr)}})
+        std::cout << nlohmann::json(
+                         {{"depth_mm", z}, {"disagreement", cost ? nlohmann::json(*cost) : nlohmann::json(nullptr)}})
                          .dump()
                   << "\n";
       }
@@ -67,8 +63,7 @@ void add_reconstruct(CLI::App& app) {
         throw formats::InputError("--depth: must be finite and within 10000 mm");
       const double pitch = o->pitch_mm > 0 ? o->pitch_mm : 2.0 * d.pixel_pitch_mm;
       try {
-        formats::save_image(o->out, render::reconstruct_plane(eia, d, *o->depth,
-                                                              render::array_grid(d, pitch), vd));
+        formats::save_image(o->out, render::reconstruct_plane(eia, d, *o->depth, render::array_grid(d, pitch), vd));
       } catch (const std::invalid_argument& e) {
         throw formats::InputError(std::string("--pitch-mm: ") + e.what());
       }
@@ -76,8 +71,7 @@ void add_reconstruct(CLI::App& app) {
       const double ax = o->view[0], ay = o->view[1];
       if (!(std::abs(ax) < 89.0 && std::abs(ay) < 89.0))
         throw formats::InputError("--view-deg: angles must be within (-89, 89) degrees");
-      formats::save_image(o->out, render::reconstruct_view(eia, d, ax * M_PI / 180.0,
-                                                           ay * M_PI / 180.0, o->scale));
+      formats::save_image(o->out, render::reconstruct_view(eia, d, ax * M_PI / 180.0, ay * M_PI / 180.0, o->scale));
     } else {
       throw formats::InputError("reconstruct: give --depth Z, --view-deg AX,AY or --scan Z0,Z1,STEP");
     }

@@ -8,12 +8,12 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "formats/errors.h"
+#include "formats/image_io.h"
 #include "render/cpu_renderer.h"
 #include "render/gpu/gpu_renderer.h"
 #include "service/cli/commands.h"
 #include "service/cli/scene_option.h"
-#include "formats/errors.h"
-#include "formats/image_io.h"
 #include "service/thread_pool.h"
 
 namespace lippmann::cli {
@@ -26,8 +26,7 @@ struct Move {
 
 Move parse_move(const formats::LoadedScene& s, const std::string& spec) {
   const auto eq = spec.find('=');
-  if (eq == std::string::npos)
-    throw formats::InputError("--move " + spec + ": expected NAME=X,Y,Z (mm)");
+  if (eq == std::string::npos) throw formats::InputError("--move " + spec + ": expected NAME=X,Y,Z (mm)");
   const std::string name = spec.substr(0, eq);
   const int idx = render::find_layer(s.scene, name);
   if (idx < 0) throw formats::InputError("--move " + spec + ": the scene has no layer '" + name + "'");
@@ -70,27 +69,22 @@ void add_render(CLI::App& app) {
   cmd->add_option("--move", o->moves, "Move a layer: NAME=X,Y,Z in mm (repeatable)");
   cmd->add_option("--supersample", o->supersample, "N x N rays per pixel (overrides the scene)")
       ->check(CLI::Range(1, 16));
-  cmd->add_option("--threads", o->threads, "Render threads (default: all cores)")
-      ->check(CLI::Range(1, 256));
+  cmd->add_option("--threads", o->threads, "Render threads (default: all cores)")->check(CLI::Range(1, 256));
   cmd->add_option("--bench", o->bench, "Render N frames after a warm-up; print one JSON line")
       ->check(CLI::Range(1, 100000));
-  cmd->add_flag("--gpu", o->gpu,
-                "Render with the GPU (GLES 3 through headless EGL); --bench adds gpu_renderer");
+  cmd->add_flag("--gpu", o->gpu, "Render with the GPU (GLES 3 through headless EGL); --bench adds gpu_renderer");
   cmd->callback([o] {
-    if (o->out.empty() && o->bench == 0)
-      throw formats::InputError("render: give --out FILE, --bench N, or both");
+    if (o->out.empty() && o->bench == 0) throw formats::InputError("render: give --out FILE, --bench N, or both");
     formats::LoadedScene s = load_scene_or_default(o->scene);
     std::vector<Move> moves;
     for (const std::string& m : o->moves) moves.push_back(parse_move(s, m));
     render::Effects fx = s.effects;
     if (o->supersample > 0) fx.supersample = o->supersample;
-    const int threads = o->threads > 0 ? o->threads
-                                       : std::max(1, int(std::thread::hardware_concurrency()));
+    const int threads = o->threads > 0 ? o->threads : std::max(1, int(std::thread::hardware_concurrency()));
     service::ThreadPool pool(threads);
     // The same options and output for both renderers (they share the API).
     // A GPU move only sets uniforms: its cost includes the redraw of the frame.
-    auto run = [&](auto& r, const char* renderer_name, const nlohmann::json& extra,
-                   bool render_after_move) {
+    auto run = [&](auto& r, const char* renderer_name, const nlohmann::json& extra, bool render_after_move) {
       for (const Move& m : moves) {
         const render::MoveResult res = r.move_layer(m.layer, m.x, m.y, m.z);
         if (!res.ok) throw formats::InputError("--move: " + res.error);
@@ -123,15 +117,15 @@ void add_render(CLI::App& app) {
             moved_px += res.pixels_recomputed;
           }
         }
-        nlohmann::json j = {{"frames", o->bench},
-                            {"median_ms", median(full)},
-                            {"min_ms", *std::min_element(full.begin(), full.end())},
-                            {"threads", threads},
-                            {"supersample", fx.supersample},
-                            {"panel_px", {s.scene.display.panel_w_px, s.scene.display.panel_h_px}},
-                            {"effects", {{"occlusion", fx.occlusion}, {"alpha", fx.alpha},
-                                         {"viewer_distance", fx.viewer_distance}}},
-                            {"renderer", renderer_name}};
+        nlohmann::json j = {
+            {"frames", o->bench},
+            {"median_ms", median(full)},
+            {"min_ms", *std::min_element(full.begin(), full.end())},
+            {"threads", threads},
+            {"supersample", fx.supersample},
+            {"panel_px", {s.scene.display.panel_w_px, s.scene.display.panel_h_px}},
+            {"effects", {{"occlusion", fx.occlusion}, {"alpha", fx.alpha}, {"viewer_distance", fx.viewer_distance}}},
+            {"renderer", renderer_name}};
         if (inter >= 0) {
           j["move_median_ms"] = median(move);
           j["move_pixels_mean"] = double(moved_px) / o->bench;
@@ -143,8 +137,8 @@ void add_render(CLI::App& app) {
     if (o->gpu) {
       auto ctx = render::gpu::EglContext::headless();
       render::gpu::GpuRenderer r(*ctx, s.scene, fx);
-      run(r, "gpu", {{"gpu_renderer", ctx->info().gl_renderer},
-                     {"egl_platform", render::gpu::to_string(ctx->info().platform)}},
+      run(r, "gpu",
+          {{"gpu_renderer", ctx->info().gl_renderer}, {"egl_platform", render::gpu::to_string(ctx->info().platform)}},
           true);
       return;
     }

@@ -63,23 +63,20 @@ void add_synth(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output directory")->required();
   cmd->add_option("--frames", o->frames, "Number of stereo pairs")->check(CLI::Range(1, 100000));
   cmd->add_option("--path", o->path, "Fingertip path: random, sweep or circle");
-  cmd->add_option("--set", o->set, "Scene: easy (hand only), arm (arm crosses the border), hard (arm, clutter, "
-                                   "distractors, darker skin, noise)");
+  cmd->add_option("--set", o->set,
+                  "Scene: easy (hand only), arm (arm crosses the border), hard (arm, clutter, "
+                  "distractors, darker skin, noise)");
   cmd->add_option("--seed", o->seed, "Random seed (poses, layout, noise)");
   cmd->add_option("--threads", o->threads, "Render threads (default: all cores)")->check(CLI::Range(0, 256));
-  cmd->add_option(
-      "--background", o->background,
-      "Photograph on the wall (PNG or JPEG), centred ahead of the rig, mirrored beyond its edges");
-  cmd->add_option("--background-width-mm", o->background_width_mm,
-                  "Width the photograph spans on the wall")
+  cmd->add_option("--background", o->background,
+                  "Photograph on the wall (PNG or JPEG), centred ahead of the rig, mirrored beyond its edges");
+  cmd->add_option("--background-width-mm", o->background_width_mm, "Width the photograph spans on the wall")
       ->check(CLI::Range(10.0, 1e6));
-  cmd->add_option("--wall-rgb", o->wall_rgb,
-                  "Colour R,G,B of the plain wall (where no photograph is)");
-  auto* hand_free = cmd->add_option("--hand-free", o->hand_free, "The first N frames have no hand")
-                        ->check(CLI::Range(0, 100000));
+  cmd->add_option("--wall-rgb", o->wall_rgb, "Colour R,G,B of the plain wall (where no photograph is)");
+  auto* hand_free =
+      cmd->add_option("--hand-free", o->hand_free, "The first N frames have no hand")->check(CLI::Range(0, 100000));
   cmd->add_flag("--no-hand", o->no_hand, "No frame has a hand")->excludes(hand_free);
-  cmd->add_flag("--person", o->person,
-                "Someone (skin-coloured) walks behind, across the view, over the run");
+  cmd->add_flag("--person", o->person, "Someone (skin-coloured) walks behind, across the view, over the run");
   cmd->add_option("--noise", o->noise, "Sensor noise sigma (8-bit levels) instead of the set's")
       ->check(CLI::Range(0.0, 100.0));
   cmd->callback([o] {
@@ -90,16 +87,14 @@ void add_synth(CLI::App& app) {
     if (!path) throw formats::InputError("--path " + o->path + ": must be random, sweep or circle");
     synth::RoomOptions room;
     if (!o->background.empty())  // InputError naming the file when it cannot be read
-      room.wall_photo =
-          std::make_shared<const vision::BgrImage>(formats::load_bgr_image(o->background));
+      room.wall_photo = std::make_shared<const vision::BgrImage>(formats::load_bgr_image(o->background));
     room.wall_photo_width_mm = o->background_width_mm;
     if (!o->wall_rgb.empty()) room.wall_rgb = parse_rgb("--wall-rgb", o->wall_rgb);
     room.hand_free_frames = o->hand_free;
     room.no_hand = o->no_hand;
     room.person = o->person;
     if (o->noise >= 0) room.noise_sigma = o->noise;
-    const std::vector<synth::SynthSample> seq =
-        synth::synth_sequence(rf.rig, *set, *path, o->frames, o->seed, room);
+    const std::vector<synth::SynthSample> seq = synth::synth_sequence(rf.rig, *set, *path, o->frames, o->seed, room);
     const int threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     service::ThreadPool pool(threads);
     const std::filesystem::path out(o->out);
@@ -131,9 +126,8 @@ void add_synth(CLI::App& app) {
           {"left_file", std::string("left/") + name},
           {"right_file", std::string("right/") + name},
           {"hand", frame.hand},
-          {"tip_mm", frame.hand ? nlohmann::ordered_json::array(
-                                      {frame.tip_mm.x, frame.tip_mm.y, frame.tip_mm.z})
-                                : none},
+          {"tip_mm",
+           frame.hand ? nlohmann::ordered_json::array({frame.tip_mm.x, frame.tip_mm.y, frame.tip_mm.z}) : none},
           {"direction", frame.hand ? nlohmann::ordered_json::array({d.x, d.y, d.z}) : none},
           {"finger_radius_mm", frame.hand ? nlohmann::ordered_json(s.pose.finger_radius_mm) : none},
           {"left", px[0]},
@@ -141,11 +135,9 @@ void add_synth(CLI::App& app) {
       if (s.effects.person) row["person_x_mm"] = s.effects.person->x_mm;
       truth << row.dump() << "\n";
     }
-    std::string how = "lippmann synth --set " + o->set + " --path " + o->path + " --seed " +
-                      std::to_string(o->seed);
+    std::string how = "lippmann synth --set " + o->set + " --path " + o->path + " --seed " + std::to_string(o->seed);
     if (!o->background.empty())
-      how += " --background " + o->background + " --background-width-mm " +
-             std::to_string(o->background_width_mm);
+      how += " --background " + o->background + " --background-width-mm " + std::to_string(o->background_width_mm);
     if (!o->wall_rgb.empty()) how += " --wall-rgb " + o->wall_rgb;
     if (o->no_hand) how += " --no-hand";
     if (o->hand_free > 0) how += " --hand-free " + std::to_string(o->hand_free);

@@ -10,9 +10,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "service/cli/commands.h"
 #include "formats/errors.h"
 #include "formats/rig_file.h"
+#include "service/cli/commands.h"
 #include "vision/one_euro.h"
 #include "vision/tracker.h"
 
@@ -88,7 +88,9 @@ nlohmann::ordered_json px_json(const std::optional<vision::Vec2>& p) {
 nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& cands) {
   nlohmann::ordered_json a = nlohmann::ordered_json::array();
   for (const auto& c : cands)
-    a.push_back({{"px", {c.px.x, c.px.y}}, {"score", c.score}, {"distance_px", c.distance_px},
+    a.push_back({{"px", {c.px.x, c.px.y}},
+                 {"score", c.score},
+                 {"distance_px", c.distance_px},
                  {"prominence_px", c.prominence_px}});
   return a;
 }
@@ -153,17 +155,18 @@ void add_track(CLI::App& app) {
           filter.reset();
       }
       if (o->json) {
-        nlohmann::ordered_json j = {{"frame", frame},
-                            {"status", status},
-                            {"left", px_json(res.left_px)},
-                            {"right", px_json(res.right_px)},
-                            {"tip_mm", res.tip_mm ? nlohmann::ordered_json::array({res.tip_mm->x, res.tip_mm->y, res.tip_mm->z})
-                                                  : nlohmann::ordered_json(nullptr)},
-                            {"candidates", {{"left", candidates_json(res.left_candidates)},
-                                            {"right", candidates_json(res.right_candidates)}}},
-                            {"epipolar_error_px", res.epipolar_error_px},
-                            {"roi", {res.left_roi, res.right_roi}},
-                            {"track_us", res.track_us}};
+        nlohmann::ordered_json j = {
+            {"frame", frame},
+            {"status", status},
+            {"left", px_json(res.left_px)},
+            {"right", px_json(res.right_px)},
+            {"tip_mm", res.tip_mm ? nlohmann::ordered_json::array({res.tip_mm->x, res.tip_mm->y, res.tip_mm->z})
+                                  : nlohmann::ordered_json(nullptr)},
+            {"candidates",
+             {{"left", candidates_json(res.left_candidates)}, {"right", candidates_json(res.right_candidates)}}},
+            {"epipolar_error_px", res.epipolar_error_px},
+            {"roi", {res.left_roi, res.right_roi}},
+            {"track_us", res.track_us}};
         if (o->filter)
           j["tip_filtered_mm"] = filtered ? nlohmann::ordered_json::array({filtered->x, filtered->y, filtered->z})
                                           : nlohmann::ordered_json(nullptr);
@@ -177,12 +180,12 @@ void add_track(CLI::App& app) {
     const long ok = counts.count("ok") ? counts["ok"] : 0;
     if (o->json) {
       nlohmann::ordered_json s = {{"summary", true},
-                          {"frames", frame},
-                          {"ok", ok},
-                          {"detection_rate", frame > 0 ? double(ok) / double(frame) : 0.0},
-                          {"status_counts", counts},
-                          {"track_us_median", percentile(times, 0.5)},
-                          {"track_us_p90", percentile(times, 0.9)}};
+                                  {"frames", frame},
+                                  {"ok", ok},
+                                  {"detection_rate", frame > 0 ? double(ok) / double(frame) : 0.0},
+                                  {"status_counts", counts},
+                                  {"track_us_median", percentile(times, 0.5)},
+                                  {"track_us_p90", percentile(times, 0.9)}};
       std::cout << s.dump() << "\n";
     } else {
       std::cout << frame << " pairs, " << ok << " ok, median " << percentile(times, 0.5) << " us per pair\n";

@@ -41,7 +41,9 @@ std::string CameraPairSource::describe() const {
   return to_string(config_.kind) + " " + config_.left + " + " + config_.right;
 }
 
-std::vector<int> CameraPairSource::poll_fds() const { return {left_->poll_fd(), right_->poll_fd()}; }
+std::vector<int> CameraPairSource::poll_fds() const {
+  return {left_->poll_fd(), right_->poll_fd()};
+}
 
 SourceEvent CameraPairSource::poll() {
   SourceEvent ev;
@@ -58,8 +60,10 @@ SourceEvent CameraPairSource::poll() {
       if (log_enabled(LogLevel::debug))
         log(LogLevel::debug, std::string(side == 0 ? "left" : "right") + " frame " + std::to_string(e.frame.sequence) +
                                  " at " + std::to_string(e.frame.timestamp_ns / 1000) + " us");
-      if (side == 0) pairer_.push_left(std::move(e.frame));
-      else pairer_.push_right(std::move(e.frame));
+      if (side == 0)
+        pairer_.push_left(std::move(e.frame));
+      else
+        pairer_.push_right(std::move(e.frame));
     }
   }
   if (auto p = pairer_.pop_newest(&ev.superseded)) {

@@ -18,7 +18,9 @@ Cameras::Cameras(EventLoop& loop, std::uint64_t source_tag, std::uint64_t retry_
   loop_.watch(retry_.fd(), retry_tag);
 }
 
-Cameras::~Cameras() { close("stopping"); }
+Cameras::~Cameras() {
+  close("stopping");
+}
 
 void Cameras::configure(const DaemonConfig& config, const vision::Rig& rig, std::int64_t start_ns) {
   config_ = config.cameras;

@@ -15,9 +15,12 @@ using formats::TomlReader;
 
 std::string to_string(CameraConfig::Kind k) {
   switch (k) {
-    case CameraConfig::Kind::simulated: return "simulated";
-    case CameraConfig::Kind::v4l2: return "v4l2";
-    case CameraConfig::Kind::libcamera: return "libcamera";
+    case CameraConfig::Kind::simulated:
+      return "simulated";
+    case CameraConfig::Kind::v4l2:
+      return "v4l2";
+    case CameraConfig::Kind::libcamera:
+      return "libcamera";
   }
   return "unknown";
 }
@@ -64,10 +67,14 @@ fs::path path_key(TomlReader& t, const std::string& key, const fs::path& current
 
 void read_cameras(TomlReader& t, CameraConfig& c) {
   if (auto s = t.string("source")) {
-    if (*s == "simulated") c.kind = CameraConfig::Kind::simulated;
-    else if (*s == "v4l2") c.kind = CameraConfig::Kind::v4l2;
-    else if (*s == "libcamera") c.kind = CameraConfig::Kind::libcamera;
-    else t.fail("source", "must be \"simulated\", \"v4l2\" or \"libcamera\"");
+    if (*s == "simulated")
+      c.kind = CameraConfig::Kind::simulated;
+    else if (*s == "v4l2")
+      c.kind = CameraConfig::Kind::v4l2;
+    else if (*s == "libcamera")
+      c.kind = CameraConfig::Kind::libcamera;
+    else
+      t.fail("source", "must be \"simulated\", \"v4l2\" or \"libcamera\"");
   }
   if (auto s = t.string("left")) c.left = *s;
   if (auto s = t.string("right")) c.right = *s;
@@ -98,14 +105,15 @@ void read_follow(TomlReader& t, FollowConfig& f) {
   f.idle_hold_s = positive(t, "idle_hold_s", f.idle_hold_s, true);
   if (auto v = t.boolean("follow_depth")) f.follow_depth = *v;
   if (auto v = t.numbers("depth_range_mm", 2, 2)) {
-    if (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || (*v)[0] >= (*v)[1] ||
-        std::abs((*v)[0]) > 1000 || std::abs((*v)[1]) > 1000)
+    if (!std::isfinite((*v)[0]) || !std::isfinite((*v)[1]) || (*v)[0] >= (*v)[1] || std::abs((*v)[0]) > 1000 ||
+        std::abs((*v)[1]) > 1000)
       t.fail("depth_range_mm", "must be [near, far] with near < far, within +-1000 mm");
     f.depth_min_mm = (*v)[0];
     f.depth_max_mm = (*v)[1];
   }
   const auto lo = vec3(t, "volume_min_mm"), hi = vec3(t, "volume_max_mm");
-  if (lo.has_value() != hi.has_value()) t.fail(lo ? "volume_max_mm" : "volume_min_mm", "volume_min_mm and volume_max_mm go together");
+  if (lo.has_value() != hi.has_value())
+    t.fail(lo ? "volume_max_mm" : "volume_min_mm", "volume_min_mm and volume_max_mm go together");
   if (lo && hi) {
     if (lo->x >= hi->x || lo->y >= hi->y || lo->z >= hi->z)
       t.fail("volume_max_mm", "must exceed volume_min_mm in x, y and z");
@@ -131,7 +139,8 @@ void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
     c.targets_mm.clear();
     for (std::size_t i = 0; i < v->size(); i += 3) {
       const vision::Vec3 p{(*v)[i], (*v)[i + 1], (*v)[i + 2]};
-      if (!vision::finite(p) || p.z <= 0) t.fail("targets_mm", "every target must be finite and in front of the array (z > 0)");
+      if (!vision::finite(p) || p.z <= 0)
+        t.fail("targets_mm", "every target must be finite and in front of the array (z > 0)");
       c.targets_mm.push_back(p);
     }
   }
@@ -149,10 +158,14 @@ void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
 
 void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
   if (auto s = t.string("kind")) {
-    if (*s == "auto") o.kind = OutputConfig::Kind::automatic;
-    else if (*s == "kms") o.kind = OutputConfig::Kind::kms;
-    else if (*s == "headless") o.kind = OutputConfig::Kind::headless;
-    else t.fail("kind", "must be \"auto\", \"kms\" or \"headless\"");
+    if (*s == "auto")
+      o.kind = OutputConfig::Kind::automatic;
+    else if (*s == "kms")
+      o.kind = OutputConfig::Kind::kms;
+    else if (*s == "headless")
+      o.kind = OutputConfig::Kind::headless;
+    else
+      t.fail("kind", "must be \"auto\", \"kms\" or \"headless\"");
   }
   if (auto s = t.string("device")) {
     if (s->empty()) t.fail("device", "must be a DRM card (/dev/dri/cardN) or \"auto\"");
@@ -175,9 +188,12 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
 
 void read_simulation(TomlReader& t, SimulationConfig& s) {
   if (auto p = t.string("path")) {
-    if (*p == "circle") s.path = SimulationConfig::Path::circle;
-    else if (*p == "still") s.path = SimulationConfig::Path::still;
-    else t.fail("path", "must be \"circle\" or \"still\"");
+    if (*p == "circle")
+      s.path = SimulationConfig::Path::circle;
+    else if (*p == "still")
+      s.path = SimulationConfig::Path::still;
+    else
+      t.fail("path", "must be \"circle\" or \"still\"");
   }
   s.radius_mm = positive(t, "radius_mm", s.radius_mm, true);
   s.period_s = positive(t, "period_s", s.period_s);
@@ -260,8 +276,10 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
 DaemonConfig load_config(const fs::path& file, bool required) {
   DaemonConfig c = default_config();
   std::error_code ec;
-  if (fs::exists(file, ec)) read_config_file(file, c);
-  else if (required) throw formats::InputError(file.string() + ": configuration file not found");
+  if (fs::exists(file, ec))
+    read_config_file(file, c);
+  else if (required)
+    throw formats::InputError(file.string() + ": configuration file not found");
   const fs::path dropins = file.string() + ".d";
   if (fs::is_directory(dropins, ec)) {
     std::vector<fs::path> files;
@@ -277,8 +295,8 @@ ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool f
   if (first) return {true, true, true};
   const bool simulated = next.cameras.kind == CameraConfig::Kind::simulated;
   ReloadPlan p;
-  p.reopen_cameras = next.cameras != old.cameras || next.rig_file != old.rig_file ||
-                     (simulated && next.simulation != old.simulation);
+  p.reopen_cameras =
+      next.cameras != old.cameras || next.rig_file != old.rig_file || (simulated && next.simulation != old.simulation);
   p.reopen_output = next.output != old.output;
   p.new_thread_pool = next.output.threads != old.output.threads;
   return p;

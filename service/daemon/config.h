@@ -11,13 +11,13 @@
 #include <string>
 #include <vector>
 
-#include "render/display.h"
 #include "calibration/procedure.h"
-#include "drivers/gpio_buttons.h"
 #include "calibration/rig_to_display.h"
+#include "drivers/gpio_buttons.h"
+#include "render/display.h"
+#include "synth/hand.h"
 #include "vision/one_euro.h"
 #include "vision/skin_fit.h"
-#include "synth/hand.h"
 
 namespace lippmann::daemon {
 
@@ -48,8 +48,8 @@ struct ButtonsConfig {
 };
 
 struct FollowConfig {
-  double idle_hold_s = 2.0;  ///< no hand: the image holds this long, then returns home
-  bool follow_depth = true;  ///< the layer's depth follows the fingertip's z
+  double idle_hold_s = 2.0;                    ///< no hand: the image holds this long, then returns home
+  bool follow_depth = true;                    ///< the layer's depth follows the fingertip's z
   double depth_min_mm = 6, depth_max_mm = 40;  ///< the real-field range the layer may take
   vision::OneEuroParams filter;
   /// Where a fingertip is accepted, display frame (mm). Nothing: the array
@@ -62,19 +62,18 @@ struct FollowConfig {
   int enter_frames = 3;
 };
 
-
 struct OutputConfig {
   /// auto: the panel when a connected display can be opened at start, else
   /// headless; kms: the panel (missing: degraded, retried); headless: memory + PNG.
   enum class Kind { automatic, kms, headless };
   Kind kind = Kind::automatic;
-  std::string device = "auto";   ///< kms: /dev/dri/cardN or "auto"
-  std::string connector;         ///< kms: "HDMI-A-1"…; empty: the first connected
+  std::string device = "auto";                ///< kms: /dev/dri/cardN or "auto"
+  std::string connector;                      ///< kms: "HDMI-A-1"…; empty: the first connected
   int mode_width_px = 0, mode_height_px = 0;  ///< kms: 0 = the preferred mode
-  std::filesystem::path dir;   ///< where status (and, headless, frames) go; empty = memory only
-  int every = 10;              ///< write every k-th presented frame as PNG (0 = none)
-  int threads = 2;             ///< renderer threads
-  double degraded_fps = 5;     ///< presentation rate while no camera delivers
+  std::filesystem::path dir;                  ///< where status (and, headless, frames) go; empty = memory only
+  int every = 10;                             ///< write every k-th presented frame as PNG (0 = none)
+  int threads = 2;                            ///< renderer threads
+  double degraded_fps = 5;                    ///< presentation rate while no camera delivers
 
   bool operator==(const OutputConfig&) const = default;
 };
@@ -82,11 +81,11 @@ struct OutputConfig {
 struct SimulationConfig {
   enum class Path { circle, still };
   Path path = Path::circle;
-  double radius_mm = 25, period_s = 8;       ///< the circle in the display's x-y plane
-  vision::Vec3 center_mm{0, 0, 18};          ///< display frame
-  double depth_amplitude_mm = 6;             ///< z goes +- this over a period
-  double fps = 30;                           ///< camera rate; 0 = as fast as the loop runs
-  double present_s = 0, absent_s = 0;        ///< hand present/absent cycle (absent_s 0: always there)
+  double radius_mm = 25, period_s = 8;  ///< the circle in the display's x-y plane
+  vision::Vec3 center_mm{0, 0, 18};     ///< display frame
+  double depth_amplitude_mm = 6;        ///< z goes +- this over a period
+  double fps = 30;                      ///< camera rate; 0 = as fast as the loop runs
+  double present_s = 0, absent_s = 0;   ///< hand present/absent cycle (absent_s 0: always there)
   /// How far the simulated rig is mounted off the default calibration: the
   /// truth the calibration must recover.
   vision::Vec3 mount_error_deg{0, 0, 0};
@@ -104,10 +103,10 @@ struct SimulationConfig {
 struct DaemonConfig {
   std::vector<std::filesystem::path> files;  ///< what was read, in order
   CameraConfig cameras;
-  std::filesystem::path rig_file;            ///< empty: the seed's rig (rigs/default.toml)
+  std::filesystem::path rig_file;                ///< empty: the seed's rig (rigs/default.toml)
   std::optional<render::DisplayParams> display;  ///< replaces each scene's [display] when set
   std::filesystem::path scenes_dir = "/usr/share/lippmann/scenes";
-  std::string initial_scene;                 ///< a scene's name (its directory); empty: the first
+  std::string initial_scene;  ///< a scene's name (its directory); empty: the first
   ButtonsConfig buttons;
   FollowConfig follow;
   calibration::ProcedureConfig calibration;
@@ -115,7 +114,7 @@ struct DaemonConfig {
   SimulationConfig simulation;
   std::filesystem::path state_dir = "/var/lib/lippmann";
   std::filesystem::path runtime_dir = "/run/lippmann";
-  bool control_test_commands = false;        ///< test-only: enables "test-stall MS"
+  bool control_test_commands = false;  ///< test-only: enables "test-stall MS"
   double retry_initial_s = 0.5, retry_max_s = 10;
 };
 

@@ -41,8 +41,12 @@ enum Tag : std::uint64_t {
   tag_devices
 };
 
-std::int64_t now_ns() { return drivers::monotonic_now_ns(); }
-double us_between(std::int64_t a, std::int64_t b) { return double(b - a) * 1e-3; }
+std::int64_t now_ns() {
+  return drivers::monotonic_now_ns();
+}
+double us_between(std::int64_t a, std::int64_t b) {
+  return double(b - a) * 1e-3;
+}
 
 sigset_t handled_signals() {
   sigset_t set;
@@ -130,20 +134,35 @@ int Daemon::run() {
 
 void Daemon::dispatch(std::uint64_t tag, bool& source_ready) {
   switch (tag) {
-    case tag_signal: on_signal(); break;
-    case tag_tick: on_tick(); break;
+    case tag_signal:
+      on_signal();
+      break;
+    case tag_tick:
+      on_tick();
+      break;
     case tag_camera_retry:
       if (cameras_->on_retry_timer()) cameras_opened();
       break;
     case tag_control:
       if (control_) control_->serve_ready();
       break;
-    case tag_buttons: on_buttons(); break;
-    case tag_devices: on_devices(); break;
-    case tag_source: source_ready = true; break;
-    case tag_output: output_->handle_events(); break;
-    case tag_output_retry: output_->on_retry_timer(); break;
-    default: break;
+    case tag_buttons:
+      on_buttons();
+      break;
+    case tag_devices:
+      on_devices();
+      break;
+    case tag_source:
+      source_ready = true;
+      break;
+    case tag_output:
+      output_->handle_events();
+      break;
+    case tag_output_retry:
+      output_->on_retry_timer();
+      break;
+    default:
+      break;
   }
 }
 
@@ -243,8 +262,10 @@ void Daemon::on_buttons() {
   if (!buttons_) return;
   for (const drivers::ButtonEvent& e : buttons_->read()) {
     log_info("button " + e.name);
-    if (e.name == "next_scene") execute(Command::next_scene);
-    else if (e.name == "recalibrate") execute(Command::recalibrate);
+    if (e.name == "next_scene")
+      execute(Command::next_scene);
+    else if (e.name == "recalibrate")
+      execute(Command::recalibrate);
   }
 }
 

@@ -12,10 +12,9 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "formats/calibration_file.h"
 #include "service/daemon/cameras.h"

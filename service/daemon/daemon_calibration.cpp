@@ -28,8 +28,9 @@ std::string utc_now() {
 }  // namespace
 
 void Daemon::start_calibration() {
-  session_ = std::make_unique<calibration::CalibrationSession>(
-      config_.calibration, scenes_.scene().display, pool_->parallel_for(), tracker_->config().skin, drivers::monotonic_now_ns());
+  session_ = std::make_unique<calibration::CalibrationSession>(config_.calibration, scenes_.scene().display,
+                                                               pool_->parallel_for(), tracker_->config().skin,
+                                                               drivers::monotonic_now_ns());
   cameras_->marker_shown(session_->marker_mm());
   calibration_message_ = session_->message();
   log_info(calibration_message_);
@@ -38,7 +39,8 @@ void Daemon::start_calibration() {
 void Daemon::on_calibration_event(int event) {
   using Event = calibration::CalibrationSession::Event;
   switch (Event(event)) {
-    case Event::none: return;
+    case Event::none:
+      return;
     case Event::marker_moved:
       cameras_->marker_shown(session_->marker_mm());
       calibration_message_ = session_->message();
@@ -58,8 +60,11 @@ void Daemon::on_calibration_event(int event) {
       log_info(calibration_message_);
       return;
     }
-    case Event::refused: end_calibration(session_->message(), false); return;
-    case Event::finished: break;
+    case Event::refused:
+      end_calibration(session_->message(), false);
+      return;
+    case Event::finished:
+      break;
   }
   const calibration::FitResult& fit = session_->fit();
   formats::Calibration c;
@@ -90,8 +95,10 @@ void Daemon::on_calibration_event(int event) {
 
 void Daemon::end_calibration(const std::string& message, bool ok) {
   calibration_message_ = message;
-  if (ok) log_info(message);
-  else log_error(message);
+  if (ok)
+    log_info(message);
+  else
+    log_error(message);
   session_.reset();
   cameras_->marker_shown(std::nullopt);
   // Kept: calibration_ holds the renewed box. Refused: back to the old one.

@@ -31,10 +31,12 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   config_ = std::move(next);
   ++config_generation_;
   if (first) {
-    calibration_ = formats::load_calibration_or_default(formats::calibration_path(config_.state_dir),
-                                                        calibration_warning_);
-    if (!calibration_warning_.empty()) log_warning(calibration_warning_);
-    else log_info("calibration loaded from " + calibration_.source);
+    calibration_ =
+        formats::load_calibration_or_default(formats::calibration_path(config_.state_dir), calibration_warning_);
+    if (!calibration_warning_.empty())
+      log_warning(calibration_warning_);
+    else
+      log_info("calibration loaded from " + calibration_.source);
   }
   rig_ = rig;
   tracker_config_ = tracker_config;
@@ -50,8 +52,10 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   load_scene_at(idx.value_or(0));
   if (!first && plan.reopen_cameras) {
     cameras_->close("configuration changed");
-    if (cameras_->open()) cameras_opened();
-    else cameras_gone(cameras_->error());
+    if (cameras_->open())
+      cameras_opened();
+    else
+      cameras_gone(cameras_->error());
   }
 }
 

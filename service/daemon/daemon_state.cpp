@@ -4,11 +4,16 @@ namespace lippmann::daemon {
 
 std::string to_string(DaemonState s) {
   switch (s) {
-    case DaemonState::starting: return "starting";
-    case DaemonState::tracking: return "tracking";
-    case DaemonState::idle: return "idle";
-    case DaemonState::calibrating: return "calibrating";
-    case DaemonState::degraded: return "degraded";
+    case DaemonState::starting:
+      return "starting";
+    case DaemonState::tracking:
+      return "tracking";
+    case DaemonState::idle:
+      return "idle";
+    case DaemonState::calibrating:
+      return "calibrating";
+    case DaemonState::degraded:
+      return "degraded";
   }
   return "unknown";
 }

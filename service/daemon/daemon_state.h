@@ -11,11 +11,11 @@ enum class DaemonState { starting, tracking, idle, calibrating, degraded };
 std::string to_string(DaemonState s);
 
 struct StateFacts {
-  bool cameras = false;          ///< a stereo source is open
-  bool output_failed = false;    ///< the configured panel is missing (frames go to memory)
-  bool calibrating = false;      ///< a calibration session is open
-  bool presented = false;        ///< at least one frame has been presented
-  bool hand = false;             ///< the last pair's fingertip is being followed
+  bool cameras = false;        ///< a stereo source is open
+  bool output_failed = false;  ///< the configured panel is missing (frames go to memory)
+  bool calibrating = false;    ///< a calibration session is open
+  bool presented = false;      ///< at least one frame has been presented
+  bool hand = false;           ///< the last pair's fingertip is being followed
 };
 
 /// Degraded first (it says what is broken), then calibrating, starting (no

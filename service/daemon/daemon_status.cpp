@@ -32,8 +32,13 @@ json skin_report(const vision::SkinParams& k, const formats::Calibration& c, boo
   const bool trying = session && session->renewed_skin();
   json j = {{"cb", {k.cb_min, k.cb_max}},
             {"cr", {k.cr_min, k.cr_max}},
-            {"source", trying ? "calibrating" : c.skin ? "calibration" : rig_file ? "rig file" : "default"},
-            {"samples", trying ? session->skin_fit()->samples : c.skin ? c.skin_samples : 0}};
+            {"source", trying     ? "calibrating"
+                       : c.skin   ? "calibration"
+                       : rig_file ? "rig file"
+                                  : "default"},
+            {"samples", trying   ? session->skin_fit()->samples
+                        : c.skin ? c.skin_samples
+                                 : 0}};
   if (session && session->sampling_skin()) j["sampling"] = session->skin_samples();
   if (session && session->skin_fit())
     j["last_fit"] = {{"status", vision::to_string(session->skin_fit()->status)},

@@ -20,7 +20,9 @@ void EventLoop::watch(int fd, std::uint64_t tag) {
   ::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, fd, &ev);
 }
 
-void EventLoop::unwatch(int fd) { ::epoll_ctl(epoll_.get(), EPOLL_CTL_DEL, fd, nullptr); }
+void EventLoop::unwatch(int fd) {
+  ::epoll_ctl(epoll_.get(), EPOLL_CTL_DEL, fd, nullptr);
+}
 
 int EventLoop::wait(std::span<epoll_event> events, int timeout_ms) {
   const int n = ::epoll_wait(epoll_.get(), events.data(), int(events.size()), timeout_ms);

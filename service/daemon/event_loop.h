@@ -4,10 +4,10 @@
 // timerfd. The parts that own descriptors (cameras, output) register them
 // here; the daemon's run() waits and dispatches.
 
+#include <sys/epoll.h>
+
 #include <cstdint>
 #include <span>
-
-#include <sys/epoll.h>
 
 #include "drivers/unique_fd.h"
 

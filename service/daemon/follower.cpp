@@ -31,8 +31,8 @@ Follower::Step Follower::feed(std::optional<Vec3> tip_rig, const calibration::Ri
   if (tip_rig) {
     const Vec3 raw = to_display.apply(*tip_rig);
     const auto [lo, hi] = volume_mm();
-    const bool inside = raw.x >= lo.x && raw.x <= hi.x && raw.y >= lo.y && raw.y <= hi.y && raw.z >= lo.z &&
-                        raw.z <= hi.z;
+    const bool inside =
+        raw.x >= lo.x && raw.x <= hi.x && raw.y >= lo.y && raw.y <= hi.y && raw.z >= lo.z && raw.z <= hi.z;
     if (!inside) {
       s.verdict = Verdict::outside_volume;
       tip_rig.reset();

@@ -34,8 +34,8 @@ class Follower {
     Verdict verdict = Verdict::none;
   };
   /// One pair's fingertip (nothing: no hand), captured at capture_s, seen at now_ns.
-  Step feed(std::optional<vision::Vec3> tip_rig_mm, const calibration::RigToDisplay& to_display,
-            double capture_s, std::int64_t now_ns);
+  Step feed(std::optional<vision::Vec3> tip_rig_mm, const calibration::RigToDisplay& to_display, double capture_s,
+            std::int64_t now_ns);
   /// No pairs arrive (no cameras): home once the hold has passed, else nothing.
   std::optional<vision::Vec3> idle(std::int64_t now_ns) const;
   /// Forget the filter's history and count the hand as seen at now_ns (after a

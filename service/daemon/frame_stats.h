@@ -4,9 +4,8 @@
 
 #include <cstdint>
 #include <deque>
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "service/daemon/latency_stats.h"
 

@@ -2,8 +2,8 @@
 
 #include <cstdio>
 
-#include "service/daemon/log.h"
 #include "formats/image_io.h"
+#include "service/daemon/log.h"
 
 namespace lippmann::daemon {
 

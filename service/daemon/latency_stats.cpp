@@ -18,8 +18,8 @@ void LatencyWindow::add(double value_us) {
 double LatencyWindow::percentile(double q) const {
   if (values_.empty()) return 0;
   std::vector<double> v = values_;
-  const std::size_t k = std::min(v.size() - 1, std::size_t(std::ceil(std::clamp(q, 0.0, 1.0) * double(v.size()))) -
-                                                   (q > 0 ? 1 : 0));
+  const std::size_t k =
+      std::min(v.size() - 1, std::size_t(std::ceil(std::clamp(q, 0.0, 1.0) * double(v.size()))) - (q > 0 ? 1 : 0));
   std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
   return v[k];
 }

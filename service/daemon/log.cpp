@@ -7,8 +7,12 @@ namespace {
 LogLevel g_threshold = LogLevel::info;
 }
 
-void set_log_threshold(LogLevel level) { g_threshold = level; }
-bool log_enabled(LogLevel level) { return int(level) <= int(g_threshold); }
+void set_log_threshold(LogLevel level) {
+  g_threshold = level;
+}
+bool log_enabled(LogLevel level) {
+  return int(level) <= int(g_threshold);
+}
 
 void log(LogLevel level, const std::string& message) {
   if (int(level) > int(g_threshold)) return;

@@ -5,9 +5,9 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "formats/errors.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
-#include "formats/errors.h"
 
 int main(int argc, char** argv) {
   CLI::App app{"lippmannd: the Lippmann appliance daemon (cameras -> fingertip -> floating image)"};

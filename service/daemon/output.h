@@ -8,14 +8,13 @@
 #include <cstdint>
 #include <cstdio>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "service/daemon/config.h"
 #include "service/daemon/event_loop.h"
-#include "service/daemon/retry_timer.h"
 #include "service/daemon/frame_sink.h"
+#include "service/daemon/retry_timer.h"
 
 namespace lippmann::daemon {
 

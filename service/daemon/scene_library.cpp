@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "service/daemon/log.h"
 #include "formats/errors.h"
+#include "service/daemon/log.h"
 #include "synth/scene_art.h"
 
 namespace lippmann::daemon {
@@ -20,7 +20,8 @@ SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayPar
       else if (e.is_regular_file() && e.path().extension() == ".toml")
         entries_.push_back({e.path().stem().string(), e.path()});
     }
-    std::sort(entries_.begin(), entries_.end(), [](const SceneEntry& a, const SceneEntry& b) { return a.name < b.name; });
+    std::sort(entries_.begin(), entries_.end(),
+              [](const SceneEntry& a, const SceneEntry& b) { return a.name < b.name; });
     // The seed's scene first, when it is there: it is what the appliance shows at start.
     auto def = std::find_if(entries_.begin(), entries_.end(), [](const SceneEntry& e) { return e.name == "default"; });
     if (def != entries_.end()) std::rotate(entries_.begin(), def, def + 1);

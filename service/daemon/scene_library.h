@@ -9,14 +9,14 @@
 #include <string>
 #include <vector>
 
-#include "render/display.h"
 #include "formats/scene_file.h"
+#include "render/display.h"
 
 namespace lippmann::daemon {
 
 struct SceneEntry {
-  std::string name;             ///< the directory (or file stem)
-  std::filesystem::path file;   ///< empty: the built-in default
+  std::string name;            ///< the directory (or file stem)
+  std::filesystem::path file;  ///< empty: the built-in default
 };
 
 class SceneLibrary {
@@ -33,7 +33,8 @@ class SceneLibrary {
   /// Loads the first loadable entry from `start` on, wrapping around and
   /// skipping (and logging) broken ones; sets `index` to the one loaded.
   /// Falls back to the built-in default when none loads.
-  formats::LoadedScene load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors = nullptr) const;
+  formats::LoadedScene load_from(std::size_t start, std::size_t& index,
+                                 std::vector<std::string>* errors = nullptr) const;
 
   std::optional<std::size_t> find(const std::string& name) const;
 

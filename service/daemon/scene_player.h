@@ -5,11 +5,10 @@
 // the status document.
 
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/parallel.h"
 #include "formats/scene_file.h"

@@ -28,8 +28,10 @@ bool Notifier::send(const std::string& text) {
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, address_.data(), address_.size());
   socklen_t len = socklen_t(offsetof(sockaddr_un, sun_path) + address_.size());
-  if (address_[0] == '@') addr.sun_path[0] = '\0';  // abstract namespace
-  else len += 1;                                     // include the terminating NUL
+  if (address_[0] == '@')
+    addr.sun_path[0] = '\0';  // abstract namespace
+  else
+    len += 1;  // include the terminating NUL
   return ::sendto(fd_.get(), text.data(), text.size(), MSG_NOSIGNAL, reinterpret_cast<sockaddr*>(&addr), len) ==
          ssize_t(text.size());
 }

@@ -16,12 +16,12 @@
 #include <optional>
 #include <thread>
 
+#include "calibration/rig_to_display.h"
 #include "drivers/unique_fd.h"
 #include "service/daemon/config.h"
-#include "calibration/rig_to_display.h"
 #include "service/daemon/stereo_source.h"
-#include "vision/rig.h"
 #include "synth/hand.h"
+#include "vision/rig.h"
 
 namespace lippmann::daemon {
 

@@ -1,9 +1,8 @@
 #pragma once
 // Small pieces the parts' status reports share.
 
-#include <optional>
-
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "vision/geometry.h"
 

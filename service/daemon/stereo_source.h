@@ -58,6 +58,8 @@ class StereoSource {
 struct PairViews {
   vision::ImageView left, right;
 };
-inline PairViews pair_views(const drivers::StereoPair& p) { return {p.left.view(), p.right.view()}; }
+inline PairViews pair_views(const drivers::StereoPair& p) {
+  return {p.left.view(), p.right.view()};
+}
 
 }  // namespace lippmann::daemon

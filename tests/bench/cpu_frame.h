@@ -5,10 +5,10 @@
 
 #include <benchmark/benchmark.h>
 
-#include "render/cpu_renderer.h"
-#include "synth/scene_art.h"
 #include "formats/scene_file.h"
+#include "render/cpu_renderer.h"
 #include "service/thread_pool.h"
+#include "synth/scene_art.h"
 
 namespace lippmann::bench {
 

@@ -8,9 +8,8 @@
 // shared. Counters: `alu_ops` and `fetches` per pixel of the generated shader
 // (worst case: every layer hit), the figure to plan a board GPU with.
 
-#include <benchmark/benchmark.h>
-
 #include <GLES3/gl3.h>
+#include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <memory>
@@ -36,7 +35,9 @@ void add_op_counters(benchmark::State& state, const render::gpu::GpuRenderer& r)
 }
 
 // The CPU renderer, whole frame, on a pool of state.range(0) threads.
-void BM_Cpu_Render(benchmark::State& state) { bench::cpu_full_frame(state); }
+void BM_Cpu_Render(benchmark::State& state) {
+  bench::cpu_full_frame(state);
+}
 BENCHMARK(BM_Cpu_Render)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // What tests and previews get: draw into the offscreen framebuffer + glReadPixels.

@@ -27,7 +27,9 @@ void BM_ScalarBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_ScalarBaseline)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void BM_FullFrame(benchmark::State& state) { bench::cpu_full_frame(state); }
+void BM_FullFrame(benchmark::State& state) {
+  bench::cpu_full_frame(state);
+}
 BENCHMARK(BM_FullFrame)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_MoveInteractive(benchmark::State& state) {
@@ -40,8 +42,7 @@ void BM_MoveInteractive(benchmark::State& state) {
   long long i = 0, pixels = 0;
   for (auto _ : state) {
     const double a = 2.0 * M_PI * double(i++ % 60) / 60.0;
-    pixels += r.move_layer(inter, base.center_x_mm + 5 * std::cos(a), base.center_y_mm + 5 * std::sin(a),
-                           base.depth_mm)
+    pixels += r.move_layer(inter, base.center_x_mm + 5 * std::cos(a), base.center_y_mm + 5 * std::sin(a), base.depth_mm)
                   .pixels_recomputed;
   }
   state.counters["pixels_recomputed"] = double(pixels) / double(std::max<long long>(1, i));

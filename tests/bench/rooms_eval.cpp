@@ -59,23 +59,22 @@ ordered_json opt(const std::optional<double>& v) {
 ordered_json to_json(const rooms::Summary& s) {
   ordered_json statuses = ordered_json::object();
   for (const auto& [k, v] : s.statuses) statuses[k] = v;
-  return {
-      {"name", s.name},
-      {"runs", s.runs},
-      {"frames", s.frames},
-      {"visible_frames", s.visible},
-      {"detected", s.detected},
-      {"detection_rate", s.visible ? ordered_json(s.detection()) : ordered_json(nullptr)},
-      {"error_median_mm", opt(s.median_mm)},
-      {"error_p90_mm", opt(s.p90_mm)},
-      {"within_10mm", s.within_10mm},
-      {"within_10mm_rate", s.visible ? ordered_json(s.within_10mm_rate()) : ordered_json(nullptr)},
-      {"no_hand_frames", s.no_hand},
-      {"no_hand_tips", s.no_hand_ok},
-      {"no_hand_tip_rate", s.no_hand ? ordered_json(s.no_hand_ok_rate()) : ordered_json(nullptr)},
-      {"tips_beyond_650mm", s.beyond_reach},
-      {"track_us_median", opt(s.track_us_median)},
-      {"statuses", statuses}};
+  return {{"name", s.name},
+          {"runs", s.runs},
+          {"frames", s.frames},
+          {"visible_frames", s.visible},
+          {"detected", s.detected},
+          {"detection_rate", s.visible ? ordered_json(s.detection()) : ordered_json(nullptr)},
+          {"error_median_mm", opt(s.median_mm)},
+          {"error_p90_mm", opt(s.p90_mm)},
+          {"within_10mm", s.within_10mm},
+          {"within_10mm_rate", s.visible ? ordered_json(s.within_10mm_rate()) : ordered_json(nullptr)},
+          {"no_hand_frames", s.no_hand},
+          {"no_hand_tips", s.no_hand_ok},
+          {"no_hand_tip_rate", s.no_hand ? ordered_json(s.no_hand_ok_rate()) : ordered_json(nullptr)},
+          {"tips_beyond_650mm", s.beyond_reach},
+          {"track_us_median", opt(s.track_us_median)},
+          {"statuses", statuses}};
 }
 
 std::string table_header(const char* first) {
@@ -87,10 +86,9 @@ std::string table_header(const char* first) {
 }
 std::string table_row(const rooms::Summary& s) {
   std::ostringstream o;
-  o << "| " << s.name << " | " << s.runs << " | " << s.visible << " | "
-    << (s.visible ? pct(s.detection()) : "-") << " | " << mm(s.median_mm) << " | " << mm(s.p90_mm)
-    << " | " << (s.visible ? pct(s.within_10mm_rate()) : "-") << " | " << s.no_hand << " | "
-    << (s.no_hand ? pct(s.no_hand_ok_rate()) : "-") << " | " << s.beyond_reach << " | "
+  o << "| " << s.name << " | " << s.runs << " | " << s.visible << " | " << (s.visible ? pct(s.detection()) : "-")
+    << " | " << mm(s.median_mm) << " | " << mm(s.p90_mm) << " | " << (s.visible ? pct(s.within_10mm_rate()) : "-")
+    << " | " << s.no_hand << " | " << (s.no_hand ? pct(s.no_hand_ok_rate()) : "-") << " | " << s.beyond_reach << " | "
     << mm(s.track_us_median) << " |\n";
   return o.str();
 }
@@ -140,8 +138,8 @@ int main(int argc, char** argv) {
           throw lippmann::formats::InputError(a + " " + v + ": not a number");
         }
         if (n < lo || n > hi)
-          throw lippmann::formats::InputError(a + " " + v + ": must be " + std::to_string(lo) +
-                                              " to " + std::to_string(hi));
+          throw lippmann::formats::InputError(a + " " + v + ": must be " + std::to_string(lo) + " to " +
+                                              std::to_string(hi));
         return n;
       };
       if (a == "--rig")
@@ -166,14 +164,11 @@ int main(int argc, char** argv) {
         plan.paths.clear();
         for (const std::string& p : split(value())) {
           const auto sp = synth::parse_synth_path(p);
-          if (!sp)
-            throw lippmann::formats::InputError("--paths " + p +
-                                                ": must be sweep, circle or random");
+          if (!sp) throw lippmann::formats::InputError("--paths " + p + ": must be sweep, circle or random");
           plan.paths.push_back(*sp);
         }
       } else {
-        throw lippmann::formats::InputError(
-            a + ": unknown option (see the head of tests/bench/rooms_eval.cpp)");
+        throw lippmann::formats::InputError(a + ": unknown option (see the head of tests/bench/rooms_eval.cpp)");
       }
     }
     if (do_survey) return survey(photos);
@@ -184,19 +179,17 @@ int main(int argc, char** argv) {
     // One core by default; more render threads only speed the renderer up.
     std::unique_ptr<lippmann::service::ThreadPool> pool;
     if (threads > 1) pool = std::make_unique<lippmann::service::ThreadPool>(threads);
-    const lippmann::common::ParallelFor pf =
-        pool ? pool->parallel_for() : lippmann::common::ParallelFor{};
+    const lippmann::common::ParallelFor pf = pool ? pool->parallel_for() : lippmann::common::ParallelFor{};
 
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<rooms::RunResult> results;
     for (const rooms::Run& r : runs) {
       results.push_back(rooms::run_tracker(rf.rig, rf.tracker, r, pf));
       const rooms::RunResult& x = results.back();
-      std::fprintf(stderr, "%-20s %-16s %-7s detected %d/%d, no-hand tips %d/%d\n", x.set.c_str(),
-                   x.wall.c_str(), x.path.c_str(), x.detected, x.visible, x.no_hand_ok, x.no_hand);
+      std::fprintf(stderr, "%-20s %-16s %-7s detected %d/%d, no-hand tips %d/%d\n", x.set.c_str(), x.wall.c_str(),
+                   x.path.c_str(), x.detected, x.visible, x.no_hand_ok, x.no_hand);
     }
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // Per set, per wall (every run on it), and the photographs' skin.
     std::vector<rooms::Summary> sets, per_wall;
@@ -210,9 +203,8 @@ int main(int argc, char** argv) {
        // photographed walls"
       std::vector<const rooms::RunResult*> hand, none;
       for (const rooms::RunResult& r : results) {
-        const bool photo = std::any_of(walls.begin(), walls.end(), [&](const rooms::Wall& w) {
-          return w.name == r.wall && w.photo != nullptr;
-        });
+        const bool photo = std::any_of(walls.begin(), walls.end(),
+                                       [&](const rooms::Wall& w) { return w.name == r.wall && w.photo != nullptr; });
         if (photo && (r.set == "photos" || r.set == "held_back")) hand.push_back(&r);
         if (photo && r.set == "no_hand") none.push_back(&r);
       }
@@ -226,8 +218,7 @@ int main(int argc, char** argv) {
     for (const rooms::Wall& w : walls) {
       std::vector<const rooms::RunResult*> in;
       for (const rooms::RunResult& r : results)
-        if (r.wall == w.name && r.set != "person_behind_hand" && r.set != "no_hand_person")
-          in.push_back(&r);
+        if (r.wall == w.name && r.set != "person_behind_hand" && r.set != "no_hand_person") in.push_back(&r);
       per_wall.push_back(rooms::summarise(w.name, in));
       // What the left camera sees of the wall alone (no hand, no noise): the part of the photo in
       // view, lit.
@@ -254,8 +245,7 @@ int main(int argc, char** argv) {
                             {"what", what},
                             {"skin_fraction_photo", own},
                             {"skin_fraction_seen", seen}});
-      photo_table += "| " + w.name + " | " + w.kind + " | " + what + " | " + pct(own) + " | " +
-                     pct(seen) + " |\n";
+      photo_table += "| " + w.name + " | " + w.kind + " | " + what + " | " + pct(own) + " | " + pct(seen) + " |\n";
     }
 
     std::string set_table = table_header("set"), wall_table = table_header("wall");

@@ -15,9 +15,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "synth/sets.h"
 #include "tests/vision/hand_truth.h"
 #include "vision/skin_fit.h"
-#include "synth/sets.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
@@ -69,7 +69,9 @@ struct Accuracy {
   }
 };
 
-ImageView view(const BgrImage& i) { return i.view(); }
+ImageView view(const BgrImage& i) {
+  return i.view();
+}
 
 void run_ours(benchmark::State& state, TrackerConfig cfg) {
   cv::setNumThreads(1);
@@ -159,10 +161,14 @@ static void BM_OpenCvBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_OpenCvBaseline)->Unit(benchmark::kMicrosecond);
 
-static void BM_FullFrame(benchmark::State& state) { run_ours(state, full_frame()); }
+static void BM_FullFrame(benchmark::State& state) {
+  run_ours(state, full_frame());
+}
 BENCHMARK(BM_FullFrame)->Unit(benchmark::kMicrosecond);
 
-static void BM_Roi(benchmark::State& state) { run_ours(state, TrackerConfig{}); }
+static void BM_Roi(benchmark::State& state) {
+  run_ours(state, TrackerConfig{});
+}
 BENCHMARK(BM_Roi)->Unit(benchmark::kMicrosecond);
 
 static void BM_FullFrameHalfRes(benchmark::State& state) {
@@ -245,10 +251,12 @@ static void BM_SkinSample(benchmark::State& state) {
           const std::size_t k = std::size_t(y) * std::size_t(img.width) + std::size_t(x);
           if (!f.hand[i][k] && !f.wall[i][k]) continue;
           const Ycbcr q = pixel_ycbcr(img.view(), x, y);
-          const bool skin = q.cb >= fit.skin.cb_min && q.cb <= fit.skin.cb_max && q.cr >= fit.skin.cr_min &&
-                            q.cr <= fit.skin.cr_max;
-          if (f.hand[i][k]) hand += 1, hand_in += skin;
-          else wall += 1, wall_in += skin;
+          const bool skin =
+              q.cb >= fit.skin.cb_min && q.cb <= fit.skin.cb_max && q.cr >= fit.skin.cr_min && q.cr <= fit.skin.cr_max;
+          if (f.hand[i][k])
+            hand += 1, hand_in += skin;
+          else
+            wall += 1, wall_in += skin;
         }
     }
     state.counters["hand"] = hand ? double(hand_in) / double(hand) : 0;
@@ -259,7 +267,8 @@ static void BM_SkinSample(benchmark::State& state) {
   std::size_t i = 0;
   for (auto _ : state) {
     const synth::StereoFrame& fr = f.frames[i];
-    benchmark::DoNotOptimize(sampler.add(fr.image[0].view(), *fr.tip_px[0]) + sampler.add(fr.image[1].view(), *fr.tip_px[1]));
+    benchmark::DoNotOptimize(sampler.add(fr.image[0].view(), *fr.tip_px[0]) +
+                             sampler.add(fr.image[1].view(), *fr.tip_px[1]));
     i = (i + 1) % f.frames.size();
   }
 }

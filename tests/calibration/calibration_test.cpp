@@ -17,7 +17,9 @@ namespace {
 
 using vision::Vec3;
 
-std::vector<Vec3> targets() { return ProcedureConfig{}.targets_mm; }
+std::vector<Vec3> targets() {
+  return ProcedureConfig{}.targets_mm;
+}
 
 // ------------------------------------------------------------------ fit
 
@@ -84,7 +86,6 @@ TEST(RigToDisplayFit, RefusesTooFewCoplanarScaledAndPoorFits) {
   EXPECT_EQ(fit_rig_to_display(nan, disp, {}).status, FitStatus::not_finite);
 }
 
-
 TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComesFirst) {
   for (const bool renew_skin : {true, false}) {
     SCOPED_TRACE(renew_skin ? "with the skin hold" : "without the skin hold");
@@ -130,7 +131,6 @@ TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComes
     EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
   }
 }
-
 
 }  // namespace
 }  // namespace lippmann::calibration

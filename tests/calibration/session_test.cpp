@@ -1,11 +1,11 @@
 // The calibration session on its own, fed tracking results as the daemon
 // would: markers shown in turn, the first hold's skin fit, the outcome.
 
+#include "calibration/session.h"
+
 #include <gtest/gtest.h>
 
 #include <random>
-
-#include "calibration/session.h"
 
 namespace lippmann::calibration {
 namespace {
@@ -33,7 +33,7 @@ vision::StereoResult tip_at(Vec3 rig_mm) {
 /// A user who holds the fingertip still on each marker (rig frame through
 /// `mount`), 1 mm of jitter; returns the events seen, stops at the outcome.
 std::vector<CalibrationSession::Event> run_user(CalibrationSession& s, const RigToDisplay& mount, std::int64_t& t,
-                                               bool on_a_plane = false) {
+                                                bool on_a_plane = false) {
   std::vector<CalibrationSession::Event> events;
   std::mt19937 rng(5);
   std::normal_distribution<double> jitter(0, 0.3);

@@ -2,12 +2,12 @@
 // Small file helpers for the tests: a fresh temporary directory, a file
 // written or read whole.
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-
-#include <unistd.h>
 
 namespace lippmann::test {
 

@@ -161,12 +161,24 @@ TEST(ReloadPlan, EveryCameraKeyReopensTheCamerasOnlyTheirSectionsCount) {
     next.cameras.kind = CameraConfig::Kind::v4l2;
     DaemonConfig old = next;
     switch (k) {
-      case 0: next.cameras.height_px = 720; break;
-      case 1: next.cameras.max_skew_ms = 5; break;
-      case 2: next.cameras.auto_white_balance = false; break;
-      case 3: next.cameras.left = "/dev/video9"; break;
-      case 4: next.rig_file = "/etc/lippmann/rig.toml"; break;
-      case 5: next.cameras.fps = 60; break;
+      case 0:
+        next.cameras.height_px = 720;
+        break;
+      case 1:
+        next.cameras.max_skew_ms = 5;
+        break;
+      case 2:
+        next.cameras.auto_white_balance = false;
+        break;
+      case 3:
+        next.cameras.left = "/dev/video9";
+        break;
+      case 4:
+        next.rig_file = "/etc/lippmann/rig.toml";
+        break;
+      case 5:
+        next.cameras.fps = 60;
+        break;
     }
     EXPECT_TRUE(plan_reload(old, next, false).reopen_cameras) << "change " << k;
     EXPECT_FALSE(plan_reload(old, next, false).reopen_output) << "change " << k;

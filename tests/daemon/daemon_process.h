@@ -121,9 +121,7 @@ class DaemonProcess {
     return nullptr;
   }
 
-  std::string log() const {
-    return read_text(dir_ / "stderr.log");
-  }
+  std::string log() const { return read_text(dir_ / "stderr.log"); }
 
  private:
   fs::path dir_;

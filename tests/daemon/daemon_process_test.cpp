@@ -5,34 +5,37 @@
 // first frame, WATCHDOG while frames flow, none while the loop is stalled),
 // SIGHUP with a broken config, degraded mode, idle -> home, bad config exit 2.
 
+#include "tests/daemon/daemon_process.h"
+
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 
 #include <algorithm>
-#include <cmath>
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
 #include <map>
 #include <sstream>
 
+#include "formats/calibration_file.h"
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
 #include "render/reconstruct.h"
-#include "formats/calibration_file.h"
 #include "service/daemon/simulated_stereo.h"
-#include "formats/image_io.h"
 #include "synth/scene_art.h"
-#include "formats/scene_file.h"
-#include "tests/daemon/daemon_process.h"
 
 namespace lippmann::daemon::test {
 namespace {
 
 using nlohmann::json;
 
-vision::Vec3 vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+vision::Vec3 vec(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 
 // ------------------------------------------------------------------ measuring the boat on a frame
 
@@ -140,13 +143,13 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     // Euro filter's lag at up to 30 mm/s, one lens pitch (1.08 mm) of view
     // sampling; depth from stereo is coarser (dZ = Z^2 / (f b) = 3.7 mm per
     // pixel of disparity at 450 mm) and from the views' parallax too.
-    EXPECT_LT(exy, 5.0) << "frame " << f << ": boat at (" << bx << ", " << by << "), fingertip at (" << truth.x
-                        << ", " << truth.y << ")";
+    EXPECT_LT(exy, 5.0) << "frame " << f << ": boat at (" << bx << ", " << by << "), fingertip at (" << truth.x << ", "
+                        << truth.y << ")";
     EXPECT_LT(ez, 6.0) << "frame " << f << ": boat at z " << bz << ", fingertip at z " << truth.z;
   }
   EXPECT_GE(measured, 3);
-  std::cout << "[ measured ] " << measured << " frames: worst xy error " << worst_xy << " mm, worst z error "
-            << worst_z << " mm\n";
+  std::cout << "[ measured ] " << measured << " frames: worst xy error " << worst_xy << " mm, worst z error " << worst_z
+            << " mm\n";
 }
 
 // ------------------------------------------------------------------ control socket
@@ -241,7 +244,8 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   double worst_fit = 0, worst_default = 0;
   for (const vision::Vec3& p : calibration::ProcedureConfig{}.targets_mm) {
     worst_fit = std::max(worst_fit, vision::norm(saved.transform.apply(truth.inverse(p)) - p));
-    worst_default = std::max(worst_default, vision::norm(calibration::default_rig_to_display().apply(truth.inverse(p)) - p));
+    worst_default =
+        std::max(worst_default, vision::norm(calibration::default_rig_to_display().apply(truth.inverse(p)) - p));
   }
   const double angle = calibration::rotation_angle_deg(saved.transform.rotation, truth.rotation);
   std::cout << "[ measured ] calibration: worst error over the markers " << worst_fit << " mm (default "
@@ -279,8 +283,9 @@ TEST(Lippmannd, RecalibrateUnderAWarmLightRenewsTheSkinModelFromTheHandAndKeepsI
   // A warm room light pushes the hand's chroma out of the default box: the
   // tracker sees a fraction of the hand and places the tip far off.
   DaemonProcess d("skin");
-  d.write_config(d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
-                               "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"));
+  d.write_config(
+      d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
+                    "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"));
   d.start({"--simulate"});
   json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 30);
   ASSERT_FALSE(s.is_null()) << d.log();
@@ -333,9 +338,10 @@ TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
   // The markers lie in one plane: the transform fit is refused after the skin
   // hold has renewed the box for the touches; both go back to what they were.
   DaemonProcess d("skinrefused");
-  d.write_config(d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
-                               "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"
-                               "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
+  d.write_config(
+      d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
+                    "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"
+                    "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
   d.start({"--simulate"});
   ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
   EXPECT_EQ(d.request("recalibrate")["ok"], true);
@@ -497,16 +503,18 @@ TEST(Lippmannd, AMissingPanelMeansDegradedTheLoopGoesOnInMemoryAndRetries) {
   // output.kind = "kms" on a machine without that card: the frames still flow
   // (to memory: screenshots work), the state says why, the panel is retried.
   DaemonProcess d("nopanel");
-  d.write_config(d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"kms\"\n"
-                               "device = \"/dev/dri/lippmann-no-such-card\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"));
+  d.write_config(
+      d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"kms\"\n"
+                    "device = \"/dev/dri/lippmann-no-such-card\"\n[retry]\ninitial_s = 0.2\nmax_s = 0.8\n"));
   d.start({});
   json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3 && j["fingertip"]["track"] == "ok"; }, 30);
   ASSERT_FALSE(s.is_null()) << d.log();
   EXPECT_EQ(s["state"], "degraded");
-  EXPECT_NE(s["degraded"].get<std::string>().find("/dev/dri/lippmann-no-such-card"), std::string::npos) << s["degraded"];
+  EXPECT_NE(s["degraded"].get<std::string>().find("/dev/dri/lippmann-no-such-card"), std::string::npos)
+      << s["degraded"];
   EXPECT_NE(s["output"].get<std::string>().find("headless"), std::string::npos) << s["output"];
   EXPECT_FALSE(s["cameras"].is_null());  // the cameras are fine
-  EXPECT_TRUE(s["pairing"].is_null());    // simulated: one synthetic pair, nothing to pair
+  EXPECT_TRUE(s["pairing"].is_null());   // simulated: one synthetic pair, nothing to pair
   std::string png;
   EXPECT_EQ(d.request("screenshot", &png)["ok"], true);
   EXPECT_GT(png.size(), 1000u);
@@ -520,8 +528,9 @@ TEST(Lippmannd, AMissingPanelMeansDegradedTheLoopGoesOnInMemoryAndRetries) {
   EXPECT_EQ(d.wait(20), 0);
 
   // "auto" (the default) with no card: headless, not degraded.
-  d.write_config(d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"auto\"\n"
-                               "device = \"/dev/dri/lippmann-no-such-card\"\n"));
+  d.write_config(
+      d.config_text("[cameras]\nsource = \"simulated\"\n[output]\nkind = \"auto\"\n"
+                    "device = \"/dev/dri/lippmann-no-such-card\"\n"));
   d.start({});
   s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3; }, 30);
   ASSERT_FALSE(s.is_null()) << d.log();
@@ -533,8 +542,8 @@ TEST(Lippmannd, AMissingPanelMeansDegradedTheLoopGoesOnInMemoryAndRetries) {
 
 TEST(Lippmannd, NoHandTheImageHoldsThenReturnsHome) {
   DaemonProcess d("idle");
-  d.write_config(d.config_text(
-      "[follow]\nidle_hold_s = 1.0\n[simulation]\npresent_s = 1.5\nabsent_s = 100\nradius_mm = 30\n"));
+  d.write_config(
+      d.config_text("[follow]\nidle_hold_s = 1.0\n[simulation]\npresent_s = 1.5\nabsent_s = 100\nradius_mm = 30\n"));
   d.start({"--simulate"});
   json s = d.wait_for([](const json& j) { return j["state"] == "tracking"; }, 30);
   ASSERT_FALSE(s.is_null()) << d.log();

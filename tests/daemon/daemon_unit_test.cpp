@@ -19,25 +19,24 @@
 #include <thread>
 
 #include "calibration/procedure.h"
+#include "calibration/rig_to_display.h"
 #include "formats/calibration_file.h"
+#include "formats/errors.h"
 #include "service/daemon/config.h"
 #include "service/daemon/latency_stats.h"
-#include "calibration/rig_to_display.h"
 #include "service/daemon/scene_library.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
-#include "formats/errors.h"
 #include "tests/common/test_files.h"
 
 namespace lippmann::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-using vision::Vec3;
 using lippmann::test::read_text;
 using lippmann::test::temp_dir;
 using lippmann::test::write;
-
+using vision::Vec3;
 
 // ------------------------------------------------------------------ configuration
 
@@ -190,7 +189,8 @@ TEST(SimulatedStereo, PathAndMountAreTheGroundTruth) {
   sim.mount_error_deg = {2, 0, 1};
   sim.mount_error_mm = {5, -3, 4};
   const calibration::RigToDisplay m = simulated_mount(sim);
-  EXPECT_NEAR(calibration::rotation_angle_deg(m.rotation, calibration::default_rig_to_display().rotation), std::hypot(2.0, 1.0), 0.05);
+  EXPECT_NEAR(calibration::rotation_angle_deg(m.rotation, calibration::default_rig_to_display().rotation),
+              std::hypot(2.0, 1.0), 0.05);
   const Vec3 p{3, 4, 18};
   EXPECT_LT(vision::norm(m.apply(m.inverse(p)) - p), 1e-9);
   sim.present_s = 1;
@@ -227,4 +227,3 @@ TEST(SceneLibrary, ABrokenSceneIsSkippedAndTheNextOneLoads) {
 
 }  // namespace
 }  // namespace lippmann::daemon
-

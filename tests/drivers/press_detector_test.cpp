@@ -101,7 +101,8 @@ RC_GTEST_PROP(PressDetectorProperty, CleanPressesAreEachReportedOnceWithTheirKin
     };
     take(d.on_edge(true, t));
     // Poll at random moments while held, as an event loop would.
-    for (std::int64_t q = t + 5 * kMs; q < t + held; q += *rc::gen::inRange<std::int64_t>(kMs, 400 * kMs)) take(d.poll(q));
+    for (std::int64_t q = t + 5 * kMs; q < t + held; q += *rc::gen::inRange<std::int64_t>(kMs, 400 * kMs))
+      take(d.poll(q));
     take(d.on_edge(false, t + held));
     t += held;
     take(d.poll(t + kDebounce));

@@ -94,7 +94,9 @@ TEST(StereoPairer, PopNewestSkipsOlderPairs) {
   EXPECT_EQ(superseded, 2u);
 }
 
-TEST(StereoPairer, RejectsNegativeSkew) { EXPECT_THROW(StereoPairer(-1), std::invalid_argument); }
+TEST(StereoPairer, RejectsNegativeSkew) {
+  EXPECT_THROW(StereoPairer(-1), std::invalid_argument);
+}
 
 // Two cameras at the same rate with jitter and random losses: every pair is
 // within the skew, pairs only frames of the same capture instant, and every

@@ -1,6 +1,8 @@
 // The calibration file: round trip, a bad skin box, missing or corrupt files,
 // and saves that a kill -9 at any instant leaves whole.
 
+#include "formats/calibration_file.h"
+
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -11,7 +13,6 @@
 #include <random>
 #include <thread>
 
-#include "formats/calibration_file.h"
 #include "formats/errors.h"
 #include "tests/common/test_files.h"
 
@@ -27,7 +28,8 @@ using test::write;
 
 Calibration sample_calibration(double angle_deg) {
   Calibration c;
-  c.transform.rotation = calibration::rotation_from_degrees(angle_deg, 2 * angle_deg, -angle_deg) * calibration::default_rig_to_display().rotation;
+  c.transform.rotation = calibration::rotation_from_degrees(angle_deg, 2 * angle_deg, -angle_deg) *
+                         calibration::default_rig_to_display().rotation;
   c.transform.translation_mm = {angle_deg, -40, 468 + angle_deg};
   c.rms_mm = 0.5 + angle_deg;
   c.points = 6;

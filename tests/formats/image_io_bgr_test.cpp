@@ -1,14 +1,13 @@
 // Image files read as BGR for vision and synth (a wall photo): channel order
 // and the errors that name the file.
 
-#include "formats/image_io.h"
-
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "formats/errors.h"
+#include "formats/image_io.h"
 #include "tests/common/test_files.h"
 
 namespace fs = std::filesystem;

@@ -54,8 +54,7 @@ TEST(ImageIo, EncodePngDecodesToTheSamePixels) {
 }
 
 TEST(ImageIo, SaveImageWritesTheEncodedPngAndLoadsBack) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("lippmann_image_io_" + std::to_string(::getpid()));
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_image_io_" + std::to_string(::getpid()));
   const fs::path file = dir / "sub" / "img.png";
   const render::ImageRGBA8 img = gradient(6, 4);
   save_image(file, img);

@@ -1,5 +1,7 @@
 // Scene files: every problem is reported at load time with file, key, value.
 
+#include "formats/scene_file.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -7,7 +9,6 @@
 
 #include "formats/errors.h"
 #include "formats/image_io.h"
-#include "formats/scene_file.h"
 
 namespace lippmann::formats {
 namespace {
@@ -17,9 +18,8 @@ namespace fs = std::filesystem;
 class SceneFile : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("lippmann_scene_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() / ("lippmann_scene_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     render::ImageRGBA8 img(8, 4);
     for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 255;
@@ -62,7 +62,8 @@ TEST_F(SceneFile, LoadsAndKeepsTheImageAspect) {
 
 TEST_F(SceneFile, DisplayTableOverridesDefaults) {
   const LoadedScene s = load_scene(write(std::string("[display]\ngap_mm = 3.3\nlens_count = [10, 12]\n"
-                                                     "viewer_distance_mm = 400\n") + kLayer));
+                                                     "viewer_distance_mm = 400\n") +
+                                         kLayer));
   EXPECT_DOUBLE_EQ(s.scene.display.gap_mm, 3.3);
   EXPECT_EQ(s.scene.display.lens_ny, 12);
   EXPECT_TRUE(s.effects.viewer_distance);  // inferred from the display
@@ -77,9 +78,11 @@ struct BadCase {
 TEST_F(SceneFile, EveryProblemNamesFileKeyAndValue) {
   const std::string L = "[[layer]]\nname = \"a\"\nimage = \"a.png\"\n";
   const std::vector<BadCase> cases = {
-      {"missing image", "[[layer]]\nname=\"a\"\nimage=\"nope.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
+      {"missing image",
+       "[[layer]]\nname=\"a\"\nimage=\"nope.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
        {"layer[0].image", "nope.png", "not found"}},
-      {"unreadable image", "[[layer]]\nname=\"a\"\nimage=\"broken.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
+      {"unreadable image",
+       "[[layer]]\nname=\"a\"\nimage=\"broken.png\"\ndepth_mm=1.0\nsize_mm=[1.0]\n",
        {"layer[0].image", "broken.png", "not a readable"}},
       {"negative size", L + "depth_mm = 1.0\nsize_mm = [-4.0]\n", {"layer[0].size_mm[0]", "-4"}},
       {"NaN depth", L + "depth_mm = nan\nsize_mm = [4.0]\n", {"layer[0].depth_mm", "nan"}},
@@ -108,8 +111,8 @@ TEST_F(SceneFile, EveryProblemNamesFileKeyAndValue) {
 }
 
 TEST_F(SceneFile, DeclaredEffectsThatLeaveOutANeedWarn) {
-  const std::string two = std::string(kLayer) +
-                          "[[layer]]\nname=\"back\"\nimage=\"t.png\"\ndepth_mm=-5.0\nsize_mm=[40.0]\n";
+  const std::string two =
+      std::string(kLayer) + "[[layer]]\nname=\"back\"\nimage=\"t.png\"\ndepth_mm=-5.0\nsize_mm=[40.0]\n";
   const LoadedScene inferred = load_scene(write(two));
   EXPECT_TRUE(inferred.effects.occlusion);
   EXPECT_TRUE(inferred.effects.alpha);

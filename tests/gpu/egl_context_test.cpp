@@ -2,6 +2,8 @@
 // headless platforms must work here, with no display server and no EGL_PLATFORM;
 // only the GBM test needs a DRM device and skips loudly without one.
 
+#include "render/gpu/egl_context.h"
+
 #include <GLES3/gl3.h>
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -11,7 +13,6 @@
 #include <filesystem>
 #include <iostream>
 
-#include "render/gpu/egl_context.h"
 #include "render/gpu/gl_objects.h"
 
 namespace lippmann::render::gpu {
@@ -40,17 +41,15 @@ std::array<int, 3> clear_and_read(float r, float g, float b) {
 void forget_display_servers() {
   // Whatever the environment of the test run, the headless path must not
   // need a display server or EGL_PLATFORM (each ctest test is its own process).
-  for (const char* v : {"DISPLAY", "WAYLAND_DISPLAY", "EGL_PLATFORM", "XDG_RUNTIME_DIR"})
-    unsetenv(v);
+  for (const char* v : {"DISPLAY", "WAYLAND_DISPLAY", "EGL_PLATFORM", "XDG_RUNTIME_DIR"}) unsetenv(v);
 }
 
 TEST(EglContext, HeadlessWorksWithoutDisplayServerOrEnvironment) {
   forget_display_servers();
   auto ctx = EglContext::headless();
   const EglInfo& i = ctx->info();
-  std::cout << "[egl] platform " << to_string(i.platform) << ", EGL " << i.egl_version << " ("
-            << i.egl_vendor << "), GL_RENDERER " << i.gl_renderer << ", " << i.gl_version
-            << std::endl;
+  std::cout << "[egl] platform " << to_string(i.platform) << ", EGL " << i.egl_version << " (" << i.egl_vendor
+            << "), GL_RENDERER " << i.gl_renderer << ", " << i.gl_version << std::endl;
   EXPECT_FALSE(i.egl_vendor.empty());
   EXPECT_EQ(i.egl_version.rfind("1.", 0), 0u) << i.egl_version;
   EXPECT_FALSE(i.gl_renderer.empty());
@@ -103,8 +102,7 @@ TEST(EglContext, GbmOnADrmDevice) {
   if (std::filesystem::exists("/dev/dri"))
     for (const auto& e : std::filesystem::directory_iterator("/dev/dri")) {
       const std::string n = e.path().filename().string();
-      if (n.rfind("renderD", 0) == 0 || (node.empty() && n.rfind("card", 0) == 0))
-        node = e.path().string();
+      if (n.rfind("renderD", 0) == 0 || (node.empty() && n.rfind("card", 0) == 0)) node = e.path().string();
     }
   if (node.empty())
     GTEST_SKIP() << "needs a DRM device (/dev/dri/renderD* or /dev/dri/card*) for the GBM "

@@ -23,11 +23,11 @@ inline constexpr double kEdgeTolRel = 1e-6;  // about 8 float ulps of the sum of
 struct Agreement {
   double psnr_db = 0;        // over all pixels
   double psnr_inner_db = 0;  // with the allowed edge pixels taken from the CPU frame
-  int max_diff = 0;         // over all pixels
-  int max_diff_inner = 0;   // over pixels off every layer edge
-  long long over = 0;       // pixels differing by more than kMaxLevels
-  long long over_edge = 0;  // ... of which on a layer edge (allowed)
-  std::string first_bad;    // a pixel over the bound and off the edges, if any
+  int max_diff = 0;          // over all pixels
+  int max_diff_inner = 0;    // over pixels off every layer edge
+  long long over = 0;        // pixels differing by more than kMaxLevels
+  long long over_edge = 0;   // ... of which on a layer edge (allowed)
+  std::string first_bad;     // a pixel over the bound and off the edges, if any
 
   bool ok() const { return psnr_inner_db >= kMinPsnrDb && over == over_edge; }
 };
@@ -84,10 +84,8 @@ inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA
       if (edge) {
         ++a.over_edge;
         std::copy(ref.at(c, r), ref.at(c, r) + 4, inner.at(c, r));
-      }
-      else if (a.first_bad.empty())
-        a.first_bad = "pixel (" + std::to_string(c) + ", " + std::to_string(r) + ") differs by " +
-                      std::to_string(d);
+      } else if (a.first_bad.empty())
+        a.first_bad = "pixel (" + std::to_string(c) + ", " + std::to_string(r) + ") differs by " + std::to_string(d);
     }
   }
   a.psnr_inner_db = render::psnr_rgb(ref, inner);
@@ -96,11 +94,12 @@ inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA
 
 inline std::string describe(const Agreement& a) {
   char buf[256];
-  std::snprintf(buf, sizeof buf,
-                "PSNR %.2f dB (%.2f dB off edges), max diff %d (off edges %d), %lld pixels over %d levels, %lld of them "
-                "on a layer edge%s%s",
-                a.psnr_db, a.psnr_inner_db, a.max_diff, a.max_diff_inner, a.over, kMaxLevels, a.over_edge,
-                a.first_bad.empty() ? "" : "; first bad: ", a.first_bad.c_str());
+  std::snprintf(
+      buf, sizeof buf,
+      "PSNR %.2f dB (%.2f dB off edges), max diff %d (off edges %d), %lld pixels over %d levels, %lld of them "
+      "on a layer edge%s%s",
+      a.psnr_db, a.psnr_inner_db, a.max_diff, a.max_diff_inner, a.over, kMaxLevels, a.over_edge,
+      a.first_bad.empty() ? "" : "; first bad: ", a.first_bad.c_str());
   return buf;
 }
 

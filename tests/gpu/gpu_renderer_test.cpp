@@ -1,14 +1,15 @@
 // GpuRenderer behaviour: shader generation from the effects, compile/upload
 // once, a second context in one process, a panel resize, layer image changes.
 
+#include "render/gpu/gpu_renderer.h"
+
 #include <gtest/gtest.h>
 
 #include <iostream>
 
-#include "render/cpu_renderer.h"
-#include "render/gpu/gpu_renderer.h"
-#include "render/gpu/shader_source.h"
 #include "formats/scene_file.h"
+#include "render/cpu_renderer.h"
+#include "render/gpu/shader_source.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann::render::gpu {
@@ -18,7 +19,9 @@ formats::LoadedScene load(const char* name) {
   return formats::load_scene(std::string(LIPPMANN_SOURCE_DIR "/scenes/") + name + "/scene.toml");
 }
 
-bool contains(const std::string& s, const char* what) { return s.find(what) != std::string::npos; }
+bool contains(const std::string& s, const char* what) {
+  return s.find(what) != std::string::npos;
+}
 
 // The occlusion code: the early exit and the "under" blend.
 constexpr const char* kOcclusionExit = "if (acc.a >= 1.0) break;";
@@ -62,10 +65,9 @@ TEST(ShaderSource, OperationCountsFollowTheEffects) {
   const auto ss = count_ops(generate_shaders({2, false, false, 3}).fragment, 2, 3);
   // Row table once per sub-ray row, column table once per sub-ray.
   EXPECT_EQ(ss.worst_pixel().fetches, 2 + 3 * 1 + 9 * (1 + 2 * 4));
-  std::cout << "[ops] 2 layers, occlusion: per pixel " << occ.per_pixel.alu << " ALU, per ray "
-            << occ.per_ray.alu << ", per layer " << occ.per_layer.alu << " ALU + "
-            << occ.per_layer.fetches << " fetches; worst pixel " << occ.worst_pixel().alu
-            << " ALU + " << occ.worst_pixel().fetches << " fetches" << std::endl;
+  std::cout << "[ops] 2 layers, occlusion: per pixel " << occ.per_pixel.alu << " ALU, per ray " << occ.per_ray.alu
+            << ", per layer " << occ.per_layer.alu << " ALU + " << occ.per_layer.fetches << " fetches; worst pixel "
+            << occ.worst_pixel().alu << " ALU + " << occ.worst_pixel().fetches << " fetches" << std::endl;
 }
 
 TEST(GpuRenderer, ASceneWithoutOcclusionCompilesNoOcclusionCodeAndStillMatches) {

@@ -7,10 +7,10 @@
 #include <filesystem>
 #include <iostream>
 
+#include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
 #include "render/effects.h"
 #include "render/gpu/gpu_renderer.h"
-#include "formats/scene_file.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann {
@@ -56,8 +56,7 @@ TEST(GpuVsCpu, EveryShippedSceneWithEveryEffectAndSupersampling) {
     for (int n : {2, 3}) {
       render::Effects fx{true, true, false, n};
       const auto a = render_both(*ctx, s.scene, fx,
-                                 file.parent_path().filename().string() + " all effects, N=" +
-                                     std::to_string(n));
+                                 file.parent_path().filename().string() + " all effects, N=" + std::to_string(n));
       EXPECT_TRUE(a.ok()) << file << " N=" << n << ": " << test::describe(a);
     }
   }
@@ -78,8 +77,7 @@ TEST(GpuVsCpu, MovingTheInteractiveLayerMatchesTheCpuMove) {
     ASSERT_TRUE(gpu.move_layer(inter, m[0], m[1], m[2]).ok);
     gpu.render();
     const auto a = test::compare(cpu, gpu.frame());
-    EXPECT_TRUE(a.ok()) << "move to " << m[0] << "," << m[1] << "," << m[2] << ": "
-                        << test::describe(a);
+    EXPECT_TRUE(a.ok()) << "move to " << m[0] << "," << m[1] << "," << m[2] << ": " << test::describe(a);
   }
   EXPECT_EQ(gpu.layer_uploads(), gpu.layer_count()) << "a move must not re-upload layer images";
   EXPECT_EQ(gpu.program_compiles(), 1);
@@ -102,8 +100,7 @@ std::shared_ptr<const render::ImageRGBA8> pattern(int w, int h, bool alpha, int 
   return im;
 }
 
-render::Layer layer(const char* name, double z, double w_mm, double cx, double cy, int seed,
-                    bool alpha = true) {
+render::Layer layer(const char* name, double z, double w_mm, double cx, double cy, int seed, bool alpha = true) {
   render::Layer l;
   l.name = name;
   l.image = pattern(64 + 8 * seed, 48 + 4 * seed, alpha, seed);
@@ -188,8 +185,7 @@ std::vector<HardCase> hard_cases() {
     // ray is at its lens centre: a ray lands exactly on the layer edge.
     render::Scene s;
     const double lens_x = render::lens_center_x_mm(s.display, 80);
-    s.layers = {layer("edge", 0.0, 20.0, lens_x + 10.0, 0.0, 3, false),
-                layer("back", -5.0, 120, 0, 0, 2, false)};
+    s.layers = {layer("edge", 0.0, 20.0, lens_x + 10.0, 0.0, 3, false), layer("back", -5.0, 120, 0, 0, 2, false)};
     out.push_back({"a layer edge exactly on the rays", s});
   }
   return out;
@@ -199,12 +195,11 @@ TEST(GpuVsCpu, HardCasesWithEveryEffect) {
   auto ctx = EglContext::headless();
   for (const HardCase& h : hard_cases()) {
     ASSERT_TRUE(render::validate(h.scene).empty()) << h.name;
-    for (const render::Effects& fx :
-         {render::Effects{true, true, h.scene.display.viewer_distance_mm.has_value(), 1},
-          render::Effects{false, false, false, 1}, render::Effects{true, true, false, 2}}) {
-      const auto a = render_both(*ctx, h.scene, fx,
-                                 h.name + (fx.occlusion ? " occlusion+alpha" : " no effects") +
-                                     " N=" + std::to_string(fx.supersample));
+    for (const render::Effects& fx : {render::Effects{true, true, h.scene.display.viewer_distance_mm.has_value(), 1},
+                                      render::Effects{false, false, false, 1}, render::Effects{true, true, false, 2}}) {
+      const auto a = render_both(
+          *ctx, h.scene, fx,
+          h.name + (fx.occlusion ? " occlusion+alpha" : " no effects") + " N=" + std::to_string(fx.supersample));
       EXPECT_TRUE(a.ok()) << h.name << ": " << test::describe(a);
     }
   }

@@ -3,18 +3,17 @@
 // `--bench` prints the CPU path's JSON keys plus gpu_renderer.
 
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
-
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <string>
 
-#include "render/cpu_renderer.h"
 #include "formats/image_io.h"
 #include "formats/scene_file.h"
+#include "render/cpu_renderer.h"
 #include "tests/gpu/gpu_compare.h"
 
 namespace lippmann {
@@ -43,8 +42,7 @@ TEST(RenderCli, GpuOutputMatchesTheCpuRendererOnEveryScene) {
     const auto out = tmp / (name + ".png");
     const bool move = name == "default";  // also a --move of the interactive boat
     int status = -1;
-    run(kLippmann + " render --gpu --scene " + scene + " --out " + out.string() +
-            (move ? " --move boat=4,-2,16" : ""),
+    run(kLippmann + " render --gpu --scene " + scene + " --out " + out.string() + (move ? " --move boat=4,-2,16" : ""),
         status);
     ASSERT_EQ(status, 0) << name;
     const formats::LoadedScene s = formats::load_scene(scene);
@@ -76,8 +74,7 @@ TEST(RenderCli, GpuBenchPrintsTheCpuKeysAndTheGlRenderer) {
 TEST(RenderCli, WithoutAnEglVendorLibraryGpuFailsWithExitOneAndSaysWhy) {
   int status = -1;
   const std::string out =
-      run("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json " + kLippmann +
-              " render --gpu --out /dev/null",
+      run("__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/vendor.json " + kLippmann + " render --gpu --out /dev/null",
           status, true);
   EXPECT_EQ(status, 1) << out;
   EXPECT_NE(out.find("no EGL implementation"), std::string::npos) << out;

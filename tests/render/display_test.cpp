@@ -1,9 +1,10 @@
+#include "render/display.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "render/display.h"
 #include "render/optics.h"
 
 namespace lippmann::render {
@@ -106,8 +107,7 @@ TEST(Optics, RpiiHasACentralDepthAndARangeAroundIt) {
   EXPECT_GT(r.sharp_max_mm, *r.central_depth_mm);
   // The spot is smallest at the central depth: the pixel is imaged there.
   EXPECT_LT(spot_size_mm(d, *r.central_depth_mm), spot_size_mm(d, 0.0));
-  for (double z : {r.sharp_min_mm, r.sharp_max_mm})
-    EXPECT_NEAR(spot_size_mm(d, z), 2 * d.lens_pitch_mm, 1e-6);
+  for (double z : {r.sharp_min_mm, r.sharp_max_mm}) EXPECT_NEAR(spot_size_mm(d, z), 2 * d.lens_pitch_mm, 1e-6);
 
   // g = 3.3 images the pixel at 33 mm but magnified 10x, larger than the
   // lens: the smallest spot is then at the lens plane, and the range is

@@ -1,10 +1,11 @@
 // Effects: what a scene needs is inferred, and an effect left out costs its
 // code path but shows when a scene needs it.
 
+#include "render/effects.h"
+
 #include <gtest/gtest.h>
 
 #include "render/cpu_renderer.h"
-#include "render/effects.h"
 #include "test_helpers.h"
 
 namespace lippmann::render {
@@ -95,7 +96,7 @@ TEST(Effects, LeavingOutANeededEffectChangesTheImage) {
   const std::uint8_t* pa = a.frame().at(512, 384);
   const std::uint8_t* pb = b.frame().at(512, 384);
   EXPECT_EQ(pa[0], 200);
-  EXPECT_EQ(pa[2], 0);  // the back layer is hidden
+  EXPECT_EQ(pa[2], 0);    // the back layer is hidden
   EXPECT_EQ(pb[2], 200);  // added through the front one
   // Alpha left out: a half-transparent layer becomes opaque.
   s.layers[0].image = solid_image(8, 8, 200, 0, 0, 128);

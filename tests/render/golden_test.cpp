@@ -6,11 +6,11 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
 #include "render/reconstruct.h"
-#include "formats/image_io.h"
 #include "synth/scene_art.h"
-#include "formats/scene_file.h"
 
 namespace lippmann {
 namespace {
@@ -37,8 +37,7 @@ TEST(Golden, DefaultSceneElementalImagesAndCentreView) {
   render::CpuRenderer r(s.scene, s.effects);
   r.render();
   compare_or_update(r.frame(), "default_eia.png");
-  compare_or_update(render::reconstruct_view(r.frame(), s.scene.display, 0.0, 0.0, 2),
-                    "default_view_centre.png");
+  compare_or_update(render::reconstruct_view(r.frame(), s.scene.display, 0.0, 0.0, 2), "default_view_centre.png");
 }
 
 TEST(Golden, ShippedSceneFilesEqualTheirGenerator) {

@@ -71,8 +71,7 @@ TEST_P(DepthOfASingleLayer, IsFoundAtItsDepthNotTheMirroredOne) {
   EXPECT_NEAR(best_depth(reversed, d), -z, 0.4);
 }
 
-INSTANTIATE_TEST_SUITE_P(RealAndVirtualField, DepthOfASingleLayer,
-                         ::testing::Values(18.0, 12.0, 6.0, -6.0, -15.0));
+INSTANTIATE_TEST_SUITE_P(RealAndVirtualField, DepthOfASingleLayer, ::testing::Values(18.0, 12.0, 6.0, -6.0, -15.0));
 
 TEST(Reconstruction, PlaneAtTheLayerDepthReproducesTheLayer) {
   const DisplayParams d = small_seed_display();
@@ -131,10 +130,8 @@ TEST(MotionParallax, FrontAndBackLayersMoveOppositeByThePredictedAmount) {
       const double off = p * k / placements;
       Scene s;
       s.display = d;
-      s.layers.push_back(make_layer("front", solid_image(8, 8, 255, 0, 0), zf, 8.0, 8.0,
-                                    -8.0 + off, off));
-      s.layers.push_back(make_layer("back", solid_image(8, 8, 0, 0, 255), zb, 8.0, 8.0,
-                                    8.0 + off, off));
+      s.layers.push_back(make_layer("front", solid_image(8, 8, 255, 0, 0), zf, 8.0, 8.0, -8.0 + off, off));
+      s.layers.push_back(make_layer("back", solid_image(8, 8, 0, 0, 255), zb, 8.0, 8.0, 8.0 + off, off));
       CpuRenderer r(s, Effects{});
       r.render();
       const ImageRGBA8 left = reconstruct_view(r.frame(), d, axis == 0 ? -a : 0, axis == 1 ? -a : 0);

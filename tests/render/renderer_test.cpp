@@ -167,12 +167,28 @@ const HardCase kHardCases[] = {
        s.display.panel_offset_y_mm = 0.125;
      }},
     {"rpii", [](Scene& s) { s.display.gap_mm = 3.3; }},
-    {"tiny_lens_pitch", [](Scene& s) { s.display.lens_pitch_mm = 0.01; s.display.lens_nx = s.display.lens_ny = 8000; }},
-    {"huge_lens_pitch", [](Scene& s) { s.display.lens_pitch_mm = 500.0; s.display.lens_nx = s.display.lens_ny = 2; }},
-    {"pixel_larger_than_lens", [](Scene& s) { s.display.pixel_pitch_mm = 3.0; s.display.panel_w_px = 60; s.display.panel_h_px = 40; }},
-    {"tiny_gap", [](Scene& s) { s.display.gap_mm = 1e-3; s.display.focal_mm = 1e-3; }},
-    {"viewer_distance",
-     [](Scene& s) { s.display.viewer_distance_mm = 400.0; }},
+    {"tiny_lens_pitch",
+     [](Scene& s) {
+       s.display.lens_pitch_mm = 0.01;
+       s.display.lens_nx = s.display.lens_ny = 8000;
+     }},
+    {"huge_lens_pitch",
+     [](Scene& s) {
+       s.display.lens_pitch_mm = 500.0;
+       s.display.lens_nx = s.display.lens_ny = 2;
+     }},
+    {"pixel_larger_than_lens",
+     [](Scene& s) {
+       s.display.pixel_pitch_mm = 3.0;
+       s.display.panel_w_px = 60;
+       s.display.panel_h_px = 40;
+     }},
+    {"tiny_gap",
+     [](Scene& s) {
+       s.display.gap_mm = 1e-3;
+       s.display.focal_mm = 1e-3;
+     }},
+    {"viewer_distance", [](Scene& s) { s.display.viewer_distance_mm = 400.0; }},
 };
 
 class HardCases : public ::testing::TestWithParam<HardCase> {};
@@ -240,12 +256,9 @@ RC_GTEST_PROP(CpuRendererProperty, AgreesWithReferenceOnRandomScenes, ()) {
     const bool transparent = *rc::gen::arbitrary<bool>();
     if (transparent)
       for (std::size_t i = 3; i < img->pixels.size(); i += 8) img->pixels[i] = std::uint8_t(i % 256);
-    s.layers.push_back(make_layer("l" + std::to_string(k), img,
-                                  *rc::gen::inRange(-30000, 30000) / 1000.0,
-                                  *rc::gen::inRange(1000, 30000) / 1000.0,
-                                  *rc::gen::inRange(1000, 30000) / 1000.0,
-                                  *rc::gen::inRange(-5000, 5000) / 1000.0,
-                                  *rc::gen::inRange(-5000, 5000) / 1000.0));
+    s.layers.push_back(make_layer("l" + std::to_string(k), img, *rc::gen::inRange(-30000, 30000) / 1000.0,
+                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
+                                  *rc::gen::inRange(-5000, 5000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0));
   }
   Effects e;
   e.occlusion = *rc::gen::arbitrary<bool>();

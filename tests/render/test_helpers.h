@@ -31,9 +31,8 @@ inline std::shared_ptr<const render::ImageRGBA8> textured_image(int w, int h, un
 }
 
 /// A uniformly coloured image, with alpha.
-inline std::shared_ptr<const render::ImageRGBA8> solid_image(int w, int h, std::uint8_t r,
-                                                             std::uint8_t g, std::uint8_t b,
-                                                             std::uint8_t a = 255) {
+inline std::shared_ptr<const render::ImageRGBA8> solid_image(int w, int h, std::uint8_t r, std::uint8_t g,
+                                                             std::uint8_t b, std::uint8_t a = 255) {
   auto img = std::make_shared<render::ImageRGBA8>(w, h);
   for (std::size_t i = 0; i < img->pixels.size(); i += 4) {
     img->pixels[i] = r;
@@ -44,9 +43,8 @@ inline std::shared_ptr<const render::ImageRGBA8> solid_image(int w, int h, std::
   return img;
 }
 
-inline render::Layer make_layer(std::string name, std::shared_ptr<const render::ImageRGBA8> img,
-                                double z, double w_mm, double h_mm, double cx = 0,
-                                double cy = 0) {
+inline render::Layer make_layer(std::string name, std::shared_ptr<const render::ImageRGBA8> img, double z, double w_mm,
+                                double h_mm, double cx = 0, double cy = 0) {
   render::Layer l;
   l.name = std::move(name);
   l.image = std::move(img);

@@ -79,8 +79,7 @@ TEST(Cli, RenderEveryShippedSceneAndReconstruct) {
     r = run("reconstruct --in " + eia.string() + " --scene " + s + " --view-deg 5,-3 --out " +
             (out / "view.png").string());
     EXPECT_EQ(r.status, 0) << r.err;
-    r = run("reconstruct --in " + eia.string() + " --scene " + s + " --depth 8 --out " +
-            (out / "plane.png").string());
+    r = run("reconstruct --in " + eia.string() + " --scene " + s + " --depth 8 --out " + (out / "plane.png").string());
     EXPECT_EQ(r.status, 0) << r.err;
   }
   const Result scan = run("reconstruct --in " + (out / "default.png").string() + " --scan 17,19,1");

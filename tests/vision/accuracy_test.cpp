@@ -22,7 +22,7 @@ namespace {
 struct Stats {
   int frames = 0, ok = 0;
   std::vector<double> err3, err2, residual3, residual2;
-  Vec3 bias_mm{0, 0, 0};       // mean of (silhouette tip - 3D tip)
+  Vec3 bias_mm{0, 0, 0};        // mean of (silhouette tip - 3D tip)
   Vec3 mean_error_mm{0, 0, 0};  // mean of (tracked - 3D tip)
 };
 
@@ -68,7 +68,7 @@ std::optional<Vec3> silhouette_tip(const Rig& rig, const synth::HandPose& pose, 
 }
 
 Stats run_set(const Rig& rig, synth::SynthSet set, synth::SynthPath path, bool roi, lippmann::service::ThreadPool& pool,
-             int frames = 40) {
+              int frames = 40) {
   const auto seq = synth::synth_sequence(rig, set, path, frames, 11);
   TrackerConfig cfg;
   cfg.tip.use_roi = roi;
@@ -140,8 +140,12 @@ TEST_F(Accuracy, EasyAndTheSilhouetteBias) {
   EXPECT_LT(std::abs(s.mean_error_mm.y - s.bias_mm.y), 1.0);
   EXPECT_LT(std::abs(s.mean_error_mm.z - s.bias_mm.z), 1.0);
 }
-TEST_F(Accuracy, Arm) { check("arm", run_set(rig, synth::SynthSet::arm, synth::SynthPath::random, false, pool()), rig); }
-TEST_F(Accuracy, Hard) { check("hard", run_set(rig, synth::SynthSet::hard, synth::SynthPath::random, false, pool()), rig); }
+TEST_F(Accuracy, Arm) {
+  check("arm", run_set(rig, synth::SynthSet::arm, synth::SynthPath::random, false, pool()), rig);
+}
+TEST_F(Accuracy, Hard) {
+  check("hard", run_set(rig, synth::SynthSet::hard, synth::SynthPath::random, false, pool()), rig);
+}
 
 TEST_F(Accuracy, RoiOnASweepIsAsAccurate) {
   // A moving hand (20 frames), searched around the last tip.

@@ -1,12 +1,12 @@
 // The hand region: components, moments and contour against OpenCV's own.
 
+#include "vision/blob.h"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
-
-#include "vision/blob.h"
 
 using namespace lippmann::vision;
 

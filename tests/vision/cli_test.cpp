@@ -54,13 +54,16 @@ fs::path temp_dir(const std::string& name) {
   return d;
 }
 
-void write_file(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+void write_file(const fs::path& p, const std::string& text) {
+  std::ofstream(p) << text;
+}
 
 }  // namespace
 
 TEST(VisionCli, SynthThenTrack) {
   const fs::path dir = temp_dir("synth");
-  const Output s = run("synth --rig " + kRig + " --out " + dir.string() + " --frames 6 --set arm --path sweep --threads 2");
+  const Output s =
+      run("synth --rig " + kRig + " --out " + dir.string() + " --frames 6 --set arm --path sweep --threads 2");
   ASSERT_EQ(s.status, 0) << s.out;
   ASSERT_TRUE(fs::exists(dir / "left" / "000005.png"));
   ASSERT_TRUE(fs::exists(dir / "truth.jsonl"));
@@ -82,7 +85,8 @@ TEST(VisionCli, SynthThenTrack) {
     ASSERT_EQ(r["status"], "ok");
     for (const char* k : {"left", "right", "tip_mm", "candidates", "track_us"}) EXPECT_TRUE(r.contains(k)) << k;
     double err = 0;
-    for (int k = 0; k < 3; ++k) err += std::pow(r["tip_mm"][k].get<double>() - truth[std::size_t(i)]["tip_mm"][k].get<double>(), 2);
+    for (int k = 0; k < 3; ++k)
+      err += std::pow(r["tip_mm"][k].get<double>() - truth[std::size_t(i)]["tip_mm"][k].get<double>(), 2);
     EXPECT_LT(std::sqrt(err), 8.0) << "frame " << i;
     EXPECT_LE(r["candidates"]["left"].size(), 5u);
   }
@@ -126,9 +130,8 @@ TEST(VisionCli, SynthInARoom) {
   // A photo on the wall, two hand-free frames first: those frames say so and carry no truth.
   const fs::path dir = temp_dir("room");
   const std::string photo = "/usr/share/doc/opencv-doc/examples/data/fruits.jpg";
-  const Output s =
-      run("synth --rig " + kRig + " --out " + dir.string() + " --frames 4 --set arm --path sweep" +
-          " --background " + photo + " --hand-free 2 --noise 2 --threads 2");
+  const Output s = run("synth --rig " + kRig + " --out " + dir.string() + " --frames 4 --set arm --path sweep" +
+                       " --background " + photo + " --hand-free 2 --noise 2 --threads 2");
   ASSERT_EQ(s.status, 0) << s.out;
   std::vector<nlohmann::json> truth;
   std::ifstream tf(dir / "truth.jsonl");
@@ -137,23 +140,19 @@ TEST(VisionCli, SynthInARoom) {
   for (int i = 0; i < 4; ++i) {
     const auto& t = truth[std::size_t(i)];
     EXPECT_EQ(t["hand"], i >= 2) << i;
-    for (const char* k : {"tip_mm", "left", "right", "direction"})
-      EXPECT_EQ(t[k].is_null(), i < 2) << i << " " << k;
+    for (const char* k : {"tip_mm", "left", "right", "direction"}) EXPECT_EQ(t[k].is_null(), i < 2) << i << " " << k;
   }
-  EXPECT_NE(lippmann::test::read_text(dir / "rig.toml").find("--background " + photo),
-            std::string::npos);
+  EXPECT_NE(lippmann::test::read_text(dir / "rig.toml").find("--background " + photo), std::string::npos);
   // The photo is on the wall: the hand-free frame is mostly not the plain wall's colour.
   const cv::Mat left = cv::imread((dir / "left" / "000000.png").string());
   ASSERT_FALSE(left.empty());
-  EXPECT_GT(
-      cv::norm(left, cv::Mat(left.size(), left.type(), cv::Scalar(110, 90, 70)), cv::NORM_L1) /
-          left.total(),
-      60.0);
+  EXPECT_GT(cv::norm(left, cv::Mat(left.size(), left.type(), cv::Scalar(110, 90, 70)), cv::NORM_L1) / left.total(),
+            60.0);
 
   // No hand at all, someone walking past.
   const fs::path none = temp_dir("room_none");
-  const Output n = run("synth --rig " + kRig + " --out " + none.string() +
-                       " --frames 3 --no-hand --person --threads 2");
+  const Output n =
+      run("synth --rig " + kRig + " --out " + none.string() + " --frames 3 --no-hand --person --threads 2");
   ASSERT_EQ(n.status, 0) << n.out;
   std::ifstream nf(none / "truth.jsonl");
   int lines = 0;
@@ -165,21 +164,19 @@ TEST(VisionCli, SynthInARoom) {
   EXPECT_EQ(lines, 3);
 
   // Errors name the file or the value; exit 2.
-  const Output missing = run("synth --rig " + kRig + " --out " + none.string() +
-                             " --frames 1 --background /nonexistent.jpg");
+  const Output missing =
+      run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --background /nonexistent.jpg");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.out.find("/nonexistent.jpg"), std::string::npos) << missing.out;
   write_file(none / "broken.jpg", "not a jpeg");
-  const Output broken = run("synth --rig " + kRig + " --out " + none.string() +
-                            " --frames 1 --background " + (none / "broken.jpg").string());
+  const Output broken = run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --background " +
+                            (none / "broken.jpg").string());
   EXPECT_EQ(broken.status, 2);
   EXPECT_NE(broken.out.find("broken.jpg"), std::string::npos) << broken.out;
-  const Output rgb =
-      run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --wall-rgb 300,1,1");
+  const Output rgb = run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --wall-rgb 300,1,1");
   EXPECT_EQ(rgb.status, 2);
   EXPECT_NE(rgb.out.find("--wall-rgb 300,1,1"), std::string::npos) << rgb.out;
-  const Output both = run("synth --rig " + kRig + " --out " + none.string() +
-                          " --frames 1 --no-hand --hand-free 1");
+  const Output both = run("synth --rig " + kRig + " --out " + none.string() + " --frames 1 --no-hand --hand-free 1");
   EXPECT_EQ(both.status, 2) << both.out;
   fs::remove_all(dir);
   fs::remove_all(none);
@@ -197,8 +194,7 @@ TEST(VisionCli, RigFileErrorsNameFileKeyAndValue) {
                         Case{"[rig]\n[skin]\nmedian_px = 4\n", "skin.median_px = 4"},
                         Case{"[rig]\n[tracking]\nroi_half_px = 2\n", "tracking.roi_half_px = 2"},
                         Case{"[rig]\nfocal = 554\n", "rig.focal = 554: unknown key"},
-                        Case{"[rig]\nmodel = \"calibrated\"\n", "rig.left"},
-                        Case{"[camera]\n", "rig"}}) {
+                        Case{"[rig]\nmodel = \"calibrated\"\n", "rig.left"}, Case{"[camera]\n", "rig"}}) {
     write_file(dir / "bad.toml", c.text);
     const Output o = run("track --rig " + (dir / "bad.toml").string() + " --left x --right y");
     EXPECT_EQ(o.status, 2) << c.text;
@@ -241,8 +237,8 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
     ++views;
   }
   const fs::path out = dir / "calibrated.toml";
-  const Output o = run("calibrate-stereo --pattern 9x6 --square-mm 25 --left " + (dir / "left").string() +
-                       " --right " + (dir / "right").string() + " --out " + out.string());
+  const Output o = run("calibrate-stereo --pattern 9x6 --square-mm 25 --left " + (dir / "left").string() + " --right " +
+                       (dir / "right").string() + " --out " + out.string());
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("reprojection RMS"), std::string::npos) << o.out;
   std::cout << o.out.substr(o.out.find("reprojection RMS"));
@@ -266,8 +262,7 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
     got.push_back(*t.point_mm);
   }
   for (std::size_t i = 0; i < pts.size(); ++i)
-    for (std::size_t j = i + 1; j < pts.size(); ++j)
-      EXPECT_NEAR(norm(got[i] - got[j]), norm(pts[i] - pts[j]), 1.0);
+    for (std::size_t j = i + 1; j < pts.size(); ++j) EXPECT_NEAR(norm(got[i] - got[j]), norm(pts[i] - pts[j]), 1.0);
 
   // Too few usable views: a clear error, exit 2.
   const fs::path few = dir / "few";

@@ -62,7 +62,8 @@ TEST(Fingertip, FindsThePointingFingerOfAFlatHand) {
     FingertipParams p;
     const ViewResult r = f.find(img.view(), {}, p);
     ASSERT_EQ(r.status, ViewStatus::found) << "arm " << arm;
-    EXPECT_LT(norm(r.tip - tip), 1.5) << "arm " << arm << ": " << r.tip.x << "," << r.tip.y << " want " << tip.x << "," << tip.y;
+    EXPECT_LT(norm(r.tip - tip), 1.5) << "arm " << arm << ": " << r.tip.x << "," << r.tip.y << " want " << tip.x << ","
+                                      << tip.y;
     EXPECT_EQ(r.touches_border, arm);
     EXPECT_GE(r.candidates.size(), 1u);
     EXPECT_LE(r.candidates.size(), 5u);

@@ -14,9 +14,9 @@
 namespace lippmann::vision::test {
 
 struct HandTruth {
-  synth::StereoFrame frame;                               ///< with the effects as given (noise included)
-  std::array<std::vector<std::uint8_t>, 2> hand;   ///< per camera, 1 = certainly hand
-  std::array<std::vector<std::uint8_t>, 2> wall;   ///< per camera, 1 = certainly wall
+  synth::StereoFrame frame;                       ///< with the effects as given (noise included)
+  std::array<std::vector<std::uint8_t>, 2> hand;  ///< per camera, 1 = certainly hand
+  std::array<std::vector<std::uint8_t>, 2> wall;  ///< per camera, 1 = certainly wall
 };
 
 inline HandTruth render_with_truth(const Rig& rig, const synth::HandPose& pose, synth::SynthEffects fx) {

@@ -1,12 +1,12 @@
 // One Euro filter: steadies a still point, follows a moving one, survives
 // repeated timestamps, dropped frames and loss/reacquisition.
 
+#include "vision/one_euro.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
-
-#include "vision/one_euro.h"
 
 using namespace lippmann::vision;
 
@@ -39,7 +39,7 @@ TEST(OneEuro, RepeatedTimestampChangesNothing) {
   OneEuroFilter3 f;
   f.filter({0, 0, 0}, 1.0);
   const Vec3 a = f.filter({10, 0, 0}, 1.1);
-  const Vec3 b = f.filter({50, 50, 50}, 1.1);  // same time again
+  const Vec3 b = f.filter({50, 50, 50}, 1.1);   // same time again
   const Vec3 c = f.filter({50, 50, 50}, 1.05);  // older
   EXPECT_EQ(a.x, b.x);
   EXPECT_EQ(a.x, c.x);

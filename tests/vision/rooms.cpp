@@ -49,8 +49,7 @@ double skin_fraction(const BgrImage& image) {
   return double(n) / double(mask.data.size());
 }
 
-std::vector<Wall> load_walls(const std::filesystem::path& dir,
-                             const std::vector<std::string>& only) {
+std::vector<Wall> load_walls(const std::filesystem::path& dir, const std::vector<std::string>& only) {
   auto wanted = [&](const std::string& name) {
     return only.empty() || std::find(only.begin(), only.end(), name) != only.end();
   };
@@ -61,8 +60,7 @@ std::vector<Wall> load_walls(const std::filesystem::path& dir,
     // load_bgr_image's InputError names the file; say where it comes from too.
     try {
       walls.push_back({p.file, p.held_back ? "held_back" : "photo", file.string(),
-                       std::make_shared<const BgrImage>(formats::load_bgr_image(file)),
-                       std::nullopt});
+                       std::make_shared<const BgrImage>(formats::load_bgr_image(file)), std::nullopt});
     } catch (const formats::InputError& e) {
       throw formats::InputError(std::string(e.what()) +
                                 " (OpenCV's sample images: install opencv-doc, "
@@ -71,8 +69,7 @@ std::vector<Wall> load_walls(const std::filesystem::path& dir,
   }
   if (wanted("plain")) walls.push_back({"plain", "plain", "", nullptr, std::nullopt});
   // The hand's own colour (the arm set's skin): chroma alone cannot tell them apart.
-  if (wanted("skin"))
-    walls.push_back({"skin", "skin", "", nullptr, synth::SynthEffects{}.skin_rgb});
+  if (wanted("skin")) walls.push_back({"skin", "skin", "", nullptr, synth::SynthEffects{}.skin_rgb});
   return walls;
 }
 
@@ -96,9 +93,8 @@ std::string fmt(double v) {
   return b;
 }
 
-Run make_run(const Rig& rig, const Wall& wall, const std::string& set,
-             std::optional<synth::SynthPath> path, bool person, const Plan& plan,
-             std::uint32_t seed) {
+Run make_run(const Rig& rig, const Wall& wall, const std::string& set, std::optional<synth::SynthPath> path,
+             bool person, const Plan& plan, std::uint32_t seed) {
   synth::RoomOptions room;
   room.wall_photo = wall.photo;
   room.wall_rgb = wall.rgb;
@@ -113,14 +109,13 @@ Run make_run(const Rig& rig, const Wall& wall, const std::string& set,
   r.wall = wall.name;
   r.path = path ? path_name(*path) : "-";
   r.samples = synth::synth_sequence(rig, synth::SynthSet::arm, p, frames, seed, room);
-  r.command = "lippmann synth --set arm --path " + std::string(path_name(p)) + " --frames " +
-              std::to_string(frames) + " --seed " + std::to_string(seed) + " --noise " +
-              fmt(plan.noise_sigma);
+  r.command = "lippmann synth --set arm --path " + std::string(path_name(p)) + " --frames " + std::to_string(frames) +
+              " --seed " + std::to_string(seed) + " --noise " + fmt(plan.noise_sigma);
   r.command += path ? " --hand-free " + std::to_string(plan.hand_free) : std::string(" --no-hand");
   if (!wall.file.empty()) r.command += " --background " + wall.file;
   if (wall.rgb)
-    r.command += " --wall-rgb " + std::to_string((*wall.rgb)[0]) + "," +
-                 std::to_string((*wall.rgb)[1]) + "," + std::to_string((*wall.rgb)[2]);
+    r.command += " --wall-rgb " + std::to_string((*wall.rgb)[0]) + "," + std::to_string((*wall.rgb)[1]) + "," +
+                 std::to_string((*wall.rgb)[2]);
   if (person) r.command += " --person";
   return r;
 }
@@ -135,25 +130,20 @@ std::vector<Run> plan_runs(const Rig& rig, const std::vector<Wall>& walls, const
                             : w.kind == "plain"     ? "plain_wall"
                                                     : "skin_wall";
     const std::uint32_t seed = w.kind == "held_back" ? plan.held_back_seed : plan.seed;
-    for (const synth::SynthPath p : plan.paths)
-      runs.push_back(make_run(rig, w, set, p, false, plan, seed));
+    for (const synth::SynthPath p : plan.paths) runs.push_back(make_run(rig, w, set, p, false, plan, seed));
   }
   for (const Wall& w : walls)
     runs.push_back(make_run(rig, w, "no_hand", std::nullopt, false, plan,
                             w.kind == "held_back" ? plan.held_back_seed : plan.seed));
   for (const Wall& w : walls) {
-    if (std::find(plan.person_walls.begin(), plan.person_walls.end(), w.name) ==
-        plan.person_walls.end())
-      continue;
-    runs.push_back(
-        make_run(rig, w, "person_behind_hand", synth::SynthPath::sweep, true, plan, plan.seed));
+    if (std::find(plan.person_walls.begin(), plan.person_walls.end(), w.name) == plan.person_walls.end()) continue;
+    runs.push_back(make_run(rig, w, "person_behind_hand", synth::SynthPath::sweep, true, plan, plan.seed));
     runs.push_back(make_run(rig, w, "no_hand_person", std::nullopt, true, plan, plan.seed));
   }
   return runs;
 }
 
-RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& run,
-                      const common::ParallelFor& pf) {
+RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& run, const common::ParallelFor& pf) {
   RunResult out;
   out.set = run.set;
   out.wall = run.wall;
@@ -220,8 +210,7 @@ Summary summarise(const std::string& name, const std::vector<const RunResult*>& 
 
 const std::vector<std::pair<std::string, std::string>>& set_descriptions() {
   static const std::vector<std::pair<std::string, std::string>> d = {
-      {"photos",
-       "a hand in front of a photographed wall (the seen photos), after hand-free frames"},
+      {"photos", "a hand in front of a photographed wall (the seen photos), after hand-free frames"},
       {"held_back", "the same in front of the held-back photos (unseen poses too): not to tune on"},
       {"plain_wall", "a hand in front of the plain wall (no texture), after hand-free frames"},
       {"skin_wall", "a hand in front of a plain wall of the hand's own colour"},

@@ -45,15 +45,13 @@ struct Wall {
   std::string kind;  ///< "photo", "held_back", "plain", "skin"
   std::string file;  ///< the photo's full path ("" for a plain wall)
   std::shared_ptr<const vision::BgrImage> photo;
-  std::optional<std::array<std::uint8_t, 3>>
-      rgb;  ///< a plain wall's colour (none: the set's default)
+  std::optional<std::array<std::uint8_t, 3>> rgb;  ///< a plain wall's colour (none: the set's default)
 };
 
 /// The photos of the catalogue from dir (only those named in `only`, when
 /// given), then the plain wall (the synth default) and the skin-coloured one
 /// (the hand's own colour). Throws formats::InputError naming a missing photo.
-std::vector<Wall> load_walls(const std::filesystem::path& dir,
-                             const std::vector<std::string>& only = {});
+std::vector<Wall> load_walls(const std::filesystem::path& dir, const std::vector<std::string>& only = {});
 
 struct Plan {
   int frames = 40;                    ///< per run
@@ -62,10 +60,8 @@ struct Plan {
   std::uint32_t seed = 21;            ///< poses and noise of the seen walls
   std::uint32_t held_back_seed = 37;  ///< of the held-back photos: unseen poses too
   double noise_sigma = 2;             ///< sensor noise of every run (a real camera's)
-  std::vector<synth::SynthPath> paths{synth::SynthPath::sweep, synth::SynthPath::circle,
-                                      synth::SynthPath::random};
-  std::vector<std::string> person_walls{"plain", "home.jpg",
-                                        "building.jpg"};  ///< runs with someone walking behind
+  std::vector<synth::SynthPath> paths{synth::SynthPath::sweep, synth::SynthPath::circle, synth::SynthPath::random};
+  std::vector<std::string> person_walls{"plain", "home.jpg", "building.jpg"};  ///< runs with someone walking behind
 };
 
 /// One run: what to render, and the `lippmann synth` command that writes the same frames.
@@ -82,20 +78,19 @@ struct Run {
 /// without a hand ("no_hand"), and on the person walls a run with a hand and
 /// one without, someone walking behind ("person_behind_hand", "no_hand_person").
 /// The hand is the arm set's (a forearm crosses the bottom border).
-std::vector<Run> plan_runs(const vision::Rig& rig, const std::vector<Wall>& walls,
-                           const Plan& plan);
+std::vector<Run> plan_runs(const vision::Rig& rig, const std::vector<Wall>& walls, const Plan& plan);
 
 /// What the tracker did on one run.
 struct RunResult {
   std::string set, wall, path, command;
   int frames = 0;
-  int visible = 0;               ///< frames whose tip projects inside both images
-  int detected = 0;              ///< of those, status ok
-  int within_10mm = 0;           ///< of those, ok and within 10 mm of the truth
-  std::vector<double> error_mm;  ///< 3D error of each detected visible frame
-  int no_hand = 0;               ///< frames without a hand
-  int no_hand_ok = 0;            ///< of those, a tip reported (status ok)
-  int beyond_reach = 0;  ///< ok tips (any frame) deeper than 650 mm: on the wall, not on a hand
+  int visible = 0;                      ///< frames whose tip projects inside both images
+  int detected = 0;                     ///< of those, status ok
+  int within_10mm = 0;                  ///< of those, ok and within 10 mm of the truth
+  std::vector<double> error_mm;         ///< 3D error of each detected visible frame
+  int no_hand = 0;                      ///< frames without a hand
+  int no_hand_ok = 0;                   ///< of those, a tip reported (status ok)
+  int beyond_reach = 0;                 ///< ok tips (any frame) deeper than 650 mm: on the wall, not on a hand
   std::map<std::string, int> statuses;  ///< every frame's status
   std::vector<double> track_us;
 };
@@ -107,8 +102,7 @@ RunResult run_tracker(const vision::Rig& rig, const vision::TrackerConfig& confi
 /// Figures of a group of runs (a set, or one wall).
 struct Summary {
   std::string name;
-  int runs = 0, frames = 0, visible = 0, detected = 0, within_10mm = 0, no_hand = 0, no_hand_ok = 0,
-      beyond_reach = 0;
+  int runs = 0, frames = 0, visible = 0, detected = 0, within_10mm = 0, no_hand = 0, no_hand_ok = 0, beyond_reach = 0;
   std::optional<double> median_mm, p90_mm;  ///< none without a detected frame
   std::optional<double> track_us_median;
   std::map<std::string, int> statuses;

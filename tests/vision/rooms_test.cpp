@@ -99,8 +99,7 @@ TEST(Rooms, SkinFractionsOfTheWalls) {
 TEST(Rooms, RunsAreReproducibleAndTheirHandFramesAreTheSetsSequence) {
   const Rig rig;
   const rooms::Plan plan = small_plan();
-  const std::vector<rooms::Run> a = rooms::plan_runs(rig, walls(), plan),
-                                b = rooms::plan_runs(rig, walls(), plan);
+  const std::vector<rooms::Run> a = rooms::plan_runs(rig, walls(), plan), b = rooms::plan_runs(rig, walls(), plan);
   ASSERT_EQ(a.size(), b.size());
   // Per wall one run with a hand (one path) and one without; on the person wall two more.
   EXPECT_EQ(a.size(), walls().size() * 2 + 2);
@@ -115,9 +114,8 @@ TEST(Rooms, RunsAreReproducibleAndTheirHandFramesAreTheSetsSequence) {
   }
   // The same pixels from the same run description.
   const synth::SynthSample& s = a[0].samples[3];
-  EXPECT_EQ(
-      synth::render_stereo(rig, s.pose, s.effects).image[1].pixels,
-      synth::render_stereo(rig, b[0].samples[3].pose, b[0].samples[3].effects).image[1].pixels);
+  EXPECT_EQ(synth::render_stereo(rig, s.pose, s.effects).image[1].pixels,
+            synth::render_stereo(rig, b[0].samples[3].pose, b[0].samples[3].effects).image[1].pixels);
   // After the hand-free frames, the hand is the arm set's sequence of the remaining length.
   const auto hands = synth::synth_sequence(rig, synth::SynthSet::arm, synth::SynthPath::sweep,
                                            plan.frames - plan.hand_free, plan.seed);
@@ -143,17 +141,14 @@ TEST(Rooms, HandFreeFramesHaveNoTruth) {
   for (const rooms::Run& r : rooms::plan_runs(rig, walls(), plan)) {
     const bool hand_run = r.path != "-";
     for (std::size_t f = 0; f < r.samples.size(); ++f)
-      EXPECT_EQ(r.samples[f].pose.present, hand_run && int(f) >= plan.hand_free)
-          << r.command << " frame " << f;
+      EXPECT_EQ(r.samples[f].pose.present, hand_run && int(f) >= plan.hand_free) << r.command << " frame " << f;
   }
   const rooms::Run run = rooms::plan_runs(rig, {wall("fruits.jpg")}, plan)[0];
-  const synth::StereoFrame f =
-      synth::render_stereo(rig, run.samples[0].pose, run.samples[0].effects);
+  const synth::StereoFrame f = synth::render_stereo(rig, run.samples[0].pose, run.samples[0].effects);
   EXPECT_FALSE(f.hand);
   EXPECT_FALSE(f.tip_px[0].has_value());
   EXPECT_FALSE(f.tip_px[1].has_value());
-  const synth::StereoFrame g =
-      synth::render_stereo(rig, run.samples[2].pose, run.samples[2].effects);
+  const synth::StereoFrame g = synth::render_stereo(rig, run.samples[2].pose, run.samples[2].effects);
   EXPECT_TRUE(g.hand);
   ASSERT_TRUE(g.tip_px[0] && g.tip_px[1]);
   // A hand-free frame is the wall of the hand frames without the hand: only
@@ -186,8 +181,7 @@ TEST(Rooms, TheWallIsOnePlaneSeenByBothCamerasAtItsDepth) {
         const Vec3 p = ray->origin_mm + t * ray->direction;
         const auto rgb = synth::wall_rgb_at(rig, fx, p.x, p.z);
         for (int k = 0; k < 3; ++k)
-          EXPECT_NEAR(f.image[std::size_t(c)].at(x, y)[2 - k], rgb[std::size_t(k)], 1.0)
-              << c << " " << x << " " << y;
+          EXPECT_NEAR(f.image[std::size_t(c)].at(x, y)[2 - k], rgb[std::size_t(k)], 1.0) << c << " " << x << " " << y;
       }
   // The same wall point has the same colour in both views; at a wrong depth it does not
   // (so the photo has the texture that stereo needs, and its depth is the wall's).
@@ -197,20 +191,16 @@ TEST(Rooms, TheWallIsOnePlaneSeenByBothCamerasAtItsDepth) {
     for (int y = 4; y < rig.height_px - 4; y += 7)
       for (int x = 4; x < rig.width_px - 4; x += 7) {
         const auto ray = pixel_ray(left, {double(x), double(y)});
-        const Vec3 p =
-            ray->origin_mm + ((depth_mm - ray->origin_mm.y) / ray->direction.y) * ray->direction;
+        const Vec3 p = ray->origin_mm + ((depth_mm - ray->origin_mm.y) / ray->direction.y) * ray->direction;
         const auto q = project(right, p);
-        if (!q || q->x < 0 || q->y < 0 || q->x > rig.width_px - 1 || q->y > rig.height_px - 1)
-          continue;
-        for (int k = 0; k < 3; ++k)
-          sum += std::abs(sample(f.image[1], *q, k) - f.image[0].at(x, y)[k]);
+        if (!q || q->x < 0 || q->y < 0 || q->x > rig.width_px - 1 || q->y > rig.height_px - 1) continue;
+        for (int k = 0; k < 3; ++k) sum += std::abs(sample(f.image[1], *q, k) - f.image[0].at(x, y)[k]);
         ++n;
       }
     return sum / (3.0 * std::max(1, n));
   };
   const double at_wall = mean_difference(fx.wall_depth_mm), nearer = mean_difference(1000);
-  std::cout << "mean |left - right| at the wall " << at_wall << ", at 1000 mm " << nearer
-            << " levels\n";
+  std::cout << "mean |left - right| at the wall " << at_wall << ", at 1000 mm " << nearer << " levels\n";
   EXPECT_LT(at_wall, 2.5);
   EXPECT_GT(nearer, 4 * at_wall);
 }
@@ -228,8 +218,7 @@ TEST(Rooms, AUniformPhotoIsThePlainWall) {
   synth::SynthEffects plain, photo;
   plain.noise_sigma = photo.noise_sigma = 2;
   photo.wall_photo = std::make_shared<const BgrImage>(grey);
-  const synth::StereoFrame a = synth::render_stereo(rig, pose, plain),
-                           b = synth::render_stereo(rig, pose, photo);
+  const synth::StereoFrame a = synth::render_stereo(rig, pose, plain), b = synth::render_stereo(rig, pose, photo);
   EXPECT_EQ(a.image[0].pixels, b.image[0].pixels);
   EXPECT_EQ(a.image[1].pixels, b.image[1].pixels);
 }
@@ -285,20 +274,15 @@ TEST(Rooms, TheRunsCommandWritesTheSameFrames) {
   for (const rooms::Run& run : rooms::plan_runs(rig, {wall("orange.jpg"), wall("skin")}, plan)) {
     if (run.set == "no_hand") continue;
     const std::filesystem::path dir = lippmann::test::temp_dir("rooms_cli");
-    const std::string cmd = std::string(LIPPMANN_BINARY_DIR) + "/bin/" + run.command + " --rig " +
-                            rig_file + " --out " + dir.string() + " --threads 2 > /dev/null";
+    const std::string cmd = std::string(LIPPMANN_BINARY_DIR) + "/bin/" + run.command + " --rig " + rig_file +
+                            " --out " + dir.string() + " --threads 2 > /dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     for (std::size_t f = 0; f < run.samples.size(); ++f) {
-      const synth::StereoFrame frame =
-          synth::render_stereo(rig, run.samples[f].pose, run.samples[f].effects);
+      const synth::StereoFrame frame = synth::render_stereo(rig, run.samples[f].pose, run.samples[f].effects);
       char name[32];
       std::snprintf(name, sizeof name, "%06zu.png", f);
-      EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "left" / name).pixels,
-                frame.image[0].pixels)
-          << cmd;
-      EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "right" / name).pixels,
-                frame.image[1].pixels)
-          << cmd;
+      EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "left" / name).pixels, frame.image[0].pixels) << cmd;
+      EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "right" / name).pixels, frame.image[1].pixels) << cmd;
     }
     std::filesystem::remove_all(dir);
   }

@@ -5,6 +5,8 @@
 // too few pixels, a box wider than one hand, and NaN or off-image tips are
 // each answered with a status, never a box outside the plausible region.
 
+#include "vision/skin_fit.h"
+
 #include <gtest/gtest.h>
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
@@ -14,7 +16,6 @@
 #include <limits>
 #include <random>
 
-#include "vision/skin_fit.h"
 #include "synth/hand.h"
 #include "tests/vision/hand_truth.h"
 #include "vision/tracker.h"
@@ -29,7 +30,9 @@ bool in_box(const SkinParams& b, const Ycbcr& c) {
 }
 
 using HandView = test::HandTruth;
-HandView hand_view(const synth::HandPose& pose, const synth::SynthEffects& fx) { return test::render_with_truth(Rig{}, pose, fx); }
+HandView hand_view(const synth::HandPose& pose, const synth::SynthEffects& fx) {
+  return test::render_with_truth(Rig{}, pose, fx);
+}
 
 /// Fraction of the hand's pixels (left view) that the box calls skin.
 double hand_coverage(const HandView& v, const SkinParams& box) {
@@ -225,8 +228,8 @@ TEST(SkinFit, NanOffImageAndEmptyInputsAddNothing) {
   const synth::StereoFrame f = synth::render_stereo(Rig{}, synth::HandPose{}, {});
   SkinSampler sampler(SkinParams{});
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
-  for (const Vec2 tip : {Vec2{nan, 10}, Vec2{10, inf}, Vec2{-1e300, 5}, Vec2{5, 1e300}, Vec2{-3, -3},
-                         Vec2{double(f.image[0].width), 0}})
+  for (const Vec2 tip :
+       {Vec2{nan, 10}, Vec2{10, inf}, Vec2{-1e300, 5}, Vec2{5, 1e300}, Vec2{-3, -3}, Vec2{double(f.image[0].width), 0}})
     EXPECT_EQ(sampler.add(f.image[0].view(), tip), 0) << tip.x << "," << tip.y;
   EXPECT_EQ(sampler.add(ImageView{}, {1, 1}), 0);
   // On the wall, not on the hand: nothing is skin there.

@@ -2,12 +2,12 @@
 // formula for every colour, BGR and YUYV give the same mask, the binary median
 // equals OpenCV's medianBlur.
 
+#include "vision/skin.h"
+
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
 #include <random>
-
-#include "vision/skin.h"
 
 using namespace lippmann::vision;
 

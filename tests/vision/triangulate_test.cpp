@@ -2,12 +2,12 @@
 // cases of the issue (parallel rigs, strong convergence, near the baseline,
 // very far, x1 ~ x2, wrong-sign disparities): a number or a status, never NaN.
 
+#include "vision/triangulate.h"
+
 #include <gtest/gtest.h>
 #include <rapidcheck/gtest.h>
 
 #include <cmath>
-
-#include "vision/triangulate.h"
 
 using namespace lippmann::vision;
 
@@ -46,8 +46,7 @@ TEST(Triangulate, ParallelRigReducesToTheTextbookForm) {
   // docs/geometry.md's check: at t1 = t2 = 0, X = b x1/(x1-x2), Y = b f/(x1-x2), Z = b z1/(x1-x2).
   const Rig rig = convergent(100, 554, 0, 0);
   const double x1 = 80, x2 = -60, z = 25;
-  const Triangulation t =
-      triangulate_convergent(rig, {x1 + rig.cx_px, rig.cy_px - z}, {x2 + rig.cx_px, rig.cy_px - z});
+  const Triangulation t = triangulate_convergent(rig, {x1 + rig.cx_px, rig.cy_px - z}, {x2 + rig.cx_px, rig.cy_px - z});
   ASSERT_EQ(t.status, TriangulationStatus::ok);
   EXPECT_NEAR(t.point_mm->x, 100 * x1 / (x1 - x2), 1e-9);
   EXPECT_NEAR(t.point_mm->y, 100 * 554 / (x1 - x2), 1e-9);
@@ -76,9 +75,9 @@ RC_GTEST_PROP(Triangulate, RandomPointsAndRigsComeBack, ()) {
                *rc::gen::inRange(-300, 300) * 1.0};
   const auto a = project(rig, 0, p), c = project(rig, 1, p);
   RC_PRE(a.has_value() && c.has_value());
-  for (const Triangulation& t : {triangulate_convergent(rig, *a, *c, wide_open()),
-                                 triangulate_rays(rig, *a, *c, wide_open()),
-                                 triangulate_rays(to_calibrated(rig), *a, *c, wide_open())}) {
+  for (const Triangulation& t :
+       {triangulate_convergent(rig, *a, *c, wide_open()), triangulate_rays(rig, *a, *c, wide_open()),
+        triangulate_rays(to_calibrated(rig), *a, *c, wide_open())}) {
     RC_ASSERT(t.status == TriangulationStatus::ok);
     RC_ASSERT(norm(*t.point_mm - p) < 1e-6);
   }
@@ -108,7 +107,8 @@ RC_GTEST_PROP(Triangulate, AnyPixelsGiveANumberOrAStatus, ()) {
   const double dx = *rc::gen::element(0.0, 1e-12, -1e-9, 1e-6, 0.5, -0.5, 3.0, -40.0, 1e5);
   const double y1 = *rc::gen::inRange(-5000, 5000) / 10.0, y2 = *rc::gen::inRange(-5000, 5000) / 10.0;
   for (const Rig& r : {rig, to_calibrated(rig)})
-    for (const Triangulation& t : {triangulate(r, {x1, y1}, {x1 + dx, y2}), triangulate_rays(r, {x1, y1}, {x1 + dx, y2})}) {
+    for (const Triangulation& t :
+         {triangulate(r, {x1, y1}, {x1 + dx, y2}), triangulate_rays(r, {x1, y1}, {x1 + dx, y2})}) {
       RC_ASSERT(std::isfinite(t.epipolar_error_px));
       RC_ASSERT(std::isfinite(t.depth1_mm) && std::isfinite(t.depth2_mm));
       RC_ASSERT(t.point_mm.has_value() == (t.status == TriangulationStatus::ok));

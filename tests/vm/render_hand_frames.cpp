@@ -14,7 +14,7 @@
 int main(int argc, char** argv) {
   using namespace lippmann::vision;
   namespace synth = lippmann::synth;
-namespace synth = lippmann::synth;
+  namespace synth = lippmann::synth;
   if (argc != 3) {
     std::fprintf(stderr, "usage: %s OUTDIR POSES\n", argv[0]);
     return 2;

@@ -6,6 +6,7 @@
 
 #include <drm_fourcc.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -17,7 +18,6 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <gtest/gtest.h>
 #include <map>
 #include <optional>
 #include <string>
@@ -35,8 +35,8 @@ std::string env(const char* name) {
   return v ? v : "";
 }
 
-#define NEED_VKMS(var)                                                                                      \
-  const std::string var = env("LIPPMANN_VM_VKMS");                                                          \
+#define NEED_VKMS(var)                             \
+  const std::string var = env("LIPPMANN_VM_VKMS"); \
   if (var.empty()) GTEST_SKIP() << "needs a vkms card (set LIPPMANN_VM_VKMS; run by tests/vm/guest-suite.sh)"
 
 void figure(const std::string& name, double value, const std::string& unit) {
@@ -78,7 +78,8 @@ bool settle(KmsOutput& out, int timeout_ms = 3000) {
 /// moves the CRTC to the writeback connector for one frame and back.
 class Writeback {
  public:
-  explicit Writeback(const KmsOutput& out) : fd_(out.poll_fd()), crtc_(out.crtc_id()), w_(out.width()), h_(out.height()) {
+  explicit Writeback(const KmsOutput& out)
+      : fd_(out.poll_fd()), crtc_(out.crtc_id()), w_(out.width()), h_(out.height()) {
     // The kernel's reasons for refusing a commit go to its log (atomic + KMS debug).
     std::ofstream("/sys/module/drm/parameters/debug") << "0x1f";
     if (drmSetClientCap(fd_, DRM_CLIENT_CAP_ATOMIC, 1) != 0 ||
@@ -126,8 +127,10 @@ class Writeback {
     std::uint64_t off = 0;
     drmModeMapDumbBuffer(fd_, handle_, &off);
     void* m = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd_, off_t(off));
-    if (m == MAP_FAILED) error_ = "cannot map the writeback buffer";
-    else map_ = static_cast<const std::uint8_t*>(m);
+    if (m == MAP_FAILED)
+      error_ = "cannot map the writeback buffer";
+    else
+      map_ = static_cast<const std::uint8_t*>(m);
   }
   ~Writeback() {
     std::ofstream("/sys/module/drm/parameters/debug") << "0";
@@ -186,8 +189,8 @@ class Writeback {
 
 /// Pixels where the XRGB buffer differs from the RGBA frame centred on it
 /// (outside the frame it must be black).
-long mismatches(const std::uint8_t* xrgb, std::uint32_t pitch, int w, int h, const std::vector<std::uint8_t>& rgba, int fw,
-                int fh) {
+long mismatches(const std::uint8_t* xrgb, std::uint32_t pitch, int w, int h, const std::vector<std::uint8_t>& rgba,
+                int fw, int fh) {
   const int ox = (w - fw) / 2, oy = (h - fh) / 2;
   long bad = 0;
   for (int y = 0; y < h; ++y)

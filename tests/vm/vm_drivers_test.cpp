@@ -4,6 +4,7 @@
 // run outside the VM says what it lacks instead of passing.
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -13,10 +14,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
-#include <filesystem>
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -27,8 +27,8 @@
 #include "service/daemon/control_socket.h"
 #include "tests/common/test_files.h"
 #include "tests/vm/frame_writer.h"
-#include "vision/tracker.h"
 #include "tests/vm/test_pattern.h"
+#include "vision/tracker.h"
 
 namespace lippmann::drivers {
 namespace {
@@ -40,8 +40,8 @@ std::string env(const char* name) {
   return v ? v : "";
 }
 
-#define NEED_ENV(var, name, what)                                                      \
-  const std::string var = env((name));                                                 \
+#define NEED_ENV(var, name, what)      \
+  const std::string var = env((name)); \
   if (var.empty()) GTEST_SKIP() << "needs " << what << " (set " << (name) << "; run by tests/vm/guest-suite.sh)"
 
 // A figure for the closing note: on stdout and in the results directory.
@@ -102,8 +102,8 @@ CaptureStats capture_frames(V4l2Camera& cam, int n, vision::PixelFormat expect) 
 
 // Streams `n` frames from vivid in the given format and size, checks the
 // wire format the driver agreed to and reports the rate as a figure.
-void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fourcc,
-                  vision::PixelFormat expect, int n) {
+void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fourcc, vision::PixelFormat expect,
+                  int n) {
   NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
   V4l2Config c;
   c.device = dev;
@@ -114,9 +114,9 @@ void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fo
   EXPECT_EQ(fourcc_to_string(cam.wire_fourcc()), fourcc);
   const auto s = capture_frames(cam, n, expect);
   EXPECT_EQ(s.frames, n);
-  figure("vivid_" + std::string(to_string(expect)) + "_" + std::to_string(width) + "x" + std::to_string(height) +
-             "_fps",
-         s.fps, "frames/s");
+  figure(
+      "vivid_" + std::string(to_string(expect)) + "_" + std::to_string(width) + "x" + std::to_string(height) + "_fps",
+      s.fps, "frames/s");
 }
 
 // vivid offers YUYV: Auto must pick it.
@@ -452,9 +452,15 @@ void run_stereo(Feed feed) {
   if (feed != Feed::Hand) figure(tag + "_blob_max_error", max_err_px, "px");
 }
 
-TEST(LoopbackStereo, YuyvPairsMatchAndBlobsSitOnTheGroundTruth) { run_stereo(Feed::Disk); }
-TEST(LoopbackStereo, MjpegIsDecodedAndPairs) { run_stereo(Feed::DiskMjpeg); }
-TEST(LoopbackStereo, SyntheticHandIsTrackedToTheGroundTruth) { run_stereo(Feed::Hand); }
+TEST(LoopbackStereo, YuyvPairsMatchAndBlobsSitOnTheGroundTruth) {
+  run_stereo(Feed::Disk);
+}
+TEST(LoopbackStereo, MjpegIsDecodedAndPairs) {
+  run_stereo(Feed::DiskMjpeg);
+}
+TEST(LoopbackStereo, SyntheticHandIsTrackedToTheGroundTruth) {
+  run_stereo(Feed::Hand);
+}
 
 // --- GPIO buttons on gpio-sim -------------------------------------------------
 
@@ -566,17 +572,16 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   // The control socket lives on the guest's own tmpfs (9p cannot hold a socket).
   const std::string run = "/run/lippmann-vm-daemon";
   auto write_config = [&](const std::string& output_extra) {
-  std::ofstream(config) << "[cameras]\nsource = \"v4l2\"\nleft = \"" << left << "\"\nright = \"" << right
-                        << "\"\nsize_px = [640, 480]\nfps = 0\nmax_skew_ms = 80\n"
-                        << "[buttons]\nchip = \"" << label
-                        << "\"\nnext_scene_line = \"BTN_NEXT\"\nrecalibrate_line = \"BTN_RECAL\"\n"
-                        << "active_low = true\ndebounce_ms = 50\n"
-                        << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\ndir = \"" << dir << "/out\"\n"
-                        << output_extra
-                        << "[calibration]\ntimeout_s = 4\n"
-                        << "[scenes]\ndir = \"" << scenes << "\"\n"
-                        << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
-                        << "[retry]\ninitial_s = 0.5\nmax_s = 30\n";
+    std::ofstream(config) << "[cameras]\nsource = \"v4l2\"\nleft = \"" << left << "\"\nright = \"" << right
+                          << "\"\nsize_px = [640, 480]\nfps = 0\nmax_skew_ms = 80\n"
+                          << "[buttons]\nchip = \"" << label
+                          << "\"\nnext_scene_line = \"BTN_NEXT\"\nrecalibrate_line = \"BTN_RECAL\"\n"
+                          << "active_low = true\ndebounce_ms = 50\n"
+                          << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\ndir = \"" << dir << "/out\"\n"
+                          << output_extra << "[calibration]\ntimeout_s = 4\n"
+                          << "[scenes]\ndir = \"" << scenes << "\"\n"
+                          << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
+                          << "[retry]\ninitial_s = 0.5\nmax_s = 30\n";
   };
   write_config("");
   // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
@@ -688,9 +693,11 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   write_config("connector = \"Virtual-1\"\nmode = [1024, 768]\n");
   const int frames_before = status()["frames"];
   ::kill(pid, SIGHUP);
-  s = wait_for([&](const nlohmann::json& j) {
-    return j["config"]["generation"] == 2 && j["frames"].get<int>() > frames_before + 4;
-  }, 30);
+  s = wait_for(
+      [&](const nlohmann::json& j) {
+        return j["config"]["generation"] == 2 && j["frames"].get<int>() > frames_before + 4;
+      },
+      30);
   ASSERT_FALSE(s.is_null()) << log_text();
   EXPECT_NE(s["state"], "degraded") << s["degraded"];
   EXPECT_NE(s["output"].get<std::string>().find("Virtual-1 1024x768"), std::string::npos) << s["output"];
@@ -708,8 +715,8 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   ASSERT_TRUE(s["pairing"].is_object()) << s.dump();
   EXPECT_GE(s["pairing"]["pairs"].get<int>(), s["pairs"].get<int>());
   figure("daemon_pairing_skew_median", s["pairing"]["skew_ms"]["median"].get<double>(), "ms");
-  figure("daemon_pairing_dropped", s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(),
-         "frames");
+  figure("daemon_pairing_dropped",
+         s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(), "frames");
 
   // The cameras stop delivering (the writer goes away, as a stuck USB camera
   // would: no error, no frames): degraded after cameras.stall_s, the scene

@@ -1,13 +1,13 @@
 // libcamera capture on a real kernel: run by guest-suite.sh in the VM, where
 // vimc provides a camera that libcamera's vimc pipeline handler drives.
 
+#include <gtest/gtest.h>
 #include <poll.h>
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <gtest/gtest.h>
 
 #include "drivers/device_error.h"
 #include "drivers/gpio_buttons.h"
