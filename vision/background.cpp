@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cstdlib>
 #include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
 
 namespace lippmann::vision {
 
 struct BackgroundModel::Impl {
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog;
-  cv::Mat small, fg, background;
+  cv::Mat small, fg, background, moving;
   bool background_valid = false;
 };
 
@@ -26,21 +27,22 @@ void downscale(const ImageView& image, int scale, cv::Mat& out) {
     const std::uint8_t* row0 = image.row(r * scale);
     const std::uint8_t* row1 = image.row(std::min(image.height - 1, r * scale + half));
     std::uint8_t* o = out.ptr<std::uint8_t>(r);
-    for (int c = 0; c < w; ++c) {
-      const int x0 = c * scale, x1 = std::min(image.width - 1, x0 + half);
-      for (int k = 0; k < 3; ++k) {
-        int sum;
-        if (image.format == PixelFormat::bgr8) {
-          sum = row0[3 * x0 + k] + row0[3 * x1 + k] + row1[3 * x0 + k] + row1[3 * x1 + k];
-        } else {
-          // YUYV: Y of each pixel; Cb, Cr of its macropixel.
-          auto at = [&](const std::uint8_t* row, int x) {
-            const std::uint8_t* m = row + 4 * (x / 2);
-            return k == 0 ? m[(x & 1) * 2] : m[k == 1 ? 1 : 3];
-          };
-          sum = at(row0, x0) + at(row0, x1) + at(row1, x0) + at(row1, x1);
-        }
-        o[3 * c + k] = std::uint8_t((sum + 2) / 4);
+    if (image.format == PixelFormat::bgr8) {
+      for (int c = 0; c < w; ++c) {
+        const std::size_t a = 3 * std::size_t(c * scale),
+                          b = 3 * std::size_t(std::min(image.width - 1, c * scale + half));
+        for (std::size_t k = 0; k < 3; ++k)
+          o[3 * c + int(k)] = std::uint8_t((row0[a + k] + row0[b + k] + row1[a + k] + row1[b + k] + 2) / 4);
+      }
+    } else {
+      // YUYV: Y of each pixel; Cb, Cr of its macropixel.
+      for (int c = 0; c < w; ++c) {
+        const int x0 = c * scale, x1 = std::min(image.width - 1, x0 + half);
+        const std::size_t m0 = 4 * std::size_t(x0 / 2), m1 = 4 * std::size_t(x1 / 2);
+        const std::size_t y0 = m0 + std::size_t(x0 & 1) * 2, y1 = m1 + std::size_t(x1 & 1) * 2;
+        o[3 * c] = std::uint8_t((row0[y0] + row0[y1] + row1[y0] + row1[y1] + 2) / 4);
+        o[3 * c + 1] = std::uint8_t((row0[m0 + 1] + row0[m1 + 1] + row1[m0 + 1] + row1[m1 + 1] + 2) / 4);
+        o[3 * c + 2] = std::uint8_t((row0[m0 + 3] + row0[m1 + 3] + row1[m0 + 3] + row1[m1 + 3] + 2) / 4);
       }
     }
   }
@@ -61,7 +63,11 @@ void BackgroundModel::reset() {
   impl_->mog->setNMixtures(3);
   impl_->background_valid = false;
   learned_ = 0;
+  quiet_ = 0;
+  looked_ = 0;
   foreground_ = {};
+  reference_.clear();
+  ref_width_ = ref_height_ = 0;
 }
 
 bool BackgroundModel::is_foreground(int x, int y) const {
@@ -70,16 +76,111 @@ bool BackgroundModel::is_foreground(int x, int y) const {
   return foreground_.data[std::size_t(r) * std::size_t(foreground_.width) + std::size_t(c)] != 0;
 }
 
+bool BackgroundModel::differs(const ImageView& image, int x, int y) const {
+  if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_ ||
+      x < 0 || y < 0 || x >= image.width || y >= image.height)
+    return true;
+  const std::uint8_t* row = image.row(y);
+  const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
+  const int t = params_.pixel_threshold * 16;
+  auto off = [&](std::size_t i) { return std::abs(int(row[i]) * 16 - int(ref[i])) > t; };
+  if (image.format == PixelFormat::bgr8) {
+    const std::size_t i = 3 * std::size_t(x);
+    return off(i) || off(i + 1) || off(i + 2);
+  }
+  // YUYV: the pixel's Y and its macropixel's Cb, Cr.
+  const std::size_t m = 4 * std::size_t(x / 2);
+  return off(m + std::size_t(x & 1) * 2) || off(m + 1) || off(m + 3);
+}
+
+void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const {
+  if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_)
+    return;
+  const int t = params_.pixel_threshold * 16;
+  const bool bgr = image.format == PixelFormat::bgr8;
+  for (int r = 0; r < mask.height; ++r) {
+    const int y = y0 + r * step;
+    std::uint8_t* m = mask.row(r);
+    if (y < 0 || y >= image.height) continue;
+    const std::uint8_t* row = image.row(y);
+    const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
+    for (int c = 0; c < mask.width; ++c) {
+      if (!m[c]) continue;
+      const int x = x0 + c * step;
+      if (x < 0 || x >= image.width) continue;
+      std::size_t i0, i1, i2;
+      if (bgr) {
+        i0 = 3 * std::size_t(x);
+        i1 = i0 + 1;
+        i2 = i0 + 2;
+      } else {  // YUYV: the pixel's Y and its macropixel's Cb, Cr
+        const std::size_t mp = 4 * std::size_t(x / 2);
+        i0 = mp + std::size_t(x & 1) * 2;
+        i1 = mp + 1;
+        i2 = mp + 3;
+      }
+      const int d = std::max({std::abs(int(row[i0]) * 16 - int(ref[i0])), std::abs(int(row[i1]) * 16 - int(ref[i1])),
+                              std::abs(int(row[i2]) * 16 - int(ref[i2]))});
+      if (d <= t) m[c] = 0;
+    }
+  }
+}
+
+void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& moving) {
+  const std::size_t row_bytes = std::size_t(image.width) * (image.format == PixelFormat::bgr8 ? 3 : 2);
+  if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_) {
+    ref_width_ = image.width;
+    ref_height_ = image.height;
+    ref_format_ = image.format;
+    ref_row_bytes_ = row_bytes;
+    reference_.assign(row_bytes * std::size_t(image.height), 0);
+    ref_frames_ = 0;
+  }
+  // Weight 1 / 2^k: 1, 1/2, 1/4 ... down to the slowest rate.
+  int k = 0;
+  while (k < params_.reference_rate_log2 && (2L << k) <= ref_frames_ + 1) ++k;
+  ++ref_frames_;
+  // Never under what moves: the cells the coarse model calls foreground
+  // (grown by one cell) keep their reference; the rest of the row is learned.
+  const std::size_t bytes_per_px = image.format == PixelFormat::bgr8 ? 3 : 2;
+  const int s = params_.scale;
+  for (int r = 0; r < image.height; ++r) {
+    const std::uint8_t* src = image.row(r);
+    std::uint16_t* ref = reference_.data() + std::size_t(r) * row_bytes;
+    const std::uint8_t* mv = k > 0 && r / s < moving.rows ? moving.ptr<std::uint8_t>(r / s) : nullptr;
+    const std::size_t cell_bytes = std::size_t(s) * bytes_per_px;
+    for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
+      if (mv && int(c) < moving.cols && mv[c] != 0) continue;
+      const std::size_t i1 = std::min(row_bytes, i0 + cell_bytes);
+      if (k == 0) {
+        for (std::size_t i = i0; i < i1; ++i) ref[i] = std::uint16_t(src[i] * 16);
+      } else {
+        for (std::size_t i = i0; i < i1; ++i)
+          ref[i] = std::uint16_t(int(ref[i]) + ((int(src[i]) * 16 - int(ref[i])) >> k));
+      }
+    }
+  }
+}
+
 void BackgroundModel::apply(const ImageView& image, bool learn) {
   if (image.empty() || image.width < params_.scale || image.height < params_.scale) return;
   Impl& m = *impl_;
+  const int cols = image.width / params_.scale, rows = image.height / params_.scale;
+  if (learned_ > 0 && (cols != m.fg.cols || rows != m.fg.rows)) reset();  // another frame size: start again
+  const bool first = learned_ == 0;
+  if (first) learn = true;  // nothing known yet: this frame starts the model
+  // Once established the coarse model looks at every learn_every-th frame
+  // only (learning from it, or checking for a global change); the hand is
+  // found on the full-resolution reference in every frame.
+  if (established() && looked_++ % std::max(1, params_.learn_every) != 0) return;
   downscale(image, params_.scale, m.small);
-  if (m.small.size() != m.fg.size() && learned_ > 0) reset();  // another frame size: start again
-  if (learned_ == 0) learn = true;                             // nothing known yet: this frame starts the model
   if (learn) {
     // MOG2's own rate, 1 / min(2 * frames, history): fast from the first
     // frames, then slow.
     m.mog->apply(m.small, m.fg, -1);
+    if (first) m.fg.setTo(0);  // the frame the model starts from is all background
+    cv::dilate(m.fg, m.moving, cv::Mat());
+    learn_reference(image, m.moving);
     ++learned_;
     m.background_valid = false;
   } else {
@@ -109,13 +210,22 @@ void BackgroundModel::apply(const ImageView& image, bool learn) {
       count += o[c] != 0;
     }
   }
+  if (learn && !established()) {
+    if (double(count) <= params_.quiet_frac * double(m.fg.total()))
+      ++quiet_;
+    else
+      quiet_ = 0;
+  }
   // Most of the frame changed at once: the room, not a hand. Start again from
   // this frame (it is all background now).
   if (learned_ > 1 && double(count) > params_.global_change_frac * double(m.fg.total())) {
     ++relearned_;
     reset();
     m.mog->apply(m.small, m.fg, -1);
+    m.fg.setTo(0);
+    learn_reference(image, m.fg);
     learned_ = 1;
+    quiet_ = 1;
     foreground_.resize(m.fg.cols, m.fg.rows);
   }
 }

@@ -1,18 +1,28 @@
 #pragma once
 // The room behind the hand, learned: the cameras are fixed, so what does not
-// move is background, and the hand is skin AND foreground. OpenCV's Gaussian
-// mixture subtractor (MOG2) learns each camera's background at 1/scale
-// resolution while no hand is in view, slowly; while a hand is in view it
-// learns nothing (a hand held still for a minute is never absorbed) and the
-// foreground is the difference to the learned background image, which costs
-// a few tens of microseconds instead of the mixture's update. A change of
-// most of the frame at once (the lights, a knocked camera) starts the
-// learning again. Stateful, one per camera; no I/O, no threads.
+// move is background, and the hand is skin AND foreground. Two parts:
+//  - OpenCV's Gaussian mixture subtractor (MOG2) at 1/scale resolution
+//    decides about the room as a whole: when it is known (established: a few
+//    quiet frames), and when most of it changed at once (the lights, a
+//    knocked camera: learn again). While a hand is in view it learns nothing
+//    (a hand held still for a minute is never absorbed), and the coarse
+//    foreground is the difference to its background image.
+//  - A full-resolution reference (a running average of the learned frames,
+//    in the image's own layout) says whether one pixel is foreground: the
+//    AND with skin is taken per pixel, so the fingertip's outline is the
+//    camera's, not a 4 x 4 block's (a block-sized AND cut the tip and
+//    doubled the 3D error on plain walls).
+// Stateful, one per camera; no I/O, no threads.
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "vision/image.h"
+
+namespace cv {
+class Mat;
+}
 
 namespace lippmann::vision {
 
@@ -24,12 +34,31 @@ struct BackgroundParams {
   /// While a hand is in view: a pixel differs from the background image by
   /// more than this (largest channel difference, 8-bit levels) = foreground.
   int frozen_threshold = 24;
+  /// A pixel is foreground when a channel differs from the full-resolution
+  /// reference by more than this (8-bit levels).
+  int pixel_threshold = 16;
+  /// The reference's running average weighs a learned frame 1 / 2^k, k
+  /// growing from 0 (the first frame) to this (the slowest rate).
+  int reference_rate_log2 = 5;
   /// More than this fraction of the frame foreground at once: a global change, relearn.
   double global_change_frac = 0.6;
-  /// The foreground is used (skin AND foreground) only once this many
-  /// frames were learned without a hand: before that the room is not known
-  /// and colour alone decides, as without a model.
+  /// The model is established (its foreground means something) after this
+  /// many consecutive quiet learned frames: frames in which at most
+  /// quiet_frac of the model's pixels were foreground. Something moving
+  /// (a hand waved in from the start) keeps it learning until the room is
+  /// still; a still hand there from the start is learned as room and found
+  /// again once it moves.
   int min_learned_frames = 5;
+  double quiet_frac = 0.01;
+  /// A room that never keeps still (someone walking about from the start)
+  /// is taken as learned after this many frames anyway; 0: wait for quiet.
+  int max_learning_frames = 60;
+  /// Once established, the coarse model looks at every learn_every-th frame
+  /// only: it learns from it (when it may) or checks it for a global change.
+  /// A slow update is all a fixed camera needs; a global change is seen
+  /// within learn_every frames. The hand is found on the full-resolution
+  /// reference in every frame.
+  int learn_every = 4;
 };
 
 class BackgroundModel {
@@ -47,13 +76,23 @@ class BackgroundModel {
   /// Empty before the first frame.
   const Mask& foreground() const { return foreground_; }
   int scale() const { return params_.scale; }
-  /// Foreground at image pixel (x, y); true outside the mask (nothing known there).
+  /// Coarse foreground at image pixel (x, y); true outside the mask (nothing known there).
   bool is_foreground(int x, int y) const;
+  /// Pixel (x, y) of `image` (the frame last given to apply) differs from the
+  /// room's full-resolution reference; true when there is none.
+  bool differs(const ImageView& image, int x, int y) const;
+  /// Clears the pixels of `mask` that do not differ from the reference:
+  /// mask pixel (c, r) is image pixel (x0 + c * step, y0 + r * step). Leaves
+  /// the mask as it is when there is no reference for this image.
+  void keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const;
 
   /// Frames learned since the last reset.
   long learned_frames() const { return learned_; }
-  /// Enough frames learned for the foreground to mean something.
-  bool established() const { return learned_ >= params_.min_learned_frames; }
+  /// Enough quiet frames learned for the foreground to mean something.
+  bool established() const {
+    return quiet_ >= params_.min_learned_frames ||
+           (params_.max_learning_frames > 0 && learned_ >= params_.max_learning_frames);
+  }
   /// How often a global change restarted the learning.
   long relearned() const { return relearned_; }
   /// Forget everything (the next frame starts the model).
@@ -64,7 +103,16 @@ class BackgroundModel {
   BackgroundParams params_;
   std::unique_ptr<Impl> impl_;
   Mask foreground_;
+  // Full-resolution reference, the image's byte layout, 16x fixed point.
+  std::vector<std::uint16_t> reference_;
+  int ref_width_ = 0, ref_height_ = 0;
+  std::size_t ref_row_bytes_ = 0;
+  PixelFormat ref_format_ = PixelFormat::bgr8;
+  long ref_frames_ = 0;
+  void learn_reference(const ImageView& image, const cv::Mat& moving);
   long learned_ = 0, relearned_ = 0;
+  int quiet_ = 0;    // consecutive quiet learned frames (counting stops once established)
+  long looked_ = 0;  // frames since established
 };
 
 }  // namespace lippmann::vision

@@ -1,5 +1,6 @@
 #include "vision/blob.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 
@@ -45,7 +46,9 @@ void row_runs(const std::uint8_t* row, int width, int r, std::vector<Run>& runs)
 
 }  // namespace
 
-std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, BlobWorkspace& ws) {
+void largest_components(const Mask& mask, long long min_area_px, int max_count, BlobWorkspace& ws,
+                        std::vector<Blob>& out) {
+  out.clear();
   ws.runs.clear();
   ws.parent.clear();
   std::size_t prev_begin = 0, prev_end = 0;
@@ -66,7 +69,7 @@ std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, B
     prev_end = end;
   }
   const std::size_t n = ws.runs.size();
-  if (n == 0) return std::nullopt;
+  if (n == 0 || max_count <= 0) return;
   ws.area.assign(n, 0);
   ws.sum_x.assign(n, 0.0);
   ws.sum_y.assign(n, 0.0);
@@ -90,17 +93,32 @@ std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, B
     b.x1 = std::max(b.x1, run.x1);
     b.y1 = std::max(b.y1, run.row + 1);
   }
-  std::size_t best = n;
+  // Roots in raster order of their first run, then the largest max_count of them.
+  ws.order.clear();
   for (std::size_t k = 0; k < n; ++k)
-    if (ws.first_run[k] >= 0 && ws.area[k] >= min_area_px && (best == n || ws.area[k] > ws.area[best])) best = k;
-  if (best == n) return std::nullopt;
-  Blob blob;
-  blob.area_px = ws.area[best];
-  blob.centroid = {ws.sum_x[best] / double(blob.area_px), ws.sum_y[best] / double(blob.area_px)};
-  blob.bbox = ws.bbox[best];
-  const Run& first = ws.runs[std::size_t(ws.first_run[best])];
-  blob.start = {double(first.x0), double(first.row)};
-  return blob;
+    if (ws.first_run[k] >= 0 && ws.area[k] >= min_area_px) ws.order.push_back(int(k));
+  const auto by_area = [&](int a, int b) {
+    const std::size_t i = std::size_t(a), j = std::size_t(b);
+    return ws.area[i] != ws.area[j] ? ws.area[i] > ws.area[j] : ws.first_run[i] < ws.first_run[j];
+  };
+  const std::size_t count = std::min(ws.order.size(), std::size_t(max_count));
+  std::partial_sort(ws.order.begin(), ws.order.begin() + std::ptrdiff_t(count), ws.order.end(), by_area);
+  for (std::size_t r = 0; r < count; ++r) {
+    const std::size_t k = std::size_t(ws.order[r]);
+    Blob blob;
+    blob.area_px = ws.area[k];
+    blob.centroid = {ws.sum_x[k] / double(blob.area_px), ws.sum_y[k] / double(blob.area_px)};
+    blob.bbox = ws.bbox[k];
+    const Run& first = ws.runs[std::size_t(ws.first_run[k])];
+    blob.start = {double(first.x0), double(first.row)};
+    out.push_back(blob);
+  }
+}
+
+std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, BlobWorkspace& ws) {
+  largest_components(mask, min_area_px, 1, ws, ws.found);
+  if (ws.found.empty()) return std::nullopt;
+  return ws.found.front();
 }
 
 void trace_outer_contour(const Mask& mask, int start_x, int start_y, std::vector<Vec2>& contour) {

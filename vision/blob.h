@@ -32,11 +32,19 @@ struct BlobWorkspace {
   std::vector<double> sum_x, sum_y;
   std::vector<PixelRect> bbox;
   std::vector<int> first_run;
+  std::vector<int> order;
+  std::vector<Blob> found;
 };
 
 /// The largest 8-connected component of mask (nonzero = set) with at least
 /// min_area_px pixels, or nothing.
 std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, BlobWorkspace& ws);
+
+/// The max_count largest 8-connected components with at least min_area_px
+/// pixels, largest first (equal areas: the one starting first in raster
+/// order first). out is cleared; empty when there is none.
+void largest_components(const Mask& mask, long long min_area_px, int max_count, BlobWorkspace& ws,
+                        std::vector<Blob>& out);
 
 /// Outer contour of the component containing start (its top-left pixel),
 /// clockwise on screen (row down), 8-connected, each step one pixel. A single

@@ -256,41 +256,46 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
   } else {
     classify_skin(image, window, skin, raw_);
   }
-  if (background && !background->foreground().data.empty()) {
-    // Skin AND foreground: the wooden table, the poster's face, the cat on
-    // the sofa are skin-coloured but were there before the hand.
-    for (int r = 0; r < raw_.height; ++r) {
-      std::uint8_t* m = raw_.row(r);
-      const int y = window.y0 + r * step;
-      for (int c = 0; c < raw_.width; ++c)
-        if (m[c] && !background->is_foreground(window.x0 + c * step, y)) m[c] = 0;
-    }
+  if (background) {
+    // Skin AND foreground, per pixel: the wooden table, the poster's face,
+    // the cat on the sofa are skin-coloured but were there before the hand.
+    background->keep_differing(image, window.x0, window.y0, step, raw_);
   }
   median_binary(raw_, median, filtered_, median_scratch_);
   const long long min_area = std::max<long long>(1, skin.min_area_px / (step * step));
-  const auto blob = largest_component(filtered_, min_area, blobs_);
-  if (!blob) return res;
-  res.area_px = blob->area_px;
+  largest_components(filtered_, min_area, std::max(1, params.max_components), blobs_, components_);
+  if (components_.empty()) return res;
+  res.components = int(components_.size());
   const Vec2 origin{double(window.x0), double(window.y0)};
-  res.centroid = origin + double(step) * blob->centroid;
-  trace_outer_contour(filtered_, int(blob->start.x), int(blob->start.y), contour_);
-  Vec2 reference;
-  contour_candidates(contour_, filtered_.width, filtered_.height, blob->centroid, blob->area_px, params, res.candidates,
-                     reference, res.touches_border, dist_, cut_);
-  res.reference = origin + double(step) * reference;
+  for (std::size_t k = 0; k < components_.size(); ++k) {
+    const Blob& blob = components_[k];
+    trace_outer_contour(filtered_, int(blob.start.x), int(blob.start.y), contour_);
+    Vec2 reference;
+    bool touches = false;
+    contour_candidates(contour_, filtered_.width, filtered_.height, blob.centroid, blob.area_px, params, local_,
+                       reference, touches, dist_, cut_);
+    if (k == 0) {
+      res.area_px = blob.area_px;
+      res.centroid = origin + double(step) * blob.centroid;
+      res.reference = origin + double(step) * reference;
+      res.touches_border = touches;
+    }
+    if (local_.empty()) continue;
+    for (Vec2& p : contour_) p = origin + double(step) * p;
+    for (TipCandidate& cand : local_) {
+      cand.contour_index = axis_apex(contour_, cand.contour_index, double(step), nullptr);
+      cand.px = params.subpixel ? refine_tip(image, skin, contour_, cand.contour_index, double(step))
+                                : contour_[cand.contour_index];
+      cand.distance_px *= step;
+      cand.prominence_px *= step;
+      cand.component = int(k);
+      res.candidates.push_back(cand);
+    }
+  }
   if (res.candidates.empty()) {
     res.status = ViewStatus::no_tip;
     return res;
   }
-  for (Vec2& p : contour_) p = origin + double(step) * p;
-  for (TipCandidate& cand : res.candidates) {
-    cand.contour_index = axis_apex(contour_, cand.contour_index, double(step), nullptr);
-    cand.px = contour_[cand.contour_index];
-    cand.distance_px *= step;
-    cand.prominence_px *= step;
-  }
-  if (params.subpixel)
-    res.candidates.front().px = refine_tip(image, skin, contour_, res.candidates.front().contour_index, double(step));
   res.tip = res.candidates.front().px;
   res.status = ViewStatus::found;
   return res;

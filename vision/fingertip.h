@@ -1,7 +1,8 @@
 #pragma once
 // Fingertip of a pointing hand in one camera image: skin mask, median filter,
-// largest component, centroid, contour extremities (up to five candidates with
-// scores), the pointing one chosen, optional sub-pixel refinement, and a
+// the largest components, centroid, contour extremities (up to five candidates
+// per component with scores), the pointing one chosen, optional sub-pixel
+// refinement of every candidate, and a
 // region-of-interest search around the last tip with full-frame fallback.
 
 #include <cstddef>
@@ -23,7 +24,11 @@ struct FingertipParams {
   /// An extremity must stand out of the contour's distance profile by this
   /// fraction of sqrt(component area) to be a candidate (knuckle bumps do not).
   double min_prominence_frac = 0.12;
-  int max_candidates = 5;
+  int max_candidates = 5;  ///< per component
+  /// Skin components searched, largest first: the hand need not be the
+  /// largest skin region (a person walking behind it, a face on the wall);
+  /// the stereo pairing decides which one holds the tip.
+  int max_components = 3;
   bool subpixel = true;          ///< refine the chosen tip on the colour image (see docs/vision.md)
   bool half_resolution = false;  ///< segment at half resolution, refine at full
   bool use_roi = true;           ///< search around the hint first
@@ -35,19 +40,23 @@ struct TipCandidate {
   double score = 0;        ///< distance from the reference point / the largest such distance (1 = chosen)
   double distance_px = 0;  ///< from the reference point (centroid, or arm entry when the hand is cut)
   double prominence_px = 0;
-  std::size_t contour_index = 0;  ///< position on the traced contour
+  std::size_t contour_index = 0;  ///< position on its component's traced contour
+  int component = 0;              ///< which component (0 = the largest)
 };
 
 enum class ViewStatus { found, no_hand, no_tip };
 
 struct ViewResult {
   ViewStatus status = ViewStatus::no_hand;
-  Vec2 tip;                              ///< the chosen candidate (refined if asked)
-  std::vector<TipCandidate> candidates;  ///< best first, the chosen one included
-  Vec2 centroid;                         ///< of the hand component, image pixels
-  Vec2 reference;                        ///< point the extremities are measured from
-  long long area_px = 0;                 ///< at the working resolution
-  bool touches_border = false;           ///< the hand is cut by the window edge (arm)
+  Vec2 tip;  ///< the chosen candidate (refined if asked)
+  /// Per component (largest first) its candidates best first; the chosen
+  /// one (the largest component's best) first of all.
+  std::vector<TipCandidate> candidates;
+  Vec2 centroid;                ///< of the largest component, image pixels
+  Vec2 reference;               ///< point its extremities are measured from
+  long long area_px = 0;        ///< of the largest component, at the working resolution
+  bool touches_border = false;  ///< the largest component is cut by the window edge (arm)
+  int components = 0;           ///< components searched
   bool used_roi = false;
   PixelRect searched;  ///< the window that produced the answer
 };
@@ -72,6 +81,8 @@ class FingertipFinder {
   Mask raw_, filtered_;
   std::vector<std::uint16_t> median_scratch_;
   BlobWorkspace blobs_;
+  std::vector<Blob> components_;
+  std::vector<TipCandidate> local_;
   std::vector<Vec2> contour_;
   std::vector<double> dist_;
   std::vector<std::uint8_t> cut_;

@@ -41,6 +41,8 @@ std::string to_string(TrackStatus s) {
       return "outside_volume";
     case TrackStatus::invalid_input:
       return "invalid_input";
+    case TrackStatus::learning:
+      return "learning";
   }
   return "invalid_input";
 }
@@ -61,7 +63,17 @@ void StereoTracker::reset() {
   background_[0].reset();
   background_[1].reset();
   since_tip_ = 1 << 20;
-  last_status_ = TrackStatus::no_hand;
+  view_clear_[0] = view_clear_[1] = true;
+}
+
+TrackStatus StereoTracker::learn_background(const ImageView& left, const ImageView& right) {
+  for (const ImageView* v : {&left, &right})
+    if (v->empty() || v->width != rig_.width_px || v->height != rig_.height_px) return TrackStatus::invalid_input;
+  reset();
+  const ImageView* views[2] = {&left, &right};
+  for (int c = 0; c < 2; ++c)
+    for (int k = 0; k < std::max(1, config_.background.min_learned_frames); ++k) background_[c].apply(*views[c], true);
+  return TrackStatus::ok;
 }
 
 StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
@@ -76,19 +88,33 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
     reset();
     return out;
   }
-  // The room is learned while no hand is in view: the last pair found no
-  // hand, or only skin beyond the volume (the wall), and no tip for a while.
-  // A hand half seen (one view, rays that miss) is not learned either.
-  const bool learn = since_tip_ > config_.learn_pause_frames &&
-                     (last_status_ == TrackStatus::no_hand || last_status_ == TrackStatus::outside_volume);
+  // The room is learned while no hand is in view: no tip for a while, and
+  // in this view no skin that is foreground (the skin of the wall is room,
+  // not hand, once the model knows it). Until the model is established it
+  // learns every frame without a tip; after learn_anyway_frames without a tip
+  // it learns what it sees (an object put down and left there).
+  // A hand half seen (one view, rays that miss) is foreground and not learned.
   ViewResult res[2];
   for (int c = 0; c < 2; ++c) {
     const BackgroundModel* bg = nullptr;
     if (config_.background.enabled) {
+      const bool learn =
+          !background_[c].established() ||
+          (!hold_background_ && since_tip_ > config_.learn_pause_frames &&
+           (view_clear_[c] || (config_.learn_anyway_frames > 0 && since_tip_ > config_.learn_anyway_frames)));
       background_[c].apply(*views[c], learn);
-      if (background_[c].established()) bg = &background_[c];
+      bg = &background_[c];
     }
+    if (bg && !bg->established()) continue;
     res[c] = finder_[c].find(*views[c], config_.skin, config_.tip, last_[c], window_[c], bg);
+  }
+  if (config_.background.enabled && !(background_[0].established() && background_[1].established())) {
+    out.status = TrackStatus::learning;
+    last_[0].reset();
+    last_[1].reset();
+    view_clear_[0] = view_clear_[1] = true;
+    out.track_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    return out;
   }
   out.left_candidates = res[0].candidates;
   out.right_candidates = res[1].candidates;
@@ -137,7 +163,7 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
     if (out.status != TrackStatus::ok) out.tip_mm.reset();
   }
   since_tip_ = out.status == TrackStatus::ok ? 0 : std::min(since_tip_ + 1, 1 << 20);
-  last_status_ = out.status;
+  for (int c = 0; c < 2; ++c) view_clear_[c] = res[c].status == ViewStatus::no_hand;
   // The ROI follows the tips that were found, even in one view only.
   for (int c = 0; c < 2; ++c) {
     if (res[c].status == ViewStatus::found)

@@ -35,6 +35,9 @@ struct TrackerConfig {
   /// After a tip in the volume, the background learns nothing for this many
   /// frames (a hand lost for a moment is still there).
   int learn_pause_frames = 15;
+  /// With no tip for this many frames the background learns whatever it sees
+  /// (a skin-coloured object put down and left there becomes room); 0: never.
+  int learn_anyway_frames = 300;
 };
 
 enum class TrackStatus {
@@ -45,6 +48,10 @@ enum class TrackStatus {
   epipolar_mismatch,  ///< no pair of candidates is consistent with the rig's epipolar geometry
   outside_volume,     ///< they meet outside the working volume
   invalid_input,      ///< images of the wrong size or format for the rig
+  /// The background model is learning the room (the first frames after a
+  /// start, a reset or a global change: BackgroundParams::min_learned_frames):
+  /// colour alone cannot tell the hand from a skin-coloured wall, so no tip.
+  learning,
 };
 std::string to_string(TrackStatus s);
 
@@ -68,8 +75,25 @@ class StereoTracker {
   /// tried, best combined score first, and the first consistent pair wins.
   StereoResult track(const ImageView& left, const ImageView& right);
 
-  /// Forget the last tips (next frame searches the full frames).
+  /// Forget the last tips (next frame searches the full frames) and the room.
   void reset();
+
+  /// Another skin colour box (a calibration renewed it): the learned room
+  /// stays; the last tips are forgotten (they were found with the old box).
+  void set_skin(const SkinParams& skin) {
+    config_.skin = skin;
+    last_[0].reset();
+    last_[1].reset();
+  }
+
+  /// While held the room is not learned at all (a calibration: the user's
+  /// hand is at the markers, still, and perhaps not yet skin to the old box).
+  void hold_background(bool hold) { hold_background_ = hold; }
+
+  /// Learns a pair known to show no hand as the room (`lippmann track
+  /// --background`): the models are established at once, the next pair is
+  /// tracked against it. invalid_input when the pair does not fit the rig.
+  TrackStatus learn_background(const ImageView& left, const ImageView& right);
 
   const Rig& rig() const { return rig_; }
   const TrackerConfig& config() const { return config_; }
@@ -86,7 +110,8 @@ class StereoTracker {
   BackgroundModel background_[2];
   std::optional<Vec2> last_[2];
   int since_tip_ = 1 << 20;  // frames since the last tip in the volume
-  TrackStatus last_status_ = TrackStatus::no_hand;
+  bool view_clear_[2] = {true, true};
+  bool hold_background_ = false;  // the last frame's view found no skin (foreground) component
 };
 
 }  // namespace lippmann::vision

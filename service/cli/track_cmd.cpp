@@ -1,5 +1,9 @@
 // lippmann track --rig RIG.toml --left L --right R [--json] [--filter] [--fps N]
+//                [--background BL,BR | --no-background]
 // L and R: an image file, a directory of images (sorted by name) or a video file.
+// Over a sequence the background model runs as in the daemon: its first
+// frames are `learning` unless --background gives it a pair without a hand.
+// A single pair without --background is tracked on colour alone.
 
 #include <algorithm>
 #include <filesystem>
@@ -107,8 +111,9 @@ void add_track(CLI::App& app) {
   auto* cmd = app.add_subcommand("track", "Track the pointing fingertip in stereo images");
   struct Opts {
     std::string rig, left, right;
-    bool json = false, filter = false;
+    bool json = false, filter = false, no_background = false;
     double fps = 30;
+    std::vector<std::string> background;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--rig", o->rig, "Rig file (TOML)")->required();
@@ -117,13 +122,38 @@ void add_track(CLI::App& app) {
   cmd->add_flag("--json", o->json, "One JSON object per pair, then a summary object");
   cmd->add_flag("--filter", o->filter, "Also report the One Euro filtered tip (tip_filtered_mm)");
   cmd->add_option("--fps", o->fps, "Frame rate for the filter's timestamps")->check(CLI::PositiveNumber);
+  cmd->add_option("--background", o->background,
+                  "A pair without a hand, LEFT,RIGHT: the room the background model starts from")
+      ->delimiter(',')
+      ->expected(2);
+  cmd->add_flag("--no-background", o->no_background, "Colour alone: no background model");
   cmd->callback([o] {
     const formats::RigFile rf = formats::load_rig_file(o->rig);
     FrameSource left("--left", o->left), right("--right", o->right);
     if (left.count() >= 0 && right.count() >= 0 && left.count() != right.count())
       throw formats::InputError("--left " + o->left + " has " + std::to_string(left.count()) + " frames but --right " +
                                 o->right + " has " + std::to_string(right.count()));
-    vision::StereoTracker tracker(rf.rig, rf.tracker);
+    if (o->no_background && !o->background.empty())
+      throw formats::InputError("--background and --no-background: choose one");
+    vision::TrackerConfig config = rf.tracker;
+    // One still pair and no room given: nothing to learn the room from.
+    if (o->no_background || (o->background.empty() && left.count() == 1 && right.count() == 1))
+      config.background.enabled = false;
+    vision::StereoTracker tracker(rf.rig, config);
+    if (!o->background.empty() && config.background.enabled) {
+      cv::Mat room[2];
+      for (int c = 0; c < 2; ++c) {
+        const std::string& name = o->background[std::size_t(c)];
+        room[c] = cv::imread(name, cv::IMREAD_COLOR);
+        if (room[c].empty()) throw formats::InputError("--background " + name + ": not a readable image");
+        if (room[c].cols != rf.rig.width_px || room[c].rows != rf.rig.height_px)
+          throw formats::InputError("--background " + name + ": image is " + std::to_string(room[c].cols) + "x" +
+                                    std::to_string(room[c].rows) + " but the rig (" + o->rig + ") has image_px = [" +
+                                    std::to_string(rf.rig.width_px) + ", " + std::to_string(rf.rig.height_px) + "]");
+      }
+      tracker.learn_background({room[0].data, room[0].cols, room[0].rows, room[0].step[0], vision::PixelFormat::bgr8},
+                               {room[1].data, room[1].cols, room[1].rows, room[1].step[0], vision::PixelFormat::bgr8});
+    }
     vision::OneEuroFilter3 filter;
     std::map<std::string, long> counts;
     std::vector<double> times;

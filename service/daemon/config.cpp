@@ -5,6 +5,7 @@
 #include <cstdlib>
 
 #include "formats/errors.h"
+#include "formats/image_io.h"
 #include "formats/scene_file.h"
 #include "formats/toml_reader.h"
 
@@ -186,7 +187,7 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
   t.reject_unknown();
 }
 
-void read_simulation(TomlReader& t, SimulationConfig& s) {
+void read_simulation(TomlReader& t, SimulationConfig& s, const fs::path& base) {
   if (auto p = t.string("path")) {
     if (*p == "circle")
       s.path = SimulationConfig::Path::circle;
@@ -202,6 +203,16 @@ void read_simulation(TomlReader& t, SimulationConfig& s) {
   s.fps = positive(t, "fps", s.fps, true);
   s.present_s = positive(t, "present_s", s.present_s, true);
   s.absent_s = positive(t, "absent_s", s.absent_s, true);
+  s.arrive_s = positive(t, "arrive_s", s.arrive_s, true);
+  s.background = path_key(t, "background", s.background, base);
+  if (!s.background.empty()) {
+    try {  // read now, so that a bad photo is refused with the config and the last good state kept
+      (void)formats::load_bgr_image(s.background);
+    } catch (const std::exception& e) {
+      t.fail("background", e.what());
+    }
+  }
+  s.background_width_mm = positive(t, "background_width_mm", s.background_width_mm);
   if (auto v = vec3(t, "mount_error_deg")) s.mount_error_deg = *v;
   if (auto v = vec3(t, "mount_error_mm")) s.mount_error_mm = *v;
   s.noise_sigma = positive(t, "noise_sigma", s.noise_sigma, true);
@@ -250,7 +261,7 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   if (auto t = top.table("filter")) read_filter(*t, c.follow.filter);
   if (auto t = top.table("calibration")) read_calibration_keys(*t, c.calibration);
   if (auto t = top.table("output")) read_output(*t, c.output, base);
-  if (auto t = top.table("simulation")) read_simulation(*t, c.simulation);
+  if (auto t = top.table("simulation")) read_simulation(*t, c.simulation, base);
   if (auto t = top.table("state")) {
     c.state_dir = path_key(*t, "dir", c.state_dir, base);
     t->reject_unknown();

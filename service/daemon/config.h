@@ -86,6 +86,14 @@ struct SimulationConfig {
   double depth_amplitude_mm = 6;        ///< z goes +- this over a period
   double fps = 30;                      ///< camera rate; 0 = as fast as the loop runs
   double present_s = 0, absent_s = 0;   ///< hand present/absent cycle (absent_s 0: always there)
+  /// The simulated user comes after this long: until then the cameras see
+  /// the room alone (what the background model learns first). The
+  /// present/absent cycle starts when the user arrives.
+  double arrive_s = 1;
+  /// The wall behind the hand: a photograph (any image file OpenCV reads),
+  /// spanning background_width_mm; empty: the plain synthetic wall.
+  std::filesystem::path background;
+  double background_width_mm = 2000;
   /// How far the simulated rig is mounted off the default calibration: the
   /// truth the calibration must recover.
   vision::Vec3 mount_error_deg{0, 0, 0};

@@ -31,6 +31,7 @@ void Daemon::start_calibration() {
   session_ = std::make_unique<calibration::CalibrationSession>(config_.calibration, scenes_.scene().display,
                                                                pool_->parallel_for(), tracker_->config().skin,
                                                                drivers::monotonic_now_ns());
+  tracker_->hold_background(true);  // the hand is at the markers: the room is not learned meanwhile
   cameras_->marker_shown(session_->marker_mm());
   calibration_message_ = session_->message();
   log_info(calibration_message_);
@@ -49,8 +50,9 @@ void Daemon::on_calibration_event(int event) {
     case Event::skin_fitted: {
       const vision::SkinFit& fit = *session_->skin_fit();
       if (session_->renewed_skin()) {
-        // The remaining touches are measured with the renewed model.
-        rebuild_tracker();
+        // The remaining touches are measured with the renewed model (the
+        // tracker keeps the room it learned: the hand is on the marker now).
+        tracker_->set_skin(active_skin());
         follower_.reset_filter();
         log_info(fit.message);
       } else {
@@ -100,9 +102,10 @@ void Daemon::end_calibration(const std::string& message, bool ok) {
   else
     log_error(message);
   session_.reset();
+  tracker_->hold_background(false);
   cameras_->marker_shown(std::nullopt);
   // Kept: calibration_ holds the renewed box. Refused: back to the old one.
-  rebuild_tracker();
+  tracker_->set_skin(active_skin());
   follower_.restart(drivers::monotonic_now_ns());
 }
 

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "drivers/gpio_buttons.h"
+#include "formats/image_io.h"
 
 namespace lippmann::daemon {
 
@@ -25,6 +26,8 @@ calibration::RigToDisplay simulated_mount(const SimulationConfig& sim) {
 }
 
 std::optional<Vec3> simulated_tip_display(const SimulationConfig& sim, double t_s) {
+  if (t_s < sim.arrive_s) return std::nullopt;
+  t_s -= sim.arrive_s;
   if (sim.absent_s > 0) {
     const double cycle = sim.present_s + sim.absent_s;
     if (std::fmod(t_s, cycle) >= sim.present_s) return std::nullopt;
@@ -37,6 +40,8 @@ std::optional<Vec3> simulated_tip_display(const SimulationConfig& sim, double t_
 
 SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns)
     : sim_(sim), rig_(rig), mount_(simulated_mount(sim)), start_ns_(start_ns) {
+  if (!sim.background.empty())  // an InputError naming the file: the cameras' supervisor reports and retries
+    wall_photo_ = std::make_shared<const vision::BgrImage>(formats::load_bgr_image(sim.background));
   event_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
   if (!event_.valid()) throw std::runtime_error("simulated cameras: eventfd failed");
   thread_ = std::thread([this] { camera_loop(); });
@@ -147,11 +152,13 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
     // The finger points up (display +y), seen side-on by both cameras.
     pose.direction = vision::normalized(vision::transpose(mount_.rotation) * Vec3{0, 1, 0});
   } else {
-    pose.tip_mm = {50, -800, 0};  // behind the cameras: out of both views
+    pose.present = false;  // nobody there: the room alone
   }
   synth::SynthEffects fx;
   fx.skin_rgb = sim_.skin_rgb;
   fx.light_rgb = sim_.light_rgb;
+  fx.wall_photo = wall_photo_;
+  fx.wall_photo_width_mm = sim_.background_width_mm;
   synth::StereoFrame f = synth::render_stereo(rig_, pose, fx);
   for (int c = 0; c < 2; ++c)
     add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma,

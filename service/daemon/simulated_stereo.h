@@ -12,6 +12,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -60,7 +61,8 @@ class SimulatedStereo final : public StereoSource {
   vision::Rig rig_;
   calibration::RigToDisplay mount_;
   std::int64_t start_ns_;
-  drivers::UniqueFd event_;  // eventfd: a pair is in the slot
+  std::shared_ptr<const vision::BgrImage> wall_photo_;  // simulation.background, or none
+  drivers::UniqueFd event_;                             // eventfd: a pair is in the slot
 
   std::mutex mutex_;  // guards everything below, shared with the camera thread
   std::condition_variable wake_;

@@ -6,6 +6,7 @@
 //   build/tests/bench/rooms_eval [--json FILE] [--rig RIG.toml] [--photos DIR]
 //       [--walls a.jpg,plain,...] [--paths sweep,circle,random] [--frames N]
 //       [--hand-free N] [--no-hand-frames N] [--threads N]
+//       [--sets photos,no_hand,...] (only these sets' runs) [--trace] (a line per frame on stderr)
 //   build/tests/bench/rooms_eval --survey [--photos DIR]   (skin fraction of every image there)
 //
 // Rendering dominates (50 to 100 ms a pair on one core, more where someone
@@ -121,7 +122,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> walls_only;
   rooms::Plan plan;
   int threads = 1;
-  bool do_survey = false;
+  bool do_survey = false, trace = false;
+  std::vector<std::string> sets_only;
   try {
     for (int i = 1; i < argc; ++i) {
       const std::string a = argv[i];
@@ -160,6 +162,10 @@ int main(int argc, char** argv) {
         threads = number(1, 256);
       else if (a == "--survey")
         do_survey = true;
+      else if (a == "--trace")
+        trace = true;
+      else if (a == "--sets")
+        sets_only = split(value());
       else if (a == "--paths") {
         plan.paths.clear();
         for (const std::string& p : split(value())) {
@@ -184,7 +190,8 @@ int main(int argc, char** argv) {
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<rooms::RunResult> results;
     for (const rooms::Run& r : runs) {
-      results.push_back(rooms::run_tracker(rf.rig, rf.tracker, r, pf));
+      if (!sets_only.empty() && std::find(sets_only.begin(), sets_only.end(), r.set) == sets_only.end()) continue;
+      results.push_back(rooms::run_tracker(rf.rig, rf.tracker, r, pf, trace ? &std::cerr : nullptr));
       const rooms::RunResult& x = results.back();
       std::fprintf(stderr, "%-20s %-16s %-7s detected %d/%d, no-hand tips %d/%d\n", x.set.c_str(), x.wall.c_str(),
                    x.path.c_str(), x.detected, x.visible, x.no_hand_ok, x.no_hand);

@@ -28,6 +28,8 @@ namespace {
 struct Frames {
   Rig rig;
   std::vector<synth::StereoFrame> frames;
+  synth::StereoFrame room;                  // the same view without the hand
+  std::vector<synth::StereoFrame> no_hand;  // the room alone, a few noisy frames
 };
 
 // A moving hand with an arm over clutter, distractors, noise and varied skin:
@@ -37,6 +39,13 @@ const Frames& frames() {
     Frames out;
     auto seq = synth::synth_sequence(out.rig, synth::SynthSet::hard, synth::SynthPath::sweep, 24, 5);
     for (const synth::SynthSample& s : seq) out.frames.push_back(synth::render_stereo(out.rig, s.pose, s.effects));
+    synth::SynthSample empty = seq.front();
+    empty.pose.present = false;
+    out.room = synth::render_stereo(out.rig, empty.pose, empty.effects);
+    for (int k = 0; k < 8; ++k) {
+      empty.effects.noise_seed = 1000u + std::uint32_t(k);
+      out.no_hand.push_back(synth::render_stereo(out.rig, empty.pose, empty.effects));
+    }
     return out;
   }();
   return f;
@@ -73,11 +82,18 @@ ImageView view(const BgrImage& i) {
   return i.view();
 }
 
+// The tracker starts from the room (a pair without the hand), as the daemon's
+// does after its first frames; with the background model off that is a no-op.
+void learn_room(StereoTracker& t, const Frames& f) {
+  if (t.config().background.enabled) t.learn_background(view(f.room.image[0]), view(f.room.image[1]));
+}
+
 void run_ours(benchmark::State& state, TrackerConfig cfg) {
   cv::setNumThreads(1);
   const Frames& f = frames();
   {
     StereoTracker t(f.rig, cfg);
+    learn_room(t, f);
     Accuracy acc;
     for (std::size_t i = 0; i < f.frames.size(); ++i) {
       const StereoResult r = t.track(view(f.frames[i].image[0]), view(f.frames[i].image[1]));
@@ -86,11 +102,14 @@ void run_ours(benchmark::State& state, TrackerConfig cfg) {
     acc.report(state);
   }
   StereoTracker t(f.rig, cfg);
+  learn_room(t, f);
   std::size_t i = 0;
   for (auto _ : state) {
     if (i == f.frames.size()) {
       i = 0;
-      t.reset();  // the sequence restarts: the ROI must not jump back
+      state.PauseTiming();
+      learn_room(t, f);  // the sequence restarts: the ROI must not jump back
+      state.ResumeTiming();
     }
     benchmark::DoNotOptimize(t.track(view(f.frames[i].image[0]), view(f.frames[i].image[1])));
     ++i;
@@ -191,6 +210,49 @@ static void BM_FullFrameMedian(benchmark::State& state) {
   run_ours(state, c);
 }
 BENCHMARK(BM_FullFrameMedian)->Arg(1)->Arg(3)->Arg(7)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrameNoBackground(benchmark::State& state) {
+  TrackerConfig c = full_frame();
+  c.background.enabled = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_FullFrameNoBackground)->Unit(benchmark::kMicrosecond);
+
+static void BM_FullFrameNoVolumeGate(benchmark::State& state) {
+  TrackerConfig c = full_frame();
+  c.gate_volume = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_FullFrameNoVolumeGate)->Unit(benchmark::kMicrosecond);
+
+static void BM_RoiNoBackground(benchmark::State& state) {
+  TrackerConfig c;
+  c.background.enabled = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiNoBackground)->Unit(benchmark::kMicrosecond);
+
+// Nobody there: the room alone, frame after frame (the background learns from
+// every learn_every-th of them; the finder searches the whole volume window).
+static void BM_NoHand(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frames& f = frames();
+  TrackerConfig c;
+  c.background.learn_every = int(state.range(0));
+  StereoTracker t(f.rig, c);
+  learn_room(t, f);
+  long tips = 0, n = 0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == f.no_hand.size()) i = 0;
+    const StereoResult r = t.track(view(f.no_hand[i].image[0]), view(f.no_hand[i].image[1]));
+    tips += r.status == TrackStatus::ok;
+    ++n;
+    ++i;
+  }
+  state.counters["tip_rate"] = n ? double(tips) / double(n) : 0;
+}
+BENCHMARK(BM_NoHand)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMicrosecond);
 
 static void BM_RoiHalfRes(benchmark::State& state) {
   TrackerConfig c;

@@ -121,6 +121,17 @@ class DaemonProcess {
     return nullptr;
   }
 
+  /// Waits until the tracker has learned the room (its first frames report
+  /// "learning"): a user presses recalibrate in a room the cameras know.
+  nlohmann::json wait_for_room(double timeout_s) const {
+    return wait_for(
+        [](const nlohmann::json& j) {
+          return j["frames"].get<int>() >= 1 && !j["fingertip"]["track"].is_null() &&
+                 j["fingertip"]["track"] != "learning";
+        },
+        timeout_s);
+  }
+
   std::string log() const { return read_text(dir_ / "stderr.log"); }
 
  private:

@@ -69,14 +69,16 @@ BoatMeasure boat_in_view(const render::ImageRGBA8& eia, const render::ImageRGBA8
 
 TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
   DaemonProcess d("follow");
-  d.write_config(d.config_text("[output]\nevery = 6\n[simulation]\nperiod_s = 6\n"));
-  d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", "30"});
+  // The user comes after half a second (15 frames): the cameras see the room
+  // first, which the tracker's background model learns.
+  d.write_config(d.config_text("[output]\nevery = 6\n[simulation]\nperiod_s = 6\narrive_s = 0.5\n"));
+  d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", "60"});
   ASSERT_EQ(d.wait(120), 0) << d.log();
 
   // The status summary.
   std::ifstream sin(d.dir() / "out" / "status.json");
   const json status = json::parse(sin);
-  EXPECT_EQ(status["frames"], 30);
+  EXPECT_EQ(status["frames"], 60);
   EXPECT_EQ(status["scene"], "default");
   EXPECT_GT(status["fps"].get<double>(), 0.5);
   for (const char* k : {"capture_to_present", "track", "render", "present"}) {
@@ -91,7 +93,9 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     const json j = json::parse(line);
     frames[j["frame"].get<int>()] = j;
   }
-  ASSERT_EQ(frames.size(), 30u);
+  ASSERT_EQ(frames.size(), 60u);
+  // Before the user comes: no hand, the boat at home.
+  EXPECT_TRUE(frames.at(6)["truth_display_mm"].is_null()) << frames.at(6);
 
   // The boat's displayed position, from two views of each presented frame:
   // from direction a a layer at (x, z) appears at x - z tan(a), so the mean of
@@ -117,7 +121,7 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
 
   int measured = 0;
   double worst_xy = 0, worst_z = 0;
-  for (int f = 6; f <= 30; f += 6) {
+  for (int f = 30; f <= 60; f += 6) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%06d.png", f);
     const fs::path png = d.dir() / "out" / "frames" / name;
@@ -207,7 +211,7 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   // First a procedure whose markers all lie in one plane: refused, the default stays.
   d.write_config(d.config_text(sim + fast + "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
   d.start({"--simulate"});
-  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  ASSERT_FALSE(d.wait_for_room(30).is_null()) << d.log();
   EXPECT_EQ(d.request("recalibrate")["ok"], true);
   EXPECT_EQ(d.status()["state"], "calibrating");
   EXPECT_EQ(d.request("recalibrate")["ok"], false);  // already running
@@ -223,7 +227,7 @@ TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProc
   // Then the real procedure.
   d.write_config(d.config_text(sim + fast));
   d.start({"--simulate"});
-  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  ASSERT_FALSE(d.wait_for_room(30).is_null()) << d.log();
   EXPECT_EQ(d.request("recalibrate")["ok"], true);
   s = d.wait_for([](const json& j) { return j["state"] != "calibrating"; }, 80);
   ASSERT_FALSE(s.is_null()) << d.log();
@@ -287,7 +291,7 @@ TEST(Lippmannd, RecalibrateUnderAWarmLightRenewsTheSkinModelFromTheHandAndKeepsI
       d.config_text("[simulation]\nlight_rgb = [1.25, 1.0, 0.7]\n"
                     "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"));
   d.start({"--simulate"});
-  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 30);
+  json s = d.wait_for_room(30);
   ASSERT_FALSE(s.is_null()) << d.log();
   EXPECT_EQ(s["skin"]["source"], "default");
   EXPECT_EQ(s["skin"]["cr"], json::array({133, 173}));
@@ -343,7 +347,7 @@ TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
                     "[calibration]\ndwell_s = 0.3\nsettle_s = 0.2\ntimeout_s = 60\n"
                     "targets_mm = [-30, -20, 15, 30, -20, 15, 30, 20, 15, -30, 20, 15]\n"));
   d.start({"--simulate"});
-  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  ASSERT_FALSE(d.wait_for_room(30).is_null()) << d.log();
   EXPECT_EQ(d.request("recalibrate")["ok"], true);
   json s = d.wait_for([](const json& j) { return j["skin"]["source"] == "calibrating"; }, 60);
   ASSERT_FALSE(s.is_null()) << d.log();  // the renewed box is in use for the touches

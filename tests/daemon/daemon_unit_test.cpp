@@ -193,6 +193,9 @@ TEST(SimulatedStereo, PathAndMountAreTheGroundTruth) {
               std::hypot(2.0, 1.0), 0.05);
   const Vec3 p{3, 4, 18};
   EXPECT_LT(vision::norm(m.apply(m.inverse(p)) - p), 1e-9);
+  // The user arrives after arrive_s (the room alone before), then the cycle.
+  EXPECT_FALSE(simulated_tip_display(sim, 0.5 * sim.arrive_s).has_value());
+  sim.arrive_s = 0;
   sim.present_s = 1;
   sim.absent_s = 1;
   EXPECT_TRUE(simulated_tip_display(sim, 0.5).has_value());

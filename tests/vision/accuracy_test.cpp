@@ -69,14 +69,19 @@ std::optional<Vec3> silhouette_tip(const Rig& rig, const synth::HandPose& pose, 
 
 Stats run_set(const Rig& rig, synth::SynthSet set, synth::SynthPath path, bool roi, lippmann::service::ThreadPool& pool,
               int frames = 40) {
-  const auto seq = synth::synth_sequence(rig, set, path, frames, 11);
+  // The camera sees the room for a few frames before the hand comes (the
+  // background model learns it, TrackStatus::learning); those are not counted.
   TrackerConfig cfg;
+  synth::RoomOptions room;
+  room.hand_free_frames = cfg.background.min_learned_frames;
+  const auto seq = synth::synth_sequence(rig, set, path, frames + room.hand_free_frames, 11, room);
   cfg.tip.use_roi = roi;
   StereoTracker tracker(rig, cfg);
   Stats s;
   for (const synth::SynthSample& sample : seq) {
     const synth::StereoFrame f = synth::render_stereo(rig, sample.pose, sample.effects, pool.parallel_for());
     const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    if (!f.hand) continue;
     ++s.frames;
     if (r.status != TrackStatus::ok) continue;
     ++s.ok;

@@ -72,8 +72,19 @@ TEST(VisionCli, SynthThenTrack) {
   for (std::string line; std::getline(tf, line);) truth.push_back(nlohmann::json::parse(line));
   ASSERT_EQ(truth.size(), 6u);
 
+  // The same room without the hand: the background model starts from it.
+  const fs::path room = temp_dir("synth_room");
+  ASSERT_EQ(run("synth --rig " + kRig + " --out " + room.string() + " --frames 1 --no-hand --set arm").status, 0);
+  const std::string room_pair =
+      (room / "left" / "000000.png").string() + "," + (room / "right" / "000000.png").string();
+  // Without it the sequence's first frames teach the model the room (the hand included): no tip.
+  const Output learning = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
+                              (dir / "right").string() + " --json");
+  ASSERT_EQ(learning.status, 0) << learning.out;
+  EXPECT_NE(learning.out.find("\"status\":\"learning\""), std::string::npos) << learning.out;
+
   const Output t = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
-                       (dir / "right").string() + " --json");
+                       (dir / "right").string() + " --json --background " + room_pair);
   ASSERT_EQ(t.status, 0) << t.out;
   std::istringstream lines(t.out);
   std::vector<nlohmann::json> rows;
@@ -105,7 +116,7 @@ TEST(VisionCli, SynthThenTrack) {
     }
   }
   const Output v = run("track --rig " + kRig + " --left " + (dir / "left.avi").string() + " --right " +
-                       (dir / "right.avi").string() + " --json");
+                       (dir / "right.avi").string() + " --json --background " + room_pair);
   ASSERT_EQ(v.status, 0) << v.out;
   EXPECT_NE(v.out.find("\"ok\":6"), std::string::npos) << v.out;
 

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "synth/hand.h"
+#include "tests/vision/learn_room.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
@@ -158,9 +159,14 @@ TEST(Tracker, StatusesOfTheHardPairs) {
   synth::HandPose pose;
   pose.arm = true;
   const synth::StereoFrame frame = synth::render_stereo(rig, pose, {});
-  const BgrImage empty = plain(640, 480);
-
+  // Before it has seen the room, the tracker reports no tip.
   StereoResult r = tracker.track(frame.image[0].view(), frame.image[1].view());
+  EXPECT_EQ(r.status, TrackStatus::learning);
+  EXPECT_FALSE(r.tip_mm.has_value());
+  const synth::StereoFrame room = lippmann::test::learn_room(tracker);
+  const BgrImage& empty = room.image[1];
+
+  r = tracker.track(frame.image[0].view(), frame.image[1].view());
   ASSERT_EQ(r.status, TrackStatus::ok);
   EXPECT_LT(norm(*r.tip_mm - frame.tip_mm), 8.0);
   EXPECT_GE(r.track_us, 0.0);
@@ -192,6 +198,7 @@ TEST(Tracker, StatusesOfTheHardPairs) {
 TEST(Tracker, RoiFollowsAMovingHand) {
   Rig rig;
   StereoTracker tracker(rig, {});
+  lippmann::test::learn_room(tracker);
   int roi_frames = 0;
   for (int i = 0; i < 6; ++i) {
     synth::HandPose pose;

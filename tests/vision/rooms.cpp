@@ -143,7 +143,8 @@ std::vector<Run> plan_runs(const Rig& rig, const std::vector<Wall>& walls, const
   return runs;
 }
 
-RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& run, const common::ParallelFor& pf) {
+RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& run, const common::ParallelFor& pf,
+                      std::ostream* trace) {
   RunResult out;
   out.set = run.set;
   out.wall = run.wall;
@@ -158,6 +159,21 @@ RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& ru
     out.track_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     ++out.frames;
     ++out.statuses[to_string(r.status)];
+    if (trace) {
+      *trace << run.set << " " << run.wall << " " << run.path << " frame " << out.frames - 1
+             << (f.hand ? " hand" : " -") << " " << to_string(r.status);
+      for (int c = 0; c < 2; ++c) {
+        const vision::BackgroundModel& bg = tracker.background(c);
+        long fg = 0;
+        for (std::uint8_t v : bg.foreground().data) fg += v != 0;
+        *trace << " | cam" << c << " learned " << bg.learned_frames() << " fg "
+               << (bg.foreground().data.empty() ? 0.0 : double(fg) / double(bg.foreground().data.size())) << " cands "
+               << (c == 0 ? r.left_candidates.size() : r.right_candidates.size());
+      }
+      if (r.tip_mm && f.hand) *trace << " | error " << norm(*r.tip_mm - f.tip_mm) << " mm";
+      if (r.tip_mm) *trace << " | tip " << r.tip_mm->x << "," << r.tip_mm->y << "," << r.tip_mm->z;
+      *trace << "\n";
+    }
     const bool ok = r.status == TrackStatus::ok && r.tip_mm;
     if (ok && r.tip_mm->y > 650) ++out.beyond_reach;
     if (!f.hand) {

@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -96,8 +97,10 @@ struct RunResult {
 };
 
 /// Renders the run frame by frame and tracks it with one tracker (as the daemon does).
+/// With `trace`, one line per frame goes to it (status, the background
+/// models' state, the candidates, the error): for finding out why a run fails.
 RunResult run_tracker(const vision::Rig& rig, const vision::TrackerConfig& config, const Run& run,
-                      const common::ParallelFor& pf = {});
+                      const common::ParallelFor& pf = {}, std::ostream* trace = nullptr);
 
 /// Figures of a group of runs (a set, or one wall).
 struct Summary {

@@ -47,10 +47,16 @@ double hand_coverage(const HandView& v, const SkinParams& box) {
   return n ? double(in) / double(n) : 0;
 }
 
-double tip_error_mm(const synth::StereoFrame& f, const SkinParams& box) {
+// One still pair: the colour box alone decides (no room to learn a background from).
+TrackerConfig still_pair(const SkinParams& box) {
   TrackerConfig tc;
   tc.skin = box;
-  StereoTracker tracker(f.rig, tc);
+  tc.background.enabled = false;
+  return tc;
+}
+
+double tip_error_mm(const synth::StereoFrame& f, const SkinParams& box) {
+  StereoTracker tracker(f.rig, still_pair(box));
   const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
   return r.status == TrackStatus::ok ? norm(*r.tip_mm - f.tip_mm) : std::numeric_limits<double>::infinity();
 }
@@ -68,9 +74,7 @@ SkinFit fit_from_tracked_tips(const synth::SynthEffects& fx, const SkinParams& b
   SkinSampler sampler(box);
   for (const synth::HandPose& pose : a_few_poses()) {
     const synth::StereoFrame f = hand_view(pose, fx).frame;
-    TrackerConfig tc;
-    tc.skin = box;
-    StereoTracker tracker(f.rig, tc);
+    StereoTracker tracker(f.rig, still_pair(box));
     const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
     if (r.left_px) sampler.add(f.image[0].view(), *r.left_px);
     if (r.right_px) sampler.add(f.image[1].view(), *r.right_px);

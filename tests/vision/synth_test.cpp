@@ -58,13 +58,16 @@ TEST(Synth, DistortedImagesTrackThroughTheirCalibratedRig) {
   fx.distortion = {-0.25, 0.08, 0, 0, 0};
   const synth::StereoFrame f = synth::render_stereo(rig, pose, fx);
   ASSERT_EQ(f.rig.model, Rig::Model::calibrated);
-  StereoTracker tracker(f.rig, {});
+  // One still pair: colour and geometry alone (no room to learn a background from).
+  TrackerConfig still;
+  still.background.enabled = false;
+  StereoTracker tracker(f.rig, still);
   const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
   ASSERT_EQ(r.status, TrackStatus::ok);
   EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 5.0);
   EXPECT_LT(norm(*r.left_px - *f.tip_px[0]), 1.5);
   // The undistorted model misreads the same images.
-  StereoTracker wrong(rig, {});
+  StereoTracker wrong(rig, still);
   const StereoResult w = wrong.track(f.image[0].view(), f.image[1].view());
   if (w.tip_mm) {
     EXPECT_GT(norm(*w.tip_mm - f.tip_mm), norm(*r.tip_mm - f.tip_mm) + 3.0);
