@@ -561,6 +561,41 @@ TEST(Lippmannd, NoHandTheImageHoldsThenReturnsHome) {
   EXPECT_EQ(d.wait(20), 0);
 }
 
+// Issue 10: nobody there, a skin-coloured photo on the wall (fruit), a minute
+// of simulated camera frames: the boat never leaves home.
+TEST(Lippmannd, AMinuteWithNoHandOverAClutteredWallTheBoatStaysHome) {
+  const fs::path photo = "/usr/share/doc/opencv-doc/examples/data/fruits.jpg";
+  if (!fs::exists(photo)) GTEST_SKIP() << "needs " << photo << " (Debian package opencv-doc)";
+  DaemonProcess d("nohandwall");
+  d.write_config(d.config_text("[simulation]\narrive_s = 100000\nbackground = \"" + photo.string() + "\"\n"));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  int polls = 0, moved = 0, tips = 0;
+  json last;
+  while (std::chrono::steady_clock::now() < end) {
+    s = d.status();
+    if (!s.is_null()) {
+      ++polls;
+      moved += s["layer_mm"] != s["home_mm"];
+      tips += s["fingertip"]["track"] == "ok";
+      last = s;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  ASSERT_GT(polls, 100);
+  ASSERT_FALSE(last.is_null());
+  std::cout << "[ measured ] 60 s, " << last["frames"] << " frames, no hand over fruits.jpg: statuses "
+            << last["fingertip"]["rejected"] << "\n";
+  EXPECT_EQ(moved, 0) << last;
+  EXPECT_EQ(tips, 0) << last;
+  EXPECT_GT(last["frames"].get<int>(), 300);
+  EXPECT_EQ(last["fingertip"]["rejected"].value("ok", 0), 0);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+}
+
 TEST(Lippmannd, ABadConfigurationExitsTwoNamingFileKeyAndValue) {
   DaemonProcess d("badconfig");
   d.write_config(d.config_text("[output]\nevery = \"often\"\n"));

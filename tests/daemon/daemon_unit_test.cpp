@@ -84,7 +84,10 @@ TEST(DaemonConfig, ErrorsNameTheFileTheKeyAndTheValue) {
            {"[simulation]\nlight_rgb = [1, 0, 1]\n", "simulation.light_rgb = [ 1, 0, 1 ]"},
            {"[simulation]\nskin_rgb = [224, 172, 300]\n", "simulation.skin_rgb"},
            {"[output]\nkind = \"hdmi\"\n", "output.kind = 'hdmi'"},
-           {"[output]\nmode = [1024.5, 768]\n", "output.mode"}}) {
+           {"[output]\nmode = [1024.5, 768]\n", "output.mode"},
+           {"[simulation]\nbackground = \"no-such-wall.jpg\"\n", "simulation.background = 'no-such-wall.jpg'"},
+           {"[simulation]\nbackground_width_mm = 0\n", "simulation.background_width_mm = 0"},
+           {"[simulation]\narrive_s = -1\n", "simulation.arrive_s = -1"}}) {
     write(d / "lippmann.toml.d/50-bad.toml", text);
     try {
       load_config(d / "lippmann.toml", true);
