@@ -25,7 +25,7 @@ void downscale(const ImageView& image, int scale, cv::Mat& out) {
   for (int r = 0; r < h; ++r) {
     const std::uint8_t* row0 = image.row(r * scale);
     const std::uint8_t* row1 = image.row(std::min(image.height - 1, r * scale + half));
-    std::uint8_t* o = out.ptr<std::uint8_t>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
     for (int c = 0; c < w; ++c) {
       const int x0 = c * scale, x1 = std::min(image.width - 1, x0 + half);
       for (int k = 0; k < 3; ++k) {
@@ -35,8 +35,8 @@ void downscale(const ImageView& image, int scale, cv::Mat& out) {
         } else {
           // YUYV: Y of each pixel; Cb, Cr of its macropixel.
           auto at = [&](const std::uint8_t* row, int x) {
-            const std::uint8_t* m = row + 4 * (x / 2);
-            return k == 0 ? m[(x & 1) * 2] : m[k == 1 ? 1 : 3];
+            const std::uint8_t* m = row + std::size_t(x / 2) * 4;
+            return k == 0 ? m[std::size_t(x & 1) * 2] : m[k == 1 ? 1 : 3];
           };
           sum = at(row0, x0) + at(row0, x1) + at(row1, x0) + at(row1, x1);
         }
@@ -91,10 +91,11 @@ void BackgroundModel::apply(const ImageView& image, bool learn) {
     for (int r = 0; r < m.small.rows; ++r) {
       const std::uint8_t* s = m.small.ptr<std::uint8_t>(r);
       const std::uint8_t* b = m.background_valid ? m.background.ptr<std::uint8_t>(r) : s;
-      std::uint8_t* f = m.fg.ptr<std::uint8_t>(r);
+      auto* f = m.fg.ptr<std::uint8_t>(r);
       for (int c = 0; c < m.small.cols; ++c) {
-        const int d = std::max({std::abs(s[3 * c] - b[3 * c]), std::abs(s[3 * c + 1] - b[3 * c + 1]),
-                                std::abs(s[3 * c + 2] - b[3 * c + 2])});
+        const std::uint8_t* sc = s + std::size_t(c) * 3;
+        const std::uint8_t* bc = b + std::size_t(c) * 3;
+        const int d = std::max({std::abs(sc[0] - bc[0]), std::abs(sc[1] - bc[1]), std::abs(sc[2] - bc[2])});
         f[c] = d > params_.frozen_threshold ? 255 : 0;
       }
     }

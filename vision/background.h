@@ -36,8 +36,8 @@ class BackgroundModel {
  public:
   explicit BackgroundModel(BackgroundParams params = {});
   ~BackgroundModel();
-  BackgroundModel(BackgroundModel&&) noexcept;
-  BackgroundModel& operator=(BackgroundModel&&) noexcept;
+  BackgroundModel(BackgroundModel&& other) noexcept;
+  BackgroundModel& operator=(BackgroundModel&& other) noexcept;
 
   /// Classifies `image` (foreground()) and, when `learn`, learns from it.
   /// The first frame after a reset is all background (it starts the model).

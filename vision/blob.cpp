@@ -75,7 +75,7 @@ std::optional<Blob> largest_component(const Mask& mask, long long min_area_px, B
   for (std::size_t i = 0; i < n; ++i) {
     const int root = find_root(ws.parent, int(i));
     const Run& run = ws.runs[i];
-    const std::size_t k = std::size_t(root);
+    const auto k = std::size_t(root);
     const long long len = run.x1 - run.x0;
     if (ws.first_run[k] < 0) {
       ws.first_run[k] = int(i);

@@ -39,9 +39,10 @@ Box16 box16(const SkinParams& p) {
 template <int Stride>
 LIPPMANN_VECTOR_CLONES void classify_bgr_row(const std::uint8_t* bgr, int n, Box16 box, std::uint8_t* out) {
   for (int i = 0; i < n; ++i) {
-    const std::int16_t b = bgr[Stride * i], g = bgr[Stride * i + 1], r = bgr[Stride * i + 2];
-    const std::int16_t cb = std::int16_t(128 * b - 43 * r - 85 * g);
-    const std::int16_t cr = std::int16_t(128 * r - 107 * g - 21 * b);
+    const std::uint8_t* px = bgr + std::size_t(i) * Stride;
+    const std::int16_t b = px[0], g = px[1], r = px[2];
+    const auto cb = std::int16_t(128 * b - 43 * r - 85 * g);
+    const auto cr = std::int16_t(128 * r - 107 * g - 21 * b);
     out[i] = std::uint8_t((cb >= box.cb_lo) & (cb <= box.cb_hi) & (cr >= box.cr_lo) & (cr <= box.cr_hi));
   }
 }
@@ -54,7 +55,7 @@ LIPPMANN_VECTOR_CLONES void classify_yuyv_row(const std::uint8_t* yuyv, int pair
   const int cb_lo = p.cb_min, cb_hi = p.cb_max, cr_lo = p.cr_min, cr_hi = p.cr_max;
   for (int i = 0; i < pairs; ++i) {
     const int cb = yuyv[4 * i + 1], cr = yuyv[4 * i + 3];
-    const std::uint8_t m = std::uint8_t((cb >= cb_lo) & (cb <= cb_hi) & (cr >= cr_lo) & (cr <= cr_hi));
+    const auto m = std::uint8_t((cb >= cb_lo) & (cb <= cb_hi) & (cr >= cr_lo) & (cr <= cr_hi));
     for (int k = 0; k < Repeat; ++k) out[Repeat * i + k] = m;
   }
 }
@@ -87,15 +88,16 @@ YuyvImage bgr_to_yuyv(const ImageView& bgr) {
     const std::uint8_t* s = bgr.row(r);
     std::uint8_t* d = out.pixels.data() + std::size_t(r) * std::size_t(out.width) * 2;
     for (int i = 0; i < out.width / 2; ++i) {
-      const std::uint8_t* p0 = s + 6 * i;
+      const std::uint8_t* p0 = s + std::size_t(i) * 6;
       const std::uint8_t* p1 = p0 + 3;
+      std::uint8_t* q = d + std::size_t(i) * 4;
       // The pair's chroma is that of its mean colour (rounded), so a pair of one
       // colour keeps exactly the chroma the BGR path computes for it.
       const int b = (p0[0] + p1[0] + 1) / 2, g = (p0[1] + p1[1] + 1) / 2, rr = (p0[2] + p1[2] + 1) / 2;
-      d[4 * i] = std::uint8_t(luma_y(p0[2], p0[1], p0[0]));
-      d[4 * i + 1] = std::uint8_t(chroma_cb(rr, g, b));
-      d[4 * i + 2] = std::uint8_t(luma_y(p1[2], p1[1], p1[0]));
-      d[4 * i + 3] = std::uint8_t(chroma_cr(rr, g, b));
+      q[0] = std::uint8_t(luma_y(p0[2], p0[1], p0[0]));
+      q[1] = std::uint8_t(chroma_cb(rr, g, b));
+      q[2] = std::uint8_t(luma_y(p1[2], p1[1], p1[0]));
+      q[3] = std::uint8_t(chroma_cr(rr, g, b));
     }
   }
   return out;
@@ -134,7 +136,7 @@ void classify_skin_half(const ImageView& image, PixelRect rect, const SkinParams
     if (image.format == PixelFormat::bgr8) {
       classify_bgr_row<3>(src + std::size_t(rect.x0) * 3, full_w, box16(params), full_row.data());
       std::uint8_t* dst = mask.row(r);
-      for (int i = 0; i < w; ++i) dst[i] = full_row[std::size_t(2 * i)];
+      for (int i = 0; i < w; ++i) dst[i] = full_row[std::size_t(i) * 2];
     } else {
       classify_yuyv_row<1>(src + std::size_t(rect.x0) * 2, w, params, mask.row(r));
     }
@@ -161,7 +163,7 @@ void median_binary(const Mask& in, int window_px, Mask& out, std::vector<std::ui
   const int rad = window_px / 2, k = 2 * rad + 1;
   const int threshold = (k * k) / 2;  // majority: more than half of k*k
   // scratch: column sums over k rows (with rad replicated entries on each side).
-  scratch.assign(std::size_t(w + 2 * rad), 0);
+  scratch.assign(std::size_t(w) + std::size_t(rad) * 2, 0);
   std::uint16_t* col = scratch.data() + rad;
   for (int dy = -rad; dy <= rad; ++dy) {
     const std::uint8_t* src = in.row(std::clamp(dy, 0, h - 1));
@@ -193,7 +195,7 @@ void median_binary(const Mask& in, int window_px, Mask& out, std::vector<std::ui
         for (int j = 0; j < k; ++j) s += scratch[std::size_t(j)];
         for (int x = 0; x < w; ++x) {
           dst[x] = std::uint8_t(s > threshold);
-          if (x + 1 < w) s += scratch[std::size_t(x + k)] - scratch[std::size_t(x)];
+          if (x + 1 < w) s += scratch[std::size_t(x) + std::size_t(k)] - scratch[std::size_t(x)];
         }
       }
     }

@@ -22,7 +22,7 @@ Ycbcr pixel_ycbcr(const ImageView& image, int x, int y) {
   const std::uint8_t* row = image.row(y);
   if (image.format == PixelFormat::yuyv) {
     const std::uint8_t* pair = row + std::size_t(x / 2) * 4;
-    return {pair[(x & 1) * 2], pair[1], pair[3]};
+    return {pair[std::size_t(x & 1) * 2], pair[1], pair[3]};
   }
   const std::uint8_t* p = row + std::size_t(x) * 3;
   return {luma_y(p[2], p[1], p[0]), chroma_cb(p[2], p[1], p[0]), chroma_cr(p[2], p[1], p[0])};
@@ -185,7 +185,7 @@ SkinFit SkinSampler::fit() const {
   fitted_axis(cr_lo, cr_hi, params_, pl.cr_min, pl.cr_max, f.skin.cr_min, f.skin.cr_max);
   f.status = SkinFitStatus::ok;
   char inside[16];
-  std::snprintf(inside, sizeof inside, "%.0f%%", 100 * f.inside_current);
+  static_cast<void>(std::snprintf(inside, sizeof inside, "%.0f%%", 100 * f.inside_current));  // 0% to 100%: fits
   f.message = "skin model renewed from " + std::to_string(samples_) + " hand pixels (" + ranges + "; " + inside +
               " were inside the old box): Cb [" + std::to_string(f.skin.cb_min) + ", " + std::to_string(f.skin.cb_max) +
               "], Cr [" + std::to_string(f.skin.cr_min) + ", " + std::to_string(f.skin.cr_max) + "]";
