@@ -38,7 +38,7 @@ BgrImage render_chessboard(const Rig& rig, int camera, const BoardPose& pose, in
           }
           acc += v;
         }
-      const std::uint8_t g = std::uint8_t(std::lround(acc / (n * n)));
+      const auto g = std::uint8_t(std::lround(acc / (n * n)));
       std::uint8_t* p = img.at(x, y);
       p[0] = p[1] = p[2] = g;
     }

@@ -420,7 +420,7 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
             }
           std::uint8_t* p = img.at(x, y);
           for (int c3 = 0; c3 < 3; ++c3)  // BGR order
-            p[2 - c3] = std::uint8_t(std::clamp(int(acc[c3] / (n * n) + 0.5), 0, 255));
+            p[2 - c3] = std::uint8_t(std::clamp(std::lround(acc[c3] / (n * n)), 0L, 255L));
         }
     });
     if (fx.motion_blur_px > 0) motion_blur(img, fx.motion_blur_px, fx.motion_dir);

@@ -9,8 +9,8 @@ namespace {
 
 using Canvas = cv::Mat;  // CV_8UC4, RGBA
 
-Canvas canvas(int w, int h, cv::Scalar rgba = {0, 0, 0, 0}) {
-  return Canvas(h, w, CV_8UC4, rgba);
+Canvas canvas(int w, int h, const cv::Scalar& rgba = {0, 0, 0, 0}) {
+  return {h, w, CV_8UC4, rgba};
 }
 
 std::shared_ptr<const render::ImageRGBA8> to_image(const Canvas& c) {
@@ -19,7 +19,7 @@ std::shared_ptr<const render::ImageRGBA8> to_image(const Canvas& c) {
   return img;
 }
 
-void poly(Canvas& c, std::vector<cv::Point> pts, cv::Scalar rgba) {
+void poly(Canvas& c, std::vector<cv::Point> pts, const cv::Scalar& rgba) {
   cv::fillPoly(c, std::vector<std::vector<cv::Point>>{std::move(pts)}, rgba, cv::LINE_AA);
 }
 
@@ -82,7 +82,7 @@ Canvas draw_beach() {
   return c;
 }
 
-Canvas draw_star(cv::Scalar rgba) {
+Canvas draw_star(const cv::Scalar& rgba) {
   Canvas c = canvas(200, 200);
   std::vector<cv::Point> pts;
   for (int k = 0; k < 10; ++k) {
@@ -100,14 +100,14 @@ Canvas draw_moon() {
   return c;
 }
 
-Canvas draw_ring(cv::Scalar rgba, int thickness) {
+Canvas draw_ring(const cv::Scalar& rgba, int thickness) {
   Canvas c = canvas(240, 240);
   cv::rectangle(c, {thickness / 2, thickness / 2}, {239 - thickness / 2, 239 - thickness / 2}, rgba, thickness,
                 cv::LINE_8);
   return c;
 }
 
-Canvas draw_text(const std::string& text, cv::Scalar rgba, int w, int h, double scale) {
+Canvas draw_text(const std::string& text, const cv::Scalar& rgba, int w, int h, double scale) {
   Canvas c = canvas(w, h);
   int base = 0;
   const cv::Size sz = cv::getTextSize(text, cv::FONT_HERSHEY_DUPLEX, scale, 4, &base);
