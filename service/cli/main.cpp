@@ -7,7 +7,7 @@
 #include "formats/errors.h"
 #include "service/cli/commands.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"lippmann: integral-imaging display with fingertip interaction"};
   app.require_subcommand(1);
   lippmann::cli::add_optics(app);
@@ -37,4 +37,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   return 0;
+} catch (const std::exception& e) {
+  // Setting up the commands, or a handler above, failed: a message and 1, not std::terminate.
+  std::cerr << "lippmann: failed: " << e.what() << "\n";
+  return 1;
 }

@@ -36,7 +36,7 @@ void add_optics(CLI::App& app) {
       }
     }
     if (r.pixels_per_lens < 2.0)
-      warnings.push_back("fewer than 2 pixels per lens: elemental images cannot carry parallax");
+      warnings.emplace_back("fewer than 2 pixels per lens: elemental images cannot carry parallax");
     if (*json) {
       nlohmann::json j = {
           {"viewing_angle_deg", r.viewing_angle_deg},

@@ -48,7 +48,10 @@ void add_reconstruct(CLI::App& app) {
       const double z0 = o->scan[0], z1 = o->scan[1], step = o->scan[2];
       if (!(step > 0) || !std::isfinite(z0) || !std::isfinite(z1) || (z1 - z0) / step > 100000)
         throw formats::InputError("--scan: expected Z0,Z1,STEP with STEP > 0 and at most 100000 steps");
-      for (double z = z0; z <= z1 + 1e-9; z += step) {
+      for (long i = 0;; ++i) {
+        // z0 + i * step, not z += step: no rounding error carried from one depth to the next.
+        const double z = i == 0 ? z0 : z0 + double(i) * step;
+        if (z > z1 + 1e-9) break;
         const auto cost = render::elemental_disagreement(eia, d, z, vd);
         std::cout << nlohmann::json(
                          {{"depth_mm", z}, {"disagreement", cost ? nlohmann::json(*cost) : nlohmann::json(nullptr)}})

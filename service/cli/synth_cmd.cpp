@@ -28,6 +28,9 @@ namespace {
 std::array<std::uint8_t, 3> parse_rgb(const std::string& option, const std::string& text) {
   std::array<std::uint8_t, 3> rgb{};
   std::size_t pos = 0;
+  auto invalid = [&] {
+    return formats::InputError(option + " " + text + ": must be three levels R,G,B from 0 to 255");
+  };
   for (int k = 0; k < 3; ++k) {
     const std::size_t end = k < 2 ? text.find(',', pos) : text.size();
     const std::string part = end == std::string::npos ? std::string() : text.substr(pos, end - pos);
@@ -39,8 +42,7 @@ std::array<std::uint8_t, 3> parse_rgb(const std::string& option, const std::stri
     } catch (const std::exception&) {
       v = -1;
     }
-    if (v < 0 || v > 255 || end == std::string::npos)
-      throw formats::InputError(option + " " + text + ": must be three levels R,G,B from 0 to 255");
+    if (v < 0 || v > 255 || end == std::string::npos) throw invalid();
     rgb[std::size_t(k)] = std::uint8_t(v);
     pos = end + 1;
   }
@@ -108,7 +110,7 @@ void add_synth(CLI::App& app) {
       const synth::StereoFrame frame = synth::render_stereo(rf.rig, s.pose, s.effects, pool.parallel_for());
       described = frame.rig;
       char name[32];
-      std::snprintf(name, sizeof name, "%06d.png", f);
+      static_cast<void>(std::snprintf(name, sizeof name, "%06d.png", f));  // any int fits
       const char* sides[2] = {"left", "right"};
       nlohmann::ordered_json px[2];
       for (int c = 0; c < 2; ++c) {

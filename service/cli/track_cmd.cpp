@@ -2,6 +2,7 @@
 // L and R: an image file, a directory of images (sorted by name) or a video file.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -98,7 +99,7 @@ nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1, std::size_t(std::lround(q * double(v.size() - 1))))];
 }
 
 }  // namespace
@@ -177,7 +178,7 @@ void add_track(CLI::App& app) {
         std::cout << "  (" << res.track_us << " us)\n";
       }
     }
-    const long ok = counts.count("ok") ? counts["ok"] : 0;
+    const long ok = counts.contains("ok") ? counts["ok"] : 0;
     if (o->json) {
       nlohmann::ordered_json s = {{"summary", true},
                                   {"frames", frame},
