@@ -99,7 +99,8 @@ bool Cameras::check_stall(std::int64_t now_ns, bool loop_was_blocked) {
   if (loop_was_blocked) last_pair_ns_ = std::max(last_pair_ns_, now_ns);
   if (!source_ || config_.stall_s <= 0 || double(now_ns - last_pair_ns_) * 1e-9 <= config_.stall_s) return false;
   char buf[96];
-  std::snprintf(buf, sizeof buf, "no stereo pair for %.1f s", double(now_ns - last_pair_ns_) * 1e-9);
+  // Fits: the seconds since the last pair are at most the machine's uptime.
+  static_cast<void>(std::snprintf(buf, sizeof buf, "no stereo pair for %.1f s", double(now_ns - last_pair_ns_) * 1e-9));
   lost(source_->describe() + ": " + buf);
   return true;
 }

@@ -74,7 +74,7 @@ void read_cameras(TomlReader& t, CameraConfig& c) {
     else if (*s == "libcamera")
       c.kind = CameraConfig::Kind::libcamera;
     else
-      t.fail("source", "must be \"simulated\", \"v4l2\" or \"libcamera\"");
+      t.fail("source", R"(must be "simulated", "v4l2" or "libcamera")");
   }
   if (auto s = t.string("left")) c.left = *s;
   if (auto s = t.string("right")) c.right = *s;
@@ -134,7 +134,7 @@ void read_filter(TomlReader& t, vision::OneEuroParams& p) {
 }
 
 void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
-  if (auto v = t.numbers("targets_mm", 12, 3 * 64)) {
+  if (auto v = t.numbers("targets_mm", 12, 3 * std::size_t{64})) {
     if (v->size() % 3 != 0) t.fail("targets_mm", "must be a flat list of x, y, z triples");
     c.targets_mm.clear();
     for (std::size_t i = 0; i < v->size(); i += 3) {
@@ -165,7 +165,7 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
     else if (*s == "headless")
       o.kind = OutputConfig::Kind::headless;
     else
-      t.fail("kind", "must be \"auto\", \"kms\" or \"headless\"");
+      t.fail("kind", R"(must be "auto", "kms" or "headless")");
   }
   if (auto s = t.string("device")) {
     if (s->empty()) t.fail("device", "must be a DRM card (/dev/dri/cardN) or \"auto\"");
@@ -193,7 +193,7 @@ void read_simulation(TomlReader& t, SimulationConfig& s) {
     else if (*p == "still")
       s.path = SimulationConfig::Path::still;
     else
-      t.fail("path", "must be \"circle\" or \"still\"");
+      t.fail("path", R"(must be "circle" or "still")");
   }
   s.radius_mm = positive(t, "radius_mm", s.radius_mm, true);
   s.period_s = positive(t, "period_s", s.period_s);
@@ -267,7 +267,7 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
     t->reject_unknown();
   }
   top.reject_unknown();
-  if (c.buttons.chip.empty() == false && c.buttons.next_scene_line.empty() && c.buttons.recalibrate_line.empty())
+  if (!c.buttons.chip.empty() && c.buttons.next_scene_line.empty() && c.buttons.recalibrate_line.empty())
     formats::throw_input(file, "buttons.chip", c.buttons.chip,
                          "a chip is set but no line (set next_scene_line and/or recalibrate_line)");
   c.files.push_back(file);

@@ -10,6 +10,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/errno_text.h"
 #include "service/daemon/log.h"
 
 namespace lippmann::daemon {
@@ -58,15 +59,15 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler)
   fs::create_directories(path_.parent_path(), ec);
   ::unlink(path_.c_str());  // a socket left by a killed predecessor
   listen_.reset(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
-  if (!listen_.valid()) throw std::runtime_error(path_.string() + ": socket: " + std::strerror(errno));
+  if (!listen_.valid()) throw std::runtime_error(path_.string() + ": socket: " + errno_text(errno));
   const sockaddr_un a = address(path_);
   // Created 0660 from the start (umask), not chmod'ed afterwards: no window
   // in which others could connect.
   const mode_t old = ::umask(0117);
   const int rc = ::bind(listen_.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a);
   ::umask(old);
-  if (rc != 0) throw std::runtime_error(path_.string() + ": bind: " + std::strerror(errno));
-  if (::listen(listen_.get(), 8) != 0) throw std::runtime_error(path_.string() + ": listen: " + std::strerror(errno));
+  if (rc != 0) throw std::runtime_error(path_.string() + ": bind: " + errno_text(errno));
+  if (::listen(listen_.get(), 8) != 0) throw std::runtime_error(path_.string() + ": listen: " + errno_text(errno));
 }
 
 ControlServer::~ControlServer() {
@@ -98,7 +99,7 @@ void ControlServer::serve(int client) {
   try {
     reply = handler_(line);
   } catch (const std::exception& e) {
-    reply.json = std::string("{\"ok\":false,\"error\":\"") + e.what() + "\"}";
+    reply.json = std::string(R"({"ok":false,"error":")") + e.what() + R"("})";
   }
   const std::string head = reply.json + "\n";
   if (write_all(client, head.data(), head.size()) && !reply.payload.empty())
@@ -107,21 +108,21 @@ void ControlServer::serve(int client) {
 
 ControlReply control_request(const fs::path& socket_path, const std::string& request, double timeout_s) {
   drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
-  if (!fd.valid()) throw std::runtime_error(socket_path.string() + ": socket: " + std::strerror(errno));
+  if (!fd.valid()) throw std::runtime_error(socket_path.string() + ": socket: " + errno_text(errno));
   set_timeouts(fd.get(), timeout_s, timeout_s);
   const sockaddr_un a = address(socket_path);
   if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0)
-    throw std::runtime_error(socket_path.string() + ": cannot connect (" + std::strerror(errno) +
+    throw std::runtime_error(socket_path.string() + ": cannot connect (" + errno_text(errno) +
                              "): is lippmannd running, and are you in its group?");
   const std::string line = request + "\n";
   if (!write_all(fd.get(), line.data(), line.size()))
-    throw std::runtime_error(socket_path.string() + ": send: " + std::strerror(errno));
+    throw std::runtime_error(socket_path.string() + ": send: " + errno_text(errno));
   std::string all;
   char buf[65536];
   for (;;) {
     const ssize_t n = ::recv(fd.get(), buf, sizeof buf, 0);
     if (n < 0 && errno == EINTR) continue;
-    if (n < 0) throw std::runtime_error(socket_path.string() + ": no reply: " + std::strerror(errno));
+    if (n < 0) throw std::runtime_error(socket_path.string() + ": no reply: " + errno_text(errno));
     if (n == 0) break;
     all.append(buf, std::size_t(n));
   }

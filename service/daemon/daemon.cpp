@@ -1,11 +1,12 @@
 #include "service/daemon/daemon.h"
 
-#include <signal.h>
 #include <sys/signalfd.h>
 #include <unistd.h>
 
 #include <array>
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <thread>
@@ -63,10 +64,17 @@ sigset_t handled_signals() {
 drivers::UniqueFd block_signals_into_fd() {
   const sigset_t set = handled_signals();
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  ::signal(SIGPIPE, SIG_IGN);
+  if (::signal(SIGPIPE, SIG_IGN) == SIG_ERR) throw std::runtime_error("cannot ignore SIGPIPE");
   drivers::UniqueFd fd(::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK));
   if (!fd.valid()) throw std::runtime_error("cannot create the signalfd");
   return fd;
+}
+
+/// The signal's description ("Terminated"), as strsignal(3) gives it but
+/// without its buffer, which another thread's call may overwrite.
+std::string signal_text(int signo) {
+  const char* d = sigdescr_np(signo);
+  return d ? std::string(d) : "Unknown signal " + std::to_string(signo);
 }
 
 }  // namespace
@@ -173,7 +181,7 @@ void Daemon::on_signal() {
     if (si.ssi_signo == SIGHUP) {
       reload = true;
     } else {
-      log_info(std::string("signal ") + strsignal(int(si.ssi_signo)) + ": stopping");
+      log_info("signal " + signal_text(int(si.ssi_signo)) + ": stopping");
       stop_ = true;
     }
   }
@@ -199,7 +207,7 @@ void Daemon::on_tick() {
   if (now - last_status_ns_ >= 1'000'000'000) {
     last_status_ns_ = now;
     char buf[64];
-    std::snprintf(buf, sizeof buf, "%.1f fps", stats_.fps());
+    static_cast<void>(std::snprintf(buf, sizeof buf, "%.1f fps", stats_.fps()));  // fits: a frame rate
     const DaemonState s = state();
     notifier_.status(to_string(s) + ", " + buf + ", scene " + scenes_.name() +
                      (s == DaemonState::degraded ? ", " + degraded_reason() : ""));
@@ -343,7 +351,7 @@ ControlReply Daemon::on_control(const std::string& request) {
                       {"truth_display_mm", vec_json(truth_display_mm_)}}
                      .dump();
   } else if (verb == "test-stall" && config_.control_test_commands) {
-    stall_ms_ = std::clamp(std::atoi(arg.c_str()), 0, 60000);
+    stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
   } else {
     reply.json = result({false, "unknown request \"" + verb + "\" (status, next-scene, recalibrate, screenshot)"});
@@ -404,7 +412,7 @@ void Daemon::update_state() {
   notifier_.status(to_string(s));
 }
 
-void Daemon::write_status_file() {
+void Daemon::write_status_file() const {
   if (config_.output.dir.empty()) return;
   try {
     formats::write_file_atomically(config_.output.dir / "status.json", status().dump(2) + "\n");

@@ -108,7 +108,7 @@ class Daemon {
   StateFacts facts() const;
   void update_state();
   std::string degraded_reason() const;
-  void write_status_file();
+  void write_status_file() const;
 
   DaemonOptions options_;
   std::filesystem::path config_file_;

@@ -67,7 +67,9 @@ void HeadlessSink::writer_loop() {
     busy_ = true;
     lock.unlock();
     char name[32];
-    std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(job.second));
+    // Fits: 20 digits at most.
+    static_cast<void>(
+        std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(job.second)));
     bool ok = true;
     try {
       formats::save_image(frames_dir() / name, job.first);

@@ -15,7 +15,7 @@ class KmsSink final : public FrameSink {
   explicit KmsSink(const drivers::KmsOutputConfig& config) : out_(config) {}
 
   std::string describe() const override { return out_.describe(); }
-  void present(const render::ImageRGBA8& frame, std::uint64_t) override {
+  void present(const render::ImageRGBA8& frame, std::uint64_t /*frame_index*/) override {
     out_.present({frame.pixels.data(), frame.width, frame.height, std::size_t(frame.width) * 4});
   }
   /// The buffer on screen, XRGB8888 read back as RGBA.
@@ -25,10 +25,12 @@ class KmsSink final : public FrameSink {
       const std::uint8_t* src = out_.front_pixels() + std::size_t(y) * out_.pitch();
       std::uint8_t* dst = shown_.row(y);
       for (int x = 0; x < out_.width(); ++x) {
-        dst[4 * x] = src[4 * x + 2];
-        dst[4 * x + 1] = src[4 * x + 1];
-        dst[4 * x + 2] = src[4 * x];
-        dst[4 * x + 3] = 255;
+        const std::uint8_t* s = src + std::size_t(x) * 4;
+        std::uint8_t* d = dst + std::size_t(x) * 4;
+        d[0] = s[2];
+        d[1] = s[1];
+        d[2] = s[0];
+        d[3] = 255;
       }
     }
     return shown_;

@@ -9,7 +9,7 @@
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{"lippmannd: the Lippmann appliance daemon (cameras -> fingertip -> floating image)"};
   std::string config, output_dir;
   bool simulate = false;
@@ -39,4 +39,8 @@ int main(int argc, char** argv) {
     daemon::log_error(e.what());
     return 1;
   }
+} catch (const std::exception& e) {
+  // Setting up the options, or a handler above, failed: logged and 1, not std::terminate.
+  lippmann::daemon::log_error(e.what());
+  return 1;
 }

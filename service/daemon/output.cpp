@@ -13,15 +13,18 @@ Output::Output(EventLoop& loop, std::uint64_t sink_tag, std::uint64_t retry_tag)
   loop_.watch(retry_.fd(), retry_tag);
 }
 
+// The frames log is for looking at afterwards, best effort: as a failed fopen
+// leaves it out, a failed write, flush or close does not stop the output.
+
 Output::~Output() {
-  if (frames_log_) std::fclose(frames_log_);
+  if (frames_log_) static_cast<void>(std::fclose(frames_log_));
 }
 
 void Output::open(const OutputConfig& config, double retry_initial_s, double retry_max_s) {
   config_ = config;
   retry_.set_limits(retry_initial_s, retry_max_s);
   open_sink(false);
-  if (frames_log_) std::fclose(frames_log_);
+  if (frames_log_) static_cast<void>(std::fclose(frames_log_));
   frames_log_ = nullptr;
   if (!config_.dir.empty()) {
     std::filesystem::create_directories(config_.dir);
@@ -105,11 +108,11 @@ bool Output::present(const render::ImageRGBA8& frame, std::uint64_t frame_index)
 
 void Output::flush() {
   sink_->flush();
-  if (frames_log_) std::fflush(frames_log_);
+  if (frames_log_) static_cast<void>(std::fflush(frames_log_));
 }
 
 void Output::log_frame(const nlohmann::json& line) {
-  if (frames_log_) std::fprintf(frames_log_, "%s\n", line.dump().c_str());
+  if (frames_log_) static_cast<void>(std::fprintf(frames_log_, "%s\n", line.dump().c_str()));
 }
 
 }  // namespace lippmann::daemon

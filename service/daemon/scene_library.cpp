@@ -10,8 +10,7 @@ namespace lippmann::daemon {
 
 namespace fs = std::filesystem;
 
-SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display)
-    : display_(std::move(display)) {
+SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display) : display_(display) {
   std::error_code ec;
   if (fs::is_directory(dir, ec)) {
     for (const auto& e : fs::directory_iterator(dir, ec)) {

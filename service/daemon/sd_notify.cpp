@@ -27,7 +27,7 @@ bool Notifier::send(const std::string& text) {
   sockaddr_un addr{};
   addr.sun_family = AF_UNIX;
   std::memcpy(addr.sun_path, address_.data(), address_.size());
-  socklen_t len = socklen_t(offsetof(sockaddr_un, sun_path) + address_.size());
+  auto len = socklen_t(offsetof(sockaddr_un, sun_path) + address_.size());
   if (address_[0] == '@')
     addr.sun_path[0] = '\0';  // abstract namespace
   else
