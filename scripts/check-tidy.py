@@ -3,7 +3,8 @@
 
 Run through scripts/check-tidy.sh (which configures build/ when it has no
 compile_commands.json). Fails (exit 1) on any finding, listing each once
-(a header's finding comes from every source that includes it).
+(a header's finding comes from every source that includes it), and when
+--budget left sources unchecked: a partial run is not a clean one.
 
 A source's result is cached under the key: clang-tidy's version, .clang-tidy,
 the compile flags and the preprocessed source (g++ -E: the file and every
@@ -174,7 +175,7 @@ def main():
     ap.add_argument("--changed", nargs="?", const="", metavar="BASE",
                     help="only the files changed against the merge-base with BASE (default main)")
     ap.add_argument("--budget", type=float, default=0, metavar="SECONDS",
-                    help="start no source after this long; those left are named, and not checked")
+                    help="start no source after this long; those left are named, not checked, and the run fails")
     ap.add_argument("--jobs", type=int, default=int(os.environ.get("LIPPMANN_JOBS", os.cpu_count() or 2)))
     ap.add_argument("--no-cache", action="store_true")
     ap.add_argument("--summary", action="store_true", help="also count the findings per folder and check")
@@ -264,9 +265,11 @@ def main():
             line += "  (" + ", ".join(f"{f} {n}" for f, n in sorted(counts[check].items())) + ")"
         print(line)
     if skipped:
-        print(f"check-tidy: budget of {opt.budget:.0f} s spent; not checked this time ({len(skipped)}): "
-              + " ".join(skipped))
-    return 1 if seen or failures else 0
+        # Not everything was checked: a failure, whatever the rest found (the
+        # cache keeps what was done, so the next run goes on from there).
+        print(f"check-tidy: budget of {opt.budget:g} s spent; failing with {len(skipped)} of {len(todo)} "
+              f"sources not checked: " + " ".join(skipped))
+    return 1 if seen or failures or skipped else 0
 
 
 if __name__ == "__main__":

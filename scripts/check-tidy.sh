@@ -7,8 +7,9 @@
 # Usage: check-tidy.sh                   every source
 #        check-tidy.sh --changed [BASE]  the files changed against the merge-base with BASE (main)
 #        check-tidy.sh FILE...           these sources, or the sources including these headers
-#        --budget SECONDS  start no source after that (the rest is named; the cache keeps
-#                          what was done, so the next run goes on from there)
+#        --budget SECONDS  start no source after that: the rest is named and the run fails,
+#                          as not everything was checked (the cache keeps what was done, so
+#                          the next run goes on from there)
 #        --jobs N, --no-cache, --summary (counts per folder)
 # Needs only a configured build/ (no build): configures it when missing.
 set -euo pipefail

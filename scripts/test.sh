@@ -6,7 +6,8 @@
 #  2. clang-tidy (scripts/check-tidy.sh) over every source, re-checking only
 #     the sources whose preprocessed text changed since a run on this machine
 #     (its result cache), and starting none after LIPPMANN_TIDY_BUDGET_S
-#     (default 900 s: a cold cache costs more; the next run goes on from there);
+#     (default 2400 s; a cold cache takes about 9 min on 2 cores). Sources
+#     left unchecked by the budget fail the step;
 #  3. the debug-asan preset (ASan + UBSan) in build-asan/ and the same tests
 #     less the VM suite, the style check and the package (built from the
 #     Release tree; the debug binaries take minutes to compress).
@@ -27,7 +28,7 @@ step "Release tests"
 
 if [ "${LIPPMANN_TEST_TIDY:-1}" != 0 ]; then
   step "clang-tidy"
-  bash scripts/check-tidy.sh --budget "${LIPPMANN_TIDY_BUDGET_S:-900}" || failed+=("clang-tidy")
+  bash scripts/check-tidy.sh --budget "${LIPPMANN_TIDY_BUDGET_S:-2400}" || failed+=("clang-tidy")
 fi
 
 if [ "${LIPPMANN_TEST_ASAN:-1}" != 0 ]; then
