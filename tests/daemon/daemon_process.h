@@ -4,12 +4,12 @@
 // its control socket.
 
 #include <fcntl.h>
-#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -21,8 +21,6 @@
 
 #include "service/daemon/control_socket.h"
 #include "tests/common/test_files.h"
-
-extern char** environ;
 
 namespace lippmann::daemon::test {
 
@@ -62,6 +60,7 @@ class DaemonProcess {
     std::vector<std::string> argv_s{LIPPMANND_BIN, "--config", config_file().string()};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
+    argv.reserve(argv_s.size() + 1);
     for (auto& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
     std::vector<std::string> env_s;
@@ -72,6 +71,7 @@ class DaemonProcess {
     }
     env_s.insert(env_s.end(), env.begin(), env.end());
     std::vector<char*> envp;
+    envp.reserve(env_s.size() + 1);
     for (auto& e : env_s) envp.push_back(e.data());
     envp.push_back(nullptr);
     posix_spawn_file_actions_t fa;
@@ -114,7 +114,7 @@ class DaemonProcess {
   nlohmann::json wait_for(const std::function<bool(const nlohmann::json&)>& pred, double timeout_s) const {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < end) {
-      const nlohmann::json s = status();
+      nlohmann::json s = status();
       if (!s.is_null() && pred(s)) return s;
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }

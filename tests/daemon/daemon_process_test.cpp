@@ -119,7 +119,7 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
   double worst_xy = 0, worst_z = 0;
   for (int f = 6; f <= 30; f += 6) {
     char name[32];
-    std::snprintf(name, sizeof name, "frame_%06d.png", f);
+    static_cast<void>(std::snprintf(name, sizeof name, "frame_%06d.png", f));  // any int fits
     const fs::path png = d.dir() / "out" / "frames" / name;
     if (!fs::exists(png)) continue;  // the writer was busy: that frame was skipped
     const json& j = frames.at(f);
@@ -367,13 +367,13 @@ class NotifySink {
     fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
-    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str());
+    EXPECT_LT(std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str()), int(sizeof a.sun_path)) << path;
     ::unlink(path.c_str());
     EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
   }
   ~NotifySink() { ::close(fd_); }
   /// Messages received within timeout_s, each with its arrival time.
-  std::vector<std::pair<double, std::string>> collect(double timeout_s) {
+  std::vector<std::pair<double, std::string>> collect(double timeout_s) const {
     std::vector<std::pair<double, std::string>> out;
     const auto t0 = std::chrono::steady_clock::now();
     for (;;) {

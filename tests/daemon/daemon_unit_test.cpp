@@ -4,13 +4,13 @@
 
 #include <gtest/gtest.h>
 #include <rapidcheck.h>
-#include <signal.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -33,7 +33,6 @@ namespace lippmann::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-using lippmann::test::read_text;
 using lippmann::test::temp_dir;
 using lippmann::test::write;
 using vision::Vec3;
@@ -122,14 +121,14 @@ class NotifySocket {
     fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
     sockaddr_un a{};
     a.sun_family = AF_UNIX;
-    std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path_.c_str());
+    EXPECT_LT(std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path_.c_str()), int(sizeof a.sun_path)) << path_;
     EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
     timeval tv{0, 200000};
     ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
   }
   ~NotifySocket() { ::close(fd_); }
   std::string path() const { return path_.string(); }
-  std::string receive() {
+  std::string receive() const {
     char buf[512];
     const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
     return n > 0 ? std::string(buf, std::size_t(n)) : std::string();
@@ -142,12 +141,14 @@ class NotifySocket {
 
 TEST(SdNotify, SendsToTheSocketAndRateLimitsTheWatchdog) {
   NotifySocket sock;
+  // NOLINTBEGIN(concurrency-mt-unsafe): the environment the Notifier reads, set around it on the test's one thread
   ::setenv("NOTIFY_SOCKET", sock.path().c_str(), 1);
   ::setenv("WATCHDOG_USEC", "1000000", 1);
   ::unsetenv("WATCHDOG_PID");
   Notifier n;
   ::unsetenv("NOTIFY_SOCKET");
   ::unsetenv("WATCHDOG_USEC");
+  // NOLINTEND(concurrency-mt-unsafe)
   ASSERT_TRUE(n.enabled());
   EXPECT_EQ(n.watchdog_usec(), 1000000u);
   n.ready();
@@ -163,7 +164,7 @@ TEST(SdNotify, SendsToTheSocketAndRateLimitsTheWatchdog) {
 }
 
 TEST(SdNotify, WithoutTheVariableNothingIsSent) {
-  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("NOTIFY_SOCKET");  // NOLINT(concurrency-mt-unsafe): one thread, as above
   Notifier n;
   EXPECT_FALSE(n.enabled());
   EXPECT_FALSE(n.send("READY=1"));
