@@ -7,7 +7,6 @@
 #include <fcntl.h>
 #include <linux/videodev2.h>
 #include <sys/ioctl.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <array>
@@ -15,6 +14,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <functional>
 #include <string>
 
@@ -29,6 +29,7 @@ namespace writer_detail {
 inline int open_output(const char* path, bool mjpeg) {
   const int fd = ::open(path, O_RDWR | O_CLOEXEC);
   if (fd < 0) {
+    // NOLINTNEXTLINE(cert-err33-c): why on stderr, and -1 says it failed regardless
     std::fprintf(stderr, "frame_writer: %s: %s\n", path, errno_text(errno).c_str());
     return -1;
   }
@@ -41,6 +42,7 @@ inline int open_output(const char* path, bool mjpeg) {
   fmt.fmt.pix.bytesperline = mjpeg ? 0 : kWidth * 2;
   fmt.fmt.pix.sizeimage = kWidth * kHeight * 2;
   if (::ioctl(fd, VIDIOC_S_FMT, &fmt) != 0) {
+    // NOLINTNEXTLINE(cert-err33-c): as above
     std::fprintf(stderr, "frame_writer: %s: VIDIOC_S_FMT output: %s\n", path, errno_text(errno).c_str());
     return -1;
   }
@@ -50,12 +52,12 @@ inline int open_output(const char* path, bool mjpeg) {
 inline std::vector<std::uint8_t> encode(const std::vector<std::uint8_t>& yuyv, bool mjpeg) {
   if (!mjpeg) return yuyv;
   // The pattern is grey (U = V = 128): BGR is the luma three times.
-  std::vector<std::uint8_t> bgr(static_cast<std::size_t>(kWidth * kHeight * 3));
-  for (std::size_t i = 0; i < static_cast<std::size_t>(kWidth * kHeight); ++i)
-    bgr[i * 3] = bgr[i * 3 + 1] = bgr[i * 3 + 2] = yuyv[i * 2];
+  constexpr std::size_t pixels = static_cast<std::size_t>(kWidth) * kHeight;
+  std::vector<std::uint8_t> bgr(pixels * 3);
+  for (std::size_t i = 0; i < pixels; ++i) bgr[i * 3] = bgr[i * 3 + 1] = bgr[i * 3 + 2] = yuyv[i * 2];
   std::vector<std::uint8_t> jpeg = drivers::encode_jpeg_bgr(bgr.data(), kWidth, kHeight, 90);
   // v4l2loopback hands out fixed-size buffers: pad (JPEG decoders stop at EOI).
-  jpeg.resize(static_cast<std::size_t>(kWidth * kHeight * 2), 0);
+  jpeg.resize(pixels * 2, 0);
   return jpeg;
 }
 
@@ -95,6 +97,7 @@ inline int write_stereo_frames(const std::string& left_dev, const std::string& r
     for (int side = 0; side < 2; ++side) {
       const auto& img = side == 0 ? left : right;
       if (::write(fds[side], img.data(), img.size()) != static_cast<ssize_t>(img.size())) {
+        // NOLINTNEXTLINE(cert-err33-c): as in open_output
         std::fprintf(stderr, "frame_writer: write %s: %s\n", names[side], errno_text(errno).c_str());
         return 1;
       }

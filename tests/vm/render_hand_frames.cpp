@@ -14,13 +14,12 @@
 int main(int argc, char** argv) {
   using namespace lippmann::vision;
   namespace synth = lippmann::synth;
-  namespace synth = lippmann::synth;
   if (argc != 3) {
-    std::fprintf(stderr, "usage: %s OUTDIR POSES\n", argv[0]);
+    std::fprintf(stderr, "usage: %s OUTDIR POSES\n", argv[0]);  // NOLINT(cert-err33-c): exits 2 anyway
     return 2;
   }
   const std::string dir = argv[1];
-  const int poses = std::atoi(argv[2]);
+  const int poses = static_cast<int>(std::strtol(argv[2], nullptr, 10));
   Rig rig;  // the default convergent rig: the guest's tracker uses the same
   std::ofstream truth(dir + "/truth.txt");
   for (int k = 0; k < poses; ++k) {

@@ -34,7 +34,7 @@ inline void stamp_index(std::vector<std::uint8_t>& yuyv, std::uint32_t index) {
   for (int y = 0; y < kBarRows; ++y)
     for (int x = 0; x < kWidth; ++x) {
       const int bit = x / kBitWidthPx;
-      const std::size_t o = static_cast<std::size_t>((y * kWidth + x) * 2);
+      const auto o = (static_cast<std::size_t>(y) * kWidth + static_cast<std::size_t>(x)) * 2;
       yuyv[o] = bit < 32 && ((index >> bit) & 1u) ? 235 : 16;
       yuyv[o + 1] = 128;
     }
@@ -44,12 +44,14 @@ inline void stamp_index(std::vector<std::uint8_t>& yuyv, std::uint32_t index) {
 /// plain loops over the few pixels that differ: under emulation the writer
 /// must keep up with 30 frames a second for two cameras.
 inline std::vector<std::uint8_t> make_yuyv(std::uint32_t index, int side) {
-  std::vector<std::uint8_t> img(static_cast<std::size_t>(kWidth * kHeight * 2));
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(kWidth) * kHeight * 2);
   for (std::size_t o = 0; o < img.size(); o += 2) {
     img[o] = 40;
     img[o + 1] = 128;
   }
-  auto set = [&](int x, int y, std::uint8_t luma) { img[static_cast<std::size_t>((y * kWidth + x) * 2)] = luma; };
+  auto set = [&](int x, int y, std::uint8_t luma) {
+    img[(static_cast<std::size_t>(y) * kWidth + static_cast<std::size_t>(x)) * 2] = luma;
+  };
   stamp_index(img, index);
   const Point c = ground_truth(index, side);
   const int cx = static_cast<int>(c.x_px), cy = static_cast<int>(c.y_px);
@@ -76,7 +78,7 @@ inline Point blob_centroid(const drivers::Frame& f) {
     for (int x = 0; x < f.width; ++x) {
       // YUYV: luma is every other byte; BGR: green dominates luma and the
       // disk is grey, so green alone decides.
-      const int luma = yuyv ? row[x * 2] : row[x * 3 + 1];
+      const int luma = yuyv ? row[static_cast<std::size_t>(x) * 2] : row[static_cast<std::size_t>(x) * 3 + 1];
       if (luma > 128) {
         sx += x;
         sy += y;

@@ -37,7 +37,7 @@ std::string env(const char* name) {
 
 #define NEED_VKMS(var)                             \
   const std::string var = env("LIPPMANN_VM_VKMS"); \
-  if (var.empty()) GTEST_SKIP() << "needs a vkms card (set LIPPMANN_VM_VKMS; run by tests/vm/guest-suite.sh)"
+  if ((var).empty()) GTEST_SKIP() << "needs a vkms card (set LIPPMANN_VM_VKMS; run by tests/vm/guest-suite.sh)"
 
 void figure(const std::string& name, double value, const std::string& unit) {
   std::printf("FIGURE %s = %.3f %s\n", name.c_str(), value, unit.c_str());
@@ -106,7 +106,7 @@ class Writeback {
     }
     if (props) drmModeFreeObjectProperties(props);
     for (const char* name : {"CRTC_ID", "WRITEBACK_FB_ID", "WRITEBACK_OUT_FENCE_PTR"})
-      if (!prop_.count(name)) error_ = std::string("writeback connector lacks ") + name;
+      if (!prop_.contains(name)) error_ = std::string("writeback connector lacks ") + name;
     out_conn_ = out.connector_id();
     drmModeObjectPropertiesPtr oprops = drmModeObjectGetProperties(fd_, out_conn_, DRM_MODE_OBJECT_CONNECTOR);
     for (std::uint32_t i = 0; oprops && i < oprops->count_props; ++i) {
@@ -254,6 +254,7 @@ TEST(Vkms, WhileAFlipIsPendingTheNewestFrameWaitsAndOlderOnesAreReplaced) {
   KmsOutput out({card, "", 0, 0});
   const int w = out.width(), h = out.height();
   std::vector<std::vector<std::uint8_t>> frames;
+  frames.reserve(4);
   for (int k = 0; k < 4; ++k) frames.push_back(pattern(w, h, 10 + k));
   // Four frames in a row without handling events: the first flips, the next
   // three take turns in the waiting buffer.
@@ -268,7 +269,7 @@ TEST(Vkms, WhileAFlipIsPendingTheNewestFrameWaitsAndOlderOnesAreReplaced) {
 
 TEST(Vkms, AMissingConnectorOrModeIsAClearError) {
   NEED_VKMS(card);
-  auto message = [&](KmsOutputConfig c) {
+  auto message = [&](const KmsOutputConfig& c) {
     try {
       KmsOutput out(c);
     } catch (const DeviceError& e) {

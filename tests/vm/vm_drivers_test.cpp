@@ -6,13 +6,13 @@
 #include <fcntl.h>
 #include <gtest/gtest.h>
 #include <poll.h>
-#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -42,7 +42,7 @@ std::string env(const char* name) {
 
 #define NEED_ENV(var, name, what)      \
   const std::string var = env((name)); \
-  if (var.empty()) GTEST_SKIP() << "needs " << what << " (set " << (name) << "; run by tests/vm/guest-suite.sh)"
+  if ((var).empty()) GTEST_SKIP() << "needs " << (what) << " (set " << (name) << "; run by tests/vm/guest-suite.sh)"
 
 // A figure for the closing note: on stdout and in the results directory.
 void figure(const std::string& name, double value, const std::string& unit) {
@@ -243,7 +243,7 @@ struct Writer {
   pid_t pid = -1;
   Writer(const std::string& l, const std::string& r, int fps, int frames, bool mjpeg,
          const vmtest::StereoImages& images) {
-    std::fflush(nullptr);
+    std::fflush(nullptr);  // NOLINT(cert-err33-c): so the child does not repeat buffered output; best effort
     pid = ::fork();
     if (pid == 0) {
       ::_exit(vmtest::write_stereo_frames(l, r, fps, frames, mjpeg, images));
@@ -287,7 +287,7 @@ HandFrames load_hand_frames(const std::string& dir) {
     for (int side = 0; side < 2; ++side) {
       std::ifstream in(dir + (side == 0 ? "/left_" : "/right_") + std::to_string(k) + ".yuyv", std::ios::binary);
       auto& img = both[static_cast<std::size_t>(side)];
-      img.resize(static_cast<std::size_t>(vmtest::kWidth * vmtest::kHeight * 2));
+      img.resize(static_cast<std::size_t>(vmtest::kWidth) * vmtest::kHeight * 2);
       in.read(reinterpret_cast<char*>(img.data()), static_cast<std::streamsize>(img.size()));
       EXPECT_TRUE(in.good()) << "short frame file for pose " << k;
     }
@@ -466,7 +466,7 @@ TEST(LoopbackStereo, SyntheticHandIsTrackedToTheGroundTruth) {
 
 struct SimLine {
   std::string pull_path;
-  void set(bool high) { write_sysfs(pull_path, high ? "pull-up" : "pull-down"); }
+  void set(bool high) const { write_sysfs(pull_path, high ? "pull-up" : "pull-down"); }
 };
 
 std::vector<ButtonEvent> collect(GpioButtons& b, std::chrono::milliseconds during) {
@@ -593,12 +593,12 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   auto writer = std::make_unique<Writer>(left, right, 4, 600, false, hand_images);
   ASSERT_GT(writer->pid, 0);
 
-  std::fflush(nullptr);
+  std::fflush(nullptr);  // NOLINT(cert-err33-c): as in Writer
   const pid_t pid = ::fork();
   if (pid == 0) {
     const int log = ::open((dir + "/lippmannd.log").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     ::dup2(log, 2);
-    ::setenv("LIPPMANN_DEBUG", "1", 1);
+    ::setenv("LIPPMANN_DEBUG", "1", 1);  // NOLINT(concurrency-mt-unsafe): the forked child has one thread
     ::execl(daemon.c_str(), daemon.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
     ::_exit(127);
   }
@@ -626,7 +626,7 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) -> nlohmann::json {
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
     while (std::chrono::steady_clock::now() < end) {
-      const nlohmann::json j = status();
+      nlohmann::json j = status();
       if (!j.is_null() && pred(j)) return j;
       std::this_thread::sleep_for(250ms);
     }
