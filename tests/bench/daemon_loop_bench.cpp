@@ -27,7 +27,7 @@ using namespace lippmann;
 fs::path bench_config(int threads) {
   const fs::path dir = fs::temp_directory_path() / ("lippmann_daemon_bench_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const fs::path file = dir / "lippmann.toml";
+  fs::path file = dir / "lippmann.toml";
   std::ofstream(file) << "[control]\ndir = \"" << (dir / "run").string() << "\"\n[state]\ndir = \""
                       << (dir / "state").string() << "\"\n[scenes]\ndir = \"" << (dir / "no-scenes").string()
                       << "\"\n[output]\nthreads = " << threads << "\n[simulation]\nfps = 0\n";

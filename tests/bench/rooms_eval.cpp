@@ -43,15 +43,20 @@ std::vector<std::string> split(const std::string& s) {
 
 std::string pct(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%.1f %%", 100 * v);
+  static_cast<void>(std::snprintf(b, sizeof b, "%.1f %%", 100 * v));  // fits: a percentage
   return b;
 }
 std::string mm(const std::optional<double>& v) {
   if (!v) return "-";
   char b[32];
-  std::snprintf(b, sizeof b, "%.1f", *v);
+  static_cast<void>(std::snprintf(b, sizeof b, "%.1f", *v));  // fits: millimetres
   return b;
 }
+/// "OPTION VALUE: why", the message for a bad command-line value.
+std::string bad_value(const std::string& option, const std::string& value, const std::string& why) {
+  return option + " " + value + ": " + why;
+}
+
 ordered_json opt(const std::optional<double>& v) {
   return v ? ordered_json(*v) : ordered_json(nullptr);
 }
@@ -135,11 +140,11 @@ int main(int argc, char** argv) {
         try {
           n = std::stoi(v);
         } catch (const std::exception&) {
-          throw lippmann::formats::InputError(a + " " + v + ": not a number");
+          throw lippmann::formats::InputError(bad_value(a, v, "not a number"));
         }
         if (n < lo || n > hi)
-          throw lippmann::formats::InputError(a + " " + v + ": must be " + std::to_string(lo) + " to " +
-                                              std::to_string(hi));
+          throw lippmann::formats::InputError(
+              bad_value(a, v, "must be " + std::to_string(lo) + " to " + std::to_string(hi)));
         return n;
       };
       if (a == "--rig")
@@ -186,6 +191,7 @@ int main(int argc, char** argv) {
     for (const rooms::Run& r : runs) {
       results.push_back(rooms::run_tracker(rf.rig, rf.tracker, r, pf));
       const rooms::RunResult& x = results.back();
+      // NOLINTNEXTLINE(cert-err33-c): progress on stderr; a line lost there loses nothing
       std::fprintf(stderr, "%-20s %-16s %-7s detected %d/%d, no-hand tips %d/%d\n", x.set.c_str(), x.wall.c_str(),
                    x.path.c_str(), x.detected, x.visible, x.no_hand_ok, x.no_hand);
     }

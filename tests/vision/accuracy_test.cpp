@@ -29,7 +29,7 @@ struct Stats {
 double pct(std::vector<double> v, double q) {
   if (v.empty()) return 1e9;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1, std::size_t(std::lround(q * double(v.size() - 1))))];
 }
 
 // What a silhouette tracker can see. Each camera sees the finger's round end
@@ -94,7 +94,7 @@ Stats run_set(const Rig& rig, synth::SynthSet set, synth::SynthPath path, bool r
     }
     s.mean_error_mm = s.mean_error_mm + e;
   }
-  s.bias_mm = (1.0 / std::max<std::size_t>(1, s.residual3.size())) * s.bias_mm;
+  s.bias_mm = (1.0 / double(std::max<std::size_t>(1, s.residual3.size()))) * s.bias_mm;
   s.mean_error_mm = (1.0 / std::max(1, s.ok)) * s.mean_error_mm;
   return s;
 }

@@ -21,7 +21,7 @@ Mask random_blobs(int w, int h, unsigned seed) {
   for (int i = 0; i < 200; ++i) m.at<std::uint8_t>(int(rng() % unsigned(h)), int(rng() % unsigned(w))) = 1;
   Mask out;
   out.resize(w, h);
-  std::copy(m.data, m.data + w * h, out.data.begin());
+  std::copy(m.data, m.data + std::size_t(w) * std::size_t(h), out.data.begin());
   return out;
 }
 

@@ -48,7 +48,7 @@ Output run(const std::string& args) {
 }
 
 fs::path temp_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("lippmann_vision_" + name + "_" + std::to_string(::getpid()));
+  fs::path d = fs::temp_directory_path() / ("lippmann_vision_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -100,7 +100,7 @@ TEST(VisionCli, SynthThenTrack) {
     if (!w.isOpened()) GTEST_SKIP() << "needs OpenCV's MJPEG video writer";
     for (int i = 0; i < 6; ++i) {
       char name[32];
-      std::snprintf(name, sizeof name, "%06d.png", i);
+      static_cast<void>(std::snprintf(name, sizeof name, "%06d.png", i));  // any int fits
       w.write(cv::imread((dir / side / name).string()));
     }
   }
@@ -228,7 +228,7 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
     pose.axis_v = rot({0, 0, -1});
     pose.origin_mm = centre - ((cols + 3) * sq / 2) * pose.axis_u - ((rows + 3) * sq / 2) * pose.axis_v;
     char name[32];
-    std::snprintf(name, sizeof name, "view%02d.png", i);
+    static_cast<void>(std::snprintf(name, sizeof name, "view%02d.png", i));  // any int fits
     for (int c = 0; c < 2; ++c) {
       BgrImage img = synth::render_chessboard(truth, c, pose, cols, rows, sq, 3);
       cv::Mat m(img.height, img.width, CV_8UC3, img.pixels.data());
@@ -270,7 +270,7 @@ TEST(VisionCli, CalibrateStereoRecoversAKnownRig) {
   fs::create_directories(few / "r");
   for (int i = 0; i < 3; ++i) {
     char name[32];
-    std::snprintf(name, sizeof name, "view%02d.png", i);
+    static_cast<void>(std::snprintf(name, sizeof name, "view%02d.png", i));  // any int fits
     fs::copy_file(dir / "left" / name, few / "l" / name);
     fs::copy_file(dir / "right" / name, few / "r" / name);
   }

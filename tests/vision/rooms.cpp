@@ -89,7 +89,7 @@ const char* path_name(synth::SynthPath p) {
 
 std::string fmt(double v) {
   char b[32];
-  std::snprintf(b, sizeof b, "%g", v);
+  static_cast<void>(std::snprintf(b, sizeof b, "%g", v));  // fits: %g is at most 13 characters
   return b;
 }
 
@@ -182,7 +182,7 @@ RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& ru
 std::optional<double> quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::nullopt;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1, std::size_t(std::lround(q * double(v.size() - 1))))];
 }
 
 Summary summarise(const std::string& name, const std::vector<const RunResult*>& results) {

@@ -280,7 +280,7 @@ TEST(Rooms, TheRunsCommandWritesTheSameFrames) {
     for (std::size_t f = 0; f < run.samples.size(); ++f) {
       const synth::StereoFrame frame = synth::render_stereo(rig, run.samples[f].pose, run.samples[f].effects);
       char name[32];
-      std::snprintf(name, sizeof name, "%06zu.png", f);
+      static_cast<void>(std::snprintf(name, sizeof name, "%06zu.png", f));  // fits: 20 digits at most
       EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "left" / name).pixels, frame.image[0].pixels) << cmd;
       EXPECT_EQ(lippmann::formats::load_bgr_image(dir / "right" / name).pixels, frame.image[1].pixels) << cmd;
     }

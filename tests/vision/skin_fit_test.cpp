@@ -250,8 +250,8 @@ RC_GTEST_PROP(SkinFitProperty, AnyImageAnyTipAnyCurrentBoxGivesAPlausibleBoxOrAS
   std::mt19937 rng(*rc::gen::arbitrary<std::uint32_t>());
   for (int by = 0; by < h; by += block)
     for (int bx = 0; bx < w; bx += block) {
-      const std::uint8_t r = std::uint8_t(150 + rng() % 106), g = std::uint8_t(90 + rng() % 100),
-                         b = std::uint8_t(60 + rng() % 110);
+      const auto r = std::uint8_t(150 + rng() % 106), g = std::uint8_t(90 + rng() % 100),
+                 b = std::uint8_t(60 + rng() % 110);
       for (int y = by; y < std::min(h, by + block); ++y)
         for (int x = bx; x < std::min(w, bx + block); ++x) {
           std::uint8_t* p = img.at(x, y);
