@@ -24,7 +24,7 @@ std::vector<Vec3> targets() {
 // ------------------------------------------------------------------ fit
 
 TEST(RigToDisplayFit, RecoversRandomRigidTransforms) {
-  rc::check([](void) {
+  rc::check([]() {
     const double rx = *rc::gen::inRange(-30, 30), ry = *rc::gen::inRange(-30, 30), rz = *rc::gen::inRange(-180, 180);
     const Vec3 t{double(*rc::gen::inRange(-500, 500)), double(*rc::gen::inRange(-500, 500)),
                  double(*rc::gen::inRange(-500, 500))};
@@ -70,6 +70,7 @@ TEST(RigToDisplayFit, RefusesTooFewCoplanarScaledAndPoorFits) {
   EXPECT_NE(planar.message.find("plane"), std::string::npos);
 
   std::vector<Vec3> scaled;  // the rig model is 20 % too large
+  scaled.reserve(rig.size());
   for (const Vec3& r : rig) scaled.push_back(rig[0] + 1.2 * (r - rig[0]));
   const FitResult s = fit_rig_to_display(scaled, disp, {});
   EXPECT_EQ(s.status, FitStatus::scale_mismatch) << s.message;

@@ -17,7 +17,7 @@ inline std::string read_text(const std::filesystem::path& p) {
   if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
     char buf[4096];
     for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) s.append(buf, n);
-    std::fclose(f);
+    std::fclose(f);  // NOLINT(cert-err33-c): read only, nothing to lose
   }
   return s;
 }

@@ -12,7 +12,7 @@ TEST(MjpegDecoder, RoundTripsAnImageWithinJpegError) {
   std::vector<std::uint8_t> bgr(static_cast<std::size_t>(w * h * 3));
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      std::uint8_t* p = &bgr[static_cast<std::size_t>((y * w + x) * 3)];
+      std::uint8_t* p = &bgr[(static_cast<std::size_t>(y) * w + static_cast<std::size_t>(x)) * 3];
       p[0] = static_cast<std::uint8_t>(x * 4);  // blue ramps with x
       p[1] = 128;
       p[2] = static_cast<std::uint8_t>(y * 5);  // red ramps with y

@@ -65,7 +65,7 @@ TEST(StereoPairer, PrefersTheCloserOfTwoCandidates) {
 
 TEST(StereoPairer, BoundsTheQueueOfAStalledSide) {
   StereoPairer p(5 * kMs, 4);
-  for (int i = 0; i < 10; ++i) p.push_left(at(i * 33 * kMs));
+  for (int i = 0; i < 10; ++i) p.push_left(at(std::int64_t(i) * 33 * kMs));
   EXPECT_FALSE(p.pop());
   EXPECT_EQ(p.stats().dropped_left, 6u);
 }
@@ -84,8 +84,8 @@ TEST(StereoPairer, TimestampGoingBackDropsTheQueue) {
 TEST(StereoPairer, PopNewestSkipsOlderPairs) {
   StereoPairer p(5 * kMs);
   for (int i = 0; i < 3; ++i) {
-    p.push_left(at(i * 33 * kMs, static_cast<std::uint64_t>(i)));
-    p.push_right(at(i * 33 * kMs + kMs, static_cast<std::uint64_t>(i)));
+    p.push_left(at(std::int64_t(i) * 33 * kMs, static_cast<std::uint64_t>(i)));
+    p.push_right(at(std::int64_t(i) * 33 * kMs + kMs, static_cast<std::uint64_t>(i)));
   }
   std::uint64_t superseded = 0;
   auto pair = p.pop_newest(&superseded);
@@ -109,7 +109,7 @@ RC_GTEST_PROP(StereoPairerProperty, PairsOnlyMatesAndAccountsForEveryFrame, ()) 
   std::uint64_t pushed_left = 0, pushed_right = 0, paired = 0;
   for (int i = 0; i < n; ++i) {
     const std::int64_t base = i * period;
-    const std::uint64_t seq = static_cast<std::uint64_t>(i);
+    const auto seq = static_cast<std::uint64_t>(i);
     if (*rc::gen::inRange(0, 10) != 0) {
       p.push_left(at(base + *rc::gen::inRange<std::int64_t>(-2 * kMs, 2 * kMs), seq));
       ++pushed_left;

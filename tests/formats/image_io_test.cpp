@@ -45,7 +45,7 @@ TEST(ImageIo, EncodePngDecodesToTheSamePixels) {
   for (int r = 0; r < img.height; ++r)
     for (int c = 0; c < img.width; ++c) {
       const std::uint8_t* want = img.at(c, r);
-      const cv::Vec4b got = bgra.at<cv::Vec4b>(r, c);
+      const auto& got = bgra.at<cv::Vec4b>(r, c);
       EXPECT_EQ(got[0], want[2]) << c << "," << r;
       EXPECT_EQ(got[1], want[1]) << c << "," << r;
       EXPECT_EQ(got[2], want[0]) << c << "," << r;

@@ -22,7 +22,7 @@ class SceneFile : public ::testing::Test {
                                         ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::create_directories(dir_);
     render::ImageRGBA8 img(8, 4);
-    for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 255;
+    for (std::uint8_t& v : img.pixels) v = 255;
     save_image(dir_ / "a.png", img);
     img.pixels[3] = 0;  // one transparent pixel
     save_image(dir_ / "t.png", img);
@@ -31,7 +31,7 @@ class SceneFile : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   fs::path write(const std::string& text) {
-    const fs::path f = dir_ / "scene.toml";
+    fs::path f = dir_ / "scene.toml";
     std::ofstream(f) << text;
     return f;
   }

@@ -41,6 +41,7 @@ std::array<int, 3> clear_and_read(float r, float g, float b) {
 void forget_display_servers() {
   // Whatever the environment of the test run, the headless path must not
   // need a display server or EGL_PLATFORM (each ctest test is its own process).
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): before any EGL call, on the test's one thread
   for (const char* v : {"DISPLAY", "WAYLAND_DISPLAY", "EGL_PLATFORM", "XDG_RUNTIME_DIR"}) unsetenv(v);
 }
 

@@ -94,12 +94,13 @@ inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA
 
 inline std::string describe(const Agreement& a) {
   char buf[256];
-  std::snprintf(
+  // A message: were first_bad ever that long, it would only be cut short.
+  static_cast<void>(std::snprintf(
       buf, sizeof buf,
       "PSNR %.2f dB (%.2f dB off edges), max diff %d (off edges %d), %lld pixels over %d levels, %lld of them "
       "on a layer edge%s%s",
       a.psnr_db, a.psnr_inner_db, a.max_diff, a.max_diff_inner, a.over, kMaxLevels, a.over_edge,
-      a.first_bad.empty() ? "" : "; first bad: ", a.first_bad.c_str());
+      a.first_bad.empty() ? "" : "; first bad: ", a.first_bad.c_str()));
   return buf;
 }
 

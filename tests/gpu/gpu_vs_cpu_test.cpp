@@ -33,7 +33,7 @@ test::Agreement render_both(EglContext& ctx, const render::Scene& scene, const r
   cpu.render();
   GpuRenderer gpu(ctx, scene, fx);
   gpu.render();
-  const test::Agreement a = test::compare(cpu, gpu.frame());
+  test::Agreement a = test::compare(cpu, gpu.frame());
   std::cout << "[gpu-vs-cpu] " << what << ": " << test::describe(a) << std::endl;
   return a;
 }

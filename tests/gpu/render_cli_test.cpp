@@ -34,6 +34,10 @@ std::string run(const std::string& cmd, int& status, bool with_stderr = false) {
   return out;
 }
 
+std::string render_gpu_command(const std::string& scene, const std::filesystem::path& out, bool move) {
+  return kLippmann + " render --gpu --scene " + scene + " --out " + out.string() + (move ? " --move boat=4,-2,16" : "");
+}
+
 TEST(RenderCli, GpuOutputMatchesTheCpuRendererOnEveryScene) {
   const auto tmp = std::filesystem::temp_directory_path() / ("lippmann_gpu_cli_" + std::to_string(getpid()));
   std::filesystem::create_directories(tmp);
@@ -42,8 +46,7 @@ TEST(RenderCli, GpuOutputMatchesTheCpuRendererOnEveryScene) {
     const auto out = tmp / (name + ".png");
     const bool move = name == "default";  // also a --move of the interactive boat
     int status = -1;
-    run(kLippmann + " render --gpu --scene " + scene + " --out " + out.string() + (move ? " --move boat=4,-2,16" : ""),
-        status);
+    run(render_gpu_command(scene, out, move), status);
     ASSERT_EQ(status, 0) << name;
     const formats::LoadedScene s = formats::load_scene(scene);
     render::CpuRenderer cpu(s.scene, s.effects);

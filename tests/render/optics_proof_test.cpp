@@ -41,13 +41,15 @@ ImageRGBA8 render_single(double z, const DisplayParams& d) {
 double best_depth(const ImageRGBA8& eia, const DisplayParams& d) {
   auto cost = [&](double z) { return elemental_disagreement(eia, d, z).value_or(1e300); };
   double best = 0, best_cost = 1e301;
-  for (double z = -30.0; z <= 30.0; z += 1.0) {
-    if (std::abs(z) < 1.0) continue;  // the ray meets no neighbour's cell near z = 0
+  for (int zi = -30; zi <= 30; ++zi) {
+    if (zi == 0) continue;  // the ray meets no neighbour's cell near z = 0
+    const double z = zi;
     const double c = cost(z);
     if (c < best_cost) best = z, best_cost = c;
   }
   const double coarse = best;
-  for (double z = coarse - 1.0; z <= coarse + 1.0; z += 0.05) {
+  for (int i = 0; i <= 40; ++i) {
+    const double z = coarse - 1.0 + 0.05 * i;
     const double c = cost(z);
     if (c < best_cost) best = z, best_cost = c;
   }

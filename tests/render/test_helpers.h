@@ -21,7 +21,7 @@ inline std::shared_ptr<const render::ImageRGBA8> textured_image(int w, int h, un
   for (int r = 0; r < h; ++r)
     for (int c = 0; c < w; ++c) {
       std::uint8_t* p = img->at(c, r);
-      const int on = cells[std::size_t((r / cell) * (w / cell + 1) + c / cell)];
+      const int on = cells[std::size_t(r / cell) * std::size_t(w / cell + 1) + std::size_t(c / cell)];
       p[0] = std::uint8_t(on ? 230 : 30);
       p[1] = std::uint8_t(40 + 170 * c / std::max(1, w - 1));
       p[2] = std::uint8_t(40 + 170 * r / std::max(1, h - 1));

@@ -32,7 +32,7 @@ Result run(const std::string& args) {
   r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   if (FILE* e = std::fopen(err.c_str(), "r")) {
     while ((n = std::fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-    std::fclose(e);
+    std::fclose(e);  // NOLINT(cert-err33-c): read only, nothing to lose
   }
   fs::remove(err);
   return r;
