@@ -6,6 +6,7 @@
 // A single pair without --background is tracked on colour alone.
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -102,7 +103,7 @@ nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5))];
+  return v[std::min(v.size() - 1, std::size_t(std::lround(q * double(v.size() - 1))))];
 }
 
 }  // namespace
@@ -207,7 +208,7 @@ void add_track(CLI::App& app) {
         std::cout << "  (" << res.track_us << " us)\n";
       }
     }
-    const long ok = counts.count("ok") ? counts["ok"] : 0;
+    const long ok = counts.contains("ok") ? counts["ok"] : 0;
     if (o->json) {
       nlohmann::ordered_json s = {{"summary", true},
                                   {"frames", frame},
