@@ -31,7 +31,10 @@ runs = {b["run_name"]: b for b in data["benchmarks"] if b.get("aggregate_name") 
 base = runs["BM_OpenCvBaseline"]["cpu_time"]
 variants = [  # (table, plot label, benchmark)
     ("OpenCV baseline (median 5, farthest point)", "OpenCV baseline", "BM_OpenCvBaseline"),
-    ("full frame (defaults: median 5, sub-pixel)", "full frame (defaults)", "BM_FullFrame"),
+    ("full frame (defaults: median 5, sub-pixel, background model, volume gate)", "full frame (defaults)",
+     "BM_FullFrame"),
+    ("full frame, background model off (colour alone)", "background off", "BM_FullFrameNoBackground"),
+    ("full frame, volume gate off", "volume gate off", "BM_FullFrameNoVolumeGate"),
     ("full frame, no sub-pixel", "no sub-pixel", "BM_FullFrameNoSubpixel"),
     ("full frame, median off (1)", "median off", "BM_FullFrameMedian/1"),
     ("full frame, median 3", "median 3", "BM_FullFrameMedian/3"),
@@ -39,6 +42,7 @@ variants = [  # (table, plot label, benchmark)
     ("full frame, half resolution", "half resolution", "BM_FullFrameHalfRes"),
     ("ROI (defaults)", "ROI (defaults)", "BM_Roi"),
     ("ROI, half resolution", "ROI, half resolution", "BM_RoiHalfRes"),
+    ("ROI, background model off", "ROI, background off", "BM_RoiNoBackground"),
 ]
 rows = ["| in the plot | variant | CPU us per pair | vs OpenCV | detected | 2D median px | 2D p90 px | 3D median mm | 3D p90 mm |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -51,6 +55,11 @@ for k, (label, short, name) in enumerate(variants, 1):
     points.append(benchplot.point(benchplot.repetitions(data["benchmarks"], name), "cpu_time", "err3d_med_mm",
                                   f"{k} {short}"))  # numbered as in the table
 
+nohand = ["| background looks at every | CPU us per pair | tips reported |", "| --- | --- | --- |"]
+for k in (1, 4, 16):
+    r = runs[f"BM_NoHand/{k}"]
+    nohand.append(f"| {k}{' (default)' if k == 4 else ''} frames | {r['cpu_time']:.0f} | {100 * r['tip_rate']:.1f} % |")
+
 skin = ["| radius_px | CPU us per pair | samples per pair | hand pixels in the fitted box | wall pixels in it |",
         "| --- | --- | --- | --- | --- |"]
 for r_px in (10, 20, 40, 80):
@@ -61,7 +70,8 @@ for r_px in (10, 20, 40, 80):
 text = "\n".join(["<!-- written by scripts/bench-vision.py; medians of 3 runs, one core -->",
                   "Fingertip tracking, 24 pairs of the hard set, 640 x 480 (docs/vision.md, Speed);",
                   "the plot is vision_speed_accuracy.svg, points numbered as in the first column:", "",
-                  *rows, "", "Skin-model renewal, sampling both views of a pair (docs/vision.md):", "", *skin, ""])
+                  *rows, "", "Nobody there: the hard set's room alone, frame after frame (docs/vision.md,",
+                  "Telling the hand from the room):", "", *nohand, "", "Skin-model renewal, sampling both views of a pair (docs/vision.md):", "", *skin, ""])
 with open(os.path.join(root, "docs", "bench", "vision.md"), "w") as f:
     f.write(text)
 

@@ -13,6 +13,26 @@ bin=build/bin/lippmann
 rm -rf "$out/frames"
 build/bin/lippmannd --simulate --output-dir "$out" --max-frames 90
 last=$(ls "$out"/frames/frame_*.png | tail -1)
+# The same loop in front of a cluttered, skin-coloured wall (a photo of fruit
+# from opencv-doc): nobody there for 3 s, then the hand comes. The boat stays
+# home until it does (frames.jsonl: layer_mm, and the tracker's status).
+photo=/usr/share/doc/opencv-doc/examples/data/fruits.jpg
+if [ -f "$photo" ]; then
+  mkdir -p "$out/room"
+  rm -rf "$out/room/frames"
+  printf '[simulation]\nbackground = "%s"\narrive_s = 3\n' "$photo" > "$out/room/lippmann.toml"
+  build/bin/lippmannd --simulate --config "$out/room/lippmann.toml" --output-dir "$out/room" --max-frames 150
+  /usr/bin/python3 - "$out/room/frames.jsonl" <<'PY'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+home = rows[0]["layer_mm"]
+before = [r for r in rows if r.get("truth_display_mm") is None]
+after = [r for r in rows if r.get("truth_display_mm") is not None]
+moved_before = sum(r["layer_mm"] != home for r in before)
+print(f"demo: cluttered wall: {len(before)} frames with nobody there, the boat left home on {moved_before};"
+      f" {len(after)} frames with the hand, it followed on {sum(r['layer_mm'] != home for r in after)}")
+PY
+fi
 $bin reconstruct --in "$last" --view-deg 0,0 --scale 4 --out "$out/loop_view_last.png"
 $bin optics
 $bin render --out "$out/eia.png"

@@ -3,6 +3,7 @@ lippmann_add_gtest(vision_triangulate_test SOURCES triangulate_test.cpp
 lippmann_add_gtest(vision_segmentation_test SOURCES skin_test.cpp blob_test.cpp
   LIBS lippmann_vision lippmann_synth opencv_core opencv_imgproc)
 lippmann_add_gtest(vision_fingertip_test SOURCES fingertip_test.cpp one_euro_test.cpp synth_test.cpp
+  room_hard_cases_test.cpp
   LIBS lippmann_vision lippmann_synth)
 lippmann_add_gtest(vision_skin_fit_test SOURCES skin_fit_test.cpp
   LIBS lippmann_vision lippmann_synth rapidcheck rapidcheck_gtest)

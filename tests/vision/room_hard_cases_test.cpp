@@ -1,0 +1,164 @@
+// Issue 10's hard cases for the tracker with its background model: each
+// answers a tip near the truth or a status, never NaN, never a crash. The
+// frames come from synth/ (the seed's rig, the arm set's hand).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+
+#include "synth/hand.h"
+#include "tests/vision/learn_room.h"
+#include "vision/tracker.h"
+
+using namespace lippmann::vision;
+namespace synth = lippmann::synth;
+
+namespace {
+
+synth::HandPose arm_pose() {
+  synth::HandPose p;
+  p.arm = true;
+  return p;
+}
+
+void expect_sane(const StereoResult& r, const char* what) {
+  if (r.status == TrackStatus::ok) {
+    ASSERT_TRUE(r.tip_mm.has_value()) << what;
+    EXPECT_TRUE(std::isfinite(r.tip_mm->x) && std::isfinite(r.tip_mm->y) && std::isfinite(r.tip_mm->z)) << what;
+  } else {
+    EXPECT_FALSE(r.tip_mm.has_value()) << what << ": " << to_string(r.status);
+  }
+}
+
+}  // namespace
+
+// A tracked hand held still for a minute (1800 frames at 30 fps) is never
+// learned as room: the tip stays on every frame.
+TEST(RoomHardCases, AHandHeldStillForAMinuteIsNotAbsorbed) {
+  const Rig rig;
+  StereoTracker tracker(rig, {});
+  lippmann::test::learn_room(tracker);
+  const synth::StereoFrame f = synth::render_stereo(rig, arm_pose(), {});
+  int ok = 0;
+  double worst = 0;
+  for (int i = 0; i < 1800; ++i) {
+    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    if (r.status != TrackStatus::ok) continue;
+    ++ok;
+    worst = std::max(worst, norm(*r.tip_mm - f.tip_mm));
+  }
+  EXPECT_EQ(ok, 1800);
+  EXPECT_LT(worst, 6.0);
+}
+
+// The model is established only on a still room: a hand waved in from the
+// first frame keeps it learning (no tip), it does not learn the hand.
+TEST(RoomHardCases, ARoomSeenOnlyWithAMovingHandIsStillLearning) {
+  const Rig rig;
+  TrackerConfig cfg;
+  cfg.background.max_learning_frames = 0;  // wait for quiet as long as it takes
+  StereoTracker tracker(rig, cfg);
+  for (int i = 0; i < 12; ++i) {
+    synth::HandPose p = arm_pose();
+    p.tip_mm = p.tip_mm + Vec3{-40.0 + 8 * i, 0, 0};
+    const synth::StereoFrame f = synth::render_stereo(rig, p, {});
+    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    EXPECT_EQ(r.status, TrackStatus::learning) << i;
+    expect_sane(r, "moving hand from the start");
+  }
+}
+
+// The lights change at once: the model starts again (a few frames of
+// `learning`), then the hand is found again.
+TEST(RoomHardCases, ASuddenLightChangeRelearnsThenTracksAgain) {
+  const Rig rig;
+  StereoTracker tracker(rig, {});
+  lippmann::test::learn_room(tracker);
+  synth::SynthEffects dim;
+  dim.light_level = 0.55;
+  synth::HandPose none;
+  none.present = false;
+  const synth::StereoFrame room_dim = synth::render_stereo(rig, none, dim);
+  const synth::StereoFrame hand_dim = synth::render_stereo(rig, arm_pose(), dim);
+  StereoResult r = tracker.track(room_dim.image[0].view(), room_dim.image[1].view());
+  expect_sane(r, "first dim frame");
+  EXPECT_NE(r.status, TrackStatus::ok);
+  EXPECT_GE(tracker.background(0).relearned() + tracker.background(1).relearned(), 1);
+  for (int i = 0; i < 8; ++i) {
+    r = tracker.track(room_dim.image[0].view(), room_dim.image[1].view());
+    expect_sane(r, "dim room");
+    EXPECT_NE(r.status, TrackStatus::ok) << i;
+  }
+  r = tracker.track(hand_dim.image[0].view(), hand_dim.image[1].view());
+  ASSERT_EQ(r.status, TrackStatus::ok) << to_string(r.status);
+  EXPECT_LT(norm(*r.tip_mm - hand_dim.tip_mm), 6.0);
+}
+
+// One camera covered (a black frame): one view, or learning after the
+// global change, never a tip.
+TEST(RoomHardCases, OneCameraCoveredGivesAStatus) {
+  const Rig rig;
+  StereoTracker tracker(rig, {});
+  lippmann::test::learn_room(tracker);
+  const synth::StereoFrame f = synth::render_stereo(rig, arm_pose(), {});
+  BgrImage black(rig.width_px, rig.height_px);
+  for (int i = 0; i < 10; ++i) {
+    const StereoResult r = tracker.track(f.image[0].view(), black.view());
+    expect_sane(r, "covered camera");
+    EXPECT_NE(r.status, TrackStatus::ok) << i;
+  }
+}
+
+// A hand the same colour as the wall behind it, wall and hand skin-coloured:
+// the background model cannot see it where they match; a status or the tip.
+// OPEN DEFECT (issue 10 stays open): at 7ff74de this reports a tip 48 mm from
+// the truth (the shaded parts of the hand that differ from the wall form a
+// fragment whose extremity is not the tip). Disabled so that CI runs the rest;
+// run it with --gtest_also_run_disabled_tests.
+TEST(RoomHardCases, DISABLED_AHandTheColourOfTheWallGivesATipOrAStatus) {
+  const Rig rig;
+  synth::SynthEffects fx;
+  fx.background_rgb = fx.skin_rgb;
+  StereoTracker tracker(rig, {});
+  lippmann::test::learn_room(tracker, fx);
+  const synth::StereoFrame f = synth::render_stereo(rig, arm_pose(), fx);
+  for (int i = 0; i < 5; ++i) {
+    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    expect_sane(r, "skin-coloured wall");
+    if (r.status == TrackStatus::ok) {
+      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0);
+    }
+  }
+}
+
+// Fingertips 1 to 6 px inside the image border: the true tip or a status,
+// never a tip tens of mm away.
+// OPEN DEFECT (issue 10 stays open): at 7ff74de 3 of 8 such pairs give a tip
+// 88 mm away (the cut finger is not a candidate; a knuckle pair meets inside
+// the volume). Disabled so that CI runs the rest; run it with
+// --gtest_also_run_disabled_tests.
+TEST(RoomHardCases, DISABLED_ATipNearTheImageBorderIsTheTipOrAStatus) {
+  const Rig rig;
+  int ok = 0, cases = 0;
+  for (double up = 140; up < 170; up += 0.5) {
+    synth::HandPose p = arm_pose();
+    p.tip_mm.z += up;  // raise the hand until its tip nears the top border
+    const synth::StereoFrame f = synth::render_stereo(rig, p, {});
+    if (!f.tip_px[0] || !f.tip_px[1]) continue;
+    const double margin = std::min(f.tip_px[0]->y, f.tip_px[1]->y);
+    if (margin < 1 || margin > 6) continue;
+    ++cases;
+    StereoTracker tracker(rig, {});
+    lippmann::test::learn_room(tracker);
+    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    expect_sane(r, "near the border");
+    if (r.status == TrackStatus::ok) {
+      ++ok;
+      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0) << "tip " << margin << " px from the border";
+    }
+  }
+  EXPECT_GE(cases, 1) << "no pose put the tip 1-6 px from the border";
+  std::cout << "[ measured ] " << ok << " of " << cases << " tips 1-6 px from the border reported\n";
+}
