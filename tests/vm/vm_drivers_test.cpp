@@ -315,7 +315,12 @@ void run_stereo(Feed feed) {
     hand = load_hand_frames(dir);
     ASSERT_FALSE(hand.images.empty()) << "no frames in " << dir;
   }
-  vision::StereoTracker tracker(vision::Rig{}, vision::TrackerConfig{});
+  // The capture path is under test, not the room model: the recorded frames
+  // show the hand from the first one, which the background model would take
+  // as `learning`; colour alone tracks them as before.
+  vision::TrackerConfig colour_only;
+  colour_only.background.enabled = false;
+  vision::StereoTracker tracker(vision::Rig{}, colour_only);
   int tracked = 0;
   double max_tip_err_mm = 0;
   // MJPEG: encoding and decoding two JPEGs a frame under emulation cannot keep
