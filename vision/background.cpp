@@ -32,7 +32,7 @@ void downscale(const ImageView& image, int scale, cv::Mat& out) {
         const std::size_t a = 3 * std::size_t(c * scale),
                           b = 3 * std::size_t(std::min(image.width - 1, c * scale + half));
         for (std::size_t k = 0; k < 3; ++k)
-          o[3 * c + int(k)] = std::uint8_t((row0[a + k] + row0[b + k] + row1[a + k] + row1[b + k] + 2) / 4);
+          o[3 * std::size_t(c) + k] = std::uint8_t((row0[a + k] + row0[b + k] + row1[a + k] + row1[b + k] + 2) / 4);
       }
     } else {
       // YUYV: Y of each pixel; Cb, Cr of its macropixel.
@@ -40,9 +40,10 @@ void downscale(const ImageView& image, int scale, cv::Mat& out) {
         const int x0 = c * scale, x1 = std::min(image.width - 1, x0 + half);
         const std::size_t m0 = 4 * std::size_t(x0 / 2), m1 = 4 * std::size_t(x1 / 2);
         const std::size_t y0 = m0 + std::size_t(x0 & 1) * 2, y1 = m1 + std::size_t(x1 & 1) * 2;
-        o[3 * c] = std::uint8_t((row0[y0] + row0[y1] + row1[y0] + row1[y1] + 2) / 4);
-        o[3 * c + 1] = std::uint8_t((row0[m0 + 1] + row0[m1 + 1] + row1[m0 + 1] + row1[m1 + 1] + 2) / 4);
-        o[3 * c + 2] = std::uint8_t((row0[m0 + 3] + row0[m1 + 3] + row1[m0 + 3] + row1[m1 + 3] + 2) / 4);
+        std::uint8_t* p = o + 3 * std::size_t(c);
+        p[0] = std::uint8_t((row0[y0] + row0[y1] + row1[y0] + row1[y1] + 2) / 4);
+        p[1] = std::uint8_t((row0[m0 + 1] + row0[m1 + 1] + row1[m0 + 1] + row1[m1 + 1] + 2) / 4);
+        p[2] = std::uint8_t((row0[m0 + 3] + row0[m1 + 3] + row1[m0 + 3] + row1[m1 + 3] + 2) / 4);
       }
     }
   }

@@ -98,13 +98,13 @@ void largest_components(const Mask& mask, long long min_area_px, int max_count, 
   for (std::size_t k = 0; k < n; ++k)
     if (ws.first_run[k] >= 0 && ws.area[k] >= min_area_px) ws.order.push_back(int(k));
   const auto by_area = [&](int a, int b) {
-    const std::size_t i = std::size_t(a), j = std::size_t(b);
+    const auto i = std::size_t(a), j = std::size_t(b);
     return ws.area[i] != ws.area[j] ? ws.area[i] > ws.area[j] : ws.first_run[i] < ws.first_run[j];
   };
   const std::size_t count = std::min(ws.order.size(), std::size_t(max_count));
   std::partial_sort(ws.order.begin(), ws.order.begin() + std::ptrdiff_t(count), ws.order.end(), by_area);
   for (std::size_t r = 0; r < count; ++r) {
-    const std::size_t k = std::size_t(ws.order[r]);
+    const auto k = std::size_t(ws.order[r]);
     Blob blob;
     blob.area_px = ws.area[k];
     blob.centroid = {ws.sum_x[k] / double(blob.area_px), ws.sum_y[k] / double(blob.area_px)};

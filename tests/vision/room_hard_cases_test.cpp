@@ -142,9 +142,9 @@ TEST(RoomHardCases, DISABLED_AHandTheColourOfTheWallGivesATipOrAStatus) {
 TEST(RoomHardCases, DISABLED_ATipNearTheImageBorderIsTheTipOrAStatus) {
   const Rig rig;
   int ok = 0, cases = 0;
-  for (double up = 140; up < 170; up += 0.5) {
+  for (int half_mm = 280; half_mm < 340; ++half_mm) {
     synth::HandPose p = arm_pose();
-    p.tip_mm.z += up;  // raise the hand until its tip nears the top border
+    p.tip_mm.z += 0.5 * half_mm;  // raise the hand until its tip nears the top border
     const synth::StereoFrame f = synth::render_stereo(rig, p, {});
     if (!f.tip_px[0] || !f.tip_px[1]) continue;
     const double margin = std::min(f.tip_px[0]->y, f.tip_px[1]->y);
