@@ -27,7 +27,11 @@ if(LIPPMANN_WERROR)
   target_compile_options(lippmann_warnings INTERFACE -Werror)
 endif()
 if(LIPPMANN_SANITIZE)
-  target_compile_options(lippmann_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  # GCC 12 with the sanitizers at -O1 reports -Wmaybe-uninitialized inside
+  # libstdc++'s own <regex> and <functional> (a known false positive of the
+  # instrumented code, GCC PR 105562 and kin): a warning there, not an error.
+  target_compile_options(lippmann_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                     -Wno-error=maybe-uninitialized)
   target_link_options(lippmann_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
