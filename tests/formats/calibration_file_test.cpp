@@ -118,6 +118,7 @@ TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne)
   const Calibration a = sample_calibration(1), b = sample_calibration(2);
   save_calibration(file, a);
   const std::string text_a = calibration_text(a), text_b = calibration_text(b);
+  // Kill times up to 60 ms: an instrumented build (ASan) saves several times slower.
   std::mt19937 rng(42);
   int saw_b = 0;
   for (int round = 0; round < 25; ++round) {
@@ -127,7 +128,7 @@ TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne)
       // Saves alternately, as fast as it can, until killed.
       for (long i = 0;; ++i) save_calibration(file, i % 2 ? a : b);
     }
-    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(200, 20000)(rng)));
+    std::this_thread::sleep_for(std::chrono::microseconds(std::uniform_int_distribution<int>(200, 60000)(rng)));
     ::kill(child, SIGKILL);
     int status = 0;
     ::waitpid(child, &status, 0);
