@@ -71,29 +71,6 @@ void BackgroundModel::reset() {
   ref_width_ = ref_height_ = 0;
 }
 
-bool BackgroundModel::is_foreground(int x, int y) const {
-  const int c = x / params_.scale, r = y / params_.scale;
-  if (c < 0 || r < 0 || c >= foreground_.width || r >= foreground_.height) return true;
-  return foreground_.data[std::size_t(r) * std::size_t(foreground_.width) + std::size_t(c)] != 0;
-}
-
-bool BackgroundModel::differs(const ImageView& image, int x, int y) const {
-  if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_ ||
-      x < 0 || y < 0 || x >= image.width || y >= image.height)
-    return true;
-  const std::uint8_t* row = image.row(y);
-  const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
-  const int t = params_.pixel_threshold * 16;
-  auto off = [&](std::size_t i) { return std::abs(int(row[i]) * 16 - int(ref[i])) > t; };
-  if (image.format == PixelFormat::bgr8) {
-    const std::size_t i = 3 * std::size_t(x);
-    return off(i) || off(i + 1) || off(i + 2);
-  }
-  // YUYV: the pixel's Y and its macropixel's Cb, Cr.
-  const std::size_t m = 4 * std::size_t(x / 2);
-  return off(m + std::size_t(x & 1) * 2) || off(m + 1) || off(m + 3);
-}
-
 void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const {
   if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_)
     return;

@@ -76,11 +76,6 @@ class BackgroundModel {
   /// Empty before the first frame.
   const Mask& foreground() const { return foreground_; }
   int scale() const { return params_.scale; }
-  /// Coarse foreground at image pixel (x, y); true outside the mask (nothing known there).
-  bool is_foreground(int x, int y) const;
-  /// Pixel (x, y) of `image` (the frame last given to apply) differs from the
-  /// room's full-resolution reference; true when there is none.
-  bool differs(const ImageView& image, int x, int y) const;
   /// Clears the pixels of `mask` that do not differ from the reference:
   /// mask pixel (c, r) is image pixel (x0 + c * step, y0 + r * step). Leaves
   /// the mask as it is when there is no reference for this image.

@@ -100,6 +100,18 @@ nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& 
   return a;
 }
 
+vision::ImageView bgr_view(const cv::Mat& m) {
+  return {m.data, m.cols, m.rows, m.step[0], vision::PixelFormat::bgr8};
+}
+
+/// The image must have the rig's size; name is what to blame.
+void check_rig_size(const cv::Mat& m, const std::string& name, const vision::Rig& rig, const std::string& rig_file) {
+  if (m.cols != rig.width_px || m.rows != rig.height_px)
+    throw formats::InputError(name + ": image is " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                              " but the rig (" + rig_file + ") has image_px = [" + std::to_string(rig.width_px) + ", " +
+                              std::to_string(rig.height_px) + "]");
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -147,13 +159,9 @@ void add_track(CLI::App& app) {
         const std::string& name = o->background[std::size_t(c)];
         room[c] = cv::imread(name, cv::IMREAD_COLOR);
         if (room[c].empty()) throw formats::InputError("--background " + name + ": not a readable image");
-        if (room[c].cols != rf.rig.width_px || room[c].rows != rf.rig.height_px)
-          throw formats::InputError("--background " + name + ": image is " + std::to_string(room[c].cols) + "x" +
-                                    std::to_string(room[c].rows) + " but the rig (" + o->rig + ") has image_px = [" +
-                                    std::to_string(rf.rig.width_px) + ", " + std::to_string(rf.rig.height_px) + "]");
+        check_rig_size(room[c], "--background " + name, rf.rig, o->rig);
       }
-      tracker.learn_background({room[0].data, room[0].cols, room[0].rows, room[0].step[0], vision::PixelFormat::bgr8},
-                               {room[1].data, room[1].cols, room[1].rows, room[1].step[0], vision::PixelFormat::bgr8});
+      tracker.learn_background(bgr_view(room[0]), bgr_view(room[1]));
     }
     vision::OneEuroFilter3 filter;
     std::map<std::string, long> counts;
@@ -167,14 +175,9 @@ void add_track(CLI::App& app) {
       if (has_l != has_r)
         throw formats::InputError("--" + std::string(has_l ? "right" : "left") + " ends at frame " +
                                   std::to_string(frame) + " but the other camera goes on: mismatched inputs");
-      for (const auto& [m, name] : {std::pair{&l, lname}, std::pair{&r, rname}})
-        if (m->cols != rf.rig.width_px || m->rows != rf.rig.height_px)
-          throw formats::InputError(name + ": image is " + std::to_string(m->cols) + "x" + std::to_string(m->rows) +
-                                    " but the rig (" + o->rig + ") has image_px = [" + std::to_string(rf.rig.width_px) +
-                                    ", " + std::to_string(rf.rig.height_px) + "]");
-      const vision::ImageView lv{l.data, l.cols, l.rows, l.step[0], vision::PixelFormat::bgr8};
-      const vision::ImageView rv{r.data, r.cols, r.rows, r.step[0], vision::PixelFormat::bgr8};
-      const vision::StereoResult res = tracker.track(lv, rv);
+      check_rig_size(l, lname, rf.rig, o->rig);
+      check_rig_size(r, rname, rf.rig, o->rig);
+      const vision::StereoResult res = tracker.track(bgr_view(l), bgr_view(r));
       const std::string status = vision::to_string(res.status);
       ++counts[status];
       times.push_back(res.track_us);
