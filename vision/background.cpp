@@ -76,16 +76,19 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
     return;
   const int t = params_.pixel_threshold * 16;
   const bool bgr = image.format == PixelFormat::bgr8;
+  const int s = params_.scale;
+  const auto needed = std::uint8_t(std::clamp(params_.min_learned_frames, 1, 255));
   for (int r = 0; r < mask.height; ++r) {
     const int y = y0 + r * step;
     std::uint8_t* m = mask.row(r);
     if (y < 0 || y >= image.height) continue;
     const std::uint8_t* row = image.row(y);
     const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
+    const std::uint8_t* known = settled_.data() + std::size_t(y / s) * std::size_t(cell_cols_);
     for (int c = 0; c < mask.width; ++c) {
       if (!m[c]) continue;
       const int x = x0 + c * step;
-      if (x < 0 || x >= image.width) continue;
+      if (x < 0 || x >= image.width || known[x / s] < needed) continue;
       std::size_t i0, i1, i2;
       if (bgr) {
         i0 = 3 * std::size_t(x);
@@ -104,6 +107,13 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
   }
 }
 
+bool BackgroundModel::settled(int x, int y) const {
+  if (settled_.empty() || x < 0 || y < 0 || x >= ref_width_ || y >= ref_height_) return false;
+  const int s = params_.scale;
+  return settled_[std::size_t(y / s) * std::size_t(cell_cols_) + std::size_t(x / s)] >=
+         std::clamp(params_.min_learned_frames, 1, 255);
+}
+
 void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& moving) {
   const std::size_t row_bytes = std::size_t(image.width) * (image.format == PixelFormat::bgr8 ? 3 : 2);
   if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_) {
@@ -113,6 +123,8 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
     ref_row_bytes_ = row_bytes;
     reference_.assign(row_bytes * std::size_t(image.height), 0);
     ref_frames_ = 0;
+    cell_cols_ = (image.width + params_.scale - 1) / params_.scale;
+    settled_.assign(std::size_t(cell_cols_) * std::size_t((image.height + params_.scale - 1) / params_.scale), 0);
   }
   // Weight 1 / 2^k: 1, 1/2, 1/4 ... down to the slowest rate.
   int k = 0;
@@ -120,22 +132,45 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
   ++ref_frames_;
   // Never under what moves: the cells the coarse model calls foreground
   // (grown by one cell) keep their reference; the rest of the row is learned.
+  // A still cell's bytes beyond pixel_threshold are counted over its rows
+  // (before the update) to tell whether it matched the reference.
   const std::size_t bytes_per_px = image.format == PixelFormat::bgr8 ? 3 : 2;
   const int s = params_.scale;
+  const int t = params_.pixel_threshold * 16;
+  const std::size_t cell_bytes = std::size_t(s) * bytes_per_px;
+  differing_.assign(std::size_t(cell_cols_), 0);
   for (int r = 0; r < image.height; ++r) {
     const std::uint8_t* src = image.row(r);
     std::uint16_t* ref = reference_.data() + std::size_t(r) * row_bytes;
     const std::uint8_t* mv = k > 0 && r / s < moving.rows ? moving.ptr<std::uint8_t>(r / s) : nullptr;
-    const std::size_t cell_bytes = std::size_t(s) * bytes_per_px;
     for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
       if (mv && int(c) < moving.cols && mv[c] != 0) continue;
       const std::size_t i1 = std::min(row_bytes, i0 + cell_bytes);
       if (k == 0) {
         for (std::size_t i = i0; i < i1; ++i) ref[i] = std::uint16_t(src[i] * 16);
       } else {
-        for (std::size_t i = i0; i < i1; ++i)
-          ref[i] = std::uint16_t(int(ref[i]) + ((int(src[i]) * 16 - int(ref[i])) >> k));
+        int differ = 0;
+        for (std::size_t i = i0; i < i1; ++i) {
+          const int d = int(src[i]) * 16 - int(ref[i]);
+          differ += std::abs(d) > t;
+          ref[i] = std::uint16_t(int(ref[i]) + (d >> k));
+        }
+        differing_[c] = std::uint16_t(differing_[c] + differ);
       }
+    }
+    if (r % s != s - 1 && r != image.height - 1) continue;
+    // The cell row is complete: a still cell that matched counts one more
+    // settled frame, one that did not starts again; a moving one keeps its count.
+    std::uint8_t* known = settled_.data() + std::size_t(r / s) * std::size_t(cell_cols_);
+    const std::size_t rows_in_cell = std::size_t(r % s + 1);
+    for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
+      if (mv && int(c) < moving.cols && mv[c] != 0) continue;
+      const std::size_t bytes = (std::min(row_bytes, i0 + cell_bytes) - i0) * rows_in_cell;
+      if (4 * std::size_t(differing_[c]) <= bytes)
+        known[c] = std::uint8_t(std::min(255, known[c] + 1));
+      else
+        known[c] = 0;
+      differing_[c] = 0;
     }
   }
 }

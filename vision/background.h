@@ -79,7 +79,17 @@ class BackgroundModel {
   /// Clears the pixels of `mask` that do not differ from the reference:
   /// mask pixel (c, r) is image pixel (x0 + c * step, y0 + r * step). Leaves
   /// the mask as it is when there is no reference for this image.
+  /// Cells not yet seen settled (see settled()) are left as they are: the
+  /// room is not known there, colour alone decides.
   void keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const;
+  /// Whether the reference is known at image pixel (x, y): its scale x scale
+  /// cell was learned on min_learned_frames consecutive frames in which it
+  /// was still (not foreground to the coarse model) and matched the
+  /// reference (at most a quarter of its bytes beyond pixel_threshold). A
+  /// hand that moves from the first frame never lets the cells it passes
+  /// over settle: the reference there is a blend of hand and wall, and
+  /// comparing with it cut the hand apart (a tip 146 mm off).
+  bool settled(int x, int y) const;
 
   /// Frames learned since the last reset.
   long learned_frames() const { return learned_; }
@@ -104,6 +114,11 @@ class BackgroundModel {
   std::size_t ref_row_bytes_ = 0;
   PixelFormat ref_format_ = PixelFormat::bgr8;
   long ref_frames_ = 0;
+  // Per scale x scale cell (ceil(width / scale) columns): consecutive learned
+  // frames in which it was still and matched the reference, saturating at 255.
+  std::vector<std::uint8_t> settled_;
+  int cell_cols_ = 0;
+  std::vector<std::uint16_t> differing_;  // learn_reference's per-cell count, one cell row at a time
   void learn_reference(const ImageView& image, const cv::Mat& moving);
   long learned_ = 0, relearned_ = 0;
   int quiet_ = 0;    // consecutive quiet learned frames (counting stops once established)

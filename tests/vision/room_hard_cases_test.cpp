@@ -5,8 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <iostream>
+#include <vector>
 
 #include "synth/hand.h"
 #include "tests/vision/learn_room.h"
@@ -161,4 +163,37 @@ TEST(RoomHardCases, DISABLED_ATipNearTheImageBorderIsTheTipOrAStatus) {
   }
   EXPECT_GE(cases, 1) << "no pose put the tip 1-6 px from the border";
   std::cout << "[ measured ] " << ok << " of " << cases << " tips 1-6 px from the border reported\n";
+}
+
+// The room is never seen without the hand: four poses in turn from the first
+// frame, as the VM's recorded cameras show them (YUYV). After
+// max_learning_frames the model is taken as learned anyway; the cells the
+// hand kept changing were never seen still, so they are judged on colour
+// alone and the tip is the true tip (at 533d23d: 157 mm off, the reference
+// there a blend of hand and wall).
+TEST(RoomHardCases, AHandPresentFromTheFirstFrameIsTrackedOnceTheRoomIsTakenAsLearned) {
+  const Rig rig;
+  std::vector<std::array<YuyvImage, 2>> frames;
+  std::vector<Vec3> truth;
+  for (int k = 0; k < 4; ++k) {
+    synth::HandPose p = arm_pose();
+    p.tip_mm = {20.0 + 8.0 * k, 450.0 - 5.0 * k, 40.0 + 3.0 * k};
+    const synth::StereoFrame f = synth::render_stereo(rig, p, {});
+    frames.push_back({bgr_to_yuyv(f.image[0].view()), bgr_to_yuyv(f.image[1].view())});
+    truth.push_back(f.tip_mm);
+  }
+  StereoTracker tracker(rig, {});
+  int ok = 0;
+  double worst = 0;
+  for (int i = 0; i < 120; ++i) {
+    const auto& f = frames[std::size_t(i % 4)];
+    const StereoResult r = tracker.track(f[0].view(), f[1].view());
+    expect_sane(r, "hand from the first frame");
+    if (r.status != TrackStatus::ok) continue;
+    ++ok;
+    worst = std::max(worst, norm(*r.tip_mm - truth[std::size_t(i % 4)]));
+  }
+  EXPECT_GE(ok, 40) << "tracked frames of 120";
+  EXPECT_LT(worst, 8.0);
+  std::cout << "[ measured ] " << ok << " of 120 frames tracked, worst tip " << worst << " mm\n";
 }
