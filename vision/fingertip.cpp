@@ -83,9 +83,18 @@ void contour_candidates(const std::vector<Vec2>& contour, int window_w, int wind
     Vec2 sum{0, 0};
     for (std::size_t k = 0; k < best_len; ++k) sum = sum + contour[(best_begin + k) % n];
     reference = (1.0 / double(best_len)) * sum;
+    for (std::size_t k = 0; k < best_len; ++k) cut[(best_begin + k) % n] = 2;  // where it enters
   }
   dist.resize(n);
   for (std::size_t i = 0; i < n; ++i) dist[i] = norm(contour[i] - reference);
+  // The component also leaves the window elsewhere, farther from where it
+  // enters than an extremity: what points may be out of view (a fingertip
+  // 1-6 px from the image border is cut, and the nearer extremity is the
+  // thumb or a knuckle, 88 mm from the tip). Only extremities farther than
+  // every such cut are candidates.
+  double far_cut = 0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (cut[i] == 1) far_cut = std::max(far_cut, dist[i]);
 
   const double root_area = std::sqrt(double(std::max<long long>(area_px, 1)));
   const long long w = std::max<long long>(4, static_cast<long long>(0.1 * root_area));
@@ -107,7 +116,7 @@ void contour_candidates(const std::vector<Vec2>& contour, int window_w, int wind
       right_min = std::min(right_min, dist[wrap(static_cast<long long>(i) + k, n)]);
     }
     const double prominence = dist[i] - std::max(left_min, right_min);
-    if (prominence < min_prom) continue;
+    if (prominence < min_prom || dist[i] <= far_cut) continue;
     out.push_back({contour[i], 0.0, dist[i], prominence, i});
   }
   std::sort(out.begin(), out.end(),
@@ -169,6 +178,32 @@ std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, doubl
   }
   if (axis) *axis = u;
   return index;
+}
+
+double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 u) {
+  const std::size_t n = contour.size();
+  if (n < 8 || !(norm(u) > 0.5)) return 0;
+  const Vec2 v{-u.y, u.x};
+  const Vec2 a = contour[apex];
+  double h = 4.0, width = 0;
+  for (int round = 0; round < 8; ++round) {
+    // Both ways along the contour from the apex while within depth h.
+    double lo = 0, hi = 0;
+    for (int dir = -1; dir <= 1; dir += 2) {
+      for (std::size_t k = 1; k < n / 2; ++k) {
+        const Vec2 p = contour[wrap(static_cast<long long>(apex) + dir * static_cast<long long>(k), n)];
+        if (dot(a - p, u) > h) break;
+        const double l = dot(p - a, v);
+        lo = std::min(lo, l);
+        hi = std::max(hi, l);
+      }
+    }
+    width = hi - lo;
+    const double next = std::max(h, 0.5 * width);
+    if (next <= h + 0.5) break;
+    h = next;
+  }
+  return width;
 }
 
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
@@ -283,7 +318,15 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
     if (local_.empty()) continue;
     for (Vec2& p : contour_) p = origin + double(step) * p;
     for (TipCandidate& cand : local_) {
-      cand.contour_index = axis_apex(contour_, cand.contour_index, double(step), nullptr);
+      Vec2 axis{0, 0};
+      cand.contour_index = axis_apex(contour_, cand.contour_index, double(step), &axis);
+      if (!(norm(axis) > 0.5)) {
+        // A contour too short for the axis fit (a small fragment): the
+        // direction from the reference point is the axis its width is measured across.
+        const Vec2 d = contour_[cand.contour_index] - (origin + double(step) * reference);
+        if (norm(d) > 1e-9) axis = (1.0 / norm(d)) * d;
+      }
+      cand.width_px = finger_width_px(contour_, cand.contour_index, axis);
       cand.px = params.subpixel ? refine_tip(image, skin, contour_, cand.contour_index, double(step))
                                 : contour_[cand.contour_index];
       cand.distance_px *= step;

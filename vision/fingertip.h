@@ -42,6 +42,10 @@ struct TipCandidate {
   double prominence_px = 0;
   std::size_t contour_index = 0;  ///< position on its component's traced contour
   int component = 0;              ///< which component (0 = the largest)
+  /// Across the finger behind the tip (finger_width_px), image pixels, along
+  /// the axis_apex fit or, for a contour too short for it, across the
+  /// direction from the reference point; 0 when not measured.
+  double width_px = 0;
 };
 
 enum class ViewStatus { found, no_hand, no_tip };
@@ -99,6 +103,13 @@ void contour_candidates(const std::vector<Vec2>& contour, int window_w, int wind
 /// farthest along the finger's axis (not the point farthest from the centroid,
 /// which sits on the side of the rounded tip). axis receives the unit direction.
 std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, double step_px, Vec2* axis);
+
+/// The width of the protrusion at contour point `apex` with axis `u`: the
+/// lateral extent of the contour within depth h behind the apex, h = 4 px
+/// first and then half the width found, until it settles (a finger's two
+/// sides are parallel below its rounded cap, so its width stops growing; a
+/// knuckle or a fist edge, rounded on a large radius, keeps widening).
+double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 u);
 
 /// Sub-pixel tip: the apex, centred across the finger on the contour points of
 /// the cap, then moved along the finger axis to where the colour crosses

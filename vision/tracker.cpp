@@ -43,12 +43,15 @@ std::string to_string(TrackStatus s) {
       return "invalid_input";
     case TrackStatus::learning:
       return "learning";
+    case TrackStatus::not_a_finger:
+      return "not_a_finger";
   }
   return "invalid_input";
 }
 
 StereoTracker::StereoTracker(Rig rig, TrackerConfig config)
     : rig_(rig),
+      pose_{camera_pose(rig, 0), camera_pose(rig, 1)},
       config_(config),
       volume_(config.volume.value_or(default_volume(rig))),
       background_{BackgroundModel(config.background), BackgroundModel(config.background)} {
@@ -64,6 +67,22 @@ void StereoTracker::reset() {
   background_[1].reset();
   since_tip_ = 1 << 20;
   view_clear_[0] = view_clear_[1] = true;
+}
+
+bool StereoTracker::finger_width_plausible(const TipCandidate& a, const TipCandidate& b, Vec3 point_mm) const {
+  if (!check_width_ || (config_.finger_width_min_mm <= 0 && config_.finger_width_max_mm <= 0)) return true;
+  const TipCandidate* cand[2] = {&a, &b};
+  for (int c = 0; c < 2; ++c) {
+    if (!(cand[c]->width_px > 0)) continue;  // not measured
+    const CameraPose& pose = pose_[c];
+    const Vec3 d = pose.world_to_camera * (point_mm - pose.center_mm);  // camera frame: z is the depth
+    const double f = 0.5 * (pose.intrinsics.fx_px + pose.intrinsics.fy_px);
+    if (!(d.z > 0) || !(f > 0)) return false;
+    const double width_mm = cand[c]->width_px * d.z / f;
+    if (width_mm < config_.finger_width_min_mm) return false;
+    if (config_.finger_width_max_mm > 0 && width_mm > config_.finger_width_max_mm) return false;
+  }
+  return true;
 }
 
 TrackStatus StereoTracker::learn_background(const ImageView& left, const ImageView& right) {
@@ -139,7 +158,9 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
     // A tip is a pair of candidates whose rays meet inside the volume: the
     // first such pair in score order wins. Without one, the best pair's
     // reason is reported (outside_volume when some pair met, but outside).
-    bool first = true, met_outside = false;
+    // A pair inside the volume whose finger widths do not fit its depth is
+    // not a fingertip (not_a_finger when no pair is).
+    bool first = true, met_outside = false, not_finger = false;
     for (const Pair& p : pairs) {
       const Vec2 a = res[0].candidates[p.i].px, b = res[1].candidates[p.j].px;
       Triangulation t = triangulate(rig_, a, b, config_.limits);
@@ -147,6 +168,12 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
         t.status = TriangulationStatus::outside_volume;
         t.point_mm.reset();
         met_outside = true;
+      }
+      if (t.status == TriangulationStatus::ok &&
+          !finger_width_plausible(res[0].candidates[p.i], res[1].candidates[p.j], *t.point_mm)) {
+        t.status = TriangulationStatus::outside_volume;  // not reported as such: not_finger decides below
+        t.point_mm.reset();
+        not_finger = true;
       }
       if (first || t.status == TriangulationStatus::ok) {
         out.triangulation = t.status;
@@ -159,6 +186,7 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
       first = false;
       if (t.status == TriangulationStatus::ok) break;
     }
+    if (out.status != TrackStatus::ok && not_finger) out.status = TrackStatus::not_a_finger;
     if (out.status != TrackStatus::ok && met_outside) out.status = TrackStatus::outside_volume;
     if (out.status != TrackStatus::ok) out.tip_mm.reset();
   }

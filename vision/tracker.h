@@ -38,6 +38,15 @@ struct TrackerConfig {
   /// With no tip for this many frames the background learns whatever it sees
   /// (a skin-coloured object put down and left there becomes room); 0: never.
   int learn_anyway_frames = 300;
+  /// Shape plausibility: a candidate pair is a fingertip only when both
+  /// views' finger widths (TipCandidate::width_px at the triangulated depth)
+  /// lie in this range. Anatomy, not our synthetic hand: an adult index
+  /// finger is 14-20 mm across its last joint, a child's of six about 11,
+  /// a gloved one up to about 25. A knuckle or the edge of a fist (5-9 cm)
+  /// is refused. A candidate whose width could not be measured (a contour
+  /// of fewer than 8 points) passes. min 0 and max 0: no check.
+  double finger_width_min_mm = 8;
+  double finger_width_max_mm = 32;
 };
 
 enum class TrackStatus {
@@ -52,6 +61,10 @@ enum class TrackStatus {
   /// start, a reset or a global change: BackgroundParams::min_learned_frames):
   /// colour alone cannot tell the hand from a skin-coloured wall, so no tip.
   learning,
+  /// Candidate pairs met inside the volume, but none has a finger's width
+  /// at that depth (TrackerConfig::finger_width_min_mm): a knuckle, a fist,
+  /// a fragment of a hand the colour of the wall.
+  not_a_finger,
 };
 std::string to_string(TrackStatus s);
 
@@ -90,6 +103,12 @@ class StereoTracker {
   /// hand is at the markers, still, and perhaps not yet skin to the old box).
   void hold_background(bool hold) { hold_background_ = hold; }
 
+  /// Off: no finger-width check (TrackerConfig::finger_width_min_mm). For
+  /// the calibration's first hold, which learns the hand's colour: with the
+  /// wrong box the mask is a fragment of the hand, whose width says nothing,
+  /// and the procedure's own still hold on the marker is the check.
+  void check_finger_width(bool on) { check_width_ = on; }
+
   /// Learns a pair known to show no hand as the room (`lippmann track
   /// --background`): the models are established at once, the next pair is
   /// tracked against it. invalid_input when the pair does not fit the rig.
@@ -103,6 +122,7 @@ class StereoTracker {
 
  private:
   Rig rig_;
+  CameraPose pose_[2];
   TrackerConfig config_;
   InteractionVolume volume_;
   PixelRect window_[2];
@@ -112,6 +132,8 @@ class StereoTracker {
   int since_tip_ = 1 << 20;  // frames since the last tip in the volume
   bool view_clear_[2] = {true, true};
   bool hold_background_ = false;  // the last frame's view found no skin (foreground) component
+  bool check_width_ = true;
+  bool finger_width_plausible(const TipCandidate& a, const TipCandidate& b, Vec3 point_mm) const;
 };
 
 }  // namespace lippmann::vision

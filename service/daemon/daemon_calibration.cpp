@@ -32,6 +32,8 @@ void Daemon::start_calibration() {
                                                                pool_->parallel_for(), tracker_->config().skin,
                                                                drivers::monotonic_now_ns());
   tracker_->hold_background(true);  // the hand is at the markers: the room is not learned meanwhile
+  // Learning the hand's colour: the old box may see a fragment of the hand only.
+  tracker_->check_finger_width(!session_->sampling_skin());
   cameras_->marker_shown(session_->marker_mm());
   calibration_message_ = session_->message();
   log_info(calibration_message_);
@@ -49,6 +51,7 @@ void Daemon::on_calibration_event(int event) {
       return;
     case Event::skin_fitted: {
       const vision::SkinFit& fit = *session_->skin_fit();
+      tracker_->check_finger_width(true);
       if (session_->renewed_skin()) {
         // The remaining touches are measured with the renewed model (the
         // tracker keeps the room it learned: the hand is on the marker now).
@@ -103,6 +106,7 @@ void Daemon::end_calibration(const std::string& message, bool ok) {
     log_error(message);
   session_.reset();
   tracker_->hold_background(false);
+  tracker_->check_finger_width(true);
   cameras_->marker_shown(std::nullopt);
   // Kept: calibration_ holds the renewed box. Refused: back to the old one.
   tracker_->set_skin(active_skin());

@@ -72,6 +72,23 @@ TEST(Fingertip, FindsThePointingFingerOfAFlatHand) {
   }
 }
 
+// The finger's width behind the chosen tip is its 22 px; the extremity of a
+// fist (a disc of radius 40 with an arm) measures as wide as the fist.
+TEST(Fingertip, WidthIsTheFingersAndAFistIsWide) {
+  Vec2 tip;
+  const BgrImage hand = flat_hand(640, 480, true, &tip);
+  FingertipFinder f;
+  const ViewResult r = f.find(hand.view(), {}, {});
+  ASSERT_EQ(r.status, ViewStatus::found);
+  EXPECT_NEAR(r.candidates.front().width_px, 22.0, 2.0);
+  BgrImage fist = plain(640, 480);
+  paint_disc(fist, 288, 288, 40);
+  paint_rect(fist, 253, 288, 323, 480);
+  const ViewResult q = f.find(fist.view(), {}, {});
+  ASSERT_EQ(q.status, ViewStatus::found);
+  EXPECT_GT(q.candidates.front().width_px, 60.0);
+}
+
 TEST(Fingertip, ArmAloneAcrossTheFrameIsNotAFingertip) {
   // A band across the whole frame: every extremity is on the border.
   BgrImage img = plain(320, 240);

@@ -8,6 +8,7 @@
 #include <array>
 #include <cmath>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "synth/hand.h"
@@ -23,6 +24,19 @@ synth::HandPose arm_pose() {
   synth::HandPose p;
   p.arm = true;
   return p;
+}
+
+// The chosen pair's pixels and finger widths, for a failure message.
+std::string describe(const StereoResult& r) {
+  std::string out;
+  for (const auto* cands : {&r.left_candidates, &r.right_candidates}) {
+    const std::optional<Vec2>& px = cands == &r.left_candidates ? r.left_px : r.right_px;
+    for (const TipCandidate& c : *cands)
+      if (px && norm(c.px - *px) < 1e-9)
+        out += " (" + std::to_string(c.px.x) + ", " + std::to_string(c.px.y) + ") width " + std::to_string(c.width_px) +
+               " px, component " + std::to_string(c.component) + ";";
+  }
+  return out;
 }
 
 void expect_sane(const StereoResult& r, const char* what) {
@@ -115,33 +129,33 @@ TEST(RoomHardCases, OneCameraCoveredGivesAStatus) {
 
 // A hand the same colour as the wall behind it, wall and hand skin-coloured:
 // the background model cannot see it where they match; a status or the tip.
-// OPEN DEFECT (issue 10 stays open): at 7ff74de this reports a tip 48 mm from
-// the truth (the shaded parts of the hand that differ from the wall form a
-// fragment whose extremity is not the tip). Disabled so that CI runs the rest;
-// run it with --gtest_also_run_disabled_tests.
-TEST(RoomHardCases, DISABLED_AHandTheColourOfTheWallGivesATipOrAStatus) {
+// Until the finger-width check (and a width for the fragments too short for
+// the axis fit) the shaded parts that differ from the wall formed fragments
+// whose extremities met 48-132 mm from the tip.
+TEST(RoomHardCases, AHandTheColourOfTheWallGivesATipOrAStatus) {
   const Rig rig;
   synth::SynthEffects fx;
   fx.background_rgb = fx.skin_rgb;
   StereoTracker tracker(rig, {});
   lippmann::test::learn_room(tracker, fx);
   const synth::StereoFrame f = synth::render_stereo(rig, arm_pose(), fx);
+  std::string answers;
   for (int i = 0; i < 5; ++i) {
     const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    answers.append(" ").append(to_string(r.status));
     expect_sane(r, "skin-coloured wall");
     if (r.status == TrackStatus::ok) {
-      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0);
+      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0) << describe(r);
     }
   }
+  std::cout << "[ measured ] a hand the colour of the wall:" << answers << "\n";
 }
 
 // Fingertips 1 to 6 px inside the image border: the true tip or a status,
-// never a tip tens of mm away.
-// OPEN DEFECT (issue 10 stays open): at 7ff74de 3 of 8 such pairs give a tip
-// 88 mm away (the cut finger is not a candidate; a knuckle pair meets inside
-// the volume). Disabled so that CI runs the rest; run it with
-// --gtest_also_run_disabled_tests.
-TEST(RoomHardCases, DISABLED_ATipNearTheImageBorderIsTheTipOrAStatus) {
+// never a tip tens of mm away. Until extremities nearer than a cut were
+// refused, 3 of 8 such pairs gave a tip 88 mm away (the cut finger is no
+// candidate; the next extremity of both views met inside the volume).
+TEST(RoomHardCases, ATipNearTheImageBorderIsTheTipOrAStatus) {
   const Rig rig;
   int ok = 0, cases = 0;
   for (int half_mm = 280; half_mm < 340; ++half_mm) {
@@ -158,7 +172,7 @@ TEST(RoomHardCases, DISABLED_ATipNearTheImageBorderIsTheTipOrAStatus) {
     expect_sane(r, "near the border");
     if (r.status == TrackStatus::ok) {
       ++ok;
-      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0) << "tip " << margin << " px from the border";
+      EXPECT_LT(norm(*r.tip_mm - f.tip_mm), 10.0) << "tip " << margin << " px from the border:" << describe(r);
     }
   }
   EXPECT_GE(cases, 1) << "no pose put the tip 1-6 px from the border";
