@@ -8,10 +8,12 @@
 #include <array>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "synth/hand.h"
+#include "synth/sets.h"
 #include "tests/vision/learn_room.h"
 #include "vision/tracker.h"
 
@@ -180,11 +182,13 @@ TEST(RoomHardCases, ATipNearTheImageBorderIsTheTipOrAStatus) {
 }
 
 // The room is never seen without the hand: four poses in turn from the first
-// frame, as the VM's recorded cameras show them (YUYV). After
+// frame, as the VM's recorded cameras showed them (YUYV). After
 // max_learning_frames the model is taken as learned anyway; the cells the
 // hand kept changing were never seen still, so they are judged on colour
-// alone and the tip is the true tip (at 533d23d: 157 mm off, the reference
-// there a blend of hand and wall).
+// alone (at 533d23d the VM's daemon reported a tip 157 mm off, the reference
+// there a blend of hand and wall; this test, then strictly cycling, 146 mm).
+// What the hand covers in every pose is learned as room, which costs up to
+// 9 mm on a few frames: the bound is 10 mm, the hard cases' "never tens of mm".
 TEST(RoomHardCases, AHandPresentFromTheFirstFrameIsTrackedOnceTheRoomIsTakenAsLearned) {
   const Rig rig;
   std::vector<std::array<YuyvImage, 2>> frames;
@@ -196,18 +200,73 @@ TEST(RoomHardCases, AHandPresentFromTheFirstFrameIsTrackedOnceTheRoomIsTakenAsLe
     frames.push_back({bgr_to_yuyv(f.image[0].view()), bgr_to_yuyv(f.image[1].view())});
     truth.push_back(f.tip_mm);
   }
+  int ok = 0, total = 0;
+  double worst = 0;
+  std::map<std::string, int> statuses;
+  // Twelve runs of 100 frames as the VM's reader sees them: it misses a
+  // written frame now and then (the index advances by 2 about one frame in
+  // six), and the writer stamps the index in the top 8 rows.
+  for (std::uint32_t seed = 1; seed <= 12; ++seed) {
+    StereoTracker tracker(rig, {});
+    std::uint32_t lcg = seed * 2654435761u, index = seed;
+    for (int i = 0; i < 100; ++i, ++total) {
+      lcg = lcg * 1664525u + 1013904223u;
+      index += (lcg >> 29) == 0 ? 2 : 1;
+      const std::size_t k = index % 4;
+      std::array<YuyvImage, 2> f = frames[k];
+      for (YuyvImage& img : f)
+        for (int y = 0; y < 8; ++y)
+          for (int x = 0; x < img.width; ++x) {
+            std::uint8_t* p = img.pixels.data() + (std::size_t(y) * std::size_t(img.width) + std::size_t(x)) * 2;
+            p[0] = x / 16 < 32 && ((index >> (x / 16)) & 1u) ? 235 : 16;
+            p[1] = 128;
+          }
+      const StereoResult r = tracker.track(f[0].view(), f[1].view());
+      expect_sane(r, "hand from the first frame");
+      ++statuses[to_string(r.status)];
+      if (r.status != TrackStatus::ok) continue;
+      ++ok;
+      const double e = norm(*r.tip_mm - truth[k]);
+      EXPECT_LT(e, 10.0) << "run " << seed << " frame " << i;
+      worst = std::max(worst, e);
+    }
+  }
+  EXPECT_GE(ok, total / 4) << "tracked frames of " << total;
+  std::cout << "[ measured ] " << ok << " of " << total << " frames tracked, worst tip " << worst << " mm;";
+  for (const auto& [status, n] : statuses) std::cout << " " << status << " " << n;
+  std::cout << "\n";
+}
+
+// A person walking behind the hand across both views, from the first frame
+// (the rooms set's person runs, 80 frames long here): the room is never
+// still, so it is taken as learned after max_learning_frames; the person is
+// foreground and skin, and where it overlaps the hand the two are one
+// component. Every answer is the tip (within 10 mm) or a status.
+TEST(RoomHardCases, APersonWalkingBehindTheHandGivesTheTipOrAStatus) {
+  const Rig rig;
+  synth::RoomOptions room;
+  room.person = true;
+  room.hand_free_frames = 8;
+  const std::vector<synth::SynthSample> run =
+      synth::synth_sequence(rig, synth::SynthSet::arm, synth::SynthPath::sweep, 80, 21, room);
   StereoTracker tracker(rig, {});
+  std::map<std::string, int> statuses;
   int ok = 0;
   double worst = 0;
-  for (int i = 0; i < 120; ++i) {
-    const auto& f = frames[std::size_t(i % 4)];
-    const StereoResult r = tracker.track(f[0].view(), f[1].view());
-    expect_sane(r, "hand from the first frame");
+  for (std::size_t i = 0; i < run.size(); ++i) {
+    const synth::StereoFrame f = synth::render_stereo(rig, run[i].pose, run[i].effects);
+    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    expect_sane(r, "person behind the hand");
+    ++statuses[to_string(r.status)];
     if (r.status != TrackStatus::ok) continue;
+    ASSERT_TRUE(run[i].pose.present) << "a tip with no hand, frame " << i << ":" << describe(r);
     ++ok;
-    worst = std::max(worst, norm(*r.tip_mm - truth[std::size_t(i % 4)]));
+    const double e = norm(*r.tip_mm - f.tip_mm);
+    EXPECT_LT(e, 10.0) << "frame " << i << ":" << describe(r);
+    worst = std::max(worst, e);
   }
-  EXPECT_GE(ok, 40) << "tracked frames of 120";
-  EXPECT_LT(worst, 8.0);
-  std::cout << "[ measured ] " << ok << " of 120 frames tracked, worst tip " << worst << " mm\n";
+  std::cout << "[ measured ] a person walking behind: " << ok << " of " << run.size() << " frames tracked, worst tip "
+            << worst << " mm;";
+  for (const auto& [status, n] : statuses) std::cout << " " << status << " " << n;
+  std::cout << "\n";
 }

@@ -1,7 +1,8 @@
 // lippmann_vm_render_hand: renders the synthetic stereo hand (vision/) on the
 // host before the VM boots, since ray tracing it under emulation would take
 // minutes. Writes OUTDIR/left_K.yuyv, right_K.yuyv (640x480 YUYV) and
-// OUTDIR/truth.txt ("K x_mm y_mm z_mm": the exact fingertip of pose K).
+// OUTDIR/truth.txt ("K x_mm y_mm z_mm": the exact fingertip of pose K), and
+// OUTDIR/room_left.yuyv, room_right.yuyv (the same room without the hand).
 // Usage: lippmann_vm_render_hand OUTDIR POSES
 
 #include <cstdio>
@@ -33,6 +34,17 @@ int main(int argc, char** argv) {
       out.write(reinterpret_cast<const char*>(y.pixels.data()), static_cast<std::streamsize>(y.pixels.size()));
     }
     truth << k << " " << f.tip_mm.x << " " << f.tip_mm.y << " " << f.tip_mm.z << "\n";
+  }
+  // The room with nobody in it (room_left.yuyv, room_right.yuyv): the daemon
+  // test shows it first, as an appliance boots in front of an empty room.
+  synth::HandPose none;
+  none.present = false;
+  const synth::StereoFrame room = synth::render_stereo(rig, none, {});
+  for (int side = 0; side < 2; ++side) {
+    const YuyvImage y = bgr_to_yuyv(room.image[static_cast<std::size_t>(side)].view());
+    std::ofstream out(dir + (side == 0 ? "/room_left.yuyv" : "/room_right.yuyv"), std::ios::binary);
+    out.write(reinterpret_cast<const char*>(y.pixels.data()), static_cast<std::streamsize>(y.pixels.size()));
+    if (!out.good()) return 1;
   }
   return truth.good() ? 0 : 1;
 }

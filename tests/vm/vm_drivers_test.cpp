@@ -275,23 +275,26 @@ std::unique_ptr<V4l2Camera> open_when_ready(const V4l2Config& c) {
 struct HandFrames {
   std::vector<std::array<std::vector<std::uint8_t>, 2>> images;
   std::vector<vision::Vec3> truth_mm;
+  std::array<std::vector<std::uint8_t>, 2> room;  ///< the same room without the hand
 };
+
+std::vector<std::uint8_t> read_yuyv_frame(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<std::uint8_t> img(static_cast<std::size_t>(vmtest::kWidth) * vmtest::kHeight * 2);
+  in.read(reinterpret_cast<char*>(img.data()), static_cast<std::streamsize>(img.size()));
+  EXPECT_TRUE(in.good()) << "short or missing frame file " << path;
+  return img;
+}
 
 HandFrames load_hand_frames(const std::string& dir) {
   HandFrames h;
+  h.room = {read_yuyv_frame(dir + "/room_left.yuyv"), read_yuyv_frame(dir + "/room_right.yuyv")};
   std::ifstream truth(dir + "/truth.txt");
   int k = 0;
   vision::Vec3 t;
   while (truth >> k >> t.x >> t.y >> t.z) {
-    std::array<std::vector<std::uint8_t>, 2> both;
-    for (int side = 0; side < 2; ++side) {
-      std::ifstream in(dir + (side == 0 ? "/left_" : "/right_") + std::to_string(k) + ".yuyv", std::ios::binary);
-      auto& img = both[static_cast<std::size_t>(side)];
-      img.resize(static_cast<std::size_t>(vmtest::kWidth) * vmtest::kHeight * 2);
-      in.read(reinterpret_cast<char*>(img.data()), static_cast<std::streamsize>(img.size()));
-      EXPECT_TRUE(in.good()) << "short frame file for pose " << k;
-    }
-    h.images.push_back(std::move(both));
+    h.images.push_back({read_yuyv_frame(dir + "/left_" + std::to_string(k) + ".yuyv"),
+                        read_yuyv_frame(dir + "/right_" + std::to_string(k) + ".yuyv")});
     h.truth_mm.push_back(t);
   }
   return h;
@@ -589,9 +592,15 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
                           << "[retry]\ninitial_s = 0.5\nmax_s = 30\n";
   };
   write_config("");
-  // The cameras: the hand's poses in turn, 4 pairs a second, for up to 2.5 min.
-  const vmtest::StereoImages hand_images = [&hand](std::uint32_t index) {
-    auto both = hand.images[index % hand.images.size()];
+  // The cameras: the empty room until the test puts the hand in (the file
+  // hand_in: the writer is another process), then the hand's poses in turn;
+  // 4 pairs a second, for up to 2.5 min. An appliance boots in front of an
+  // empty room; a hand there from the first frame is a hard case of the
+  // room model, tested on the host (RoomHardCases).
+  const std::string hand_in = dir + "/hand_in";
+  std::filesystem::remove(hand_in);
+  const vmtest::StereoImages hand_images = [&hand, hand_in](std::uint32_t index) {
+    auto both = std::filesystem::exists(hand_in) ? hand.images[index % hand.images.size()] : hand.room;
     for (auto& img : both) vmtest::stamp_index(img, index);
     return both;
   };
@@ -651,8 +660,18 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   // Three frames presented: the first page flip has completed, so the panel's
   // front buffer is the scene and no longer the black one the modeset showed
   // (a screenshot right after the first "ok" raced that flip: 5470 bytes).
+  // The room learned (no longer `learning`), the hand comes.
   nlohmann::json s = wait_for(
-      [](const nlohmann::json& j) { return j["fingertip"]["track"] == "ok" && j["frames"].get<int>() >= 3; }, 120);
+      [](const nlohmann::json& j) {
+        return j["fingertip"]["track"].is_string() && j["fingertip"]["track"] != "learning" &&
+               j["fingertip"]["track"] != "none" && j["frames"].get<int>() >= 1;
+      },
+      120);
+  ASSERT_FALSE(s.is_null()) << "the room was never learned: " << status().dump() << "\n" << log_text();
+  EXPECT_EQ(s["fingertip"]["track"], "no_hand") << s["fingertip"];
+  std::ofstream(hand_in) << "1\n";
+  s = wait_for([](const nlohmann::json& j) { return j["fingertip"]["track"] == "ok" && j["frames"].get<int>() >= 3; },
+               120);
   ASSERT_FALSE(s.is_null()) << log_text();
   EXPECT_NE(s["output"].get<std::string>().find("kms " + card + " Virtual-1"), std::string::npos) << s["output"];
   EXPECT_NE(s["cameras"].get<std::string>().find(left), std::string::npos) << s["cameras"];
