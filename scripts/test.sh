@@ -14,10 +14,7 @@
 # Every step runs even when an earlier one failed; the exit status is 1 when
 # any failed, and the last lines are ctest's own. Tests that need what the
 # machine lacks skip loudly.
-# LIPPMANN_TEST_TIDY=0 leaves out step 2. Step 3 runs only with
-# LIPPMANN_TEST_ASAN=1 for now: its first end-to-end build in CI stopped on a
-# GCC false positive (fixed), and its tests have not yet passed once end to
-# end on these machines (issue 12 stays open until they do).
+# LIPPMANN_TEST_TIDY=0 leaves out step 2, LIPPMANN_TEST_ASAN=0 step 3.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
@@ -34,7 +31,7 @@ if [ "${LIPPMANN_TEST_TIDY:-1}" != 0 ]; then
   bash scripts/check-tidy.sh --budget "${LIPPMANN_TIDY_BUDGET_S:-2400}" || failed+=("clang-tidy")
 fi
 
-if [ "${LIPPMANN_TEST_ASAN:-0}" != 0 ]; then
+if [ "${LIPPMANN_TEST_ASAN:-1}" != 0 ]; then
   step "debug-asan build"
   if bash scripts/build.sh debug-asan; then
     step "debug-asan tests (all but labels vm, style and package)"

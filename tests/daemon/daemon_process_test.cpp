@@ -69,16 +69,18 @@ BoatMeasure boat_in_view(const render::ImageRGBA8& eia, const render::ImageRGBA8
 
 TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
   DaemonProcess d("follow");
-  // The user comes after half a second (15 frames): the cameras see the room
-  // first, which the tracker's background model learns.
-  d.write_config(d.config_text("[output]\nevery = 6\n[simulation]\nperiod_s = 6\narrive_s = 0.5\n"));
-  d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", "60"});
+  // The user comes after 2 s: the cameras see the room first, which the
+  // tracker's background model learns (6 frames; 60 frames at 30 fps, and
+  // at least 8 in the sanitizer build, whose loop runs at about 6 frames a
+  // second: an arrival after 0.5 s came before the room was learned there).
+  d.write_config(d.config_text("[output]\nevery = 6\n[simulation]\nperiod_s = 6\narrive_s = 2\n"));
+  d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", "120"});
   ASSERT_EQ(d.wait(120), 0) << d.log();
 
   // The status summary.
   std::ifstream sin(d.dir() / "out" / "status.json");
   const json status = json::parse(sin);
-  EXPECT_EQ(status["frames"], 60);
+  EXPECT_EQ(status["frames"], 120);
   EXPECT_EQ(status["scene"], "default");
   EXPECT_GT(status["fps"].get<double>(), 0.5);
   for (const char* k : {"capture_to_present", "track", "render", "present"}) {
@@ -93,7 +95,7 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     const json j = json::parse(line);
     frames[j["frame"].get<int>()] = j;
   }
-  ASSERT_EQ(frames.size(), 60u);
+  ASSERT_EQ(frames.size(), 120u);
   // Before the user comes: no hand, the boat at home.
   EXPECT_TRUE(frames.at(6)["truth_display_mm"].is_null()) << frames.at(6);
 
@@ -121,7 +123,7 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
 
   int measured = 0;
   double worst_xy = 0, worst_z = 0;
-  for (int f = 30; f <= 60; f += 6) {
+  for (int f = 84; f <= 120; f += 6) {
     char name[32];
     static_cast<void>(std::snprintf(name, sizeof name, "frame_%06d.png", f));  // any int fits
     const fs::path png = d.dir() / "out" / "frames" / name;
