@@ -162,7 +162,7 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
     // The cell row is complete: a still cell that matched counts one more
     // settled frame, one that did not starts again; a moving one keeps its count.
     std::uint8_t* known = settled_.data() + std::size_t(r / s) * std::size_t(cell_cols_);
-    const std::size_t rows_in_cell = std::size_t(r % s + 1);
+    const auto rows_in_cell = std::size_t(r % s) + 1;
     for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
       if (mv && int(c) < moving.cols && mv[c] != 0) continue;
       const std::size_t bytes = (std::min(row_bytes, i0 + cell_bytes) - i0) * rows_in_cell;
