@@ -1,7 +1,9 @@
 #include "vision/background.h"
 
 #include <algorithm>
+#include <bit>
 #include <cstdlib>
+#include <cstring>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/background_segm.hpp>
@@ -71,13 +73,37 @@ void BackgroundModel::reset() {
   ref_width_ = ref_height_ = 0;
 }
 
+namespace {
+
+/// The first column in [c, end) whose mask byte is set, or end: eight bytes at
+/// a time (the mask is mostly clear, and a byte-wise scan of a full frame's
+/// rows was most of keep_differing's time).
+inline int next_set(const std::uint8_t* m, int c, int end) {
+  if constexpr (std::endian::native == std::endian::little) {
+    for (; c + 8 <= end; c += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, m + c, sizeof w);
+      if (w != 0) return c + std::countr_zero(w) / 8;
+    }
+  }
+  while (c < end && m[c] == 0) ++c;
+  return c;
+}
+
+}  // namespace
+
 void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const {
   if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_)
     return;
   const int t = params_.pixel_threshold * 16;
   const bool bgr = image.format == PixelFormat::bgr8;
   const int s = params_.scale;
+  // The cell of column x: a shift for the usual power-of-two scale (a division per pixel costs).
+  const int shift = std::has_single_bit(unsigned(s)) ? std::countr_zero(unsigned(s)) : -1;
   const auto needed = std::uint8_t(std::clamp(params_.min_learned_frames, 1, 255));
+  // The mask columns inside the image: 0 <= x0 + c * step < width.
+  const int c_begin = x0 >= 0 ? 0 : (-x0 + step - 1) / step;
+  const int c_end = x0 < image.width ? std::min(mask.width, (image.width - x0 + step - 1) / step) : 0;
   for (int r = 0; r < mask.height; ++r) {
     const int y = y0 + r * step;
     std::uint8_t* m = mask.row(r);
@@ -85,10 +111,9 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
     const std::uint8_t* row = image.row(y);
     const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
     const std::uint8_t* known = settled_.data() + std::size_t(y / s) * std::size_t(cell_cols_);
-    for (int c = 0; c < mask.width; ++c) {
-      if (!m[c]) continue;
+    for (int c = next_set(m, c_begin, c_end); c < c_end; c = next_set(m, c + 1, c_end)) {
       const int x = x0 + c * step;
-      if (x < 0 || x >= image.width || known[x / s] < needed) continue;
+      if (known[shift >= 0 ? x >> shift : x / s] < needed) continue;
       std::size_t i0, i1, i2;
       if (bgr) {
         i0 = 3 * std::size_t(x);
