@@ -132,13 +132,6 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
   }
 }
 
-bool BackgroundModel::settled(int x, int y) const {
-  if (settled_.empty() || x < 0 || y < 0 || x >= ref_width_ || y >= ref_height_) return false;
-  const int s = params_.scale;
-  return settled_[std::size_t(y / s) * std::size_t(cell_cols_) + std::size_t(x / s)] >=
-         std::clamp(params_.min_learned_frames, 1, 255);
-}
-
 void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& moving) {
   const std::size_t row_bytes = std::size_t(image.width) * (image.format == PixelFormat::bgr8 ? 3 : 2);
   if (reference_.empty() || image.width != ref_width_ || image.height != ref_height_ || image.format != ref_format_) {

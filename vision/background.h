@@ -78,18 +78,16 @@ class BackgroundModel {
   int scale() const { return params_.scale; }
   /// Clears the pixels of `mask` that do not differ from the reference:
   /// mask pixel (c, r) is image pixel (x0 + c * step, y0 + r * step). Leaves
-  /// the mask as it is when there is no reference for this image.
-  /// Cells not yet seen settled (see settled()) are left as they are: the
-  /// room is not known there, colour alone decides.
+  /// the mask as it is when there is no reference for this image, and leaves
+  /// the pixels of the cells not yet settled: colour alone decides where the
+  /// room is not known. A scale x scale cell is settled once it was learned
+  /// on min_learned_frames consecutive frames in which it was still (not
+  /// foreground to the coarse model) and matched the reference (at most a
+  /// quarter of its bytes beyond pixel_threshold). A hand that moves from the
+  /// first frame never lets the cells it passes over settle: the reference
+  /// there is a blend of hand and wall, and comparing with it cut the hand
+  /// apart (a tip 146 mm off).
   void keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const;
-  /// Whether the reference is known at image pixel (x, y): its scale x scale
-  /// cell was learned on min_learned_frames consecutive frames in which it
-  /// was still (not foreground to the coarse model) and matched the
-  /// reference (at most a quarter of its bytes beyond pixel_threshold). A
-  /// hand that moves from the first frame never lets the cells it passes
-  /// over settle: the reference there is a blend of hand and wall, and
-  /// comparing with it cut the hand apart (a tip 146 mm off).
-  bool settled(int x, int y) const;
 
   /// Frames learned since the last reset.
   long learned_frames() const { return learned_; }

@@ -169,22 +169,19 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
         t.point_mm.reset();
         met_outside = true;
       }
-      if (t.status == TriangulationStatus::ok &&
-          !finger_width_plausible(res[0].candidates[p.i], res[1].candidates[p.j], *t.point_mm)) {
-        t.status = TriangulationStatus::outside_volume;  // not reported as such: not_finger decides below
-        t.point_mm.reset();
-        not_finger = true;
-      }
-      if (first || t.status == TriangulationStatus::ok) {
+      const bool met = t.status == TriangulationStatus::ok;
+      const bool finger = met && finger_width_plausible(res[0].candidates[p.i], res[1].candidates[p.j], *t.point_mm);
+      not_finger = not_finger || (met && !finger);
+      if (first || finger) {
         out.triangulation = t.status;
-        out.status = from_triangulation(t.status);
+        out.status = finger ? TrackStatus::ok : met ? TrackStatus::not_a_finger : from_triangulation(t.status);
         out.epipolar_error_px = t.epipolar_error_px;
         out.left_px = a;
         out.right_px = b;
         out.tip_mm = t.point_mm;
       }
       first = false;
-      if (t.status == TriangulationStatus::ok) break;
+      if (finger) break;
     }
     if (out.status != TrackStatus::ok && not_finger) out.status = TrackStatus::not_a_finger;
     if (out.status != TrackStatus::ok && met_outside) out.status = TrackStatus::outside_volume;
