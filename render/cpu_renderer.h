@@ -36,6 +36,10 @@ class CpuRenderer {
   /// Recomputes the whole frame.
   void render();
 
+  /// Runs later frames with `parallel` (a renderer made and drawn once on a
+  /// loader thread is handed to the loop's thread pool).
+  void set_parallel(common::ParallelFor parallel) { parallel_ = std::move(parallel); }
+
   /// Moves layer `index` to centre (cx, cy) at depth z and updates the frame
   /// for the pixels concerned. A non-finite or out-of-range value is refused
   /// with a reason and changes nothing.

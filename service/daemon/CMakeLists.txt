@@ -4,6 +4,7 @@ add_library(lippmann_daemon STATIC
   camera_pair_source.cpp
   cameras.cpp
   config.cpp
+  control_protocol.cpp
   control_socket.cpp
   daemon.cpp
   daemon_calibration.cpp
@@ -18,6 +19,7 @@ add_library(lippmann_daemon STATIC
   log.cpp
   output.cpp
   scene_library.cpp
+  scene_loader.cpp
   scene_player.cpp
   sd_notify.cpp
   simulated_stereo.cpp

@@ -1,17 +1,22 @@
 #include "service/daemon/control_socket.h"
 
 #include <fcntl.h>
+#include <poll.h>
+#include <sys/epoll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/timerfd.h>
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
+#include <ctime>
 #include <stdexcept>
 
 #include "common/errno_text.h"
-#include "service/daemon/log.h"
 
 namespace lippmann::daemon {
 
@@ -28,33 +33,27 @@ sockaddr_un address(const fs::path& p) {
   return a;
 }
 
-void set_timeouts(int fd, double recv_s, double send_s) {
-  auto tv = [](double s) {
-    timeval t{};
-    t.tv_sec = long(s);
-    t.tv_usec = long((s - double(t.tv_sec)) * 1e6);
-    return t;
-  };
-  const timeval r = tv(recv_s), w = tv(send_s);
-  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &r, sizeof r);
-  ::setsockopt(fd, SOL_SOCKET, SO_SNDTIMEO, &w, sizeof w);
+std::int64_t monotonic_ns() {
+  timespec t{};
+  ::clock_gettime(CLOCK_MONOTONIC, &t);
+  return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
 }
 
-bool write_all(int fd, const char* p, std::size_t n) {
-  while (n > 0) {
-    const ssize_t k = ::send(fd, p, n, MSG_NOSIGNAL);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) return false;
-    p += k;
-    n -= std::size_t(k);
-  }
-  return true;
+std::int64_t to_ns(double s) {
+  return std::int64_t(s * 1e9);
+}
+
+void epoll_set(int epoll, int op, int fd, std::uint32_t events) {
+  epoll_event ev{};
+  ev.events = events;
+  ev.data.fd = fd;
+  ::epoll_ctl(epoll, op, fd, &ev);
 }
 
 }  // namespace
 
-ControlServer::ControlServer(fs::path socket_path, Handler handler)
-    : path_(std::move(socket_path)), handler_(std::move(handler)) {
+ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimits limits)
+    : path_(std::move(socket_path)), handler_(std::move(handler)), limits_(limits) {
   std::error_code ec;
   fs::create_directories(path_.parent_path(), ec);
   ::unlink(path_.c_str());  // a socket left by a killed predecessor
@@ -67,7 +66,13 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler)
   const int rc = ::bind(listen_.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a);
   ::umask(old);
   if (rc != 0) throw std::runtime_error(path_.string() + ": bind: " + errno_text(errno));
-  if (::listen(listen_.get(), 8) != 0) throw std::runtime_error(path_.string() + ": listen: " + errno_text(errno));
+  if (::listen(listen_.get(), 64) != 0) throw std::runtime_error(path_.string() + ": listen: " + errno_text(errno));
+  epoll_.reset(::epoll_create1(EPOLL_CLOEXEC));
+  timer_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
+  if (!epoll_.valid() || !timer_.valid())
+    throw std::runtime_error(path_.string() + ": epoll/timerfd: " + errno_text(errno));
+  epoll_set(epoll_.get(), EPOLL_CTL_ADD, listen_.get(), EPOLLIN);
+  epoll_set(epoll_.get(), EPOLL_CTL_ADD, timer_.get(), EPOLLIN);
 }
 
 ControlServer::~ControlServer() {
@@ -75,56 +80,180 @@ ControlServer::~ControlServer() {
 }
 
 void ControlServer::serve_ready() {
+  std::array<epoll_event, 32> events{};
+  const int n = ::epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
+  const std::int64_t now = monotonic_ns();
+  for (int i = 0; i < n; ++i) {
+    const int fd = events[std::size_t(i)].data.fd;
+    const std::uint32_t what = events[std::size_t(i)].events;
+    if (fd == listen_.get()) {
+      accept_all(now);
+      continue;
+    }
+    if (fd == timer_.get()) {
+      std::uint64_t expirations = 0;
+      static_cast<void>(::read(fd, &expirations, sizeof expirations));
+      continue;
+    }
+    const auto it = clients_.find(fd);
+    if (it == clients_.end()) continue;
+    Client& c = it->second;
+    bool alive = true;
+    if (!c.replying && (what & (EPOLLIN | EPOLLHUP | EPOLLERR))) alive = on_readable(c, now);
+    if (alive && c.replying && (what & (EPOLLOUT | EPOLLHUP | EPOLLERR))) alive = on_writable(c);
+    if (!alive) clients_.erase(it);  // closes the descriptor, which leaves the epoll set
+  }
+  drop_expired(now);
+  arm_deadline_timer();
+}
+
+void ControlServer::accept_all(std::int64_t now) {
   for (;;) {
-    const int c = ::accept4(listen_.get(), nullptr, nullptr, SOCK_CLOEXEC);
-    if (c < 0) return;  // EAGAIN: nobody else waiting
-    drivers::UniqueFd client(c);
-    serve(client.get());
+    const int fd = ::accept4(listen_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    if (fd < 0) return;  // EAGAIN: nobody else waiting (or out of descriptors: the next wake-up retries)
+    drivers::UniqueFd client(fd);
+    if (clients_.size() >= limits_.max_clients) {
+      ++counters_.refused_busy;
+      const std::string busy = error_reply("busy: " + std::to_string(limits_.max_clients) + " connections open") + "\n";
+      static_cast<void>(::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT));
+      continue;
+    }
+    Client c{.fd = std::move(client),
+             .reader = RequestReader(limits_.max_request_bytes),
+             .out = {},
+             .sent = 0,
+             .deadline_ns = now + to_ns(limits_.request_timeout_s),
+             .replying = false};
+    epoll_set(epoll_.get(), EPOLL_CTL_ADD, fd, EPOLLIN | EPOLLRDHUP);
+    clients_.emplace(fd, std::move(c));
   }
 }
 
-void ControlServer::serve(int client) {
-  set_timeouts(client, 0.2, 2.0);
-  std::string line;
-  char buf[256];
-  while (line.find('\n') == std::string::npos && line.size() < 4096) {
-    const ssize_t n = ::recv(client, buf, sizeof buf, 0);
+bool ControlServer::on_readable(Client& c, std::int64_t now) {
+  char buf[512];
+  for (;;) {
+    const ssize_t n = ::recv(c.fd.get(), buf, sizeof buf, 0);
     if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    line.append(buf, std::size_t(n));
+    if (n < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return true;  // the rest later
+    if (n <= 0) {
+      // End of the client's input (or an error): what came is the request.
+      if (c.reader.end_of_input() == RequestReader::State::need_more) {
+        ++counters_.disconnected;
+        return false;
+      }
+    } else if (c.reader.feed(std::string_view(buf, std::size_t(n))) == RequestReader::State::need_more) {
+      continue;
+    }
+    answer(c, now);
+    return on_writable(c);
   }
-  if (const auto nl = line.find('\n'); nl != std::string::npos) line.resize(nl);
-  if (!line.empty() && line.back() == '\r') line.pop_back();
+}
+
+void ControlServer::answer(Client& c, std::int64_t now) {
   ControlReply reply;
-  try {
-    reply = handler_(line);
-  } catch (const std::exception& e) {
-    reply.json = std::string(R"({"ok":false,"error":")") + e.what() + R"("})";
+  std::string error;
+  if (c.reader.state() == RequestReader::State::too_long) {
+    ++counters_.bad_requests;
+    reply.json = error_reply("request longer than " + std::to_string(limits_.max_request_bytes) + " bytes");
+  } else if (const auto request = parse_request(c.reader.line(), error)) {
+    try {
+      reply = handler_(*request);
+    } catch (const std::exception& e) {
+      reply = {error_reply(e.what()), {}};
+    }
+  } else {
+    ++counters_.bad_requests;
+    reply.json = error_reply(error);
   }
-  const std::string head = reply.json + "\n";
-  if (write_all(client, head.data(), head.size()) && !reply.payload.empty())
-    write_all(client, reply.payload.data(), reply.payload.size());
+  c.out = std::move(reply.json);
+  c.out.append(1, '\n').append(reply.payload);
+  c.replying = true;
+  c.deadline_ns = now + to_ns(limits_.reply_timeout_s);
+  // Nothing more is read from this client; wait for room to write instead.
+  epoll_set(epoll_.get(), EPOLL_CTL_MOD, c.fd.get(), EPOLLOUT);
+}
+
+bool ControlServer::on_writable(Client& c) {
+  while (c.sent < c.out.size()) {
+    const ssize_t k = ::send(c.fd.get(), c.out.data() + c.sent, c.out.size() - c.sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k < 0 && errno == EINTR) continue;
+    if (k < 0 && (errno == EAGAIN || errno == EWOULDBLOCK)) return true;  // the socket is full: later
+    if (k <= 0) {
+      ++counters_.disconnected;
+      return false;
+    }
+    c.sent += std::size_t(k);
+  }
+  ++counters_.served;
+  return false;
+}
+
+void ControlServer::drop_expired(std::int64_t now) {
+  for (auto it = clients_.begin(); it != clients_.end();) {
+    if (it->second.deadline_ns <= now) {
+      ++counters_.timed_out;
+      if (!it->second.replying) {
+        // Said once, without waiting: the client may not be reading.
+        const std::string late = error_reply("request not complete within the deadline") + "\n";
+        static_cast<void>(::send(it->first, late.data(), late.size(), MSG_NOSIGNAL | MSG_DONTWAIT));
+      }
+      it = clients_.erase(it);
+    } else {
+      ++it;
+    }
+  }
+}
+
+void ControlServer::arm_deadline_timer() {
+  itimerspec spec{};
+  if (!clients_.empty()) {
+    std::int64_t first = clients_.begin()->second.deadline_ns;
+    for (const auto& [fd, c] : clients_) first = std::min(first, c.deadline_ns);
+    // Absolute time; a deadline already past fires at once.
+    first = std::max<std::int64_t>(first, 1);
+    spec.it_value.tv_sec = time_t(first / 1'000'000'000);
+    spec.it_value.tv_nsec = long(first % 1'000'000'000);
+  }
+  ::timerfd_settime(timer_.get(), TFD_TIMER_ABSTIME, &spec, nullptr);
 }
 
 ControlReply control_request(const fs::path& socket_path, const std::string& request, double timeout_s) {
   drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
   if (!fd.valid()) throw std::runtime_error(socket_path.string() + ": socket: " + errno_text(errno));
-  set_timeouts(fd.get(), timeout_s, timeout_s);
   const sockaddr_un a = address(socket_path);
   if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0)
     throw std::runtime_error(socket_path.string() + ": cannot connect (" + errno_text(errno) +
                              "): is lippmannd running, and are you in its group?");
+  // One deadline for the whole exchange, however the reply is split.
+  const std::int64_t deadline = monotonic_ns() + to_ns(timeout_s);
+  auto wait_for = [&](short events) {
+    for (;;) {
+      const std::int64_t left_ms = (deadline - monotonic_ns()) / 1'000'000;
+      if (left_ms <= 0)
+        throw std::runtime_error(socket_path.string() + ": no reply within " + std::to_string(timeout_s) + " s");
+      pollfd p{.fd = fd.get(), .events = events, .revents = 0};
+      const int r = ::poll(&p, 1, int(std::min<std::int64_t>(left_ms, 60'000)));
+      if (r > 0) return;
+      if (r < 0 && errno != EINTR) throw std::runtime_error(socket_path.string() + ": poll: " + errno_text(errno));
+    }
+  };
   const std::string line = request + "\n";
-  if (!write_all(fd.get(), line.data(), line.size()))
-    throw std::runtime_error(socket_path.string() + ": send: " + errno_text(errno));
+  for (std::size_t sent = 0; sent < line.size();) {
+    wait_for(POLLOUT);
+    const ssize_t k = ::send(fd.get(), line.data() + sent, line.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
+    if (k < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+    if (k <= 0) throw std::runtime_error(socket_path.string() + ": send: " + errno_text(errno));
+    sent += std::size_t(k);
+  }
   std::string all;
-  char buf[65536];
+  std::array<char, 65536> buf{};
   for (;;) {
-    const ssize_t n = ::recv(fd.get(), buf, sizeof buf, 0);
-    if (n < 0 && errno == EINTR) continue;
+    wait_for(POLLIN);
+    const ssize_t n = ::recv(fd.get(), buf.data(), buf.size(), MSG_DONTWAIT);
+    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
     if (n < 0) throw std::runtime_error(socket_path.string() + ": no reply: " + errno_text(errno));
     if (n == 0) break;
-    all.append(buf, std::size_t(n));
+    all.append(buf.data(), std::size_t(n));
   }
   ControlReply r;
   const auto nl = all.find('\n');

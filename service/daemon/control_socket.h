@@ -1,15 +1,25 @@
 #pragma once
 // The control socket: RUNTIME_DIR/control.sock (AF_UNIX stream, mode 0660, so
 // only the service's user and group may talk to it). One request line per
-// connection ("status", "next-scene", "recalibrate", "screenshot"), one JSON
-// line back, for "screenshot" followed by png_bytes of PNG data; then the
-// daemon closes the connection. Requests are served on the event loop's thread.
+// connection (control_protocol.h: "status", "next-scene", "recalibrate",
+// "screenshot"), one JSON line back, for "screenshot" followed by png_bytes of
+// PNG data; then the daemon closes the connection.
+//
+// Served from the event loop without ever blocking it: every socket is
+// non-blocking, each connection has its own buffers and one deadline for the
+// whole request and another for the whole reply, and the number of
+// connections is capped. A client that trickles its request, never sends it,
+// or reads a screenshot slowly costs the loop a few system calls per wake-up,
+// and is dropped at its deadline.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <string>
 
 #include "drivers/unique_fd.h"
+#include "service/daemon/control_protocol.h"
 
 namespace lippmann::daemon {
 
@@ -18,31 +28,68 @@ struct ControlReply {
   std::string payload;  ///< raw bytes after the line (screenshot PNG), may be empty
 };
 
+struct ControlLimits {
+  std::size_t max_clients = 16;  ///< more at once are answered "busy" and closed
+  std::size_t max_request_bytes = kMaxRequestBytes;
+  double request_timeout_s = 1.0;  ///< from accept to the request's newline
+  double reply_timeout_s = 10.0;   ///< from the request to the reply's last byte taken
+};
+
+/// What the server has seen since it started (for status).
+struct ControlCounters {
+  std::uint64_t served = 0;        ///< requests answered in full
+  std::uint64_t refused_busy = 0;  ///< connections over max_clients
+  std::uint64_t bad_requests = 0;  ///< too long, not ASCII, empty
+  std::uint64_t timed_out = 0;     ///< dropped at a deadline
+  std::uint64_t disconnected = 0;  ///< went away before the reply was taken
+};
+
 class ControlServer {
  public:
-  using Handler = std::function<ControlReply(const std::string& request)>;
+  using Handler = std::function<ControlReply(const ControlRequest& request)>;
 
   /// Binds `socket_path` (a stale socket file is replaced), mode 0660.
   /// Throws std::runtime_error naming the path.
-  ControlServer(std::filesystem::path socket_path, Handler handler);
+  ControlServer(std::filesystem::path socket_path, Handler handler, ControlLimits limits = {});
   ~ControlServer();
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
 
-  int poll_fd() const { return listen_.get(); }
+  /// One descriptor for the event loop (an epoll set of the listening socket,
+  /// the connections and the deadline timer): readable when serve_ready has work.
+  int poll_fd() const { return epoll_.get(); }
   const std::filesystem::path& path() const { return path_; }
 
-  /// Accepts and serves every waiting client. A client gets 200 ms to send
-  /// its line and 2 s to take the reply, so a stuck client cannot stall the
-  /// loop for long.
+  /// Does what is ready (accepts, reads, answers, writes, drops what is past
+  /// its deadline) and returns; never waits.
   void serve_ready();
 
+  std::size_t connections() const { return clients_.size(); }
+  const ControlCounters& counters() const { return counters_; }
+
  private:
-  void serve(int client);
+  struct Client {
+    drivers::UniqueFd fd;
+    RequestReader reader;
+    std::string out;  ///< reply line and payload
+    std::size_t sent = 0;
+    std::int64_t deadline_ns = 0;
+    bool replying = false;
+  };
+  void accept_all(std::int64_t now);
+  /// False when the client is finished (answered, gone or refused).
+  bool on_readable(Client& c, std::int64_t now);
+  bool on_writable(Client& c);
+  void answer(Client& c, std::int64_t now);
+  void drop_expired(std::int64_t now);
+  void arm_deadline_timer();
 
   std::filesystem::path path_;
   Handler handler_;
-  drivers::UniqueFd listen_;
+  ControlLimits limits_;
+  drivers::UniqueFd listen_, epoll_, timer_;
+  std::map<int, Client> clients_;  ///< by descriptor
+  ControlCounters counters_;
 };
 
 /// Client side (lippmann ctl): sends `request`, returns the reply (JSON line

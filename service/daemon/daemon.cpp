@@ -39,8 +39,13 @@ enum Tag : std::uint64_t {
   tag_source,
   tag_output,
   tag_output_retry,
-  tag_devices
+  tag_devices,
+  tag_scene_loaded,
+  tag_reload
 };
+
+/// SIGHUPs closer together than this are one reload.
+constexpr double kMinReloadInterval_s = 1.0;
 
 std::int64_t now_ns() {
   return drivers::monotonic_now_ns();
@@ -88,16 +93,19 @@ Daemon::Daemon(DaemonOptions options)
   config_required_ = options_.config_file.has_value();
   config_file_ = options_.config_file.value_or(kDefaultConfigFile);
   start_ns_ = now_ns();
+  loader_ = std::make_unique<SceneLoader>();  // after the signals are blocked: its thread inherits the mask
   apply_config(load_config(config_file_, config_required_), true);
   follower_.restart(start_ns_);
 
   loop_.watch(signal_.get(), tag_signal);
   loop_.watch(tick_.fd(), tag_tick);
   tick_.arm(0.1, 0.1);
+  loop_.watch(loader_->poll_fd(), tag_scene_loaded);
+  loop_.watch(reload_timer_.fd(), tag_reload);
 
   const fs::path sock = config_.runtime_dir / "control.sock";
   try {
-    control_ = std::make_unique<ControlServer>(sock, [this](const std::string& r) { return on_control(r); });
+    control_ = std::make_unique<ControlServer>(sock, [this](const ControlRequest& r) { return on_control(r); });
     loop_.watch(control_->poll_fd(), tag_control);
   } catch (const std::exception& e) {
     log_warning(std::string("control socket disabled: ") + e.what());
@@ -169,6 +177,12 @@ void Daemon::dispatch(std::uint64_t tag, bool& source_ready) {
     case tag_output_retry:
       output_->on_retry_timer();
       break;
+    case tag_scene_loaded:
+      on_scene_loaded();
+      break;
+    case tag_reload:
+      on_reload_timer();
+      break;
     default:
       break;
   }
@@ -176,20 +190,32 @@ void Daemon::dispatch(std::uint64_t tag, bool& source_ready) {
 
 void Daemon::on_signal() {
   signalfd_siginfo si{};
-  bool reload = false;
   while (::read(signal_.get(), &si, sizeof si) == ssize_t(sizeof si)) {
     if (si.ssi_signo == SIGHUP) {
-      reload = true;
+      ++sighups_pending_;
     } else {
       log_info("signal " + signal_text(int(si.ssi_signo)) + ": stopping");
       stop_ = true;
     }
   }
-  // Several SIGHUPs waiting together are one reload.
-  if (reload && !stop_) {
-    log_info("SIGHUP: reloading " + config_file_.string());
-    reload_config();
+  // SIGHUPs are coalesced: the first reloads soon, those that follow within
+  // kMinReloadInterval_s of a reload are one more reload at its end (a storm
+  // of them costs one reload a second, not one each).
+  if (sighups_pending_ > 0 && !reload_pending_ && !stop_) {
+    reload_pending_ = true;
+    const double since_s = double(now_ns() - last_reload_ns_) * 1e-9;
+    reload_timer_.arm(std::max(0.01, kMinReloadInterval_s - since_s));
   }
+}
+
+void Daemon::on_reload_timer() {
+  if (!reload_timer_.consume() || !reload_pending_) return;
+  reload_pending_ = false;
+  last_reload_ns_ = now_ns();
+  const int n = std::exchange(sighups_pending_, 0);
+  log_info("SIGHUP" + (n > 1 ? " (" + std::to_string(n) + " coalesced)" : std::string()) + ": reloading " +
+           config_file_.string());
+  reload_config();
 }
 
 void Daemon::on_tick() {
@@ -309,10 +335,13 @@ void Daemon::cameras_gone(const std::string& why) {
 
 std::pair<bool, std::string> Daemon::execute(Command c) {
   switch (c) {
-    case Command::next_scene:
+    case Command::next_scene: {
       if (session_) return {false, "calibrating: finish or wait for the calibration first"};
-      load_scene_at(scenes_.index() + 1);
-      return {true, "scene " + scenes_.name()};
+      // Pressed again while one loads: the one after that.
+      const bool busy = loader_->busy();
+      request_scene(busy ? requested_library_ : scenes_.library_ptr(), (busy ? requested_start_ : scenes_.index()) + 1);
+      return {true, "loading the next scene"};
+    }
     case Command::recalibrate:
       if (session_) return {false, "already calibrating"};
       if (!cameras_->is_open()) return {false, "cannot calibrate without cameras (" + cameras_->error() + ")"};
@@ -322,18 +351,17 @@ std::pair<bool, std::string> Daemon::execute(Command c) {
   return {false, "unknown command"};
 }
 
-ControlReply Daemon::on_control(const std::string& request) {
+ControlReply Daemon::on_control(const ControlRequest& request) {
   ControlReply reply;
-  const auto space = request.find(' ');
-  const std::string verb = request.substr(0, space);
-  const std::string arg = space == std::string::npos ? "" : request.substr(space + 1);
+  const std::string& verb = request.verb;
+  const std::string& arg = request.arg;
   auto result = [&](std::pair<bool, std::string> r) {
-    return json{{"ok", r.first}, {r.first ? "message" : "error", r.second}}.dump();
+    return json_text(json{{"ok", r.first}, {r.first ? "message" : "error", r.second}});
   };
   if (verb == "status") {
     json s = status();
     s["ok"] = true;
-    reply.json = s.dump();
+    reply.json = json_text(s);
   } else if (verb == "next-scene") {
     reply.json = result(execute(Command::next_scene));
   } else if (verb == "recalibrate") {
@@ -342,14 +370,13 @@ ControlReply Daemon::on_control(const std::string& request) {
     const render::ImageRGBA8& f = output_->sink().shown().empty() ? current_frame() : output_->sink().shown();
     const std::vector<std::uint8_t> png = formats::encode_png(f);
     reply.payload.assign(png.begin(), png.end());
-    reply.json = json{{"ok", true},
-                      {"png_bytes", png.size()},
-                      {"frame", frames_presented_},
-                      {"width", f.width},
-                      {"height", f.height},
-                      {"layer_mm", vec_json(scenes_.layer_mm())},
-                      {"truth_display_mm", vec_json(truth_display_mm_)}}
-                     .dump();
+    reply.json = json_text(json{{"ok", true},
+                                {"png_bytes", png.size()},
+                                {"frame", frames_presented_},
+                                {"width", f.width},
+                                {"height", f.height},
+                                {"layer_mm", vec_json(scenes_.layer_mm())},
+                                {"truth_display_mm", vec_json(truth_display_mm_)}});
   } else if (verb == "test-stall" && config_.control_test_commands) {
     stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
@@ -415,7 +442,7 @@ void Daemon::update_state() {
 void Daemon::write_status_file() const {
   if (config_.output.dir.empty()) return;
   try {
-    formats::write_file_atomically(config_.output.dir / "status.json", status().dump(2) + "\n");
+    formats::write_file_atomically(config_.output.dir / "status.json", json_text(status(), 2) + "\n");
   } catch (const std::exception& e) {
     log_warning(std::string("status file: ") + e.what());
   }

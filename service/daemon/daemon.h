@@ -24,6 +24,7 @@
 #include "service/daemon/follower.h"
 #include "service/daemon/frame_stats.h"
 #include "service/daemon/output.h"
+#include "service/daemon/scene_loader.h"
 #include "service/daemon/scene_player.h"
 #include "service/daemon/sd_notify.h"
 #include "vision/tracker.h"
@@ -43,6 +44,7 @@ namespace lippmann::daemon {
 
 class ControlServer;
 struct ControlReply;
+struct ControlRequest;
 
 struct DaemonOptions {
   std::optional<std::filesystem::path> config_file;  ///< none: /etc/lippmann/lippmann.toml if present
@@ -81,7 +83,12 @@ class Daemon {
   // configuration and scenes
   void apply_config(DaemonConfig next, bool first);
   void reload_config();
-  void load_scene_at(std::size_t start);
+  /// Hands the loader the library and start (the scene on show stays until it is ready).
+  void request_scene(std::shared_ptr<const SceneLibrary> library, std::size_t start);
+  void on_scene_loaded();
+  /// What follows a new scene on show: the follower's bounds, the panel check.
+  void scene_shown();
+  void on_reload_timer();
   void rebuild_tracker();
   vision::SkinParams active_skin() const;
 
@@ -94,7 +101,7 @@ class Daemon {
   void open_buttons();
   void on_buttons();
   void on_devices();
-  ControlReply on_control(const std::string& request);
+  ControlReply on_control(const ControlRequest& request);
   void cameras_opened();
   void cameras_gone(const std::string& why);
 
@@ -129,6 +136,13 @@ class Daemon {
   std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
 
   ScenePlayer scenes_;
+  std::unique_ptr<SceneLoader> loader_;
+  std::shared_ptr<const SceneLibrary> requested_library_;  // the newest request's, while the loader is busy
+  std::size_t requested_start_ = 0;
+  Timer reload_timer_;  // SIGHUPs are coalesced: at most one reload a second
+  bool reload_pending_ = false;
+  int sighups_pending_ = 0;
+  std::int64_t last_reload_ns_ = 0;
   Follower follower_;
 
   // tracking

@@ -24,7 +24,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     rig = rf.rig;
     tracker_config = rf.tracker;
   }
-  auto library = std::make_unique<SceneLibrary>(next.scenes_dir, next.display);
+  auto library = std::make_shared<const SceneLibrary>(next.scenes_dir, next.display);
 
   const ReloadPlan plan = plan_reload(config_, next, first);
   const std::string current_scene = first ? next.initial_scene : scenes_.name();
@@ -42,14 +42,21 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   tracker_config_ = tracker_config;
   rebuild_tracker();
   follower_.set_config(config_.follow);
-  if (plan.new_thread_pool || !pool_) pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
-  scenes_.set_library(std::move(library));
+  if (plan.new_thread_pool || !pool_) {
+    pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
+    scenes_.set_parallel(pool_->parallel_for());  // the old pool is gone; the next scene may take a while
+  }
   cameras_->configure(config_, rig_, start_ns_);
 
   if (plan.reopen_output) output_->open(config_.output, config_.retry_initial_s, config_.retry_max_s);
-  const auto idx = scenes_.library().find(current_scene);
+  const auto idx = library->find(current_scene);
   if (!current_scene.empty() && !idx) log_warning("scene " + current_scene + " not found; starting with the first");
-  load_scene_at(idx.value_or(0));
+  if (first) {
+    scenes_.load_at(std::move(library), idx.value_or(0), pool_->parallel_for());
+    scene_shown();
+  } else {
+    request_scene(std::move(library), idx.value_or(0));
+  }
   if (!first && plan.reopen_cameras) {
     cameras_->close("configuration changed");
     if (cameras_->open())
@@ -77,8 +84,20 @@ void Daemon::reload_config() {
   notifier_.send("READY=1");
 }
 
-void Daemon::load_scene_at(std::size_t start) {
-  scenes_.load_at(start, pool_->parallel_for());
+void Daemon::request_scene(std::shared_ptr<const SceneLibrary> library, std::size_t start) {
+  requested_library_ = library;
+  requested_start_ = start;
+  loader_->request(std::move(library), start);
+}
+
+void Daemon::on_scene_loaded() {
+  std::optional<PreparedScene> p = loader_->take();
+  if (!p) return;
+  if (!loader_->busy()) requested_library_.reset();
+  if (scenes_.show(std::move(*p), pool_->parallel_for())) scene_shown();
+}
+
+void Daemon::scene_shown() {
   follower_.set_scene(scenes_.home_mm(), scenes_.half_width_mm(), scenes_.half_height_mm());
   const render::DisplayParams& d = scenes_.scene().display;
   if (const auto m = output_->sink().mode_px(); m && (m->first != d.panel_w_px || m->second != d.panel_h_px))

@@ -3,6 +3,7 @@
 
 #include "calibration/session.h"
 #include "drivers/gpio_buttons.h"
+#include "service/daemon/control_socket.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/status_json.h"
 
@@ -79,6 +80,13 @@ json Daemon::status() const {
       {"uptime_s", double(drivers::monotonic_now_ns() - start_ns_) * 1e-9},
   };
   j.update(scenes_.report());
+  j["scene_loading"] = loader_->busy();
+  if (control_) {
+    const ControlCounters& c = control_->counters();
+    j["control"] = {
+        {"connections", control_->connections()}, {"served", c.served},       {"refused_busy", c.refused_busy},
+        {"bad_requests", c.bad_requests},         {"timed_out", c.timed_out}, {"disconnected", c.disconnected}};
+  }
   j.update(cameras_->report());
   if (config_.cameras.kind == CameraConfig::Kind::simulated && cameras_->is_open())
     j["simulated"] = {{"truth_display_mm", vec_json(truth_display_mm_)}};

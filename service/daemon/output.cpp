@@ -5,6 +5,7 @@
 #include "service/daemon/headless_sink.h"
 #include "service/daemon/kms_sink.h"
 #include "service/daemon/log.h"
+#include "service/daemon/status_json.h"
 
 namespace lippmann::daemon {
 
@@ -112,7 +113,7 @@ void Output::flush() {
 }
 
 void Output::log_frame(const nlohmann::json& line) {
-  if (frames_log_) static_cast<void>(std::fprintf(frames_log_, "%s\n", line.dump().c_str()));
+  if (frames_log_) static_cast<void>(std::fprintf(frames_log_, "%s\n", json_text(line).c_str()));
 }
 
 }  // namespace lippmann::daemon

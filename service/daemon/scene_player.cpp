@@ -7,15 +7,33 @@ namespace lippmann::daemon {
 
 using nlohmann::json;
 
-void ScenePlayer::load_at(std::size_t start, const common::ParallelFor& parallel) {
-  std::vector<std::string> errors;
-  formats::LoadedScene s = library_->load_from(start, index_, &errors);
-  for (auto& e : errors) errors_.push_back(std::move(e));
+PreparedScene ScenePlayer::prepare(std::shared_ptr<const SceneLibrary> library, std::size_t start) {
+  PreparedScene p;
+  p.library = std::move(library);
+  try {
+    p.scene = p.library->load_from(start, p.index, &p.errors);
+    p.renderer = std::make_unique<render::CpuRenderer>(p.scene.scene, p.scene.effects);
+    p.renderer->render();
+  } catch (const std::exception& e) {  // std::bad_alloc, or the built-in default refused
+    p.renderer.reset();
+    p.errors.push_back(std::string("scene not loaded: ") + e.what());
+  }
+  return p;
+}
+
+bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel) {
+  for (auto& e : p.errors) errors_.push_back(std::move(e));
   if (errors_.size() > 16) errors_.erase(errors_.begin(), errors_.end() - 16);
-  auto r = std::make_unique<render::CpuRenderer>(s.scene, s.effects, parallel);
-  r->render();
-  scene_ = std::move(s);
-  renderer_ = std::move(r);
+  if (!p.renderer) {
+    log_error("no scene could be loaded: " + (errors_.empty() ? std::string("?") : errors_.back()) +
+              (renderer_ ? "; the scene on show stays" : ""));
+    return false;
+  }
+  p.renderer->set_parallel(parallel);
+  library_ = std::move(p.library);
+  index_ = p.index;
+  scene_ = std::move(p.scene);
+  renderer_ = std::move(p.renderer);
   interactive_ = render::interactive_layer(scene_.scene);
   if (interactive_ >= 0) {
     const render::Layer& l = scene_.scene.layers[std::size_t(interactive_)];
@@ -24,6 +42,7 @@ void ScenePlayer::load_at(std::size_t start, const common::ParallelFor& parallel
   }
   log_info("scene " + name() + " (" + std::to_string(scene_.scene.layers.size()) + " layers" +
            (interactive_ >= 0 ? ", interactive " + scene_.scene.layers[std::size_t(interactive_)].name : "") + ")");
+  return true;
 }
 
 double ScenePlayer::half_width_mm() const {

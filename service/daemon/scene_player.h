@@ -4,9 +4,11 @@
 // scene that fails skips to the next (SceneLibrary); the errors are kept for
 // the status document.
 
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -18,14 +20,45 @@
 
 namespace lippmann::daemon {
 
+/// A scene read, checked and drawn once, ready to be shown (SceneLoader
+/// makes these off the loop thread).
+struct PreparedScene {
+  std::shared_ptr<const SceneLibrary> library;
+  std::size_t index = 0;
+  formats::LoadedScene scene;
+  std::unique_ptr<render::CpuRenderer> renderer;  ///< null when even the fallback failed
+  std::vector<std::string> errors;                ///< the entries skipped on the way
+  std::uint64_t ticket = 0;
+};
+
 class ScenePlayer {
  public:
-  /// A new library (start or reload); load_at() must follow.
-  void set_library(std::unique_ptr<SceneLibrary> library) { library_ = std::move(library); }
-  const SceneLibrary& library() const { return *library_; }
+  /// Loads the first loadable scene of `library` from `start` on (wrapping
+  /// around, skipping broken ones; the built-in default when none loads) and
+  /// draws its first frame, serially. Safe on any thread; never throws (a
+  /// failure is a result without renderer, its reason in errors).
+  static PreparedScene prepare(std::shared_ptr<const SceneLibrary> library, std::size_t start);
 
-  /// Shows the first loadable scene from `start` on (wrapping around).
-  void load_at(std::size_t start, const common::ParallelFor& parallel);
+  /// Shows a prepared scene (its library becomes the current one); later
+  /// frames are drawn with `parallel`. False, with the scene on show kept,
+  /// when it has no renderer.
+  bool show(PreparedScene prepared, const common::ParallelFor& parallel);
+
+  /// prepare + show, on this thread (at start, before the loop runs).
+  /// Throws std::runtime_error when nothing, not even the built-in default,
+  /// could be shown and no scene is on show.
+  void load_at(std::shared_ptr<const SceneLibrary> library, std::size_t start, const common::ParallelFor& parallel) {
+    if (!show(prepare(std::move(library), start), parallel) && !loaded())
+      throw std::runtime_error("no scene could be loaded: " + errors_.back());
+  }
+
+  bool loaded() const { return renderer_ != nullptr; }
+  /// The scene on show draws with `parallel` from now on (a new thread pool).
+  void set_parallel(const common::ParallelFor& parallel) {
+    if (renderer_) renderer_->set_parallel(parallel);
+  }
+  const SceneLibrary& library() const { return *library_; }
+  const std::shared_ptr<const SceneLibrary>& library_ptr() const { return library_; }
 
   std::size_t index() const { return index_; }
   const std::string& name() const { return library_->entries()[index_].name; }
@@ -45,7 +78,7 @@ class ScenePlayer {
   nlohmann::json report() const;
 
  private:
-  std::unique_ptr<SceneLibrary> library_;
+  std::shared_ptr<const SceneLibrary> library_;
   std::size_t index_ = 0;
   formats::LoadedScene scene_;
   std::unique_ptr<render::CpuRenderer> renderer_;

@@ -182,14 +182,15 @@ TEST(Lippmannd, ControlSocketStatusNextSceneSkipsABrokenSceneScreenshot) {
   EXPECT_EQ(fs::status(d.socket()).permissions() & fs::perms::all,
             fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::group_write);
 
+  // Scenes load off the loop: the reply says it is loading, status shows it when it is on.
   json r = d.request("next-scene");
   EXPECT_EQ(r["ok"], true) << r;
-  s = d.status();
-  EXPECT_EQ(s["scene"], "fields");  // broken was skipped
+  s = d.wait_for([](const json& j) { return j["scene"] == "fields"; }, 20);  // broken was skipped
+  ASSERT_FALSE(s.is_null()) << d.log();
   ASSERT_EQ(s["scene_errors"].size(), 1u);
   EXPECT_NE(s["scene_errors"][0].get<std::string>().find("missing.png"), std::string::npos);
   r = d.request("next-scene");
-  EXPECT_EQ(d.status()["scene"], "default");  // wrapped around
+  EXPECT_FALSE(d.wait_for([](const json& j) { return j["scene"] == "default"; }, 20).is_null());  // wrapped around
 
   // The lippmann ctl client writes the panel's current frame.
   const fs::path shot = d.dir() / "shot.png";

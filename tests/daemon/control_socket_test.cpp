@@ -1,0 +1,277 @@
+// The control socket's protocol and server in-process (issue 15): a client
+// that trickles its request, never sends one, sends too much, or reads its
+// reply slowly never holds serve_ready(), and every reply is valid JSON.
+
+#include "service/daemon/control_socket.h"
+
+#include <gtest/gtest.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "drivers/unique_fd.h"
+#include "service/daemon/control_protocol.h"
+
+namespace lippmann::daemon {
+namespace {
+
+namespace fs = std::filesystem;
+using drivers::UniqueFd;
+using State = RequestReader::State;
+
+// ------------------------------------------------------------ the protocol
+
+TEST(RequestReader, GathersALineFromPieces) {
+  RequestReader r;
+  EXPECT_EQ(r.feed("sta"), State::need_more);
+  EXPECT_EQ(r.feed("tu"), State::need_more);
+  EXPECT_EQ(r.feed("s\r\nignored"), State::complete);
+  EXPECT_EQ(r.line(), "status");
+  EXPECT_EQ(r.feed("more\n"), State::complete);  // final
+  EXPECT_EQ(r.line(), "status");
+}
+
+TEST(RequestReader, TheLimitCountsTheNewline) {
+  RequestReader exact(8);
+  EXPECT_EQ(exact.feed("1234567\n"), State::complete);
+  EXPECT_EQ(exact.line(), "1234567");
+  RequestReader over(8);
+  EXPECT_EQ(over.feed("1234"), State::need_more);
+  EXPECT_EQ(over.feed("5678\n"), State::too_long);
+  EXPECT_EQ(over.feed("\n"), State::too_long);
+}
+
+TEST(RequestReader, EndOfInputEndsTheLine) {
+  RequestReader r;
+  r.feed("status");
+  EXPECT_EQ(r.end_of_input(), State::complete);
+  EXPECT_EQ(r.line(), "status");
+  RequestReader nothing;
+  EXPECT_EQ(nothing.end_of_input(), State::need_more);
+}
+
+TEST(ParseRequest, SplitsVerbAndArgument) {
+  std::string error;
+  const auto r = parse_request("test-stall 200", error);
+  ASSERT_TRUE(r);
+  EXPECT_EQ(r->verb, "test-stall");
+  EXPECT_EQ(r->arg, "200");
+  const auto s = parse_request("status", error);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->arg, "");
+}
+
+TEST(ParseRequest, RefusesEmptyAndNonAscii) {
+  std::string error;
+  EXPECT_FALSE(parse_request("", error));
+  EXPECT_EQ(error, "empty request");
+  EXPECT_FALSE(parse_request("next-scene caf\xe9", error));
+  EXPECT_NE(error.find("byte 14 is 0xe9"), std::string::npos) << error;
+  EXPECT_FALSE(parse_request(std::string("sta\0tus", 7), error));
+  EXPECT_NE(error.find("0x00"), std::string::npos) << error;
+}
+
+TEST(ErrorReply, IsValidJsonWhateverTheMessage) {
+  const std::string nasty = "quote \" backslash \\ newline \n latin-1 caf\xe9 end";
+  const auto j = nlohmann::json::parse(error_reply(nasty));
+  EXPECT_FALSE(j["ok"].get<bool>());
+  EXPECT_NE(j["error"].get<std::string>().find("quote \" backslash"), std::string::npos);
+  EXPECT_EQ(error_reply("x").find('\n'), std::string::npos);
+}
+
+// ------------------------------------------------------------ the server
+
+class ControlServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("lippmann_control_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void start(ControlLimits limits, ControlServer::Handler handler = {}) {
+    if (!handler) handler = [this](const ControlRequest& r) {
+        verbs_.push_back(r.verb);
+        return ControlReply{R"({"ok":true,"verb":")" + r.verb + "\"}", r.verb == "screenshot" ? payload_ : ""};
+      };
+    server_ = std::make_unique<ControlServer>(dir_ / "control.sock", handler, limits);
+  }
+
+  UniqueFd connect_client() const {
+    UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
+    sockaddr_un a{};
+    a.sun_family = AF_UNIX;
+    const std::string p = server_->path().string();
+    std::memcpy(a.sun_path, p.c_str(), p.size() + 1);
+    EXPECT_EQ(::connect(fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+    return fd;
+  }
+  static void send_text(int fd, const std::string& s) {
+    ASSERT_EQ(::send(fd, s.data(), s.size(), MSG_NOSIGNAL), ssize_t(s.size()));
+  }
+  /// What the client has been sent so far, without waiting.
+  static std::string received(int fd) {
+    std::string all;
+    char buf[65536];
+    for (;;) {
+      const ssize_t n = ::recv(fd, buf, sizeof buf, MSG_DONTWAIT);
+      if (n <= 0) return all;
+      all.append(buf, std::size_t(n));
+    }
+  }
+  /// Serves for `ms` as the daemon's loop would (poll on poll_fd, serve_ready).
+  void serve_for(int ms) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::milliseconds(ms);
+    while (std::chrono::steady_clock::now() < end) {
+      pollfd p{.fd = server_->poll_fd(), .events = POLLIN, .revents = 0};
+      if (::poll(&p, 1, 10) > 0) server_->serve_ready();
+    }
+  }
+
+  fs::path dir_;
+  std::unique_ptr<ControlServer> server_;
+  std::vector<std::string> verbs_;
+  std::string payload_;
+};
+
+TEST_F(ControlServerTest, ATrickledRequestDoesNotHoldTheServer) {
+  start({});
+  UniqueFd slow = connect_client();
+  send_text(slow.get(), "sta");
+  server_->serve_ready();  // must return with the request unfinished, not wait for the rest
+  serve_for(30);
+  EXPECT_TRUE(verbs_.empty());
+  EXPECT_EQ(server_->connections(), 1U);
+  // Another client is served meanwhile.
+  UniqueFd other = connect_client();
+  send_text(other.get(), "next-scene\n");
+  serve_for(30);
+  ASSERT_EQ(verbs_.size(), 1U);
+  EXPECT_EQ(verbs_[0], "next-scene");
+  // The slow one's request completes later, intact.
+  send_text(slow.get(), "tus\n");
+  serve_for(30);
+  ASSERT_EQ(verbs_.size(), 2U);
+  EXPECT_EQ(verbs_[1], "status");
+  EXPECT_EQ(nlohmann::json::parse(received(slow.get()))["verb"], "status");
+  EXPECT_EQ(server_->counters().served, 2U);
+}
+
+TEST_F(ControlServerTest, ARequestHasOneDeadlineHoweverItTrickles) {
+  start({.request_timeout_s = 0.3});
+  UniqueFd slow = connect_client();
+  // One byte every 50 ms: each restarts nothing; the whole request is late.
+  for (const char c : std::string("statu")) {
+    send_text(slow.get(), std::string(1, c));
+    serve_for(50);
+  }
+  serve_for(150);
+  EXPECT_TRUE(verbs_.empty());
+  EXPECT_EQ(server_->connections(), 0U);
+  EXPECT_EQ(server_->counters().timed_out, 1U);
+  const auto reply = nlohmann::json::parse(received(slow.get()));
+  EXPECT_NE(reply["error"].get<std::string>().find("deadline"), std::string::npos);
+}
+
+TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
+  start({.max_clients = 8, .request_timeout_s = 0.2});
+  std::vector<UniqueFd> idle;
+  for (int i = 0; i < 40; ++i) idle.push_back(connect_client());
+  serve_for(20);
+  EXPECT_EQ(server_->connections(), 8U);
+  EXPECT_EQ(server_->counters().refused_busy, 32U);
+  const auto busy = nlohmann::json::parse(received(idle.back().get()));
+  EXPECT_NE(busy["error"].get<std::string>().find("busy"), std::string::npos);
+  serve_for(300);
+  EXPECT_EQ(server_->connections(), 0U);
+  EXPECT_EQ(server_->counters().timed_out, 8U);
+  // And the socket serves again.
+  UniqueFd fresh = connect_client();
+  send_text(fresh.get(), "status\n");
+  serve_for(30);
+  EXPECT_EQ(verbs_.size(), 1U);
+}
+
+TEST_F(ControlServerTest, ASlowReaderOfALargeReplyDoesNotHoldTheServer) {
+  payload_.assign(8 << 20, 'p');  // far more than a socket buffer holds
+  start({.reply_timeout_s = 5.0});
+  UniqueFd reader = connect_client();
+  send_text(reader.get(), "screenshot\n");
+  serve_for(30);  // the reply is queued, most of it still in the server's buffer
+  EXPECT_EQ(server_->connections(), 1U);
+  UniqueFd other = connect_client();
+  send_text(other.get(), "status\n");
+  serve_for(30);
+  EXPECT_EQ(verbs_.size(), 2U);
+  EXPECT_FALSE(received(other.get()).empty());
+  // The reader takes its reply at last, whole.
+  std::string all;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  auto whole = [&] {
+    const auto nl = all.find('\n');
+    return nl != std::string::npos && all.size() - nl - 1 >= payload_.size();
+  };
+  while (!whole() && std::chrono::steady_clock::now() < end) {
+    all += received(reader.get());
+    serve_for(5);
+  }
+  const auto nl = all.find('\n');
+  ASSERT_NE(nl, std::string::npos);
+  EXPECT_EQ(all.size() - nl - 1, payload_.size());
+  EXPECT_EQ(server_->counters().served, 2U);
+}
+
+TEST_F(ControlServerTest, AReaderThatNeverReadsIsDroppedAtTheReplyDeadline) {
+  payload_.assign(8 << 20, 'p');
+  start({.reply_timeout_s = 0.2});
+  UniqueFd reader = connect_client();
+  send_text(reader.get(), "screenshot\n");
+  serve_for(400);
+  EXPECT_EQ(server_->connections(), 0U);
+  EXPECT_EQ(server_->counters().timed_out, 1U);
+  EXPECT_EQ(server_->counters().served, 0U);
+}
+
+TEST_F(ControlServerTest, BadRequestsGetAnErrorNotTheHandler) {
+  start({.max_request_bytes = 64});
+  UniqueFd long_one = connect_client();
+  send_text(long_one.get(), std::string(100, 'x') + "\n");
+  UniqueFd latin = connect_client();
+  send_text(latin.get(), "next-scene caf\xe9\n");
+  serve_for(50);
+  EXPECT_TRUE(verbs_.empty());
+  EXPECT_EQ(server_->counters().bad_requests, 2U);
+  EXPECT_NE(nlohmann::json::parse(received(long_one.get()))["error"].get<std::string>().find("longer than 64"),
+            std::string::npos);
+  EXPECT_NE(nlohmann::json::parse(received(latin.get()))["error"].get<std::string>().find("0xe9"), std::string::npos);
+}
+
+TEST_F(ControlServerTest, AThrowingHandlerGivesValidJson) {
+  start({}, [](const ControlRequest&) -> ControlReply { throw std::runtime_error("broken \"scene\" caf\xe9"); });
+  UniqueFd c = connect_client();
+  send_text(c.get(), "status\n");
+  serve_for(30);
+  const auto reply = nlohmann::json::parse(received(c.get()));
+  EXPECT_FALSE(reply["ok"].get<bool>());
+  EXPECT_NE(reply["error"].get<std::string>().find("broken \"scene\""), std::string::npos);
+}
+
+TEST_F(ControlServerTest, TheClientHasOneDeadlineForTheWholeExchange) {
+  start({});
+  // Nobody serves: the request must fail after its timeout, not hang.
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_THROW(control_request(server_->path(), "status", 0.2), std::runtime_error);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+}
+
+}  // namespace
+}  // namespace lippmann::daemon
