@@ -119,7 +119,13 @@ void write_file_atomically(const fs::path& file, const std::string& text) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // Created, never opened: O_EXCL | O_NOFOLLOW, so a file or a symbolic link
+  // planted at the temporary name (it is predictable) is not written through.
+  // One left by a killed writer of this PID is removed (unlink removes a
+  // link, not what it points to) and the creation tried once more.
+  constexpr int flags = O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC;
+  int fd = ::open(tmp.c_str(), flags, 0644);
+  if (fd < 0 && errno == EEXIST && ::unlink(tmp.c_str()) == 0) fd = ::open(tmp.c_str(), flags, 0644);
   if (fd < 0) fail_errno("cannot create", tmp);
   // A failure leaves no temporary file behind, and reports the errno it had.
   auto give_up = [&](const char* what) {

@@ -48,7 +48,9 @@ Calibration load_calibration_or_default(const std::filesystem::path& file, std::
 /// naming the path and the system error.
 void save_calibration(const std::filesystem::path& file, const Calibration& c);
 
-/// Writes `text` to `file` atomically: FILE.tmp.PID, fsync, rename over FILE, fsync the directory.
+/// Writes `text` to `file` atomically: FILE.tmp.PID (created exclusively,
+/// never through a symbolic link), fsync, rename over FILE, fsync the
+/// directory. A symbolic link at FILE is replaced, not followed.
 void write_file_atomically(const std::filesystem::path& file, const std::string& text);
 
 }  // namespace lippmann::formats

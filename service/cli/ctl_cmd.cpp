@@ -2,11 +2,11 @@
 // running lippmannd over its control socket (docs/daemon.md).
 
 #include <cstdlib>
-#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "formats/calibration_file.h"
 #include "service/cli/commands.h"
 #include "service/daemon/control_socket.h"
 
@@ -55,9 +55,10 @@ void add_ctl(CLI::App& app) {
     const nlohmann::json j = ask(*socket, "screenshot", &png);
     if (png.size() != j.value("png_bytes", std::size_t(0)))
       throw std::runtime_error(*socket + ": screenshot truncated (" + std::to_string(png.size()) + " bytes)");
-    std::ofstream out(*file, std::ios::binary);
-    out.write(png.data(), std::streamsize(png.size()));
-    if (!out) throw std::runtime_error(*file + ": cannot write");
+    // Never through a link planted at FILE (the tool may run as root in a
+    // directory others can write): a temporary created exclusively beside
+    // it, renamed over it.
+    formats::write_file_atomically(*file, png);
     std::cout << "wrote " << *file << " (frame " << j.value("frame", 0) << ")\n";
   });
 }

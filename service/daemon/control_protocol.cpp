@@ -1,8 +1,7 @@
 #include "service/daemon/control_protocol.h"
 
-#include <nlohmann/json.hpp>
-
 #include <cstdio>
+#include <nlohmann/json.hpp>
 
 namespace lippmann::daemon {
 
@@ -57,7 +56,7 @@ std::optional<ControlRequest> parse_request(std::string_view line, std::string& 
 
 std::string error_reply(std::string_view message) {
   return nlohmann::json{{"ok", false}, {"error", std::string(message)}}.dump(-1, ' ', false,
-                                                                            nlohmann::json::error_handler_t::replace);
+                                                                             nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace lippmann::daemon

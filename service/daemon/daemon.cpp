@@ -440,7 +440,7 @@ void Daemon::update_state() {
 }
 
 void Daemon::write_status_file() const {
-  if (config_.output.dir.empty()) return;
+  if (!output_->writes_dir()) return;
   try {
     formats::write_file_atomically(config_.output.dir / "status.json", json_text(status(), 2) + "\n");
   } catch (const std::exception& e) {

@@ -9,7 +9,13 @@ namespace lippmann::daemon {
 
 HeadlessSink::HeadlessSink(std::filesystem::path dir, int every) : dir_(std::move(dir)), every_(every) {
   if (!dir_.empty() && every_ > 0) {
-    std::filesystem::create_directories(frames_dir());
+    std::error_code ec;
+    std::filesystem::create_directories(frames_dir(), ec);
+    if (ec) {  // frames stay in memory; the rest of the output goes on
+      log_warning("headless output: " + frames_dir().string() + ": " + ec.message() + ": no frames written");
+      dir_.clear();
+      return;
+    }
     writer_ = std::thread([this] { writer_loop(); });
   }
 }

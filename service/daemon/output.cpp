@@ -1,7 +1,9 @@
 #include "service/daemon/output.h"
 
+#include <cerrno>
 #include <filesystem>
 
+#include "common/errno_text.h"
 #include "service/daemon/headless_sink.h"
 #include "service/daemon/kms_sink.h"
 #include "service/daemon/log.h"
@@ -24,13 +26,22 @@ Output::~Output() {
 void Output::open(const OutputConfig& config, double retry_initial_s, double retry_max_s) {
   config_ = config;
   retry_.set_limits(retry_initial_s, retry_max_s);
-  open_sink(false);
   if (frames_log_) static_cast<void>(std::fclose(frames_log_));
   frames_log_ = nullptr;
+  dir_error_.clear();
   if (!config_.dir.empty()) {
-    std::filesystem::create_directories(config_.dir);
-    frames_log_ = std::fopen((config_.dir / "frames.jsonl").c_str(), "w");
+    // The directory is for looking at afterwards: one that cannot be written
+    // is said (log and status) and left out; the panel does not depend on it.
+    std::error_code ec;
+    std::filesystem::create_directories(config_.dir, ec);
+    if (!ec) frames_log_ = std::fopen((config_.dir / "frames.jsonl").c_str(), "w");
+    if (ec || !frames_log_) {
+      dir_error_ = "output.dir = \"" + config_.dir.string() + "\": " + (ec ? ec.message() : errno_text(errno)) +
+                   ": no frames, frames.jsonl or status.json written";
+      log_warning(dir_error_);
+    }
   }
+  open_sink(false);
 }
 
 void Output::open_sink(bool retrying) {
@@ -60,7 +71,7 @@ void Output::open_sink(bool retrying) {
       log_info(std::string("no panel (") + e.what() + "): headless output");
     }
   }
-  set_sink(std::make_unique<HeadlessSink>(config_.dir, config_.every));
+  set_sink(std::make_unique<HeadlessSink>(dir_error_.empty() ? config_.dir : std::filesystem::path(), config_.every));
   recovered();
 }
 

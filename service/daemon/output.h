@@ -41,6 +41,11 @@ class Output {
   bool failed() const { return !error_.empty(); }
   const std::string& error() const { return error_; }
   std::string describe() const { return sink_->describe(); }
+  /// Why output.dir is not written (read-only, full at start, not a
+  /// directory): frames, frames.jsonl and status.json are then left out and
+  /// the loop goes on. Empty when it is written (or none is set).
+  const std::string& dir_error() const { return dir_error_; }
+  bool writes_dir() const { return !config_.dir.empty() && dir_error_.empty(); }
   const FrameSink& sink() const { return *sink_; }
 
   /// One line in frames.jsonl (when an output directory is set).
@@ -57,6 +62,7 @@ class Output {
   OutputConfig config_;
   std::unique_ptr<FrameSink> sink_;
   std::string error_;
+  std::string dir_error_;
   std::FILE* frames_log_ = nullptr;
 };
 

@@ -99,7 +99,8 @@ class ControlServerTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   void start(ControlLimits limits, ControlServer::Handler handler = {}) {
-    if (!handler) handler = [this](const ControlRequest& r) {
+    if (!handler)
+      handler = [this](const ControlRequest& r) {
         verbs_.push_back(r.verb);
         return ControlReply{R"({"ok":true,"verb":")" + r.verb + "\"}", r.verb == "screenshot" ? payload_ : ""};
       };
