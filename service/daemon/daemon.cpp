@@ -377,6 +377,12 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
                                 {"height", f.height},
                                 {"layer_mm", vec_json(scenes_.layer_mm())},
                                 {"truth_display_mm", vec_json(truth_display_mm_)}});
+  } else if (verb == "test-camera-loss" && config_.control_test_commands) {
+    // Test hook (the soak): the cameras fail as a pulled USB cable makes them.
+    if (!cameras_->is_open()) return {result({false, "the cameras are not open"}), {}};
+    cameras_->lost("test: camera loss injected");
+    cameras_gone(cameras_->error());
+    reply.json = result({true, "cameras lost; they come back at the next retry"});
   } else if (verb == "test-stall" && config_.control_test_commands) {
     stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});

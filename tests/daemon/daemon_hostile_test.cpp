@@ -8,13 +8,12 @@
 // (half) because the machine is shared, while the defect it guards against
 // took the loop to 0.07 frames a second.
 
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 
 #include <atomic>
 #include <cstring>
-
-#include <gtest/gtest.h>
 
 #include "common/utf8.h"
 #include "formats/calibration_file.h"

@@ -3,6 +3,7 @@
 // the test binds, latency percentiles, the simulated rig, scene skipping.
 
 #include <gtest/gtest.h>
+#include <poll.h>
 #include <rapidcheck.h>
 #include <sys/socket.h>
 #include <sys/un.h>
@@ -25,6 +26,7 @@
 #include "service/daemon/config.h"
 #include "service/daemon/latency_stats.h"
 #include "service/daemon/scene_library.h"
+#include "service/daemon/scene_loader.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
 #include "tests/common/test_files.h"
@@ -230,6 +232,45 @@ TEST(SceneLibrary, ABrokenSceneIsSkippedAndTheNextOneLoads) {
   ASSERT_EQ(empty.entries().size(), 1u);
   EXPECT_TRUE(empty.entries()[0].file.empty());
   EXPECT_EQ(empty.load(0).scene.layers.size(), 2u);  // the built-in boat and beach
+}
+
+TEST(SceneLoader, LoadsOffTheCallersThreadAndOnlyTheNewestRequestIsTaken) {
+  const fs::path d = temp_dir("scenes_async");
+  fs::create_directories(d / "b_broken");
+  write(d / "b_broken" / "scene.toml",
+        "[[layer]]\nname = \"ghost\"\nimage = \"missing.png\"\ndepth_mm = 5\nsize_mm = [10]\n");
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "default", d / "a_default");
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "fields", d / "c_fields");
+  auto lib = std::make_shared<const SceneLibrary>(d, std::nullopt);
+  SceneLoader loader;
+  loader.request(lib, 0);
+  const std::uint64_t newest = loader.request(lib, 1);  // replaces the first, or makes its result stale
+  EXPECT_TRUE(loader.busy());
+  EXPECT_EQ(loader.last_start(), 1U);
+  std::optional<PreparedScene> p;
+  for (int k = 0; k < 200 && !p; ++k) {
+    pollfd pf{.fd = loader.poll_fd(), .events = POLLIN, .revents = 0};
+    if (::poll(&pf, 1, 50) > 0) p = loader.take();
+  }
+  ASSERT_TRUE(p) << "no scene within 10 s";
+  EXPECT_EQ(p->ticket, newest);
+  EXPECT_EQ(p->index, 2U);  // broken skipped
+  ASSERT_EQ(p->errors.size(), 1U);
+  EXPECT_NE(p->errors[0].find("missing.png"), std::string::npos);
+  ASSERT_TRUE(p->renderer);
+  EXPECT_GT(p->renderer->frame().width, 0);
+  EXPECT_FALSE(loader.busy());
+
+  // Shown: the library comes with it; a result without renderer keeps the scene on show.
+  ScenePlayer player;
+  ASSERT_TRUE(player.show(std::move(*p), {}));
+  EXPECT_EQ(player.name(), "c_fields");
+  PreparedScene failed;
+  failed.library = lib;
+  failed.errors = {"scene not loaded: std::bad_alloc"};
+  EXPECT_FALSE(player.show(std::move(failed), {}));
+  EXPECT_EQ(player.name(), "c_fields");
+  EXPECT_TRUE(player.loaded());
 }
 
 }  // namespace

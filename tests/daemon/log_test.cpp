@@ -1,12 +1,13 @@
 // What the daemon prints is one printable line of valid UTF-8, and a message
 // that repeats every frame is rate-limited with a count (issue 15).
 
+#include "service/daemon/log.h"
+
 #include <gtest/gtest.h>
 
 #include <string>
 
 #include "common/utf8.h"
-#include "service/daemon/log.h"
 
 namespace lippmann::daemon {
 namespace {
