@@ -367,14 +367,24 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
   } else if (verb == "recalibrate") {
     reply.json = result(execute(Command::recalibrate));
   } else if (verb == "screenshot") {
-    const render::ImageRGBA8& f = output_->sink().shown().empty() ? current_frame() : output_->sink().shown();
-    const std::vector<std::uint8_t> png = formats::encode_png(f);
-    reply.payload.assign(png.begin(), png.end());
+    // Encoding takes the loop some milliseconds: a storm of screenshot
+    // requests gets the same PNG for up to a second (one encode a second at most).
+    const std::int64_t now = now_ns();
+    if (screenshot_.png.empty() || now - screenshot_.made_ns >= 1'000'000'000) {
+      const render::ImageRGBA8& f = output_->sink().shown().empty() ? current_frame() : output_->sink().shown();
+      const std::vector<std::uint8_t> png = formats::encode_png(f);
+      screenshot_ = {.png = std::string(png.begin(), png.end()),
+                     .frame = frames_presented_,
+                     .width = f.width,
+                     .height = f.height,
+                     .made_ns = now};
+    }
+    reply.payload = screenshot_.png;
     reply.json = json_text(json{{"ok", true},
-                                {"png_bytes", png.size()},
-                                {"frame", frames_presented_},
-                                {"width", f.width},
-                                {"height", f.height},
+                                {"png_bytes", screenshot_.png.size()},
+                                {"frame", screenshot_.frame},
+                                {"width", screenshot_.width},
+                                {"height", screenshot_.height},
                                 {"layer_mm", vec_json(scenes_.layer_mm())},
                                 {"truth_display_mm", vec_json(truth_display_mm_)}});
   } else if (verb == "test-camera-loss" && config_.control_test_commands) {

@@ -139,6 +139,12 @@ class Daemon {
   std::unique_ptr<SceneLoader> loader_;
   std::shared_ptr<const SceneLibrary> requested_library_;  // the newest request's, while the loader is busy
   std::size_t requested_start_ = 0;
+  struct Screenshot {
+    std::string png;
+    std::uint64_t frame = 0;
+    int width = 0, height = 0;
+    std::int64_t made_ns = 0;
+  } screenshot_;  // the last one encoded, served again for a second
   Timer reload_timer_;  // SIGHUPs are coalesced: at most one reload a second
   bool reload_pending_ = false;
   int sighups_pending_ = 0;
