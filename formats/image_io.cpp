@@ -1,5 +1,6 @@
 #include "formats/image_io.h"
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
@@ -11,14 +12,174 @@
 
 namespace lippmann::formats {
 
-render::ImageRGBA8 load_image(const std::filesystem::path& file) {
+namespace {
+
+std::uint32_t be16(const std::uint8_t* p) {
+  return std::uint32_t(p[0]) << 8 | std::uint32_t(p[1]);
+}
+std::uint32_t be32(const std::uint8_t* p) {
+  return be16(p) << 16 | be16(p + 2);
+}
+
+// The header, or nothing with `why` set; `cut` tells a header that the bytes
+// end inside of (more bytes may complete it) from one that is wrong.
+std::optional<ImageHeader> parse_header(const std::uint8_t* d, std::size_t n, std::string& why, bool& cut) {
+  cut = false;
+  static constexpr std::uint8_t kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (n >= 8 && std::memcmp(d, kPng, 8) == 0) {
+    // The IHDR chunk must come first: length 13, "IHDR", width, height.
+    if (n < 24) {
+      cut = true;
+      why = "PNG ends before its IHDR header";
+      return std::nullopt;
+    }
+    if (be32(d + 8) != 13 || std::memcmp(d + 12, "IHDR", 4) != 0) {
+      why = "PNG does not start with an IHDR chunk";
+      return std::nullopt;
+    }
+    ImageHeader h{"PNG", be32(d + 16), be32(d + 20)};
+    // PNG allows 1..2^31-1; libpng refuses the rest, and so do we.
+    if (h.width == 0 || h.height == 0 || h.width > 0x7fffffffU || h.height > 0x7fffffffU) {
+      why = "PNG header declares an invalid size";
+      return std::nullopt;
+    }
+    return h;
+  }
+  if (n >= 3 && d[0] == 0xff && d[1] == 0xd8 && d[2] == 0xff) {
+    // Walk the markers as libjpeg does (bytes between segments skipped, fill
+    // bytes 0xFF allowed) up to the first frame header, which holds the size
+    // libjpeg allocates for.
+    std::size_t i = 2;
+    for (;;) {
+      while (i < n && d[i] != 0xff) ++i;
+      while (i < n && d[i] == 0xff) ++i;
+      if (i >= n) break;
+      const std::uint8_t m = d[i++];
+      if (m == 0x01 || (m >= 0xd0 && m <= 0xd8)) continue;  // no length: TEM, RSTn, SOI
+      if (m == 0xd9 || m == 0xda) {
+        why = "JPEG has no frame header (SOF) before its image data";
+        return std::nullopt;
+      }
+      if (i + 2 > n) break;
+      const std::uint32_t len = be16(d + i);
+      if (len < 2) {
+        why = "JPEG marker with an invalid length";
+        return std::nullopt;
+      }
+      const bool sof = m >= 0xc0 && m <= 0xcf && m != 0xc4 && m != 0xc8 && m != 0xcc;
+      if (sof) {
+        // length, precision, height, width
+        if (i + 7 > n) break;
+        ImageHeader h{"JPEG", be16(d + i + 5), be16(d + i + 3)};
+        if (h.width == 0 || h.height == 0) {
+          why = "JPEG frame header declares an empty image";
+          return std::nullopt;
+        }
+        return h;
+      }
+      i += len;
+    }
+    cut = true;
+    why = "JPEG ends before its frame header (SOF)";
+    return std::nullopt;
+  }
+  why = "not a PNG or JPEG file";
+  return std::nullopt;
+}
+
+std::string mib(std::uint64_t bytes) {
+  return std::to_string(bytes >> 20) + " MiB";
+}
+
+// The file's bytes, at most `prefix` of them (0: all), after checking that
+// it exists and its size is within the limit.
+std::vector<std::uint8_t> read_bytes(const std::filesystem::path& file, const ImageLimits& limits, std::size_t prefix,
+                                     std::uint64_t& file_size) {
+  const std::string name = file.string();
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(file.string() + ": image file not found");
-  cv::Mat m = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
+  if (!std::filesystem::is_regular_file(file, ec)) throw InputError(name + ": image file not found");
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(name + ": cannot open the image file");
+  in.seekg(0, std::ios::end);
+  const std::streamoff end = in.tellg();
+  if (end < 0) throw InputError(name + ": cannot read the image file");
+  file_size = std::uint64_t(end);
+  if (file_size > limits.max_file_bytes)
+    throw InputError(name + ": " + std::to_string(file_size) + " bytes, more than the limit of " +
+                     std::to_string(limits.max_file_bytes) + " bytes (" + mib(limits.max_file_bytes) +
+                     ") for an image file");
+  const std::uint64_t want = prefix ? std::min<std::uint64_t>(prefix, file_size) : file_size;
+  std::vector<std::uint8_t> bytes(static_cast<std::size_t>(want));
+  in.seekg(0);
+  in.read(reinterpret_cast<char*>(bytes.data()), std::streamsize(bytes.size()));
+  bytes.resize(std::size_t(in.gcount()));
+  return bytes;
+}
+
+ImageHeader checked_header(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes,
+                           const ImageLimits& limits) {
+  std::string why;
+  bool cut = false;
+  const auto h = parse_header(bytes.data(), bytes.size(), why, cut);
+  if (!h) throw InputError(file.string() + ": not a readable PNG or JPEG image (" + why + ")");
+  check_image_header(file, *h, limits);
+  return *h;
+}
+
+}  // namespace
+
+std::optional<ImageHeader> parse_image_header(const std::uint8_t* data, std::size_t size, std::string& why) {
+  bool cut = false;
+  return parse_header(data, size, why, cut);
+}
+
+void check_image_header(const std::filesystem::path& file, const ImageHeader& h, const ImageLimits& limits) {
+  const std::string size =
+      std::string(h.format) + " of " + std::to_string(h.width) + " x " + std::to_string(h.height) + " pixels";
+  if (h.width > std::uint32_t(limits.max_side_px) || h.height > std::uint32_t(limits.max_side_px))
+    throw InputError(file.string() + ": " + size + ", more than the limit of " + std::to_string(limits.max_side_px) +
+                     " pixels a side");
+  const std::uint64_t pixels = std::uint64_t(h.width) * h.height;
+  if (pixels > limits.max_pixels)
+    throw InputError(file.string() + ": " + size + " (" + std::to_string(pixels) + "), more than the limit of " +
+                     std::to_string(limits.max_pixels) + " pixels");
+}
+
+ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& limits) {
+  // A PNG's size is in its first 24 bytes, a JPEG's after its APPn segments
+  // (EXIF, ICC profile): 256 KiB holds those in any camera's file; a header
+  // past them costs reading the whole file, as decoding would.
+  constexpr std::size_t kPrefix = std::size_t(256) << 10;
+  std::uint64_t file_size = 0;
+  std::vector<std::uint8_t> bytes = read_bytes(file, limits, kPrefix, file_size);
+  std::string why;
+  bool cut = false;
+  if (!parse_header(bytes.data(), bytes.size(), why, cut) && cut && file_size > bytes.size())
+    bytes = read_bytes(file, limits, 0, file_size);
+  return checked_header(file, bytes, limits);
+}
+
+render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimits& limits) {
+  // The bytes are read once and decoded from memory: the file that was
+  // checked is the one decoded, even if it is replaced meanwhile.
+  std::uint64_t file_size = 0;
+  const std::vector<std::uint8_t> bytes = read_bytes(file, limits, 0, file_size);
+  const ImageHeader h = checked_header(file, bytes, limits);
+  cv::Mat m;
+  try {
+    m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw InputError(file.string() + ": not a readable PNG or JPEG image (" + e.err + ")");
+  }
   if (m.empty()) throw InputError(file.string() + ": not a readable PNG or JPEG image");
+  if (m.cols != int(h.width) || m.rows != int(h.height))
+    throw InputError(file.string() + ": decoded to " + std::to_string(m.cols) + " x " + std::to_string(m.rows) +
+                     " pixels, its header says " + std::to_string(h.width) + " x " + std::to_string(h.height));
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
   if (m.depth() != CV_8U) throw InputError(file.string() + ": unsupported pixel depth (8 or 16 bit expected)");
-  cv::Mat rgba;
+  // Converted straight into the result's pixels: no third copy of a large image.
+  render::ImageRGBA8 out(m.cols, m.rows);
+  cv::Mat rgba(m.rows, m.cols, CV_8UC4, out.pixels.data());
   switch (m.channels()) {
     case 1:
       cv::cvtColor(m, rgba, cv::COLOR_GRAY2RGBA);
@@ -32,8 +193,8 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file) {
     default:
       throw InputError(file.string() + ": unsupported channel count");
   }
-  render::ImageRGBA8 out(rgba.cols, rgba.rows);
-  for (int r = 0; r < rgba.rows; ++r) std::memcpy(out.row(r), rgba.ptr(r), std::size_t(rgba.cols) * 4);
+  if (rgba.data != out.pixels.data())  // cvtColor reallocated after all: copy what it made
+    for (int r = 0; r < rgba.rows; ++r) std::memcpy(out.row(r), rgba.ptr(r), std::size_t(rgba.cols) * 4);
   return out;
 }
 
@@ -66,8 +227,8 @@ void save_image(const std::filesystem::path& file, const render::ImageRGBA8& ima
   if (!out.flush()) throw std::runtime_error(failed);
 }
 
-vision::BgrImage load_bgr_image(const std::filesystem::path& file) {
-  const render::ImageRGBA8 rgba = load_image(file);
+vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
+  const render::ImageRGBA8 rgba = load_image(file, limits);
   vision::BgrImage out(rgba.width, rgba.height);
   for (int r = 0; r < rgba.height; ++r)
     for (int c = 0; c < rgba.width; ++c) {

@@ -1,22 +1,49 @@
 #pragma once
 // Image files <-> render::ImageRGBA8 (PNG and JPEG through OpenCV's codecs).
+// A file is checked against ImageLimits before it is decoded: its size, then
+// the width and height its header declares (OpenCV would allocate whatever
+// the header says, 3.6 GB for a 1 MB PNG of 30000 x 30000 pixels).
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
+#include <string>
 #include <vector>
 
+#include "formats/limits.h"
 #include "render/image.h"
 #include "vision/image.h"
 
 namespace lippmann::formats {
 
+/// What a PNG (IHDR) or JPEG (the first SOF marker) header declares.
+struct ImageHeader {
+  const char* format = "";  ///< "PNG" or "JPEG"
+  std::uint32_t width = 0, height = 0;
+};
+
+/// Parses the header at the start of a file's bytes (a few dozen bytes for a
+/// PNG; a JPEG's markers up to its frame header). Nothing, with `why` set,
+/// when the bytes are neither format or the header is cut short or invalid.
+std::optional<ImageHeader> parse_image_header(const std::uint8_t* data, std::size_t size, std::string& why);
+
+/// Checks a header against the limits: InputError naming `file`, the size
+/// found and the limit it exceeds.
+void check_image_header(const std::filesystem::path& file, const ImageHeader& header, const ImageLimits& limits);
+
 /// Loads PNG/JPEG (any depth, grey, RGB or RGBA) as RGBA8. Throws InputError
-/// naming the file when it is missing or cannot be decoded.
-render::ImageRGBA8 load_image(const std::filesystem::path& file);
+/// naming the file when it is missing, cannot be decoded or exceeds `limits`
+/// (file size first, then the header's width and height, before decoding).
+render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimits& limits = {});
+
+/// The width and height `file` declares, checked as load_image checks them,
+/// without decoding it. Same errors.
+ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
 /// The same as BGR8 for vision and synth (a wall photo, a camera frame read
 /// back): load_image's pixels in B, G, R order, alpha dropped. Same errors.
-vision::BgrImage load_bgr_image(const std::filesystem::path& file);
+vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
 /// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg).
 /// Throws std::runtime_error.

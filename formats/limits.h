@@ -1,0 +1,33 @@
+#pragma once
+// Limits on what an input file may make the program allocate or compute,
+// checked before the work starts (docs/scenes.md, "Limits"). The defaults
+// cover every real scene with a wide margin; a user who needs more raises
+// them (the [limits] table, read_limits in scene_file.h).
+
+#include <cstdint>
+
+namespace lippmann::formats {
+
+struct ImageLimits {
+  /// Bytes of one image file: read whole before decoding. 64 MiB holds a
+  /// photograph at the pixel limit as JPEG several times over.
+  std::uint64_t max_file_bytes = std::uint64_t(64) << 20;
+  /// Width and height each: the largest texture any GLES 3 GPU takes.
+  int max_side_px = 16384;
+  /// Width x height, from the PNG IHDR or JPEG SOF, before decoding:
+  /// 8192 x 8192 (256 MiB as RGBA), 1.6 times the largest panel allowed
+  /// (8192 x 5120); a layer sharper than the panel shows nothing more.
+  std::uint64_t max_pixels = std::uint64_t(8192) * 8192;
+};
+
+struct SceneLimits {
+  ImageLimits image;
+  /// [[layer]] entries: 64 is what every GLES 3.0 GPU can render (224
+  /// fragment uniform vectors, 3 a layer); the shipped scenes use at most 9.
+  int max_layers = 64;
+  /// Pixels of all layer images together (512 MiB as RGBA): two images at
+  /// the pixel limit, or 64 layers of 2 Mpx each.
+  std::uint64_t max_total_pixels = std::uint64_t(128) << 20;
+};
+
+}  // namespace lippmann::formats
