@@ -1,7 +1,9 @@
 #include "formats/scene_file.h"
 
 #include <cmath>
+#include <cstdint>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -34,9 +36,27 @@ void read_display(TomlReader& t, render::DisplayParams& d) {
   t.reject_unknown();
 }
 
+void read_scene_limits(TomlReader& t, SceneLimits& l) {
+  auto count = [&](const char* key, long long max) -> std::optional<long long> {
+    auto v = t.integer(key);
+    if (v && (*v < 1 || *v > max)) t.fail(key, "must be an integer between 1 and " + std::to_string(max));
+    return v;
+  };
+  // The ceilings: OpenCV's own (2^30 pixels an image), a 4 GiB file, the
+  // 256 layers of a GLES 3 texture array, 2^32 pixels (16 GiB) a scene.
+  if (auto v = count("image_file_mib", 4096)) l.image.max_file_bytes = std::uint64_t(*v) << 20;
+  if (auto v = count("image_px", 1LL << 30)) l.image.max_pixels = std::uint64_t(*v);
+  if (auto v = count("layers", 256)) l.max_layers = int(*v);
+  if (auto v = count("scene_px", 1LL << 32)) l.max_total_pixels = std::uint64_t(*v);
+  t.reject_unknown();
+}
+
 namespace {
 
-render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir) {
+// `pixels` counts the pixels of the layers read so far, checked against the
+// scene's limit from each image's header before it is decoded.
+render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir, const SceneLimits& limits,
+                         std::uint64_t& pixels) {
   render::Layer l;
   auto name = t.string("name");
   if (!name) t.fail("name", "is required");
@@ -44,8 +64,19 @@ render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir) {
   auto image = t.string("image");
   if (!image) t.fail("image", "is required (a PNG or JPEG path, relative to the scene file)");
   const std::filesystem::path path = dir / *image;
+  ImageHeader h;
   try {
-    l.image = std::make_shared<render::ImageRGBA8>(load_image(path));
+    h = probe_image(path, limits.image);
+  } catch (const InputError& e) {
+    t.fail("image", e.what());
+  }
+  pixels += std::uint64_t(h.width) * h.height;
+  if (pixels > limits.max_total_pixels)
+    t.fail("image", "the scene's images hold " + std::to_string(pixels) +
+                        " pixels up to this one, more than the limit of " + std::to_string(limits.max_total_pixels) +
+                        " pixels for a scene");
+  try {
+    l.image = std::make_shared<render::ImageRGBA8>(load_image(path, limits.image));
   } catch (const InputError& e) {
     t.fail("image", e.what());
   }
@@ -78,12 +109,18 @@ void read_effects(TomlReader& t, render::Effects& e) {
 
 }  // namespace
 
-LoadedScene load_scene(const std::filesystem::path& file) {
+LoadedScene load_scene(const std::filesystem::path& file, const SceneLimits& limits) {
   const toml::table root = parse_toml_file(file);
   TomlReader t(root, file);
   render::Scene s;
   if (auto d = t.table("display")) read_display(*d, s.display);
-  for (TomlReader& l : t.table_array("layer")) s.layers.push_back(read_layer(l, file.parent_path()));
+  std::vector<TomlReader> layers = t.table_array("layer");
+  // Counted before any image is read: 10,000 layers took 10 s and 1.8 GB.
+  if (layers.size() > std::size_t(limits.max_layers))
+    throw_input(file, "layer", std::to_string(layers.size()) + " tables",
+                "more than the limit of " + std::to_string(limits.max_layers) + " layers for a scene");
+  std::uint64_t pixels = 0;
+  for (TomlReader& l : layers) s.layers.push_back(read_layer(l, file.parent_path(), limits, pixels));
   if (auto e = t.table("effects")) {
     read_effects(*e, s.effects);
     s.effects_declared = true;

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/limits.h"
 #include "formats/toml_reader.h"
 #include "render/effects.h"
 #include "render/scene.h"
@@ -24,8 +25,13 @@ struct LoadedScene {
 /// Reads the keys of a [display] table into `d` (keys left out keep their value).
 void read_display(TomlReader& table, render::DisplayParams& d);
 
-/// Loads and validates a scene file. Throws InputError.
-LoadedScene load_scene(const std::filesystem::path& file);
+/// Reads the keys of a [limits] table into `l` (keys left out keep their
+/// value): image_file_mib, image_px, layers, scene_px (docs/scenes.md, "Limits").
+void read_scene_limits(TomlReader& table, SceneLimits& l);
+
+/// Loads and validates a scene file. Throws InputError, also when the scene
+/// exceeds `limits` (checked before the images are decoded).
+LoadedScene load_scene(const std::filesystem::path& file, const SceneLimits& limits = {});
 
 /// Validates an in-memory scene (as load_scene does after parsing) and decides
 /// its effects. `origin` names it in messages. Throws InputError.

@@ -10,8 +10,15 @@ namespace lippmann::render {
 namespace {
 
 constexpr double kMaxLengthMm = 1.0e4;  // 10 m: no lens, panel or gap is larger
-constexpr int kMaxPanelPx = 16384;      // the largest texture a GLES 3 GPU may take
-constexpr int kMaxLenses = 8192;
+// The largest display anything renders (docs/scenes.md, "Limits"): 8192 a
+// side and 8192 x 5120 in all covers 8K UHD (7680 x 4320) and the 16:10 and
+// portrait panels around it; a frame at the limit is 160 MiB of RGBA. The
+// limit that was here, 16384 x 16384 with 8192 x 8192 lenses, took 8 s and
+// 2.2 GB to render one frame. A lens narrower than two pixels shows no
+// parallax, so a useful array has at most half the panel's pixels an axis.
+constexpr int kMaxPanelPx = 8192;
+constexpr long long kMaxPanelPixels = 8192LL * 5120;
+constexpr int kMaxLenses = 4096;
 
 using common::format_number;
 
@@ -48,6 +55,16 @@ std::vector<ParamIssue> validate(const DisplayParams& d) {
   check_count(out, "display.panel_px[1]", d.panel_h_px, kMaxPanelPx);
   check_count(out, "display.lens_count[0]", d.lens_nx, kMaxLenses);
   check_count(out, "display.lens_count[1]", d.lens_ny, kMaxLenses);
+  const long long panel_pixels = static_cast<long long>(d.panel_w_px) * d.panel_h_px;
+  if (out.empty() && panel_pixels > kMaxPanelPixels)
+    out.push_back({"display.panel_px",
+                   std::string("[")
+                       .append(std::to_string(d.panel_w_px))
+                       .append(", ")
+                       .append(std::to_string(d.panel_h_px))
+                       .append("]"),
+                   "has " + std::to_string(panel_pixels) + " pixels, more than the limit of " +
+                       std::to_string(kMaxPanelPixels) + " (8192 x 5120)"});
   check_length(out, "display.pixel_pitch_mm", d.pixel_pitch_mm, false, false);
   check_length(out, "display.lens_pitch_mm", d.lens_pitch_mm, false, false);
   check_length(out, "display.focal_mm", d.focal_mm, false, false);

@@ -130,5 +130,88 @@ TEST_F(SceneFile, ViewerDistanceEffectWithoutADistanceIsAnError) {
   EXPECT_NE(msg.find("effects.viewer_distance"), std::string::npos) << msg;
 }
 
+// Issue 15: limits that a hostile scene hits before it costs time or memory.
+TEST_F(SceneFile, LayerCountIsLimitedBeforeAnyImageIsRead) {
+  std::string text;
+  for (int i = 0; i < 65; ++i)
+    text += "[[layer]]\nname = \"l" + std::to_string(i) + "\"\nimage = \"nope.png\"\ndepth_mm = 1.0\nsize_mm = [1.0]\n";
+  const std::string msg = error_of(text);
+  EXPECT_NE(msg.find("scene.toml: layer = 65 tables: more than the limit of 64 layers"), std::string::npos) << msg;
+  // 64 is allowed (the images are read then: nope.png is the error).
+  text.resize(text.rfind("[[layer]]"));
+  EXPECT_NE(error_of(text).find("nope.png: image file not found"), std::string::npos);
+}
+
+TEST_F(SceneFile, LayerImagesAreCheckedFromTheirHeaders) {
+  // A PNG header declaring 30000 x 30000 (grey), cut after it: never decoded.
+  std::string png = "\x89PNG\r\n\x1a\n";
+  png += std::string("\0\0\0\x0dIHDR\0\0\x75\x30\0\0\x75\x30\x08\0\0\0\0", 21);
+  std::ofstream(dir_ / "huge.png", std::ios::binary) << png;
+  const std::string msg = error_of("[[layer]]\nname = \"a\"\nimage = \"huge.png\"\ndepth_mm = 1.0\nsize_mm = [1.0]\n");
+  EXPECT_NE(msg.find("layer[0].image = 'huge.png'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("PNG of 30000 x 30000 pixels, more than the limit of 16384 pixels a side"), std::string::npos)
+      << msg;
+}
+
+TEST_F(SceneFile, AllLayersTogetherAreLimited) {
+  SceneLimits limits;
+  limits.max_total_pixels = 63;  // a.png and t.png are 8 x 4 = 32 pixels each
+  const std::string two =
+      std::string(kLayer) + "[[layer]]\nname=\"b\"\nimage=\"t.png\"\ndepth_mm=-5.0\nsize_mm=[40.0]\n";
+  std::string msg;
+  try {
+    load_scene(write(two), limits);
+  } catch (const InputError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("layer[1].image = 't.png': the scene's images hold 64 pixels up to this one, more than the "
+                     "limit of 63 pixels for a scene"),
+            std::string::npos)
+      << msg;
+  limits.max_total_pixels = 64;
+  EXPECT_EQ(load_scene(write(two), limits).scene.layers.size(), 2u);
+}
+
+TEST_F(SceneFile, DisplaySizeIsLimitedToWhatRealPanelsNeed) {
+  // 8K UHD and the largest allowed panel load; the old limit (16384 px,
+  // 8192 lenses a side) took 8 s and 2.2 GB to render a frame.
+  EXPECT_NO_THROW(
+      load_scene(write("[display]\npanel_px = [7680, 4320]\nlens_count = [4096, 4096]\n" + std::string(kLayer))));
+  EXPECT_NO_THROW(load_scene(write("[display]\npanel_px = [5120, 8192]\n" + std::string(kLayer))));
+  const std::vector<BadCase> cases = {
+      {"panel side", "[display]\npanel_px = [16384, 100]\n", {"display.panel_px[0] = 16384", "1 and 8192"}},
+      {"panel area",
+       "[display]\npanel_px = [8192, 8192]\n",
+       {"display.panel_px = [8192, 8192]", "67108864 pixels, more than the limit of 41943040"}},
+      {"lenses", "[display]\nlens_count = [100, 8192]\n", {"display.lens_count[1] = 8192", "1 and 4096"}},
+  };
+  for (const BadCase& c : cases) {
+    const std::string msg = error_of(c.text + kLayer);
+    EXPECT_NE(msg.find("scene.toml"), std::string::npos) << c.what << ": " << msg;
+    for (const std::string& e : c.expect) EXPECT_NE(msg.find(e), std::string::npos) << c.what << ": " << msg;
+  }
+}
+
+TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
+  const toml::table t = toml::parse("image_file_mib = 128\nimage_px = 100000000\nlayers = 100\nscene_px = 300000000\n");
+  TomlReader r(t, "lippmannd.toml", "limits.");
+  SceneLimits l;
+  read_scene_limits(r, l);
+  EXPECT_EQ(l.image.max_file_bytes, std::uint64_t(128) << 20);
+  EXPECT_EQ(l.image.max_pixels, 100000000u);
+  EXPECT_EQ(l.max_layers, 100);
+  EXPECT_EQ(l.max_total_pixels, 300000000u);
+  const toml::table bad = toml::parse("layers = 1000\n");
+  TomlReader b(bad, "lippmannd.toml", "limits.");
+  try {
+    read_scene_limits(b, l);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("lippmannd.toml: limits.layers = 1000: must be an integer between 1 and 256"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace lippmann::formats

@@ -170,7 +170,7 @@ const HardCase kHardCases[] = {
     {"tiny_lens_pitch",
      [](Scene& s) {
        s.display.lens_pitch_mm = 0.01;
-       s.display.lens_nx = s.display.lens_ny = 8000;
+       s.display.lens_nx = s.display.lens_ny = 4096;  // the most allowed (render/display.cpp)
      }},
     {"huge_lens_pitch",
      [](Scene& s) {
