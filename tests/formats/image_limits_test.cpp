@@ -42,16 +42,18 @@ std::vector<std::uint8_t> png_header(std::uint32_t w, std::uint32_t h) {
 // SOI, an APP0 segment, a baseline SOF0 declaring w x h with 3 components.
 std::vector<std::uint8_t> jpeg_header(std::uint16_t w, std::uint16_t h) {
   std::vector<std::uint8_t> b = {0xff, 0xd8, 0xff, 0xe0, 0, 16, 'J', 'F', 'I', 'F', 0, 1, 1, 0, 0, 1, 0, 1, 0, 0};
-  const std::vector<std::uint8_t> sof = {0xff, 0xc0, 0, 17, 8, std::uint8_t(h >> 8), std::uint8_t(h),
-                                         std::uint8_t(w >> 8), std::uint8_t(w), 3, 1, 0x22, 0, 2, 0x11, 1, 3,
-                                         0x11, 1};
-  b.insert(b.end(), sof.begin(), sof.end());
+  for (std::uint8_t v : {0xff, 0xc0, 0, 17, 8}) b.push_back(v);  // SOF0, length 17, 8 bits
+  for (std::uint16_t v : {h, w}) {
+    b.push_back(std::uint8_t(v >> 8));
+    b.push_back(std::uint8_t(v));
+  }
+  for (std::uint8_t v : {3, 1, 0x22, 0, 2, 0x11, 1, 3, 0x11, 1}) b.push_back(v);  // Y 2x2, Cb, Cr
   return b;
 }
 
 fs::path write_bytes(const fs::path& file, const std::vector<std::uint8_t>& bytes) {
-  std::ofstream(file, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()),
-                                              std::streamsize(bytes.size()));
+  std::ofstream(file, std::ios::binary)
+      .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
   return file;
 }
 
@@ -83,8 +85,7 @@ TEST(ImageLimits, PixelCountIsCheckedAsWellAsEachSide) {
   const fs::path dir = test::temp_dir("image_limits_px");
   const fs::path file = write_bytes(dir / "wide.png", png_header(16000, 9000));
   const std::string e = load_error(file);
-  EXPECT_NE(e.find("16000 x 9000 pixels (144000000), more than the limit of 67108864 pixels"), std::string::npos)
-      << e;
+  EXPECT_NE(e.find("16000 x 9000 pixels (144000000), more than the limit of 67108864 pixels"), std::string::npos) << e;
   fs::remove_all(dir);
 }
 
