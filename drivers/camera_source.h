@@ -2,6 +2,7 @@
 // The seam between a camera driver and the daemon's event loop: a pollable fd
 // and a non-blocking "what happened". V4L2 and libcamera both implement it.
 
+#include <cstdint>
 #include <string>
 
 #include "drivers/frame.h"
@@ -30,6 +31,9 @@ class CameraSource {
   virtual int poll_fd() const = 0;
   /// Never blocks. Returns at most one frame per call; call until None.
   virtual CaptureEvent next() = 0;
+  /// Frames received but refused (a JPEG that is corrupt or of another size
+  /// than the format's): skipped by next(), counted here for status.
+  virtual std::uint64_t rejected_frames() const { return 0; }
 };
 
 }  // namespace lippmann::drivers

@@ -14,9 +14,19 @@ struct DecodedImage {
   std::vector<std::uint8_t> bgr;  ///< width * height * 3 bytes
 };
 
+/// Without an expected size, the largest frame decode_mjpeg accepts (as the
+/// rig file's image_px): 16384 a side, 64 Mpx.
+constexpr int kMaxMjpegSide = 16384;
+constexpr std::uint64_t kMaxMjpegPixels = std::uint64_t(8192) * 8192;
+
 /// False (with `error` set) when the data is not a decodable JPEG: USB
-/// cameras send the odd corrupt frame, which the caller skips.
-bool decode_mjpeg(const std::uint8_t* data, std::size_t size, DecodedImage& out, std::string& error);
+/// cameras send the odd corrupt frame, which the caller skips. The header's
+/// size is checked before anything is allocated for the image: against
+/// `expected_width` x `expected_height` (the negotiated format) when they
+/// are given (> 0), else against kMaxMjpegSide and kMaxMjpegPixels; a
+/// mismatch is a rejected frame, as is an allocation that fails. Never throws.
+bool decode_mjpeg(const std::uint8_t* data, std::size_t size, DecodedImage& out, std::string& error,
+                  int expected_width = 0, int expected_height = 0);
 
 /// Encodes packed BGR as JPEG (for tests that feed MJPEG into a loopback camera).
 std::vector<std::uint8_t> encode_jpeg_bgr(const std::uint8_t* bgr, int width, int height, int quality);

@@ -277,13 +277,14 @@ CaptureEvent V4l2Camera::next() {
     requeue.now();
     DecodedImage decoded;
     std::string why;
-    if (!decode_mjpeg(jpeg.data(), jpeg.size(), decoded, why)) {
-      ++dropped_;  // USB cameras send the odd corrupt JPEG: skip it, not a fault
+    // The negotiated size goes in: a header claiming another is refused
+    // before the decoder allocates for it. A refused frame is skipped and
+    // counted (USB cameras send the odd corrupt JPEG); a camera that sends
+    // only such frames stops pairing and is lost after cameras.stall_s.
+    if (!decode_mjpeg(jpeg.data(), jpeg.size(), decoded, why, width_, height_)) {
+      ++rejected_;
+      last_rejection_ = why;
       return event;
-    }
-    if (decoded.width != width_ || decoded.height != height_) {
-      const std::string got = std::to_string(decoded.width) + "x" + std::to_string(decoded.height);
-      return lost(format_label() + ": delivered a " + got + " JPEG", EIO);
     }
     f.format = vision::PixelFormat::bgr8;
     f.stride_bytes = width_ * 3;

@@ -65,8 +65,14 @@ class V4l2Camera final : public CameraSource {
   int height() const { return height_; }
   /// The rate the driver agreed to (0 when it does not say).
   double fps() const { return fps_; }
-  /// Frames the driver flagged as bad or that failed to decode: dropped.
+  /// Frames the driver flagged as bad: dropped.
   std::uint64_t dropped_frames() const { return dropped_; }
+  /// MJPEG frames the decoder refused: corrupt, of another size than the
+  /// format's (checked from the header, before decoding) or too large to
+  /// allocate. Skipped, never an exception.
+  std::uint64_t rejected_frames() const override { return rejected_; }
+  /// Why the last one was refused (empty before any).
+  const std::string& last_rejection() const { return last_rejection_; }
 
   /// Sets a V4L2 control by id; throws DeviceError naming the control when
   /// the device lacks it or refuses the value.
@@ -97,6 +103,8 @@ class V4l2Camera final : public CameraSource {
   bool streaming_ = false;
   bool dead_ = false;
   std::uint64_t dropped_ = 0;
+  std::uint64_t rejected_ = 0;
+  std::string last_rejection_;
 };
 
 }  // namespace lippmann::drivers

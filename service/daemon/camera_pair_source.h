@@ -26,6 +26,7 @@ class CameraPairSource final : public StereoSource {
   SourceEvent poll() override;
 
   std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
+  std::uint64_t frames_rejected() const override { return left_->rejected_frames() + right_->rejected_frames(); }
 
  private:
   CameraConfig config_;

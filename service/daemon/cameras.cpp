@@ -55,6 +55,7 @@ void Cameras::close(const std::string& reason) {
   if (!source_) return;
   for (int fd : source_->poll_fds()) loop_.unwatch(fd);
   log_info("cameras closed: " + reason);
+  rejected_closed_ += source_->frames_rejected();
   source_.reset();
 }
 
@@ -119,7 +120,10 @@ json Cameras::report() const {
                 {{"median", double(p->median_abs_skew_ns) * 1e-6},
                  {"p95", double(p->p95_abs_skew_ns) * 1e-6},
                  {"max", double(p->max_abs_skew_ns) * 1e-6}}}};
-  return {{"cameras", source_ ? json(source_->describe()) : json(nullptr)}, {"pairing", pairing}};
+  const std::uint64_t rejected = rejected_closed_ + (source_ ? source_->frames_rejected() : 0);
+  return {{"cameras", source_ ? json(source_->describe()) : json(nullptr)},
+          {"pairing", pairing},
+          {"frames_rejected", rejected}};
 }
 
 }  // namespace lippmann::daemon

@@ -52,7 +52,9 @@ class Cameras {
   std::string describe() const { return source_ ? source_->describe() : "missing"; }
   void marker_shown(std::optional<vision::Vec3> display_mm);
 
-  /// {"cameras": ..., "pairing": ...} for the status document.
+  /// {"cameras": ..., "pairing": ..., "frames_rejected": N} for the status
+  /// document; N counts the frames refused since the daemon started, over
+  /// every reopening of the cameras.
   nlohmann::json report() const;
 
  private:
@@ -65,7 +67,8 @@ class Cameras {
   std::int64_t start_ns_ = 0;
   std::unique_ptr<StereoSource> source_;
   std::string error_;
-  std::int64_t last_pair_ns_ = 0;  // or when the cameras opened
+  std::int64_t last_pair_ns_ = 0;      // or when the cameras opened
+  std::uint64_t rejected_closed_ = 0;  // frames_rejected of the sources closed so far
 };
 
 }  // namespace lippmann::daemon

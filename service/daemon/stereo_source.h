@@ -48,6 +48,8 @@ class StereoSource {
   virtual bool rearm_after_poll() const { return false; }
   /// Real cameras: how their frames paired (pairs, drops, skew); else nothing.
   virtual std::optional<drivers::PairingStats> pairing() const { return std::nullopt; }
+  /// Frames the cameras received but refused (drivers::CameraSource::rejected_frames).
+  virtual std::uint64_t frames_rejected() const { return 0; }
   /// The display shows a calibration marker at this point (display frame),
   /// or none any more. Real cameras have nothing to do with it; the simulated
   /// user's finger goes there and stays, as a person's would.

@@ -39,5 +39,54 @@ TEST(MjpegDecoder, CorruptDataIsRejectedNotACrash) {
   EXPECT_FALSE(decode_mjpeg(junk.data(), 0, out, error));
 }
 
+// A real JPEG whose frame header (SOF0) is rewritten to claim another size:
+// the rest of the file is a valid 16 x 8 image, so a decoder that trusted
+// the header would allocate for the claimed size and decode garbage.
+std::vector<std::uint8_t> jpeg_claiming(int w, int h) {
+  std::vector<std::uint8_t> bgr(std::size_t(16) * 8 * 3, 100);
+  std::vector<std::uint8_t> jpeg = encode_jpeg_bgr(bgr.data(), 16, 8, 10);
+  for (std::size_t i = 2; i + 9 < jpeg.size(); ++i)
+    if (jpeg[i] == 0xff && jpeg[i + 1] == 0xc0) {
+      jpeg[i + 5] = std::uint8_t(h >> 8);
+      jpeg[i + 6] = std::uint8_t(h);
+      jpeg[i + 7] = std::uint8_t(w >> 8);
+      jpeg[i + 8] = std::uint8_t(w);
+      return jpeg;
+    }
+  ADD_FAILURE() << "no SOF0 in the encoded JPEG";
+  return jpeg;
+}
+
+TEST(MjpegDecoder, HeaderOfAnotherSizeThanTheFormatIsRefusedBeforeDecoding) {
+  // Issue 15: a 232-byte frame decoded to 32776 x 2179 (204 MB, 1 s) before
+  // the camera compared it with its 640 x 480 format.
+  const auto jpeg = jpeg_claiming(32776, 2179);
+  EXPECT_LT(jpeg.size(), 1000u);
+  DecodedImage out;
+  std::string error;
+  EXPECT_FALSE(decode_mjpeg(jpeg.data(), jpeg.size(), out, error, 640, 480));
+  EXPECT_EQ(error, "JPEG header says 32776x2179, the format is 640x480");
+  EXPECT_TRUE(out.bgr.empty());
+  // The same frame at its true size decodes.
+  const auto right = jpeg_claiming(16, 8);
+  EXPECT_TRUE(decode_mjpeg(right.data(), right.size(), out, error, 16, 8)) << error;
+  EXPECT_EQ(out.bgr.size(), 16u * 8 * 3);
+}
+
+TEST(MjpegDecoder, HugeHeaderIsARejectedFrameNotAnException) {
+  // 65500 x 65500 (12.9 GB as BGR) threw std::bad_alloc out of the frame loop.
+  const auto jpeg = jpeg_claiming(65500, 65500);
+  DecodedImage out;
+  std::string error;
+  bool ok = true;
+  EXPECT_NO_THROW(ok = decode_mjpeg(jpeg.data(), jpeg.size(), out, error, 640, 480));
+  EXPECT_FALSE(ok);
+  EXPECT_EQ(error, "JPEG header says 65500x65500, the format is 640x480");
+  // Without an expected size the limit applies.
+  EXPECT_NO_THROW(ok = decode_mjpeg(jpeg.data(), jpeg.size(), out, error));
+  EXPECT_FALSE(ok);
+  EXPECT_NE(error.find("65500x65500, more than the limit of 16384 a side"), std::string::npos) << error;
+}
+
 }  // namespace
 }  // namespace lippmann::drivers
