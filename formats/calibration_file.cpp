@@ -3,7 +3,10 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -16,6 +19,17 @@
 namespace lippmann::formats {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// What a calibration can plausibly hold (docs/daemon.md, "Limits"); a value
+// beyond is a corrupt or forged file, refused like a malformed one.
+constexpr double kMaxTranslationMm = 5000;        // the rig is mounted at the display, not 5 m away
+constexpr double kMaxRmsMm = 100;                 // a fit is refused above max_rms_mm (4 mm by default)
+constexpr long long kMaxPoints = 100000;          // a session touches a few markers a few times
+constexpr long long kMaxSkinSamples = 1LL << 32;  // hand pixels over a session's views
+
+}  // namespace
 
 fs::path calibration_path(const fs::path& state_dir) {
   return state_dir / "calibration.toml";
@@ -71,9 +85,27 @@ Calibration read_calibration(const fs::path& file) {
   if (!tr) t.fail("translation_mm", "is required ([x, y, z])");
   c.transform.translation_mm = {(*tr)[0], (*tr)[1], (*tr)[2]};
   if (!vision::finite(c.transform.translation_mm)) t.fail("translation_mm", "must be finite");
-  if (auto v = t.number("rms_mm")) c.rms_mm = *v;
-  if (auto v = t.integer("points")) c.points = int(*v);
-  if (auto v = t.string("fitted_at")) c.fitted_at = *v;
+  if (vision::norm(c.transform.translation_mm) > kMaxTranslationMm)
+    t.fail("translation_mm",
+           "must be within " + std::to_string(int(kMaxTranslationMm)) + " mm of the display (the rig sits beside it)");
+  if (auto v = t.number("rms_mm")) {
+    if (!std::isfinite(*v) || *v < 0 || *v > kMaxRmsMm)
+      t.fail("rms_mm", "must be a residual between 0 and " + std::to_string(int(kMaxRmsMm)) + " mm");
+    c.rms_mm = *v;
+  }
+  if (auto v = t.integer("points")) {
+    if (*v < 0 || *v > kMaxPoints) t.fail("points", "must be between 0 and " + std::to_string(kMaxPoints));
+    c.points = int(*v);
+  }
+  if (auto v = t.string("fitted_at")) {
+    // Written back between quotes and shown in status and logs: a time, not text.
+    const bool time_like =
+        v->size() <= 40 && std::all_of(v->begin(), v->end(), [](char ch) {
+          return std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == ':' || ch == '.' || ch == '+';
+        });
+    if (!time_like) t.fail("fitted_at", "must be a UTC time as ISO 8601 (2026-12-13T00:00:00Z)");
+    c.fitted_at = *v;
+  }
   if (auto skin = t.table("skin")) {
     // Both ranges are required: half a box would silently mix two models.
     if (!skin->numbers("cb", 2, 2)) skin->fail("cb", "is required ([min, max])");
@@ -81,7 +113,8 @@ Calibration read_calibration(const fs::path& file) {
     vision::SkinParams box;
     formats::read_skin_box(*skin, box);
     if (auto n = skin->integer("samples")) {
-      if (*n < 0) skin->fail("samples", "must not be negative");
+      if (*n < 0 || *n > kMaxSkinSamples)
+        skin->fail("samples", "must be between 0 and " + std::to_string(kMaxSkinSamples));
       c.skin_samples = long(*n);
     }
     skin->reject_unknown();

@@ -12,8 +12,15 @@
 namespace lippmann::formats {
 namespace {
 
-double positive(TomlReader& t, const std::string& key, double value) {
-  if (!(value > 0) || !std::isfinite(value)) t.fail(key, "must be a positive number");
+// Plausible bounds (a value beyond is a corrupt file, not a rig): a
+// baseline, a translation or a depth of more than 10 m, a focal length of
+// more than a million pixels.
+constexpr double kMaxLengthMm = 10000;
+constexpr double kMaxFocalPx = 1e6;
+
+double positive(TomlReader& t, const std::string& key, double value, double max) {
+  if (!(value > 0) || !(value <= max))  // also NaN
+    t.fail(key, "must be a positive number up to " + common::format_number(max));
   return value;
 }
 
@@ -35,7 +42,8 @@ void read_image_size(TomlReader& t, vision::Rig& rig) {
 }
 
 void check_principal(TomlReader& t, const vision::Rig& rig, double cx, double cy) {
-  if (cx < 0 || cy < 0 || cx > rig.width_px - 1 || cy > rig.height_px - 1)
+  // Written so that NaN fails too.
+  if (!(cx >= 0 && cy >= 0 && cx <= rig.width_px - 1 && cy <= rig.height_px - 1))
     t.fail("principal_px", "must lie inside the image (image_px)");
 }
 
@@ -43,7 +51,8 @@ vision::CameraIntrinsics read_camera(TomlReader& t, const vision::Rig& rig) {
   vision::CameraIntrinsics k;
   const auto f = t.numbers("focal_px", 2, 2);
   if (!f) t.fail("focal_px", "is required: [fx, fy] in pixels");
-  if (!((*f)[0] > 0) || !((*f)[1] > 0)) t.fail("focal_px", "must be positive");
+  for (double v : *f)
+    if (!(v > 0 && v <= kMaxFocalPx)) t.fail("focal_px", "must be positive, up to 1e6 pixels");
   k.fx_px = (*f)[0];
   k.fy_px = (*f)[1];
   const auto c = t.numbers("principal_px", 2, 2);
@@ -67,8 +76,8 @@ void read_rig(TomlReader& t, vision::Rig& rig) {
   read_image_size(t, rig);
   if (model == "convergent") {
     rig.model = vision::Rig::Model::convergent;
-    if (auto b = t.number("baseline_mm")) rig.baseline_mm = positive(t, "baseline_mm", *b);
-    if (auto f = t.number("focal_px")) rig.focal_px = positive(t, "focal_px", *f);
+    if (auto b = t.number("baseline_mm")) rig.baseline_mm = positive(t, "baseline_mm", *b, kMaxLengthMm);
+    if (auto f = t.number("focal_px")) rig.focal_px = positive(t, "focal_px", *f, kMaxFocalPx);
     const auto c = pair_of(t, "principal_px", {(rig.width_px - 1) / 2.0, (rig.height_px - 1) / 2.0});
     rig.cx_px = c[0];
     rig.cy_px = c[1];
@@ -106,8 +115,9 @@ void read_rig(TomlReader& t, vision::Rig& rig) {
     const auto tr = t.numbers("translation_mm", 3, 3);
     if (!tr) t.fail("translation_mm", "is required: [tx, ty, tz] in mm");
     rig.translation_mm = {(*tr)[0], (*tr)[1], (*tr)[2]};
-    if (!(vision::norm(rig.translation_mm) > 1e-6) || !vision::finite(rig.translation_mm))
-      t.fail("translation_mm", "must be a finite, nonzero baseline");
+    if (!(vision::norm(rig.translation_mm) > 1e-6) || !vision::finite(rig.translation_mm) ||
+        !(vision::norm(rig.translation_mm) <= kMaxLengthMm))
+      t.fail("translation_mm", "must be a finite, nonzero baseline up to 10000 mm");
   } else {
     t.fail("model", R"(must be "convergent" or "calibrated")");
   }
@@ -129,13 +139,13 @@ void read_skin(TomlReader& t, vision::SkinParams& s) {
 
 void read_tracking(TomlReader& t, vision::TrackerConfig& c) {
   if (const auto d = t.numbers("depth_range_mm", 2, 2)) {
-    if (!((*d)[0] > 0) || !((*d)[1] > (*d)[0]) || !std::isfinite((*d)[1]))
-      t.fail("depth_range_mm", "must be [min, max] with 0 < min < max");
+    if (!((*d)[0] > 0) || !((*d)[1] > (*d)[0]) || !((*d)[1] <= kMaxLengthMm))
+      t.fail("depth_range_mm", "must be [min, max] with 0 < min < max <= 10000 mm");
     c.limits.min_depth_mm = (*d)[0];
     c.limits.max_depth_mm = (*d)[1];
   }
-  if (auto v = t.number("max_lateral_mm")) c.limits.max_lateral_mm = positive(t, "max_lateral_mm", *v);
-  if (auto v = t.number("epipolar_gate_px")) c.limits.gate_px = positive(t, "epipolar_gate_px", *v);
+  if (auto v = t.number("max_lateral_mm")) c.limits.max_lateral_mm = positive(t, "max_lateral_mm", *v, kMaxLengthMm);
+  if (auto v = t.number("epipolar_gate_px")) c.limits.gate_px = positive(t, "epipolar_gate_px", *v, 16384);
   if (auto v = t.boolean("roi")) c.tip.use_roi = *v;
   if (auto v = t.integer("roi_half_px")) {
     if (*v < 16 || *v > 4096) t.fail("roi_half_px", "must be an integer 16..4096");
