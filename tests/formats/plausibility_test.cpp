@@ -19,7 +19,7 @@ using namespace lippmann;
 namespace {
 
 struct Case {
-  std::string text;    ///< the file, or what replaces `replace` in the good one
+  std::string text;     ///< the file, or what replaces `replace` in the good one
   std::string replace;  ///< a line of the good file ("" = text is the whole file)
   /// What the error says, in order; "..." between parts stands for anything
   /// (an array's value is quoted over several lines when it holds nan or a
@@ -77,30 +77,29 @@ TEST(Plausibility, CalibrationRefusesNonFiniteAndImplausibleValues) {
   const fs::path file = dir / "calibration.toml";
   test::write(file, kCalibration);
   EXPECT_EQ(formats::read_calibration(file).points, 6);
-  expect_refused(file, kCalibration,
-                 {
-                     {"rms_mm = nan\n", "rms_mm = 0.5\n", "rms_mm = nan: must be a residual between 0 and 100 mm"},
-                     {"rms_mm = inf\n", "rms_mm = 0.5\n", "rms_mm = inf: must be"},
-                     {"rms_mm = -1.0\n", "rms_mm = 0.5\n", "rms_mm = -1.0: must be"},
-                     {"rms_mm = 1e300\n", "rms_mm = 0.5\n", "rms_mm = 1...e+300: must be"},
-                     {"points = 99999999999999\n", "points = 6\n",
-                      "points = 99999999999999: must be between 0 and 100000"},
-                     {"points = -3\n", "points = 6\n", "points = -3: must be"},
-                     {"translation_mm = [1e308, 0, 0]\n", "translation_mm = [0, -40, 468]\n",
-                      "translation_mm = [...1e+308...]: must be within 5000 mm"},
-                     {"translation_mm = [0, 6000, 0]\n", "translation_mm = [0, -40, 468]\n",
-                      "translation_mm = [...6000...]: must be within 5000 mm"},
-                     {"translation_mm = [0, nan, 0]\n", "translation_mm = [0, -40, 468]\n", "must be finite"},
-                     {"rotation = [1, 0, 0, 0, 1, 0, 0, 0, nan]\n", "rotation = [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
-                      "has a non-finite entry"},
-                     {"rotation = [1e308, 0, 0, 0, 1, 0, 0, 0, 1]\n", "rotation = [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
-                      "is not orthonormal"},
-                     {"fitted_at = \"2026-12-13\\nT00:00:00Z\"\n", "fitted_at = \"2026-12-13T00:00:00Z\"\n",
-                      "fitted_at = "},
-                     {"[skin]\ncb = [77, 127]\ncr = [133, 173]\nsamples = 99999999999999\n", "",
-                      "skin.samples = 99999999999999: must be between 0 and"},
-                 },
-                 [](const fs::path& f) { formats::read_calibration(f); });
+  expect_refused(
+      file, kCalibration,
+      {
+          {"rms_mm = nan\n", "rms_mm = 0.5\n", "rms_mm = nan: must be a residual between 0 and 100 mm"},
+          {"rms_mm = inf\n", "rms_mm = 0.5\n", "rms_mm = inf: must be"},
+          {"rms_mm = -1.0\n", "rms_mm = 0.5\n", "rms_mm = -1.0: must be"},
+          {"rms_mm = 1e300\n", "rms_mm = 0.5\n", "rms_mm = 1...e+300: must be"},
+          {"points = 99999999999999\n", "points = 6\n", "points = 99999999999999: must be between 0 and 100000"},
+          {"points = -3\n", "points = 6\n", "points = -3: must be"},
+          {"translation_mm = [1e308, 0, 0]\n", "translation_mm = [0, -40, 468]\n",
+           "translation_mm = [...1e+308...]: must be within 5000 mm"},
+          {"translation_mm = [0, 6000, 0]\n", "translation_mm = [0, -40, 468]\n",
+           "translation_mm = [...6000...]: must be within 5000 mm"},
+          {"translation_mm = [0, nan, 0]\n", "translation_mm = [0, -40, 468]\n", "must be finite"},
+          {"rotation = [1, 0, 0, 0, 1, 0, 0, 0, nan]\n", "rotation = [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
+           "has a non-finite entry"},
+          {"rotation = [1e308, 0, 0, 0, 1, 0, 0, 0, 1]\n", "rotation = [1, 0, 0, 0, 1, 0, 0, 0, 1]\n",
+           "is not orthonormal"},
+          {"fitted_at = \"2026-12-13\\nT00:00:00Z\"\n", "fitted_at = \"2026-12-13T00:00:00Z\"\n", "fitted_at = "},
+          {"[skin]\ncb = [77, 127]\ncr = [133, 173]\nsamples = 99999999999999\n", "",
+           "skin.samples = 99999999999999: must be between 0 and"},
+      },
+      [](const fs::path& f) { formats::read_calibration(f); });
   fs::remove_all(dir);
 }
 
