@@ -7,6 +7,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <csignal>
 #include <cstring>
 #include <sstream>
 #include <stdexcept>
@@ -187,6 +188,30 @@ void write_file_atomically(const fs::path& file, const std::string& text) {
   const int rc = ::fsync(dfd);
   ::close(dfd);
   if (rc != 0) fail_errno("cannot fsync directory", dir);
+}
+
+std::size_t remove_stale_temporaries(const fs::path& file) {
+  const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
+  const std::string prefix = file.filename().string() + ".tmp.";
+  std::size_t removed = 0;
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  for (; !ec && it != fs::directory_iterator(); it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.size() <= prefix.size() || name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string digits = name.substr(prefix.size());
+    if (digits.size() > 9 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      continue;  // not a PID (Linux's are below 2^22): not ours to remove
+    std::error_code type_ec;
+    if (!it->is_regular_file(type_ec) || it->is_symlink(type_ec)) continue;
+    const auto pid = static_cast<pid_t>(std::stol(digits));
+    // kill(pid, 0): ESRCH = no such process; EPERM = alive, another user's.
+    const bool dead = pid <= 0 || (::kill(pid, 0) != 0 && errno == ESRCH);
+    if (!dead && pid != ::getpid()) continue;
+    std::error_code rm_ec;
+    if (fs::remove(it->path(), rm_ec)) ++removed;
+  }
+  return removed;
 }
 
 void save_calibration(const fs::path& file, const Calibration& c) {

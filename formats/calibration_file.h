@@ -5,6 +5,7 @@
 // fsync, rename, fsync of the directory), so a crash or a kill -9 at any
 // instant leaves the old file or the new one, never a torn one.
 
+#include <cstddef>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -50,5 +51,14 @@ void save_calibration(const std::filesystem::path& file, const Calibration& c);
 
 /// Writes `text` to `file` atomically: FILE.tmp.PID, fsync, rename over FILE, fsync the directory.
 void write_file_atomically(const std::filesystem::path& file, const std::string& text);
+
+/// Removes the temporary files write_file_atomically(file) left when its
+/// process was killed mid-save: FILE.tmp.PID (PID all digits) beside `file`,
+/// for a PID that is no live process, or this process's own (a leftover of an
+/// earlier process that had its PID: call this before this process saves
+/// `file`, at start). A temporary of another live process, maybe saving now,
+/// stays. Returns how many were removed; never throws (a directory that cannot
+/// be read removes nothing).
+std::size_t remove_stale_temporaries(const std::filesystem::path& file);
 
 }  // namespace lippmann::formats

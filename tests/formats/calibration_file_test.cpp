@@ -137,11 +137,39 @@ TEST(CalibrationStore, KillNineDuringSavesLeavesTheOldOrTheNewFileNeverATornOne)
     ASSERT_TRUE(now == text_a || now == text_b) << "round " << round << ": torn file:\n" << now;
     saw_b += now == text_b;
     EXPECT_NO_THROW(read_calibration(file));
-    // The killed writer's temporary file may remain; it is never the file read.
-    for (const auto& e : fs::directory_iterator(d))
-      if (e.path() != file) fs::remove(e.path());
+    // The killed writer's temporary file may remain; it is never the file
+    // read, and remove_stale_temporaries (at the daemon's start) removes it.
+    remove_stale_temporaries(file);
+    for (const auto& e : fs::directory_iterator(d)) EXPECT_EQ(e.path(), file) << "left after the cleanup";
   }
   EXPECT_GT(saw_b, 0) << "the child never completed a save: the test did not exercise anything";
+}
+
+TEST(CalibrationStore, StaleTemporariesOfDeadWritersAreRemovedOthersKept) {
+  // Issue 15: 120 calibration.toml.tmp.PID files stayed after 300 kills.
+  const fs::path d = temp_dir("stale");
+  const fs::path file = calibration_path(d);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // a PID that is no process now
+  const std::string dead = std::to_string(child), live = std::to_string(::getppid()), own = std::to_string(::getpid());
+  for (const std::string& name :
+       {std::string("calibration.toml"), "calibration.toml.tmp." + dead, "calibration.toml.tmp." + own,
+        "calibration.toml.tmp." + live, std::string("calibration.toml.tmp.12ab"), std::string("calibration.toml.tmp."),
+        "status.json.tmp." + dead, std::string("notes.txt")})
+    write(d / name, "x");
+  EXPECT_EQ(remove_stale_temporaries(file), 2u);
+  EXPECT_FALSE(fs::exists(d / ("calibration.toml.tmp." + dead)));
+  EXPECT_FALSE(fs::exists(d / ("calibration.toml.tmp." + own)));  // an earlier process's, with this PID
+  EXPECT_TRUE(fs::exists(d / ("calibration.toml.tmp." + live)));  // a live writer's, maybe saving now
+  EXPECT_TRUE(fs::exists(d / "calibration.toml.tmp.12ab"));       // not a PID: not a temporary of ours
+  EXPECT_TRUE(fs::exists(d / "calibration.toml.tmp."));
+  EXPECT_TRUE(fs::exists(d / ("status.json.tmp." + dead)));  // another file's: its own call
+  EXPECT_TRUE(fs::exists(file));
+  EXPECT_EQ(remove_stale_temporaries(d / "status.json"), 1u);
+  EXPECT_EQ(remove_stale_temporaries(d / "missing-dir" / "x.toml"), 0u);  // no directory: nothing, no throw
+  fs::remove_all(d);
 }
 
 }  // namespace
