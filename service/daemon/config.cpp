@@ -256,6 +256,10 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
     if (auto s = t->string("initial")) c.initial_scene = *s;
     t->reject_unknown();
   }
+  if (auto t = top.table("limits")) {
+    formats::read_scene_limits(*t, c.scene_limits);
+    t->reject_unknown();
+  }
   if (auto t = top.table("buttons")) read_buttons(*t, c.buttons);
   if (auto t = top.table("follow")) read_follow(*t, c.follow);
   if (auto t = top.table("filter")) read_filter(*t, c.follow.filter);

@@ -14,6 +14,7 @@
 #include "calibration/procedure.h"
 #include "calibration/rig_to_display.h"
 #include "drivers/gpio_buttons.h"
+#include "formats/limits.h"
 #include "render/display.h"
 #include "synth/hand.h"
 #include "vision/one_euro.h"
@@ -114,7 +115,8 @@ struct DaemonConfig {
   std::filesystem::path rig_file;                ///< empty: the seed's rig (rigs/default.toml)
   std::optional<render::DisplayParams> display;  ///< replaces each scene's [display] when set
   std::filesystem::path scenes_dir = "/usr/share/lippmann/scenes";
-  std::string initial_scene;  ///< a scene's name (its directory); empty: the first
+  std::string initial_scene;          ///< a scene's name (its directory); empty: the first
+  formats::SceneLimits scene_limits;  ///< [limits]: what a scene file may make the daemon load
   ButtonsConfig buttons;
   FollowConfig follow;
   calibration::ProcedureConfig calibration;

@@ -144,7 +144,7 @@ class Daemon {
     std::uint64_t frame = 0;
     int width = 0, height = 0;
     std::int64_t made_ns = 0;
-  } screenshot_;  // the last one encoded, served again for a second
+  } screenshot_;        // the last one encoded, served again for a second
   Timer reload_timer_;  // SIGHUPs are coalesced: at most one reload a second
   bool reload_pending_ = false;
   int sighups_pending_ = 0;

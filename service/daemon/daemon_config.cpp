@@ -2,6 +2,7 @@
 // (plan_reload), the scene shown, the tracker and its skin box.
 
 #include "calibration/session.h"
+#include "formats/calibration_file.h"
 #include "formats/rig_file.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
@@ -24,13 +25,21 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     rig = rf.rig;
     tracker_config = rf.tracker;
   }
-  auto library = std::make_shared<const SceneLibrary>(next.scenes_dir, next.display);
+  auto library = std::make_shared<const SceneLibrary>(next.scenes_dir, next.display, next.scene_limits);
 
   const ReloadPlan plan = plan_reload(config_, next, first);
   const std::string current_scene = first ? next.initial_scene : scenes_.name();
   config_ = std::move(next);
   ++config_generation_;
   if (first) {
+    // Temporaries a killed predecessor left (its atomic saves): removed
+    // before anything is saved. A live writer's stay.
+    for (const std::filesystem::path& f :
+         {formats::calibration_path(config_.state_dir),
+          config_.output.dir.empty() ? std::filesystem::path() : config_.output.dir / "status.json"})
+      if (!f.empty())
+        if (const std::size_t n = formats::remove_stale_temporaries(f))
+          log_info("removed " + std::to_string(n) + " stale temporary file(s) of " + f.string());
     calibration_ =
         formats::load_calibration_or_default(formats::calibration_path(config_.state_dir), calibration_warning_);
     if (!calibration_warning_.empty())

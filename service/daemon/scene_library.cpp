@@ -10,7 +10,9 @@ namespace lippmann::daemon {
 
 namespace fs = std::filesystem;
 
-SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display) : display_(display) {
+SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display,
+                           formats::SceneLimits limits)
+    : display_(display), limits_(limits) {
   std::error_code ec;
   if (fs::is_directory(dir, ec)) {
     for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -38,7 +40,7 @@ formats::LoadedScene SceneLibrary::load(std::size_t index) const {
     if (display_) s.display = *display_;
     return formats::finish_scene(std::move(s), "built-in default scene");
   }
-  formats::LoadedScene loaded = formats::load_scene(e.file);
+  formats::LoadedScene loaded = formats::load_scene(e.file, limits_);
   if (display_) {
     loaded.scene.display = *display_;
     return formats::finish_scene(std::move(loaded.scene), e.file);

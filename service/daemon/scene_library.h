@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "formats/limits.h"
 #include "formats/scene_file.h"
 #include "render/display.h"
 
@@ -23,7 +24,8 @@ class SceneLibrary {
  public:
   /// Lists the directory. `display`, when set, replaces each scene's display
   /// (the appliance's panel is what it is, whatever the scene file says).
-  SceneLibrary(const std::filesystem::path& dir, std::optional<render::DisplayParams> display);
+  SceneLibrary(const std::filesystem::path& dir, std::optional<render::DisplayParams> display,
+               formats::SceneLimits limits = {});
 
   const std::vector<SceneEntry>& entries() const { return entries_; }
 
@@ -40,6 +42,7 @@ class SceneLibrary {
 
  private:
   std::optional<render::DisplayParams> display_;
+  formats::SceneLimits limits_;
   std::vector<SceneEntry> entries_;
 };
 

@@ -197,6 +197,26 @@ TEST(LippmanndHostile, AScreenshotIsNeverWrittenThroughAPlantedLink) {
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
+TEST(LippmanndHostile, StaleTemporariesGoAtStartAndTheLimitsTableApplies) {
+  DaemonProcess d("stale_limits");
+  fs::create_directories(d.dir() / "state");
+  // What 300 kill -9 during saves leave: temporaries of processes long gone.
+  for (const int pid : {999990, 999991, 999992})
+    std::ofstream(d.dir() / "state" / ("calibration.toml.tmp." + std::to_string(pid))) << "[half";
+  // A scene over a lowered [limits] is skipped with the limit named.
+  d.write_config(d.config_text("[limits]\nlayers = 1\n[output]\nevery = 0\n"));
+  d.start({"--simulate"});
+  const json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 2; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  for (const int pid : {999990, 999991, 999992})
+    EXPECT_FALSE(fs::exists(d.dir() / "state" / ("calibration.toml.tmp." + std::to_string(pid))));
+  EXPECT_NE(d.log().find("removed 3 stale temporary file(s)"), std::string::npos) << d.log();
+  ASSERT_FALSE(s["scene_errors"].empty()) << s;
+  EXPECT_NE(s["scene_errors"][0].get<std::string>().find("limit of 1 layers"), std::string::npos) << s["scene_errors"];
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 TEST(AtomicWrite, ALinkPlantedAtTheTemporaryNameIsNotWrittenThrough) {
   const fs::path dir = fs::temp_directory_path() / ("lippmann_atomic_" + std::to_string(::getpid()));
   fs::remove_all(dir);
