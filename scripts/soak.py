@@ -243,11 +243,14 @@ class Soak:
                 self.errors.append(f"{t - self.t0:.0f} s: the daemon is gone")
                 return
             frames = s.get("frames") if s else None
+            up = s.get("uptime_s") if s else None
             fps = None
-            if frames is not None and last is not None:
-                fps = (frames - last[1]) / (t - last[0])
-            if frames is not None:
-                last = (t, frames)
+            # The rate over the daemon's own clock between two samples at
+            # least 0.8 s apart (a retried sample may come soon after the last).
+            if frames is not None and last is not None and up - last[0] >= 0.8:
+                fps = (frames - last[1]) / (up - last[0])
+            if frames is not None and (last is None or up - last[0] >= 0.8):
+                last = (up, frames)
             self.samples.append((t - self.t0, fps, frames, rss, fds, self.fault))
             time.sleep(max(0.0, 1.0 - (time.monotonic() - t)))
 

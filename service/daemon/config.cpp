@@ -175,8 +175,10 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
   if (auto s = t.string("connector")) o.connector = *s;
   if (auto m = t.numbers("mode", 2, 2)) {
     const double w = (*m)[0], h = (*m)[1];
-    if (w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > 16384 || h > 16384)
-      t.fail("mode", "must be [width, height] in pixels, 1..16384");
+    if (w != std::floor(w) || h != std::floor(h) || w < 1 || h < 1 || w > 8192 || h > 8192)
+      t.fail("mode",
+             "must be [width, height] in pixels, 1..8192 (the largest panel a display may have, docs/scenes.md "
+             "\"Limits\")");
     o.mode_width_px = int(w);
     o.mode_height_px = int(h);
   }

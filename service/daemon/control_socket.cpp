@@ -73,6 +73,23 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimit
     throw std::runtime_error(path_.string() + ": epoll/timerfd: " + errno_text(errno));
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, listen_.get(), EPOLLIN);
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, timer_.get(), EPOLLIN);
+  tokens_ = limits_.accept_burst;
+  tokens_ns_ = monotonic_ns();
+}
+
+bool ControlServer::may_accept(std::int64_t now) {
+  tokens_ = std::min(limits_.accept_burst, tokens_ + double(now - tokens_ns_) * 1e-9 * limits_.max_accepts_per_s);
+  tokens_ns_ = now;
+  return tokens_ >= 1.0;
+}
+
+void ControlServer::set_accepting(bool on) {
+  if (on == accepting_) return;
+  // Out of the set while paused: a level-triggered listening socket with a
+  // backlog would wake the loop again and again.
+  epoll_set(epoll_.get(), on ? EPOLL_CTL_ADD : EPOLL_CTL_DEL, listen_.get(), EPOLLIN);
+  accepting_ = on;
+  if (!on) ++counters_.throttled;
 }
 
 ControlServer::~ControlServer() {
@@ -104,14 +121,23 @@ void ControlServer::serve_ready() {
     if (!alive) clients_.erase(it);  // closes the descriptor, which leaves the epoll set
   }
   drop_expired(now);
+  if (!accepting_ && may_accept(now)) {
+    set_accepting(true);
+    accept_all(now);
+  }
   arm_deadline_timer();
 }
 
 void ControlServer::accept_all(std::int64_t now) {
   for (;;) {
+    if (!may_accept(now)) {
+      set_accepting(false);  // the rest wait in the backlog until the budget refills
+      return;
+    }
     const int fd = ::accept4(listen_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) return;  // EAGAIN: nobody else waiting (or out of descriptors: the next wake-up retries)
     drivers::UniqueFd client(fd);
+    tokens_ -= 1.0;
     if (clients_.size() >= limits_.max_clients) {
       ++counters_.refused_busy;
       const std::string busy = error_reply("busy: " + std::to_string(limits_.max_clients) + " connections open") + "\n";
@@ -206,9 +232,12 @@ void ControlServer::drop_expired(std::int64_t now) {
 
 void ControlServer::arm_deadline_timer() {
   itimerspec spec{};
-  if (!clients_.empty()) {
-    std::int64_t first = clients_.begin()->second.deadline_ns;
-    for (const auto& [fd, c] : clients_) first = std::min(first, c.deadline_ns);
+  std::int64_t first = INT64_MAX;
+  for (const auto& [fd, c] : clients_) first = std::min(first, c.deadline_ns);
+  // Paused: wake when the budget has one connection again.
+  if (!accepting_)
+    first = std::min(first, tokens_ns_ + std::int64_t((1.0 - tokens_) / limits_.max_accepts_per_s * 1e9) + 1);
+  if (first != INT64_MAX) {
     // Absolute time; a deadline already past fires at once.
     first = std::max<std::int64_t>(first, 1);
     spec.it_value.tv_sec = time_t(first / 1'000'000'000);

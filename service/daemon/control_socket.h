@@ -33,6 +33,11 @@ struct ControlLimits {
   std::size_t max_request_bytes = kMaxRequestBytes;
   double request_timeout_s = 1.0;  ///< from accept to the request's newline
   double reply_timeout_s = 10.0;   ///< from the request to the reply's last byte taken
+  /// Connections accepted per second, on average, and in a burst: a storm of
+  /// clients waits in the kernel's backlog instead of taking the loop's time
+  /// (a status reply costs the loop about 0.1-0.2 ms; 64 a second, about 1 %).
+  double max_accepts_per_s = 64;
+  double accept_burst = 32;
 };
 
 /// What the server has seen since it started (for status).
@@ -42,6 +47,7 @@ struct ControlCounters {
   std::uint64_t bad_requests = 0;  ///< too long, not ASCII, empty
   std::uint64_t timed_out = 0;     ///< dropped at a deadline
   std::uint64_t disconnected = 0;  ///< went away before the reply was taken
+  std::uint64_t throttled = 0;     ///< times accepting paused for the rate limit
 };
 
 class ControlServer {
@@ -83,6 +89,9 @@ class ControlServer {
   void answer(Client& c, std::int64_t now);
   void drop_expired(std::int64_t now);
   void arm_deadline_timer();
+  /// Refills the accept budget; true when a connection may be accepted.
+  bool may_accept(std::int64_t now);
+  void set_accepting(bool on);
 
   std::filesystem::path path_;
   Handler handler_;
@@ -90,6 +99,9 @@ class ControlServer {
   drivers::UniqueFd listen_, epoll_, timer_;
   std::map<int, Client> clients_;  ///< by descriptor
   ControlCounters counters_;
+  double tokens_ = 0;
+  std::int64_t tokens_ns_ = 0;
+  bool accepting_ = true;  ///< the listening socket is in the epoll set
 };
 
 /// Client side (lippmann ctl): sends `request`, returns the reply (JSON line

@@ -84,9 +84,13 @@ json Daemon::status() const {
   j["scene_loading"] = loader_->busy();
   if (control_) {
     const ControlCounters& c = control_->counters();
-    j["control"] = {
-        {"connections", control_->connections()}, {"served", c.served},       {"refused_busy", c.refused_busy},
-        {"bad_requests", c.bad_requests},         {"timed_out", c.timed_out}, {"disconnected", c.disconnected}};
+    j["control"] = {{"connections", control_->connections()},
+                    {"served", c.served},
+                    {"refused_busy", c.refused_busy},
+                    {"bad_requests", c.bad_requests},
+                    {"timed_out", c.timed_out},
+                    {"disconnected", c.disconnected},
+                    {"throttled", c.throttled}};
   }
   j.update(cameras_->report());
   if (config_.cameras.kind == CameraConfig::Kind::simulated && cameras_->is_open())

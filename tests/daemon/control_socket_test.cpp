@@ -184,7 +184,7 @@ TEST_F(ControlServerTest, ARequestHasOneDeadlineHoweverItTrickles) {
 }
 
 TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
-  start({.max_clients = 8, .request_timeout_s = 0.2});
+  start({.max_clients = 8, .request_timeout_s = 0.2, .accept_burst = 100});
   std::vector<UniqueFd> idle;
   for (int i = 0; i < 40; ++i) idle.push_back(connect_client());
   serve_for(20);
@@ -200,6 +200,23 @@ TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
   send_text(fresh.get(), "status\n");
   serve_for(30);
   EXPECT_EQ(verbs_.size(), 1U);
+}
+
+TEST_F(ControlServerTest, AStormOfClientsIsServedAtTheAcceptRateAndWaitsInTheBacklog) {
+  start({.max_accepts_per_s = 20, .accept_burst = 5});
+  std::vector<UniqueFd> storm;
+  for (int i = 0; i < 20; ++i) {
+    storm.push_back(connect_client());
+    send_text(storm.back().get(), "status\n");
+  }
+  serve_for(100);
+  // The burst, and what 0.1 s refills (2), give or take a slow machine's timing.
+  EXPECT_GE(verbs_.size(), 5U);
+  EXPECT_LE(verbs_.size(), 9U);
+  EXPECT_GE(server_->counters().throttled, 1U);
+  serve_for(1500);  // 20 a second: the rest within 0.75 s
+  EXPECT_EQ(verbs_.size(), 20U);
+  for (const UniqueFd& c : storm) EXPECT_EQ(nlohmann::json::parse(received(c.get()))["verb"], "status");
 }
 
 TEST_F(ControlServerTest, ASlowReaderOfALargeReplyDoesNotHoldTheServer) {
