@@ -51,9 +51,9 @@ bool log_enabled(LogLevel level) {
 std::string LogRateLimiter::kind(std::string_view message) {
   std::string k;
   k.reserve(message.size());
-  for (std::size_t i = 0; i < message.size(); ++i) {
-    if (std::isdigit(static_cast<unsigned char>(message[i])) == 0) {
-      k.push_back(message[i]);
+  for (const char c : message) {
+    if (std::isdigit(static_cast<unsigned char>(c)) == 0) {
+      k.push_back(c);
     } else if (k.empty() || k.back() != '#') {
       k.push_back('#');
     }

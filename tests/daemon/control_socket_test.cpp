@@ -186,6 +186,7 @@ TEST_F(ControlServerTest, ARequestHasOneDeadlineHoweverItTrickles) {
 TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
   start({.max_clients = 8, .request_timeout_s = 0.2, .accept_burst = 100});
   std::vector<UniqueFd> idle;
+  idle.reserve(40);
   for (int i = 0; i < 40; ++i) idle.push_back(connect_client());
   serve_for(20);
   EXPECT_EQ(server_->connections(), 8U);
@@ -205,6 +206,7 @@ TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
 TEST_F(ControlServerTest, AStormOfClientsIsServedAtTheAcceptRateAndWaitsInTheBacklog) {
   start({.max_accepts_per_s = 20, .accept_burst = 5});
   std::vector<UniqueFd> storm;
+  storm.reserve(20);
   for (int i = 0; i < 20; ++i) {
     storm.push_back(connect_client());
     send_text(storm.back().get(), "status\n");

@@ -71,6 +71,7 @@ TEST(LippmanndHostile, SlowAndHalfOpenClientsDoNotSlowTheLoop) {
   // reconnecting when dropped) and 100 connections that never send anything.
   std::atomic<bool> stop{false};
   std::vector<std::thread> slow;
+  slow.reserve(3);
   for (int k = 0; k < 3; ++k)
     slow.emplace_back([&] {
       int fd = -1;
@@ -85,6 +86,7 @@ TEST(LippmanndHostile, SlowAndHalfOpenClientsDoNotSlowTheLoop) {
       if (fd >= 0) ::close(fd);
     });
   std::vector<int> idle;
+  idle.reserve(100);
   for (int k = 0; k < 100; ++k) idle.push_back(connect_to(d.socket()));
   const double loaded = rate_over(out / "status.json", 4.0);
   stop = true;
