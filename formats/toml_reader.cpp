@@ -1,21 +1,295 @@
 #include "formats/toml_reader.h"
 
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <sstream>
 
 #include "formats/errors.h"
 
 namespace lippmann::formats {
 
+namespace {
+
+/// "ORIGIN: byte offset N (line L): MESSAGE"
+[[noreturn]] void fail_at(std::string_view text, std::size_t offset, const std::filesystem::path& origin,
+                          const std::string& message) {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) line += text[i] == '\n' ? 1 : 0;
+  throw InputError(origin.string() + ": byte offset " + std::to_string(offset) + " (line " + std::to_string(line) +
+                   "): " + message);
+}
+
+/// The code point at text[i] in `cp` and its length in bytes; 0, with `why`
+/// set, when the bytes there are not strict UTF-8.
+std::size_t decode_utf8(std::string_view text, std::size_t i, char32_t& cp, const char*& why) {
+  const auto b0 = static_cast<unsigned char>(text[i]);
+  if (b0 < 0x80) {
+    cp = b0;
+    return 1;
+  }
+  std::size_t n = 0;
+  char32_t min = 0;
+  if (b0 >= 0xC2 && b0 <= 0xDF) {
+    n = 2, cp = b0 & 0x1Fu, min = 0x80;
+  } else if (b0 >= 0xE0 && b0 <= 0xEF) {
+    n = 3, cp = b0 & 0x0Fu, min = 0x800;
+  } else if (b0 >= 0xF0 && b0 <= 0xF4) {
+    n = 4, cp = b0 & 0x07u, min = 0x10000;
+  } else {
+    why = b0 <= 0xBF                 ? "invalid UTF-8: a continuation byte without a lead byte"
+          : b0 == 0xC0 || b0 == 0xC1 ? "invalid UTF-8: overlong encoding"
+                                     : "invalid UTF-8: a byte that no UTF-8 text holds";
+    return 0;
+  }
+  for (std::size_t k = 1; k < n; ++k) {
+    if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) & 0xC0u) != 0x80u) {
+      why = "invalid UTF-8: truncated sequence";
+      return 0;
+    }
+    cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3Fu);
+  }
+  if (cp < min) {
+    why = "invalid UTF-8: overlong encoding";
+    return 0;
+  }
+  if (cp >= 0xD800 && cp <= 0xDFFF) {
+    why = "invalid UTF-8: a UTF-16 surrogate";
+    return 0;
+  }
+  if (cp > 0x10FFFF) {
+    why = "invalid UTF-8: a code point above U+10FFFF";
+    return 0;
+  }
+  return n;
+}
+
+bool starts(std::string_view text, std::size_t i, std::string_view what) {
+  return text.substr(i, what.size()) == what;
+}
+
+bool is_blank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n';
+}
+
+bool is_ascii(char c) {
+  return static_cast<unsigned char>(c) < 0x80;
+}
+
+// --- values as text for messages: one line, bounded, no toml++ formatter ---
+
+constexpr std::size_t kMaxTextChars = 200;
+
+void append_quoted(std::string& out, const std::string& v) {
+  const bool literal = std::none_of(v.begin(), v.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return c == '\'' || u < 0x20 || u == 0x7f;
+  });
+  if (literal) {
+    out.append("'").append(v).append("'");
+    return;
+  }
+  out += '"';
+  for (const char c : v) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out.append("\\n");
+    } else if (c == '\t') {
+      out.append("\\t");
+    } else if (u < 0x20 || u == 0x7f) {
+      char buf[8];
+      static_cast<void>(std::snprintf(buf, sizeof buf, "\\u%04X", unsigned(u)));  // fits: 6 characters
+      out.append(buf);
+    } else {
+      out += c;
+    }
+  }
+  out += '"';
+}
+
+void append_float(std::string& out, double v) {
+  if (std::isnan(v)) {
+    out.append("nan");
+  } else if (std::isinf(v)) {
+    out.append(v < 0 ? "-inf" : "inf");
+  } else {
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);  // shortest form that reads back
+    const std::string t(buf, r.ptr);
+    out.append(t);
+    if (t.find_first_of(".e") == std::string::npos) out.append(".0");
+  }
+}
+
+void append_value(std::string& out, const toml::node& n) {
+  if (out.size() > kMaxTextChars) return;
+  char buf[64];
+  if (const auto* s = n.as_string()) {
+    append_quoted(out, s->get());
+  } else if (const auto* i = n.as_integer()) {
+    out.append(std::to_string(i->get()));
+  } else if (const auto* f = n.as_floating_point()) {
+    append_float(out, f->get());
+  } else if (const auto* b = n.as_boolean()) {
+    out.append(b->get() ? "true" : "false");
+  } else if (const auto* d = n.as_date()) {
+    const toml::date& v = d->get();
+    static_cast<void>(std::snprintf(buf, sizeof buf, "%04u-%02u-%02u", unsigned(v.year), unsigned(v.month),
+                                    unsigned(v.day)));  // fits: small fields
+    out.append(buf);
+  } else if (const auto* t = n.as_time()) {
+    const toml::time& v = t->get();
+    static_cast<void>(std::snprintf(buf, sizeof buf, "%02u:%02u:%02u", unsigned(v.hour), unsigned(v.minute),
+                                    unsigned(v.second)));  // fits: 8 bit fields
+    out.append(buf);
+  } else if (const auto* dt = n.as_date_time()) {
+    const toml::date_time& v = dt->get();
+    static_cast<void>(std::snprintf(buf, sizeof buf, "%04u-%02u-%02uT%02u:%02u:%02u", unsigned(v.date.year),
+                                    unsigned(v.date.month), unsigned(v.date.day), unsigned(v.time.hour),
+                                    unsigned(v.time.minute), unsigned(v.time.second)));  // fits: small fields
+    out.append(buf);
+    if (v.offset) {
+      const int m = v.offset->minutes;
+      static_cast<void>(std::snprintf(buf, sizeof buf, "%c%02d:%02d", m < 0 ? '-' : '+', std::abs(m) / 60,
+                                      std::abs(m) % 60));  // fits: 16 bit minutes
+      out.append(buf);
+    }
+  } else if (const auto* a = n.as_array()) {
+    out.append("[");
+    for (std::size_t k = 0; k < a->size() && out.size() <= kMaxTextChars; ++k) {
+      out.append(k ? ", " : " ");
+      append_value(out, (*a)[k]);
+    }
+    out.append(" ]");
+  } else if (const auto* tbl = n.as_table()) {
+    out.append("{");
+    bool first = true;
+    for (const auto& [k, v] : *tbl) {
+      if (out.size() > kMaxTextChars) break;
+      out.append(first ? " " : ", ");
+      first = false;
+      append_quoted(out, std::string(k.str()));
+      out.append(" = ");
+      append_value(out, v);
+    }
+    out.append(" }");
+  }
+}
+
+}  // namespace
+
+void check_toml_text(std::string_view text, const std::filesystem::path& origin) {
+  if (text.size() > kMaxTomlBytes)
+    throw InputError(origin.string() + ": " + std::to_string(text.size()) + " bytes, more than the " +
+                     std::to_string(kMaxTomlBytes) + " a TOML file may have");
+  enum class In { code, comment, basic, ml_basic, literal, ml_literal } in = In::code;
+  for (std::size_t i = 0; i < text.size();) {
+    char32_t cp = 0;
+    const char* why = nullptr;
+    const std::size_t n = decode_utf8(text, i, cp, why);
+    if (n == 0) fail_at(text, i, origin, why);
+    const char c = text[i];
+    switch (in) {
+      case In::code:
+        if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
+        if (c == '#') {
+          in = In::comment;
+        } else if (starts(text, i, R"(""")")) {
+          in = In::ml_basic;
+          i += 3;
+          continue;
+        } else if (starts(text, i, "'''")) {
+          in = In::ml_literal;
+          i += 3;
+          continue;
+        } else if (c == '"') {
+          in = In::basic;
+        } else if (c == '\'') {
+          in = In::literal;
+        }
+        break;
+      case In::comment:
+        if (c == '\n') in = In::code;
+        break;
+      case In::basic:
+        if (c == '\\') {
+          if (i + 1 < text.size() && is_ascii(text[i + 1])) ++i;  // the escaped character
+        } else if (c == '"' || c == '\n') {
+          in = In::code;
+        }
+        break;
+      case In::literal:
+        if (c == '\'' || c == '\n') in = In::code;
+        break;
+      case In::ml_basic:
+        if (c == '\\') {
+          std::size_t j = i + 1;
+          if (j < text.size() && !is_blank(text[j])) {
+            if (!is_ascii(text[j]))
+              fail_at(text, j, origin, "a non-ASCII character right after a backslash in a multi-line string");
+            i += 2;  // an escape and its (ASCII) character
+            continue;
+          }
+          // A line-ending backslash: toml++ asks whether each character after
+          // it is whitespace, and the first one that is not ends the question.
+          while (j < text.size() && is_blank(text[j])) ++j;
+          if (j < text.size() && !is_ascii(text[j]))
+            fail_at(text, j, origin, "a non-ASCII character after a line-ending backslash in a multi-line string");
+          i = j;
+          continue;
+        }
+        if (starts(text, i, R"(""")")) {
+          i += 3;
+          for (int k = 0; k < 2 && i < text.size() && text[i] == '"'; ++k) ++i;  // """" and """"" end with quotes
+          in = In::code;
+          continue;
+        }
+        break;
+      case In::ml_literal:
+        if (starts(text, i, "'''")) {
+          i += 3;
+          for (int k = 0; k < 2 && i < text.size() && text[i] == '\''; ++k) ++i;
+          in = In::code;
+          continue;
+        }
+        break;
+    }
+    i += n;
+  }
+}
+
+toml::table parse_toml(std::string_view text, const std::filesystem::path& origin) {
+  check_toml_text(text, origin);
+  try {
+    return toml::parse(text, std::string_view(origin.string()));
+  } catch (const toml::parse_error& e) {
+    std::ostringstream s;
+    s << origin.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
+    throw InputError(s.str());
+  }
+}
+
 toml::table parse_toml_file(const std::filesystem::path& file) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) throw InputError(file.string() + ": file not found");
-  try {
-    return toml::parse_file(file.string());
-  } catch (const toml::parse_error& e) {
-    std::ostringstream s;
-    s << file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column << ": " << e.description();
-    throw InputError(s.str());
-  }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string() + ": cannot be read");
+  // At most one byte more than the limit: a larger file is refused without
+  // being read whole (it may still be growing).
+  std::string text(kMaxTomlBytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  if (in.bad()) throw InputError(file.string() + ": cannot be read");
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (text.size() > kMaxTomlBytes)
+    throw InputError(file.string() + ": more than the " + std::to_string(kMaxTomlBytes) +
+                     " bytes a TOML file may have");
+  return parse_toml(text, file);
 }
 
 TomlReader::TomlReader(const toml::table& table, std::filesystem::path file, std::string prefix)
@@ -29,9 +303,15 @@ const toml::node* TomlReader::get(const std::string& key) {
 std::string TomlReader::text(const std::string& key) const {
   const toml::node* n = table_->get(key);
   if (!n) return "";
-  std::ostringstream s;
-  n->visit([&](const auto& v) { s << v; });
-  return s.str();
+  std::string out;
+  append_value(out, *n);
+  if (out.size() > kMaxTextChars) {
+    std::size_t end = kMaxTextChars;
+    while (end > 0 && (static_cast<unsigned char>(out[end]) & 0xC0u) == 0x80u) --end;  // whole characters
+    out.resize(end);
+    out.append("...");
+  }
+  return out;
 }
 
 void TomlReader::fail(const std::string& key, const std::string& message) const {
