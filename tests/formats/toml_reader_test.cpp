@@ -97,12 +97,13 @@ TEST_F(TomlReaderTest, InvalidUtf8IsRefusedAtTheOffsetOfTheFirstBadByte) {
     std::string bytes, why;
     std::size_t offset;
   };
-  for (const Case& c : {Case{"a = \"\xc0\xaf\"", "overlong", 5}, Case{"a = \"\xe0\x80\xaf\"", "overlong", 5},
-                        Case{"a = \"\xf0\x80\x80\xaf\"", "overlong", 5}, Case{"a = \"\xed\xa0\x80\"", "surrogate", 5},
-                        Case{"a = \"\xf4\x90\x80\x80\"", "above U+10FFFF", 5},
-                        Case{"a = \"\xf5\x80\x80\x80\"", "no UTF-8 text holds", 5},
-                        Case{"a = 1 # \xe2\x82", "truncated", 8}, Case{"a = \"\xe2\x82x\"", "truncated", 5},
-                        Case{"\n\na = \"\x80\"", "continuation byte", 7}, Case{"a = '\xff'", "no UTF-8 text holds", 5}}) {
+  for (const Case& c :
+       {Case{"a = \"\xc0\xaf\"", "overlong", 5}, Case{"a = \"\xe0\x80\xaf\"", "overlong", 5},
+        Case{"a = \"\xf0\x80\x80\xaf\"", "overlong", 5}, Case{"a = \"\xed\xa0\x80\"", "surrogate", 5},
+        Case{"a = \"\xf4\x90\x80\x80\"", "above U+10FFFF", 5},
+        Case{"a = \"\xf5\x80\x80\x80\"", "no UTF-8 text holds", 5}, Case{"a = 1 # \xe2\x82", "truncated", 8},
+        Case{"a = \"\xe2\x82x\"", "truncated", 5}, Case{"\n\na = \"\x80\"", "continuation byte", 7},
+        Case{"a = '\xff'", "no UTF-8 text holds", 5}}) {
     const std::string m = error_of(c.bytes);
     EXPECT_NE(m.find((dir_ / "in.toml").string() + ": byte offset " + std::to_string(c.offset)), std::string::npos)
         << m;
