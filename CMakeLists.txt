@@ -15,6 +15,13 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(LIPPMANN_WERROR "Treat warnings as errors" ON)
 option(LIPPMANN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(LIPPMANN_TESTS "Build the tests and benchmarks" ON)
+# libFuzzer targets (tests/fuzz, docs/fuzz.md): clang only, in a build tree of
+# their own (scripts/fuzz.sh: build-fuzz/). Every project target is compiled
+# with coverage and ASan + UBSan, every UBSan finding aborting.
+option(LIPPMANN_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(LIPPMANN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  message(FATAL_ERROR "LIPPMANN_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14): libFuzzer is clang's")
+endif()
 
 # Warnings for every target of the project (not for third-party headers,
 # which come in as SYSTEM includes).
@@ -35,6 +42,12 @@ if(LIPPMANN_SANITIZE)
   target_link_options(lippmann_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(LIPPMANN_FUZZ)
+  target_compile_options(lippmann_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                                                     -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(lippmann_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
 # Builds through ccache (scripts/build.sh) in more than one clone: debug
 # information names the repository root as "." so that the clone's folder is
 # no part of the object (ccache then maps the build folder the same way).
@@ -50,7 +63,15 @@ string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio calib3d)
-find_package(tomlplusplus REQUIRED)
+if(LIPPMANN_FUZZ)
+  # Debian's toml++ is a shared library built without the sanitizers or
+  # assertions: the fuzz build compiles the same 3.3.0 headers header-only,
+  # instrumented, so that its undefined behaviour and its assertions show.
+  add_library(tomlplusplus::tomlplusplus INTERFACE IMPORTED)
+  set_target_properties(tomlplusplus::tomlplusplus PROPERTIES INTERFACE_COMPILE_DEFINITIONS "TOML_HEADER_ONLY=1")
+else()
+  find_package(tomlplusplus REQUIRED)
+endif()
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(glm REQUIRED)
@@ -72,4 +93,6 @@ add_subdirectory(packaging)
 if(LIPPMANN_TESTS)
   enable_testing()
   add_subdirectory(tests)
+elseif(LIPPMANN_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -33,6 +33,7 @@ add_subdirectory(vm)
 add_subdirectory(gpu)
 add_subdirectory(daemon)
 add_subdirectory(bench)
+add_subdirectory(fuzz)
 
 # Style (label style): every tracked C++ file as clang-format 14 formats it
 # (scripts/check-format.sh; clang-tidy is scripts/check-tidy.sh, see docs/ci.md).
