@@ -79,6 +79,11 @@ bool is_ascii(char c) {
   return static_cast<unsigned char>(c) < 0x80;
 }
 
+bool starts_key(char c) {
+  return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-' ||
+         c == '"' || c == '\'';
+}
+
 // --- values as text for messages: one line, bounded, no toml++ formatter ---
 
 constexpr std::size_t kMaxTextChars = 200;
@@ -189,6 +194,8 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
     throw InputError(origin.string() + ": " + std::to_string(text.size()) + " bytes, more than the " +
                      std::to_string(kMaxTomlBytes) + " a TOML file may have");
   enum class In { code, comment, basic, ml_basic, literal, ml_literal } in = In::code;
+  int depth = 0;           // [ and { open in code (arrays, inline tables, a header being read)
+  bool line_start = true;  // nothing but blanks in code since the last line break
   for (std::size_t i = 0; i < text.size();) {
     char32_t cp = 0;
     const char* why = nullptr;
@@ -198,6 +205,22 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
     switch (in) {
       case In::code:
         if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
+        if (c == '[' && line_start && depth == 0) {
+          // A table header: toml++ 3.3.0 asserts (assumes, without
+          // assertions) that its key starts like a key, and reads on.
+          std::size_t j = i + 1;
+          if (j < text.size() && text[j] == '[') ++j;
+          while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
+          if (j < text.size() && is_ascii(text[j]) && text[j] != ']' && !starts_key(text[j]))  // non-ASCII: below
+            fail_at(text, j, origin, "a table header must start with a key (a bare key or a quoted one)");
+        }
+        if (c == '\n') {
+          line_start = true;
+        } else if (c != ' ' && c != '\t' && c != '\r') {
+          line_start = false;
+        }
+        if (c == '[' || c == '{') ++depth;
+        if ((c == ']' || c == '}') && depth > 0) --depth;
         if (c == '#') {
           in = In::comment;
         } else if (starts(text, i, R"(""")")) {
@@ -215,7 +238,7 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
         }
         break;
       case In::comment:
-        if (c == '\n') in = In::code;
+        if (c == '\n') in = In::code, line_start = true;
         break;
       case In::basic:
         if (c == '\\') {

@@ -39,7 +39,9 @@ toml::table parse_toml(std::string_view text, const std::filesystem::path& origi
 ///   __builtin_unreachable on many such characters, e.g. "[\u042C");
 /// - in a multi-line basic string, a non-ASCII character right after a
 ///   backslash or after the blanks that follow a line-ending backslash (the
-///   same tables, asked whether it is whitespace).
+///   same tables, asked whether it is whitespace);
+/// - a table header whose first character is no key's (toml++ asserts it
+///   is, in parse_key, and assumes it without assertions).
 void check_toml_text(std::string_view text, const std::filesystem::path& origin);
 
 class TomlReader {

@@ -78,6 +78,22 @@ TEST_F(TomlReaderTest, NonAsciiAfterABackslashInAMultiLineStringIsRefused) {
   EXPECT_NE(error_of("a = \"\"\"\\ \xd0\xac\"\"\"").find("byte offset 9"), std::string::npos);
 }
 
+TEST_F(TomlReaderTest, ATableHeaderThatDoesNotStartWithAKeyIsRefusedBeforeTheParser) {
+  // toml++ 3.3.0's parse_key asserts that a header's first character starts
+  // a key (and, built without assertions by clang, assumes it).
+  for (const std::string doc : {"[^ameras]", "a = 1\n  [# x]", "[[.a]]", "[ =]", "# c\n[\t[a]]"}) {
+    const std::string m = error_of(doc);
+    EXPECT_NE(m.find("a table header must start with a key"), std::string::npos) << doc << ": " << m;
+  }
+  // Arrays that start a line are no headers; headers that start with a key still read.
+  const toml::table t = parse_toml("a = [\n[1], [{x = [2]}],\n]\n[ 'q' . b ]\n[[c]]\n[\"d\"]\n", "t.toml");
+  EXPECT_TRUE(t["a"].is_array());
+  EXPECT_TRUE(t["q"]["b"].is_table());
+  EXPECT_TRUE(t["c"].is_array_of_tables());
+  EXPECT_TRUE(t["d"].is_table());
+  EXPECT_NE(error_of("[]").find(":1:"), std::string::npos);  // toml++'s own error, not the check
+}
+
 TEST_F(TomlReaderTest, NonAsciiInStringsCommentsAndQuotedKeysStillReads) {
   const toml::table t = parse_toml(
       "# Ь comment\nname = \"caf\xc3\xa9\" # \xd0\xac\nlit = 'caf\xc3\xa9'\nml = \"\"\"\n\xd0\xac\\\n  x\"\"\"\n"
