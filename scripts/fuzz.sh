@@ -10,7 +10,7 @@
 #   --seconds N   time per target (default 15: the CI pass); e.g. 600 for a long run
 #   --timeout S   an input running longer than S seconds is a failure (default 10)
 #   TARGET...     some of: toml_reader scene_file rig_file config calibration_file
-#                 mjpeg yuyv_frame image (default: all)
+#                 mjpeg yuyv_frame image control_protocol (default: all)
 # The corpus grows in build-fuzz/fuzz/corpus/TARGET/ and is reused by the next
 # run. LIPPMANN_JOBS sets the build's parallelism (default: nproc).
 set -euo pipefail
@@ -28,7 +28,7 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(toml_reader scene_file rig_file config calibration_file mjpeg yuyv_frame image)
+all=(toml_reader scene_file rig_file config calibration_file mjpeg yuyv_frame image control_protocol)
 [ "${#targets[@]}" -eq 0 ] && targets=("${all[@]}")
 for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: no target '$t' (${all[*]})" >&2; exit 2; }

@@ -122,6 +122,17 @@ int main(int argc, char** argv) {
     }
   put("yuyv_frame", "band.yuyv", yuyv);
 
+  // Control requests: flags byte, then pieces (length byte, bytes).
+  for (const std::string req : {"status\n", "next-scene\n", "screenshot /tmp/x.png\r\n", "calibrate\n"}) {
+    std::string in(1, '\1');
+    for (std::size_t k = 0; k < req.size(); k += 5) {
+      const std::string piece = req.substr(k, 5);
+      in += char(piece.size());
+      in += piece;
+    }
+    put("control_protocol", req.substr(0, req.find_first_of(" \r\n")), in);
+  }
+
   std::printf("fuzz_seeds: %d files in %s\n", written, out_dir.c_str());
   return 0;
 }
