@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "formats/errors.h"
 
@@ -193,35 +194,77 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
   if (text.size() > kMaxTomlBytes)
     throw InputError(origin.string() + ": " + std::to_string(text.size()) + " bytes, more than the " +
                      std::to_string(kMaxTomlBytes) + " a TOML file may have");
-  enum class In { code, comment, basic, ml_basic, literal, ml_literal } in = In::code;
-  int depth = 0;           // [ and { open in code (arrays, inline tables, a header being read)
-  bool line_start = true;  // nothing but blanks in code since the last line break
+  enum class In { code, comment, basic, ml_basic, literal, ml_literal, scanned } in = In::code;
+  std::vector<char> open;     // in code: the [ (array), { (inline table) and h (header) still open
+  bool line_start = true;     // nothing but blanks in code since the last line break
+  bool expect_value = false;  // after "=", or where an array expects an element
+  std::size_t run_start = 0;  // In::scanned: where the value began
+  bool run_went_on = false;   // In::scanned: it went on over one space (a date-time)
   for (std::size_t i = 0; i < text.size();) {
     char32_t cp = 0;
     const char* why = nullptr;
     const std::size_t n = decode_utf8(text, i, cp, why);
     if (n == 0) fail_at(text, i, origin, why);
     const char c = text[i];
+    if (in == In::scanned) {
+      // A value that begins with a digit or a sign (a number, a date, a
+      // time): toml++ reads on to the next value terminator before it knows
+      // which, quotes and all, asking of each character whether it is
+      // whitespace; after a date and a space it reads on once more.
+      if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
+      const bool terminator = is_blank(c) || c == ']' || c == '}' || c == ',' || c == '#';
+      if (!terminator) {
+        ++i;
+        continue;
+      }
+      const bool dated = text.substr(run_start, i - run_start).find('-') != std::string_view::npos;
+      in = In::code;
+      if (c == ' ' && dated && !run_went_on) {
+        in = In::scanned, run_went_on = true;
+        ++i;
+        continue;
+      }
+    }
     switch (in) {
       case In::code:
         if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
-        if (c == '[' && line_start && depth == 0) {
+        if (is_blank(c)) {
+          if (c == '\n') line_start = true;
+          break;
+        }
+        if (expect_value && ((c >= '0' && c <= '9') || c == '+' || c == '-')) {
+          in = In::scanned, run_start = i, run_went_on = false;
+          expect_value = line_start = false;
+          break;
+        }
+        expect_value = false;
+        if (c == '[' && line_start && open.empty()) {
           // A table header: toml++ 3.3.0 asserts (assumes, without
           // assertions) that its key starts like a key, and reads on.
           std::size_t j = i + 1;
-          if (j < text.size() && text[j] == '[') ++j;
+          const bool of_array = j < text.size() && text[j] == '[';
+          j += of_array ? 1 : 0;
           while (j < text.size() && (text[j] == ' ' || text[j] == '\t')) ++j;
           if (j < text.size() && is_ascii(text[j]) && text[j] != ']' && !starts_key(text[j]))  // non-ASCII: below
             fail_at(text, j, origin, "a table header must start with a key (a bare key or a quoted one)");
-        }
-        if (c == '\n') {
-          line_start = true;
-        } else if (c != ' ' && c != '\t' && c != '\r') {
+          open.push_back('h');
+          if (of_array) open.push_back('h');
           line_start = false;
+          i += of_array ? 2 : 1;
+          continue;
         }
-        if (c == '[' || c == '{') ++depth;
-        if ((c == ']' || c == '}') && depth > 0) --depth;
-        if (c == '#') {
+        line_start = false;
+        if (c == '=') {
+          expect_value = true;
+        } else if (c == '[') {
+          open.push_back('['), expect_value = true;
+        } else if (c == '{') {
+          open.push_back('{');
+        } else if (c == ']' || c == '}') {
+          if (!open.empty()) open.pop_back();
+        } else if (c == ',') {
+          expect_value = !open.empty() && open.back() == '[';
+        } else if (c == '#') {
           in = In::comment;
         } else if (starts(text, i, R"(""")")) {
           in = In::ml_basic;
@@ -237,6 +280,8 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
           in = In::literal;
         }
         break;
+      case In::scanned:
+        break;  // handled above
       case In::comment:
         if (c == '\n') in = In::code, line_start = true;
         break;

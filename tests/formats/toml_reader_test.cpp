@@ -94,6 +94,26 @@ TEST_F(TomlReaderTest, ATableHeaderThatDoesNotStartWithAKeyIsRefusedBeforeThePar
   EXPECT_NE(error_of("[]").find(":1:"), std::string::npos);  // toml++'s own error, not the check
 }
 
+TEST_F(TomlReaderTest, NonAsciiInWhatTomlppScansAsANumberOrADateIsRefused) {
+  // A value that begins with a digit or a sign is scanned to the next
+  // terminator (quotes included, and over one space after a date) before
+  // toml++ knows what it is: found by the fuzzer in 0"2026-01-01T00:0\u043C00Z".
+  for (const std::string doc : {"a = 0\"2026-01-01T00:0\xd0\xbc"
+                                "00Z\"",
+                                "a = [1, -2'\xd0\xac']", "a = 1979-05-27 \"\xd0\xac\"", "a = {b = +1\"\xd0\xac\"}"}) {
+    const std::string m = error_of(doc);
+    EXPECT_NE(m.find("non-ASCII character outside a string or a comment"), std::string::npos) << doc << ": " << m;
+  }
+  // Strings after numbers, and keys that hold digits and dashes, still read.
+  const toml::table t = parse_toml(
+      "a = [1, \"\xd0\xac\", -2, '\xd0\xac']\n1-2 = \"\xd0\xac\"\n[x.b1.\"\xd0\xac\"]\n"
+      "d = 1979-05-27 07:32:00 # \xd0\xac\n",
+      "t.toml");
+  EXPECT_EQ(t["a"].as_array()->size(), 4u);
+  EXPECT_EQ(t["1-2"].value_or(std::string()), "\xd0\xac");
+  EXPECT_TRUE(t["x"]["b1"]["\xd0\xac"]["d"].is_date_time());
+}
+
 TEST_F(TomlReaderTest, NonAsciiInStringsCommentsAndQuotedKeysStillReads) {
   const toml::table t = parse_toml(
       "# Ь comment\nname = \"caf\xc3\xa9\" # \xd0\xac\nlit = 'caf\xc3\xa9'\nml = \"\"\"\n\xd0\xac\\\n  x\"\"\"\n"
