@@ -232,11 +232,19 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
           if (c == '\n') line_start = true;
           break;
         }
+        if (c == '\v' || c == '\f')  // TOML allows neither; toml++ takes them for line breaks
+          fail_at(text, i, origin, "a control character outside a string");
+        if (c == '#') {  // a comment: an array may still expect its value after it
+          in = In::comment;
+          break;
+        }
         if (expect_value && ((c >= '0' && c <= '9') || c == '+' || c == '-')) {
           in = In::scanned, run_start = i, run_went_on = false;
           expect_value = line_start = false;
           break;
         }
+        if (expect_value && c == '}' && !open.empty() && open.back() == '[')  // toml++ asserts it is a value
+          fail_at(text, i, origin, "an array element must be a value, not '}'");
         expect_value = false;
         if (c == '[' && line_start && open.empty()) {
           // A table header: toml++ 3.3.0 asserts (assumes, without
@@ -264,8 +272,6 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
           if (!open.empty()) open.pop_back();
         } else if (c == ',') {
           expect_value = !open.empty() && open.back() == '[';
-        } else if (c == '#') {
-          in = In::comment;
         } else if (starts(text, i, R"(""")")) {
           in = In::ml_basic;
           i += 3;

@@ -114,6 +114,19 @@ TEST_F(TomlReaderTest, NonAsciiInWhatTomlppScansAsANumberOrADateIsRefused) {
   EXPECT_TRUE(t["x"]["b1"]["\xd0\xac"]["d"].is_date_time());
 }
 
+TEST_F(TomlReaderTest, WhatParseValueAssertsIsNoTerminatorIsRefusedBeforeTheParser) {
+  // toml++ 3.3.0's parse_value asserts (assumes) that an array element does
+  // not begin with a value terminator: found by the fuzzer in "a = [nan, inf, }".
+  for (const std::string doc : {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1"}) {
+    const std::string m = error_of(doc);
+    EXPECT_TRUE(m.find("an array element must be a value, not '}'") != std::string::npos ||
+                m.find("a control character outside a string") != std::string::npos)
+        << doc << ": " << m;
+  }
+  const toml::table t = parse_toml("a = [ # c\n 1, # d\n {b = [2]}, # e\n]\n", "t.toml");
+  EXPECT_EQ(t["a"].as_array()->size(), 2u);
+}
+
 TEST_F(TomlReaderTest, NonAsciiInStringsCommentsAndQuotedKeysStillReads) {
   const toml::table t = parse_toml(
       "# Ь comment\nname = \"caf\xc3\xa9\" # \xd0\xac\nlit = 'caf\xc3\xa9'\nml = \"\"\"\n\xd0\xac\\\n  x\"\"\"\n"

@@ -7,7 +7,6 @@
 // request limit (16 bytes) instead of kMaxRequestBytes.
 
 #include <nlohmann/json.hpp>
-
 #include <string>
 
 #include "common/utf8.h"
