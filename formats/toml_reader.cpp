@@ -76,6 +76,11 @@ bool is_blank(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n';
 }
 
+/// What ends a value for toml++ (its is_value_terminator, ASCII).
+bool is_value_end(char c) {
+  return is_blank(c) || c == '\v' || c == '\f' || c == ']' || c == '}' || c == ',' || c == '#';
+}
+
 bool is_ascii(char c) {
   return static_cast<unsigned char>(c) < 0x80;
 }
@@ -212,7 +217,8 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
       // which, quotes and all, asking of each character whether it is
       // whitespace; after a date and a space it reads on once more.
       if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
-      const bool terminator = is_blank(c) || c == ']' || c == '}' || c == ',' || c == '#';
+      if (c == '\v' || c == '\f') fail_at(text, i, origin, "a control character outside a string");
+      const bool terminator = is_value_end(c);
       if (!terminator) {
         ++i;
         continue;
@@ -220,6 +226,10 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
       const bool dated = text.substr(run_start, i - run_start).find('-') != std::string_view::npos;
       in = In::code;
       if (c == ' ' && dated && !run_went_on) {
+        // toml++ takes the digit after the space and asserts (assumes) that
+        // the character after it does not end the value.
+        if (i + 2 < text.size() && text[i + 1] >= '0' && text[i + 1] <= '9' && is_value_end(text[i + 2]))
+          fail_at(text, i + 1, origin, "a date, a space and a lone digit");
         in = In::scanned, run_went_on = true;
         ++i;
         continue;

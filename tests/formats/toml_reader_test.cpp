@@ -117,10 +117,14 @@ TEST_F(TomlReaderTest, NonAsciiInWhatTomlppScansAsANumberOrADateIsRefused) {
 TEST_F(TomlReaderTest, WhatParseValueAssertsIsNoTerminatorIsRefusedBeforeTheParser) {
   // toml++ 3.3.0's parse_value asserts (assumes) that an array element does
   // not begin with a value terminator: found by the fuzzer in "a = [nan, inf, }".
-  for (const std::string doc : {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1"}) {
+  // Nor, after a date and a space, that the digit it takes next is followed
+  // by more: found in "=2026-01-0[ 7, ".
+  for (const std::string doc : {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1", "a = 1\v",
+                                "a = 2026-01-0[ 7, 1", "a = 2026-01-01 7\n"}) {
     const std::string m = error_of(doc);
     EXPECT_TRUE(m.find("an array element must be a value, not '}'") != std::string::npos ||
-                m.find("a control character outside a string") != std::string::npos)
+                m.find("a control character outside a string") != std::string::npos ||
+                m.find("a date, a space and a lone digit") != std::string::npos)
         << doc << ": " << m;
   }
   const toml::table t = parse_toml("a = [ # c\n 1, # d\n {b = [2]}, # e\n]\n", "t.toml");
