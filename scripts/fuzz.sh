@@ -81,7 +81,11 @@ for t in "${targets[@]}"; do
   start=$SECONDS
   rc=0
   "$out/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$out/crashes/$t/" "${dirs[@]}" >"$log" 2>&1 || rc=$?
+    -artifact_prefix="$out/crashes/$t/" "${dirs[@]}" >"$log" 2>&1 &
+  pid=$!
+  wait "$pid" || rc=$?
+  # The target's scratch directory (tests/fuzz/fuzz_support.h), left behind by a crash.
+  rm -rf "/dev/shm/lippmann-fuzz-$pid" "${TMPDIR:-/tmp}/lippmann-fuzz-$pid"
   took=$((SECONDS - start))
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
