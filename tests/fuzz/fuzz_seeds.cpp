@@ -56,7 +56,7 @@ lippmann::render::ImageRGBA8 pattern(int w, int h, bool alpha) {
 
 int main(int argc, char** argv) {
   if (argc != 3) {
-    std::fprintf(stderr, "usage: fuzz_seeds SOURCE_DIR OUT_DIR\n");
+    static_cast<void>(std::fprintf(stderr, "usage: fuzz_seeds SOURCE_DIR OUT_DIR\n"));
     return 2;
   }
   const fs::path src = argv[1];

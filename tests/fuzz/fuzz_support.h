@@ -45,7 +45,7 @@ inline const std::filesystem::path& scratch_dir() {
 
 /// Writes the input to scratch_dir()/name and returns the path.
 inline std::filesystem::path write_input(const std::string& name, const std::uint8_t* data, std::size_t size) {
-  const std::filesystem::path p = scratch_dir() / name;
+  std::filesystem::path p = scratch_dir() / name;
   std::filesystem::create_directories(p.parent_path());
   std::ofstream out(p, std::ios::binary | std::ios::trunc);
   out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));

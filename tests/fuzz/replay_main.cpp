@@ -19,7 +19,7 @@ namespace {
 int run_file(const std::filesystem::path& file) {
   std::error_code ec;
   if (static_cast<void>(std::filesystem::file_size(file, ec)), ec) {
-    std::fprintf(stderr, "replay: cannot read %s\n", file.c_str());
+    static_cast<void>(std::fprintf(stderr, "replay: cannot read %s\n", file.c_str()));
     return 1;
   }
   const std::string bytes = lippmann::fuzz::read_file(file);

@@ -15,7 +15,7 @@ namespace {
 
 const std::filesystem::path& scene_dir() {
   static const std::filesystem::path dir = [] {
-    const std::filesystem::path d = lippmann::fuzz::scratch_dir() / "scene";
+    std::filesystem::path d = lippmann::fuzz::scratch_dir() / "scene";
     std::filesystem::create_directories(d);
     lippmann::render::ImageRGBA8 img(6, 4);
     for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = std::uint8_t(i * 37);

@@ -46,6 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ++data, --size;
   const std::size_t part = size / 4;
   std::vector<lippmann::drivers::Frame> f;
+  f.reserve(4);
   for (int k = 0; k < 4; ++k) f.push_back(frame_of(data + std::size_t(k) * part, part, stride));
 
   lippmann::vision::TrackerConfig config;
