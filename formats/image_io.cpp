@@ -241,4 +241,24 @@ vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLi
   return out;
 }
 
+vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
+  std::uint64_t file_size = 0;
+  const std::vector<std::uint8_t> bytes = read_bytes(file, limits, 0, file_size);
+  // PNG and JPEG by their signatures, so that a broken header is refused as load_image refuses it.
+  const bool png = bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
+  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  if (png || jpeg) return load_bgr_image(file, limits);
+  cv::Mat m;
+  try {
+    m = cv::imdecode(bytes, cv::IMREAD_COLOR);
+  } catch (const cv::Exception& e) {
+    throw InputError(file.string() + ": not a readable image (" + e.err + ")");
+  }
+  if (m.empty()) throw InputError(file.string() + ": not a readable image");
+  check_image_header(file, ImageHeader{"image", std::uint32_t(m.cols), std::uint32_t(m.rows)}, limits);
+  vision::BgrImage out(m.cols, m.rows);
+  for (int r = 0; r < m.rows; ++r) std::memcpy(out.at(0, r), m.ptr(r), std::size_t(m.cols) * 3);
+  return out;
+}
+
 }  // namespace lippmann::formats

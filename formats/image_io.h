@@ -45,6 +45,14 @@ ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& li
 /// back): load_image's pixels in B, G, R order, alpha dropped. Same errors.
 vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
+/// Any still image OpenCV reads, as BGR8, for the command-line tools'
+/// photographs and camera frames (`lippmann track`, `calibrate-stereo`): PNG
+/// and JPEG exactly as load_bgr_image; BMP, PPM/PGM, TIFF and the rest after
+/// the file-size limit, with the pixel limits checked on what OpenCV decoded
+/// (their headers are not parsed here; OpenCV's own cap, 2^30 pixels, bounds
+/// what it allocates for them). Same errors.
+vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
+
 /// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg).
 /// Throws std::runtime_error.
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image);

@@ -193,6 +193,18 @@ void append_value(std::string& out, const toml::node& n) {
   }
 }
 
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
+}
+
+// YYYY-MM-DD and a 'T' or 't' (the start of a date-time, as toml++ reads it).
+bool date_then_t(std::string_view run) {
+  if (run.size() < 11 || run[4] != '-' || run[7] != '-' || (run[10] != 'T' && run[10] != 't')) return false;
+  for (const std::size_t k : {0, 1, 2, 3, 5, 6, 8, 9})
+    if (!is_digit(run[k])) return false;
+  return true;
+}
+
 }  // namespace
 
 void check_toml_text(std::string_view text, const std::filesystem::path& origin) {
@@ -223,7 +235,11 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
         ++i;
         continue;
       }
-      const bool dated = text.substr(run_start, i - run_start).find('-') != std::string_view::npos;
+      const std::string_view run = text.substr(run_start, i - run_start);
+      // A date and a 'T': toml++ asserts (assumes) that the time's digits follow.
+      if (date_then_t(run) && (run.size() == 11 || !is_digit(run[11])))
+        fail_at(text, run_start + 11, origin, "a date and 'T' not followed by the digits of a time");
+      const bool dated = run.find('-') != std::string_view::npos;
       in = In::code;
       if (c == ' ' && dated && !run_went_on) {
         // toml++ takes the digit after the space and asserts (assumes) that

@@ -10,11 +10,15 @@
 #     left unchecked by the budget fail the step;
 #  3. the debug-asan preset (ASan + UBSan) in build-asan/ and the same tests
 #     less the VM suite, the style check and the package (built from the
-#     Release tree; the debug binaries take minutes to compress).
+#     Release tree; the debug binaries take minutes to compress);
+#  4. the fuzz pass (scripts/fuzz.sh, docs/fuzz.md): the libFuzzer targets
+#     built with clang-14 in build-fuzz/ and run 15 s each on their seeds,
+#     and the committed regressions (each run from a fixed libFuzzer seed).
 # Every step runs even when an earlier one failed; the exit status is 1 when
 # any failed, and the last lines are ctest's own. Tests that need what the
 # machine lacks skip loudly.
-# LIPPMANN_TEST_TIDY=0 leaves out step 2, LIPPMANN_TEST_ASAN=0 step 3.
+# LIPPMANN_TEST_TIDY=0 leaves out step 2, LIPPMANN_TEST_ASAN=0 step 3,
+# LIPPMANN_TEST_FUZZ=0 step 4 (LIPPMANN_FUZZ_SECONDS sets its time per target).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
@@ -40,6 +44,11 @@ if [ "${LIPPMANN_TEST_ASAN:-1}" != 0 ]; then
   else
     failed+=("debug-asan build")
   fi
+fi
+
+if [ "${LIPPMANN_TEST_FUZZ:-1}" != 0 ]; then
+  step "fuzz pass (${LIPPMANN_FUZZ_SECONDS:-15} s per target)"
+  bash scripts/fuzz.sh --seconds "${LIPPMANN_FUZZ_SECONDS:-15}" || failed+=("fuzz")
 fi
 
 if [ "${#failed[@]}" -gt 0 ]; then

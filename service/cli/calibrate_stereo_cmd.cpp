@@ -6,11 +6,11 @@
 #include <filesystem>
 #include <iostream>
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <regex>
 
 #include "formats/errors.h"
+#include "formats/image_io.h"
 #include "formats/rig_file.h"
 #include "service/cli/commands.h"
 
@@ -35,8 +35,9 @@ std::vector<fs::path> images_in(const std::string& option, const std::string& di
 }
 
 bool find_corners(const fs::path& file, cv::Size pattern, cv::Size& size, std::vector<cv::Point2f>& corners) {
-  const cv::Mat grey = cv::imread(file.string(), cv::IMREAD_GRAYSCALE);
-  if (grey.empty()) throw formats::InputError(file.string() + ": not a readable image");
+  vision::BgrImage bgr = formats::load_any_bgr_image(file);  // within the image limits
+  cv::Mat grey;
+  cv::cvtColor(cv::Mat(bgr.height, bgr.width, CV_8UC3, bgr.pixels.data()), grey, cv::COLOR_BGR2GRAY);
   if (size.width == 0) size = grey.size();
   if (grey.size() != size)
     throw formats::InputError(file.string() + ": image is " + std::to_string(grey.cols) + "x" +

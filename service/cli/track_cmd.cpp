@@ -12,10 +12,10 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "formats/errors.h"
+#include "formats/image_io.h"
 #include "formats/rig_file.h"
 #include "service/cli/commands.h"
 #include "vision/one_euro.h"
@@ -31,6 +31,12 @@ bool is_image_name(const fs::path& p) {
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   return e == ".png" || e == ".jpg" || e == ".jpeg" || e == ".bmp" || e == ".ppm" || e == ".pgm" || e == ".tif" ||
          e == ".tiff";
+}
+
+// A still image as BGR, within the image limits (formats/image_io.h).
+cv::Mat read_image(const fs::path& file) {
+  vision::BgrImage img = formats::load_any_bgr_image(file);
+  return cv::Mat(img.height, img.width, CV_8UC3, img.pixels.data()).clone();
 }
 
 // One camera's frames: a list of image files or a video.
@@ -65,9 +71,8 @@ class FrameSource {
     if (!video_) {
       if (index_ >= files_.size()) return false;
       name = files_[index_].string();
-      bgr = cv::imread(name, cv::IMREAD_COLOR);
+      bgr = read_image(files_[index_]);
       ++index_;
-      if (bgr.empty()) throw formats::InputError(name + ": not a readable image");
       return true;
     }
     name = path_.string() + " frame " + std::to_string(index_);
@@ -157,8 +162,11 @@ void add_track(CLI::App& app) {
       cv::Mat room[2];
       for (int c = 0; c < 2; ++c) {
         const std::string& name = o->background[std::size_t(c)];
-        room[c] = cv::imread(name, cv::IMREAD_COLOR);
-        if (room[c].empty()) throw formats::InputError("--background " + name + ": not a readable image");
+        try {
+          room[c] = read_image(name);
+        } catch (const formats::InputError& e) {
+          throw formats::InputError(std::string("--background ") + e.what());
+        }
         check_rig_size(room[c], "--background " + name, rf.rig, o->rig);
       }
       tracker.learn_background(bgr_view(room[0]), bgr_view(room[1]));

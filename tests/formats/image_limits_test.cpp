@@ -158,3 +158,41 @@ TEST(ImageLimits, HeadersThatAreNeitherFormatOrCutShortAreNamed) {
   // Any length field: never read past the end.
   for (std::size_t n = 0; n <= jpeg.size(); ++n) static_cast<void>(formats::parse_image_header(jpeg.data(), n, why));
 }
+
+// The command-line tools' reader (lippmann track, calibrate-stereo): PNG and
+// JPEG checked from the header as load_image checks them, the other formats
+// OpenCV reads decoded within the file-size limit and refused past the pixel limits.
+TEST(ImageLimits, TheToolsReaderKeepsTheLimitsForEveryFormat) {
+  const fs::path dir = test::temp_dir("image_limits_any");
+  const fs::path huge = write_bytes(dir / "huge.png", png_header(30000, 30000));
+  try {
+    formats::load_any_bgr_image(huge);
+    ADD_FAILURE() << "a 30000 x 30000 PNG header was decoded";
+  } catch (const formats::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("PNG of 30000 x 30000 pixels"), std::string::npos) << e.what();
+  }
+  // A binary PPM of 3 x 2 (R, G, B in the file; B, G, R out).
+  std::vector<std::uint8_t> ppm = {'P', '6', '\n', '3', ' ', '2', '\n', '2', '5', '5', '\n'};
+  for (int i = 0; i < 6; ++i)
+    ppm.insert(ppm.end(), {std::uint8_t(10 * i), std::uint8_t(100 + i), std::uint8_t(200 + i)});
+  const fs::path small = write_bytes(dir / "small.ppm", ppm);
+  const vision::BgrImage img = formats::load_any_bgr_image(small);
+  ASSERT_EQ(img.width, 3);
+  ASSERT_EQ(img.height, 2);
+  EXPECT_EQ(img.at(2, 1)[0], 205);  // B of the sixth pixel
+  EXPECT_EQ(img.at(2, 1)[2], 50);   // its R
+  formats::ImageLimits side;
+  side.max_side_px = 2;
+  try {
+    formats::load_any_bgr_image(small, side);
+    ADD_FAILURE() << "a 3 x 2 PPM passed a limit of 2 pixels a side";
+  } catch (const formats::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(small.string()), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("3 x 2"), std::string::npos) << e.what();
+  }
+  formats::ImageLimits bytes;
+  bytes.max_file_bytes = 16;
+  EXPECT_THROW(formats::load_any_bgr_image(small, bytes), formats::InputError);
+  EXPECT_THROW(formats::load_any_bgr_image(write_bytes(dir / "junk.bmp", {'B', 'M', 1, 2})), formats::InputError);
+  fs::remove_all(dir);
+}

@@ -118,17 +118,23 @@ TEST_F(TomlReaderTest, WhatParseValueAssertsIsNoTerminatorIsRefusedBeforeThePars
   // toml++ 3.3.0's parse_value asserts (assumes) that an array element does
   // not begin with a value terminator: found by the fuzzer in "a = [nan, inf, }".
   // Nor, after a date and a space, that the digit it takes next is followed
-  // by more: found in "=2026-01-0[ 7, ".
-  for (const std::string doc : {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1", "a = 1\v",
-                                "a = 2026-01-0[ 7, 1", "a = 2026-01-01 7\n"}) {
+  // by more: found in "=2026-01-0[ 7, ". Nor, in parse_time, that a date
+  // and a 'T' are followed by a digit: found in "0027-01-01T-'''0:00Z".
+  for (const std::string doc :
+       {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1", "a = 1\v", "a = 2026-01-0[ 7, 1",
+        "a = 2026-01-01 7\n", "a = 0027-01-01T-'''0:00Z\n", "a = 2026-01-01t:00:00\n", "a = [2026-01-01T]"}) {
     const std::string m = error_of(doc);
     EXPECT_TRUE(m.find("an array element must be a value, not '}'") != std::string::npos ||
                 m.find("a control character outside a string") != std::string::npos ||
-                m.find("a date, a space and a lone digit") != std::string::npos)
+                m.find("a date, a space and a lone digit") != std::string::npos ||
+                m.find("a date and 'T' not followed by the digits of a time") != std::string::npos)
         << doc << ": " << m;
   }
   const toml::table t = parse_toml("a = [ # c\n 1, # d\n {b = [2]}, # e\n]\n", "t.toml");
   EXPECT_EQ(t["a"].as_array()->size(), 2u);
+  const toml::table d =
+      parse_toml("a = 2026-01-01T07:32:00Z\nb = 2026-01-01t07:32:00\nc = 2026-01-01 07:32:00\n", "t.toml");
+  EXPECT_TRUE(d["a"].is_date_time() && d["b"].is_date_time() && d["c"].is_date_time());
 }
 
 TEST_F(TomlReaderTest, NonAsciiInStringsCommentsAndQuotedKeysStillReads) {

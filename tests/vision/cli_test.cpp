@@ -134,6 +134,14 @@ TEST(VisionCli, SynthThenTrack) {
   EXPECT_EQ(broken.status, 2) << broken.out;
   const Output missing = run("track --rig " + kRig + " --left /nonexistent --right " + (dir / "right").string());
   EXPECT_EQ(missing.status, 2);
+  // A PNG whose header claims 30000 x 30000 pixels (33 bytes) is refused from its header, naming the limit.
+  const std::string bomb_header =
+      std::string("\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR\0\0\x75\x30\0\0\x75\x30\x08\x02\0\0\0", 29);
+  write_file(dir / "bomb.png", bomb_header + std::string(4, '\0'));
+  const Output bomb = run("track --rig " + kRig + " --left " + (dir / "bomb.png").string() + " --right " +
+                          (dir / "right" / "000000.png").string());
+  EXPECT_EQ(bomb.status, 2) << bomb.out;
+  EXPECT_NE(bomb.out.find("30000 x 30000"), std::string::npos) << bomb.out;
   fs::remove_all(dir);
 }
 
