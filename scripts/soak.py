@@ -6,6 +6,12 @@ watchdog margin sampled every second.
 Usage (as root, for the tmpfs that makes the disk fill up):
   /usr/bin/python3 scripts/soak.py --minutes 30 [--build build] [--seed 1]
       [--report docs/bench/soak.md] [--samples soak.csv]
+  /usr/bin/python3 scripts/soak.py --reanalyse soak.csv   # the tables again, from the samples
+
+Each fault is judged twice: against the whole run's quiet median, and each
+episode against the quiet samples within 10 s before and after it (the
+second holds when other work on a shared machine moves the rate over the
+half hour).
 
 Faults, one at a time with quiet gaps between them (so each is measured
 against the unloaded rate of the same run):
@@ -91,6 +97,78 @@ def proc_sample(pid):
                 rss = int(line.split()[1])
     fds = len(os.listdir(f"/proc/{pid}/fd"))
     return rss, fds
+
+
+def episode_ratios(samples, span_s=10.0):
+    """Each fault's episodes (runs of samples under one fault) against the
+    quiet samples within span_s before and after it: the machine's load moves
+    over half an hour (other work on a shared machine), a fault is judged
+    against its own surroundings. {fault: [episode median fps / quiet median]}."""
+    out = {}
+    i, n = 0, len(samples)
+    while i < n:
+        fault = samples[i][5]
+        j = i
+        while j < n and samples[j][5] == fault:
+            j += 1
+        if fault != "quiet":
+            t0, t1 = samples[i][0], samples[j - 1][0]
+            during = [s[1] for s in samples[i:j] if s[1] is not None]
+            around = [s[1] for s in samples if s[5] == "quiet" and s[1] is not None and
+                      (t0 - span_s <= s[0] < t0 or t1 < s[0] <= t1 + span_s)]
+            if during and around and statistics.median(around) > 0:
+                out.setdefault(fault, []).append(statistics.median(during) / statistics.median(around))
+        i = j
+    return out
+
+
+def read_samples(path):
+    """The samples of an earlier run (--samples CSV), for --reanalyse."""
+    rows = []
+    with open(path) as f:
+        next(f)
+        for line in f:
+            t, fps, frames, rss, fds, fault = line.rstrip("\n").split(",")
+            rows.append((float(t), float(fps) if fps else None, int(frames) if frames else None, int(rss), int(fds),
+                         fault))
+    return rows
+
+
+def sample_lines(samples):
+    """The frame-rate table and the memory and descriptor lines of a run's samples."""
+    by_fault = {}
+    for t, fps, frames, rss, fds, fault in samples:
+        if fps is not None:
+            by_fault.setdefault(fault, []).append(fps)
+    quiet = statistics.median(by_fault.get("quiet", [0])) or 1e-9
+    rss = [s[3] for s in samples]
+    fds = [s[4] for s in samples]
+    n = len(samples)
+    first, last = samples[: max(1, n // 10)], samples[-max(1, n // 10):]
+    local = episode_ratios(samples)
+    lines = [
+        "| window | samples | median fps | ratio to quiet | min fps | episodes | "
+        "ratio to the quiet around it: median (lowest) |",
+        "|---|---:|---:|---:|---:|---:|---:|",
+    ]
+    for k in ["quiet", "camera", "sighup", "clients", "slowloris", "scene", "calibrate", "disk"]:
+        v = by_fault.get(k)
+        if not v:
+            continue
+        e = local.get(k, [])
+        around = f"{statistics.median(e):.2f} ({min(e):.2f})" if e else "-"
+        lines.append(f"| {k} | {len(v)} | {statistics.median(v):.1f} | {statistics.median(v) / quiet:.2f} | "
+                     f"{min(v):.1f} | {len(e) if k != 'quiet' else '-'} | {around if k != 'quiet' else '-'} |")
+    tenths = [statistics.median([s[3] for s in samples[k * n // 10:(k + 1) * n // 10]]) / 1024
+              for k in range(10)] if n >= 10 else []
+    return lines + [
+        "",
+        f"- RSS: first tenth median {statistics.median([s[3] for s in first]) / 1024:.1f} MiB, last tenth "
+        f"{statistics.median([s[3] for s in last]) / 1024:.1f} MiB, max {max(rss) / 1024:.1f} MiB; "
+        f"median of each tenth: {', '.join(f'{x:.0f}' for x in tenths)} MiB",
+        f"- descriptors: first tenth median {statistics.median([s[4] for s in first]):.0f}, last tenth "
+        f"{statistics.median([s[4] for s in last]):.0f}, max {max(fds)}",
+    ]
 
 
 class Soak:
@@ -294,37 +372,12 @@ class Soak:
 
     # ------------------------------------------------------------ report
     def report(self):
-        by_fault = {}
-        for t, fps, frames, rss, fds, fault in self.samples:
-            if fps is not None:
-                by_fault.setdefault(fault, []).append(fps)
-        quiet = statistics.median(by_fault.get("quiet", [0])) or 1e-9
         gaps = [b - a for a, b in zip(self.wd.kicks, self.wd.kicks[1:])]
-        rss = [s[3] for s in self.samples]
-        fds = [s[4] for s in self.samples]
-        n = len(self.samples)
-        first, last = self.samples[: max(1, n // 10)], self.samples[-max(1, n // 10):]
         log = open(os.path.join(self.dir, "stderr.log"), errors="replace").read()
         asan = log.count("ERROR: AddressSanitizer") + log.count("runtime error:")
-        lines = [
-            f"Soak: {self.args.minutes} min, seed {self.args.seed}, {len(self.events)} faults, "
-            f"{n} samples, exit {self.exit_code}",
-            "",
-            "| window | samples | median fps | ratio to quiet | min fps |",
-            "|---|---:|---:|---:|---:|",
-        ]
-        for k in ["quiet", "camera", "sighup", "clients", "slowloris", "scene", "calibrate", "disk"]:
-            v = by_fault.get(k)
-            if not v:
-                continue
-            lines.append(f"| {k} | {len(v)} | {statistics.median(v):.1f} | {statistics.median(v) / quiet:.2f} | "
-                         f"{min(v):.1f} |")
+        lines = [f"Soak: {self.args.minutes} min, seed {self.args.seed}, {len(self.events)} faults, "
+                 f"{len(self.samples)} samples, exit {self.exit_code}", ""] + sample_lines(self.samples)
         lines += [
-            "",
-            f"- RSS: first tenth median {statistics.median([s[3] for s in first]) / 1024:.1f} MiB, last tenth "
-            f"{statistics.median([s[3] for s in last]) / 1024:.1f} MiB, max {max(rss) / 1024:.1f} MiB",
-            f"- descriptors: first tenth median {statistics.median([s[4] for s in first]):.0f}, last tenth "
-            f"{statistics.median([s[4] for s in last]):.0f}, max {max(fds)}",
             f"- watchdog (5 s): {len(self.wd.kicks)} kicks, longest gap {max(gaps) if gaps else float('nan'):.2f} s "
             f"(margin {5 - max(gaps) if gaps else float('nan'):.2f} s)",
             f"- sanitizer reports in the log: {asan}; daemon errors: {self.errors or 'none'}",
@@ -353,7 +406,11 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--report")
     ap.add_argument("--samples")
+    ap.add_argument("--reanalyse", metavar="CSV", help="print the tables of an earlier run's --samples file")
     args = ap.parse_args()
+    if args.reanalyse:
+        print("\n".join(sample_lines(read_samples(args.reanalyse))))
+        return
     soak = Soak(args)
     try:
         soak.run()
