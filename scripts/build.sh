@@ -2,8 +2,13 @@
 # Installs the dependencies (as root, from Debian's packages) and builds the
 # project. Used by demo.sh and test.sh.
 #
-# Usage: build.sh                 Release, in build/
+# Usage: build.sh [PRESET [TARGET...]]
+#        build.sh                 Release, in build/
 #        build.sh debug-asan      the debug-asan preset (ASan + UBSan), in build-asan/
+#        build.sh fuzz            the libFuzzer build (clang-14, ASan + UBSan +
+#                                 fuzzer instrumentation, -g -O1), in build-fuzz/
+#                                 (scripts/fuzz.sh, docs/fuzz.md)
+# TARGET...: only those targets (default: all of the preset's).
 #
 # Compiles go through ccache when it is installed, with a cache that outlives
 # the clone (CI builds a fresh clone each run, on the same machine):
@@ -19,8 +24,14 @@ preset="${1:-release}"
 case "$preset" in
   release) dir=build args=(-G Ninja -DCMAKE_BUILD_TYPE=Release) ;;
   debug-asan) dir=build-asan args=(--preset debug-asan) ;;
-  *) echo "build.sh: unknown preset '$preset' (release or debug-asan)" >&2; exit 2 ;;
+  fuzz) dir=build-fuzz args=(-G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug
+                             "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DLIPPMANN_FUZZ=ON -DLIPPMANN_TESTS=OFF
+                             -DLIPPMANN_WERROR=OFF) ;;
+  *) echo "build.sh: unknown preset '$preset' (release, debug-asan or fuzz)" >&2; exit 2 ;;
 esac
+shift $(($# > 0 ? 1 : 0))
+targets=()
+for t in "$@"; do targets+=(--target "$t"); done
 
 if command -v ccache >/dev/null; then
   if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
@@ -33,9 +44,9 @@ if command -v ccache >/dev/null; then
   args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")
 fi
 
-if [ "$preset" = release ]; then
+if [ "$preset" != debug-asan ]; then
   cmake -S . -B "$dir" "${args[@]}" >/dev/null
 else
   cmake "${args[@]}" >/dev/null
 fi
-cmake --build "$dir" -j "${LIPPMANN_JOBS:-$(nproc)}"
+cmake --build "$dir" "${targets[@]}" -j "${LIPPMANN_JOBS:-$(nproc)}"

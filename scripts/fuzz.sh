@@ -6,8 +6,11 @@
 # kept in build-fuzz/fuzz/crashes/TARGET/, to be committed, minimised, as
 # tests/fuzz/regressions/TARGET/NAME (replayed by ctest in the normal build).
 #
-# Usage: fuzz.sh [--seconds N] [--timeout S] [TARGET...]
+# Usage: fuzz.sh [--seconds N] [--seed N] [--timeout S] [TARGET...]
 #   --seconds N   time per target (default 15: the CI pass); e.g. 600 for a long run
+#   --seed N      libFuzzer's random seed (default 0: a new one each run; CI
+#                 passes 1, so that its short pass explores the same way each
+#                 time and only a change to the code can turn it red)
 #   --timeout S   an input running longer than S seconds is a failure (default 10)
 #   TARGET...     some of: toml_reader scene_file rig_file config calibration_file
 #                 mjpeg yuyv_frame image control_protocol (default: all)
@@ -17,13 +20,15 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 seconds=15
+seed=0
 timeout=10
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) seconds="$2"; shift 2 ;;
     --timeout) timeout="$2"; shift 2 ;;
-    -h|--help) sed -n '2,16p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --seed) seed="$2"; shift 2 ;;
+    -h|--help) sed -n '2,19p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     -*) echo "fuzz.sh: unknown option $1" >&2; exit 2 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -34,36 +39,7 @@ for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: no target '$t' (${all[*]})" >&2; exit 2; }
 done
 
-bash scripts/install-deps.sh
-# libFuzzer is clang's: clang-14 and the compiler-rt archive that holds
-# libclang_rt.fuzzer (libclang-rt-14-dev), installed the same idempotent way.
-missing=()
-for p in clang-14 libclang-rt-14-dev; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ "${#missing[@]}" -gt 0 ]; then
-  if [ "$(id -u)" -ne 0 ]; then
-    echo "fuzz.sh: missing packages: ${missing[*]}; run this script as root" >&2
-    exit 1
-  fi
-  echo "fuzz.sh: installing ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
-fi
-
-args=(-G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1"
-      -DLIPPMANN_FUZZ=ON -DLIPPMANN_TESTS=OFF -DLIPPMANN_WERROR=OFF)
-if command -v ccache >/dev/null; then
-  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
-     [ -w /var/cache/lippmann/ccache ]; then
-    export CCACHE_DIR=/var/cache/lippmann/ccache
-  fi
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
-  args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")
-fi
-cmake -S . -B build-fuzz "${args[@]}" >/dev/null
-cmake --build build-fuzz --target lippmann_fuzz_all -j "${LIPPMANN_JOBS:-$(nproc)}"
+bash scripts/build.sh fuzz lippmann_fuzz_all
 
 out=build-fuzz/fuzz
 rm -rf "$out/seeds"
@@ -80,7 +56,7 @@ for t in "${targets[@]}"; do
   log="$out/$t.log"
   start=$SECONDS
   rc=0
-  "$out/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 -print_final_stats=1 \
+  "$out/fuzz_$t" -max_total_time="$seconds" -timeout="$timeout" -rss_limit_mb=2048 -seed="$seed" -print_final_stats=1 \
     -artifact_prefix="$out/crashes/$t/" "${dirs[@]}" >"$log" 2>&1 &
   pid=$!
   wait "$pid" || rc=$?

@@ -25,6 +25,9 @@ packages=(
   opencv-doc
   # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package
   systemd dpkg-dev
+  # the fuzz build (scripts/fuzz.sh, docs/fuzz.md): libFuzzer is clang's, in the
+  # compiler-rt archive libclang-rt-14-dev holds
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

@@ -48,7 +48,7 @@ fi
 
 if [ "${LIPPMANN_TEST_FUZZ:-1}" != 0 ]; then
   step "fuzz pass (${LIPPMANN_FUZZ_SECONDS:-15} s per target)"
-  bash scripts/fuzz.sh --seconds "${LIPPMANN_FUZZ_SECONDS:-15}" || failed+=("fuzz")
+  bash scripts/fuzz.sh --seconds "${LIPPMANN_FUZZ_SECONDS:-15}" --seed 1 || failed+=("fuzz")
 fi
 
 if [ "${#failed[@]}" -gt 0 ]; then
