@@ -126,6 +126,20 @@ ImageHeader checked_header(const std::filesystem::path& file, const std::vector<
   return *h;
 }
 
+// The bytes decoded by OpenCV (imdecode flags); InputError naming the file
+// when it cannot decode them.
+cv::Mat decode(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, int flags,
+               const char* what) {
+  cv::Mat m;
+  try {
+    m = cv::imdecode(bytes, flags);
+  } catch (const cv::Exception& e) {
+    throw InputError(file.string() + ": not a readable " + what + " (" + e.err + ")");
+  }
+  if (m.empty()) throw InputError(file.string() + ": not a readable " + what);
+  return m;
+}
+
 }  // namespace
 
 std::optional<ImageHeader> parse_image_header(const std::uint8_t* data, std::size_t size, std::string& why) {
@@ -165,13 +179,7 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimi
   std::uint64_t file_size = 0;
   const std::vector<std::uint8_t> bytes = read_bytes(file, limits, 0, file_size);
   const ImageHeader h = checked_header(file, bytes, limits);
-  cv::Mat m;
-  try {
-    m = cv::imdecode(bytes, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw InputError(file.string() + ": not a readable PNG or JPEG image (" + e.err + ")");
-  }
-  if (m.empty()) throw InputError(file.string() + ": not a readable PNG or JPEG image");
+  cv::Mat m = decode(file, bytes, cv::IMREAD_UNCHANGED, "PNG or JPEG image");
   if (m.cols != int(h.width) || m.rows != int(h.height))
     throw InputError(file.string() + ": decoded to " + std::to_string(m.cols) + " x " + std::to_string(m.rows) +
                      " pixels, its header says " + std::to_string(h.width) + " x " + std::to_string(h.height));
@@ -248,13 +256,7 @@ vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const Ima
   const bool png = bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
   const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
   if (png || jpeg) return load_bgr_image(file, limits);
-  cv::Mat m;
-  try {
-    m = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  } catch (const cv::Exception& e) {
-    throw InputError(file.string() + ": not a readable image (" + e.err + ")");
-  }
-  if (m.empty()) throw InputError(file.string() + ": not a readable image");
+  const cv::Mat m = decode(file, bytes, cv::IMREAD_COLOR, "image");
   check_image_header(file, ImageHeader{"image", std::uint32_t(m.cols), std::uint32_t(m.rows)}, limits);
   vision::BgrImage out(m.cols, m.rows);
   for (int r = 0; r < m.rows; ++r) std::memcpy(out.at(0, r), m.ptr(r), std::size_t(m.cols) * 3);
