@@ -128,8 +128,7 @@ ImageHeader checked_header(const std::filesystem::path& file, const std::vector<
 
 // The bytes decoded by OpenCV (imdecode flags); InputError naming the file
 // when it cannot decode them.
-cv::Mat decode(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, int flags,
-               const char* what) {
+cv::Mat decode(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, int flags, const char* what) {
   cv::Mat m;
   try {
     m = cv::imdecode(bytes, flags);
