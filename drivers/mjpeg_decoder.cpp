@@ -114,8 +114,8 @@ bool decode_mjpeg(const std::uint8_t* data, std::size_t size, DecodedImage& out,
       error = "no JPEG header";
       break;
     case Outcome::unexpected_size:
-      error = "JPEG header says " + size_text(a.width, a.height) + ", the format is " +
-              std::to_string(expected_width) + "x" + std::to_string(expected_height);
+      error = "JPEG header says " + size_text(a.width, a.height) + ", the format is " + std::to_string(expected_width) +
+              "x" + std::to_string(expected_height);
       break;
     case Outcome::over_limit:
       error = "JPEG header says " + size_text(a.width, a.height) + ", more than the limit of " +
