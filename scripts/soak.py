@@ -30,6 +30,7 @@ import argparse
 import json
 import os
 import random
+import re
 import shutil
 import signal
 import socket
@@ -374,7 +375,7 @@ class Soak:
     def report(self):
         gaps = [b - a for a, b in zip(self.wd.kicks, self.wd.kicks[1:])]
         log = open(os.path.join(self.dir, "stderr.log"), errors="replace").read()
-        asan = log.count("ERROR: AddressSanitizer") + log.count("runtime error:")
+        asan = len(re.findall(r"ERROR: \w*Sanitizer", log)) + log.count("runtime error:")  # ASan, LSan; UBSan
         lines = [f"Soak: {self.args.minutes} min, seed {self.args.seed}, {len(self.events)} faults, "
                  f"{len(self.samples)} samples, exit {self.exit_code}", ""] + sample_lines(self.samples)
         lines += [
