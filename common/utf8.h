@@ -12,27 +12,32 @@
 namespace lippmann::common {
 
 /// The length of the well-formed UTF-8 sequence at s[i] (1-4), or 0 when the
-/// bytes there are not one.
-inline std::size_t utf8_sequence_length(std::string_view s, std::size_t i) {
+/// bytes there are not one; then `why`, when given, says what is wrong.
+inline std::size_t utf8_sequence_length(std::string_view s, std::size_t i, const char** why = nullptr) {
   const auto b = [&](std::size_t k) { return static_cast<unsigned char>(s[i + k]); };
+  const auto bad = [&](const char* reason) -> std::size_t {
+    if (why) *why = reason;
+    return 0;
+  };
   const std::size_t left = s.size() - i;
   const unsigned c = b(0);
   if (c < 0x80) return 1;
   auto cont = [&](std::size_t k) { return k < left && (b(k) & 0xC0) == 0x80; };
-  if (c >= 0xC2 && c <= 0xDF) return cont(1) ? 2 : 0;
+  if (c >= 0xC2 && c <= 0xDF) return cont(1) ? 2 : bad("truncated sequence");
   if (c >= 0xE0 && c <= 0xEF) {
-    if (!cont(1) || !cont(2)) return 0;
-    if (c == 0xE0 && b(1) < 0xA0) return 0;   // overlong
-    if (c == 0xED && b(1) >= 0xA0) return 0;  // a surrogate
+    if (!cont(1) || !cont(2)) return bad("truncated sequence");
+    if (c == 0xE0 && b(1) < 0xA0) return bad("overlong encoding");
+    if (c == 0xED && b(1) >= 0xA0) return bad("a UTF-16 surrogate");
     return 3;
   }
   if (c >= 0xF0 && c <= 0xF4) {
-    if (!cont(1) || !cont(2) || !cont(3)) return 0;
-    if (c == 0xF0 && b(1) < 0x90) return 0;   // overlong
-    if (c == 0xF4 && b(1) >= 0x90) return 0;  // above U+10FFFF
+    if (!cont(1) || !cont(2) || !cont(3)) return bad("truncated sequence");
+    if (c == 0xF0 && b(1) < 0x90) return bad("overlong encoding");
+    if (c == 0xF4 && b(1) >= 0x90) return bad("a code point above U+10FFFF");
     return 4;
   }
-  return 0;  // a continuation byte, C0/C1, F5-FF
+  if (c <= 0xBF) return bad("a continuation byte without a lead byte");
+  return bad(c <= 0xC1 ? "overlong encoding" : "a byte that no UTF-8 text holds");
 }
 
 /// The offset of the first byte that is not well-formed UTF-8, or s.size().

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <vector>
 
+#include "common/utf8.h"
 #include "formats/errors.h"
 
 namespace lippmann::formats {
@@ -24,50 +25,6 @@ namespace {
                    "): " + message);
 }
 
-/// The code point at text[i] in `cp` and its length in bytes; 0, with `why`
-/// set, when the bytes there are not strict UTF-8.
-std::size_t decode_utf8(std::string_view text, std::size_t i, char32_t& cp, const char*& why) {
-  const auto b0 = static_cast<unsigned char>(text[i]);
-  if (b0 < 0x80) {
-    cp = b0;
-    return 1;
-  }
-  std::size_t n = 0;
-  char32_t min = 0;
-  if (b0 >= 0xC2 && b0 <= 0xDF) {
-    n = 2, cp = b0 & 0x1Fu, min = 0x80;
-  } else if (b0 >= 0xE0 && b0 <= 0xEF) {
-    n = 3, cp = b0 & 0x0Fu, min = 0x800;
-  } else if (b0 >= 0xF0 && b0 <= 0xF4) {
-    n = 4, cp = b0 & 0x07u, min = 0x10000;
-  } else {
-    why = b0 <= 0xBF                 ? "invalid UTF-8: a continuation byte without a lead byte"
-          : b0 == 0xC0 || b0 == 0xC1 ? "invalid UTF-8: overlong encoding"
-                                     : "invalid UTF-8: a byte that no UTF-8 text holds";
-    return 0;
-  }
-  for (std::size_t k = 1; k < n; ++k) {
-    if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) & 0xC0u) != 0x80u) {
-      why = "invalid UTF-8: truncated sequence";
-      return 0;
-    }
-    cp = (cp << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3Fu);
-  }
-  if (cp < min) {
-    why = "invalid UTF-8: overlong encoding";
-    return 0;
-  }
-  if (cp >= 0xD800 && cp <= 0xDFFF) {
-    why = "invalid UTF-8: a UTF-16 surrogate";
-    return 0;
-  }
-  if (cp > 0x10FFFF) {
-    why = "invalid UTF-8: a code point above U+10FFFF";
-    return 0;
-  }
-  return n;
-}
-
 bool starts(std::string_view text, std::size_t i, std::string_view what) {
   return text.substr(i, what.size()) == what;
 }
@@ -79,6 +36,10 @@ bool is_blank(char c) {
 /// What ends a value for toml++ (its is_value_terminator, ASCII).
 bool is_value_end(char c) {
   return is_blank(c) || c == '\v' || c == '\f' || c == ']' || c == '}' || c == ',' || c == '#';
+}
+
+bool is_digit(char c) {
+  return c >= '0' && c <= '9';
 }
 
 bool is_ascii(char c) {
@@ -193,10 +154,6 @@ void append_value(std::string& out, const toml::node& n) {
   }
 }
 
-bool is_digit(char c) {
-  return c >= '0' && c <= '9';
-}
-
 // YYYY-MM-DD and a 'T' or 't' (the start of a date-time, as toml++ reads it).
 bool date_then_t(std::string_view run) {
   if (run.size() < 11 || run[4] != '-' || run[7] != '-' || (run[10] != 'T' && run[10] != 't')) return false;
@@ -218,17 +175,17 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
   std::size_t run_start = 0;  // In::scanned: where the value began
   bool run_went_on = false;   // In::scanned: it went on over one space (a date-time)
   for (std::size_t i = 0; i < text.size();) {
-    char32_t cp = 0;
-    const char* why = nullptr;
-    const std::size_t n = decode_utf8(text, i, cp, why);
-    if (n == 0) fail_at(text, i, origin, why);
+    const char* why = "";
+    const std::size_t n = common::utf8_sequence_length(text, i, &why);
+    if (n == 0) fail_at(text, i, origin, std::string("invalid UTF-8: ") + why);
     const char c = text[i];
+    const bool non_ascii = !is_ascii(c);  // the first byte of a sequence of two or more
     if (in == In::scanned) {
       // A value that begins with a digit or a sign (a number, a date, a
       // time): toml++ reads on to the next value terminator before it knows
       // which, quotes and all, asking of each character whether it is
       // whitespace; after a date and a space it reads on once more.
-      if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
+      if (non_ascii) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
       if (c == '\v' || c == '\f') fail_at(text, i, origin, "a control character outside a string");
       const bool terminator = is_value_end(c);
       if (!terminator) {
@@ -244,7 +201,7 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
       if (c == ' ' && dated && !run_went_on) {
         // toml++ takes the digit after the space and asserts (assumes) that
         // the character after it does not end the value.
-        if (i + 2 < text.size() && text[i + 1] >= '0' && text[i + 1] <= '9' && is_value_end(text[i + 2]))
+        if (i + 2 < text.size() && is_digit(text[i + 1]) && is_value_end(text[i + 2]))
           fail_at(text, i + 1, origin, "a date, a space and a lone digit");
         in = In::scanned, run_went_on = true;
         ++i;
@@ -253,7 +210,7 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
     }
     switch (in) {
       case In::code:
-        if (cp >= 0x80) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
+        if (non_ascii) fail_at(text, i, origin, "a non-ASCII character outside a string or a comment");
         if (is_blank(c)) {
           if (c == '\n') line_start = true;
           break;
@@ -264,7 +221,7 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
           in = In::comment;
           break;
         }
-        if (expect_value && ((c >= '0' && c <= '9') || c == '+' || c == '-')) {
+        if (expect_value && (is_digit(c) || c == '+' || c == '-')) {
           in = In::scanned, run_start = i, run_went_on = false;
           expect_value = line_start = false;
           break;
