@@ -172,11 +172,12 @@ ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& li
   return checked_header(file, bytes, limits);
 }
 
-render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimits& limits) {
-  // The bytes are read once and decoded from memory: the file that was
-  // checked is the one decoded, even if it is replaced meanwhile.
-  std::uint64_t file_size = 0;
-  const std::vector<std::uint8_t> bytes = read_bytes(file, limits, 0, file_size);
+namespace {
+
+// load_image on the file's bytes, read once: the file that was checked is
+// the one decoded, even if it is replaced meanwhile.
+render::ImageRGBA8 decode_checked(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes,
+                                  const ImageLimits& limits) {
   const ImageHeader h = checked_header(file, bytes, limits);
   cv::Mat m = decode(file, bytes, cv::IMREAD_UNCHANGED, "PNG or JPEG image");
   if (m.cols != int(h.width) || m.rows != int(h.height))
@@ -203,6 +204,26 @@ render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimi
   if (rgba.data != out.pixels.data())  // cvtColor reallocated after all: copy what it made
     for (int r = 0; r < rgba.rows; ++r) std::memcpy(out.row(r), rgba.ptr(r), std::size_t(rgba.cols) * 4);
   return out;
+}
+
+vision::BgrImage to_bgr(const render::ImageRGBA8& rgba) {
+  vision::BgrImage out(rgba.width, rgba.height);
+  for (int r = 0; r < rgba.height; ++r)
+    for (int c = 0; c < rgba.width; ++c) {
+      const std::uint8_t* s = rgba.at(c, r);
+      std::uint8_t* d = out.at(c, r);
+      d[0] = s[2];
+      d[1] = s[1];
+      d[2] = s[0];
+    }
+  return out;
+}
+
+}  // namespace
+
+render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimits& limits) {
+  std::uint64_t file_size = 0;
+  return decode_checked(file, read_bytes(file, limits, 0, file_size), limits);
 }
 
 namespace {
@@ -235,17 +256,7 @@ void save_image(const std::filesystem::path& file, const render::ImageRGBA8& ima
 }
 
 vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
-  const render::ImageRGBA8 rgba = load_image(file, limits);
-  vision::BgrImage out(rgba.width, rgba.height);
-  for (int r = 0; r < rgba.height; ++r)
-    for (int c = 0; c < rgba.width; ++c) {
-      const std::uint8_t* s = rgba.at(c, r);
-      std::uint8_t* d = out.at(c, r);
-      d[0] = s[2];
-      d[1] = s[1];
-      d[2] = s[0];
-    }
-  return out;
+  return to_bgr(load_image(file, limits));
 }
 
 vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
@@ -254,7 +265,7 @@ vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const Ima
   // PNG and JPEG by their signatures, so that a broken header is refused as load_image refuses it.
   const bool png = bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
   const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-  if (png || jpeg) return load_bgr_image(file, limits);
+  if (png || jpeg) return to_bgr(decode_checked(file, bytes, limits));
   const cv::Mat m = decode(file, bytes, cv::IMREAD_COLOR, "image");
   check_image_header(file, ImageHeader{"image", std::uint32_t(m.cols), std::uint32_t(m.rows)}, limits);
   vision::BgrImage out(m.cols, m.rows);
