@@ -16,6 +16,7 @@
 #include "formats/calibration_file.h"
 #include "formats/image_io.h"
 #include "formats/rig_file.h"
+#include "tests/common/test_files.h"
 #include "tests/fuzz/fuzz_support.h"
 #include "vision/image.h"
 
@@ -38,7 +39,7 @@ void put(const std::string& target, const std::string& name, const std::vector<s
 }
 
 void copy(const std::string& target, const std::string& name, const fs::path& from) {
-  put(target, name, lippmann::fuzz::read_file(from));
+  put(target, name, lippmann::test::read_text(from));
 }
 
 lippmann::render::ImageRGBA8 pattern(int w, int h, bool alpha) {
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
   formats::save_image(tmp / "a.png", pattern(16, 12, true));
   formats::save_image(tmp / "b.png", pattern(9, 7, false));
   formats::save_image(tmp / "c.jpg", pattern(16, 16, false));
-  for (const char* n : {"a.png", "b.png", "c.jpg"}) put("image", n, lippmann::fuzz::read_file(tmp / n));
+  for (const char* n : {"a.png", "b.png", "c.jpg"}) put("image", n, lippmann::test::read_text(tmp / n));
   fs::remove_all(tmp);
   copy("image", "ring.png", src / "scenes/fields/ring.png");
 

@@ -52,18 +52,6 @@ inline std::filesystem::path write_input(const std::string& name, const std::uin
   return p;
 }
 
-/// A file's bytes (empty when it cannot be read).
-inline std::string read_file(const std::filesystem::path& p) {
-  std::error_code ec;
-  const auto size = std::filesystem::file_size(p, ec);
-  if (ec) return {};
-  std::string bytes(size, '\0');
-  std::ifstream in(p, std::ios::binary);
-  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  bytes.resize(static_cast<std::size_t>(in.gcount()));
-  return bytes;
-}
-
 inline std::string_view as_text(const std::uint8_t* data, std::size_t size) {
   return {reinterpret_cast<const char*>(data), size};
 }

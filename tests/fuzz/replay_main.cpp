@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "tests/common/test_files.h"
 #include "tests/fuzz/fuzz_support.h"
 
 namespace {
@@ -22,7 +23,7 @@ int run_file(const std::filesystem::path& file) {
     static_cast<void>(std::fprintf(stderr, "replay: cannot read %s\n", file.c_str()));
     return 1;
   }
-  const std::string bytes = lippmann::fuzz::read_file(file);
+  const std::string bytes = lippmann::test::read_text(file);
   LLVMFuzzerTestOneInput(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size());
   return 0;
 }
