@@ -134,7 +134,13 @@ void CpuRenderer::render_rect(const PixelRect& rect) {
     std::vector<RGBAf> acc, pix;
     const int r0 = rect.r0 + t0 * kRowsPerTask;
     const int r1 = std::min(rect.r1, rect.r0 + t1 * kRowsPerTask);
-    if (effects_.occlusion)
+    if (geometry_.rotated) {
+      std::vector<int> active;
+      if (effects_.occlusion)
+        render_rows_rotated<true>(r0, r1, rect.c0, rect.c1, pix, active);
+      else
+        render_rows_rotated<false>(r0, r1, rect.c0, rect.c1, pix, active);
+    } else if (effects_.occlusion)
       render_rows<true>(r0, r1, rect.c0, rect.c1, line, acc, pix);
     else
       render_rows<false>(r0, r1, rect.c0, rect.c1, line, acc, pix);
@@ -197,6 +203,60 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
       }
     }
     store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
+  }
+}
+
+template <bool Occlusion>
+void CpuRenderer::render_rows_rotated(int r0, int r1, int c0, int c1, std::vector<RGBAf>& pix,
+                                      std::vector<int>& active) {
+  const RotatedGeometry& G = *geometry_.rotated;
+  const int n = geometry_.supersample;
+  const float scale = 1.0f / float(n * n);
+  pix.assign(std::size_t(c1 - c0), RGBAf{});
+  for (int row = r0; row < r1; ++row) {
+    // The layers whose footprint holds this row and meets [c0, c1), front to back.
+    active.clear();
+    for (int li : order_) {
+      const PixelRect& fr = layers_[li].sampling.rotated.rect;
+      if (row >= fr.r0 && row < fr.r1 && fr.c0 < c1 && fr.c1 > c0) active.push_back(li);
+    }
+    const int* lens_row = G.lens.data() + std::size_t(row) * std::size_t(geometry_.width);
+    for (int col = c0; col < c1; ++col) {
+      RGBAf sum{};
+      const int lens = lens_row[col];
+      if (lens >= 0 && !active.empty()) {
+        for (int sy = 0; sy < n; ++sy) {
+          const std::size_t kr = std::size_t(row) * std::size_t(n) + std::size_t(sy);
+          for (int sx = 0; sx < n; ++sx) {
+            const std::size_t kc = std::size_t(col) * std::size_t(n) + std::size_t(sx);
+            RGBAf a{};
+            for (int li : active) {
+              if constexpr (Occlusion) {
+                if (a[3] >= 1.0f) break;  // an opaque nearer layer hides the rest
+              }
+              const LayerState& L = layers_[li];
+              const RotatedSampling& rs = L.sampling.rotated;
+              int i0, i1, j0, j1;
+              float wu, wv;
+              if (!bilinear_taps(rs.lens_tx[std::size_t(lens)] + rs.col_tx[kc], L.texture.width, i0, i1, wu) ||
+                  !bilinear_taps(rs.lens_ty[std::size_t(lens)] + rs.row_ty[kr], L.texture.height, j0, j1, wv))
+                continue;
+              const RGBAf* ta = L.texture.texels.data() + std::size_t(j0) * std::size_t(L.texture.width);
+              const RGBAf* tb = L.texture.texels.data() + std::size_t(j1) * std::size_t(L.texture.width);
+              // Vertical half first, as the separable path filters.
+              const RGBAf c = lerp(lerp(ta[i0], tb[i0], wv), lerp(ta[i1], tb[i1], wv), wu);
+              if constexpr (Occlusion)
+                a += (1.0f - a[3]) * c;  // "under"
+              else
+                a += c;
+            }
+            sum += a;
+          }
+        }
+      }
+      pix[std::size_t(col - c0)] = sum;
+    }
+    store_row(pix.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
   }
 }
 

@@ -76,6 +76,11 @@ class CpuRenderer {
   template <bool Occlusion>
   void render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line, std::vector<RGBAf>& acc,
                    std::vector<RGBAf>& pix);
+  /// The rotated grid's path (RayGeometry::rotated): per pixel its lens from
+  /// the table, per layer a per-lens plus a per-axis texel term, a full
+  /// bilinear sample per ray and layer.
+  template <bool Occlusion>
+  void render_rows_rotated(int r0, int r1, int c0, int c1, std::vector<RGBAf>& pix, std::vector<int>& active);
 
   Effects effects_;
   common::ParallelFor parallel_;

@@ -19,6 +19,10 @@ constexpr double kMaxLengthMm = 1.0e4;  // 10 m: no lens, panel or gap is larger
 constexpr int kMaxPanelPx = 8192;
 constexpr long long kMaxPanelPixels = 8192LL * 5120;
 constexpr int kMaxLenses = 4096;
+// A grid turned by more than 45 degrees is the same grid turned the other way
+// with its axes swapped; a real sheet sits within a degree or two.
+constexpr double kMaxRotationDeg = 45.0;
+constexpr double kMinLensPitchPx = 1.0;
 
 using common::format_number;
 
@@ -72,6 +76,22 @@ std::vector<ParamIssue> validate(const DisplayParams& d) {
   check_length(out, "display.panel_offset_mm[0]", d.panel_offset_x_mm, true, true);
   check_length(out, "display.panel_offset_mm[1]", d.panel_offset_y_mm, true, true);
   if (d.viewer_distance_mm) check_length(out, "display.viewer_distance_mm", *d.viewer_distance_mm, false, false);
+  if (!std::isfinite(d.rotation_deg))
+    out.push_back({"display.rotation_deg", format_number(d.rotation_deg), "must be a finite number"});
+  else if (std::abs(d.rotation_deg) > kMaxRotationDeg)
+    out.push_back({"display.rotation_deg", format_number(d.rotation_deg),
+                   "must be between -45 and 45 degrees (a grid turned further is the same grid turned the "
+                   "other way with its axes swapped)"});
+  if (d.lens_pitch_px) {
+    for (int k = 0; k < 2; ++k) {
+      const double v = (*d.lens_pitch_px)[std::size_t(k)];
+      const std::string key = std::string("display.lens_pitch_px[") + char('0' + k) + "]";
+      if (!std::isfinite(v))
+        out.push_back({key, format_number(v), "must be a finite number"});
+      else if (v < kMinLensPitchPx || v > kMaxPanelPx)
+        out.push_back({key, format_number(v), "must be between 1 and 8192 pixels"});
+    }
+  }
   if (out.empty() && d.pixel_pitch_mm < 1e-6 * d.lens_pitch_mm)
     out.push_back({"display.pixel_pitch_mm", format_number(d.pixel_pitch_mm),
                    "is more than a million times smaller than the lens pitch"});
@@ -92,12 +112,66 @@ double inverse_central_depth_per_mm(const DisplayParams& d) {
   return (d.gap_mm - d.focal_mm) / (d.focal_mm * d.gap_mm);
 }
 
-double elemental_pitch_mm(const DisplayParams& d, bool use_viewer_distance) {
+namespace {
+// A lens pitch p as the elemental images' pitch on the panel: p (D + g) / D
+// for a finite viewer.
+double elemental(const DisplayParams& d, double pitch_mm, bool use_viewer_distance) {
   if (use_viewer_distance && d.viewer_distance_mm) {
     const double D = *d.viewer_distance_mm;
-    return d.lens_pitch_mm * (D + d.gap_mm) / D;
+    return pitch_mm * (D + d.gap_mm) / D;
   }
-  return d.lens_pitch_mm;
+  return pitch_mm;
+}
+}  // namespace
+
+double elemental_pitch_mm(const DisplayParams& d, bool use_viewer_distance) {
+  return elemental(d, d.lens_pitch_mm, use_viewer_distance);
+}
+
+double lens_pitch_x_mm(const DisplayParams& d) {
+  return d.lens_pitch_px ? (*d.lens_pitch_px)[0] * d.pixel_pitch_mm : d.lens_pitch_mm;
+}
+double lens_pitch_y_mm(const DisplayParams& d) {
+  return d.lens_pitch_px ? (*d.lens_pitch_px)[1] * d.pixel_pitch_mm : d.lens_pitch_mm;
+}
+double elemental_pitch_x_mm(const DisplayParams& d, bool use_viewer_distance) {
+  return elemental(d, lens_pitch_x_mm(d), use_viewer_distance);
+}
+double elemental_pitch_y_mm(const DisplayParams& d, bool use_viewer_distance) {
+  return elemental(d, lens_pitch_y_mm(d), use_viewer_distance);
+}
+
+bool is_rotated(const DisplayParams& d) {
+  return d.rotation_deg != 0.0;
+}
+
+LensGrid::LensGrid(const DisplayParams& d, bool vd)
+    : pitch_x_(lens_pitch_x_mm(d)),
+      pitch_y_(lens_pitch_y_mm(d)),
+      cell_x_(elemental_pitch_x_mm(d, vd)),
+      cell_y_(elemental_pitch_y_mm(d, vd)),
+      nx_(d.lens_nx),
+      ny_(d.lens_ny) {
+  if (is_rotated(d)) {
+    const double t = d.rotation_deg * (M_PI / 180.0);
+    cos_ = std::cos(t);
+    sin_ = std::sin(t);
+  }
+}
+
+LensCell LensGrid::cell(double x, double y) const {
+  const double a = x * cos_ + y * sin_;
+  const double b = y * cos_ - x * sin_;
+  const int i = cell_index(a, cell_x_, nx_);
+  const int j = cell_index(-b, cell_y_, ny_);  // rows count downward
+  if (i < 0 || j < 0) return {};
+  return {i, j};
+}
+
+PointMm LensGrid::center(int i, int j) const {
+  const double a = (i + 0.5 - 0.5 * nx_) * pitch_x_;
+  const double b = (0.5 * ny_ - j - 0.5) * pitch_y_;
+  return {a * cos_ - b * sin_, a * sin_ + b * cos_};
 }
 
 double pixels_per_lens(const DisplayParams& d, bool use_viewer_distance) {
@@ -115,18 +189,18 @@ double pixel_center_y_mm(const DisplayParams& d, double row) {
   return (0.5 * d.panel_h_px - row - 0.5) * d.pixel_pitch_mm + d.panel_offset_y_mm;
 }
 double lens_center_x_mm(const DisplayParams& d, int i) {
-  return (i + 0.5 - 0.5 * d.lens_nx) * d.lens_pitch_mm;
+  return (i + 0.5 - 0.5 * d.lens_nx) * lens_pitch_x_mm(d);
 }
 double lens_center_y_mm(const DisplayParams& d, int j) {
-  return (0.5 * d.lens_ny - j - 0.5) * d.lens_pitch_mm;
+  return (0.5 * d.lens_ny - j - 0.5) * lens_pitch_y_mm(d);
 }
 
 int lens_index_x(const DisplayParams& d, double x_mm, bool use_viewer_distance) {
-  return cell_index(x_mm, elemental_pitch_mm(d, use_viewer_distance), d.lens_nx);
+  return cell_index(x_mm, elemental_pitch_x_mm(d, use_viewer_distance), d.lens_nx);
 }
 int lens_index_y(const DisplayParams& d, double y_mm, bool use_viewer_distance) {
   // Rows count downward: negate y so that the same half-open rule applies.
-  return cell_index(-y_mm, elemental_pitch_mm(d, use_viewer_distance), d.lens_ny);
+  return cell_index(-y_mm, elemental_pitch_y_mm(d, use_viewer_distance), d.lens_ny);
 }
 
 }  // namespace lippmann::render

@@ -16,7 +16,7 @@ std::vector<EffectNote> needed_effects(const Scene& s) {
     for (const Layer& l : s.layers) samples.push_back(sample_layer(g, l));
     for (std::size_t a = 0; a < samples.size() && needs.empty(); ++a)
       for (std::size_t b = a + 1; b < samples.size(); ++b)
-        if (footprints_intersect(samples[a], samples[b])) {
+        if (footprints_intersect(g, s.layers[a], samples[a], s.layers[b], samples[b])) {
           needs.push_back(
               {"occlusion", "layers '" + s.layers[a].name + "' and '" + s.layers[b].name + "' overlap in some view"});
           break;

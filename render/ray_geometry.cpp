@@ -1,5 +1,6 @@
 #include "render/ray_geometry.h"
 
+#include <cmath>
 #include <stdexcept>
 
 namespace lippmann::render {
@@ -26,6 +27,49 @@ RayAxis make_axis(int pixels, int n, double gap_mm, PixelPos pixel_pos, LensInde
   return a;
 }
 
+std::shared_ptr<const RotatedGeometry> make_rotated(const DisplayParams& d, int n, bool vd) {
+  auto r = std::make_shared<RotatedGeometry>();
+  const LensGrid grid(d, vd);
+  r->lens_nx = d.lens_nx;
+  r->lens_ny = d.lens_ny;
+  r->gap_mm = d.gap_mm;
+  r->centers.resize(std::size_t(d.lens_nx) * std::size_t(d.lens_ny));
+  r->cell_centers.resize(r->centers.size());
+  // Cell centres: the lens centres scaled about the array centre by the
+  // elemental pitch over the lens pitch (1 without a finite viewer).
+  const double kx = elemental_pitch_x_mm(d, vd) / lens_pitch_x_mm(d);
+  const double ky = elemental_pitch_y_mm(d, vd) / lens_pitch_y_mm(d);
+  for (int j = 0; j < d.lens_ny; ++j)
+    for (int i = 0; i < d.lens_nx; ++i) {
+      const std::size_t k = std::size_t(j) * std::size_t(d.lens_nx) + std::size_t(i);
+      r->centers[k] = grid.center(i, j);
+      r->cell_centers[k] = {r->centers[k].x * kx, r->centers[k].y * ky};
+    }
+  const double ex = 0.5 * elemental_pitch_x_mm(d, vd), ey = 0.5 * elemental_pitch_y_mm(d, vd);
+  const double c = std::abs(grid.cos_theta()), s = std::abs(grid.sin_theta());
+  r->cell_half_x_mm = ex * c + ey * s;
+  r->cell_half_y_mm = ex * s + ey * c;
+  r->panel_left_mm = pixel_center_x_mm(d, -0.5);
+  r->panel_top_mm = pixel_center_y_mm(d, -0.5);
+  r->pixel_pitch_mm = d.pixel_pitch_mm;
+  r->sample_x.resize(std::size_t(d.panel_w_px) * std::size_t(n));
+  r->sample_y.resize(std::size_t(d.panel_h_px) * std::size_t(n));
+  for (int p = 0; p < d.panel_w_px; ++p)
+    for (int k = 0; k < n; ++k) r->sample_x[std::size_t(p * n + k)] = pixel_center_x_mm(d, p + (k + 0.5) / n - 0.5);
+  for (int p = 0; p < d.panel_h_px; ++p)
+    for (int k = 0; k < n; ++k) r->sample_y[std::size_t(p * n + k)] = pixel_center_y_mm(d, p + (k + 0.5) / n - 0.5);
+  r->lens.resize(std::size_t(d.panel_w_px) * std::size_t(d.panel_h_px));
+  for (int row = 0; row < d.panel_h_px; ++row) {
+    const double y = pixel_center_y_mm(d, row);
+    for (int col = 0; col < d.panel_w_px; ++col) {
+      const LensCell cell = grid.cell(pixel_center_x_mm(d, col), y);
+      r->lens[std::size_t(row) * std::size_t(d.panel_w_px) + std::size_t(col)] =
+          cell.valid() ? cell.j * d.lens_nx + cell.i : -1;
+    }
+  }
+  return r;
+}
+
 }  // namespace
 
 RayGeometry make_ray_geometry(const DisplayParams& d, int supersample, bool use_viewer_distance) {
@@ -36,6 +80,10 @@ RayGeometry make_ray_geometry(const DisplayParams& d, int supersample, bool use_
   g.supersample = supersample;
   g.viewer_distance = use_viewer_distance && d.viewer_distance_mm.has_value();
   const bool vd = g.viewer_distance;
+  if (is_rotated(d)) {
+    g.rotated = make_rotated(d, supersample, vd);
+    return g;
+  }
   g.cols = make_axis(
       d.panel_w_px, supersample, d.gap_mm, [&](double c) { return pixel_center_x_mm(d, c); },
       [&](double x) { return lens_index_x(d, x, vd); }, [&](int i) { return lens_center_x_mm(d, i); });

@@ -47,14 +47,15 @@ ImageRGBA8 render_reference(const Scene& scene, const Effects& fx) {
   std::stable_sort(layers.begin(), layers.end(),
                    [](const Layer* a, const Layer* b) { return a->depth_mm > b->depth_mm; });
   ImageRGBA8 out(d.panel_w_px, d.panel_h_px);
+  const LensGrid grid(d, fx.viewer_distance);  // rotation included (docs/registration.md)
   for (int row = 0; row < d.panel_h_px; ++row) {
     for (int col = 0; col < d.panel_w_px; ++col) {
       std::uint8_t* o = out.at(col, row);
       o[3] = 255;
-      const int i = lens_index_x(d, pixel_center_x_mm(d, col), fx.viewer_distance);
-      const int j = lens_index_y(d, pixel_center_y_mm(d, row), fx.viewer_distance);
-      if (i < 0 || j < 0) continue;  // outside the lens array: black
-      const double xl = lens_center_x_mm(d, i), yl = lens_center_y_mm(d, j);
+      const LensCell cell = grid.cell(pixel_center_x_mm(d, col), pixel_center_y_mm(d, row));
+      if (!cell.valid()) continue;  // outside the lens array: black
+      const PointMm lens = grid.center(cell.i, cell.j);
+      const double xl = lens.x, yl = lens.y;
       double r = 0, g = 0, b = 0;
       for (int sy = 0; sy < n; ++sy) {
         for (int sx = 0; sx < n; ++sx) {
