@@ -19,9 +19,8 @@ AxisSampling sample_axis(const RayAxis& axis, double z, int texels,
   int run_begin = -1;
   for (int k = 0; k < n; ++k) {
     bool in = false;
-    if (axis.valid(k) &&
-        bilinear_taps(to_texels(axis.lens_mm[k] + axis.slope[k] * z, edge, scale), texels, s.t0[k], s.t1[k],
-                      s.weight[k])) {
+    if (axis.valid(k) && bilinear_taps(to_texels(axis.lens_mm[k] + axis.slope[k] * z, edge, scale), texels, s.t0[k],
+                                       s.t1[k], s.weight[k])) {
       in = true;
       s.texel_min = std::min(s.texel_min, s.t0[k]);
       s.texel_max = std::max(s.texel_max, s.t1[k]);

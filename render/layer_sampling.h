@@ -66,7 +66,7 @@ inline bool bilinear_taps(double t, int texels, int& t0, int& t1, float& weight)
 
 inline bool bilinear_taps(double t, int texels, int& t0, int& t1, float& weight) {
   if (!(t >= 0.0 && t < double(texels))) return false;  // false for NaN and infinities
-  const double u = t - 0.5;                              // texel centres at integer + 0.5
+  const double u = t - 0.5;                             // texel centres at integer + 0.5
   const double f = std::floor(u);
   const int i = int(f);
   t0 = i < 0 ? 0 : (i > texels - 1 ? texels - 1 : i);
