@@ -1,0 +1,359 @@
+// The lens sheet's registration (rotation_deg, lens_pitch_px, panel offset;
+// docs/registration.md): the display model's rotated grid, the CPU renderer's
+// rotated path against the reference, and the hard cases.
+
+#include <gtest/gtest.h>
+#include <rapidcheck.h>
+#include <rapidcheck/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "render/cpu_renderer.h"
+#include "render/effects.h"
+#include "render/reference_renderer.h"
+#include "test_helpers.h"
+
+namespace lippmann::render {
+namespace {
+
+using test::make_layer;
+using test::textured_image;
+
+constexpr int kMaxLevels = 1;  // float fast path against the double reference
+
+// The seed's geometry on a smaller panel (fast enough for many cases), with
+// a boat in front and a beach behind.
+Scene small_scene() {
+  Scene s;
+  s.display.panel_w_px = 160;
+  s.display.panel_h_px = 120;
+  s.display.lens_nx = 26;
+  s.display.lens_ny = 20;
+  auto boat = std::make_shared<ImageRGBA8>(*textured_image(40, 28, 5));
+  for (int r = 0; r < boat->height; ++r)
+    for (int c = 0; c < boat->width; ++c)
+      if (r < 4 || c < 3) boat->at(c, r)[3] = std::uint8_t(c < 2 ? 0 : 128);
+  s.layers.push_back(make_layer("boat", boat, 18.0, 12.0, 8.4, 1.0, -0.5));
+  s.layers.push_back(make_layer("beach", textured_image(60, 44, 9), -15.0, 30.0, 22.0));
+  return s;
+}
+
+Effects all_effects(int supersample = 1) {
+  Effects e;
+  e.occlusion = true;
+  e.alpha = true;
+  e.supersample = supersample;
+  return e;
+}
+
+void expect_finite_opaque(const ImageRGBA8& im) {
+  for (std::size_t i = 3; i < im.pixels.size(); i += 4) ASSERT_EQ(im.pixels[i], 255);
+}
+
+TEST(LensGrid, AtRotationZeroEqualsTheAxisAlignedFunctions) {
+  DisplayParams d;
+  d.viewer_distance_mm = 450.0;
+  for (bool vd : {false, true}) {
+    const LensGrid g(d, vd);
+    EXPECT_EQ(g.cos_theta(), 1.0);
+    EXPECT_EQ(g.sin_theta(), 0.0);
+    for (int k = 0; k < 2000; ++k) {
+      const double x = -90.0 + 0.0917 * k, y = 70.0 - 0.0713 * k;
+      const LensCell c = g.cell(x, y);
+      const int i = lens_index_x(d, x, vd), j = lens_index_y(d, y, vd);
+      EXPECT_EQ(c.i, i >= 0 && j >= 0 ? i : -1);
+      EXPECT_EQ(c.j, i >= 0 && j >= 0 ? j : -1);
+    }
+    for (int i = 0; i < d.lens_nx; i += 7)
+      for (int j = 0; j < d.lens_ny; j += 11) {
+        EXPECT_EQ(g.center(i, j).x, lens_center_x_mm(d, i));
+        EXPECT_EQ(g.center(i, j).y, lens_center_y_mm(d, j));
+      }
+  }
+}
+
+TEST(LensGrid, ARotatedLensCentreLiesInItsOwnCell) {
+  for (double deg : {0.1, -0.7, 2.0, 30.0, 45.0, -45.0, 1e-9}) {
+    DisplayParams d;
+    d.rotation_deg = deg;
+    d.lens_pitch_px = std::array<double, 2>{6.81, 6.79};
+    const LensGrid g(d, false);
+    for (int i = 0; i < d.lens_nx; i += 13)
+      for (int j = 0; j < d.lens_ny; j += 17) {
+        const PointMm c = g.center(i, j);
+        EXPECT_EQ(g.cell(c.x, c.y), (LensCell{i, j})) << deg << " deg, lens " << i << "," << j;
+      }
+    // The rotation is counter-clockwise as the viewer sees it (y up): the
+    // rightmost lens's centre moves up for a positive angle.
+    const PointMm right = g.center(d.lens_nx - 1, d.lens_ny / 2);
+    const double flat_y = lens_center_y_mm(d, d.lens_ny / 2);
+    if (deg > 0) {
+      EXPECT_GT(right.y, flat_y);
+    }
+    if (deg < 0) {
+      EXPECT_LT(right.y, flat_y);
+    }
+  }
+}
+
+TEST(LensGrid, MeasuredPitchReplacesTheNominalRatio) {
+  DisplayParams d;
+  d.lens_pitch_px = std::array<double, 2>{7.0, 6.5};
+  EXPECT_DOUBLE_EQ(lens_pitch_x_mm(d), 7.0 * d.pixel_pitch_mm);
+  EXPECT_DOUBLE_EQ(lens_pitch_y_mm(d), 6.5 * d.pixel_pitch_mm);
+  EXPECT_DOUBLE_EQ(lens_center_x_mm(d, 0), (0.5 - 75.0) * 7.0 * d.pixel_pitch_mm);
+  EXPECT_DOUBLE_EQ(lens_center_y_mm(d, 0), (75.0 - 0.5) * 6.5 * d.pixel_pitch_mm);
+  EXPECT_FALSE(is_rotated(d));  // a pitch alone keeps the separable path
+  EXPECT_EQ(make_ray_geometry(d, 1, false).rotated, nullptr);
+  d.rotation_deg = 1e-9;
+  EXPECT_NE(make_ray_geometry(d, 1, false).rotated, nullptr);
+}
+
+TEST(Registration, ValidationNamesKeyAndValue) {
+  DisplayParams d;
+  d.rotation_deg = std::numeric_limits<double>::quiet_NaN();
+  d.lens_pitch_px = std::array<double, 2>{0.0, std::numeric_limits<double>::infinity()};
+  std::vector<ParamIssue> issues = validate(d);
+  ASSERT_EQ(issues.size(), 3u);
+  EXPECT_EQ(to_string(issues[0]), "display.rotation_deg = nan: must be a finite number");
+  EXPECT_EQ(issues[1].key, "display.lens_pitch_px[0]");
+  EXPECT_EQ(issues[1].value, "0");
+  EXPECT_EQ(issues[2].key, "display.lens_pitch_px[1]");
+  d.lens_pitch_px.reset();
+  d.rotation_deg = 45.5;
+  issues = validate(d);
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].value, "45.5");
+  d.rotation_deg = -45.0;
+  EXPECT_TRUE(validate(d).empty());
+}
+
+TEST(RotatedRenderer, MatchesReferenceOnTheSeedDisplay) {
+  Scene s;
+  s.display.rotation_deg = 0.3;
+  s.display.lens_pitch_px = std::array<double, 2>{6.8157, 6.8001};
+  s.layers = small_scene().layers;
+  s.layers[0].width_mm = 36.0;
+  s.layers[0].height_mm = 25.2;
+  s.layers[1].width_mm = 172.0;
+  s.layers[1].height_mm = 132.0;
+  CpuRenderer r(s, all_effects());
+  ASSERT_NE(r.geometry().rotated, nullptr);
+  r.render();
+  EXPECT_LE(max_abs_diff_rgb(r.frame(), render_reference(s, all_effects())), kMaxLevels);
+}
+
+TEST(RotatedRenderer, ARotationMovesTheElementalImages) {
+  // Not a no-op: 0.5 degree on the small panel changes many pixels.
+  Scene s = small_scene();
+  CpuRenderer flat(s, all_effects());
+  flat.render();
+  s.display.rotation_deg = 0.5;
+  CpuRenderer turned(s, all_effects());
+  turned.render();
+  long long changed = 0;
+  for (std::size_t i = 0; i < flat.frame().pixels.size(); ++i) changed += flat.frame().pixels[i] != turned.frame().pixels[i];
+  EXPECT_GT(changed, 1000);
+}
+
+TEST(RotatedRenderer, TinyRotationMatchesTheUnrotatedFrame) {
+  // 1e-9 degree takes the rotated path; its rays differ from the unrotated
+  // ones by ~1e-9 mm, far below one level.
+  Scene s = small_scene();
+  CpuRenderer flat(s, all_effects());
+  flat.render();
+  s.display.rotation_deg = 1e-9;
+  CpuRenderer tiny(s, all_effects());
+  ASSERT_NE(tiny.geometry().rotated, nullptr);
+  tiny.render();
+  EXPECT_LE(max_abs_diff_rgb(tiny.frame(), flat.frame()), kMaxLevels);
+}
+
+TEST(RotatedRenderer, SupersamplingAndViewerDistanceMatchReference) {
+  Scene s = small_scene();
+  s.display.rotation_deg = -1.3;
+  s.display.viewer_distance_mm = 420.0;
+  for (int n : {1, 2, 3}) {
+    Effects e = all_effects(n);
+    e.viewer_distance = true;
+    CpuRenderer r(s, e);
+    r.render();
+    EXPECT_LE(max_abs_diff_rgb(r.frame(), render_reference(s, e)), kMaxLevels) << "N = " << n;
+  }
+}
+
+TEST(RotatedRenderer, AMoveEqualsAFullRender) {
+  Scene s = small_scene();
+  s.display.rotation_deg = 1.7;
+  CpuRenderer r(s, all_effects(2));
+  r.render();
+  for (const auto& [x, y, z] : {std::tuple{3.0, 2.0, 25.0}, std::tuple{-6.0, 0.0, 0.0}, std::tuple{0.5, -4.0, -20.0}}) {
+    const MoveResult m = r.move_layer(0, x, y, z);
+    ASSERT_TRUE(m.ok) << m.error;
+    EXPECT_LT(m.pixels_recomputed, 2LL * 160 * 120);
+    Scene moved = s;
+    moved.layers[0].center_x_mm = x;
+    moved.layers[0].center_y_mm = y;
+    moved.layers[0].depth_mm = z;
+    CpuRenderer full(moved, all_effects(2));
+    full.render();
+    EXPECT_EQ(r.frame().pixels, full.frame().pixels) << "move to " << x << "," << y << "," << z;
+  }
+}
+
+struct RegistrationCase {
+  const char* name;
+  void (*setup)(Scene&);
+};
+
+const RegistrationCase kHardCases[] = {
+    {"rotation_exactly_0", [](Scene& s) { s.display.rotation_deg = 0.0; }},
+    {"rotation_45", [](Scene& s) { s.display.rotation_deg = 45.0; }},
+    {"rotation_minus_45", [](Scene& s) { s.display.rotation_deg = -45.0; }},
+    {"rotation_1em9", [](Scene& s) { s.display.rotation_deg = 1e-9; }},
+    {"rotation_minus_1em9", [](Scene& s) { s.display.rotation_deg = -1e-9; }},
+    {"integer_pitch_px",
+     [](Scene& s) {
+       s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0};
+       s.display.rotation_deg = 0.25;
+     }},
+    {"integer_pitch_px_unrotated", [](Scene& s) { s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0}; }},
+    {"lens_centres_on_pixel_boundaries",
+     [](Scene& s) {
+       // 4 px lenses, an even lens count and a panel offset of half a pixel:
+       // every lens centre and every cell edge lies on a pixel boundary (the
+       // rotation of 1e-9 degree puts this on the rotated path).
+       s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
+       s.display.lens_nx = 40;
+       s.display.lens_ny = 30;
+       s.display.panel_offset_x_mm = 0.5 * s.display.pixel_pitch_mm;
+       s.display.panel_offset_y_mm = 0.5 * s.display.pixel_pitch_mm;
+       s.display.rotation_deg = 1e-9;
+     }},
+    {"pixel_centres_on_cell_boundaries",
+     [](Scene& s) {
+       s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
+       s.display.lens_nx = 40;
+       s.display.lens_ny = 30;
+       s.display.rotation_deg = 1e-12;
+     }},
+    {"layer_on_lens_plane",
+     [](Scene& s) {
+       s.display.rotation_deg = 0.8;
+       s.layers[0].depth_mm = 0.0;
+     }},
+    {"layer_far_away",
+     [](Scene& s) {
+       s.display.rotation_deg = -0.8;
+       s.layers[1].depth_mm = -9000.0;
+     }},
+    {"rotated_grid_larger_than_panel",
+     [](Scene& s) {
+       s.display.rotation_deg = 20.0;
+       s.display.lens_nx = 40;
+       s.display.lens_ny = 40;
+     }},
+    {"one_lens",
+     [](Scene& s) {
+       s.display.rotation_deg = 10.0;
+       s.display.lens_nx = s.display.lens_ny = 1;
+     }},
+    {"rpii", [](Scene& s) {
+       s.display.rotation_deg = 0.4;
+       s.display.gap_mm = 3.3;
+     }}};
+
+class RegistrationHardCases : public ::testing::TestWithParam<RegistrationCase> {};
+
+TEST_P(RegistrationHardCases, FiniteAndEqualToReference) {
+  Scene s = small_scene();
+  GetParam().setup(s);
+  ASSERT_TRUE(validate(s).empty()) << to_string(validate(s).front());
+  for (int n : {1, 2}) {
+    const Effects e = all_effects(n);
+    CpuRenderer r(s, e);
+    r.render();
+    expect_finite_opaque(r.frame());
+    EXPECT_LE(max_abs_diff_rgb(r.frame(), render_reference(s, e)), kMaxLevels) << "N = " << n;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, RegistrationHardCases, ::testing::ValuesIn(kHardCases),
+                         [](const ::testing::TestParamInfo<RegistrationCase>& p) { return std::string(p.param.name); });
+
+// Property: random registrations (rotation within +-2 degrees, pitch within
+// +-1 %, offsets within a lens) on random small displays and scenes: the
+// fast renderer agrees with the reference, and a move equals a full render.
+RC_GTEST_PROP(RotatedRendererProperty, AgreesWithReferenceOnRandomRegistrations, ()) {
+  Scene s;
+  DisplayParams& d = s.display;
+  d.panel_w_px = *rc::gen::inRange(1, 97);
+  d.panel_h_px = *rc::gen::inRange(1, 81);
+  d.pixel_pitch_mm = *rc::gen::inRange(50, 400) / 1000.0;
+  d.lens_pitch_mm = *rc::gen::inRange(300, 3000) / 1000.0;
+  d.lens_nx = *rc::gen::inRange(1, 40);
+  d.lens_ny = *rc::gen::inRange(1, 40);
+  d.gap_mm = *rc::gen::inRange(500, 6000) / 1000.0;
+  d.focal_mm = d.gap_mm;
+  d.rotation_deg = *rc::gen::inRange(-200000, 200001) / 100000.0;
+  if (*rc::gen::arbitrary<bool>()) {
+    const double nominal = d.lens_pitch_mm / d.pixel_pitch_mm;
+    d.lens_pitch_px = std::array<double, 2>{nominal * (1.0 + *rc::gen::inRange(-1000, 1001) / 100000.0),
+                                            nominal * (1.0 + *rc::gen::inRange(-1000, 1001) / 100000.0)};
+  }
+  d.panel_offset_x_mm = d.lens_pitch_mm * *rc::gen::inRange(-1000, 1001) / 1000.0;
+  d.panel_offset_y_mm = d.lens_pitch_mm * *rc::gen::inRange(-1000, 1001) / 1000.0;
+  if (*rc::gen::arbitrary<bool>()) d.viewer_distance_mm = *rc::gen::inRange(100, 2000) * 1.0;
+  const int n_layers = *rc::gen::inRange(1, 4);
+  for (int k = 0; k < n_layers; ++k) {
+    const int w = *rc::gen::inRange(1, 40), h = *rc::gen::inRange(1, 40);
+    auto img = std::make_shared<ImageRGBA8>(*textured_image(w, h, unsigned(k + 11)));
+    if (*rc::gen::arbitrary<bool>())
+      for (std::size_t i = 3; i < img->pixels.size(); i += 8) img->pixels[i] = std::uint8_t(i % 256);
+    s.layers.push_back(make_layer(std::string("l").append(std::to_string(k)), img, *rc::gen::inRange(-30000, 30000) / 1000.0,
+                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
+                                  *rc::gen::inRange(-5000, 5000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0));
+  }
+  Effects e;
+  e.occlusion = *rc::gen::arbitrary<bool>();
+  e.alpha = *rc::gen::arbitrary<bool>();
+  e.viewer_distance = d.viewer_distance_mm.has_value() && *rc::gen::arbitrary<bool>();
+  e.supersample = *rc::gen::inRange(1, 4);
+  RC_PRE(validate(s).empty());
+  CpuRenderer r(s, e);
+  r.render();
+  RC_ASSERT(max_abs_diff_rgb(r.frame(), render_reference(s, e)) <= kMaxLevels);
+
+  const double x = *rc::gen::inRange(-8000, 8000) / 1000.0;
+  const double z = *rc::gen::inRange(-30000, 30000) / 1000.0;
+  RC_ASSERT(r.move_layer(0, x, 0.5, z).ok);
+  Scene moved = s;
+  moved.layers[0].center_x_mm = x;
+  moved.layers[0].center_y_mm = 0.5;
+  moved.layers[0].depth_mm = z;
+  CpuRenderer full(moved, e);
+  full.render();
+  RC_ASSERT(r.frame().pixels == full.frame().pixels);
+}
+
+TEST(RotatedEffects, OverlapIsFoundThroughTheRotatedGrid) {
+  Scene s = small_scene();
+  s.display.rotation_deg = 1.0;
+  bool occlusion = false;
+  for (const EffectNote& n : needed_effects(s)) occlusion |= n.effect == "occlusion";
+  EXPECT_TRUE(occlusion);
+  // Two small layers far apart sideways never meet on a ray.
+  s.layers[0].width_mm = s.layers[0].height_mm = 1.0;
+  s.layers[0].center_x_mm = -10.0;
+  s.layers[0].depth_mm = 1.0;
+  s.layers[1].width_mm = s.layers[1].height_mm = 1.0;
+  s.layers[1].center_x_mm = 10.0;
+  s.layers[1].depth_mm = -1.0;
+  occlusion = false;
+  for (const EffectNote& n : needed_effects(s)) occlusion |= n.effect == "occlusion";
+  EXPECT_FALSE(occlusion);
+}
+
+}  // namespace
+}  // namespace lippmann::render
