@@ -33,6 +33,9 @@ void read_display(TomlReader& t, render::DisplayParams& d) {
     d.panel_offset_y_mm = (*v)[1];
   }
   if (auto v = t.number("viewer_distance_mm")) d.viewer_distance_mm = *v;
+  // The sheet's registration (docs/registration.md); validate() checks ranges.
+  if (auto v = t.number("rotation_deg")) d.rotation_deg = *v;
+  if (auto v = t.numbers("lens_pitch_px", 2, 2)) d.lens_pitch_px = std::array<double, 2>{(*v)[0], (*v)[1]};
   t.reject_unknown();
 }
 

@@ -36,22 +36,32 @@ bool sample_panel(const ImageRGBA8& eia, double col, double row, double rgb[3]) 
 constexpr double kMinCoverage = 0.25;
 
 // As sample_panel, but only from pixels of lens (i, j): a tap on a pixel of
-// another lens is replaced by the nearest tap inside, so that an elemental
-// image is never blended with its neighbour's.
-bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, bool vd, double col, double row, int i, int j,
-                 double rgb[3]) {
+// another lens gets no weight (the others' weights renormalised; equal
+// weights when all the in-lens taps had weight 0), so that an elemental image
+// is never blended with its neighbour's.
+bool sample_lens(const ImageRGBA8& eia, const DisplayParams& d, const LensGrid& grid, double col, double row, int i,
+                 int j, double rgb[3]) {
   const double u = col - 0.5, v = row - 0.5;
   const int c0 = int(std::floor(u)), r0 = int(std::floor(v));
-  double fu = u - c0, fv = v - r0;
-  auto in_x = [&](int c) { return c >= 0 && c < eia.width && lens_index_x(d, pixel_center_x_mm(d, c), vd) == i; };
-  auto in_y = [&](int r) { return r >= 0 && r < eia.height && lens_index_y(d, pixel_center_y_mm(d, r), vd) == j; };
-  int ca = c0, cb = c0 + 1, ra = r0, rb = r0 + 1;
-  if (!in_x(ca)) ca = cb, fu = 0.0;
-  if (!in_x(cb)) cb = ca, fu = 0.0;
-  if (!in_y(ra)) ra = rb, fv = 0.0;
-  if (!in_y(rb)) rb = ra, fv = 0.0;
-  if (!in_x(ca) || !in_y(ra)) return false;
-  blend_taps(eia, ca, cb, ra, rb, fu, fv, rgb);
+  const double fu = u - c0, fv = v - r0;
+  double w[4] = {(1 - fu) * (1 - fv), fu * (1 - fv), (1 - fu) * fv, fu * fv};
+  const int cs[4] = {c0, c0 + 1, c0, c0 + 1}, rs[4] = {r0, r0, r0 + 1, r0 + 1};
+  bool in[4];
+  int n_in = 0;
+  double total = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    in[k] = cs[k] >= 0 && cs[k] < eia.width && rs[k] >= 0 && rs[k] < eia.height &&
+            grid.cell(pixel_center_x_mm(d, cs[k]), pixel_center_y_mm(d, rs[k])) == LensCell{i, j};
+    n_in += in[k];
+    total += in[k] ? w[k] : 0.0;
+  }
+  if (n_in == 0) return false;
+  for (int k = 0; k < 4; ++k) w[k] = !in[k] ? 0.0 : total > 0.0 ? w[k] / total : 1.0 / n_in;
+  for (int c = 0; c < 3; ++c) {
+    rgb[c] = 0.0;
+    for (int k = 0; k < 4; ++k)
+      if (in[k]) rgb[c] += w[k] * eia.at(cs[k], rs[k])[c];
+  }
   return true;
 }
 
@@ -71,21 +81,19 @@ double row_of_y(const DisplayParams& d, double y) {
 }
 
 // Calls fn(col, row, i, j, x, y) for every panel pixel inside the lens array,
-// with its lens (i, j) and where its display ray is at depth z.
+// with its lens (i, j) (the grid rotated as registered) and where its display
+// ray is at depth z.
 template <class Fn>
 void for_each_ray(const ImageRGBA8& eia, const DisplayParams& d, double z, bool vd, Fn&& fn) {
+  const LensGrid grid(d, vd);
   for (int row = 0; row < eia.height; ++row) {
     const double yp = pixel_center_y_mm(d, row);
-    const int j = lens_index_y(d, yp, vd);
-    if (j < 0) continue;
-    const double yl = lens_center_y_mm(d, j);
-    const double y = yl + (yl - yp) / d.gap_mm * z;
     for (int col = 0; col < eia.width; ++col) {
       const double xp = pixel_center_x_mm(d, col);
-      const int i = lens_index_x(d, xp, vd);
-      if (i < 0) continue;
-      const double xl = lens_center_x_mm(d, i);
-      fn(col, row, i, j, xl + (xl - xp) / d.gap_mm * z, y);
+      const LensCell cell = grid.cell(xp, yp);
+      if (!cell.valid()) continue;
+      const PointMm c = grid.center(cell.i, cell.j);
+      fn(col, row, cell.i, cell.j, c.x + (c.x - xp) / d.gap_mm * z, c.y + (c.y - yp) / d.gap_mm * z);
     }
   }
 }
@@ -96,8 +104,12 @@ PlaneGrid array_grid(const DisplayParams& d, double pitch_mm, double margin_mm) 
   if (!(pitch_mm > 0.0) || !std::isfinite(pitch_mm))
     throw std::invalid_argument("plane pitch must be a positive finite number");
   PlaneGrid g;
-  const double w = d.lens_nx * d.lens_pitch_mm + 2 * margin_mm;
-  const double h = d.lens_ny * d.lens_pitch_mm + 2 * margin_mm;
+  // The (rotated) array's bounding box.
+  const LensGrid lenses(d, false);
+  const double aw = d.lens_nx * lens_pitch_x_mm(d), ah = d.lens_ny * lens_pitch_y_mm(d);
+  const double c = std::abs(lenses.cos_theta()), sn = std::abs(lenses.sin_theta());
+  const double w = aw * c + ah * sn + 2 * margin_mm;
+  const double h = aw * sn + ah * c + 2 * margin_mm;
   g.pitch_mm = pitch_mm;
   g.width = std::max(1, int(std::ceil(w / pitch_mm)));
   g.height = std::max(1, int(std::ceil(h / pitch_mm)));
@@ -149,12 +161,14 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
   if (scale < 1 || scale > 64) throw std::invalid_argument("scale must be between 1 and 64");
   const double tx = std::tan(ax), ty = std::tan(ay);
   ImageRGBA8 out(d.lens_nx * scale, d.lens_ny * scale);
+  const LensGrid grid(d, false);
   for (int j = 0; j < d.lens_ny; ++j) {
     for (int i = 0; i < d.lens_nx; ++i) {
       // The display ray through lens centre L with direction (tx, ty) per unit
       // z starts on the panel at L - g (tx, ty).
-      const double xp = lens_center_x_mm(d, i) - d.gap_mm * tx;
-      const double yp = lens_center_y_mm(d, j) - d.gap_mm * ty;
+      const PointMm lens = grid.center(i, j);
+      const double xp = lens.x - d.gap_mm * tx;
+      const double yp = lens.y - d.gap_mm * ty;
       double rgb[3] = {0, 0, 0};
       sample_panel(eia, col_of_x(d, xp), row_of_y(d, yp), rgb);
       for (int sj = 0; sj < scale; ++sj)
@@ -174,6 +188,7 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
   double sum = 0.0;
   long long count = 0, pixels = 0;
   const double gz = d.gap_mm / z;
+  const LensGrid grid(d, vd);
   for_each_ray(eia, d, z, vd, [&](int col, int row, int i, int j, double x, double y) {
     const std::uint8_t* p = eia.at(col, row);
     ++pixels;
@@ -182,11 +197,11 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
       const int ni = i + nb[0], nj = j + nb[1];
       if (ni < 0 || nj < 0 || ni >= d.lens_nx || nj >= d.lens_ny) continue;
       // The neighbour's panel point whose ray through its lens centre meets (x, y, z).
-      const double nxl = lens_center_x_mm(d, ni), nyl = lens_center_y_mm(d, nj);
-      const double nxp = nxl - (x - nxl) * gz, nyp = nyl - (y - nyl) * gz;
-      if (lens_index_x(d, nxp, vd) != ni || lens_index_y(d, nyp, vd) != nj) continue;
+      const PointMm nl = grid.center(ni, nj);
+      const double nxp = nl.x - (x - nl.x) * gz, nyp = nl.y - (y - nl.y) * gz;
+      if (grid.cell(nxp, nyp) != LensCell{ni, nj}) continue;
       double rgb[3];
-      if (!sample_lens(eia, d, vd, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
+      if (!sample_lens(eia, d, grid, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
       for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
       ++count;
     }
@@ -195,6 +210,27 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
   // too few neighbouring lenses for their agreement to mean anything.
   if (count == 0 || double(count) < kMinCoverage * 4.0 * double(pixels)) return std::nullopt;
   return sum / double(count);
+}
+
+std::optional<double> depth_of_least_disagreement(const ImageRGBA8& eia, const DisplayParams& d, double z0, double z1,
+                                                  double step, bool vd) {
+  if (!(step > 0.0) || !std::isfinite(z0) || !std::isfinite(z1) || !(z1 >= z0) || (z1 - z0) / step > 10000.0)
+    throw std::invalid_argument("depth scan: need finite z0 <= z1 and step > 0 with at most 10000 steps");
+  std::optional<double> best;
+  double best_cost = 0.0;
+  auto consider = [&](double z) {
+    const std::optional<double> c = elemental_disagreement(eia, d, z, vd);
+    if (c && (!best || *c < best_cost)) best = z, best_cost = *c;
+  };
+  const long n = long(std::floor((z1 - z0) / step + 1e-9));
+  for (long i = 0; i <= n; ++i) consider(z0 + double(i) * step);
+  if (!best) return std::nullopt;
+  const double coarse = *best;
+  for (int i = -20; i <= 20; ++i) {
+    const double z = coarse + i * step / 20.0;
+    if (i != 0 && z >= z0 && z <= z1) consider(z);
+  }
+  return best;
 }
 
 }  // namespace lippmann::render

@@ -43,4 +43,12 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
 std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const DisplayParams& d, double depth_mm,
                                              bool use_viewer_distance = false);
 
+/// The depth in [z0, z1] of least elemental_disagreement: a scan in steps of
+/// `step_mm`, then one of step / 20 around the best, to within step / 20.
+/// Depths where the disagreement is not observable (near the lens plane) are
+/// skipped; nullopt when none in the range is. `step_mm` must be > 0 and
+/// (z1 - z0) / step at most 10000 (else std::invalid_argument).
+std::optional<double> depth_of_least_disagreement(const ImageRGBA8& eia, const DisplayParams& d, double z0_mm,
+                                                  double z1_mm, double step_mm, bool use_viewer_distance = false);
+
 }  // namespace lippmann::render

@@ -1,5 +1,10 @@
 // lippmann reconstruct --in EIA.png [--scene FILE] (--depth Z | --view-deg AX,AY |
 //                      --scan Z0,Z1,STEP) [--out PLANE.png]
+//                      [--true-display FILE] [--true-rotation-deg A]
+// The scene's display is the one the EIA was rendered for; --true-display
+// (a TOML file with a [display] table, its keys over the scene's) and
+// --true-rotation-deg describe the sheet the viewer really looks through, so
+// that a registration error's effect can be seen (docs/registration.md).
 
 #include <cmath>
 #include <iostream>
@@ -7,6 +12,8 @@
 
 #include "formats/errors.h"
 #include "formats/image_io.h"
+#include "formats/scene_file.h"
+#include "formats/toml_reader.h"
 #include "render/reconstruct.h"
 #include "service/cli/commands.h"
 #include "service/cli/scene_option.h"
@@ -21,6 +28,8 @@ void add_reconstruct(CLI::App& app) {
     std::vector<double> view, scan;
     double pitch_mm = 0.0;
     int scale = 4;
+    std::string true_display;
+    std::optional<double> true_rotation_deg;
   };
   auto o = std::make_shared<Opts>();
   cmd->add_option("--in", o->in, "Elemental image array (PNG)")->required();
@@ -35,9 +44,28 @@ void add_reconstruct(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output PNG");
   cmd->add_option("--pitch-mm", o->pitch_mm, "Plane cell size (default: 2 pixel pitches)");
   cmd->add_option("--scale", o->scale, "Magnification of a view image (pixels per lens)")->check(CLI::Range(1, 64));
+  cmd->add_option("--true-display", o->true_display,
+                  "TOML file whose [display] keys (e.g. rotation_deg, lens_pitch_px) describe the sheet as it "
+                  "really sits, over the scene's display");
+  cmd->add_option("--true-rotation-deg", o->true_rotation_deg, "The sheet's true rotation (after --true-display)");
   cmd->callback([o] {
     const formats::LoadedScene s = load_scene_or_default(o->scene);
-    const render::DisplayParams& d = s.scene.display;
+    render::DisplayParams d = s.scene.display;
+    if (!o->true_display.empty()) {
+      const toml::table table = formats::parse_toml_file(o->true_display);
+      formats::TomlReader top(table, o->true_display);
+      auto t = top.table("display");
+      if (!t) formats::throw_input(o->true_display, "display", "(missing)", "a [display] table is required");
+      formats::read_display(*t, d);
+      top.reject_unknown();
+      for (const auto& issue : render::validate(d))
+        formats::throw_input(o->true_display, issue.key, issue.value, issue.message);
+    }
+    if (o->true_rotation_deg) {
+      d.rotation_deg = *o->true_rotation_deg;
+      for (const auto& issue : render::validate(d))
+        throw formats::InputError("--true-rotation-deg: " + render::to_string(issue));
+    }
     const bool vd = s.effects.viewer_distance;
     const render::ImageRGBA8 eia = formats::load_image(o->in);
     if (eia.width != d.panel_w_px || eia.height != d.panel_h_px)

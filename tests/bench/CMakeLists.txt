@@ -42,3 +42,11 @@ target_link_libraries(daemon_loop_bench PRIVATE lippmann_daemon benchmark::bench
 add_test(NAME daemon_loop_bench_smoke COMMAND daemon_loop_bench --benchmark_min_time=0.01
   --benchmark_filter=SimulatedCamerasAlone/1)
 set_tests_properties(daemon_loop_bench_smoke PROPERTIES LABELS bench)
+
+# The lens sheet's registration (issue 13): depth and sharpness of a layer seen
+# through a sheet whose registration differs from the renderer's (docs/bench/registration.md).
+add_executable(registration_eval registration_eval.cpp)
+target_link_libraries(registration_eval PRIVATE lippmann_render lippmann_warnings)
+target_include_directories(registration_eval PRIVATE ${PROJECT_SOURCE_DIR})
+add_test(NAME registration_eval_smoke COMMAND registration_eval --small)
+set_tests_properties(registration_eval_smoke PROPERTIES LABELS bench)

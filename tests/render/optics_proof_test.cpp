@@ -39,21 +39,7 @@ ImageRGBA8 render_single(double z, const DisplayParams& d) {
 
 // Depth of least elemental-image disagreement: a coarse scan, then a fine one.
 double best_depth(const ImageRGBA8& eia, const DisplayParams& d) {
-  auto cost = [&](double z) { return elemental_disagreement(eia, d, z).value_or(1e300); };
-  double best = 0, best_cost = 1e301;
-  for (int zi = -30; zi <= 30; ++zi) {
-    if (zi == 0) continue;  // the ray meets no neighbour's cell near z = 0
-    const double z = zi;
-    const double c = cost(z);
-    if (c < best_cost) best = z, best_cost = c;
-  }
-  const double coarse = best;
-  for (int i = 0; i <= 40; ++i) {
-    const double z = coarse - 1.0 + 0.05 * i;
-    const double c = cost(z);
-    if (c < best_cost) best = z, best_cost = c;
-  }
-  return best;
+  return depth_of_least_disagreement(eia, d, -30.0, 30.0, 1.0).value_or(0.0);
 }
 
 class DepthOfASingleLayer : public ::testing::TestWithParam<double> {};

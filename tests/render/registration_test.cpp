@@ -9,8 +9,10 @@
 #include <cmath>
 #include <limits>
 
+#include "plane_match.h"
 #include "render/cpu_renderer.h"
 #include "render/effects.h"
+#include "render/reconstruct.h"
 #include "render/reference_renderer.h"
 #include "test_helpers.h"
 
@@ -153,7 +155,8 @@ TEST(RotatedRenderer, ARotationMovesTheElementalImages) {
   CpuRenderer turned(s, all_effects());
   turned.render();
   long long changed = 0;
-  for (std::size_t i = 0; i < flat.frame().pixels.size(); ++i) changed += flat.frame().pixels[i] != turned.frame().pixels[i];
+  for (std::size_t i = 0; i < flat.frame().pixels.size(); ++i)
+    changed += flat.frame().pixels[i] != turned.frame().pixels[i];
   EXPECT_GT(changed, 1000);
 }
 
@@ -207,62 +210,64 @@ struct RegistrationCase {
   void (*setup)(Scene&);
 };
 
-const RegistrationCase kHardCases[] = {
-    {"rotation_exactly_0", [](Scene& s) { s.display.rotation_deg = 0.0; }},
-    {"rotation_45", [](Scene& s) { s.display.rotation_deg = 45.0; }},
-    {"rotation_minus_45", [](Scene& s) { s.display.rotation_deg = -45.0; }},
-    {"rotation_1em9", [](Scene& s) { s.display.rotation_deg = 1e-9; }},
-    {"rotation_minus_1em9", [](Scene& s) { s.display.rotation_deg = -1e-9; }},
-    {"integer_pitch_px",
-     [](Scene& s) {
-       s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0};
-       s.display.rotation_deg = 0.25;
-     }},
-    {"integer_pitch_px_unrotated", [](Scene& s) { s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0}; }},
-    {"lens_centres_on_pixel_boundaries",
-     [](Scene& s) {
-       // 4 px lenses, an even lens count and a panel offset of half a pixel:
-       // every lens centre and every cell edge lies on a pixel boundary (the
-       // rotation of 1e-9 degree puts this on the rotated path).
-       s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
-       s.display.lens_nx = 40;
-       s.display.lens_ny = 30;
-       s.display.panel_offset_x_mm = 0.5 * s.display.pixel_pitch_mm;
-       s.display.panel_offset_y_mm = 0.5 * s.display.pixel_pitch_mm;
-       s.display.rotation_deg = 1e-9;
-     }},
-    {"pixel_centres_on_cell_boundaries",
-     [](Scene& s) {
-       s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
-       s.display.lens_nx = 40;
-       s.display.lens_ny = 30;
-       s.display.rotation_deg = 1e-12;
-     }},
-    {"layer_on_lens_plane",
-     [](Scene& s) {
-       s.display.rotation_deg = 0.8;
-       s.layers[0].depth_mm = 0.0;
-     }},
-    {"layer_far_away",
-     [](Scene& s) {
-       s.display.rotation_deg = -0.8;
-       s.layers[1].depth_mm = -9000.0;
-     }},
-    {"rotated_grid_larger_than_panel",
-     [](Scene& s) {
-       s.display.rotation_deg = 20.0;
-       s.display.lens_nx = 40;
-       s.display.lens_ny = 40;
-     }},
-    {"one_lens",
-     [](Scene& s) {
-       s.display.rotation_deg = 10.0;
-       s.display.lens_nx = s.display.lens_ny = 1;
-     }},
-    {"rpii", [](Scene& s) {
-       s.display.rotation_deg = 0.4;
-       s.display.gap_mm = 3.3;
-     }}};
+const RegistrationCase kHardCases[] = {{"rotation_exactly_0", [](Scene& s) { s.display.rotation_deg = 0.0; }},
+                                       {"rotation_45", [](Scene& s) { s.display.rotation_deg = 45.0; }},
+                                       {"rotation_minus_45", [](Scene& s) { s.display.rotation_deg = -45.0; }},
+                                       {"rotation_1em9", [](Scene& s) { s.display.rotation_deg = 1e-9; }},
+                                       {"rotation_minus_1em9", [](Scene& s) { s.display.rotation_deg = -1e-9; }},
+                                       {"integer_pitch_px",
+                                        [](Scene& s) {
+                                          s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0};
+                                          s.display.rotation_deg = 0.25;
+                                        }},
+                                       {"integer_pitch_px_unrotated",
+                                        [](Scene& s) {
+                                          s.display.lens_pitch_px = std::array<double, 2>{7.0, 7.0};
+                                        }},
+                                       {"lens_centres_on_pixel_boundaries",
+                                        [](Scene& s) {
+                                          // 4 px lenses, an even lens count and a panel offset of half a pixel:
+                                          // every lens centre and every cell edge lies on a pixel boundary (the
+                                          // rotation of 1e-9 degree puts this on the rotated path).
+                                          s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
+                                          s.display.lens_nx = 40;
+                                          s.display.lens_ny = 30;
+                                          s.display.panel_offset_x_mm = 0.5 * s.display.pixel_pitch_mm;
+                                          s.display.panel_offset_y_mm = 0.5 * s.display.pixel_pitch_mm;
+                                          s.display.rotation_deg = 1e-9;
+                                        }},
+                                       {"pixel_centres_on_cell_boundaries",
+                                        [](Scene& s) {
+                                          s.display.lens_pitch_px = std::array<double, 2>{4.0, 4.0};
+                                          s.display.lens_nx = 40;
+                                          s.display.lens_ny = 30;
+                                          s.display.rotation_deg = 1e-12;
+                                        }},
+                                       {"layer_on_lens_plane",
+                                        [](Scene& s) {
+                                          s.display.rotation_deg = 0.8;
+                                          s.layers[0].depth_mm = 0.0;
+                                        }},
+                                       {"layer_far_away",
+                                        [](Scene& s) {
+                                          s.display.rotation_deg = -0.8;
+                                          s.layers[1].depth_mm = -9000.0;
+                                        }},
+                                       {"rotated_grid_larger_than_panel",
+                                        [](Scene& s) {
+                                          s.display.rotation_deg = 20.0;
+                                          s.display.lens_nx = 40;
+                                          s.display.lens_ny = 40;
+                                        }},
+                                       {"one_lens",
+                                        [](Scene& s) {
+                                          s.display.rotation_deg = 10.0;
+                                          s.display.lens_nx = s.display.lens_ny = 1;
+                                        }},
+                                       {"rpii", [](Scene& s) {
+                                          s.display.rotation_deg = 0.4;
+                                          s.display.gap_mm = 3.3;
+                                        }}};
 
 class RegistrationHardCases : public ::testing::TestWithParam<RegistrationCase> {};
 
@@ -311,9 +316,10 @@ RC_GTEST_PROP(RotatedRendererProperty, AgreesWithReferenceOnRandomRegistrations,
     auto img = std::make_shared<ImageRGBA8>(*textured_image(w, h, unsigned(k + 11)));
     if (*rc::gen::arbitrary<bool>())
       for (std::size_t i = 3; i < img->pixels.size(); i += 8) img->pixels[i] = std::uint8_t(i % 256);
-    s.layers.push_back(make_layer(std::string("l").append(std::to_string(k)), img, *rc::gen::inRange(-30000, 30000) / 1000.0,
-                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
-                                  *rc::gen::inRange(-5000, 5000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0));
+    s.layers.push_back(make_layer(std::string("l").append(std::to_string(k)), img,
+                                  *rc::gen::inRange(-30000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
+                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0,
+                                  *rc::gen::inRange(-5000, 5000) / 1000.0));
   }
   Effects e;
   e.occlusion = *rc::gen::arbitrary<bool>();
@@ -353,6 +359,57 @@ TEST(RotatedEffects, OverlapIsFoundThroughTheRotatedGrid) {
   occlusion = false;
   for (const EffectNote& n : needed_effects(s)) occlusion |= n.effect == "occlusion";
   EXPECT_FALSE(occlusion);
+}
+
+// Reconstruction through the sheet as it sits (docs/registration.md): the
+// seed's optics on a 320 x 240 panel, a textured layer at 12 mm (inside the
+// sharp range), 3 texels a mm.
+struct Seen {
+  test::PlaneMatch best;
+};
+Seen seen_through(const DisplayParams& rendered_for, const DisplayParams& truth) {
+  constexpr double kZ = 12.0, kW = 40.0, kH = 30.0;
+  const auto texture = textured_image(int(kW * 3), int(kH * 3), 5);
+  Scene s;
+  s.display = rendered_for;
+  s.layers.push_back(make_layer("tex", texture, kZ, kW, kH));
+  CpuRenderer r(s, Effects{});
+  r.render();
+  return {test::best_plane(r.frame(), truth, *texture, test::layer_grid(kW, kH, 3), kZ)};
+}
+
+DisplayParams small_optics(double rotation_deg, double pitch_rel) {
+  DisplayParams d;
+  d.panel_w_px = 320;
+  d.panel_h_px = 240;
+  d.lens_nx = 48;
+  d.lens_ny = 36;
+  d.rotation_deg = rotation_deg;
+  const double nominal = d.lens_pitch_mm / d.pixel_pitch_mm;
+  if (pitch_rel != 0.0) d.lens_pitch_px = std::array<double, 2>{nominal * (1 + pitch_rel), nominal * (1 + pitch_rel)};
+  return d;
+}
+
+TEST(RegistrationOptics, RenderedForTheTrueRegistrationALayerIsSeenAtItsDepth) {
+  for (const auto& [rot, pitch] :
+       {std::pair{0.0, 0.0}, std::pair{0.1, 0.0}, std::pair{0.3, 0.002}, std::pair{-1.5, -0.005}}) {
+    const DisplayParams d = small_optics(rot, pitch);
+    const Seen s = seen_through(d, d);
+    EXPECT_NEAR(s.best.depth_mm, 12.0, 0.25) << rot << " deg, pitch " << pitch;
+    EXPECT_GT(s.best.psnr_db, 23.5) << rot << " deg, pitch " << pitch;
+  }
+}
+
+TEST(RegistrationOptics, AnErrorOfATenthOfADegreeIsMeasuredAndCorrectingItRestoresTheImage) {
+  const Seen corrected = seen_through(small_optics(0.1, 0), small_optics(0.1, 0));
+  const Seen off_01 = seen_through(small_optics(0, 0), small_optics(0.1, 0));
+  const Seen off_05 = seen_through(small_optics(0, 0), small_optics(0.5, 0));
+  const Seen pitch_02 = seen_through(small_optics(0, 0), small_optics(0, 0.002));
+  // Measured (docs/bench/registration.md): 24.3 dB corrected, 21.0 at 0.1
+  // degree off, 14.3 at 0.5, 20.1 with the pitch 0.2 % off.
+  EXPECT_GT(corrected.best.psnr_db, off_01.best.psnr_db + 1.5);
+  EXPECT_GT(off_01.best.psnr_db, off_05.best.psnr_db + 3.0);
+  EXPECT_GT(corrected.best.psnr_db, pitch_02.best.psnr_db + 1.5);
 }
 
 }  // namespace
