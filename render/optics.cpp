@@ -42,4 +42,40 @@ OpticsReport optics_report(const DisplayParams& d, bool vd) {
   return r;
 }
 
+std::optional<double> fringe_period_mm(double p, double rotation_error_deg, double e) {
+  if (!std::isfinite(p) || !std::isfinite(rotation_error_deg) || !std::isfinite(e) || !(p > 0) || !(e > -1))
+    return std::nullopt;
+  const double delta = rotation_error_deg * M_PI / 180.0;
+  const double k = 1.0 + e;
+  // 1 + k^2 - 2 k cos(delta) = (1 - k)^2 + 4 k sin^2(delta / 2): no
+  // cancellation for a tiny error.
+  const double s = std::sin(0.5 * delta);
+  const double q = (1.0 - k) * (1.0 - k) + 4.0 * k * s * s;
+  if (!(q > 0.0)) return std::nullopt;
+  const double period = p * k / std::sqrt(q);
+  if (!std::isfinite(period)) return std::nullopt;
+  return period;
+}
+
+RegistrationReport registration_report(const DisplayParams& d) {
+  RegistrationReport r;
+  r.rotation_deg = d.rotation_deg;
+  r.nominal_pitch_px = d.lens_pitch_mm / d.pixel_pitch_mm;
+  r.pitch_measured = d.lens_pitch_px.has_value();
+  r.pitch_px_x = lens_pitch_x_mm(d) / d.pixel_pitch_mm;
+  r.pitch_px_y = lens_pitch_y_mm(d) / d.pixel_pitch_mm;
+  r.offset_x_mm = d.panel_offset_x_mm;
+  r.offset_y_mm = d.panel_offset_y_mm;
+  // The corner of the array is sqrt(w^2 + h^2) / 2 from the centre; a small
+  // turn delta moves it by that times delta.
+  const double w = d.lens_nx * lens_pitch_x_mm(d), h = d.lens_ny * lens_pitch_y_mm(d);
+  const double corner_mm = 0.5 * std::hypot(w, h) * (0.1 * M_PI / 180.0);
+  r.corner_shift_px_per_0p1deg = corner_mm / d.pixel_pitch_mm;
+  r.corner_shift_lenses_per_0p1deg = corner_mm / lens_pitch_x_mm(d);
+  const double p = lens_pitch_x_mm(d);
+  r.fringe_mm_per_0p1deg = fringe_period_mm(p, 0.1, 0.0).value_or(0.0);
+  r.fringe_mm_per_0p1pct = fringe_period_mm(p, 0.0, 0.001).value_or(0.0);
+  return r;
+}
+
 }  // namespace lippmann::render

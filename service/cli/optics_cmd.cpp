@@ -20,6 +20,7 @@ void add_optics(CLI::App& app) {
     const formats::LoadedScene s = load_scene_or_default(*scene);
     const render::DisplayParams& d = s.scene.display;
     const render::OpticsReport r = render::optics_report(d, s.effects.viewer_distance);
+    const render::RegistrationReport reg = render::registration_report(d);
     nlohmann::json layers = nlohmann::json::array();
     std::vector<std::string> warnings;
     for (const render::Layer& l : s.scene.layers) {
@@ -48,6 +49,16 @@ void add_optics(CLI::App& app) {
           {"sharp_range_mm",
            r.has_sharp_range ? nlohmann::json({r.sharp_min_mm, r.sharp_max_mm}) : nlohmann::json(nullptr)},
           {"layers", layers},
+          {"registration",
+           {{"rotation_deg", reg.rotation_deg},
+            {"lens_pitch_px", {reg.pitch_px_x, reg.pitch_px_y}},
+            {"lens_pitch_measured", reg.pitch_measured},
+            {"nominal_pitch_px", reg.nominal_pitch_px},
+            {"panel_offset_mm", {reg.offset_x_mm, reg.offset_y_mm}},
+            {"corner_shift_px_per_0p1deg", reg.corner_shift_px_per_0p1deg},
+            {"corner_shift_lenses_per_0p1deg", reg.corner_shift_lenses_per_0p1deg},
+            {"fringe_period_mm_per_0p1deg_error", reg.fringe_mm_per_0p1deg},
+            {"fringe_period_mm_per_0p1pct_pitch_error", reg.fringe_mm_per_0p1pct}}},
           {"warnings", warnings}};
       std::cout << j.dump() << "\n";
     } else {
@@ -63,6 +74,13 @@ void add_optics(CLI::App& app) {
       else
         std::cout << "none";
       std::cout << " (spot <= " << r.spot_limit_mm << " mm, 2 lens pitches)\n";
+      std::cout << "registration       rotation " << reg.rotation_deg << " deg, lens pitch " << reg.pitch_px_x << " x "
+                << reg.pitch_px_y << " px (" << (reg.pitch_measured ? "measured" : "nominal") << "; nominal "
+                << reg.nominal_pitch_px << "), offset " << reg.offset_x_mm << ", " << reg.offset_y_mm << " mm\n"
+                << "  an error of 0.1 deg moves the grid's corner " << reg.corner_shift_px_per_0p1deg << " px ("
+                << reg.corner_shift_lenses_per_0p1deg << " lens) and shows moire fringes " << reg.fringe_mm_per_0p1deg
+                << " mm apart;\n  a pitch error of 0.1 % shows fringes " << reg.fringe_mm_per_0p1pct
+                << " mm apart (docs/registration.md)\n";
       for (const auto& l : layers)
         std::cout << "layer " << l["name"].get<std::string>() << ": z = " << l["depth_mm"].get<double>() << " mm, spot "
                   << l["spot_mm"].get<double>() << " mm\n";

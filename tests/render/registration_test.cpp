@@ -12,6 +12,7 @@
 #include "plane_match.h"
 #include "render/cpu_renderer.h"
 #include "render/effects.h"
+#include "render/optics.h"
 #include "render/reconstruct.h"
 #include "render/reference_renderer.h"
 #include "test_helpers.h"
@@ -359,6 +360,42 @@ TEST(RotatedEffects, OverlapIsFoundThroughTheRotatedGrid) {
   occlusion = false;
   for (const EffectNote& n : needed_effects(s)) occlusion |= n.effect == "occlusion";
   EXPECT_FALSE(occlusion);
+}
+
+TEST(FringePeriod, FollowsTheGratingFormulaAndNeverGivesNaN) {
+  const double p = 1.08;
+  EXPECT_NEAR(*fringe_period_mm(p, 0.1, 0.0), p / (0.1 * M_PI / 180.0), 0.01);  // 618.8 mm
+  EXPECT_NEAR(*fringe_period_mm(p, 2.0, 0.0), 30.95, 0.01);
+  EXPECT_NEAR(*fringe_period_mm(p, 0.0, 0.002), p * 1.002 / 0.002, 1e-9);
+  EXPECT_NEAR(*fringe_period_mm(p, 0.0, -0.01), p * 0.99 / 0.01, 1e-9);
+  // Both errors: shorter than either alone.
+  EXPECT_LT(*fringe_period_mm(p, 0.1, 0.002), *fringe_period_mm(p, 0.0, 0.002));
+  EXPECT_LT(*fringe_period_mm(p, 0.1, 0.002), *fringe_period_mm(p, 0.1, 0.0));
+  // No error: no fringe. A tiny one: a finite, huge period.
+  EXPECT_FALSE(fringe_period_mm(p, 0.0, 0.0).has_value());
+  const auto tiny = fringe_period_mm(p, 1e-9, 0.0);
+  ASSERT_TRUE(tiny.has_value());
+  EXPECT_TRUE(std::isfinite(*tiny));
+  EXPECT_GT(*tiny, 1e10);
+  EXPECT_FALSE(fringe_period_mm(p, std::nan(""), 0.0).has_value());
+  EXPECT_FALSE(fringe_period_mm(p, 0.0, -1.0).has_value());
+  EXPECT_FALSE(fringe_period_mm(0.0, 0.1, 0.0).has_value());
+  EXPECT_FALSE(fringe_period_mm(p, 1e-300, 0.0).has_value());  // the period overflows: no number to give
+}
+
+TEST(RegistrationReportTest, SaysWhatTheSheetIsAndWhatAnErrorDoes) {
+  DisplayParams d;
+  RegistrationReport r = registration_report(d);
+  EXPECT_FALSE(r.pitch_measured);
+  EXPECT_DOUBLE_EQ(r.pitch_px_x, r.nominal_pitch_px);
+  EXPECT_NEAR(r.corner_shift_px_per_0p1deg, 0.5 * std::hypot(162.0, 162.0) * 0.1 * M_PI / 180.0 / 0.15875, 1e-9);
+  EXPECT_NEAR(r.fringe_mm_per_0p1deg, 618.8, 0.1);
+  d.rotation_deg = 0.25;
+  d.lens_pitch_px = std::array<double, 2>{6.81, 6.79};
+  r = registration_report(d);
+  EXPECT_TRUE(r.pitch_measured);
+  EXPECT_DOUBLE_EQ(r.rotation_deg, 0.25);
+  EXPECT_NEAR(r.pitch_px_y, 6.79, 1e-12);
 }
 
 // Reconstruction through the sheet as it sits (docs/registration.md): the
