@@ -14,7 +14,7 @@ endif()
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE lippmann_formats lippmann_synth lippmann_thread_pool benchmark::benchmark lippmann_warnings)
 add_test(NAME render_bench_smoke COMMAND render_bench --benchmark_min_time=0.01
-  --benchmark_filter=FullFrame|Move|Effects)
+  --benchmark_filter=FullFrame|Move|Effects|Registration)
 set_tests_properties(render_bench_smoke PROPERTIES LABELS bench)
 
 # Fingertip tracking (issue 3): our pipeline and its options against the plain OpenCV pipeline.
