@@ -88,6 +88,47 @@ TEST(Cli, RenderEveryShippedSceneAndReconstruct) {
   fs::remove_all(out);
 }
 
+TEST(Cli, ReconstructThroughTheSheetAsItSits) {
+  // Rendered for an unturned sheet, seen through one turned 1 degree (given
+  // as a key and as a file): the plane at the boat's depth changes, the same
+  // way for both. What the error costs is measured in render_registration_test.
+  const fs::path out = fs::temp_directory_path() / ("lippmann_cli_true_" + std::to_string(::getpid()));
+  fs::create_directories(out);
+  const fs::path eia = out / "eia.png";
+  ASSERT_EQ(run("render --out " + eia.string() + " --threads 2").status, 0);
+  auto plane = [&](const std::string& name, const std::string& extra) {
+    const fs::path png = out / name;
+    const Result r = run("reconstruct --in " + eia.string() + " --depth 18 --out " + png.string() + extra);
+    EXPECT_EQ(r.status, 0) << r.err;
+    return lippmann::formats::load_image(png);
+  };
+  const auto registered = plane("registered.png", "");
+  const auto turned = plane("turned.png", " --true-rotation-deg 1");
+  {
+    std::ofstream f(out / "true.toml");
+    f << "[display]\nrotation_deg = 1.0\n";
+  }
+  const auto from_file = plane("file.png", " --true-display " + (out / "true.toml").string());
+  // The turned array's bounding box is larger: compare the centres.
+  ASSERT_GE(turned.width, registered.width);
+  const int dx = (turned.width - registered.width) / 2, dy = (turned.height - registered.height) / 2;
+  double diff = 0;
+  for (int r = registered.height / 4; r < 3 * registered.height / 4; ++r)
+    for (int c = registered.width / 4; c < 3 * registered.width / 4; ++c)
+      for (int k = 0; k < 3; ++k) diff += std::abs(registered.at(c, r)[k] - turned.at(c + dx, r + dy)[k]);
+  EXPECT_GT(diff / (registered.width * registered.height / 4 * 3), 5.0);  // mean levels per channel
+  EXPECT_EQ(turned.pixels, from_file.pixels);
+  {
+    std::ofstream f(out / "bad.toml");
+    f << "[display]\nlens_pitch_px = [0.5, 6.8]\n";
+  }
+  const Result bad =
+      run("reconstruct --in " + eia.string() + " --scan 18,18,1 --true-display " + (out / "bad.toml").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.err.find("bad.toml: display.lens_pitch_px[0] = 0.5"), std::string::npos) << bad.err;
+  fs::remove_all(out);
+}
+
 TEST(Cli, MoveAndBenchPrintOneJsonLine) {
   const Result r = run("render --move boat=3,-2,15 --supersample 2 --threads 1 --bench 3");
   ASSERT_EQ(r.status, 0) << r.err;
