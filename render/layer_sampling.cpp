@@ -51,9 +51,10 @@ std::pair<int, int> pixel_span(const AxisSampling& s, int n) {
 
 // Where the rays of a rotated grid meet the layer, and which pixels can be
 // among them: lens L's pixel centres lie within its cell's centre +- the
-// cell's half extent h, so its rays reach depth z within
-// c + (c - cc) z / g +- h |z| / g; a lens whose box meets the layer's
-// rectangle contributes its cell's pixel box (one pixel of margin).
+// cell's half extent h, and their sub-samples within half a pixel pp of the
+// centre, so its rays reach depth z within c + (c - cc) z / g +- (h + pp / 2) |z| / g;
+// a lens whose box meets the layer's rectangle contributes its cell's pixel
+// box (one pixel of margin).
 RotatedSampling sample_rotated(const RayGeometry& g, const Layer& layer) {
   const RotatedGeometry& r = *g.rotated;
   RotatedSampling s;
@@ -72,7 +73,8 @@ RotatedSampling sample_rotated(const RayGeometry& g, const Layer& layer) {
   for (std::size_t k = 0; k < r.sample_y.size(); ++k) s.row_ty[k] = r.sample_y[k] * zg * sy;
 
   const double right = left + layer.width_mm, bottom = top - layer.height_mm;
-  const double ex = r.cell_half_x_mm * std::abs(zg), ey = r.cell_half_y_mm * std::abs(zg);
+  const double sub = 0.5 * r.pixel_pitch_mm;  // a sub-sample's reach beyond its pixel centre (N > 1)
+  const double ex = (r.cell_half_x_mm + sub) * std::abs(zg), ey = (r.cell_half_y_mm + sub) * std::abs(zg);
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;  // panel mm of the pixels that can hit
   for (std::size_t k = 0; k < r.centers.size(); ++k) {
     const PointMm c = r.centers[k], cc = r.cell_centers[k];

@@ -5,6 +5,7 @@
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "render/cpu_renderer.h"
@@ -279,6 +280,61 @@ RC_GTEST_PROP(CpuRendererProperty, AgreesWithReferenceOnRandomScenes, ()) {
   CpuRenderer full(moved, e);
   full.render();
   RC_ASSERT(r.frame().pixels == full.frame().pixels);
+}
+
+// A rotated grid's layer footprint must reach the sub-samples half a pixel
+// beyond their pixel centres. It did not: on this display (found by a random
+// search) pixel (44, 8), at the footprint's edge, came out black at N = 2.
+TEST(CpuRenderer, RotatedGridFootprintHoldsTheSubSamples) {
+  Scene s;
+  s.display.panel_w_px = 57;
+  s.display.panel_h_px = 79;
+  s.display.pixel_pitch_mm = 0.26306219875228004;
+  s.display.lens_pitch_px = std::array<double, 2>{3.4160892593754233, 3.4172482153389017};
+  s.display.lens_pitch_mm = 0.89634096584747069;
+  s.display.rotation_deg = -1.0023739754287546;
+  s.display.panel_offset_x_mm = -0.31657770283690984;
+  s.display.panel_offset_y_mm = 0.31518399019095217;
+  s.display.lens_nx = 17;
+  s.display.lens_ny = 21;
+  const double w = 16.016751003448505;
+  s.layers.push_back(make_layer("l", textured_image(64, 48, 5), 21.176884691211384, w, w * 0.75, -4.541907441091432,
+                                -1.5094855170215862));
+  Effects e;
+  e.occlusion = true;
+  e.supersample = 2;
+  ASSERT_TRUE(validate(s).empty());
+  CpuRenderer r(s, e);
+  r.render();
+  const ImageRGBA8 ref = render_reference(s, e);
+  EXPECT_NE(ref.at(44, 8)[0] + ref.at(44, 8)[1] + ref.at(44, 8)[2], 0) << "the pixel sees the layer";
+  EXPECT_LE(max_abs_diff_rgb(r.frame(), ref), kMaxLevels);
+}
+
+// Property: the same on random rotated grids, with and without supersampling.
+RC_GTEST_PROP(CpuRendererProperty, RotatedGridAgreesWithReferenceOnRandomScenes, ()) {
+  Scene s;
+  s.display.panel_w_px = *rc::gen::inRange(8, 97);
+  s.display.panel_h_px = *rc::gen::inRange(8, 81);
+  s.display.pixel_pitch_mm = *rc::gen::inRange(100, 300) / 1000.0;
+  const double px = *rc::gen::inRange(2500, 14000) / 1000.0;
+  s.display.lens_pitch_px = std::array<double, 2>{px * (1.0 + *rc::gen::inRange(-10000, 10001) / 1e6),
+                                                  px * (1.0 + *rc::gen::inRange(-10000, 10001) / 1e6)};
+  s.display.lens_pitch_mm = px * s.display.pixel_pitch_mm;
+  s.display.rotation_deg = *rc::gen::inRange(-2000000, 2000001) / 1e6;
+  s.display.lens_nx = std::max(1, int(s.display.panel_w_px / px) + *rc::gen::inRange(-3, 4));
+  s.display.lens_ny = std::max(1, int(s.display.panel_h_px / px) + *rc::gen::inRange(-3, 4));
+  s.display.panel_offset_x_mm = *rc::gen::inRange(-500, 501) / 1000.0 * s.display.lens_pitch_mm;
+  const int w = *rc::gen::inRange(1, 40), h = *rc::gen::inRange(1, 40);
+  s.layers.push_back(make_layer("l", textured_image(w, h, 5), *rc::gen::inRange(-30000, 30000) / 1000.0,
+                                *rc::gen::inRange(3000, 40000) / 1000.0, *rc::gen::inRange(3000, 30000) / 1000.0,
+                                *rc::gen::inRange(-8000, 8000) / 1000.0, *rc::gen::inRange(-6000, 6000) / 1000.0));
+  Effects e;
+  e.supersample = *rc::gen::inRange(1, 4);
+  RC_PRE(validate(s).empty() && s.display.rotation_deg != 0.0);
+  CpuRenderer r(s, e);
+  r.render();
+  RC_ASSERT(max_abs_diff_rgb(r.frame(), render_reference(s, e)) <= kMaxLevels);
 }
 
 }  // namespace
