@@ -10,8 +10,9 @@
 namespace lippmann::render::gpu {
 namespace {
 
-// Texture units of the three samplers.
-constexpr GLint kUnitCols = 0, kUnitRows = 1, kUnitLayers = 2;
+// Texture units of the samplers (a rotated grid's sub-sample offsets use the
+// column and row units).
+constexpr GLint kUnitCols = 0, kUnitRows = 1, kUnitLayers = 2, kUnitLens = 3;
 
 GLint get_int(GLenum e) {
   GLint v = 0;
@@ -86,6 +87,33 @@ GlTexture upload_axis(const RayAxis& a, int pixels, int n) {
   return tex;
 }
 
+// A (width x height) float texture of `channels` (1: R32F, 4: RGBA32F), rows
+// bottom-up as given.
+GlTexture upload_float_texture(const std::vector<float>& data, int width, int height, int channels) {
+  GlTexture tex = make_texture();
+  glBindTexture(GL_TEXTURE_2D, tex.get());
+  glTexStorage2D(GL_TEXTURE_2D, 1, channels == 1 ? GL_R32F : GL_RGBA32F, width, height);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width, height, channels == 1 ? GL_RED : GL_RGBA, GL_FLOAT, data.data());
+  set_nearest(GL_TEXTURE_2D);
+  return tex;
+}
+
+// A rotated grid's sub-sample offsets along one axis, (pixel centre - sub-sample) / g,
+// as a (pixels x N) R32F texture; `sample` holds pixels * N positions, and
+// `center(p)` is pixel p's centre (sub-sample positions and centres in double).
+template <class Center>
+GlTexture upload_sub_offsets(const std::vector<double>& sample, int pixels, int n, double gap_mm, Center center) {
+  std::vector<float> data(std::size_t(pixels) * std::size_t(n), 0.0f);
+  for (int p = 0; p < pixels; ++p) {
+    const double c = center(p);
+    for (int s = 0; s < n; ++s)
+      data[std::size_t(s) * std::size_t(pixels) + std::size_t(p)] =
+          float((c - sample[std::size_t(p) * std::size_t(n) + std::size_t(s)]) / gap_mm);
+  }
+  return upload_float_texture(data, pixels, n, 1);
+}
+
 void check_layer_fits(const Layer& l, int max_size) {
   if (l.image->width > max_size || l.image->height > max_size)
     throw GpuError("GPU: layer '" + l.name + "' image " + std::to_string(l.image->width) + " x " +
@@ -100,7 +128,8 @@ GpuRenderer::GpuRenderer(EglContext& context, const Scene& scene, const Effects&
   if (layers_.empty()) throw std::invalid_argument("invalid scene: it has no layers");
   context_.make_current();
 
-  spec_ = {int(layers_.size()), effects.occlusion, effects.alpha, effects.supersample};
+  geometry_ = make_ray_geometry(display_, effects_.supersample, effects_.viewer_distance);
+  spec_ = {int(layers_.size()), effects.occlusion, effects.alpha, effects.supersample, geometry_.rotated != nullptr};
   // Every layer takes three uniform vectors (rect, depth, texture).
   const int vectors_needed = 3 * spec_.layers + 4;
   if (vectors_needed > get_int(GL_MAX_FRAGMENT_UNIFORM_VECTORS))
@@ -109,20 +138,9 @@ GpuRenderer::GpuRenderer(EglContext& context, const Scene& scene, const Effects&
                    std::to_string(get_int(GL_MAX_FRAGMENT_UNIFORM_VECTORS)));
   if (spec_.layers > get_int(GL_MAX_ARRAY_TEXTURE_LAYERS))
     throw GpuError("GPU: " + std::to_string(spec_.layers) + " layers exceed GL_MAX_ARRAY_TEXTURE_LAYERS");
-  source_ = generate_shaders(spec_);
-  program_ = link(source_);
-  ++program_compiles_;
-  loc_panel_h_ = glGetUniformLocation(program_.get(), names::kPanelH);
-  loc_rect_ = glGetUniformLocation(program_.get(), names::kRect);
-  loc_depth_ = glGetUniformLocation(program_.get(), names::kDepth);
-  loc_texture_ = glGetUniformLocation(program_.get(), names::kTexture);
-  glUseProgram(program_.get());
-  glUniform1i(glGetUniformLocation(program_.get(), names::kCols), kUnitCols);
-  glUniform1i(glGetUniformLocation(program_.get(), names::kRows), kUnitRows);
-  glUniform1i(glGetUniformLocation(program_.get(), names::kLayers), kUnitLayers);
+  compile_program();
   vao_ = make_vertex_array();
 
-  geometry_ = make_ray_geometry(display_, effects_.supersample, effects_.viewer_distance);
   upload_ray_tables();
   allocate_layer_array();
   make_target();
@@ -138,14 +156,80 @@ GpuRenderer::~GpuRenderer() {
   }
 }
 
+void GpuRenderer::compile_program() {
+  source_ = generate_shaders(spec_);
+  program_ = link(source_);
+  ++program_compiles_;
+  loc_panel_h_ = glGetUniformLocation(program_.get(), names::kPanelH);
+  loc_rect_ = glGetUniformLocation(program_.get(), names::kRect);
+  loc_depth_ = glGetUniformLocation(program_.get(), names::kDepth);
+  loc_texture_ = glGetUniformLocation(program_.get(), names::kTexture);
+  glUseProgram(program_.get());
+  if (spec_.rotated) {
+    glUniform1i(glGetUniformLocation(program_.get(), names::kLens), kUnitLens);
+    if (spec_.supersample > 1) {
+      glUniform1i(glGetUniformLocation(program_.get(), names::kSubCols), kUnitCols);
+      glUniform1i(glGetUniformLocation(program_.get(), names::kSubRows), kUnitRows);
+    }
+  } else {
+    glUniform1i(glGetUniformLocation(program_.get(), names::kCols), kUnitCols);
+    glUniform1i(glGetUniformLocation(program_.get(), names::kRows), kUnitRows);
+  }
+  glUniform1i(glGetUniformLocation(program_.get(), names::kLayers), kUnitLayers);
+  uniforms_dirty_ = true;  // a new program has none of the layer uniforms
+}
+
 void GpuRenderer::upload_ray_tables() {
   const int max_size = get_int(GL_MAX_TEXTURE_SIZE);
   const int n = geometry_.supersample;
   if (geometry_.width > max_size || geometry_.height > max_size || n > max_size)
     throw GpuError("GPU: panel " + std::to_string(geometry_.width) + " x " + std::to_string(geometry_.height) +
                    " exceeds GL_MAX_TEXTURE_SIZE " + std::to_string(max_size));
+  if (geometry_.rotated) {
+    upload_rotated_tables();
+    return;
+  }
+  lens_.reset();
   cols_ = upload_axis(geometry_.cols, geometry_.width, n);
   rows_ = upload_axis(geometry_.rows, geometry_.height, n);
+}
+
+// The rotated grid's per-pixel lens texture (W x H RGBA32F, texel row = panel
+// row): lens centre x, y in mm and (lens centre - pixel centre) / g, all from
+// the CPU's double-precision tables; and for N > 1 the sub-sample offsets.
+// Splitting the slope into a per-pixel and a per-sub-sample part keeps both
+// small numbers: the float sum carries no cancellation of panel-sized positions.
+void GpuRenderer::upload_rotated_tables() {
+  const RotatedGeometry& r = *geometry_.rotated;
+  const int w = geometry_.width, h = geometry_.height, n = geometry_.supersample;
+  auto center_x = [&](int col) { return pixel_center_x_mm(display_, col); };
+  auto center_y = [&](int row) { return pixel_center_y_mm(display_, row); };
+  std::vector<float> lens(std::size_t(w) * std::size_t(h) * 4, 0.0f);
+  for (int row = 0; row < h; ++row) {
+    const double y = center_y(row);
+    for (int col = 0; col < w; ++col) {
+      const std::size_t k = std::size_t(row) * std::size_t(w) + std::size_t(col);
+      float* t = &lens[k * 4];
+      const int l = r.lens[k];
+      if (l < 0) {
+        t[0] = names::kOutsideArray;
+        continue;
+      }
+      const PointMm c = r.centers[std::size_t(l)];
+      t[0] = float(c.x);
+      t[1] = float(c.y);
+      t[2] = float((c.x - center_x(col)) / r.gap_mm);
+      t[3] = float((c.y - y) / r.gap_mm);
+    }
+  }
+  lens_ = upload_float_texture(lens, w, h, 4);
+  if (n > 1) {
+    cols_ = upload_sub_offsets(r.sample_x, w, n, r.gap_mm, center_x);
+    rows_ = upload_sub_offsets(r.sample_y, h, n, r.gap_mm, center_y);
+  } else {
+    cols_.reset();
+    rows_.reset();
+  }
 }
 
 void GpuRenderer::allocate_layer_array() {
@@ -231,6 +315,10 @@ void GpuRenderer::draw(unsigned framebuffer) {
   glBindTexture(GL_TEXTURE_2D, rows_.get());
   glActiveTexture(GL_TEXTURE0 + kUnitLayers);
   glBindTexture(GL_TEXTURE_2D_ARRAY, layer_array_.get());
+  if (spec_.rotated) {
+    glActiveTexture(GL_TEXTURE0 + kUnitLens);
+    glBindTexture(GL_TEXTURE_2D, lens_.get());
+  }
   glBindVertexArray(vao_.get());
   glDrawArrays(GL_TRIANGLES, 0, 3);
 }
@@ -281,6 +369,12 @@ void GpuRenderer::set_display(const DisplayParams& display) {
   context_.make_current();
   display_ = display;
   geometry_ = make_ray_geometry(display_, effects_.supersample, effects_.viewer_distance);
+  ShaderSpec spec = spec_;
+  spec.rotated = geometry_.rotated != nullptr;
+  if (spec != spec_) {  // rotated <-> not: the other shader variant
+    spec_ = spec;
+    compile_program();
+  }
   upload_ray_tables();
   make_target();
   check_gl("display change");

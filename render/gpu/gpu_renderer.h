@@ -54,7 +54,9 @@ class GpuRenderer {
   void set_layer_image(int index, std::shared_ptr<const ImageRGBA8> image);
 
   /// A new display (a panel resize, another lens array): new ray tables and
-  /// framebuffer, same compiled program. std::invalid_argument when invalid.
+  /// framebuffer, same compiled program, unless the lens grid changes between
+  /// rotated and not (the shader variant changes: one compile).
+  /// std::invalid_argument when invalid.
   void set_display(const DisplayParams& display);
 
   const ImageRGBA8& frame() const { return frame_; }
@@ -71,7 +73,9 @@ class GpuRenderer {
   int program_compiles() const { return program_compiles_; }
 
  private:
+  void compile_program();
   void upload_ray_tables();
+  void upload_rotated_tables();
   void allocate_layer_array();
   void upload_layer(int index);
   void make_target();
@@ -87,7 +91,9 @@ class GpuRenderer {
 
   GlProgram program_;
   GlVertexArray vao_;
-  GlTexture cols_, rows_, layer_array_;
+  // cols_, rows_: the separable ray tables, or for a rotated grid the
+  // sub-sample offsets (N > 1); lens_: a rotated grid's per-pixel lens texture.
+  GlTexture cols_, rows_, lens_, layer_array_;
   int array_w_ = 0, array_h_ = 0;
   GlFramebuffer fbo_;
   GlRenderbuffer color_;

@@ -3,7 +3,9 @@
 // scene needs: the number of layers, occlusion, alpha and the supersampling
 // factor are compiled in; an effect that is off leaves no code behind. The
 // per-pixel geometry (lens, ray) comes from the CPU's ray tables, uploaded as
-// textures, so that lens assignment matches the CPU renderer exactly.
+// textures, so that lens assignment matches the CPU renderer exactly: the
+// separable column/row tables, or for a rotated lens grid (`rotated`) the
+// per-pixel lens table and the per-sub-sample offsets (docs/gpu.md).
 
 #include <string>
 
@@ -14,6 +16,9 @@ struct ShaderSpec {
   bool occlusion = false;
   bool alpha = false;
   int supersample = 1;  // N: N x N rays per pixel, 1..16
+  /// The lens grid is rotated (RayGeometry::rotated): the ray comes from the
+  /// per-pixel lens texture instead of the separable column/row tables.
+  bool rotated = false;
 
   bool operator==(const ShaderSpec&) const = default;
 };
@@ -32,6 +37,14 @@ inline constexpr const char* kPanelH = "u_panel_h";
 inline constexpr const char* kRect = "u_rect";
 inline constexpr const char* kDepth = "u_depth";
 inline constexpr const char* kTexture = "u_texture";
+// Rotated grid only: per pixel lens centre and (lens - pixel centre) / g; per
+// sub-sample column / row (pixel centre - sub-sample) / g (N > 1 only).
+inline constexpr const char* kLens = "u_lens";
+inline constexpr const char* kSubCols = "u_sub_cols";
+inline constexpr const char* kSubRows = "u_sub_rows";
+/// The lens texture's x for a pixel outside the lens array (no lens centre is
+/// anywhere near; the shader tests > 1e29).
+inline constexpr float kOutsideArray = 1.0e30f;
 }  // namespace names
 
 ShaderSource generate_shaders(const ShaderSpec& spec);

@@ -9,8 +9,8 @@ if(LIPPMANN_SANITIZE)
   set(gpu_env "ASAN_OPTIONS=detect_leaks=0")
 endif()
 lippmann_add_gtest(gpu_test
-  SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp
-  LIBS lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool
+  SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp gpu_rotated_test.cpp
+  LIBS lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool rapidcheck rapidcheck_gtest
   LABELS gpu ENV ${gpu_env})
 
 # The same context layer with libglvnd pointed at no vendor library: the error

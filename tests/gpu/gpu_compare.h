@@ -40,6 +40,26 @@ inline bool on_layer_edge(const render::CpuRenderer& cpu, int col, int row) {
   auto near = [](double pos, double edge, double extra) {
     return std::abs(pos - edge) <= kEdgeTolRel * (std::abs(pos) + std::abs(edge) + extra);
   };
+  if (g.rotated) {  // a rotated grid: the ray of sub-sample (kc, kr) through the pixel's lens centre
+    const render::RotatedGeometry& r = *g.rotated;
+    const int lens = r.lens[std::size_t(row) * std::size_t(g.width) + std::size_t(col)];
+    if (lens < 0) return false;
+    const render::PointMm c = r.centers[std::size_t(lens)];
+    for (int li = 0; li < cpu.layer_count(); ++li) {
+      const render::Layer& l = cpu.layer(li);
+      const double left = l.center_x_mm - 0.5 * l.width_mm, right = left + l.width_mm;
+      const double top = l.center_y_mm + 0.5 * l.height_mm, bottom = top - l.height_mm;
+      for (int s = 0; s < n; ++s) {
+        const double sx = (c.x - r.sample_x[std::size_t(col * n + s)]) / r.gap_mm * l.depth_mm;
+        const double sy = (c.y - r.sample_y[std::size_t(row * n + s)]) / r.gap_mm * l.depth_mm;
+        const double ex = std::abs(c.x) + std::abs(sx) + l.width_mm, ey = std::abs(c.y) + std::abs(sy) + l.height_mm;
+        if (near(c.x + sx, left, ex) || near(c.x + sx, right, ex) || near(c.y + sy, top, ey) ||
+            near(c.y + sy, bottom, ey))
+          return true;
+      }
+    }
+    return false;
+  }
   for (int li = 0; li < cpu.layer_count(); ++li) {
     const render::Layer& l = cpu.layer(li);
     const double left = l.center_x_mm - 0.5 * l.width_mm, right = left + l.width_mm;
@@ -61,9 +81,10 @@ inline bool on_layer_edge(const render::CpuRenderer& cpu, int col, int row) {
   return false;
 }
 
-inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA8& gpu) {
+/// `gpu` against `ref` (the CPU renderer's frame, or the reference renderer's
+/// image of the same scene), with the CPU renderer's geometry for the edge test.
+inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA8& ref, const render::ImageRGBA8& gpu) {
   Agreement a;
-  const render::ImageRGBA8& ref = cpu.frame();
   if (ref.width != gpu.width || ref.height != gpu.height) {
     a.first_bad = "size mismatch";
     a.over = 1;
@@ -90,6 +111,10 @@ inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA
   }
   a.psnr_inner_db = render::psnr_rgb(ref, inner);
   return a;
+}
+
+inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA8& gpu) {
+  return compare(cpu, cpu.frame(), gpu);
 }
 
 inline std::string describe(const Agreement& a) {
