@@ -53,42 +53,42 @@ struct SourceHash {
   std::uint64_t vertex, fragment;
 };
 constexpr SourceHash kBefore[] = {
-  {{1, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x8732535723af8d23ull},
-  {{1, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x7f647c21177158d7ull},
-  {{1, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x1bb17c2c0af7fd9bull},
-  {{1, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0x11177a07d058f7a0ull},
-  {{1, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0xa5c607620fab6958ull},
-  {{1, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0xb41bb5f6e3e3120cull},
-  {{1, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0x78e7fe74657099e1ull},
-  {{1, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0x3ef45da176e0f9a7ull},
-  {{1, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x3ae600f35713ec7bull},
-  {{1, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0x44b15728dab5a208ull},
-  {{1, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0xf2c40788df9f09aeull},
-  {{1, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0x03fc957f0b190862ull},
-  {{2, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x6383481fd918d84dull},
-  {{2, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x8feeec8b5bf08bc3ull},
-  {{2, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x88f64ddc20750edfull},
-  {{2, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0xdbe1b17e125d2e90ull},
-  {{2, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0x1509c20cbe5e7bbaull},
-  {{2, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0x9975f20e72961306ull},
-  {{2, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0xbd6122f4c782502dull},
-  {{2, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0x288020c8886d7a2dull},
-  {{2, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x2303cf4449787529ull},
-  {{2, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0xe1f8d29a70589a86ull},
-  {{2, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0x2678044bdb259006ull},
-  {{2, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0xbbfbb391e3fc85d2ull},
-  {{9, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x7b80898f0316c613ull},
-  {{9, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x56bd7f3b3c2405b7ull},
-  {{9, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x9e3c329e697619abull},
-  {{9, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0x638edb905bd3b790ull},
-  {{9, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0x2d04737ac5258da8ull},
-  {{9, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0x84cceeac862d55fcull},
-  {{9, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0xf14f71c3afa5be21ull},
-  {{9, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0xf414fe402ba876d7ull},
-  {{9, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x785e1a5af86c0c1bull},
-  {{9, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0x51ed2de067f35b98ull},
-  {{9, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0xbeee7433f73af66eull},
-  {{9, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0xb3e077bc7eac9d82ull},
+    {{1, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x8732535723af8d23ull},
+    {{1, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x7f647c21177158d7ull},
+    {{1, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x1bb17c2c0af7fd9bull},
+    {{1, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0x11177a07d058f7a0ull},
+    {{1, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0xa5c607620fab6958ull},
+    {{1, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0xb41bb5f6e3e3120cull},
+    {{1, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0x78e7fe74657099e1ull},
+    {{1, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0x3ef45da176e0f9a7ull},
+    {{1, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x3ae600f35713ec7bull},
+    {{1, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0x44b15728dab5a208ull},
+    {{1, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0xf2c40788df9f09aeull},
+    {{1, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0x03fc957f0b190862ull},
+    {{2, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x6383481fd918d84dull},
+    {{2, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x8feeec8b5bf08bc3ull},
+    {{2, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x88f64ddc20750edfull},
+    {{2, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0xdbe1b17e125d2e90ull},
+    {{2, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0x1509c20cbe5e7bbaull},
+    {{2, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0x9975f20e72961306ull},
+    {{2, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0xbd6122f4c782502dull},
+    {{2, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0x288020c8886d7a2dull},
+    {{2, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x2303cf4449787529ull},
+    {{2, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0xe1f8d29a70589a86ull},
+    {{2, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0x2678044bdb259006ull},
+    {{2, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0xbbfbb391e3fc85d2ull},
+    {{9, false, false, 1}, 0xf4e03fbb0fbdd999ull, 0x7b80898f0316c613ull},
+    {{9, false, false, 2}, 0xf4e03fbb0fbdd999ull, 0x56bd7f3b3c2405b7ull},
+    {{9, false, false, 3}, 0xf4e03fbb0fbdd999ull, 0x9e3c329e697619abull},
+    {{9, false, true, 1}, 0xf4e03fbb0fbdd999ull, 0x638edb905bd3b790ull},
+    {{9, false, true, 2}, 0xf4e03fbb0fbdd999ull, 0x2d04737ac5258da8ull},
+    {{9, false, true, 3}, 0xf4e03fbb0fbdd999ull, 0x84cceeac862d55fcull},
+    {{9, true, false, 1}, 0xf4e03fbb0fbdd999ull, 0xf14f71c3afa5be21ull},
+    {{9, true, false, 2}, 0xf4e03fbb0fbdd999ull, 0xf414fe402ba876d7ull},
+    {{9, true, false, 3}, 0xf4e03fbb0fbdd999ull, 0x785e1a5af86c0c1bull},
+    {{9, true, true, 1}, 0xf4e03fbb0fbdd999ull, 0x51ed2de067f35b98ull},
+    {{9, true, true, 2}, 0xf4e03fbb0fbdd999ull, 0xbeee7433f73af66eull},
+    {{9, true, true, 3}, 0xf4e03fbb0fbdd999ull, 0xb3e077bc7eac9d82ull},
 };
 
 TEST(ShaderSource, TheUnrotatedVariantIsUnchangedByteForByte) {
@@ -96,9 +96,8 @@ TEST(ShaderSource, TheUnrotatedVariantIsUnchangedByteForByte) {
     ASSERT_FALSE(h.spec.rotated);
     const ShaderSource s = generate_shaders(h.spec);
     EXPECT_EQ(fnv1a(s.vertex), h.vertex);
-    EXPECT_EQ(fnv1a(s.fragment), h.fragment)
-        << h.spec.layers << " layers, occlusion " << h.spec.occlusion << ", alpha " << h.spec.alpha << ", N "
-        << h.spec.supersample;
+    EXPECT_EQ(fnv1a(s.fragment), h.fragment) << h.spec.layers << " layers, occlusion " << h.spec.occlusion << ", alpha "
+                                             << h.spec.alpha << ", N " << h.spec.supersample;
     // No trace of the rotated variant.
     EXPECT_FALSE(contains(s.fragment, names::kLens));
     EXPECT_FALSE(contains(s.fragment, "rotated"));
@@ -210,8 +209,8 @@ Result render_all(const Scene& scene, const Effects& fx, const std::string& what
   return r;
 }
 
-const Effects kEffectSets[] = {{true, true, false, 1}, {false, false, false, 1}, {true, true, false, 2},
-                               {true, false, false, 3}};
+const Effects kEffectSets[] = {
+    {true, true, false, 1}, {false, false, false, 1}, {true, true, false, 2}, {true, false, false, 3}};
 
 std::string effects_name(const Effects& fx) {
   return std::string(fx.occlusion ? "occlusion" : "no occlusion") + (fx.alpha ? "+alpha" : "") +
