@@ -298,11 +298,20 @@ RC_GTEST_PROP(RotatedRendererProperty, AgreesWithReferenceOnRandomRegistrations,
   d.panel_h_px = *rc::gen::inRange(1, 81);
   d.pixel_pitch_mm = *rc::gen::inRange(50, 400) / 1000.0;
   d.lens_pitch_mm = *rc::gen::inRange(300, 3000) / 1000.0;
-  d.lens_nx = *rc::gen::inRange(1, 40);
-  d.lens_ny = *rc::gen::inRange(1, 40);
   d.gap_mm = *rc::gen::inRange(500, 6000) / 1000.0;
   d.focal_mm = d.gap_mm;
   d.rotation_deg = *rc::gen::inRange(-200000, 200001) / 100000.0;
+  // Mostly an array that about covers the panel (its edges and the layers'
+  // footprints then lie inside it, where a footprint error shows), sometimes
+  // any size.
+  const double per_lens = d.lens_pitch_mm / d.pixel_pitch_mm;
+  if (*rc::gen::inRange(0, 4) > 0) {
+    d.lens_nx = std::max(1, int(d.panel_w_px / per_lens) + *rc::gen::inRange(-3, 4));
+    d.lens_ny = std::max(1, int(d.panel_h_px / per_lens) + *rc::gen::inRange(-3, 4));
+  } else {
+    d.lens_nx = *rc::gen::inRange(1, 40);
+    d.lens_ny = *rc::gen::inRange(1, 40);
+  }
   if (*rc::gen::arbitrary<bool>()) {
     const double nominal = d.lens_pitch_mm / d.pixel_pitch_mm;
     d.lens_pitch_px = std::array<double, 2>{nominal * (1.0 + *rc::gen::inRange(-1000, 1001) / 100000.0),

@@ -311,7 +311,9 @@ TEST(CpuRenderer, RotatedGridFootprintHoldsTheSubSamples) {
   EXPECT_LE(max_abs_diff_rgb(r.frame(), ref), kMaxLevels);
 }
 
-// Property: the same on random rotated grids, with and without supersampling.
+// Property: the same on random rotated grids, with and without supersampling
+// (with lens counts that fit the panel it finds the footprint defect above,
+// which RotatedRendererProperty in registration_test.cpp did not).
 RC_GTEST_PROP(CpuRendererProperty, RotatedGridAgreesWithReferenceOnRandomScenes, ()) {
   Scene s;
   s.display.panel_w_px = *rc::gen::inRange(8, 97);
