@@ -4,3 +4,4 @@ lippmann_add_gtest(render_renderer_test SOURCES renderer_test.cpp
 lippmann_add_gtest(render_effects_test SOURCES effects_test.cpp LIBS lippmann_render)
 lippmann_add_gtest(render_optics_proof_test SOURCES optics_proof_test.cpp LIBS lippmann_render)
 lippmann_add_gtest(render_golden_test SOURCES golden_test.cpp LIBS lippmann_formats lippmann_synth lippmann_thread_pool LABELS golden)
+lippmann_add_gtest(render_alignment_pattern_test SOURCES alignment_pattern_test.cpp LIBS lippmann_render)
