@@ -4,6 +4,7 @@
 add_library(lippmann_formats STATIC
   calibration_file.cpp
   image_io.cpp
+  registration_file.cpp
   rig_file.cpp
   scene_file.cpp
   toml_reader.cpp

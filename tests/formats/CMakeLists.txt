@@ -4,3 +4,4 @@ lippmann_add_gtest(formats_calibration_file_test SOURCES calibration_file_test.c
 lippmann_add_gtest(formats_image_io_test SOURCES image_io_test.cpp image_io_bgr_test.cpp image_limits_test.cpp LIBS lippmann_formats opencv_core opencv_imgcodecs)
 target_include_directories(formats_image_io_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 lippmann_add_gtest(formats_toml_reader_test SOURCES toml_reader_test.cpp LIBS lippmann_formats)
+lippmann_add_gtest(formats_registration_file_test SOURCES registration_file_test.cpp LIBS lippmann_formats)
