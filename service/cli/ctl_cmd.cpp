@@ -1,4 +1,4 @@
-// lippmann ctl status|next-scene|recalibrate|screenshot FILE: talks to a
+// lippmann ctl status|next-scene|recalibrate|align ...|screenshot FILE: talks to a
 // running lippmannd over its control socket (docs/daemon.md).
 
 #include <cstdlib>
@@ -32,7 +32,8 @@ nlohmann::json ask(const std::string& socket, const std::string& request, std::s
 }  // namespace
 
 void add_ctl(CLI::App& app) {
-  auto* cmd = app.add_subcommand("ctl", "Control a running lippmannd (status, next-scene, recalibrate, screenshot)");
+  auto* cmd =
+      app.add_subcommand("ctl", "Control a running lippmannd (status, next-scene, recalibrate, align, screenshot)");
   auto socket = std::make_shared<std::string>(default_socket());
   cmd->add_option("--socket", *socket,
                   "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
@@ -46,6 +47,17 @@ void add_ctl(CLI::App& app) {
   });
   cmd->add_subcommand("recalibrate", "Start the guided calibration (as the button does)")->callback([socket] {
     std::cout << ask(*socket, "recalibrate").value("message", "") << "\n";
+  });
+  // Everything after `align` is the request's argument, negative numbers
+  // included ("-0.02" is a value, not an option).
+  auto* align = cmd->add_subcommand("align",
+                                    "Align mode (docs/alignment.md): [on|off|save|reset|QUANTITY +V|-V|= V], QUANTITY "
+                                    "rotation (deg), pitch-x, pitch-y, pitch (px), offset-x, offset-y (mm)");
+  align->prefix_command();
+  align->callback([socket, align] {
+    std::string request = "align";
+    for (const std::string& w : align->remaining()) request.append(" ").append(w);
+    std::cout << ask(*socket, request).value("message", "") << "\n";
   });
   auto* shot = cmd->add_subcommand("screenshot", "Write what the panel shows now as PNG");
   auto file = std::make_shared<std::string>();

@@ -1,6 +1,7 @@
 # The appliance daemon: event loop, its parts, sinks and sources, the control
 # socket, systemd integration (lippmann_daemon), and the lippmannd program.
 add_library(lippmann_daemon STATIC
+  alignment.cpp
   camera_pair_source.cpp
   cameras.cpp
   config.cpp

@@ -50,6 +50,32 @@ class RequestReader {
 /// byte outside printable ASCII (named by its offset and value).
 std::optional<ControlRequest> parse_request(std::string_view line, std::string& error);
 
+/// The argument of the `align` verb (docs/daemon.md, "Alignment"):
+///   ""                   toggle the alignment pattern
+///   on | off             show it / return to the scene
+///   save | reset         write the registration file / go back to it
+///   QUANTITY +V | -V     adjust by V (relative)
+///   QUANTITY = V | =V    set to V (absolute)
+/// QUANTITY: rotation (degrees), pitch-x, pitch-y, pitch (both; lens pitch
+/// in panel pixels), offset-x, offset-y (panel offset, mm). V is a finite
+/// decimal number (no hex, no nan or inf, at most 32 characters). Words are
+/// separated by single or repeated spaces.
+struct AlignRequest {
+  enum class Action { toggle, on, off, save, reset, adjust };
+  enum class Quantity { rotation, pitch_x, pitch_y, pitch, offset_x, offset_y };
+  Action action = Action::toggle;
+  Quantity quantity = Quantity::rotation;
+  bool absolute = false;  ///< "= V": set; else "+V"/"-V": add
+  double value = 0;
+};
+
+/// Parses the argument of `align`. nullopt with `error` set (saying what is
+/// accepted) for anything else. Pure; fuzzed with the request parser.
+std::optional<AlignRequest> parse_align(std::string_view arg, std::string& error);
+
+/// The quantity as the request spells it ("pitch-x").
+const char* to_string(AlignRequest::Quantity q);
+
 /// {"ok":false,"error":MESSAGE}, MESSAGE escaped and made valid UTF-8.
 std::string error_reply(std::string_view message);
 

@@ -224,7 +224,7 @@ void Daemon::on_tick() {
   // No pairs arrive while degraded: the scene is still shown (held or gone
   // home), at a low rate, so the output and the watchdog see a live loop.
   if (state() == DaemonState::degraded) {
-    if (const auto home = follower_.idle(now)) scenes_.move_layer_to(*home);
+    if (const auto home = follower_.idle(now); home && !alignment_.on()) scenes_.move_layer_to(*home);
     if (double(now - last_present_ns_) * 1e-9 >= 1.0 / config_.output.degraded_fps) present({});
   }
   if (session_ && !cameras_->is_open()) end_calibration("calibration aborted: no cameras", false);
@@ -271,7 +271,7 @@ void Daemon::on_pair(const SourceEvent& ev) {
   } else {
     const Follower::Step step = follower_.feed(tip, calibration_.transform, double(times.capture_ns) * 1e-9, t1);
     tip_display_mm_ = step.tip_display_mm;
-    if (step.target_mm) scenes_.move_layer_to(*step.target_mm);
+    if (step.target_mm && !alignment_.on()) scenes_.move_layer_to(*step.target_mm);  // aligning: nothing moves
     if (step.verdict == Follower::Verdict::outside_volume) ++rejected_["outside_display_volume"];
     if (step.verdict == Follower::Verdict::entering) ++rejected_["entering"];
   }
@@ -294,13 +294,18 @@ void Daemon::open_buttons() {
 
 void Daemon::on_buttons() {
   if (!buttons_) return;
-  for (const drivers::ButtonEvent& e : buttons_->read()) {
-    log_info("button " + e.name);
-    if (e.name == "next_scene")
-      execute(Command::next_scene);
-    else if (e.name == "recalibrate")
-      execute(Command::recalibrate);
-  }
+  for (const drivers::ButtonEvent& e : buttons_->read()) on_button(e.name, e.press);
+}
+
+void Daemon::on_button(const std::string& name, const drivers::Press& press) {
+  const bool long_press = press.kind == drivers::PressKind::Long;
+  log_info("button " + name + (long_press ? " (long press)" : ""));
+  std::pair<bool, std::string> r{true, ""};
+  if (name == "next_scene")
+    r = execute(long_press ? Command::align_toggle : Command::next_scene);
+  else if (name == "recalibrate")
+    r = execute(Command::recalibrate);
+  if (!r.first) log_warning("button " + name + ": " + r.second);
 }
 
 void Daemon::on_devices() {
@@ -342,13 +347,35 @@ std::pair<bool, std::string> Daemon::execute(Command c) {
       request_scene(busy ? requested_library_ : scenes_.library_ptr(), (busy ? requested_start_ : scenes_.index()) + 1);
       return {true, "loading the next scene"};
     }
+    case Command::align_toggle:
+      return align(AlignRequest{});
     case Command::recalibrate:
       if (session_) return {false, "already calibrating"};
+      if (alignment_.on()) return {false, "align mode is on: `align off` (or a long press of next-scene) first"};
       if (!cameras_->is_open()) return {false, "cannot calibrate without cameras (" + cameras_->error() + ")"};
       start_calibration();
       return {true, "calibration started: touch each marker"};
   }
   return {false, "unknown command"};
+}
+
+std::pair<bool, std::string> Daemon::align(const AlignRequest& r) {
+  const bool turns_on =
+      r.action == AlignRequest::Action::on || (r.action == AlignRequest::Action::toggle && !alignment_.on());
+  if (session_ && turns_on) return {false, "calibrating: finish or wait for the calibration first"};
+  const Alignment::Outcome o = alignment_.handle(r, scenes_.nominal_display(), scenes_.effects().viewer_distance);
+  follow_registration();
+  if (o.ok) present({});  // the panel changes now, pairs or not
+  return {o.ok, o.message};
+}
+
+void Daemon::follow_registration() {
+  if (alignment_.on()) return;  // the pattern is on show: the scene follows when the mode goes off
+  const bool busy = loader_->busy();
+  const std::shared_ptr<const SceneLibrary>& lib = busy ? requested_library_ : scenes_.library_ptr();
+  if (!lib || lib->registration() == alignment_.active()) return;
+  log_info("the scene follows the registration in effect: reloading it");
+  request_scene(lib->with_registration(alignment_.active()), busy ? requested_start_ : scenes_.index());
 }
 
 ControlReply Daemon::on_control(const ControlRequest& request) {
@@ -366,6 +393,10 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     reply.json = result(execute(Command::next_scene));
   } else if (verb == "recalibrate") {
     reply.json = result(execute(Command::recalibrate));
+  } else if (verb == "align") {
+    std::string error;
+    const std::optional<AlignRequest> a = parse_align(arg, error);
+    reply.json = a ? result(align(*a)) : result({false, error});
   } else if (verb == "screenshot") {
     // Encoding takes the loop some milliseconds: a storm of screenshot
     // requests gets the same PNG for up to a second (one encode a second at most).
@@ -393,11 +424,20 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     cameras_->lost("test: camera loss injected");
     cameras_gone(cameras_->error());
     reply.json = result({true, "cameras lost; they come back at the next retry"});
+  } else if (verb == "test-button" && config_.control_test_commands) {
+    // Test hook: a press as the GPIO driver reports it ("next_scene long").
+    const auto space = arg.find(' ');
+    const std::string name = arg.substr(0, space), kind = space == std::string::npos ? "" : arg.substr(space + 1);
+    if ((name != "next_scene" && name != "recalibrate") || (kind != "short" && kind != "long"))
+      return {result({false, "test-button NAME short|long, NAME next_scene or recalibrate"}), {}};
+    on_button(name, drivers::Press{.kind = kind == "long" ? drivers::PressKind::Long : drivers::PressKind::Short});
+    reply.json = result({true, "pressed " + name + " (" + kind + ")"});
   } else if (verb == "test-stall" && config_.control_test_commands) {
     stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
   } else {
-    reply.json = result({false, "unknown request \"" + verb + "\" (status, next-scene, recalibrate, screenshot)"});
+    reply.json =
+        result({false, "unknown request \"" + verb + "\" (status, next-scene, recalibrate, align, screenshot)"});
   }
   return reply;
 }
@@ -405,7 +445,8 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
 // ---------------------------------------------------------------- frames and state
 
 const render::ImageRGBA8& Daemon::current_frame() const {
-  return session_ ? session_->frame() : scenes_.frame();
+  if (session_) return session_->frame();
+  return alignment_.on() ? alignment_.frame() : scenes_.frame();
 }
 
 void Daemon::present(const StageTimes& times) {

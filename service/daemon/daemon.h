@@ -16,7 +16,9 @@
 #include <optional>
 #include <string>
 
+#include "drivers/press_detector.h"
 #include "formats/calibration_file.h"
+#include "service/daemon/alignment.h"
 #include "service/daemon/cameras.h"
 #include "service/daemon/config.h"
 #include "service/daemon/daemon_state.h"
@@ -54,7 +56,8 @@ struct DaemonOptions {
 };
 
 /// What the buttons and the control socket can ask for: one code path for both.
-enum class Command { next_scene, recalibrate };
+/// align_toggle: a long press of the next-scene button, `lippmann ctl align`.
+enum class Command { next_scene, recalibrate, align_toggle };
 
 class Daemon {
  public:
@@ -72,6 +75,11 @@ class Daemon {
 
   /// Both the buttons and the control socket end here. Returns a message for the caller.
   std::pair<bool, std::string> execute(Command c);
+  /// `align ARG` (docs/daemon.md, "Alignment"); Command::align_toggle is `align`.
+  std::pair<bool, std::string> align(const AlignRequest& r);
+  /// A button's press (the GPIO lines, or `test-button` in tests): next_scene
+  /// short = next scene, long = align mode on/off; recalibrate = recalibrate.
+  void on_button(const std::string& name, const drivers::Press& press);
 
   /// The status document (`lippmann ctl status`, OUTPUT_DIR/status.json).
   nlohmann::json status() const;
@@ -89,6 +97,9 @@ class Daemon {
   /// What follows a new scene on show: the follower's bounds, the panel check.
   void scene_shown();
   void on_reload_timer();
+  /// The scene on show follows the active registration: reloaded with it
+  /// when they differ and the alignment pattern is not on show.
+  void follow_registration();
   void rebuild_tracker();
   vision::SkinParams active_skin() const;
 
@@ -150,6 +161,7 @@ class Daemon {
   int sighups_pending_ = 0;
   std::int64_t last_reload_ns_ = 0;
   Follower follower_;
+  Alignment alignment_;
 
   // tracking
   vision::Rig rig_;

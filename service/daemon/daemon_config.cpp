@@ -3,6 +3,7 @@
 
 #include "calibration/session.h"
 #include "formats/calibration_file.h"
+#include "formats/registration_file.h"
 #include "formats/rig_file.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
@@ -25,7 +26,9 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     rig = rf.rig;
     tracker_config = rf.tracker;
   }
-  auto library = std::make_shared<const SceneLibrary>(next.scenes_dir, next.display, next.scene_limits);
+  if (first) alignment_.load(formats::registration_path(next.state_dir));  // never throws
+  auto library =
+      std::make_shared<const SceneLibrary>(next.scenes_dir, next.display, next.scene_limits, alignment_.active());
 
   const ReloadPlan plan = plan_reload(config_, next, first);
   const std::string current_scene = first ? next.initial_scene : scenes_.name();
@@ -35,7 +38,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     // Temporaries a killed predecessor left (its atomic saves): removed
     // before anything is saved. A live writer's stay.
     for (const std::filesystem::path& f :
-         {formats::calibration_path(config_.state_dir),
+         {formats::calibration_path(config_.state_dir), formats::registration_path(config_.state_dir),
           config_.output.dir.empty() ? std::filesystem::path() : config_.output.dir / "status.json"})
       if (!f.empty())
         if (const std::size_t n = formats::remove_stale_temporaries(f))
@@ -108,6 +111,7 @@ void Daemon::on_scene_loaded() {
 
 void Daemon::scene_shown() {
   follower_.set_scene(scenes_.home_mm(), scenes_.half_width_mm(), scenes_.half_height_mm());
+  if (alignment_.on()) alignment_.redraw(scenes_.nominal_display(), scenes_.effects().viewer_distance);
   const render::DisplayParams& d = scenes_.scene().display;
   if (const auto m = output_->sink().mode_px(); m && (m->first != d.panel_w_px || m->second != d.panel_h_px))
     log_warning("the panel's mode " + std::to_string(m->first) + "x" + std::to_string(m->second) +

@@ -76,6 +76,7 @@ json Daemon::status() const {
          }()},
         {"reload_error", reload_error_},
         {"idle_hold_s", config_.follow.idle_hold_s}}},
+      {"registration", alignment_.report(scenes_.nominal_display())},
       {"output", output_->describe()},
       {"output_dir_error", output_->dir_error().empty() ? json(nullptr) : json(output_->dir_error())},
       {"uptime_s", double(drivers::monotonic_now_ns() - start_ns_) * 1e-9},

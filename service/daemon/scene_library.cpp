@@ -11,8 +11,8 @@ namespace lippmann::daemon {
 namespace fs = std::filesystem;
 
 SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayParams> display,
-                           formats::SceneLimits limits)
-    : display_(display), limits_(limits) {
+                           formats::SceneLimits limits, std::optional<render::Registration> registration)
+    : display_(display), limits_(limits), registration_(registration) {
   std::error_code ec;
   if (fs::is_directory(dir, ec)) {
     for (const auto& e : fs::directory_iterator(dir, ec)) {
@@ -33,27 +33,44 @@ SceneLibrary::SceneLibrary(const fs::path& dir, std::optional<render::DisplayPar
   }
 }
 
-formats::LoadedScene SceneLibrary::load(std::size_t index) const {
+std::shared_ptr<const SceneLibrary> SceneLibrary::with_registration(std::optional<render::Registration> r) const {
+  auto copy = std::make_shared<SceneLibrary>(*this);
+  copy->registration_ = r;
+  return copy;
+}
+
+formats::LoadedScene SceneLibrary::registered(formats::LoadedScene s, render::DisplayParams* nominal) const {
+  if (nominal) *nominal = s.scene.display;
+  if (!registration_) return s;
+  // The registration's values were checked against the display limits when
+  // they were read or adjusted (limits that do not depend on the display).
+  render::apply(*registration_, s.scene.display);
+  formats::LoadedScene r = formats::finish_scene(std::move(s.scene), s.file);
+  r.warnings = std::move(s.warnings);  // the file's, said once
+  return r;
+}
+
+formats::LoadedScene SceneLibrary::load(std::size_t index, render::DisplayParams* nominal) const {
   const SceneEntry& e = entries_.at(index);
   if (e.file.empty()) {
     render::Scene s = synth::default_scene();
     if (display_) s.display = *display_;
-    return formats::finish_scene(std::move(s), "built-in default scene");
+    return registered(formats::finish_scene(std::move(s), "built-in default scene"), nominal);
   }
   formats::LoadedScene loaded = formats::load_scene(e.file, limits_);
   if (display_) {
     loaded.scene.display = *display_;
-    return formats::finish_scene(std::move(loaded.scene), e.file);
+    loaded = formats::finish_scene(std::move(loaded.scene), e.file);
   }
-  return loaded;
+  return registered(std::move(loaded), nominal);
 }
 
-formats::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index,
-                                             std::vector<std::string>* errors) const {
+formats::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors,
+                                             render::DisplayParams* nominal) const {
   for (std::size_t k = 0; k < entries_.size(); ++k) {
     const std::size_t i = (start + k) % entries_.size();
     try {
-      formats::LoadedScene s = load(i);
+      formats::LoadedScene s = load(i, nominal);
       for (const std::string& w : s.warnings) log_warning("scene " + entries_[i].name + ": " + w);
       index = i;
       return s;
@@ -65,7 +82,14 @@ formats::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& ind
   }
   log_error("no scene could be loaded; showing the built-in default scene");
   index = 0;
-  return formats::finish_scene(synth::default_scene(), "built-in default scene");
+  try {
+    return registered(formats::finish_scene(synth::default_scene(), "built-in default scene"), nominal);
+  } catch (const std::exception& e) {
+    log_error(std::string("the built-in default scene is shown without the registration: ") + e.what());
+    formats::LoadedScene fallback = formats::finish_scene(synth::default_scene(), "built-in default scene");
+    if (nominal) *nominal = fallback.scene.display;
+    return fallback;
+  }
 }
 
 std::optional<std::size_t> SceneLibrary::find(const std::string& name) const {

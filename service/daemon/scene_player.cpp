@@ -11,7 +11,7 @@ PreparedScene ScenePlayer::prepare(std::shared_ptr<const SceneLibrary> library, 
   PreparedScene p;
   p.library = std::move(library);
   try {
-    p.scene = p.library->load_from(start, p.index, &p.errors);
+    p.scene = p.library->load_from(start, p.index, &p.errors, &p.nominal);
     p.renderer = std::make_unique<render::CpuRenderer>(p.scene.scene, p.scene.effects);
     p.renderer->render();
   } catch (const std::exception& e) {  // std::bad_alloc, or the built-in default refused
@@ -33,6 +33,7 @@ bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel) {
   library_ = std::move(p.library);
   index_ = p.index;
   scene_ = std::move(p.scene);
+  nominal_ = p.nominal;
   renderer_ = std::move(p.renderer);
   interactive_ = render::interactive_layer(scene_.scene);
   if (interactive_ >= 0) {

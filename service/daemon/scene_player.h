@@ -26,6 +26,7 @@ struct PreparedScene {
   std::shared_ptr<const SceneLibrary> library;
   std::size_t index = 0;
   formats::LoadedScene scene;
+  render::DisplayParams nominal;                  ///< the scene's display before the registration
   std::unique_ptr<render::CpuRenderer> renderer;  ///< null when even the fallback failed
   std::vector<std::string> errors;                ///< the entries skipped on the way
   std::uint64_t ticket = 0;
@@ -63,6 +64,9 @@ class ScenePlayer {
   std::size_t index() const { return index_; }
   const std::string& name() const { return library_->entries()[index_].name; }
   const render::Scene& scene() const { return scene_.scene; }
+  /// The scene's display before the library's registration was applied.
+  const render::DisplayParams& nominal_display() const { return nominal_; }
+  const render::Effects& effects() const { return scene_.effects; }
   const render::ImageRGBA8& frame() const { return renderer_->frame(); }
 
   bool has_interactive() const { return interactive_ >= 0; }
@@ -81,6 +85,7 @@ class ScenePlayer {
   std::shared_ptr<const SceneLibrary> library_;
   std::size_t index_ = 0;
   formats::LoadedScene scene_;
+  render::DisplayParams nominal_;
   std::unique_ptr<render::CpuRenderer> renderer_;
   int interactive_ = -1;
   vision::Vec3 home_mm_, layer_mm_;

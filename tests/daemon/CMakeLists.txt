@@ -19,3 +19,9 @@ set_tests_properties(daemon_unit_file PROPERTIES LABELS "unit;systemd" SKIP_RETU
 add_test(NAME daemon_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-package.sh ${PROJECT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR})
 set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 120)
+
+# Align mode (issue 13): the pattern, adjustments, the registration file, the long press.
+lippmann_add_gtest(daemon_align_test SOURCES daemon_align_test.cpp LIBS lippmann_daemon LABELS integration)
+target_compile_definitions(daemon_align_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
+  LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
+add_dependencies(daemon_align_test lippmannd lippmann)

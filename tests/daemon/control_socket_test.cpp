@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "drivers/unique_fd.h"
@@ -78,6 +79,76 @@ TEST(ParseRequest, RefusesEmptyAndNonAscii) {
   EXPECT_NE(error.find("byte 14 is 0xe9"), std::string::npos) << error;
   EXPECT_FALSE(parse_request(std::string("sta\0tus", 7), error));
   EXPECT_NE(error.find("0x00"), std::string::npos) << error;
+}
+
+TEST(ParseAlign, ModesAndActions) {
+  using A = AlignRequest::Action;
+  std::string error;
+  for (const auto& [arg, action] : std::vector<std::pair<std::string, A>>{{"", A::toggle},
+                                                                          {"  ", A::toggle},
+                                                                          {"on", A::on},
+                                                                          {"off", A::off},
+                                                                          {"save", A::save},
+                                                                          {" reset ", A::reset}}) {
+    const auto r = parse_align(arg, error);
+    ASSERT_TRUE(r) << "'" << arg << "': " << error;
+    EXPECT_EQ(r->action, action) << arg;
+  }
+}
+
+TEST(ParseAlign, RelativeAndAbsoluteAdjustments) {
+  using Q = AlignRequest::Quantity;
+  std::string error;
+  struct Case {
+    std::string arg;
+    Q q;
+    bool absolute;
+    double value;
+  };
+  for (const Case& c : std::vector<Case>{{"rotation +0.02", Q::rotation, false, 0.02},
+                                         {"rotation -0.02", Q::rotation, false, -0.02},
+                                         {"rotation = 0.1", Q::rotation, true, 0.1},
+                                         {"rotation =-0.1", Q::rotation, true, -0.1},
+                                         {"rotation   =   -1.5e-3", Q::rotation, true, -1.5e-3},
+                                         {"pitch-x +0.001", Q::pitch_x, false, 0.001},
+                                         {"pitch-y -1E-4", Q::pitch_y, false, -1e-4},
+                                         {"pitch +0.001", Q::pitch, false, 0.001},
+                                         {"pitch = 6.8", Q::pitch, true, 6.8},
+                                         {"offset-x +0.01", Q::offset_x, false, 0.01},
+                                         {"offset-y -.5", Q::offset_y, false, -0.5},
+                                         {"offset-y = 0", Q::offset_y, true, 0.0}}) {
+    const auto r = parse_align(c.arg, error);
+    ASSERT_TRUE(r) << c.arg << ": " << error;
+    EXPECT_EQ(r->action, AlignRequest::Action::adjust);
+    EXPECT_EQ(r->quantity, c.q) << c.arg;
+    EXPECT_EQ(r->absolute, c.absolute) << c.arg;
+    EXPECT_DOUBLE_EQ(r->value, c.value) << c.arg;
+  }
+  EXPECT_STREQ(to_string(Q::pitch_x), "pitch-x");
+}
+
+TEST(ParseAlign, RefusesWhatIsNotAnAlignRequestSayingWhatIs) {
+  std::string error;
+  for (const std::string arg : {"sideways",        "rotation",
+                                "rotation 0.1",    "rotation +",
+                                "rotation =",      "rotation = ",
+                                "rotation +nan",   "rotation +inf",
+                                "rotation = inf",  "rotation +0x10",
+                                "rotation +1e",    "rotation +1.2.3",
+                                "rotation +1,5",   "rotation ++1",
+                                "rotation = +-1",  "rotation = 1 2",
+                                "rotation + 1",    "on off",
+                                "save now",        "pitch_x +1",
+                                "rotation +1e400", "rotation +000000000000000000000000000000001"}) {
+    error.clear();
+    EXPECT_FALSE(parse_align(arg, error)) << arg;
+    EXPECT_FALSE(error.empty()) << arg;
+  }
+  EXPECT_FALSE(parse_align("rotation 0.1", error));
+  EXPECT_NE(error.find("+0.1"), std::string::npos) << error;
+  EXPECT_NE(error.find("= 0.1"), std::string::npos) << error;
+  EXPECT_FALSE(parse_align("wobble", error));
+  EXPECT_NE(error.find("rotation (deg), pitch-x"), std::string::npos) << error;
 }
 
 TEST(ErrorReply, IsValidJsonWhateverTheMessage) {

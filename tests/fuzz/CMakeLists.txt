@@ -6,7 +6,7 @@
 #   run by ctest on the committed crash inputs (regressions/TARGET/) and
 #   the shipped seed files, so that a crash once found stays fixed.
 set(LIPPMANN_FUZZ_TARGETS toml_reader scene_file rig_file config calibration_file mjpeg yuyv_frame image
-  control_protocol)
+  control_protocol registration_file)
 set(fuzz_libs_toml_reader lippmann_formats)
 set(fuzz_libs_scene_file lippmann_formats)
 set(fuzz_libs_rig_file lippmann_formats)
@@ -16,6 +16,7 @@ set(fuzz_libs_mjpeg lippmann_drivers)
 set(fuzz_libs_yuyv_frame lippmann_drivers lippmann_vision)
 set(fuzz_libs_image lippmann_formats)
 set(fuzz_libs_control_protocol lippmann_daemon)
+set(fuzz_libs_registration_file lippmann_formats)
 
 # What ctest replays besides the regressions: the shipped files of a target's kind.
 file(GLOB fuzz_shipped_scenes ${PROJECT_SOURCE_DIR}/scenes/*/scene.toml)

@@ -2,10 +2,12 @@
 // code ControlServer runs on what a client sends: the bytes arrive in pieces
 // (each piece: one length byte, then that many bytes), perhaps followed by
 // the client closing its side; the line read is parsed, and the error reply
-// must be valid JSON in valid UTF-8, whatever the message.
+// must be valid JSON in valid UTF-8, whatever the message; the argument goes
+// through the align verb's parser as well.
 // First byte: bit 0 ends the input with end_of_input(), bit 1 a small
 // request limit (16 bytes) instead of kMaxRequestBytes.
 
+#include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -48,6 +50,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                                   ? r->verb
                                   : std::string(r->verb).append(" ").append(r->arg);
     if (whole != line) __builtin_trap();  // verb and argument are the line, split at its first space
+    // Every argument goes through the align parser too (the align verb's):
+    // a request or an error saying why, and an adjustment's value finite.
+    std::string align_error;
+    if (const auto a = lippmann::daemon::parse_align(r->arg, align_error)) {
+      if (!std::isfinite(a->value)) __builtin_trap();
+    } else if (align_error.empty()) {
+      __builtin_trap();
+    }
   } else {
     check_reply(lippmann::daemon::error_reply(error));
   }

@@ -15,6 +15,7 @@
 #include "drivers/mjpeg_decoder.h"
 #include "formats/calibration_file.h"
 #include "formats/image_io.h"
+#include "formats/registration_file.h"
 #include "formats/rig_file.h"
 #include "tests/common/test_files.h"
 #include "tests/fuzz/fuzz_support.h"
@@ -93,6 +94,14 @@ int main(int argc, char** argv) {
   put("calibration_file", "skin.toml", formats::calibration_text(c));
   put("toml_reader", "calibration.toml", formats::calibration_text(c));
 
+  const lippmann::render::Registration reg{
+      .rotation_deg = 0.35, .lens_pitch_px = {}, .offset_x_mm = -0.02, .offset_y_mm = 0.01};
+  put("registration_file", "plain.toml", formats::registration_text(reg));
+  lippmann::render::Registration measured = reg;
+  measured.lens_pitch_px = std::array<double, 2>{6.803, 6.7991};
+  put("registration_file", "pitch.toml", formats::registration_text(measured));
+  put("toml_reader", "registration.toml", formats::registration_text(measured));
+
   // Images: PNG (RGBA, opaque) and JPEG written by the project, one shipped PNG.
   const fs::path tmp = out_dir / "tmp";
   fs::create_directories(tmp);
@@ -124,14 +133,20 @@ int main(int argc, char** argv) {
   put("yuyv_frame", "band.yuyv", yuyv);
 
   // Control requests: flags byte, then pieces (length byte, bytes).
-  for (const std::string req : {"status\n", "next-scene\n", "screenshot /tmp/x.png\r\n", "calibrate\n"}) {
+  for (const std::string req :
+       {"status\n", "next-scene\n", "screenshot /tmp/x.png\r\n", "calibrate\n", "align\n", "align on\n", "align off\n",
+        "align save\n", "align reset\n", "align rotation +0.02\n", "align rotation = 0.1\n", "align pitch-x +0.001\n",
+        "align pitch-y -1e-4\n", "align pitch =6.8\n", "align offset-x +0.01\n", "align offset-y -.5\n"}) {
     std::string in(1, '\1');
     for (std::size_t k = 0; k < req.size(); k += 5) {
       const std::string piece = req.substr(k, 5);
       in += char(piece.size());
       in += piece;
     }
-    put("control_protocol", req.substr(0, req.find_first_of(" \r\n")), in);
+    std::string name = req.substr(0, req.find_first_of("\r\n"));
+    for (char& ch : name)
+      if (ch == ' ' || ch == '/' || ch == '=') ch = '_';
+    put("control_protocol", name, in);
   }
 
   std::printf("fuzz_seeds: %d files in %s\n", written, out_dir.c_str());
