@@ -6,3 +6,4 @@ lippmann_add_gtest(render_optics_proof_test SOURCES optics_proof_test.cpp LIBS l
 lippmann_add_gtest(render_golden_test SOURCES golden_test.cpp LIBS lippmann_formats lippmann_synth lippmann_thread_pool LABELS golden)
 lippmann_add_gtest(render_registration_test SOURCES registration_test.cpp
   LIBS lippmann_render rapidcheck rapidcheck_gtest)
+lippmann_add_gtest(render_alignment_pattern_test SOURCES alignment_pattern_test.cpp LIBS lippmann_render)
