@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <memory>
 #include <string>
 
 #include "render/cpu_renderer.h"
@@ -115,6 +116,23 @@ inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA
 
 inline Agreement compare(const render::CpuRenderer& cpu, const render::ImageRGBA8& gpu) {
   return compare(cpu, cpu.frame(), gpu);
+}
+
+/// A layer image with sharp edges (a checker of `cell` texels) and, when
+/// `alpha`, a translucent disc of alpha `disc_alpha`: what the GPU tests draw.
+inline std::shared_ptr<const render::ImageRGBA8> edge_pattern(int w, int h, bool alpha, int seed, int cell,
+                                                              std::uint8_t disc_alpha) {
+  auto im = std::make_shared<render::ImageRGBA8>(w, h);
+  for (int r = 0; r < h; ++r)
+    for (int c = 0; c < w; ++c) {
+      std::uint8_t* p = im->at(c, r);
+      p[0] = std::uint8_t((c * 255) / std::max(1, w - 1));
+      p[1] = std::uint8_t(((c / cell + r / cell + seed) % 2) ? 230 : 20);
+      p[2] = std::uint8_t((r * 255) / std::max(1, h - 1));
+      const int dx = c - w / 2, dy = r - h / 2;
+      p[3] = alpha && dx * dx + dy * dy < (w * w) / 16 ? disc_alpha : std::uint8_t(255);
+    }
+  return im;
 }
 
 inline std::string describe(const Agreement& a) {

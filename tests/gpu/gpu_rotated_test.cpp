@@ -149,17 +149,7 @@ TEST(ShaderSource, RotatedOperationCounts) {
 
 // Sharp edges and, when `alpha`, a translucent disc.
 std::shared_ptr<const ImageRGBA8> pattern(int w, int h, bool alpha, int seed) {
-  auto im = std::make_shared<ImageRGBA8>(w, h);
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c) {
-      std::uint8_t* p = im->at(c, r);
-      p[0] = std::uint8_t((c * 255) / std::max(1, w - 1));
-      p[1] = std::uint8_t(((c / 3 + r / 3 + seed) % 2) ? 230 : 20);
-      p[2] = std::uint8_t((r * 255) / std::max(1, h - 1));
-      const int dx = c - w / 2, dy = r - h / 2;
-      p[3] = alpha && dx * dx + dy * dy < (w * w) / 16 ? std::uint8_t(70) : std::uint8_t(255);
-    }
-  return im;
+  return lippmann::test::edge_pattern(w, h, alpha, seed, 3, 70);
 }
 
 Layer make_layer(const char* name, double z, double w_mm, double cx, double cy, int seed, bool alpha = true) {

@@ -87,17 +87,7 @@ TEST(GpuVsCpu, MovingTheInteractiveLayerMatchesTheCpuMove) {
 
 // A test pattern with sharp edges and, when `alpha`, a transparent hole.
 std::shared_ptr<const render::ImageRGBA8> pattern(int w, int h, bool alpha, int seed) {
-  auto im = std::make_shared<render::ImageRGBA8>(w, h);
-  for (int r = 0; r < h; ++r)
-    for (int c = 0; c < w; ++c) {
-      std::uint8_t* p = im->at(c, r);
-      p[0] = std::uint8_t((c * 255) / std::max(1, w - 1));
-      p[1] = std::uint8_t(((c / 4 + r / 4 + seed) % 2) ? 230 : 20);
-      p[2] = std::uint8_t((r * 255) / std::max(1, h - 1));
-      const int dx = c - w / 2, dy = r - h / 2;
-      p[3] = alpha && dx * dx + dy * dy < (w * w) / 16 ? std::uint8_t(60) : std::uint8_t(255);
-    }
-  return im;
+  return lippmann::test::edge_pattern(w, h, alpha, seed, 4, 60);
 }
 
 render::Layer layer(const char* name, double z, double w_mm, double cx, double cy, int seed, bool alpha = true) {

@@ -343,14 +343,7 @@ RC_GTEST_PROP(RotatedRendererProperty, AgreesWithReferenceOnRandomRegistrations,
 
   const double x = *rc::gen::inRange(-8000, 8000) / 1000.0;
   const double z = *rc::gen::inRange(-30000, 30000) / 1000.0;
-  RC_ASSERT(r.move_layer(0, x, 0.5, z).ok);
-  Scene moved = s;
-  moved.layers[0].center_x_mm = x;
-  moved.layers[0].center_y_mm = 0.5;
-  moved.layers[0].depth_mm = z;
-  CpuRenderer full(moved, e);
-  full.render();
-  RC_ASSERT(r.frame().pixels == full.frame().pixels);
+  RC_ASSERT(test::move_equals_full_render(r, s, e, 0, x, 0.5, z));
 }
 
 TEST(RotatedEffects, OverlapIsFoundThroughTheRotatedGrid) {

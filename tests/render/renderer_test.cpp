@@ -257,9 +257,10 @@ RC_GTEST_PROP(CpuRendererProperty, AgreesWithReferenceOnRandomScenes, ()) {
     const bool transparent = *rc::gen::arbitrary<bool>();
     if (transparent)
       for (std::size_t i = 3; i < img->pixels.size(); i += 8) img->pixels[i] = std::uint8_t(i % 256);
-    s.layers.push_back(make_layer("l" + std::to_string(k), img, *rc::gen::inRange(-30000, 30000) / 1000.0,
-                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
-                                  *rc::gen::inRange(-5000, 5000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0));
+    s.layers.push_back(make_layer(std::string("l").append(std::to_string(k)), img,
+                                  *rc::gen::inRange(-30000, 30000) / 1000.0, *rc::gen::inRange(1000, 30000) / 1000.0,
+                                  *rc::gen::inRange(1000, 30000) / 1000.0, *rc::gen::inRange(-5000, 5000) / 1000.0,
+                                  *rc::gen::inRange(-5000, 5000) / 1000.0));
   }
   Effects e;
   e.occlusion = *rc::gen::arbitrary<bool>();
@@ -272,14 +273,7 @@ RC_GTEST_PROP(CpuRendererProperty, AgreesWithReferenceOnRandomScenes, ()) {
 
   const double x = *rc::gen::inRange(-8000, 8000) / 1000.0;
   const double z = *rc::gen::inRange(-30000, 30000) / 1000.0;
-  RC_ASSERT(r.move_layer(0, x, 0.5, z).ok);
-  Scene moved = s;
-  moved.layers[0].center_x_mm = x;
-  moved.layers[0].center_y_mm = 0.5;
-  moved.layers[0].depth_mm = z;
-  CpuRenderer full(moved, e);
-  full.render();
-  RC_ASSERT(r.frame().pixels == full.frame().pixels);
+  RC_ASSERT(test::move_equals_full_render(r, s, e, 0, x, 0.5, z));
 }
 
 // A rotated grid's layer footprint must reach the sub-samples half a pixel

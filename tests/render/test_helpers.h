@@ -56,4 +56,21 @@ inline render::Layer make_layer(std::string name, std::shared_ptr<const render::
   return l;
 }
 
+/// Moves layer `index` of the scene `r` was made from to (x, y, z) and tells
+/// whether the incrementally updated frame equals a full render of the moved
+/// scene by a new renderer (every renderer's move must recompute all the
+/// pixels the layer left and reached).
+template <class Renderer>
+bool move_equals_full_render(Renderer& r, const render::Scene& s, const render::Effects& e, int index, double x,
+                             double y, double z) {
+  if (!r.move_layer(index, x, y, z).ok) return false;
+  render::Scene moved = s;
+  moved.layers[std::size_t(index)].center_x_mm = x;
+  moved.layers[std::size_t(index)].center_y_mm = y;
+  moved.layers[std::size_t(index)].depth_mm = z;
+  Renderer full(moved, e);
+  full.render();
+  return r.frame().pixels == full.frame().pixels;
+}
+
 }  // namespace lippmann::test
