@@ -90,10 +90,7 @@ void CpuRenderer::update_taps(LayerState& st) {
 }
 
 void CpuRenderer::sort_layers() {
-  order_.resize(layers_.size());
-  std::iota(order_.begin(), order_.end(), 0);
-  std::stable_sort(order_.begin(), order_.end(),
-                   [&](int a, int b) { return layers_[a].layer.depth_mm > layers_[b].layer.depth_mm; });
+  order_ = front_to_back(layers_.size(), [&](int i) { return layers_[std::size_t(i)].layer.depth_mm; });
 }
 
 void CpuRenderer::render() {

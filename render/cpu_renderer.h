@@ -11,6 +11,7 @@
 #include "common/parallel.h"
 #include "render/layer_sampling.h"
 #include "render/ray_geometry.h"
+#include "render/renderer.h"
 #include "render/scene.h"
 
 namespace lippmann::render {
@@ -20,36 +21,34 @@ namespace lippmann::render {
 /// instruction on either architecture).
 using RGBAf = float __attribute__((vector_size(16)));
 
-struct MoveResult {
-  bool ok = false;
-  std::string error;  // why the move was refused (the frame is unchanged)
-  long long pixels_recomputed = 0;
-};
-
-class CpuRenderer {
+class CpuRenderer final : public Renderer {
  public:
   /// `scene` must pass validate(scene). `effects` selects the code paths;
   /// see effects.h for what a scene needs. Throws std::invalid_argument on an
   /// invalid scene.
   CpuRenderer(const Scene& scene, const Effects& effects, common::ParallelFor parallel = {});
 
+  const char* backend() const override { return "cpu"; }
+
   /// Recomputes the whole frame.
-  void render();
+  void render() override;
 
   /// Runs later frames with `parallel` (a renderer made and drawn once on a
   /// loader thread is handed to the loop's thread pool).
-  void set_parallel(common::ParallelFor parallel) { parallel_ = std::move(parallel); }
+  void set_parallel(common::ParallelFor parallel) override { parallel_ = std::move(parallel); }
 
   /// Moves layer `index` to centre (cx, cy) at depth z and updates the frame
   /// for the pixels concerned. A non-finite or out-of-range value is refused
   /// with a reason and changes nothing.
-  MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm);
+  MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm) override;
+  /// Moves update the frame at once: nothing to do.
+  void sync_frame() override {}
 
-  const ImageRGBA8& frame() const { return frame_; }
-  const Effects& effects() const { return effects_; }
+  const ImageRGBA8& frame() const override { return frame_; }
+  const Effects& effects() const override { return effects_; }
   const RayGeometry& geometry() const { return geometry_; }
-  const Layer& layer(int index) const { return layers_.at(index).layer; }
-  int layer_count() const { return int(layers_.size()); }
+  const Layer& layer(int index) const override { return layers_.at(std::size_t(index)).layer; }
+  int layer_count() const override { return int(layers_.size()); }
 
  private:
   struct Texture {

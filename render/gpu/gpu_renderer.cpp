@@ -277,11 +277,8 @@ void GpuRenderer::make_target() {
 }
 
 void GpuRenderer::upload_uniforms() {
-  // Draw order: front to back, depth descending, file order on ties (as the CPU).
-  std::vector<int> order(layers_.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return layers_[std::size_t(a)].depth_mm > layers_[std::size_t(b)].depth_mm; });
+  // Draw order: front to back, as the CPU draws (render/renderer.h).
+  const std::vector<int> order = front_to_back(layers_.size(), [&](int i) { return layers_[std::size_t(i)].depth_mm; });
   std::vector<float> rect, depth;
   std::vector<int> texture;
   for (int i : order) {

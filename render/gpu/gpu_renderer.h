@@ -26,7 +26,7 @@
 
 namespace lippmann::render::gpu {
 
-class GpuRenderer {
+class GpuRenderer final : public Renderer {
  public:
   /// `scene` must pass validate(scene) (else std::invalid_argument); GPU
   /// limits that the scene exceeds (texture size, layer count) throw GpuError.
@@ -35,8 +35,14 @@ class GpuRenderer {
   GpuRenderer(const GpuRenderer&) = delete;
   GpuRenderer& operator=(const GpuRenderer&) = delete;
 
+  const char* backend() const override { return "gpu"; }
+
   /// Draws the frame offscreen and reads it back into frame().
-  void render();
+  void render() override;
+  /// render(): a move changes uniforms only, frame() shows it after this.
+  void sync_frame() override { render(); }
+  /// The GPU draws in parallel by itself.
+  void set_parallel(common::ParallelFor) override {}
 
   /// Draws the frame into `framebuffer` (0 = the current surface's default
   /// framebuffer), which must be panel-sized. The display path calls this.
@@ -47,7 +53,7 @@ class GpuRenderer {
 
   /// Moves layer `index` (uniforms only; the next draw shows it). Refuses
   /// non-finite or out-of-range values as CpuRenderer does.
-  MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm);
+  MoveResult move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm) override;
 
   /// Replaces a layer's image; re-uploads that layer's texture only (the whole
   /// array when the new image is larger than the array's slices).
@@ -59,10 +65,10 @@ class GpuRenderer {
   /// std::invalid_argument when invalid.
   void set_display(const DisplayParams& display);
 
-  const ImageRGBA8& frame() const { return frame_; }
-  const Effects& effects() const { return effects_; }
-  const Layer& layer(int index) const { return layers_.at(index); }
-  int layer_count() const { return int(layers_.size()); }
+  const ImageRGBA8& frame() const override { return frame_; }
+  const Effects& effects() const override { return effects_; }
+  const Layer& layer(int index) const override { return layers_.at(std::size_t(index)); }
+  int layer_count() const override { return int(layers_.size()); }
   const RayGeometry& geometry() const { return geometry_; }
   const ShaderSource& shader_source() const { return source_; }
   ShaderOpCount op_count() const;

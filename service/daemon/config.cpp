@@ -14,6 +14,18 @@ namespace lippmann::daemon {
 namespace fs = std::filesystem;
 using formats::TomlReader;
 
+std::string to_string(RenderConfig::Backend b) {
+  switch (b) {
+    case RenderConfig::Backend::automatic:
+      return "auto";
+    case RenderConfig::Backend::cpu:
+      return "cpu";
+    case RenderConfig::Backend::gpu:
+      return "gpu";
+  }
+  return "?";
+}
+
 std::string to_string(CameraConfig::Kind k) {
   switch (k) {
     case CameraConfig::Kind::simulated:
@@ -157,6 +169,20 @@ void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
   t.reject_unknown();
 }
 
+void read_render(TomlReader& t, RenderConfig& r) {
+  if (auto s = t.string("backend")) {
+    if (*s == "auto")
+      r.backend = RenderConfig::Backend::automatic;
+    else if (*s == "cpu")
+      r.backend = RenderConfig::Backend::cpu;
+    else if (*s == "gpu")
+      r.backend = RenderConfig::Backend::gpu;
+    else
+      t.fail("backend", R"(must be "auto", "cpu" or "gpu")");
+  }
+  t.reject_unknown();
+}
+
 void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
   if (auto s = t.string("kind")) {
     if (*s == "auto")
@@ -267,6 +293,7 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   if (auto t = top.table("filter")) read_filter(*t, c.follow.filter);
   if (auto t = top.table("calibration")) read_calibration_keys(*t, c.calibration);
   if (auto t = top.table("output")) read_output(*t, c.output, base);
+  if (auto t = top.table("render")) read_render(*t, c.render);
   if (auto t = top.table("simulation")) read_simulation(*t, c.simulation, base);
   if (auto t = top.table("state")) {
     c.state_dir = path_key(*t, "dir", c.state_dir, base);
@@ -309,13 +336,14 @@ DaemonConfig load_config(const fs::path& file, bool required) {
 }
 
 ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first) {
-  if (first) return {true, true, true};
+  if (first) return {true, true, true, true};
   const bool simulated = next.cameras.kind == CameraConfig::Kind::simulated;
   ReloadPlan p;
   p.reopen_cameras =
       next.cameras != old.cameras || next.rig_file != old.rig_file || (simulated && next.simulation != old.simulation);
   p.reopen_output = next.output != old.output;
   p.new_thread_pool = next.output.threads != old.output.threads;
+  p.new_renderer = p.reopen_output || next.render != old.render;
   return p;
 }
 

@@ -79,6 +79,19 @@ struct OutputConfig {
   bool operator==(const OutputConfig&) const = default;
 };
 
+/// [render]: which renderer draws the elemental images (docs/gpu.md, "The
+/// daemon's renderer").
+struct RenderConfig {
+  /// auto: the GPU when an EGL context on the panel's DRM device works, else
+  /// the CPU (headless output: the CPU); gpu: the GPU (headless: offscreen,
+  /// read back), the CPU with the reason in status when it cannot; cpu.
+  enum class Backend { automatic, cpu, gpu };
+  Backend backend = Backend::automatic;
+
+  bool operator==(const RenderConfig&) const = default;
+};
+std::string to_string(RenderConfig::Backend b);
+
 struct SimulationConfig {
   enum class Path { circle, still };
   Path path = Path::circle;
@@ -121,6 +134,7 @@ struct DaemonConfig {
   FollowConfig follow;
   calibration::ProcedureConfig calibration;
   OutputConfig output;
+  RenderConfig render;
   SimulationConfig simulation;
   std::filesystem::path state_dir = "/var/lib/lippmann";
   std::filesystem::path runtime_dir = "/run/lippmann";
@@ -134,6 +148,7 @@ struct DaemonConfig {
 /// reopens the output; a new thread count makes a new pool. `first`: all.
 struct ReloadPlan {
   bool reopen_cameras = false, reopen_output = false, new_thread_pool = false;
+  bool new_renderer = false;  ///< [render] changed (or the output): choose the backend again
 };
 ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first);
 

@@ -17,6 +17,7 @@
 #include "drivers/gpio_buttons.h"
 #include "formats/image_io.h"
 #include "formats/rig_file.h"
+#include "render/gpu/egl_context.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/log.h"
 #include "service/daemon/status_json.h"
@@ -449,13 +450,26 @@ const render::ImageRGBA8& Daemon::current_frame() const {
   return alignment_.on() ? alignment_.frame() : scenes_.frame();
 }
 
+void Daemon::sync_scene_frame() {
+  try {
+    if (backend_.forced_draw_failure(frames_presented_))
+      throw render::gpu::GpuError("LIPPMANN_TEST_GPU_FAIL=draw (test hook): the GPU context is lost");
+    scenes_.sync_frame();
+  } catch (const render::gpu::GpuError& e) {
+    backend_.gpu_failed(e.what());
+    scenes_.renew_renderer(backend_, pool_->parallel_for());
+  }
+}
+
 void Daemon::present(const StageTimes& times) {
   const std::int64_t t0 = now_ns();
+  const bool scene = !session_ && !alignment_.on();
+  if (scene) sync_scene_frame();
   if (!output_->present(current_frame(), frames_presented_ + 1)) return;
   const std::int64_t t1 = now_ns();
   ++frames_presented_;
   last_present_ns_ = t1;
-  stats_.presented(times, t0, t1);
+  stats_.presented(times, t0, t1, scene ? scenes_.renderer().backend() : "cpu");
   if (!ready_sent_) {
     ready_sent_ = true;
     notifier_.ready();

@@ -122,6 +122,8 @@ class Daemon {
   void end_calibration(const std::string& message, bool ok);
 
   void present(const StageTimes& times);
+  /// The scene's frame up to date (the GPU's draw); a GPU failure leaves the CPU drawing.
+  void sync_scene_frame();
   const render::ImageRGBA8& current_frame() const;
   StateFacts facts() const;
   void update_state();
@@ -146,6 +148,7 @@ class Daemon {
   std::unique_ptr<drivers::GpioButtons> buttons_;
   std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
 
+  RenderBackend backend_;  // before scenes_: a GPU renderer on show needs its context
   ScenePlayer scenes_;
   std::unique_ptr<SceneLoader> loader_;
   std::shared_ptr<const SceneLibrary> requested_library_;  // the newest request's, while the loader is busy

@@ -61,10 +61,14 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   cameras_->configure(config_, rig_, start_ns_);
 
   if (plan.reopen_output) output_->open(config_.output, config_.retry_initial_s, config_.retry_max_s);
+  if (plan.new_renderer) {
+    backend_.choose(config_.render.backend, output_->gpu_context());
+    if (!first) scenes_.renew_renderer(backend_, pool_->parallel_for());
+  }
   const auto idx = library->find(current_scene);
   if (!current_scene.empty() && !idx) log_warning("scene " + current_scene + " not found; starting with the first");
   if (first) {
-    scenes_.load_at(std::move(library), idx.value_or(0), pool_->parallel_for());
+    scenes_.load_at(std::move(library), idx.value_or(0), pool_->parallel_for(), backend_);
     scene_shown();
   } else {
     request_scene(std::move(library), idx.value_or(0));
@@ -106,7 +110,7 @@ void Daemon::on_scene_loaded() {
   std::optional<PreparedScene> p = loader_->take();
   if (!p) return;
   if (!loader_->busy()) requested_library_.reset();
-  if (scenes_.show(std::move(*p), pool_->parallel_for())) scene_shown();
+  if (scenes_.show(std::move(*p), pool_->parallel_for(), backend_)) scene_shown();
 }
 
 void Daemon::scene_shown() {

@@ -63,6 +63,7 @@ json Daemon::status() const {
       {"pairs", pairs_},
       {"superseded_pairs", superseded_},
       {"latency_ms", stats_.latency_report()},
+      {"render", backend_.report()},
       {"degraded", s == DaemonState::degraded ? json(degraded_reason()) : json(nullptr)},
       {"calibration", calibration_report(calibration_, calibration_warning_, calibration_message_, session_.get())},
       {"skin", skin_report(tracker_->config().skin, calibration_, !config_.rig_file.empty(), session_.get())},

@@ -10,6 +10,10 @@
 
 #include "render/image.h"
 
+namespace lippmann::render::gpu {
+class EglContext;
+}
+
 namespace lippmann::daemon {
 
 class FrameSink {
@@ -31,6 +35,9 @@ class FrameSink {
   virtual std::optional<std::pair<int, int>> mode_px() const { return std::nullopt; }
   /// Finishes pending work (files being written) before the daemon exits.
   virtual void flush() {}
+  /// The panel's EGL context when the GPU can draw straight into its
+  /// framebuffer (GBM scanout), else null (headless, dumb buffers).
+  virtual render::gpu::EglContext* gpu_context() { return nullptr; }
 };
 
 }  // namespace lippmann::daemon

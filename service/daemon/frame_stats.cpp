@@ -15,12 +15,15 @@ void FrameStats::pair_taken(double poll_us, std::optional<double> synthesis_us) 
   if (synthesis_us) synthesis_.add(*synthesis_us);
 }
 
-void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns) {
+void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns,
+                           const std::string& backend) {
   if (t.capture_ns > 0) {
     capture_to_present_.add(double(presented_ns - t.capture_ns) * 1e-3);
     track_.add(t.track_us);
     follow_.add(t.follow_us);
     present_.add(double(presented_ns - present_start_ns) * 1e-3);
+    capture_to_present_by_backend_[backend].add(double(presented_ns - t.capture_ns) * 1e-3);
+    present_by_backend_[backend].add(double(presented_ns - present_start_ns) * 1e-3);
   }
   present_times_ns_.push_back(presented_ns);
   while (!present_times_ns_.empty() && presented_ns - present_times_ns_.front() > 2'000'000'000)
@@ -42,7 +45,18 @@ json FrameStats::latency_report() const {
           {"render", percentiles(follow_)},
           {"present", percentiles(present_)},
           {"source", percentiles(source_)},
-          {"simulated_capture", percentiles(synthesis_)}};
+          {"simulated_capture", percentiles(synthesis_)},
+          {"by_backend", by_backend()}};
+}
+
+json FrameStats::by_backend() const {
+  // Per renderer backend, since it changes (a reload, a GPU failure): the
+  // capture-to-present latency and the present stage (the GPU's draw and
+  // read-back or swap, the sink).
+  json j = json::object();
+  for (const auto& [name, window] : capture_to_present_by_backend_)
+    j[name] = {{"capture_to_present", percentiles(window)}, {"present", percentiles(present_by_backend_.at(name))}};
+  return j;
 }
 
 }  // namespace lippmann::daemon

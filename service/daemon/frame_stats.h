@@ -4,8 +4,10 @@
 
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 
 #include "service/daemon/latency_stats.h"
 
@@ -22,16 +24,21 @@ class FrameStats {
   /// A pair was taken from the source: how long the poll took, and (simulated
   /// cameras) how long rendering the synthetic pair took.
   void pair_taken(double poll_us, std::optional<double> synthesis_us);
-  /// A frame was presented at presented_ns, from t0_ns to then in the sink.
-  void presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns);
+  /// A frame drawn by `backend` ("cpu" or "gpu") was presented at
+  /// presented_ns, from t0_ns to then in the renderer's sync and the sink.
+  void presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns,
+                 const std::string& backend);
   /// Frames per second over the last 2 s.
   double fps() const;
 
   /// The "latency_ms" object of the status document.
   nlohmann::json latency_report() const;
+  /// Its "by_backend" member.
+  nlohmann::json by_backend() const;
 
  private:
   LatencyWindow capture_to_present_, track_, follow_, present_, source_, synthesis_;
+  std::map<std::string, LatencyWindow> capture_to_present_by_backend_, present_by_backend_;
   std::deque<std::int64_t> present_times_ns_;
 };
 

@@ -47,6 +47,8 @@ class Output {
   const std::string& dir_error() const { return dir_error_; }
   bool writes_dir() const { return !config_.dir.empty() && dir_error_.empty(); }
   const FrameSink& sink() const { return *sink_; }
+  /// The sink's EGL context (FrameSink::gpu_context), or null.
+  render::gpu::EglContext* gpu_context() { return sink_ ? sink_->gpu_context() : nullptr; }
 
   /// One line in frames.jsonl (when an output directory is set).
   void log_frame(const nlohmann::json& line);

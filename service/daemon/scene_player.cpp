@@ -1,5 +1,6 @@
 #include "service/daemon/scene_player.h"
 
+#include "render/cpu_renderer.h"
 #include "service/daemon/log.h"
 #include "service/daemon/status_json.h"
 
@@ -21,7 +22,7 @@ PreparedScene ScenePlayer::prepare(std::shared_ptr<const SceneLibrary> library, 
   return p;
 }
 
-bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel) {
+bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel, RenderBackend& backend) {
   for (auto& e : p.errors) errors_.push_back(std::move(e));
   if (errors_.size() > 16) errors_.erase(errors_.begin(), errors_.end() - 16);
   if (!p.renderer) {
@@ -30,6 +31,8 @@ bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel) {
     return false;
   }
   p.renderer->set_parallel(parallel);
+  renderer_.reset();  // before the backend frees a context it may draw with
+  p.renderer = backend.adopt(std::move(p.renderer), p.scene.scene, p.scene.effects);
   library_ = std::move(p.library);
   index_ = p.index;
   scene_ = std::move(p.scene);
@@ -42,8 +45,31 @@ bool ScenePlayer::show(PreparedScene p, const common::ParallelFor& parallel) {
     layer_mm_ = home_mm_;
   }
   log_info("scene " + name() + " (" + std::to_string(scene_.scene.layers.size()) + " layers" +
-           (interactive_ >= 0 ? ", interactive " + scene_.scene.layers[std::size_t(interactive_)].name : "") + ")");
+           (interactive_ >= 0 ? ", interactive " + scene_.scene.layers[std::size_t(interactive_)].name : "") +
+           ", drawn by the " + renderer_->backend() + ")");
   return true;
+}
+
+bool ScenePlayer::renew_renderer(RenderBackend& backend, const common::ParallelFor& parallel) {
+  if (!renderer_) return false;
+  try {
+    render::Scene s = scene_.scene;
+    if (interactive_ >= 0) {
+      render::Layer& l = s.layers[std::size_t(interactive_)];
+      l.center_x_mm = layer_mm_.x;
+      l.center_y_mm = layer_mm_.y;
+      l.depth_mm = layer_mm_.z;
+    }
+    auto cpu = std::make_unique<render::CpuRenderer>(s, scene_.effects, parallel);
+    cpu->render();
+    renderer_.reset();  // before the backend frees a context it may draw with
+    renderer_ = backend.adopt(std::move(cpu), s, scene_.effects);
+    log_info(std::string("scene ") + name() + " now drawn by the " + renderer_->backend());
+    return true;
+  } catch (const std::exception& e) {
+    log_error(std::string("renderer not renewed: ") + e.what());
+    return false;
+  }
 }
 
 double ScenePlayer::half_width_mm() const {

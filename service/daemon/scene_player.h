@@ -15,6 +15,7 @@
 #include "common/parallel.h"
 #include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
+#include "service/daemon/render_backend.h"
 #include "service/daemon/scene_library.h"
 #include "vision/geometry.h"
 
@@ -26,9 +27,9 @@ struct PreparedScene {
   std::shared_ptr<const SceneLibrary> library;
   std::size_t index = 0;
   formats::LoadedScene scene;
-  render::DisplayParams nominal;                  ///< the scene's display before the registration
-  std::unique_ptr<render::CpuRenderer> renderer;  ///< null when even the fallback failed
-  std::vector<std::string> errors;                ///< the entries skipped on the way
+  render::DisplayParams nominal;               ///< the scene's display before the registration
+  std::unique_ptr<render::Renderer> renderer;  ///< the CPU's, drawn once; null when even the fallback failed
+  std::vector<std::string> errors;             ///< the entries skipped on the way
   std::uint64_t ticket = 0;
 };
 
@@ -41,15 +42,17 @@ class ScenePlayer {
   static PreparedScene prepare(std::shared_ptr<const SceneLibrary> library, std::size_t start);
 
   /// Shows a prepared scene (its library becomes the current one); later
-  /// frames are drawn with `parallel`. False, with the scene on show kept,
-  /// when it has no renderer.
-  bool show(PreparedScene prepared, const common::ParallelFor& parallel);
+  /// frames are drawn with `parallel`, by the renderer `backend` adopts for
+  /// it (the GPU's, or the prepared CPU renderer). False, with the scene on
+  /// show kept, when it has no renderer.
+  bool show(PreparedScene prepared, const common::ParallelFor& parallel, RenderBackend& backend);
 
   /// prepare + show, on this thread (at start, before the loop runs).
   /// Throws std::runtime_error when nothing, not even the built-in default,
   /// could be shown and no scene is on show.
-  void load_at(std::shared_ptr<const SceneLibrary> library, std::size_t start, const common::ParallelFor& parallel) {
-    if (!show(prepare(std::move(library), start), parallel) && !loaded())
+  void load_at(std::shared_ptr<const SceneLibrary> library, std::size_t start, const common::ParallelFor& parallel,
+               RenderBackend& backend) {
+    if (!show(prepare(std::move(library), start), parallel, backend) && !loaded())
       throw std::runtime_error("no scene could be loaded: " + errors_.back());
   }
 
@@ -68,6 +71,16 @@ class ScenePlayer {
   const render::DisplayParams& nominal_display() const { return nominal_; }
   const render::Effects& effects() const { return scene_.effects; }
   const render::ImageRGBA8& frame() const { return renderer_->frame(); }
+  /// The renderer on show ("cpu" or "gpu" by its backend()).
+  render::Renderer& renderer() { return *renderer_; }
+  /// Makes frame() show the moves so far (a GPU draw and read-back). Throws
+  /// what the renderer throws (render::gpu::GpuError: the GPU failed).
+  void sync_frame() { renderer_->sync_frame(); }
+  /// The renderer the backend adopts now for the scene on show (a new
+  /// backend, or the CPU after a GPU failure): a CPU renderer is made and
+  /// drawn at the layer's current place. False when that fails (the renderer
+  /// on show stays).
+  bool renew_renderer(RenderBackend& backend, const common::ParallelFor& parallel);
 
   bool has_interactive() const { return interactive_ >= 0; }
   vision::Vec3 home_mm() const { return home_mm_; }
@@ -86,7 +99,7 @@ class ScenePlayer {
   std::size_t index_ = 0;
   formats::LoadedScene scene_;
   render::DisplayParams nominal_;
-  std::unique_ptr<render::CpuRenderer> renderer_;
+  std::unique_ptr<render::Renderer> renderer_;
   int interactive_ = -1;
   vision::Vec3 home_mm_, layer_mm_;
   std::vector<std::string> errors_;  // the last 16

@@ -25,3 +25,8 @@ lippmann_add_gtest(daemon_align_test SOURCES daemon_align_test.cpp LIBS lippmann
 target_compile_definitions(daemon_align_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
 add_dependencies(daemon_align_test lippmannd lippmann)
+
+# The renderer backend (issue 11): the GPU headless against the CPU, the fallbacks, a reload.
+lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration)
+target_compile_definitions(daemon_backend_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>")
+add_dependencies(daemon_backend_test lippmannd)

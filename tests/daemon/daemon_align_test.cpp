@@ -10,7 +10,6 @@
 
 #include <chrono>
 #include <fstream>
-#include <regex>
 #include <string>
 #include <thread>
 
@@ -27,25 +26,10 @@ namespace {
 
 using nlohmann::json;
 
-/// A scenes directory with one scene that nothing moves: the `fields` scene
-/// with its interactive star made static, so a frame is a function of the
-/// display alone.
-fs::path still_scenes(const DaemonProcess& d) {
-  const fs::path scenes = d.dir() / "scenes";
-  fs::create_directories(scenes);
-  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "fields", scenes / "still");
-  const fs::path toml = scenes / "still" / "scene.toml";
-  const std::string text = std::regex_replace(read_text(toml), std::regex("interactive = true\n"), "");
-  std::ofstream(toml, std::ios::trunc) << text;
-  return scenes;
-}
-
-/// What the panel shows now (a screenshot is served again for a second: wait it out).
+/// What the panel shows now.
 render::ImageRGBA8 shown(const DaemonProcess& d) {
-  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
-  std::string png;
-  const json r = d.request("screenshot", &png);
-  EXPECT_EQ(r["ok"], true) << r;
+  const std::string png = shown_png(d);
+  EXPECT_FALSE(png.empty()) << "no screenshot";
   const fs::path f = d.dir() / "shot.png";
   std::ofstream(f, std::ios::binary | std::ios::trunc) << png;
   return formats::load_image(f);

@@ -211,13 +211,18 @@ TEST(FrameStats, RateOverTheLastTwoSecondsAndStagePercentiles) {
     t.capture_ns = std::int64_t(i) * 50 * kMs;
     t.track_us = 500;
     t.follow_us = 100;
-    s.presented(t, t.capture_ns + 2 * kMs, t.capture_ns + 3 * kMs);  // 20 frames/s, 3 ms capture to present
+    // 20 frames/s, 3 ms capture to present; the first 60 on the GPU, 5 ms.
+    const bool gpu = i < 60;
+    s.presented(t, t.capture_ns + 2 * kMs, t.capture_ns + (gpu ? 5 : 3) * kMs, gpu ? "gpu" : "cpu");
   }
   EXPECT_NEAR(s.fps(), 20, 0.01);
   s.pair_taken(40, std::nullopt);
   const auto r = s.latency_report();
-  EXPECT_NEAR(r["capture_to_present"]["p50"].get<double>(), 3.0, 1e-9);
-  EXPECT_NEAR(r["present"]["p99"].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(r["capture_to_present"]["p50"].get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(r["by_backend"]["gpu"]["capture_to_present"]["p50"].get<double>(), 5.0, 1e-9);
+  EXPECT_NEAR(r["by_backend"]["cpu"]["capture_to_present"]["p99"].get<double>(), 3.0, 1e-9);
+  EXPECT_EQ(r["by_backend"]["cpu"]["present"]["samples"], 41);
+  EXPECT_NEAR(r["by_backend"]["gpu"]["present"]["p99"].get<double>(), 3.0, 1e-9);
   EXPECT_NEAR(r["track"]["p50"].get<double>(), 0.5, 1e-9);
   EXPECT_EQ(r["simulated_capture"]["samples"], 0);
   EXPECT_EQ(r["source"]["samples"], 1);

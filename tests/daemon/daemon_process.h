@@ -139,4 +139,29 @@ class DaemonProcess {
   pid_t pid_ = -1;
 };
 
+/// A scenes directory with one scene that nothing moves: the `fields` scene
+/// with its interactive star made static, so a frame is a function of the
+/// display alone.
+inline fs::path still_scenes(const DaemonProcess& d) {
+  const fs::path scenes = d.dir() / "scenes";
+  fs::create_directories(scenes);
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "fields", scenes / "still");
+  const fs::path toml = scenes / "still" / "scene.toml";
+  std::string text = read_text(toml);
+  const std::string key = "interactive = true\n";
+  for (std::size_t k = text.find(key); k != std::string::npos; k = text.find(key)) text.erase(k, key.size());
+  std::ofstream(toml, std::ios::trunc) << text;
+  return scenes;
+}
+
+/// What the panel shows now, as PNG bytes (a screenshot is served again for
+/// a second: this waits it out).
+inline std::string shown_png(const DaemonProcess& d) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  std::string png;
+  const nlohmann::json r = d.request("screenshot", &png);
+  if (r["ok"] != true) return {};
+  return png;
+}
+
 }  // namespace lippmann::daemon::test

@@ -263,12 +263,15 @@ TEST(SceneLoader, LoadsOffTheCallersThreadAndOnlyTheNewestRequestIsTaken) {
 
   // Shown: the library comes with it; a result without renderer keeps the scene on show.
   ScenePlayer player;
-  ASSERT_TRUE(player.show(std::move(*p), {}));
+  RenderBackend cpu;
+  cpu.choose(RenderConfig::Backend::cpu, nullptr);
+  ASSERT_TRUE(player.show(std::move(*p), {}, cpu));
+  EXPECT_STREQ(player.renderer().backend(), "cpu");
   EXPECT_EQ(player.name(), "c_fields");
   PreparedScene failed;
   failed.library = lib;
   failed.errors = {"scene not loaded: std::bad_alloc"};
-  EXPECT_FALSE(player.show(std::move(failed), {}));
+  EXPECT_FALSE(player.show(std::move(failed), {}, cpu));
   EXPECT_EQ(player.name(), "c_fields");
   EXPECT_TRUE(player.loaded());
 }

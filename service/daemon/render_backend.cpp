@@ -1,0 +1,81 @@
+#include "service/daemon/render_backend.h"
+
+#include <cstdlib>
+
+#include "render/cpu_renderer.h"
+#include "render/gpu/egl_context.h"
+#include "render/gpu/gpu_renderer.h"
+#include "service/daemon/log.h"
+
+namespace lippmann::daemon {
+
+RenderBackend::RenderBackend() {
+  if (const char* f = std::getenv("LIPPMANN_TEST_GPU_FAIL")) forced_ = f;
+}
+
+RenderBackend::~RenderBackend() = default;
+
+void RenderBackend::use_cpu(const std::string& why) {
+  context_ = nullptr;
+  if (headless_) retired_.push_back(std::move(headless_));
+  reason_ = why;
+}
+
+void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglContext* panel) {
+  requested_ = requested;
+  const std::string asked = "render.backend = " + to_string(requested);
+  if (requested == RenderConfig::Backend::cpu) {
+    use_cpu(asked);
+  } else if (forced_ == "context") {
+    use_cpu(asked + ", but the GPU cannot be used: LIPPMANN_TEST_GPU_FAIL=context (test hook)");
+  } else if (panel) {
+    if (headless_) retired_.push_back(std::move(headless_));
+    context_ = panel;
+    reason_ = asked + ": the panel's DRM device has an EGL context (GBM)";
+  } else if (requested == RenderConfig::Backend::automatic) {
+    use_cpu(asked + ": no panel with an EGL context (headless output, or a panel without GBM); "
+                    "render.backend = gpu draws on the GPU offscreen");
+  } else {
+    try {
+      if (headless_) retired_.push_back(std::move(headless_));
+      headless_ = render::gpu::EglContext::headless();
+      context_ = headless_.get();
+      reason_ = asked + ": no panel with an EGL context, so a headless one (" +
+                render::gpu::to_string(headless_->info().platform) + "), its frames read back";
+    } catch (const std::exception& e) {
+      use_cpu(asked + ", but the GPU cannot be used: " + e.what());
+    }
+  }
+  log_info(std::string("renderer: ") + name() + " (" + reason_ + ")");
+}
+
+std::unique_ptr<render::Renderer> RenderBackend::adopt(std::unique_ptr<render::Renderer> cpu,
+                                                       const render::Scene& scene, const render::Effects& effects) {
+  retired_.clear();
+  if (!context_ || !cpu) return cpu;
+  try {
+    auto gpu = std::make_unique<render::gpu::GpuRenderer>(*context_, scene, effects);
+    gpu->render();
+    return gpu;
+  } catch (const std::exception& e) {
+    gpu_failed(e.what());
+    return cpu;
+  }
+}
+
+void RenderBackend::gpu_failed(const std::string& why) {
+  log_error("GPU renderer failed, the CPU draws from now on: " + why);
+  use_cpu("render.backend = " + to_string(requested_) + ", but the GPU failed: " + why);
+}
+
+bool RenderBackend::forced_draw_failure(std::uint64_t frames_drawn) const {
+  return gpu() && forced_ == "draw" && frames_drawn >= 10;
+}
+
+nlohmann::json RenderBackend::report() const {
+  nlohmann::json j = {{"backend", name()}, {"requested", to_string(requested_)}, {"reason", reason_}};
+  if (context_) j["gl_renderer"] = context_->info().gl_renderer;
+  return j;
+}
+
+}  // namespace lippmann::daemon

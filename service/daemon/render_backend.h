@@ -1,0 +1,75 @@
+#pragma once
+// Which renderer draws the scene on show (docs/gpu.md, "The daemon's
+// renderer"): the CPU renderer, or the GPU renderer on an EGL context (the
+// panel's, on the GBM platform, or a headless one whose frames are read back
+// for the headless sink). Chosen at start and on a reload that changes
+// [render] or [output]; a GPU that cannot be used (no EGL, no GLES 3, a
+// shader this driver does not compile, a lost context) leaves the CPU
+// drawing, with the reason in the log and in status. Nothing stops showing.
+
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "render/renderer.h"
+#include "service/daemon/config.h"
+
+namespace lippmann::render::gpu {
+class EglContext;
+}
+
+namespace lippmann::daemon {
+
+class RenderBackend {
+ public:
+  RenderBackend();
+  ~RenderBackend();
+  RenderBackend(const RenderBackend&) = delete;
+  RenderBackend& operator=(const RenderBackend&) = delete;
+
+  /// Chooses the backend for `requested`. `panel` is the panel's EGL context
+  /// when the output is a panel that offers one (GBM), else null (headless,
+  /// or a panel of dumb buffers). auto takes the panel's GPU when there is
+  /// one; gpu takes it, or a headless context.
+  void choose(RenderConfig::Backend requested, render::gpu::EglContext* panel);
+
+  /// The renderer for `scene`, made on the loop thread once the renderer it
+  /// replaces is gone: `cpu` itself on the
+  /// CPU backend; on the GPU a GpuRenderer drawn once (the textures uploaded,
+  /// the program compiled), or `cpu` after a failure, which switches the
+  /// backend to the CPU with the reason.
+  std::unique_ptr<render::Renderer> adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
+                                          const render::Effects& effects);
+
+  /// The GPU failed while drawing: from now on the CPU (the reason kept).
+  void gpu_failed(const std::string& why);
+
+  bool gpu() const { return context_ != nullptr; }
+  /// The context the GPU renderer draws with (null on the CPU).
+  render::gpu::EglContext* context() const { return context_; }
+  const char* name() const { return gpu() ? "gpu" : "cpu"; }
+  const std::string& reason() const { return reason_; }
+  /// backend, requested, reason, and on the GPU the context's renderer.
+  nlohmann::json report() const;
+
+  /// Test hook (docs/gpu.md): LIPPMANN_TEST_GPU_FAIL=context makes every GPU
+  /// context fail as a driver without GLES 3 would; =draw makes the GPU
+  /// renderer fail on its 10th frame, as a lost context would.
+  bool forced_draw_failure(std::uint64_t frames_drawn) const;
+
+ private:
+  void use_cpu(const std::string& why);
+
+  RenderConfig::Backend requested_ = RenderConfig::Backend::automatic;
+  std::unique_ptr<render::gpu::EglContext> headless_;  // gpu with headless output
+  // Contexts given up (a new choice, a failure) while a renderer on show may
+  // still hold one: freed by the next adopt(), which comes after that
+  // renderer is gone (ScenePlayer drops the old renderer first).
+  std::vector<std::unique_ptr<render::gpu::EglContext>> retired_;
+  render::gpu::EglContext* context_ = nullptr;         // the panel's or headless_
+  std::string reason_;
+  std::string forced_;  // LIPPMANN_TEST_GPU_FAIL
+};
+
+}  // namespace lippmann::daemon

@@ -1,0 +1,146 @@
+// The daemon's renderer backend (issue 11, docs/gpu.md "The daemon's
+// renderer"): lippmannd with render.backend = gpu and headless output draws
+// on the GPU offscreen and reads the frame back, and its frames are the CPU
+// renderer's within a level, still and with the boat moved by the fingertip;
+// a GPU that cannot be used, at start or while drawing, leaves the CPU
+// drawing with the reason in status, and nothing stops showing.
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
+#include "render/cpu_renderer.h"
+#include "synth/scene_art.h"
+#include "tests/daemon/daemon_process.h"
+
+namespace lippmann::daemon::test {
+namespace {
+
+using nlohmann::json;
+
+render::ImageRGBA8 decode(const DaemonProcess& d, const std::string& png) {
+  const fs::path f = d.dir() / "shot.png";
+  std::ofstream(f, std::ios::binary | std::ios::trunc) << png;
+  return formats::load_image(f);
+}
+
+render::ImageRGBA8 cpu_frame(render::Scene s, const render::Effects& e) {
+  render::CpuRenderer r(s, e);
+  r.render();
+  return r.frame();
+}
+
+json wait_frames(const DaemonProcess& d, int n) {
+  return d.wait_for([n](const json& j) { return j["frames"].get<int>() >= n && !j["scene_loading"].get<bool>(); },
+                    60);
+}
+
+TEST(LippmanndGpu, HeadlessGpuFramesAreTheCpuRenderersWithinALevel) {
+  DaemonProcess d("gpu_still");
+  const fs::path scenes = still_scenes(d);
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n", scenes.string()));
+  d.start({"--simulate"});
+  const json s = wait_frames(d, 3);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  ASSERT_EQ(s["render"]["backend"], "gpu") << s["render"] << "\n" << d.log();
+  EXPECT_EQ(s["render"]["requested"], "gpu");
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("headless"), std::string::npos) << s["render"];
+  EXPECT_TRUE(s["latency_ms"]["by_backend"].contains("gpu")) << s["latency_ms"];
+
+  const formats::LoadedScene scene = formats::load_scene(scenes / "still" / "scene.toml");
+  const render::ImageRGBA8 cpu = cpu_frame(scene.scene, scene.effects);
+  const render::ImageRGBA8 gpu = decode(d, shown_png(d));
+  ASSERT_EQ(gpu.width, cpu.width);
+  EXPECT_LE(render::max_abs_diff_rgb(gpu, cpu), 1);
+  EXPECT_GE(render::psnr_rgb(gpu, cpu), 40.0);
+}
+
+TEST(LippmanndGpu, TheBoatMovedByTheFingertipIsDrawnWhereTheCpuDrawsIt) {
+  // A still simulated hand without noise: the boat comes to rest where the
+  // fingertip holds it; the panel then shows the default scene with the boat
+  // at status.layer_mm.
+  DaemonProcess d("gpu_moved");
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"
+                               "[simulation]\npath = \"still\"\nnoise_sigma = 0\ncenter_mm = [9.0, -6.0, 22.0]\n"));
+  d.start({"--simulate"});
+  json s = d.wait_for(
+      [](const json& j) {
+        return j["frames"].get<int>() >= 30 && !j["scene_loading"].get<bool>() && j["layer_mm"].is_array() &&
+               std::abs(j["layer_mm"][0].get<double>()) > 1.0;
+      },
+      90);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  ASSERT_EQ(s["render"]["backend"], "gpu") << s["render"];
+  // At rest: the same place twice, a second apart.
+  json before = d.status();
+  std::string png = shown_png(d);
+  json after = d.status();
+  for (int k = 0; k < 5 && before["layer_mm"] != after["layer_mm"]; ++k) {
+    before = after;
+    png = shown_png(d);
+    after = d.status();
+  }
+  ASSERT_EQ(before["layer_mm"], after["layer_mm"]) << "the boat did not come to rest";
+  const formats::LoadedScene def = formats::load_scene(fs::path(LIPPMANN_SOURCE_DIR) / "scenes/default/scene.toml");
+  render::Scene scene = def.scene;
+  const int boat = render::interactive_layer(scene);
+  ASSERT_GE(boat, 0);
+  scene.layers[std::size_t(boat)].center_x_mm = after["layer_mm"][0].get<double>();
+  scene.layers[std::size_t(boat)].center_y_mm = after["layer_mm"][1].get<double>();
+  scene.layers[std::size_t(boat)].depth_mm = after["layer_mm"][2].get<double>();
+  const render::ImageRGBA8 cpu = cpu_frame(scene, def.effects);
+  const render::ImageRGBA8 gpu = decode(d, png);
+  EXPECT_LE(render::max_abs_diff_rgb(gpu, cpu), 1);
+  EXPECT_GE(render::psnr_rgb(gpu, cpu), 40.0);
+  // And not the boat at home: the comparison can tell.
+  EXPECT_LT(render::psnr_rgb(gpu, cpu_frame(def.scene, def.effects)), 40.0);
+}
+
+TEST(LippmanndGpu, AGpuThatCannotBeUsedLeavesTheCpuDrawingWithTheReason) {
+  DaemonProcess d("gpu_context_fails");
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
+  d.start({"--simulate"}, {"LIPPMANN_TEST_GPU_FAIL=context"});
+  const json s = wait_frames(d, 5);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "cpu");
+  EXPECT_EQ(s["render"]["requested"], "gpu");
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("LIPPMANN_TEST_GPU_FAIL=context"), std::string::npos)
+      << s["render"];
+  EXPECT_TRUE(s["degraded"].is_null()) << s;  // nothing degraded: the CPU draws
+}
+
+TEST(LippmanndGpu, AGpuLostWhileDrawingHandsOverToTheCpuAndFramesGoOn) {
+  DaemonProcess d("gpu_lost");
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
+  d.start({"--simulate"}, {"LIPPMANN_TEST_GPU_FAIL=draw"});
+  const json s = wait_frames(d, 40);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "cpu") << s["render"];
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("the GPU failed"), std::string::npos) << s["render"];
+  EXPECT_TRUE(s["latency_ms"]["by_backend"].contains("gpu"));
+  EXPECT_TRUE(s["latency_ms"]["by_backend"].contains("cpu"));
+  EXPECT_NE(d.log().find("GPU renderer failed, the CPU draws from now on"), std::string::npos);
+}
+
+TEST(LippmanndGpu, AutoOnHeadlessOutputDrawsOnTheCpuAndAReloadSwitchesBackends) {
+  DaemonProcess d("gpu_reload");
+  d.write_config(d.config_text(""));
+  d.start({"--simulate"});
+  json s = wait_frames(d, 3);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "cpu");
+  EXPECT_EQ(s["render"]["requested"], "auto");
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
+  d.signal(SIGHUP);
+  s = d.wait_for([](const json& j) { return j["render"]["backend"] == "gpu"; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  const int frames = s["frames"].get<int>();
+  s = d.wait_for([frames](const json& j) { return j["frames"].get<int>() >= frames + 5; }, 30);
+  ASSERT_FALSE(s.is_null()) << "frames stopped after the switch\n" << d.log();
+}
+
+}  // namespace
+}  // namespace lippmann::daemon::test
