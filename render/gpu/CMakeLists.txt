@@ -5,6 +5,7 @@ pkg_check_modules(LIPPMANN_GL REQUIRED IMPORTED_TARGET egl glesv2 gbm)
 add_library(lippmann_render_gpu STATIC
   egl_context.cpp
   gpu_renderer.cpp
+  image_blit.cpp
   shader_source.cpp
 )
 target_include_directories(lippmann_render_gpu PUBLIC ${PROJECT_SOURCE_DIR})

@@ -33,8 +33,9 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
     context_ = panel;
     reason_ = asked + ": the panel's DRM device has an EGL context (GBM)";
   } else if (requested == RenderConfig::Backend::automatic) {
-    use_cpu(asked + ": no panel with an EGL context (headless output, or a panel without GBM); "
-                    "render.backend = gpu draws on the GPU offscreen");
+    use_cpu(asked +
+            ": no panel with an EGL context (headless output, or a panel without GBM); "
+            "render.backend = gpu draws on the GPU offscreen");
   } else {
     try {
       if (headless_) retired_.push_back(std::move(headless_));

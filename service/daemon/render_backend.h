@@ -67,7 +67,7 @@ class RenderBackend {
   // still hold one: freed by the next adopt(), which comes after that
   // renderer is gone (ScenePlayer drops the old renderer first).
   std::vector<std::unique_ptr<render::gpu::EglContext>> retired_;
-  render::gpu::EglContext* context_ = nullptr;         // the panel's or headless_
+  render::gpu::EglContext* context_ = nullptr;  // the panel's or headless_
   std::string reason_;
   std::string forced_;  // LIPPMANN_TEST_GPU_FAIL
 };

@@ -34,8 +34,7 @@ render::ImageRGBA8 cpu_frame(render::Scene s, const render::Effects& e) {
 }
 
 json wait_frames(const DaemonProcess& d, int n) {
-  return d.wait_for([n](const json& j) { return j["frames"].get<int>() >= n && !j["scene_loading"].get<bool>(); },
-                    60);
+  return d.wait_for([n](const json& j) { return j["frames"].get<int>() >= n && !j["scene_loading"].get<bool>(); }, 60);
 }
 
 TEST(LippmanndGpu, HeadlessGpuFramesAreTheCpuRenderersWithinALevel) {
@@ -63,8 +62,9 @@ TEST(LippmanndGpu, TheBoatMovedByTheFingertipIsDrawnWhereTheCpuDrawsIt) {
   // fingertip holds it; the panel then shows the default scene with the boat
   // at status.layer_mm.
   DaemonProcess d("gpu_moved");
-  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"
-                               "[simulation]\npath = \"still\"\nnoise_sigma = 0\ncenter_mm = [9.0, -6.0, 22.0]\n"));
+  d.write_config(
+      d.config_text("[render]\nbackend = \"gpu\"\n"
+                    "[simulation]\npath = \"still\"\nnoise_sigma = 0\ncenter_mm = [9.0, -6.0, 22.0]\n"));
   d.start({"--simulate"});
   json s = d.wait_for(
       [](const json& j) {

@@ -9,7 +9,7 @@ if(LIPPMANN_SANITIZE)
   set(gpu_env "ASAN_OPTIONS=detect_leaks=0")
 endif()
 lippmann_add_gtest(gpu_test
-  SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp gpu_rotated_test.cpp
+  SOURCES egl_context_test.cpp gpu_renderer_test.cpp gpu_vs_cpu_test.cpp gpu_rotated_test.cpp image_blit_test.cpp
   LIBS lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool rapidcheck rapidcheck_gtest
   LABELS gpu ENV ${gpu_env})
 
