@@ -1,6 +1,8 @@
 // The status document (`lippmann ctl status`, OUTPUT_DIR/status.json), built
 // from the parts' own reports; its keys are listed in docs/daemon.md.
 
+#include <sys/resource.h>
+
 #include "calibration/session.h"
 #include "drivers/gpio_buttons.h"
 #include "service/daemon/control_socket.h"
@@ -12,6 +14,15 @@ namespace lippmann::daemon {
 using nlohmann::json;
 
 namespace {
+
+// User + system CPU time of the whole process (every thread): with frames,
+// the CPU a frame costs, and so what is left for the tracker.
+double process_cpu_s() {
+  rusage u{};
+  if (::getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  auto s = [](const timeval& t) { return double(t.tv_sec) + double(t.tv_usec) * 1e-6; };
+  return s(u.ru_utime) + s(u.ru_stime);
+}
 
 json calibration_report(const formats::Calibration& c, const std::string& warning, const std::string& message,
                         const calibration::CalibrationSession* session) {
@@ -81,6 +92,7 @@ json Daemon::status() const {
       {"output", output_->describe()},
       {"output_dir_error", output_->dir_error().empty() ? json(nullptr) : json(output_->dir_error())},
       {"uptime_s", double(drivers::monotonic_now_ns() - start_ns_) * 1e-9},
+      {"cpu_s", process_cpu_s()},
   };
   j.update(scenes_.report());
   j["scene_loading"] = loader_->busy();
