@@ -9,161 +9,29 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstring>
-#include <filesystem>
-#include <vector>
+#include <utility>
 
 #include "common/errno_text.h"
 #include "drivers/device_error.h"
+#include "drivers/drm_output_select.h"
 
 namespace lippmann::drivers {
 
 static_assert(sizeof(drmModeModeInfo) == 68, "KmsOutput keeps the mode as 68 opaque bytes");
 
-std::vector<std::string> drm_card_nodes() {
-  std::vector<std::string> nodes;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/dev/dri", ec))
-    if (e.path().filename().string().rfind("card", 0) == 0) nodes.push_back(e.path().string());
-  std::sort(nodes.begin(), nodes.end());
-  return nodes;
-}
-
-std::string drm_connector_name(std::uint32_t connector_type, std::uint32_t connector_type_id) {
-  const char* type = drmModeGetConnectorTypeName(connector_type);
-  return std::string(type ? type : "Unknown") + "-" + std::to_string(connector_type_id);
-}
-
-namespace {
-
-struct Resources {
-  drmModeResPtr p;
-  explicit Resources(int fd) : p(drmModeGetResources(fd)) {}
-  ~Resources() {
-    if (p) drmModeFreeResources(p);
-  }
-};
-
-struct Connector {
-  drmModeConnectorPtr p;
-  Connector(int fd, std::uint32_t id) : p(drmModeGetConnector(fd, id)) {}
-  ~Connector() {
-    if (p) drmModeFreeConnector(p);
-  }
-  Connector(const Connector&) = delete;
-};
-
-std::string modes_text(const drmModeConnector* c) {
-  std::string s;
-  for (int m = 0; m < c->count_modes; ++m)
-    s += (m ? ", " : "") + std::to_string(c->modes[m].hdisplay) + "x" + std::to_string(c->modes[m].vdisplay) + "@" +
-         std::to_string(c->modes[m].vrefresh);
-  return s.empty() ? "none" : s;
-}
-
-/// The CRTC that can drive the connector: its current encoder's, else the
-/// first one any of its encoders can use.
-std::uint32_t find_crtc(int fd, const drmModeRes* res, const drmModeConnector* conn) {
-  if (conn->encoder_id) {
-    if (drmModeEncoderPtr e = drmModeGetEncoder(fd, conn->encoder_id)) {
-      const std::uint32_t crtc = e->crtc_id;
-      drmModeFreeEncoder(e);
-      if (crtc) return crtc;
-    }
-  }
-  for (int i = 0; i < conn->count_encoders; ++i) {
-    drmModeEncoderPtr e = drmModeGetEncoder(fd, conn->encoders[i]);
-    if (!e) continue;
-    const std::uint32_t possible = e->possible_crtcs;
-    drmModeFreeEncoder(e);
-    for (int k = 0; k < res->count_crtcs; ++k)
-      if (possible & (1u << k)) return res->crtcs[k];
-  }
-  return 0;
-}
-
-}  // namespace
-
 KmsOutput::KmsOutput(const KmsOutputConfig& config) {
-  // The device: the one named, or the first card with the connector wanted.
-  std::vector<std::string> candidates =
-      config.device == "auto" || config.device.empty() ? drm_card_nodes() : std::vector<std::string>{config.device};
-  if (candidates.empty()) throw DeviceError("/dev/dri", "no DRM card (no display driver loaded)");
-  std::string reasons;
-  for (const std::string& node : candidates) {
-    UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK));
-    if (!fd.valid()) {
-      reasons += "; " + node + ": " + errno_text(errno);
-      continue;
-    }
-    Resources res(fd.get());
-    if (!res.p) {
-      reasons += "; " + node + ": not a KMS device";
-      continue;
-    }
-    for (int i = 0; i < res.p->count_connectors && !connector_id_; ++i) {
-      Connector c(fd.get(), res.p->connectors[i]);
-      if (!c.p) continue;
-      const std::string name = drm_connector_name(c.p->connector_type, c.p->connector_type_id);
-      if (!config.connector.empty() && name != config.connector) continue;
-      if (c.p->connection != DRM_MODE_CONNECTED || c.p->count_modes == 0) {
-        reasons.append("; ").append(node).append(": ").append(name).append(" is not connected");
-        continue;
-      }
-      // The mode: the one asked for, else the preferred one, else the first.
-      int pick = -1;
-      for (int m = 0; m < c.p->count_modes; ++m) {
-        const drmModeModeInfo& mi = c.p->modes[m];
-        if (config.width_px > 0) {
-          if (mi.hdisplay == config.width_px && mi.vdisplay == config.height_px && pick < 0) pick = m;
-        } else if (mi.type & DRM_MODE_TYPE_PREFERRED) {
-          pick = m;
-          break;
-        }
-      }
-      if (pick < 0 && config.width_px <= 0) pick = 0;
-      if (pick < 0) {
-        reasons.append("; ")
-            .append(node)
-            .append(": ")
-            .append(name)
-            .append(" has no mode ")
-            .append(std::to_string(config.width_px))
-            .append("x")
-            .append(std::to_string(config.height_px))
-            .append(" (modes: ")
-            .append(modes_text(c.p))
-            .append(")");
-        continue;
-      }
-      const std::uint32_t crtc = find_crtc(fd.get(), res.p, c.p);
-      if (!crtc) {
-        reasons.append("; ").append(node).append(": no CRTC can drive ").append(name);
-        continue;
-      }
-      const drmModeModeInfo& mi = c.p->modes[pick];
-      std::memcpy(mode_.data(), &mi, sizeof mi);
-      width_ = mi.hdisplay;
-      height_ = mi.vdisplay;
-      refresh_hz_ = int(mi.vrefresh);
-      connector_id_ = c.p->connector_id;
-      connector_name_ = name;
-      crtc_id_ = crtc;
-    }
-    if (connector_id_) {
-      path_ = node;
-      fd_ = std::move(fd);
-      break;
-    }
-    if (!config.connector.empty() && reasons.find(config.connector) == std::string::npos)
-      reasons += "; " + node + ": no connector " + config.connector;
-  }
-  if (!connector_id_) {
-    const std::string dev = config.device == "auto" || config.device.empty() ? "/dev/dri" : config.device;
-    throw DeviceError(dev,
-                      "no usable display output" + (reasons.empty() ? std::string() : " (" + reasons.substr(2) + ")"));
-  }
+  detail::DrmOutput o = detail::select_drm_output(config);
+  path_ = std::move(o.path);
+  connector_name_ = std::move(o.connector_name);
+  fd_ = std::move(o.fd);
+  connector_id_ = o.connector_id;
+  crtc_id_ = o.crtc_id;
+  mode_ = o.mode;
+  width_ = o.width;
+  height_ = o.height;
+  refresh_hz_ = o.refresh_hz;
 
-  saved_crtc_ = drmModeGetCrtc(fd_.get(), crtc_id_);
+  saved_crtc_ = detail::save_crtc(fd_.get(), crtc_id_);
   for (Buffer& b : buffers_) create_buffer(b);
   fill(buffers_[0], {});
   auto* mode = reinterpret_cast<drmModeModeInfo*>(mode_.data());
@@ -172,23 +40,13 @@ KmsOutput::KmsOutput(const KmsOutputConfig& config) {
     for (Buffer& b : buffers_) destroy_buffer(b);
     if (saved_crtc_) drmModeFreeCrtc(static_cast<drmModeCrtcPtr>(saved_crtc_));
     saved_crtc_ = nullptr;
-    throw DeviceError(path_, errno_message("cannot set mode " + std::to_string(width_) + "x" + std::to_string(height_) +
-                                               " on " + connector_name_ +
-                                               (e == EACCES || e == EPERM ? " (not the DRM master: is another display "
-                                                                            "server running?)"
-                                                                          : ""),
-                                           e));
+    throw detail::modeset_error(path_, connector_name_, width_, height_, e);
   }
   front_ = 0;
 }
 
 KmsOutput::~KmsOutput() {
-  if (auto* saved = static_cast<drmModeCrtcPtr>(saved_crtc_)) {
-    // Give the console (or whoever had it) its picture back.
-    if (saved->mode_valid)
-      drmModeSetCrtc(fd_.get(), saved->crtc_id, saved->buffer_id, saved->x, saved->y, &connector_id_, 1, &saved->mode);
-    drmModeFreeCrtc(saved);
-  }
+  detail::restore_crtc(fd_.get(), static_cast<drmModeCrtcPtr>(saved_crtc_), connector_id_);
   for (Buffer& b : buffers_) destroy_buffer(b);
 }
 

@@ -9,6 +9,7 @@
 #include <map>
 #include <mutex>
 #include <sstream>
+#include <utility>
 
 namespace lippmann::render::gpu {
 namespace {
@@ -92,23 +93,25 @@ std::shared_ptr<DisplayRef> acquire_display(EGLDisplay d, std::string& why) {
   return ref;
 }
 
-struct GbmDeviceDeleter {
-  void operator()(::gbm_device* g) const { gbm_device_destroy(g); }
-};
-
 }  // namespace
 
 struct EglContext::Impl {
   std::shared_ptr<DisplayRef> display;
-  std::unique_ptr<::gbm_device, GbmDeviceDeleter> gbm;
+  std::shared_ptr<::gbm_device> gbm;  // shared with the scanout's surface, which must not outlive it
   EGLConfig config = nullptr;
+  EGLint native_visual = 0;  // the config's EGL_NATIVE_VISUAL_ID (a GBM format on the gbm platform)
   EGLContext context = EGL_NO_CONTEXT;
   EGLSurface surface = EGL_NO_SURFACE;  // 1x1 pbuffer only without EGL_KHR_surfaceless_context
+  EGLSurface window = EGL_NO_SURFACE;   // attach_window_surface(): the scanout's gbm_surface
+  EGLSurface draw_surface() const { return window != EGL_NO_SURFACE ? window : surface; }
 
   ~Impl() {
     if (!display) return;
     EGLDisplay d = display->get();
     if (eglGetCurrentContext() == context) eglMakeCurrent(d, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
+    // The window surface owns the scanout's buffer objects: they (and the
+    // framebuffers the scanout made for them) go here, before the gbm_device.
+    if (window != EGL_NO_SURFACE) eglDestroySurface(d, window);
     if (surface != EGL_NO_SURFACE) eglDestroySurface(d, surface);
     if (context != EGL_NO_CONTEXT) eglDestroyContext(d, context);
   }
@@ -140,8 +143,11 @@ const char* client_extensions_or_throw() {
 using GetPlatformDisplay = PFNEGLGETPLATFORMDISPLAYEXTPROC;
 
 // Builds the context on an initialised display. Throws GpuError.
+// `native_visual` (non-zero): prefer the config with that EGL_NATIVE_VISUAL_ID
+// (the GBM format of a window surface), else take the first one.
 std::unique_ptr<EglContext::Impl> make_context(std::shared_ptr<DisplayRef> display, EGLint surface_type,
-                                               const ContextOptions& opts, const char* platform_name) {
+                                               const ContextOptions& opts, const char* platform_name,
+                                               EGLint native_visual = 0) {
   auto impl = std::make_unique<EglContext::Impl>();
   impl->display = std::move(display);
   EGLDisplay d = impl->display->get();
@@ -160,8 +166,18 @@ std::unique_ptr<EglContext::Impl> make_context(std::shared_ptr<DisplayRef> displ
                                    8,
                                    EGL_NONE};
   EGLint count = 0;
-  if (!eglChooseConfig(d, config_attribs, &impl->config, 1, &count) || count < 1)
+  EGLConfig configs[64];
+  if (!eglChooseConfig(d, config_attribs, configs, 64, &count) || count < 1)
     throw GpuError(where + "no GLES 3 context: no EGLConfig with EGL_OPENGL_ES3_BIT and 8-bit RGB");
+  impl->config = configs[0];
+  for (EGLint i = 0; native_visual && i < count; ++i) {
+    EGLint visual = 0;
+    if (eglGetConfigAttrib(d, configs[i], EGL_NATIVE_VISUAL_ID, &visual) && visual == native_visual) {
+      impl->config = configs[i];
+      break;
+    }
+  }
+  eglGetConfigAttrib(d, impl->config, EGL_NATIVE_VISUAL_ID, &impl->native_visual);
   const EGLint context_attribs[] = {EGL_CONTEXT_MAJOR_VERSION, opts.gles_major, EGL_CONTEXT_MINOR_VERSION,
                                     opts.gles_minor, EGL_NONE};
   impl->context = eglCreateContext(d, impl->config, EGL_NO_CONTEXT, context_attribs);
@@ -281,7 +297,9 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
   const char* ext = client_extensions_or_throw();
   if (!has_extension(ext, "EGL_KHR_platform_gbm") && !has_extension(ext, "EGL_MESA_platform_gbm"))
     throw GpuError("EGL: no usable display on the gbm platform: EGL_KHR_platform_gbm not supported");
-  std::unique_ptr<::gbm_device, GbmDeviceDeleter> gbm(gbm_create_device(drm_fd));
+  std::shared_ptr<::gbm_device> gbm(gbm_create_device(drm_fd), [](::gbm_device* g) {
+    if (g) gbm_device_destroy(g);
+  });
   if (!gbm)
     throw GpuError("EGL: no usable display on the gbm platform: gbm_create_device(fd " + std::to_string(drm_fd) +
                    ") failed (not a DRM device?)");
@@ -290,7 +308,7 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
   std::string why = "eglGetPlatformDisplayEXT(EGL_PLATFORM_GBM_KHR) gave no display";
   auto ref = d == EGL_NO_DISPLAY ? nullptr : acquire_display(d, why);
   if (!ref) throw GpuError("EGL: no usable display on the gbm platform: " + why);
-  auto impl = make_context(std::move(ref), EGL_WINDOW_BIT, opts, "gbm");
+  auto impl = make_context(std::move(ref), EGL_WINDOW_BIT, opts, "gbm", GBM_FORMAT_XRGB8888);
   impl->gbm = std::move(gbm);
   std::unique_ptr<EglContext> ctx(new EglContext(std::move(impl)));
   ctx->info_.platform = EglPlatform::Gbm;
@@ -301,12 +319,55 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
 
 void EglContext::make_current() {
   if (eglGetCurrentContext() == impl_->context) return;
-  if (!eglMakeCurrent(impl_->display->get(), impl_->surface, impl_->surface, impl_->context))
+  const EGLSurface s = impl_->draw_surface();
+  if (!eglMakeCurrent(impl_->display->get(), s, s, impl_->context))
     throw GpuError("EGL: eglMakeCurrent failed (" + egl_error_name(eglGetError()) + ")");
 }
 
 void* EglContext::gbm_device() const {
   return impl_->gbm.get();
+}
+
+std::shared_ptr<void> EglContext::shared_gbm_device() const {
+  return impl_->gbm;
+}
+
+void EglContext::attach_window_surface(void* gbm_surface) {
+  const std::string where = "EGL (gbm platform): ";
+  if (info_.platform != EglPlatform::Gbm || !impl_->gbm)
+    throw GpuError(std::string("EGL: a window surface needs the gbm platform, not ") + to_string(info_.platform));
+  if (!gbm_surface) throw GpuError(where + "no gbm_surface to attach");
+  if (impl_->window != EGL_NO_SURFACE) throw GpuError(where + "a window surface is attached already");
+  if (impl_->native_visual != GBM_FORMAT_XRGB8888)
+    throw GpuError(where + "no EGLConfig with EGL_NATIVE_VISUAL_ID XRGB8888 (the scanout format)");
+  EGLDisplay d = impl_->display->get();
+  impl_->window = eglCreateWindowSurface(d, impl_->config, reinterpret_cast<EGLNativeWindowType>(gbm_surface), nullptr);
+  if (impl_->window == EGL_NO_SURFACE)
+    throw GpuError(where + "eglCreateWindowSurface on the gbm_surface failed (" + egl_error_name(eglGetError()) + ")");
+  if (!eglMakeCurrent(d, impl_->window, impl_->window, impl_->context)) {
+    const EGLint e = eglGetError();
+    eglDestroySurface(d, std::exchange(impl_->window, EGL_NO_SURFACE));
+    throw GpuError(where + "eglMakeCurrent on the window surface failed (" + egl_error_name(e) + ")");
+  }
+}
+
+void EglContext::detach_window_surface() {
+  if (impl_->window == EGL_NO_SURFACE) return;
+  EGLDisplay d = impl_->display->get();
+  const bool current = eglGetCurrentContext() == impl_->context;
+  if (current) eglMakeCurrent(d, impl_->surface, impl_->surface, impl_->context);
+  eglDestroySurface(d, std::exchange(impl_->window, EGL_NO_SURFACE));
+}
+
+bool EglContext::has_window_surface() const {
+  return impl_->window != EGL_NO_SURFACE;
+}
+
+void EglContext::swap_buffers() {
+  if (impl_->window == EGL_NO_SURFACE) throw GpuError("EGL: swap_buffers without a window surface");
+  make_current();
+  if (!eglSwapBuffers(impl_->display->get(), impl_->window))
+    throw GpuError("EGL: eglSwapBuffers failed (" + egl_error_name(eglGetError()) + ")");
 }
 
 void check_gl(const char* what) {

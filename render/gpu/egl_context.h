@@ -71,6 +71,25 @@ class EglContext {
   /// The gbm_device (as void*, to keep gbm.h out of this header) on the Gbm
   /// platform, else nullptr. The KMS display creates its surfaces from it.
   void* gbm_device() const;
+  /// The same, shared: a gbm_surface made on it (drivers::GbmScanout) holds
+  /// this so that the device outlives the surface whatever the order of
+  /// destruction (null off the Gbm platform).
+  std::shared_ptr<void> shared_gbm_device() const;
+
+  /// Makes a gbm_surface* (created on gbm_device(), GBM_FORMAT_XRGB8888) this
+  /// context's window surface and makes it current: draws to framebuffer 0
+  /// then go to its back buffer, and swap_buffers() hands that to GBM
+  /// (gbm_surface_lock_front_buffer). The config was chosen, on the Gbm
+  /// platform, for EGL_NATIVE_VISUAL_ID == GBM_FORMAT_XRGB8888. The surface
+  /// owns its buffer objects; the gbm_surface must outlive it (detach first, or
+  /// destroy this context first). GpuError off the Gbm platform, without such a
+  /// config, or when EGL refuses the surface.
+  void attach_window_surface(void* gbm_surface);
+  /// Destroys the window surface (the context stays, current without it).
+  void detach_window_surface();
+  bool has_window_surface() const;
+  /// eglSwapBuffers on the window surface; GpuError without one or on failure.
+  void swap_buffers();
 
   struct Impl;
 
