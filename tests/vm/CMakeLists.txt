@@ -22,3 +22,9 @@ pkg_check_modules(VM_LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 add_executable(vm_display_test vm_display_test.cpp)
 target_link_libraries(vm_display_test PRIVATE lippmann_drivers PkgConfig::VM_LIBDRM GTest::gtest GTest::gtest_main
   lippmann_warnings)
+
+# The scanout path on vkms: GpuRenderer into a GBM surface, GbmScanout's flips
+# (atomic and legacy), writeback read-back against the CPU renderer.
+add_executable(vm_gbm_test vm_gbm_test.cpp)
+target_link_libraries(vm_gbm_test PRIVATE lippmann_drivers lippmann_render_gpu lippmann_formats lippmann_synth
+  PkgConfig::VM_LIBDRM GTest::gtest GTest::gtest_main lippmann_warnings)

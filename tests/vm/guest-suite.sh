@@ -114,6 +114,9 @@ run_piece display "$bin/tests/vm/vm_display_test"
 # GBM on a real DRM device (vkms, through Mesa's kms_swrast): the one GPU test
 # the host cannot run.
 run_piece gbm "$bin/tests/gpu/gpu_test" --gtest_filter='EglContext.GbmOnADrmDevice'
+# The scanout path: GpuRenderer into a GBM surface, GbmScanout's flips (atomic
+# and legacy), what the CRTC shows read back and compared with the CPU.
+run_piece scanout "$bin/tests/vm/vm_gbm_test"
 if [ -x "$bin/bin/lippmann" ]; then
   "$bin/bin/lippmann" devices >"$results/devices.log" 2>&1
   rc=$?

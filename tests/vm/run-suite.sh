@@ -13,7 +13,7 @@ rm -rf "$results"
 mkdir -p "$results"
 printf 'BUILD_DIR=%q\nSOURCE_DIR=%q\n' "$build" "$src" >"$results/env"
 
-for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test tests/vm/vm_display_test tests/vm/lippmann_vm_render_hand \
+for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test tests/vm/vm_display_test tests/vm/vm_gbm_test tests/vm/lippmann_vm_render_hand \
     tests/gpu/gpu_test bin/lippmann bin/lippmannd; do
   [ -x "$build/$exe" ] || { echo "run-suite: $build/$exe is not built"; exit 1; }
 done
@@ -31,7 +31,7 @@ echo "run-suite: VM suite took $(( $(date +%s) - start )) s (guest exit $rc)"
 
 failed=0
 skipped=0
-for piece in v4l2 gpio daemon libcamera display gbm devices; do
+for piece in v4l2 gpio daemon libcamera display gbm scanout devices; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (no status; see $results/guest.log)"
     failed=1
