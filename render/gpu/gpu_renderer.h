@@ -66,6 +66,8 @@ class GpuRenderer final : public Renderer {
   void set_display(const DisplayParams& display);
 
   const ImageRGBA8& frame() const override { return frame_; }
+  /// The context it draws with.
+  EglContext& context() const { return context_; }
   const Effects& effects() const override { return effects_; }
   const Layer& layer(int index) const override { return layers_.at(std::size_t(index)); }
   int layer_count() const override { return int(layers_.size()); }

@@ -14,6 +14,7 @@ add_library(lippmann_daemon STATIC
   daemon_status.cpp
   event_loop.cpp
   follower.cpp
+  gbm_sink.cpp
   frame_stats.cpp
   headless_sink.cpp
   latency_stats.cpp

@@ -7,9 +7,13 @@
 #include <optional>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "render/image.h"
 
+namespace lippmann::render {
+class Renderer;
+}
 namespace lippmann::render::gpu {
 class EglContext;
 }
@@ -38,6 +42,21 @@ class FrameSink {
   /// The panel's EGL context when the GPU can draw straight into its
   /// framebuffer (GBM scanout), else null (headless, dumb buffers).
   virtual render::gpu::EglContext* gpu_context() { return nullptr; }
+  /// Whether a frame offered now would be shown (a GPU sink: no flip
+  /// pending). The loop draws nothing while it is not.
+  virtual bool ready() const { return true; }
+  /// A GPU sink draws `renderer` (a GPU renderer on gpu_context()) straight
+  /// into the panel's framebuffer and shows it; `capture_ns` is the capture
+  /// time of the pair behind the frame (0: none). False when the renderer is
+  /// not one it can draw, or it is not ready: then present() is used.
+  virtual bool present_drawn(render::Renderer& /*renderer*/, std::int64_t /*capture_ns*/) { return false; }
+  /// A frame that reached the screen: when (the kernel's flip timestamp,
+  /// CLOCK_MONOTONIC) and the capture time behind it (0: none).
+  struct Scanout {
+    std::int64_t capture_ns = 0, scanout_ns = 0;
+  };
+  /// The scanouts since the last call (sinks that know them).
+  virtual std::vector<Scanout> take_scanouts() { return {}; }
 };
 
 }  // namespace lippmann::daemon

@@ -1,0 +1,71 @@
+#include "service/daemon/gbm_sink.h"
+
+#include "render/gpu/gpu_renderer.h"
+
+namespace lippmann::daemon {
+
+GbmSink::GbmSink(const drivers::GbmScanoutConfig& config)
+    : scanout_(std::make_unique<drivers::GbmScanout>(config)) {
+  context_ = render::gpu::EglContext::on_gbm(scanout_->drm_fd());
+  scanout_->create_surface(context_->shared_gbm_device());
+  context_->attach_window_surface(scanout_->surface());
+  blit_ = std::make_unique<render::gpu::ImageBlit>(*context_);
+}
+
+GbmSink::~GbmSink() {
+  blit_.reset();
+  context_.reset();  // the window surface and its buffer objects before the scanout
+  scanout_.reset();
+}
+
+std::string GbmSink::describe() const {
+  return scanout_->describe() + ", drawn by " + context_->info().gl_renderer;
+}
+
+void GbmSink::flip(std::int64_t capture_ns) {
+  context_->swap_buffers();
+  scanout_->flip_front_buffer();
+  in_flight_capture_ns_ = capture_ns;
+}
+
+void GbmSink::draw_image(const render::ImageRGBA8& frame) {
+  blit_->draw(frame, 0, scanout_->width(), scanout_->height());
+  flip(0);
+}
+
+void GbmSink::present(const render::ImageRGBA8& frame, std::uint64_t /*frame_index*/) {
+  if (!scanout_->ready_for_frame()) {
+    waiting_ = frame;  // the newest replaces an older waiting one
+    has_waiting_ = true;
+    return;
+  }
+  draw_image(frame);
+}
+
+bool GbmSink::present_drawn(render::Renderer& renderer, std::int64_t capture_ns) {
+  auto* gpu = dynamic_cast<render::gpu::GpuRenderer*>(&renderer);
+  if (!gpu || &gpu->context() != context_.get() || !scanout_->ready_for_frame()) return false;
+  has_waiting_ = false;  // the renderer's state is newer than any waiting image
+  gpu->draw(0);
+  flip(capture_ns);
+  return true;
+}
+
+void GbmSink::handle_events() {
+  scanout_->handle_events();
+  if (scanout_->flips_completed() != flips_seen_) {
+    flips_seen_ = scanout_->flips_completed();
+    scanouts_.push_back({in_flight_capture_ns_, scanout_->last_flip_ns()});
+    if (scanouts_.size() > 256) scanouts_.erase(scanouts_.begin());
+  }
+  if (has_waiting_ && scanout_->ready_for_frame()) {
+    has_waiting_ = false;
+    draw_image(waiting_);
+  }
+}
+
+std::vector<FrameSink::Scanout> GbmSink::take_scanouts() {
+  return std::exchange(scanouts_, {});
+}
+
+}  // namespace lippmann::daemon
