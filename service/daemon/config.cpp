@@ -208,6 +208,10 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
     o.mode_width_px = int(w);
     o.mode_height_px = int(h);
   }
+  if (auto m = t.string("modeset")) {
+    if (*m != "automatic" && *m != "atomic" && *m != "legacy") t.fail("modeset", R"(must be "automatic", "atomic" or "legacy")");
+    o.modeset = *m;
+  }
   o.dir = path_key(t, "dir", o.dir, base);
   o.every = int_in(t, "every", o.every, 0, 1000000);
   o.threads = int_in(t, "threads", o.threads, 1, 64);
@@ -341,7 +345,10 @@ ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool f
   ReloadPlan p;
   p.reopen_cameras =
       next.cameras != old.cameras || next.rig_file != old.rig_file || (simulated && next.simulation != old.simulation);
-  p.reopen_output = next.output != old.output;
+  // The panel is opened for the GPU (GBM scanout) or the CPU (dumb buffers):
+  // a new backend on a panel reopens it.
+  p.reopen_output = next.output != old.output ||
+                    (next.render != old.render && next.output.kind != OutputConfig::Kind::headless);
   p.new_thread_pool = next.output.threads != old.output.threads;
   p.new_renderer = p.reopen_output || next.render != old.render;
   return p;

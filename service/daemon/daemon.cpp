@@ -90,6 +90,7 @@ Daemon::Daemon(DaemonOptions options)
   if (const char* d = std::getenv("LIPPMANN_DEBUG"); d && *d == '1') set_log_threshold(LogLevel::debug);
   cameras_ = std::make_unique<Cameras>(loop_, tag_source, tag_camera_retry);
   output_ = std::make_unique<Output>(loop_, tag_output, tag_output_retry);
+  output_->on_sink_change([this](bool closing) { sink_changed(closing); });
 
   config_required_ = options_.config_file.has_value();
   config_file_ = options_.config_file.value_or(kDefaultConfigFile);
@@ -174,6 +175,10 @@ void Daemon::dispatch(std::uint64_t tag, bool& source_ready) {
       break;
     case tag_output:
       output_->handle_events();
+      for (const FrameSink::Scanout& so : output_->take_scanouts())
+        stats_.scanned_out(so.capture_ns, so.scanout_ns, backend_.name());
+      // A frame held back while a flip was pending: the newest state, now.
+      if (present_waiting_ && output_->ready()) present(*std::exchange(present_waiting_, std::nullopt));
       break;
     case tag_output_retry:
       output_->on_retry_timer();
@@ -403,6 +408,9 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     // requests gets the same PNG for up to a second (one encode a second at most).
     const std::int64_t now = now_ns();
     if (screenshot_.png.empty() || now - screenshot_.made_ns >= 1'000'000'000) {
+      // A GPU sink reads nothing back: the scene is drawn offscreen and read
+      // back now, only because a screenshot was asked for.
+      if (output_->sink().shown().empty() && !session_ && !alignment_.on()) draw_scene(0, false);
       const render::ImageRGBA8& f = output_->sink().shown().empty() ? current_frame() : output_->sink().shown();
       const std::vector<std::uint8_t> png = formats::encode_png(f);
       screenshot_ = {.png = std::string(png.begin(), png.end()),
@@ -450,22 +458,30 @@ const render::ImageRGBA8& Daemon::current_frame() const {
   return alignment_.on() ? alignment_.frame() : scenes_.frame();
 }
 
-void Daemon::sync_scene_frame() {
+bool Daemon::draw_scene(std::int64_t capture_ns, bool to_sink) {
   try {
     if (backend_.forced_draw_failure(frames_presented_))
       throw render::gpu::GpuError("LIPPMANN_TEST_GPU_FAIL=draw (test hook): the GPU context is lost");
+    if (to_sink && output_->present_drawn(scenes_.renderer(), capture_ns)) return true;
     scenes_.sync_frame();
   } catch (const render::gpu::GpuError& e) {
     backend_.gpu_failed(e.what());
     scenes_.renew_renderer(backend_, pool_->parallel_for());
   }
+  return false;
 }
 
 void Daemon::present(const StageTimes& times) {
+  if (!output_->ready()) {
+    // A flip is pending: a frame drawn now would never be shown. The newest
+    // state is drawn when the flip completes (tag_output).
+    present_waiting_ = times;
+    return;
+  }
   const std::int64_t t0 = now_ns();
   const bool scene = !session_ && !alignment_.on();
-  if (scene) sync_scene_frame();
-  if (!output_->present(current_frame(), frames_presented_ + 1)) return;
+  const bool drawn = scene && draw_scene(times.capture_ns, true);
+  if (!drawn && !output_->present(current_frame(), frames_presented_ + 1)) return;
   const std::int64_t t1 = now_ns();
   ++frames_presented_;
   last_present_ns_ = t1;

@@ -122,8 +122,14 @@ class Daemon {
   void end_calibration(const std::string& message, bool ok);
 
   void present(const StageTimes& times);
-  /// The scene's frame up to date (the GPU's draw); a GPU failure leaves the CPU drawing.
-  void sync_scene_frame();
+  /// The output's sink is about to change (`closing`) or changed: the backend chosen again.
+  void sink_changed(bool closing);
+  /// The sink was not ready (a flip pending): presented when it is.
+  std::optional<StageTimes> present_waiting_;
+  /// Draws the scene: straight into the sink when `to_sink` and it can (the
+  /// GPU on the panel: true), else brings frame() up to date (false). A GPU
+  /// failure leaves the CPU drawing.
+  bool draw_scene(std::int64_t capture_ns, bool to_sink);
   const render::ImageRGBA8& current_frame() const;
   StateFacts facts() const;
   void update_state();

@@ -60,11 +60,13 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   }
   cameras_->configure(config_, rig_, start_ns_);
 
-  if (plan.reopen_output) output_->open(config_.output, config_.retry_initial_s, config_.retry_max_s);
-  if (plan.new_renderer) {
-    backend_.choose(config_.render.backend, output_->gpu_context());
-    if (!first) scenes_.renew_renderer(backend_, pool_->parallel_for());
-  }
+  // The output's sink changes call sink_changed(), which chooses the backend
+  // again; a new [render] on the same sink chooses here.
+  if (plan.reopen_output)
+    output_->open(config_.output, config_.render.backend != RenderConfig::Backend::cpu, config_.retry_initial_s,
+                  config_.retry_max_s);
+  else if (plan.new_renderer)
+    sink_changed(false);
   const auto idx = library->find(current_scene);
   if (!current_scene.empty() && !idx) log_warning("scene " + current_scene + " not found; starting with the first");
   if (first) {
@@ -80,6 +82,19 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     else
       cameras_gone(cameras_->error());
   }
+}
+
+void Daemon::sink_changed(bool closing) {
+  if (closing) {
+    // A GPU renderer drawing with the closing sink's context goes first.
+    if (backend_.gpu() && backend_.context() == output_->gpu_context()) {
+      backend_.choose(RenderConfig::Backend::cpu, nullptr);
+      scenes_.renew_renderer(backend_, pool_ ? pool_->parallel_for() : common::ParallelFor{});
+    }
+    return;
+  }
+  backend_.choose(config_.render.backend, output_->gpu_context(), output_->gpu_note());
+  scenes_.renew_renderer(backend_, pool_ ? pool_->parallel_for() : common::ParallelFor{});
 }
 
 void Daemon::reload_config() {

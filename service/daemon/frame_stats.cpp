@@ -30,6 +30,14 @@ void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, s
     present_times_ns_.pop_front();
 }
 
+void FrameStats::scanned_out(std::int64_t capture_ns, std::int64_t scanout_ns, const std::string& backend) {
+  if (capture_ns > 0 && scanout_ns > capture_ns)
+    capture_to_scanout_by_backend_[backend].add(double(scanout_ns - capture_ns) * 1e-3);
+  scanout_times_ns_.push_back(scanout_ns);
+  while (!scanout_times_ns_.empty() && scanout_ns - scanout_times_ns_.front() > 2'000'000'000)
+    scanout_times_ns_.pop_front();
+}
+
 double FrameStats::fps() const {
   if (present_times_ns_.size() < 2) return 0;
   const double span_s = double(present_times_ns_.back() - present_times_ns_.front()) * 1e-9;
@@ -56,6 +64,9 @@ json FrameStats::by_backend() const {
   json j = json::object();
   for (const auto& [name, window] : capture_to_present_by_backend_)
     j[name] = {{"capture_to_present", percentiles(window)}, {"present", percentiles(present_by_backend_.at(name))}};
+  // Where the sink reports flips (the GPU's scanout): capture to the flip
+  // event, the frame on the glass.
+  for (const auto& [name, window] : capture_to_scanout_by_backend_) j[name]["capture_to_scanout"] = percentiles(window);
   return j;
 }
 

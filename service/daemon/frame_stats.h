@@ -28,6 +28,9 @@ class FrameStats {
   /// presented_ns, from t0_ns to then in the renderer's sync and the sink.
   void presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns,
                  const std::string& backend);
+  /// A frame reached the screen at scanout_ns (the flip event's time); its
+  /// pair was captured at capture_ns (0: no pair behind it).
+  void scanned_out(std::int64_t capture_ns, std::int64_t scanout_ns, const std::string& backend);
   /// Frames per second over the last 2 s.
   double fps() const;
 
@@ -38,7 +41,9 @@ class FrameStats {
 
  private:
   LatencyWindow capture_to_present_, track_, follow_, present_, source_, synthesis_;
-  std::map<std::string, LatencyWindow> capture_to_present_by_backend_, present_by_backend_;
+  std::map<std::string, LatencyWindow> capture_to_present_by_backend_, present_by_backend_,
+      capture_to_scanout_by_backend_;
+  std::deque<std::int64_t> scanout_times_ns_;
   std::deque<std::int64_t> present_times_ns_;
 };
 

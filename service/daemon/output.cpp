@@ -4,6 +4,8 @@
 #include <filesystem>
 
 #include "common/errno_text.h"
+#include "drivers/device_error.h"
+#include "service/daemon/gbm_sink.h"
 #include "service/daemon/headless_sink.h"
 #include "service/daemon/kms_sink.h"
 #include "service/daemon/log.h"
@@ -23,8 +25,9 @@ Output::~Output() {
   if (frames_log_) static_cast<void>(std::fclose(frames_log_));
 }
 
-void Output::open(const OutputConfig& config, double retry_initial_s, double retry_max_s) {
+void Output::open(const OutputConfig& config, bool gpu_scanout, double retry_initial_s, double retry_max_s) {
   config_ = config;
+  gpu_scanout_ = gpu_scanout;
   retry_.set_limits(retry_initial_s, retry_max_s);
   if (frames_log_) static_cast<void>(std::fclose(frames_log_));
   frames_log_ = nullptr;
@@ -58,6 +61,21 @@ void Output::open_sink(bool retrying) {
     k.connector = config_.connector;
     k.width_px = config_.mode_width_px;
     k.height_px = config_.mode_height_px;
+    gpu_note_.clear();
+    if (gpu_scanout_) {
+      try {
+        drivers::GbmScanoutConfig g;
+        g.output = k;
+        g.modeset = drivers::parse_modeset(config_.modeset);
+        set_sink(std::make_unique<GbmSink>(g));
+        log_info("output: " + sink_->describe());
+        recovered();
+        return;
+      } catch (const std::exception& e) {
+        gpu_note_ = std::string("no GBM scanout on the panel: ") + e.what();
+        log_info(gpu_note_ + "; dumb buffers instead");
+      }
+    }
     try {
       set_sink(std::make_unique<KmsSink>(k));
       log_info("output: " + sink_->describe());
@@ -76,9 +94,11 @@ void Output::open_sink(bool retrying) {
 }
 
 void Output::set_sink(std::unique_ptr<FrameSink> sink) {
+  if (on_sink_change_ && sink_) on_sink_change_(true);
   if (sink_ && sink_->poll_fd() >= 0) loop_.unwatch(sink_->poll_fd());
   sink_ = std::move(sink);
   if (sink_ && sink_->poll_fd() >= 0) loop_.watch(sink_->poll_fd(), sink_tag_);
+  if (on_sink_change_ && sink_) on_sink_change_(false);
 }
 
 void Output::fail(const std::string& what) {
@@ -112,6 +132,16 @@ bool Output::present(const render::ImageRGBA8& frame, std::uint64_t frame_index)
     sink_->present(frame, frame_index);
     return true;
   } catch (const std::exception& e) {
+    log_error(std::string("output failed: ") + e.what());
+    fail(e.what());
+    return false;
+  }
+}
+
+bool Output::present_drawn(render::Renderer& renderer, std::int64_t capture_ns) {
+  try {
+    return sink_->present_drawn(renderer, capture_ns);
+  } catch (const drivers::DeviceError& e) {
     log_error(std::string("output failed: ") + e.what());
     fail(e.what());
     return false;

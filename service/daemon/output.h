@@ -7,6 +7,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -25,8 +26,22 @@ class Output {
   Output(const Output&) = delete;
   Output& operator=(const Output&) = delete;
 
-  /// Opens the output `config` asks for (a reload that changed it, or the start).
-  void open(const OutputConfig& config, double retry_initial_s, double retry_max_s);
+  /// Opens the output `config` asks for (a reload that changed it, or the
+  /// start). `gpu_scanout`: a panel is opened for the GPU to draw into (GBM
+  /// scanout) when it can be, else through dumb buffers (gpu_note() says why).
+  void open(const OutputConfig& config, bool gpu_scanout, double retry_initial_s, double retry_max_s);
+  /// Called whenever the sink is about to be replaced (`closing` true; a GPU
+  /// renderer drawing with its context must go first) and after it was.
+  void on_sink_change(std::function<void(bool closing)> fn) { on_sink_change_ = std::move(fn); }
+  /// Why the panel is fed through dumb buffers although GBM scanout was asked
+  /// for; empty otherwise.
+  const std::string& gpu_note() const { return gpu_note_; }
+  /// FrameSink::ready(): false while a flip is pending on a GPU sink.
+  bool ready() const { return sink_->ready(); }
+  /// FrameSink::present_drawn. A device error fails the output (false);
+  /// render::gpu::GpuError is the renderer's and is thrown on.
+  bool present_drawn(render::Renderer& renderer, std::int64_t capture_ns);
+  std::vector<FrameSink::Scanout> take_scanouts() { return sink_->take_scanouts(); }
   /// The retry timer fired.
   void on_retry_timer();
   /// A DRM device appeared: retry the panel soon.
@@ -62,6 +77,9 @@ class Output {
   std::uint64_t sink_tag_;
   RetryTimer retry_;
   OutputConfig config_;
+  bool gpu_scanout_ = false;
+  std::string gpu_note_;
+  std::function<void(bool)> on_sink_change_;
   std::unique_ptr<FrameSink> sink_;
   std::string error_;
   std::string dir_error_;

@@ -21,9 +21,13 @@ void RenderBackend::use_cpu(const std::string& why) {
   reason_ = why;
 }
 
-void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglContext* panel) {
+void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglContext* panel,
+                           const std::string& panel_note) {
   requested_ = requested;
   const std::string asked = "render.backend = " + to_string(requested);
+  const std::string no_panel =
+      panel_note.empty() ? std::string("no panel with an EGL context (headless output, or a panel without GBM)")
+                         : panel_note;
   if (requested == RenderConfig::Backend::cpu) {
     use_cpu(asked);
   } else if (forced_ == "context") {
@@ -31,7 +35,7 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
   } else if (panel) {
     if (headless_) retired_.push_back(std::move(headless_));
     context_ = panel;
-    reason_ = asked + ": the panel's DRM device has an EGL context (GBM)";
+    reason_ = asked + ": the GPU draws straight into the panel's framebuffer (GBM scanout)";
   } else if (requested == RenderConfig::Backend::automatic) {
     use_cpu(asked +
             ": no panel with an EGL context (headless output, or a panel without GBM); "
@@ -41,7 +45,7 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
       if (headless_) retired_.push_back(std::move(headless_));
       headless_ = render::gpu::EglContext::headless();
       context_ = headless_.get();
-      reason_ = asked + ": no panel with an EGL context, so a headless one (" +
+      reason_ = asked + ": " + no_panel + ", so a headless one (" +
                 render::gpu::to_string(headless_->info().platform) + "), its frames read back";
     } catch (const std::exception& e) {
       use_cpu(asked + ", but the GPU cannot be used: " + e.what());

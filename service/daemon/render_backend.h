@@ -30,9 +30,10 @@ class RenderBackend {
 
   /// Chooses the backend for `requested`. `panel` is the panel's EGL context
   /// when the output is a panel that offers one (GBM), else null (headless,
-  /// or a panel of dumb buffers). auto takes the panel's GPU when there is
-  /// one; gpu takes it, or a headless context.
-  void choose(RenderConfig::Backend requested, render::gpu::EglContext* panel);
+  /// or a panel of dumb buffers; `panel_note` says why a panel has none).
+  /// auto takes the panel's GPU when there is one; gpu takes it, or a
+  /// headless context.
+  void choose(RenderConfig::Backend requested, render::gpu::EglContext* panel, const std::string& panel_note = "");
 
   /// The renderer for `scene`, made on the loop thread once the renderer it
   /// replaces is gone: `cpu` itself on the
