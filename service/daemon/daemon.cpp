@@ -467,8 +467,17 @@ bool Daemon::draw_scene(std::int64_t capture_ns, bool to_sink) {
   } catch (const render::gpu::GpuError& e) {
     backend_.gpu_failed(e.what());
     scenes_.renew_renderer(backend_, pool_->parallel_for());
+    // The panel's own context may be the one lost: the CPU's frames go
+    // through dumb buffers from now on.
+    if (output_->gpu_context()) open_output();
   }
   return false;
+}
+
+void Daemon::open_output() {
+  const bool gpu_scanout = config_.render.backend != RenderConfig::Backend::cpu && !backend_.failed() &&
+                           !backend_.forced_context_failure();
+  output_->open(config_.output, gpu_scanout, config_.retry_initial_s, config_.retry_max_s);
 }
 
 void Daemon::present(const StageTimes& times) {

@@ -122,6 +122,8 @@ class Daemon {
   void end_calibration(const std::string& message, bool ok);
 
   void present(const StageTimes& times);
+  /// Opens the output as config_ asks: for the GPU's scanout unless the backend is the CPU or the GPU failed.
+  void open_output();
   /// The output's sink is about to change (`closing`) or changed: the backend chosen again.
   void sink_changed(bool closing);
   /// The sink was not ready (a flip pending): presented when it is.

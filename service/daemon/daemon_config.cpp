@@ -62,9 +62,9 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
 
   // The output's sink changes call sink_changed(), which chooses the backend
   // again; a new [render] on the same sink chooses here.
+  if (!first && plan.new_renderer) backend_.clear_failure();
   if (plan.reopen_output)
-    output_->open(config_.output, config_.render.backend != RenderConfig::Backend::cpu, config_.retry_initial_s,
-                  config_.retry_max_s);
+    open_output();
   else if (plan.new_renderer)
     sink_changed(false);
   const auto idx = library->find(current_scene);

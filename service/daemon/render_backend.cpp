@@ -30,6 +30,8 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
                          : panel_note;
   if (requested == RenderConfig::Backend::cpu) {
     use_cpu(asked);
+  } else if (!failure_.empty()) {
+    use_cpu(asked + ", but the GPU failed: " + failure_ + " (a reload with another [render] tries it again)");
   } else if (forced_ == "context") {
     use_cpu(asked + ", but the GPU cannot be used: LIPPMANN_TEST_GPU_FAIL=context (test hook)");
   } else if (panel) {
@@ -70,6 +72,7 @@ std::unique_ptr<render::Renderer> RenderBackend::adopt(std::unique_ptr<render::R
 
 void RenderBackend::gpu_failed(const std::string& why) {
   log_error("GPU renderer failed, the CPU draws from now on: " + why);
+  failure_ = why;
   use_cpu("render.backend = " + to_string(requested_) + ", but the GPU failed: " + why);
 }
 

@@ -43,8 +43,15 @@ class RenderBackend {
   std::unique_ptr<render::Renderer> adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
                                           const render::Effects& effects);
 
-  /// The GPU failed while drawing: from now on the CPU (the reason kept).
+  /// The GPU failed while drawing: from now on the CPU (the reason kept),
+  /// whatever choose() is asked, until clear_failure().
   void gpu_failed(const std::string& why);
+  /// A reload with another [render]: the GPU may be tried again.
+  void clear_failure() { failure_.clear(); }
+  bool failed() const { return !failure_.empty(); }
+  /// LIPPMANN_TEST_GPU_FAIL=context: no GPU context at all, the panel's
+  /// included (the output then opens dumb buffers).
+  bool forced_context_failure() const { return forced_ == "context"; }
 
   bool gpu() const { return context_ != nullptr; }
   /// The context the GPU renderer draws with (null on the CPU).
@@ -70,7 +77,8 @@ class RenderBackend {
   std::vector<std::unique_ptr<render::gpu::EglContext>> retired_;
   render::gpu::EglContext* context_ = nullptr;  // the panel's or headless_
   std::string reason_;
-  std::string forced_;  // LIPPMANN_TEST_GPU_FAIL
+  std::string failure_;  // why the GPU failed while drawing
+  std::string forced_;   // LIPPMANN_TEST_GPU_FAIL
 };
 
 }  // namespace lippmann::daemon

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -48,9 +49,9 @@ int main(int argc, char** argv) {
     if (std::strcmp(argv[i], "--small") == 0)
       small = true;
     else if (std::strcmp(argv[i], "--depth") == 0 && i + 1 < argc)
-      z = std::atof(argv[++i]);
+      z = std::strtod(argv[++i], nullptr);
     else {
-      std::fprintf(stderr, "usage: registration_eval [--small] [--depth Z]\n");
+      static_cast<void>(std::fprintf(stderr, "usage: registration_eval [--small] [--depth Z]\n"));
       return 2;
     }
   }
@@ -96,7 +97,7 @@ int main(int argc, char** argv) {
     const double at_z = psnr_rgb(reconstruct_plane(r.frame(), truth, z, grid), *texture);
     std::printf("| %s | %.2f | %+.2f | %.1f | %.1f |\n", c.name.c_str(), best.depth_mm, best.depth_mm - z, best.psnr_db,
                 at_z);
-    std::fflush(stdout);
+    static_cast<void>(std::fflush(stdout));
   }
   return 0;
 }

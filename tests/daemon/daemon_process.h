@@ -143,7 +143,7 @@ class DaemonProcess {
 /// with its interactive star made static, so a frame is a function of the
 /// display alone.
 inline fs::path still_scenes(const DaemonProcess& d) {
-  const fs::path scenes = d.dir() / "scenes";
+  fs::path scenes = d.dir() / "scenes";
   fs::create_directories(scenes);
   fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "fields", scenes / "still");
   const fs::path toml = scenes / "still" / "scene.toml";

@@ -194,7 +194,7 @@ Result render_all(const Scene& scene, const Effects& fx, const std::string& what
   cpu.render();
   GpuRenderer gpu(context(), scene, fx);
   gpu.render();
-  const Result r = compare_all(cpu, scene, fx, gpu.frame());
+  Result r = compare_all(cpu, scene, fx, gpu.frame());
   if (print) std::cout << "[gpu-rotated] " << what << ": " << describe(r) << std::endl;
   return r;
 }

@@ -116,7 +116,7 @@ TEST(Cli, ReconstructThroughTheSheetAsItSits) {
   for (int r = registered.height / 4; r < 3 * registered.height / 4; ++r)
     for (int c = registered.width / 4; c < 3 * registered.width / 4; ++c)
       for (int k = 0; k < 3; ++k) diff += std::abs(registered.at(c, r)[k] - turned.at(c + dx, r + dy)[k]);
-  EXPECT_GT(diff / (registered.width * registered.height / 4 * 3), 5.0);  // mean levels per channel
+  EXPECT_GT(diff / (double(registered.width) * registered.height / 4.0 * 3.0), 5.0);  // mean levels per channel
   EXPECT_EQ(turned.pixels, from_file.pixels);
   {
     std::ofstream f(out / "bad.toml");

@@ -586,7 +586,8 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
                           << "\"\nnext_scene_line = \"BTN_NEXT\"\nrecalibrate_line = \"BTN_RECAL\"\n"
                           << "active_low = true\ndebounce_ms = 50\n"
                           << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\ndir = \"" << dir << "/out\"\n"
-                          << output_extra << "[calibration]\ntimeout_s = 4\n"
+                          << output_extra << "[render]\nbackend = \"cpu\"\n"  // the dumb-buffer path; the GPU's below
+                          << "[calibration]\ntimeout_s = 4\n"
                           << "[scenes]\ndir = \"" << scenes << "\"\n"
                           << "[state]\ndir = \"" << dir << "/state\"\n[control]\ndir = \"" << run << "\"\n"
                           << "[retry]\ninitial_s = 0.5\nmax_s = 30\n";
@@ -783,6 +784,131 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   for (int i = 0; i < 200 && ::waitpid(pid, &wstatus, WNOHANG) == 0; ++i) std::this_thread::sleep_for(100ms);
   reap.pid = -1;
   EXPECT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) << log_text();
+}
+
+
+// lippmannd on the panel with the GPU (issue 11): render.backend = auto on a
+// kms output opens GBM scanout, the GPU draws straight into the panel's
+// framebuffer, flips report capture-to-scanout; a reload to the CPU reopens
+// the panel with dumb buffers; a GPU lost while drawing hands over to the CPU
+// and dumb buffers, and the frames go on. The pixels of this path are
+// compared with the CPU renderer's in vm_gbm_test (the scanout piece).
+TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
+  NEED_ENV(card, "LIPPMANN_VM_VKMS", "a vkms card");
+  NEED_ENV(daemon, "LIPPMANN_VM_LIPPMANND", "the lippmannd binary");
+  NEED_ENV(scenes, "LIPPMANN_VM_SCENES", "the scenes directory");
+  NEED_ENV(results, "LIPPMANN_VM_RESULTS", "the results directory");
+  const std::string dir = results + "/daemon_gpu";
+  std::filesystem::create_directories(dir);
+  const std::string config = dir + "/lippmann.toml";
+  const std::string run = "/run/lippmann-vm-daemon-gpu";
+  auto write_config = [&](const std::string& backend) {
+    std::ofstream(config, std::ios::trunc)
+        << "[cameras]\nsource = \"simulated\"\n[simulation]\nfps = 4\n"
+        << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\n"
+        << "[render]\nbackend = \"" << backend << "\"\n"
+        << "[scenes]\ndir = \"" << scenes << "\"\n[state]\ndir = \"" << dir << "/state\"\n"
+        << "[control]\ndir = \"" << run << "\"\n";
+  };
+  auto status = [&]() -> nlohmann::json {
+    try {
+      return nlohmann::json::parse(daemon::control_request(run + "/control.sock", "status", 10.0).json);
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  };
+  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) -> nlohmann::json {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      nlohmann::json j = status();
+      if (!j.is_null() && pred(j)) return j;
+      std::this_thread::sleep_for(250ms);
+    }
+    return nullptr;
+  };
+  auto start = [&](const char* env_kv) {
+    std::fflush(nullptr);  // NOLINT(cert-err33-c)
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      const int log = ::open((dir + "/lippmannd.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
+      ::dup2(log, 2);
+      if (env_kv) ::putenv(const_cast<char*>(env_kv));  // NOLINT: the forked child has one thread
+      ::execl(daemon.c_str(), daemon.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    return pid;
+  };
+  struct Reap {
+    pid_t pid;
+    ~Reap() {
+      if (pid > 0) {
+        ::kill(pid, SIGKILL);
+        ::waitpid(pid, nullptr, 0);
+      }
+    }
+  };
+  auto log_text = [&] { return lippmann::test::read_text(dir + "/lippmannd.log"); };
+  auto figures = [&](const nlohmann::json& j, const std::string& backend, int frames0, double cpu0) {
+    const nlohmann::json& b = j["latency_ms"]["by_backend"][backend];
+    figure("daemon_" + backend + "_present_p50", b["present"]["p50"].get<double>(), "ms (draw + swap / copy)");
+    if (b.contains("capture_to_scanout")) {
+      figure("daemon_" + backend + "_capture_to_scanout_p50", b["capture_to_scanout"]["p50"].get<double>(), "ms");
+      figure("daemon_" + backend + "_capture_to_scanout_p99", b["capture_to_scanout"]["p99"].get<double>(), "ms");
+    }
+    figure("daemon_" + backend + "_fps", j["fps"].get<double>(), "frames/s (4 simulated pairs/s)");
+    const int frames = j["frames"].get<int>() - frames0;
+    if (frames > 0)
+      figure("daemon_" + backend + "_cpu_ms_per_frame", (j["cpu_s"].get<double>() - cpu0) * 1e3 / frames,
+             "ms CPU per frame, simulated cameras included");
+  };
+
+  write_config("auto");
+  Reap reap{start(nullptr)};
+  ASSERT_GT(reap.pid, 0);
+  nlohmann::json s = wait_for([](const nlohmann::json& j) { return j["frames"].get<int>() >= 3; }, 180);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_EQ(s["render"]["backend"], "gpu") << s["render"] << "\n" << log_text();
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("GBM scanout"), std::string::npos) << s["render"];
+  EXPECT_NE(s["output"].get<std::string>().find("gbm " + card), std::string::npos) << s["output"];
+  const int gpu_frames0 = s["frames"].get<int>();
+  const double gpu_cpu0 = s["cpu_s"].get<double>();
+  s = wait_for(
+      [&](const nlohmann::json& j) {
+        const auto& b = j["latency_ms"]["by_backend"];
+        return j["frames"].get<int>() >= gpu_frames0 + 5 && b.contains("gpu") &&
+               b["gpu"].contains("capture_to_scanout") && b["gpu"]["capture_to_scanout"]["samples"].get<int>() >= 3;
+      },
+      180);
+  ASSERT_FALSE(s.is_null()) << "no scanouts reported: " << status().dump() << "\n" << log_text();
+  figures(s, "gpu", gpu_frames0, gpu_cpu0);
+
+  // A reload to the CPU: the panel reopened with dumb buffers, the frames go on.
+  write_config("cpu");
+  ::kill(reap.pid, SIGHUP);
+  s = wait_for([](const nlohmann::json& j) { return j["render"]["backend"] == "cpu"; }, 60);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  EXPECT_NE(s["output"].get<std::string>().find("kms " + card), std::string::npos) << s["output"];
+  const int cpu_frames0 = s["frames"].get<int>();
+  const double cpu_cpu0 = s["cpu_s"].get<double>();
+  s = wait_for([&](const nlohmann::json& j) { return j["frames"].get<int>() >= cpu_frames0 + 8; }, 120);
+  ASSERT_FALSE(s.is_null()) << log_text();
+  figures(s, "cpu", cpu_frames0, cpu_cpu0);
+  EXPECT_EQ(log_text().find("display unavailable"), std::string::npos) << log_text();
+  ::kill(reap.pid, SIGTERM);
+  ::waitpid(reap.pid, nullptr, 0);
+  reap.pid = -1;
+
+  // The GPU lost while drawing (the test hook: on its 10th frame): the CPU
+  // draws into dumb buffers from then on, the reason in status.
+  write_config("auto");
+  static char forced[] = "LIPPMANN_TEST_GPU_FAIL=draw";
+  Reap again{start(forced)};
+  s = wait_for([](const nlohmann::json& j) { return j["render"]["backend"] == "cpu" && j["frames"].get<int>() >= 14; },
+               240);
+  ASSERT_FALSE(s.is_null()) << status().dump() << "\n" << log_text();
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("the GPU failed"), std::string::npos) << s["render"];
+  EXPECT_NE(s["output"].get<std::string>().find("kms " + card), std::string::npos) << s["output"];
+  EXPECT_NE(s["state"], "degraded") << s["degraded"];
 }
 
 }  // namespace
