@@ -157,7 +157,8 @@ DrmOutput select_drm_output(const KmsOutputConfig& config) {
       reasons += "; " + node + ": no connector " + config.connector;
   }
   const std::string dev = config.device == "auto" || config.device.empty() ? "/dev/dri" : config.device;
-  throw DeviceError(dev, "no usable display output" + (reasons.empty() ? std::string() : " (" + reasons.substr(2) + ")"));
+  throw DeviceError(dev,
+                    "no usable display output" + (reasons.empty() ? std::string() : " (" + reasons.substr(2) + ")"));
 }
 
 DeviceError modeset_error(const std::string& path, const std::string& connector, int width, int height, int e) {

@@ -21,7 +21,8 @@ DrmOutput select_drm_output(const KmsOutputConfig& config);
 
 /// "cannot set mode WxH on CONNECTOR: <errno>" (and, for EACCES/EPERM, that
 /// another display server may be the DRM master), naming the device.
-DeviceError modeset_error(const std::string& path, const std::string& connector, int width, int height, int errno_value);
+DeviceError modeset_error(const std::string& path, const std::string& connector, int width, int height,
+                          int errno_value);
 
 /// The CRTC as it was before we set a mode (nullptr when it cannot be read).
 drmModeCrtcPtr save_crtc(int fd, std::uint32_t crtc_id);

@@ -161,13 +161,13 @@ void* GbmScanout::create_surface(std::shared_ptr<void> gbm_device) {
   if (!dev) throw DeviceError(out_.path, "no gbm_device to create the scanout surface on");
   if (!gbm_device_is_format_supported(dev, GBM_FORMAT_XRGB8888, GBM_BO_USE_SCANOUT | GBM_BO_USE_RENDERING))
     throw DeviceError(out_.path, std::string("GBM (") + gbm_device_get_backend_name(dev) +
-                                 ") cannot make XRGB8888 buffers for both scanout and rendering");
+                                     ") cannot make XRGB8888 buffers for both scanout and rendering");
   surface_ = gbm_surface_create(dev, std::uint32_t(out_.width), std::uint32_t(out_.height), GBM_FORMAT_XRGB8888,
                                 GBM_BO_USE_SCANOUT | GBM_BO_USE_RENDERING);
   if (!surface_)
-    throw DeviceError(out_.path, errno_message("cannot create a " + std::to_string(out_.width) + "x" + std::to_string(out_.height) +
-                                               " XRGB8888 scanout surface",
-                                           errno));
+    throw DeviceError(out_.path, errno_message("cannot create a " + std::to_string(out_.width) + "x" +
+                                                   std::to_string(out_.height) + " XRGB8888 scanout surface",
+                                               errno));
   gbm_device_ = std::move(gbm_device);
   return surface_;
 }
@@ -224,7 +224,8 @@ void GbmScanout::first_frame(void* bo, std::uint32_t fb) {
     // legacy path can still be tried (unless atomic was demanded).
     if (!atomic_modeset(fb, DRM_MODE_ATOMIC_TEST_ONLY)) {
       const int e = errno;
-      if (requested_ == Modeset::Atomic) throw detail::modeset_error(out_.path, out_.connector_name, out_.width, out_.height, e);
+      if (requested_ == Modeset::Atomic)
+        throw detail::modeset_error(out_.path, out_.connector_name, out_.width, out_.height, e);
       atomic_ = false;
     } else if (!atomic_modeset(fb, DRM_MODE_PAGE_FLIP_EVENT)) {
       throw detail::modeset_error(out_.path, out_.connector_name, out_.width, out_.height, errno);
@@ -253,8 +254,8 @@ void GbmScanout::page_flip(std::uint32_t fb) {
   }
   if (rc != 0)
     throw DeviceError(out_.path, errno_message(std::string(atomic_ ? "atomic" : "legacy") + " page flip on " +
-                                               out_.connector_name + " failed",
-                                           errno));
+                                                   out_.connector_name + " failed",
+                                               errno));
 }
 
 void GbmScanout::flip_front_buffer() {
@@ -280,7 +281,8 @@ void GbmScanout::flip_front_buffer() {
 void GbmScanout::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int sec, unsigned int usec, void* data) {
   auto* self = static_cast<GbmScanout*>(data);
   if (!self->pending_) return;
-  if (self->front_) gbm_surface_release_buffer(static_cast<gbm_surface*>(self->surface_), static_cast<gbm_bo*>(self->front_));
+  if (self->front_)
+    gbm_surface_release_buffer(static_cast<gbm_surface*>(self->surface_), static_cast<gbm_bo*>(self->front_));
   self->front_ = std::exchange(self->pending_, nullptr);
   ++self->flips_;
   self->last_flip_ns_ = std::int64_t(sec) * 1000000000 + std::int64_t(usec) * 1000;

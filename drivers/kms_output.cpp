@@ -107,10 +107,11 @@ void KmsOutput::flip_to(int index) {
   pending_ = index;
 }
 
-void KmsOutput::present(const RgbaView& frame) {
+void KmsOutput::present(const RgbaView& frame, std::int64_t tag) {
   if (pending_ < 0) {
     const int b = (front_ + 1) % 3;
     fill(buffers_[std::size_t(b)], frame);
+    tags_[std::size_t(b)] = tag;
     flip_to(b);
     return;
   }
@@ -119,15 +120,19 @@ void KmsOutput::present(const RgbaView& frame) {
   while (b == front_ || b == pending_) ++b;
   if (waiting_ >= 0) ++replaced_;
   fill(buffers_[std::size_t(b)], frame);
+  tags_[std::size_t(b)] = tag;
   waiting_ = b;
 }
 
-void KmsOutput::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int /*sec*/, unsigned int /*usec*/,
-                        void* data) {
+void KmsOutput::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int sec, unsigned int usec, void* data) {
   auto* self = static_cast<KmsOutput*>(data);
   self->front_ = self->pending_;
   self->pending_ = -1;
   ++self->flips_;
+  // The kernel's timestamp of the flip (CLOCK_MONOTONIC): the frame on the glass.
+  self->flipped_.push_back(
+      {self->tags_[std::size_t(self->front_)], std::int64_t(sec) * 1'000'000'000 + std::int64_t(usec) * 1000});
+  if (self->flipped_.size() > 256) self->flipped_.erase(self->flipped_.begin());
 }
 
 void KmsOutput::handle_events() {

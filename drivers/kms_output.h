@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "drivers/unique_fd.h"
@@ -61,7 +62,15 @@ class KmsOutput {
   /// black when its size differs from the mode's) and flips to it, or, while
   /// a flip is pending, leaves it waiting for that flip (replacing an older
   /// waiting frame). Throws DeviceError when the flip fails (device gone).
-  void present(const RgbaView& frame);
+  void present(const RgbaView& frame, std::int64_t tag = 0);
+
+  /// A completed flip: the `tag` its frame was presented with (the daemon's
+  /// capture time) and the kernel's timestamp of the flip, CLOCK_MONOTONIC ns.
+  struct Flip {
+    std::int64_t tag = 0, flip_ns = 0;
+  };
+  /// The flips completed since the last call (at most the 256 newest).
+  std::vector<Flip> take_flips() { return std::exchange(flipped_, {}); }
 
   std::string describe() const;
   const std::string& device() const { return path_; }
@@ -98,6 +107,8 @@ class KmsOutput {
   void* saved_crtc_ = nullptr;           // drmModeCrtcPtr to restore
   std::array<Buffer, 3> buffers_{};
   int front_ = 0, pending_ = -1, waiting_ = -1;
+  std::array<std::int64_t, 3> tags_{};
+  std::vector<Flip> flipped_;
   std::uint64_t flips_ = 0, replaced_ = 0;
 };
 

@@ -55,9 +55,11 @@ std::shared_ptr<const RotatedGeometry> make_rotated(const DisplayParams& d, int 
   r->sample_x.resize(std::size_t(d.panel_w_px) * std::size_t(n));
   r->sample_y.resize(std::size_t(d.panel_h_px) * std::size_t(n));
   for (int p = 0; p < d.panel_w_px; ++p)
-    for (int k = 0; k < n; ++k) r->sample_x[std::size_t(p) * std::size_t(n) + std::size_t(k)] = pixel_center_x_mm(d, p + (k + 0.5) / n - 0.5);
+    for (int k = 0; k < n; ++k)
+      r->sample_x[std::size_t(p) * std::size_t(n) + std::size_t(k)] = pixel_center_x_mm(d, p + (k + 0.5) / n - 0.5);
   for (int p = 0; p < d.panel_h_px; ++p)
-    for (int k = 0; k < n; ++k) r->sample_y[std::size_t(p) * std::size_t(n) + std::size_t(k)] = pixel_center_y_mm(d, p + (k + 0.5) / n - 0.5);
+    for (int k = 0; k < n; ++k)
+      r->sample_y[std::size_t(p) * std::size_t(n) + std::size_t(k)] = pixel_center_y_mm(d, p + (k + 0.5) / n - 0.5);
   r->lens.resize(std::size_t(d.panel_w_px) * std::size_t(d.panel_h_px));
   for (int row = 0; row < d.panel_h_px; ++row) {
     const double y = pixel_center_y_mm(d, row);

@@ -209,7 +209,8 @@ void read_output(TomlReader& t, OutputConfig& o, const fs::path& base) {
     o.mode_height_px = int(h);
   }
   if (auto m = t.string("modeset")) {
-    if (*m != "automatic" && *m != "atomic" && *m != "legacy") t.fail("modeset", R"(must be "automatic", "atomic" or "legacy")");
+    if (*m != "automatic" && *m != "atomic" && *m != "legacy")
+      t.fail("modeset", R"(must be "automatic", "atomic" or "legacy")");
     o.modeset = *m;
   }
   o.dir = path_key(t, "dir", o.dir, base);
@@ -347,8 +348,8 @@ ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool f
       next.cameras != old.cameras || next.rig_file != old.rig_file || (simulated && next.simulation != old.simulation);
   // The panel is opened for the GPU (GBM scanout) or the CPU (dumb buffers):
   // a new backend on a panel reopens it.
-  p.reopen_output = next.output != old.output ||
-                    (next.render != old.render && next.output.kind != OutputConfig::Kind::headless);
+  p.reopen_output =
+      next.output != old.output || (next.render != old.render && next.output.kind != OutputConfig::Kind::headless);
   p.new_thread_pool = next.output.threads != old.output.threads;
   p.new_renderer = p.reopen_output || next.render != old.render;
   return p;

@@ -68,9 +68,9 @@ struct OutputConfig {
   /// headless; kms: the panel (missing: degraded, retried); headless: memory + PNG.
   enum class Kind { automatic, kms, headless };
   Kind kind = Kind::automatic;
-  std::string device = "auto";                ///< kms: /dev/dri/cardN or "auto"
-  std::string connector;                      ///< kms: "HDMI-A-1"…; empty: the first connected
-  std::string modeset = "automatic";          ///< the GPU's scanout: "automatic" (atomic where offered), "atomic", "legacy"
+  std::string device = "auto";        ///< kms: /dev/dri/cardN or "auto"
+  std::string connector;              ///< kms: "HDMI-A-1"…; empty: the first connected
+  std::string modeset = "automatic";  ///< the GPU's scanout: "automatic" (atomic where offered), "atomic", "legacy"
   int mode_width_px = 0, mode_height_px = 0;  ///< kms: 0 = the preferred mode
   std::filesystem::path dir;                  ///< where status (and, headless, frames) go; empty = memory only
   int every = 10;                             ///< write every k-th presented frame as PNG (0 = none)

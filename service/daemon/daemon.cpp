@@ -176,7 +176,7 @@ void Daemon::dispatch(std::uint64_t tag, bool& source_ready) {
     case tag_output:
       output_->handle_events();
       for (const FrameSink::Scanout& so : output_->take_scanouts())
-        stats_.scanned_out(so.capture_ns, so.scanout_ns, backend_.name());
+        stats_.scanned_out(so.capture_ns, so.scanout_ns, scanout_backend_);
       // A frame held back while a flip was pending: the newest state, now.
       if (present_waiting_ && output_->ready()) present(*std::exchange(present_waiting_, std::nullopt));
       break;
@@ -475,8 +475,8 @@ bool Daemon::draw_scene(std::int64_t capture_ns, bool to_sink) {
 }
 
 void Daemon::open_output() {
-  const bool gpu_scanout = config_.render.backend != RenderConfig::Backend::cpu && !backend_.failed() &&
-                           !backend_.forced_context_failure();
+  const bool gpu_scanout =
+      config_.render.backend != RenderConfig::Backend::cpu && !backend_.failed() && !backend_.forced_context_failure();
   output_->open(config_.output, gpu_scanout, config_.retry_initial_s, config_.retry_max_s);
 }
 
@@ -490,11 +490,13 @@ void Daemon::present(const StageTimes& times) {
   const std::int64_t t0 = now_ns();
   const bool scene = !session_ && !alignment_.on();
   const bool drawn = scene && draw_scene(times.capture_ns, true);
+  if (!drawn) output_->note_capture(times.capture_ns);
   if (!drawn && !output_->present(current_frame(), frames_presented_ + 1)) return;
   const std::int64_t t1 = now_ns();
   ++frames_presented_;
   last_present_ns_ = t1;
-  stats_.presented(times, t0, t1, scene ? scenes_.renderer().backend() : "cpu");
+  scanout_backend_ = scene ? scenes_.renderer().backend() : "cpu";
+  stats_.presented(times, t0, t1, scanout_backend_);
   if (!ready_sent_) {
     ready_sent_ = true;
     notifier_.ready();

@@ -128,6 +128,8 @@ class Daemon {
   void sink_changed(bool closing);
   /// The sink was not ready (a flip pending): presented when it is.
   std::optional<StageTimes> present_waiting_;
+  /// Who drew the frame presented last (its scanout is counted for it).
+  std::string scanout_backend_ = "cpu";
   /// Draws the scene: straight into the sink when `to_sink` and it can (the
   /// GPU on the panel: true), else brings frame() up to date (false). A GPU
   /// failure leaves the CPU drawing.

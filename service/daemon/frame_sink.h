@@ -55,6 +55,9 @@ class FrameSink {
   struct Scanout {
     std::int64_t capture_ns = 0, scanout_ns = 0;
   };
+  /// The capture time of the pair behind the frame present() gets next (0:
+  /// none): sinks that report scanouts tag the frame with it.
+  virtual void note_capture(std::int64_t /*capture_ns*/) {}
   /// The scanouts since the last call (sinks that know them).
   virtual std::vector<Scanout> take_scanouts() { return {}; }
 };

@@ -4,8 +4,7 @@
 
 namespace lippmann::daemon {
 
-GbmSink::GbmSink(const drivers::GbmScanoutConfig& config)
-    : scanout_(std::make_unique<drivers::GbmScanout>(config)) {
+GbmSink::GbmSink(const drivers::GbmScanoutConfig& config) : scanout_(std::make_unique<drivers::GbmScanout>(config)) {
   context_ = render::gpu::EglContext::on_gbm(scanout_->drm_fd());
   scanout_->create_surface(context_->shared_gbm_device());
   context_->attach_window_surface(scanout_->surface());

@@ -16,7 +16,13 @@ class KmsSink final : public FrameSink {
 
   std::string describe() const override { return out_.describe(); }
   void present(const render::ImageRGBA8& frame, std::uint64_t /*frame_index*/) override {
-    out_.present({frame.pixels.data(), frame.width, frame.height, std::size_t(frame.width) * 4});
+    out_.present({frame.pixels.data(), frame.width, frame.height, std::size_t(frame.width) * 4}, capture_ns_);
+  }
+  void note_capture(std::int64_t capture_ns) override { capture_ns_ = capture_ns; }
+  std::vector<Scanout> take_scanouts() override {
+    std::vector<Scanout> out;
+    for (const drivers::KmsOutput::Flip& f : out_.take_flips()) out.push_back({f.tag, f.flip_ns});
+    return out;
   }
   /// The buffer on screen, XRGB8888 read back as RGBA.
   const render::ImageRGBA8& shown() const override {
@@ -42,6 +48,7 @@ class KmsSink final : public FrameSink {
  private:
   drivers::KmsOutput out_;
   mutable render::ImageRGBA8 shown_;  // the last screenshot
+  std::int64_t capture_ns_ = 0;       // of the frame presented next
 };
 
 }  // namespace lippmann::daemon

@@ -42,6 +42,7 @@ class Output {
   /// render::gpu::GpuError is the renderer's and is thrown on.
   bool present_drawn(render::Renderer& renderer, std::int64_t capture_ns);
   std::vector<FrameSink::Scanout> take_scanouts() { return sink_->take_scanouts(); }
+  void note_capture(std::int64_t capture_ns) { sink_->note_capture(capture_ns); }
   /// The retry timer fired.
   void on_retry_timer();
   /// A DRM device appeared: retry the panel soon.

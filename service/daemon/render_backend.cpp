@@ -47,8 +47,8 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
       if (headless_) retired_.push_back(std::move(headless_));
       headless_ = render::gpu::EglContext::headless();
       context_ = headless_.get();
-      reason_ = asked + ": " + no_panel + ", so a headless one (" +
-                render::gpu::to_string(headless_->info().platform) + "), its frames read back";
+      reason_ = asked + ": " + no_panel + ", so a headless one (" + render::gpu::to_string(headless_->info().platform) +
+                "), its frames read back";
     } catch (const std::exception& e) {
       use_cpu(asked + ", but the GPU cannot be used: " + e.what());
     }

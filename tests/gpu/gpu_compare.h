@@ -51,8 +51,10 @@ inline bool on_layer_edge(const render::CpuRenderer& cpu, int col, int row) {
       const double left = l.center_x_mm - 0.5 * l.width_mm, right = left + l.width_mm;
       const double top = l.center_y_mm + 0.5 * l.height_mm, bottom = top - l.height_mm;
       for (int s = 0; s < n; ++s) {
-        const double sx = (c.x - r.sample_x[std::size_t(col) * std::size_t(n) + std::size_t(s)]) / r.gap_mm * l.depth_mm;
-        const double sy = (c.y - r.sample_y[std::size_t(row) * std::size_t(n) + std::size_t(s)]) / r.gap_mm * l.depth_mm;
+        const double sx =
+            (c.x - r.sample_x[std::size_t(col) * std::size_t(n) + std::size_t(s)]) / r.gap_mm * l.depth_mm;
+        const double sy =
+            (c.y - r.sample_y[std::size_t(row) * std::size_t(n) + std::size_t(s)]) / r.gap_mm * l.depth_mm;
         const double ex = std::abs(c.x) + std::abs(sx) + l.width_mm, ey = std::abs(c.y) + std::abs(sy) + l.height_mm;
         if (near(c.x + sx, left, ex) || near(c.x + sx, right, ex) || near(c.y + sy, top, ey) ||
             near(c.y + sy, bottom, ey))

@@ -52,7 +52,7 @@ bool settle(Output& out, int timeout_ms = 3000) {
   return true;
 }
 
-#define NEED_VKMS(var)                                            \
+#define NEED_VKMS(var)                                                 \
   const std::string var = ::lippmann::vmtest::env("LIPPMANN_VM_VKMS"); \
   if ((var).empty()) GTEST_SKIP() << "needs a vkms card (set LIPPMANN_VM_VKMS; run by tests/vm/guest-suite.sh)"
 

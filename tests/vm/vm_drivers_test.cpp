@@ -786,7 +786,6 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   EXPECT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) << log_text();
 }
 
-
 // lippmannd on the panel with the GPU (issue 11): render.backend = auto on a
 // kms output opens GBM scanout, the GPU draws straight into the panel's
 // framebuffer, flips report capture-to-scanout; a reload to the CPU reopens
