@@ -165,7 +165,7 @@ DeviceError modeset_error(const std::string& path, const std::string& connector,
   std::string what = "cannot set mode ";
   what.append(std::to_string(width)).append("x").append(std::to_string(height)).append(" on ").append(connector);
   if (e == EACCES || e == EPERM) what.append(" (not the DRM master: is another display server running?)");
-  return DeviceError(path, errno_message(what, e));
+  return {path, errno_message(what, e)};
 }
 
 drmModeCrtcPtr save_crtc(int fd, std::uint32_t crtc_id) {

@@ -74,7 +74,9 @@ struct AtomicRequest {
   ~AtomicRequest() { drmModeAtomicFree(p); }
   AtomicRequest(const AtomicRequest&) = delete;
   AtomicRequest() = default;
-  void add(std::uint32_t object, std::uint32_t property, std::uint64_t value) {
+  // Not const: it adds to the request p points to.
+  void add(std::uint32_t object, std::uint32_t property,
+           std::uint64_t value) {  // NOLINT(readability-make-member-function-const)
     drmModeAtomicAddProperty(p, object, property, value);
   }
 };
@@ -192,7 +194,9 @@ std::uint32_t GbmScanout::framebuffer_for(void* p) {
                                     DRM_MODE_FB_MODIFIERS);
   if (rc != 0) rc = drmModeAddFB2(out_.fd.get(), w, h, format, handles, strides, offsets, &fb, 0);
   if (rc != 0) throw DeviceError(out_.path, errno_message("cannot add a framebuffer for a GBM buffer", errno));
-  gbm_bo_set_user_data(bo, reinterpret_cast<void*>(std::uintptr_t(fb)), &destroy_framebuffer);
+  // The framebuffer id itself is the user data (no allocation to free).
+  gbm_bo_set_user_data(bo, reinterpret_cast<void*>(std::uintptr_t(fb)),  // NOLINT(performance-no-int-to-ptr)
+                       &destroy_framebuffer);
   ++fbs_created_;
   return fb;
 }
@@ -288,7 +292,8 @@ void GbmScanout::on_flip(int /*fd*/, unsigned int /*sequence*/, unsigned int sec
   self->last_flip_ns_ = std::int64_t(sec) * 1000000000 + std::int64_t(usec) * 1000;
 }
 
-void GbmScanout::handle_events() {
+// Not const: the flip handler it calls updates this object.
+void GbmScanout::handle_events() {  // NOLINT(readability-make-member-function-const)
   drmEventContext ctx{};
   ctx.version = 2;
   ctx.page_flip_handler = &GbmScanout::on_flip;

@@ -319,7 +319,7 @@ std::unique_ptr<EglContext> EglContext::on_gbm(int drm_fd, const ContextOptions&
 
 void EglContext::make_current() {
   if (eglGetCurrentContext() == impl_->context) return;
-  const EGLSurface s = impl_->draw_surface();
+  EGLSurface s = impl_->draw_surface();
   if (!eglMakeCurrent(impl_->display->get(), s, s, impl_->context))
     throw GpuError("EGL: eglMakeCurrent failed (" + egl_error_name(eglGetError()) + ")");
 }

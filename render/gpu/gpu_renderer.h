@@ -31,7 +31,7 @@ class GpuRenderer final : public Renderer {
   /// `scene` must pass validate(scene) (else std::invalid_argument); GPU
   /// limits that the scene exceeds (texture size, layer count) throw GpuError.
   GpuRenderer(EglContext& context, const Scene& scene, const Effects& effects);
-  ~GpuRenderer();
+  ~GpuRenderer() override;
   GpuRenderer(const GpuRenderer&) = delete;
   GpuRenderer& operator=(const GpuRenderer&) = delete;
 
@@ -42,7 +42,7 @@ class GpuRenderer final : public Renderer {
   /// render(): a move changes uniforms only, frame() shows it after this.
   void sync_frame() override { render(); }
   /// The GPU draws in parallel by itself.
-  void set_parallel(common::ParallelFor) override {}
+  void set_parallel(common::ParallelFor /*parallel*/) override {}
 
   /// Draws the frame into `framebuffer` (0 = the current surface's default
   /// framebuffer), which must be panel-sized. The display path calls this.

@@ -27,7 +27,7 @@ render::ImageRGBA8 decode(const DaemonProcess& d, const std::string& png) {
   return formats::load_image(f);
 }
 
-render::ImageRGBA8 cpu_frame(render::Scene s, const render::Effects& e) {
+render::ImageRGBA8 cpu_frame(const render::Scene& s, const render::Effects& e) {
   render::CpuRenderer r(s, e);
   r.render();
   return r.frame();
