@@ -75,8 +75,8 @@ struct AtomicRequest {
   AtomicRequest(const AtomicRequest&) = delete;
   AtomicRequest() = default;
   // Not const: it adds to the request p points to.
-  void add(std::uint32_t object, std::uint32_t property,
-           std::uint64_t value) {  // NOLINT(readability-make-member-function-const)
+  // NOLINTNEXTLINE(readability-make-member-function-const)
+  void add(std::uint32_t object, std::uint32_t property, std::uint64_t value) {
     drmModeAtomicAddProperty(p, object, property, value);
   }
 };
