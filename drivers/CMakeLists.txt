@@ -20,6 +20,7 @@ add_library(lippmann_drivers STATIC
   gpio_buttons.cpp
   gpio_inventory.cpp
   kms_output.cpp
+  drm_writeback.cpp
   libcamera_camera.cpp
   mjpeg_decoder.cpp
   press_detector.cpp

@@ -408,10 +408,12 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     // requests gets the same PNG for up to a second (one encode a second at most).
     const std::int64_t now = now_ns();
     if (screenshot_.png.empty() || now - screenshot_.made_ns >= 1'000'000'000) {
-      // A GPU sink reads nothing back: the scene is drawn offscreen and read
-      // back now, only because a screenshot was asked for.
-      if (output_->sink().shown().empty() && !session_ && !alignment_.on()) draw_scene(0, false);
-      const render::ImageRGBA8& f = output_->sink().shown().empty() ? current_frame() : output_->sink().shown();
+      // What the panel shows (a GPU sink: through the writeback connector);
+      // a GPU sink without one: the scene drawn offscreen and read back now,
+      // only because a screenshot was asked for.
+      const render::ImageRGBA8& on_panel = output_->sink().shown();
+      if (on_panel.empty() && !session_ && !alignment_.on()) draw_scene(0, false);
+      const render::ImageRGBA8& f = on_panel.empty() ? current_frame() : on_panel;
       const std::vector<std::uint8_t> png = formats::encode_png(f);
       screenshot_ = {.png = std::string(png.begin(), png.end()),
                      .frame = frames_presented_,

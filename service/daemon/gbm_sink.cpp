@@ -1,6 +1,9 @@
 #include "service/daemon/gbm_sink.h"
 
+#include <poll.h>
+
 #include "render/gpu/gpu_renderer.h"
+#include "service/daemon/log.h"
 
 namespace lippmann::daemon {
 
@@ -61,6 +64,32 @@ void GbmSink::handle_events() {
     has_waiting_ = false;
     draw_image(waiting_);
   }
+}
+
+const render::ImageRGBA8& GbmSink::shown() const {
+  if (!writeback_) writeback_ = std::make_unique<drivers::DrmWriteback>(*scanout_);
+  if (!writeback_->error().empty()) return none_;
+  // An atomic commit is refused while a flip is pending: let it complete.
+  for (int k = 0; k < 20 && scanout_->flip_pending(); ++k) {
+    pollfd p{scanout_->poll_fd(), POLLIN, 0};
+    if (::poll(&p, 1, 10) > 0) scanout_->handle_events();  // the flip is counted by the next handle_events()
+  }
+  if (const auto why = writeback_->capture()) {
+    log_warning("screenshot through the writeback connector failed: " + *why);
+    return none_;
+  }
+  shot_ = render::ImageRGBA8(writeback_->width(), writeback_->height());
+  for (int y = 0; y < shot_.height; ++y) {
+    const std::uint8_t* src = writeback_->pixels() + std::size_t(y) * writeback_->pitch();
+    std::uint8_t* dst = shot_.row(y);
+    for (int x = 0; x < shot_.width; ++x, src += 4, dst += 4) {
+      dst[0] = src[2];  // XRGB8888 in memory: B, G, R, X
+      dst[1] = src[1];
+      dst[2] = src[0];
+      dst[3] = 255;
+    }
+  }
+  return shot_;
 }
 
 std::vector<FrameSink::Scanout> GbmSink::take_scanouts() {

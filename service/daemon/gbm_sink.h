@@ -14,6 +14,7 @@
 #include <memory>
 #include <vector>
 
+#include "drivers/drm_writeback.h"
 #include "drivers/gbm_scanout.h"
 #include "render/gpu/egl_context.h"
 #include "render/gpu/image_blit.h"
@@ -33,8 +34,11 @@ class GbmSink final : public FrameSink {
   void present(const render::ImageRGBA8& frame, std::uint64_t frame_index) override;
   bool ready() const override { return scanout_->ready_for_frame(); }
   bool present_drawn(render::Renderer& renderer, std::int64_t capture_ns) override;
-  /// Empty: what is on screen is not read back (a screenshot redraws offscreen).
-  const render::ImageRGBA8& shown() const override { return none_; }
+  /// What the CRTC scans out, captured through the device's writeback
+  /// connector when it has one (drivers/drm_writeback.h: the panel misses one
+  /// frame); empty when it has none (the daemon then draws the scene
+  /// offscreen for the screenshot). Only when asked: nothing per frame.
+  const render::ImageRGBA8& shown() const override;
   int poll_fd() const override { return scanout_->poll_fd(); }
   void handle_events() override;
   std::optional<std::pair<int, int>> mode_px() const override {
@@ -53,6 +57,8 @@ class GbmSink final : public FrameSink {
   std::unique_ptr<render::gpu::EglContext> context_;
   std::unique_ptr<render::gpu::ImageBlit> blit_;
   render::ImageRGBA8 waiting_, none_;
+  mutable std::unique_ptr<drivers::DrmWriteback> writeback_;  // made on the first screenshot
+  mutable render::ImageRGBA8 shot_;
   bool has_waiting_ = false;
   std::int64_t in_flight_capture_ns_ = 0;
   std::uint64_t flips_seen_ = 0;

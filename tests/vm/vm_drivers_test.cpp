@@ -24,6 +24,9 @@
 #include "drivers/gpio_buttons.h"
 #include "drivers/stereo_pairer.h"
 #include "drivers/v4l2_camera.h"
+#include "formats/image_io.h"
+#include "formats/scene_file.h"
+#include "render/cpu_renderer.h"
 #include "service/daemon/control_socket.h"
 #include "tests/common/test_files.h"
 #include "tests/vm/frame_writer.h"
@@ -788,10 +791,12 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
 
 // lippmannd on the panel with the GPU (issue 11): render.backend = auto on a
 // kms output opens GBM scanout, the GPU draws straight into the panel's
-// framebuffer, flips report capture-to-scanout; a reload to the CPU reopens
-// the panel with dumb buffers; a GPU lost while drawing hands over to the CPU
-// and dumb buffers, and the frames go on. The pixels of this path are
-// compared with the CPU renderer's in vm_gbm_test (the scanout piece).
+// framebuffer, flips report capture-to-scanout; what the panel scans out
+// (the daemon's screenshot, through vkms's writeback connector) is the CPU
+// renderer's frame of the default scene; a reload to the CPU reopens the
+// panel with dumb buffers; a GPU
+// lost while drawing hands over to the CPU and dumb buffers, and the frames
+// go on.
 TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
   NEED_ENV(card, "LIPPMANN_VM_VKMS", "a vkms card");
   NEED_ENV(daemon, "LIPPMANN_VM_LIPPMANND", "the lippmannd binary");
@@ -803,7 +808,11 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
   const std::string run = "/run/lippmann-vm-daemon-gpu";
   auto write_config = [&](const std::string& backend) {
     std::ofstream(config, std::ios::trunc)
-        << "[cameras]\nsource = \"simulated\"\n[simulation]\nfps = 4\n"
+        // No user comes: the boat stays at home, so the frame on the panel is
+        // known (the boat moved is compared in the scanout piece, and by the
+        // host's daemon_backend_test: under emulation a still hand is learnt
+        // into the room model before the boat has moved).
+        << "[cameras]\nsource = \"simulated\"\n[simulation]\nfps = 4\narrive_s = 100000\n"
         << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\n"
         << "[render]\nbackend = \"" << backend << "\"\n"
         << "[scenes]\ndir = \"" << scenes << "\"\n[state]\ndir = \"" << dir << "/state\"\n"
@@ -880,6 +889,41 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
       180);
   ASSERT_FALSE(s.is_null()) << "no scanouts reported: " << status().dump() << "\n" << log_text();
   figures(s, "gpu", gpu_frames0, gpu_cpu0);
+
+  // The scanned-out frame against the CPU renderer's, the boat at rest (the
+  // same place in the statuses around the screenshot).
+  {
+    render::ImageRGBA8 shot;
+    nlohmann::json before, after;
+    for (int k = 0; k < 30; ++k) {
+      before = status();
+      const daemon::ControlReply r = daemon::control_request(run + "/control.sock", "screenshot", 20.0);
+      after = status();
+      if (before.is_null() || after.is_null() || before["layer_mm"] != after["layer_mm"] ||
+          !before["layer_mm"].is_array() || r.payload.empty()) {
+        std::this_thread::sleep_for(1s);
+        continue;
+      }
+      std::ofstream(dir + "/shot.png", std::ios::binary | std::ios::trunc) << r.payload;
+      shot = formats::load_image(dir + "/shot.png");
+      break;
+    }
+    ASSERT_FALSE(shot.empty()) << "the boat never came to rest: " << status().dump() << "\n" << log_text();
+    formats::LoadedScene def = formats::load_scene(scenes + "/default/scene.toml");
+    const int boat = render::interactive_layer(def.scene);
+    ASSERT_GE(boat, 0);
+    render::Layer& l = def.scene.layers[std::size_t(boat)];
+    l.center_x_mm = after["layer_mm"][0].get<double>();
+    l.center_y_mm = after["layer_mm"][1].get<double>();
+    l.depth_mm = after["layer_mm"][2].get<double>();
+    render::CpuRenderer cpu(def.scene, def.effects);
+    cpu.render();
+    ASSERT_EQ(shot.width, cpu.frame().width);
+    const double psnr = render::psnr_rgb(shot, cpu.frame());
+    figure("daemon_gpu_scanout_psnr_vs_cpu", psnr, "dB (default scene, read back through writeback)");
+    EXPECT_GE(psnr, 40.0);
+    EXPECT_LE(render::max_abs_diff_rgb(shot, cpu.frame()), 1);
+  }
 
   // A reload to the CPU: the panel reopened with dumb buffers, the frames go on.
   write_config("cpu");
