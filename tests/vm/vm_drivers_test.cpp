@@ -561,6 +561,29 @@ TEST(GpioSim, MissingChipOrLineIsAClearError) {
 // The daemon as the appliance runs it: two v4l2loopback cameras fed with the
 // synthetic hand, the panel on vkms, the buttons on gpio-sim; driven and
 // observed only through its control socket and its log.
+// lippmannd's control socket, as the daemon pieces ask it.
+struct DaemonClient {
+  std::string socket;
+  /// The status document, or null while the daemon does not answer.
+  nlohmann::json status() const {
+    try {
+      return nlohmann::json::parse(daemon::control_request(socket, "status", 10.0).json);
+    } catch (const std::exception&) {
+      return nullptr;
+    }
+  }
+  /// The first status within `seconds` that `pred` accepts, or null.
+  nlohmann::json wait_for(const std::function<bool(const nlohmann::json&)>& pred, int seconds) const {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
+    while (std::chrono::steady_clock::now() < end) {
+      nlohmann::json j = status();
+      if (!j.is_null() && pred(j)) return j;
+      std::this_thread::sleep_for(250ms);
+    }
+    return nullptr;
+  }
+};
+
 TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   NEED_ENV(left, "LIPPMANN_VM_LOOP_HAND_LEFT", "a v4l2loopback node (left)");
   NEED_ENV(right, "LIPPMANN_VM_LOOP_HAND_RIGHT", "a v4l2loopback node (right)");
@@ -634,21 +657,10 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
            lippmann::test::read_text(task.path() / "stat").substr(0, 60) + "\n";
     return t;
   };
-  auto status = [&]() -> nlohmann::json {
-    try {
-      return nlohmann::json::parse(daemon::control_request(run + "/control.sock", "status", 10.0).json);
-    } catch (const std::exception&) {
-      return nullptr;
-    }
-  };
-  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) -> nlohmann::json {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-      nlohmann::json j = status();
-      if (!j.is_null() && pred(j)) return j;
-      std::this_thread::sleep_for(250ms);
-    }
-    return nullptr;
+  const DaemonClient client{run + "/control.sock"};
+  auto status = [&] { return client.status(); };
+  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) {
+    return client.wait_for(pred, seconds);
   };
   struct Reap {
     pid_t pid;
@@ -818,21 +830,10 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
         << "[scenes]\ndir = \"" << scenes << "\"\n[state]\ndir = \"" << dir << "/state\"\n"
         << "[control]\ndir = \"" << run << "\"\n";
   };
-  auto status = [&]() -> nlohmann::json {
-    try {
-      return nlohmann::json::parse(daemon::control_request(run + "/control.sock", "status", 10.0).json);
-    } catch (const std::exception&) {
-      return nullptr;
-    }
-  };
-  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) -> nlohmann::json {
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(seconds);
-    while (std::chrono::steady_clock::now() < end) {
-      nlohmann::json j = status();
-      if (!j.is_null() && pred(j)) return j;
-      std::this_thread::sleep_for(250ms);
-    }
-    return nullptr;
+  const DaemonClient client{run + "/control.sock"};
+  auto status = [&] { return client.status(); };
+  auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) {
+    return client.wait_for(pred, seconds);
   };
   auto start = [&](const char* env_kv) {
     std::fflush(nullptr);  // NOLINT(cert-err33-c)
