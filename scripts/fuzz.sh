@@ -13,7 +13,7 @@
 #                 time and only a change to the code can turn it red)
 #   --timeout S   an input running longer than S seconds is a failure (default 10)
 #   TARGET...     some of: toml_reader scene_file rig_file config calibration_file
-#                 mjpeg yuyv_frame image control_protocol (default: all)
+#                 mjpeg yuyv_frame image control_protocol registration_file (default: all)
 # The corpus grows in build-fuzz/fuzz/corpus/TARGET/ and is reused by the next
 # run. LIPPMANN_JOBS sets the build's parallelism (default: nproc).
 set -euo pipefail
@@ -33,7 +33,7 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-all=(toml_reader scene_file rig_file config calibration_file mjpeg yuyv_frame image control_protocol)
+all=(toml_reader scene_file rig_file config calibration_file mjpeg yuyv_frame image control_protocol registration_file)
 [ "${#targets[@]}" -eq 0 ] && targets=("${all[@]}")
 for t in "${targets[@]}"; do
   [[ " ${all[*]} " == *" $t "* ]] || { echo "fuzz.sh: no target '$t' (${all[*]})" >&2; exit 2; }
