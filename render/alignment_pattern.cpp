@@ -7,18 +7,8 @@
 namespace lippmann::render {
 
 PanelPixel pixel_at(const DisplayParams& d, double x_mm, double y_mm) {
-  // Inverse of pixel_center_x_mm / _y_mm: pixel col spans
-  // [(col - W/2) pp + ox, (col + 1 - W/2) pp + ox); rows count downward.
-  const double u = (x_mm - d.panel_offset_x_mm) / d.pixel_pitch_mm + 0.5 * d.panel_w_px;
-  const double v = 0.5 * d.panel_h_px - (y_mm - d.panel_offset_y_mm) / d.pixel_pitch_mm;
-  return {static_cast<long long>(std::floor(u)), static_cast<long long>(std::floor(v))};
-}
-
-PointMm cell_center(const DisplayParams& d, const LensGrid& grid, int i, int j, bool use_viewer_distance) {
-  const double a = (i + 0.5 - 0.5 * d.lens_nx) * elemental_pitch_x_mm(d, use_viewer_distance);
-  const double b = (0.5 * d.lens_ny - j - 0.5) * elemental_pitch_y_mm(d, use_viewer_distance);
-  const double c = grid.cos_theta(), s = grid.sin_theta();
-  return {a * c - b * s, a * s + b * c};
+  return {static_cast<long long>(std::floor(panel_col_of_x_mm(d, x_mm))),
+          static_cast<long long>(std::floor(panel_row_of_y_mm(d, y_mm)))};
 }
 
 ImageRGBA8 alignment_pattern(const DisplayParams& d, bool use_viewer_distance) {
@@ -29,7 +19,7 @@ ImageRGBA8 alignment_pattern(const DisplayParams& d, bool use_viewer_distance) {
   const LensGrid grid(d, use_viewer_distance);
   for (int j = 0; j < d.lens_ny; ++j)
     for (int i = 0; i < d.lens_nx; ++i) {
-      const PointMm c = cell_center(d, grid, i, j, use_viewer_distance);
+      const PointMm c = grid.cell_center(i, j);
       const PanelPixel p = pixel_at(d, c.x, c.y);
       if (p.col < 0 || p.row < 0 || p.col >= d.panel_w_px || p.row >= d.panel_h_px) continue;
       const int col = int(p.col), row = int(p.row);

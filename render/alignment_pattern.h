@@ -22,10 +22,6 @@ struct PanelPixel {
 };
 PanelPixel pixel_at(const DisplayParams& d, double x_mm, double y_mm);
 
-/// Centre of the elemental cell of lens (i, j) on the panel: LensGrid::center
-/// scaled by elemental / lens pitch (the same point for an infinite viewer).
-PointMm cell_center(const DisplayParams& d, const LensGrid& grid, int i, int j, bool use_viewer_distance);
-
 /// The pattern: W x H opaque black, and for each lens the pixel containing
 /// its cell centre set to opaque white, when that pixel is on the panel and
 /// its own centre lies in that lens's cell (so a lit pixel is always a pixel

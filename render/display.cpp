@@ -168,6 +168,12 @@ LensCell LensGrid::cell(double x, double y) const {
   return {i, j};
 }
 
+PointMm LensGrid::cell_center(int i, int j) const {
+  const double a = (i + 0.5 - 0.5 * nx_) * cell_x_;
+  const double b = (0.5 * ny_ - j - 0.5) * cell_y_;
+  return {a * cos_ - b * sin_, a * sin_ + b * cos_};
+}
+
 PointMm LensGrid::center(int i, int j) const {
   const double a = (i + 0.5 - 0.5 * nx_) * pitch_x_;
   const double b = (0.5 * ny_ - j - 0.5) * pitch_y_;
@@ -188,6 +194,13 @@ double pixel_center_x_mm(const DisplayParams& d, double col) {
 double pixel_center_y_mm(const DisplayParams& d, double row) {
   return (0.5 * d.panel_h_px - row - 0.5) * d.pixel_pitch_mm + d.panel_offset_y_mm;
 }
+double panel_col_of_x_mm(const DisplayParams& d, double x) {
+  return (x - d.panel_offset_x_mm) / d.pixel_pitch_mm + 0.5 * d.panel_w_px;
+}
+double panel_row_of_y_mm(const DisplayParams& d, double y) {
+  return 0.5 * d.panel_h_px - (y - d.panel_offset_y_mm) / d.pixel_pitch_mm;
+}
+
 double lens_center_x_mm(const DisplayParams& d, int i) {
   return (i + 0.5 - 0.5 * d.lens_nx) * lens_pitch_x_mm(d);
 }

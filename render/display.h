@@ -111,6 +111,9 @@ class LensGrid {
   LensCell cell(double x_mm, double y_mm) const;
   /// Centre of lens (i, j): its axis-aligned position turned by the rotation.
   PointMm center(int i, int j) const;
+  /// Centre of lens (i, j)'s cell: the same at the elemental pitch (the lens
+  /// centre itself without a finite viewer).
+  PointMm cell_center(int i, int j) const;
   double cos_theta() const { return cos_; }
   double sin_theta() const { return sin_; }
 
@@ -124,6 +127,12 @@ class LensGrid {
 /// Pixel centre of column `col` / row `row` (row 0 at the top), in mm.
 double pixel_center_x_mm(const DisplayParams& d, double col);
 double pixel_center_y_mm(const DisplayParams& d, double row);
+
+/// Inverse of pixel_center_x_mm / _y_mm: the fractional column (row) of panel
+/// position x (y) in mm, measured from the panel's left (top) edge, so pixel
+/// col spans [col, col + 1). May lie outside the panel.
+double panel_col_of_x_mm(const DisplayParams& d, double x_mm);
+double panel_row_of_y_mm(const DisplayParams& d, double y_mm);
 
 /// Lens centre of lens column i / lens row j (row 0 at the top), in mm, on
 /// the grid's own axes (the display frame's only when the grid is not rotated).

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "render/registration.h"
+
 namespace lippmann::render {
 
 double spot_size_mm(const DisplayParams& d, double z) {
@@ -62,8 +64,9 @@ RegistrationReport registration_report(const DisplayParams& d) {
   r.rotation_deg = d.rotation_deg;
   r.nominal_pitch_px = d.lens_pitch_mm / d.pixel_pitch_mm;
   r.pitch_measured = d.lens_pitch_px.has_value();
-  r.pitch_px_x = lens_pitch_x_mm(d) / d.pixel_pitch_mm;
-  r.pitch_px_y = lens_pitch_y_mm(d) / d.pixel_pitch_mm;
+  const std::array<double, 2> pitch = lens_pitch_px_of(d);
+  r.pitch_px_x = pitch[0];
+  r.pitch_px_y = pitch[1];
   r.offset_x_mm = d.panel_offset_x_mm;
   r.offset_y_mm = d.panel_offset_y_mm;
   // The corner of the array is sqrt(w^2 + h^2) / 2 from the centre; a small

@@ -35,15 +35,11 @@ std::shared_ptr<const RotatedGeometry> make_rotated(const DisplayParams& d, int 
   r->gap_mm = d.gap_mm;
   r->centers.resize(std::size_t(d.lens_nx) * std::size_t(d.lens_ny));
   r->cell_centers.resize(r->centers.size());
-  // Cell centres: the lens centres scaled about the array centre by the
-  // elemental pitch over the lens pitch (1 without a finite viewer).
-  const double kx = elemental_pitch_x_mm(d, vd) / lens_pitch_x_mm(d);
-  const double ky = elemental_pitch_y_mm(d, vd) / lens_pitch_y_mm(d);
   for (int j = 0; j < d.lens_ny; ++j)
     for (int i = 0; i < d.lens_nx; ++i) {
       const std::size_t k = std::size_t(j) * std::size_t(d.lens_nx) + std::size_t(i);
       r->centers[k] = grid.center(i, j);
-      r->cell_centers[k] = {r->centers[k].x * kx, r->centers[k].y * ky};
+      r->cell_centers[k] = grid.cell_center(i, j);
     }
   const double ex = 0.5 * elemental_pitch_x_mm(d, vd), ey = 0.5 * elemental_pitch_y_mm(d, vd);
   const double c = std::abs(grid.cos_theta()), s = std::abs(grid.sin_theta());

@@ -72,14 +72,6 @@ void check_sizes(const ImageRGBA8& eia, const DisplayParams& d) {
                                 std::to_string(d.panel_h_px));
 }
 
-// Panel column (fractional, from the left edge) of panel position x in mm.
-double col_of_x(const DisplayParams& d, double x) {
-  return (x - d.panel_offset_x_mm) / d.pixel_pitch_mm + 0.5 * d.panel_w_px;
-}
-double row_of_y(const DisplayParams& d, double y) {
-  return 0.5 * d.panel_h_px - (y - d.panel_offset_y_mm) / d.pixel_pitch_mm;
-}
-
 // Calls fn(col, row, i, j, x, y) for every panel pixel inside the lens array,
 // with its lens (i, j) (the grid rotated as registered) and where its display
 // ray is at depth z.
@@ -170,7 +162,7 @@ ImageRGBA8 reconstruct_view(const ImageRGBA8& eia, const DisplayParams& d, doubl
       const double xp = lens.x - d.gap_mm * tx;
       const double yp = lens.y - d.gap_mm * ty;
       double rgb[3] = {0, 0, 0};
-      sample_panel(eia, col_of_x(d, xp), row_of_y(d, yp), rgb);
+      sample_panel(eia, panel_col_of_x_mm(d, xp), panel_row_of_y_mm(d, yp), rgb);
       for (int sj = 0; sj < scale; ++sj)
         for (int si = 0; si < scale; ++si) {
           std::uint8_t* o = out.at(i * scale + si, j * scale + sj);
@@ -201,7 +193,7 @@ std::optional<double> elemental_disagreement(const ImageRGBA8& eia, const Displa
       const double nxp = nl.x - (x - nl.x) * gz, nyp = nl.y - (y - nl.y) * gz;
       if (grid.cell(nxp, nyp) != LensCell{ni, nj}) continue;
       double rgb[3];
-      if (!sample_lens(eia, d, grid, col_of_x(d, nxp), row_of_y(d, nyp), ni, nj, rgb)) continue;
+      if (!sample_lens(eia, d, grid, panel_col_of_x_mm(d, nxp), panel_row_of_y_mm(d, nyp), ni, nj, rgb)) continue;
       for (int c = 0; c < 3; ++c) sum += (rgb[c] - p[c]) * (rgb[c] - p[c]) / 3.0;
       ++count;
     }
