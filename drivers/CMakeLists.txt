@@ -8,7 +8,6 @@ pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 pkg_check_modules(LIBGBM REQUIRED IMPORTED_TARGET gbm)
-pkg_check_modules(LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 
 add_library(lippmann_drivers STATIC
   device_error.cpp
@@ -32,4 +31,4 @@ add_library(lippmann_drivers STATIC
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
   PUBLIC PkgConfig::GPIODCXX lippmann_vision
-  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM PkgConfig::LIBJPEG lippmann_warnings)
+  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM lippmann_codecs lippmann_warnings)

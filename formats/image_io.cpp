@@ -3,11 +3,10 @@
 #include <algorithm>
 #include <cstring>
 #include <fstream>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include <string>
 #include <system_error>
 
+#include "formats/codecs.h"
 #include "formats/errors.h"
 
 namespace lippmann::formats {
@@ -126,19 +125,6 @@ ImageHeader checked_header(const std::filesystem::path& file, const std::vector<
   return *h;
 }
 
-// The bytes decoded by OpenCV (imdecode flags); InputError naming the file
-// when it cannot decode them.
-cv::Mat decode(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes, int flags, const char* what) {
-  cv::Mat m;
-  try {
-    m = cv::imdecode(bytes, flags);
-  } catch (const cv::Exception& e) {
-    throw InputError(file.string() + ": not a readable " + what + " (" + e.err + ")");
-  }
-  if (m.empty()) throw InputError(file.string() + ": not a readable " + what);
-  return m;
-}
-
 }  // namespace
 
 std::optional<ImageHeader> parse_image_header(const std::uint8_t* data, std::size_t size, std::string& why) {
@@ -172,41 +158,39 @@ ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& li
   return checked_header(file, bytes, limits);
 }
 
-namespace {
-
-// load_image on the file's bytes, read once: the file that was checked is
-// the one decoded, even if it is replaced meanwhile.
-render::ImageRGBA8 decode_checked(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes,
-                                  const ImageLimits& limits) {
+render::ImageRGBA8 decode_image(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes,
+                                const ImageLimits& limits) {
   const ImageHeader h = checked_header(file, bytes, limits);
-  cv::Mat m = decode(file, bytes, cv::IMREAD_UNCHANGED, "PNG or JPEG image");
-  if (m.cols != int(h.width) || m.rows != int(h.height))
-    throw InputError(file.string() + ": decoded to " + std::to_string(m.cols) + " x " + std::to_string(m.rows) +
-                     " pixels, its header says " + std::to_string(h.width) + " x " + std::to_string(h.height));
-  if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
-  if (m.depth() != CV_8U) throw InputError(file.string() + ": unsupported pixel depth (8 or 16 bit expected)");
-  // Converted straight into the result's pixels: no third copy of a large image.
-  render::ImageRGBA8 out(m.cols, m.rows);
-  cv::Mat rgba(m.rows, m.cols, CV_8UC4, out.pixels.data());
-  switch (m.channels()) {
-    case 1:
-      cv::cvtColor(m, rgba, cv::COLOR_GRAY2RGBA);
+  // The decoder checks its own reading of the header against the one checked
+  // here: a file whose markers parse_header and libjpeg walk differently is
+  // refused before anything is allocated for it.
+  const DecodeLimits exactly{.expected_width = int(h.width), .expected_height = int(h.height)};
+  DecodedPixels px;
+  const bool png = std::strcmp(h.format, "PNG") == 0;
+  const DecodeReport r = png ? decode_png(bytes.data(), bytes.size(), exactly, px)
+                             : decode_jpeg(bytes.data(), bytes.size(), PixelLayout::rgba, exactly, px);
+  const std::string what = std::string("not a readable ") + h.format + " image";
+  switch (r.status) {
+    case DecodeStatus::decoded:
       break;
-    case 3:
-      cv::cvtColor(m, rgba, cv::COLOR_BGR2RGBA);
-      break;
-    case 4:
-      cv::cvtColor(m, rgba, cv::COLOR_BGRA2RGBA);
-      break;
-    default:
-      throw InputError(file.string() + ": unsupported channel count");
+    case DecodeStatus::failed:
+      throw InputError(file.string() + ": " + what + " (" + r.detail + ")");
+    case DecodeStatus::unexpected_size:
+    case DecodeStatus::over_limit:
+      throw InputError(file.string() + ": decoded to " + std::to_string(r.width) + " x " + std::to_string(r.height) +
+                       " pixels, its header says " + std::to_string(h.width) + " x " + std::to_string(h.height));
+    case DecodeStatus::no_memory:
+      throw InputError(file.string() + ": cannot allocate " + std::to_string(r.bytes) + " bytes for its pixels (" +
+                       r.detail + ")");
   }
-  if (rgba.data != out.pixels.data())  // cvtColor reallocated after all: copy what it made
-    for (int r = 0; r < rgba.rows; ++r) std::memcpy(out.row(r), rgba.ptr(r), std::size_t(rgba.cols) * 4);
+  render::ImageRGBA8 out;
+  out.width = px.width;
+  out.height = px.height;
+  out.pixels = std::move(px.pixels);
   return out;
 }
 
-vision::BgrImage to_bgr(const render::ImageRGBA8& rgba) {
+vision::BgrImage bgr_of(const render::ImageRGBA8& rgba) {
   vision::BgrImage out(rgba.width, rgba.height);
   for (int r = 0; r < rgba.height; ++r)
     for (int c = 0; c < rgba.width; ++c) {
@@ -219,36 +203,44 @@ vision::BgrImage to_bgr(const render::ImageRGBA8& rgba) {
   return out;
 }
 
-}  // namespace
+std::vector<std::uint8_t> read_image_file(const std::filesystem::path& file, const ImageLimits& limits) {
+  std::uint64_t file_size = 0;
+  return read_bytes(file, limits, 0, file_size);
+}
 
 render::ImageRGBA8 load_image(const std::filesystem::path& file, const ImageLimits& limits) {
-  std::uint64_t file_size = 0;
-  return decode_checked(file, read_bytes(file, limits, 0, file_size), limits);
+  return decode_image(file, read_image_file(file, limits), limits);
 }
 
 namespace {
 
-// The image in the codec a file extension names (".png", ".jpg"); false when
-// the codec fails. OpenCV's encoders take B, G, R, A order.
-bool encode(const render::ImageRGBA8& image, const std::string& extension, std::vector<std::uint8_t>& bytes) {
-  cv::Mat rgba(image.height, image.width, CV_8UC4, const_cast<std::uint8_t*>(image.pixels.data()));
-  cv::Mat bgra;
-  cv::cvtColor(rgba, bgra, cv::COLOR_RGBA2BGRA);
-  return cv::imencode(extension, bgra, bytes);
+// The image in the codec a file extension names (".png", ".jpg", ".jpeg",
+// any case); empty when the codec fails.
+std::vector<std::uint8_t> encode(const render::ImageRGBA8& image, std::string extension) {
+  for (char& c : extension) c = char(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".png") return encode_png_rgba(image.pixels.data(), image.width, image.height);
+  if (extension == ".jpg" || extension == ".jpeg")
+    return encode_jpeg(image.pixels.data(), image.width, image.height, PixelLayout::rgba, 95);
+  throw std::runtime_error("cannot write \"" + extension + "\" images (.png, .jpg or .jpeg)");
 }
 
 }  // namespace
 
 std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image) {
-  std::vector<std::uint8_t> bytes;
-  if (!encode(image, ".png", bytes)) throw std::runtime_error("cannot encode the image as PNG");
+  std::vector<std::uint8_t> bytes = encode(image, ".png");
+  if (bytes.empty()) throw std::runtime_error("cannot encode the image as PNG");
   return bytes;
 }
 
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
   const std::string failed = file.string() + ": cannot write image";
   std::vector<std::uint8_t> bytes;
-  if (!encode(image, file.extension().string(), bytes)) throw std::runtime_error(failed);
+  try {
+    bytes = encode(image, file.extension().string());
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
+  if (bytes.empty()) throw std::runtime_error(failed);
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   std::ofstream out(file, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
@@ -256,21 +248,7 @@ void save_image(const std::filesystem::path& file, const render::ImageRGBA8& ima
 }
 
 vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
-  return to_bgr(load_image(file, limits));
-}
-
-vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
-  std::uint64_t file_size = 0;
-  const std::vector<std::uint8_t> bytes = read_bytes(file, limits, 0, file_size);
-  // PNG and JPEG by their signatures, so that a broken header is refused as load_image refuses it.
-  const bool png = bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
-  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-  if (png || jpeg) return to_bgr(decode_checked(file, bytes, limits));
-  const cv::Mat m = decode(file, bytes, cv::IMREAD_COLOR, "image");
-  check_image_header(file, ImageHeader{"image", std::uint32_t(m.cols), std::uint32_t(m.rows)}, limits);
-  vision::BgrImage out(m.cols, m.rows);
-  for (int r = 0; r < m.rows; ++r) std::memcpy(out.at(0, r), m.ptr(r), std::size_t(m.cols) * 3);
-  return out;
+  return bgr_of(load_image(file, limits));
 }
 
 }  // namespace lippmann::formats

@@ -1,8 +1,9 @@
 #pragma once
-// Image files <-> render::ImageRGBA8 (PNG and JPEG through OpenCV's codecs).
+// Image files <-> render::ImageRGBA8 (PNG and JPEG through libpng and
+// libjpeg-turbo: formats/codecs.h).
 // A file is checked against ImageLimits before it is decoded: its size, then
-// the width and height its header declares (OpenCV would allocate whatever
-// the header says, 3.6 GB for a 1 MB PNG of 30000 x 30000 pixels).
+// the width and height its header declares (a decoder allocates whatever the
+// header says, 3.6 GB for a 1 MB PNG of 30000 x 30000 pixels).
 
 #include <cstddef>
 #include <cstdint>
@@ -45,21 +46,26 @@ ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& li
 /// back): load_image's pixels in B, G, R order, alpha dropped. Same errors.
 vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
-/// Any still image OpenCV reads, as BGR8, for the command-line tools'
-/// photographs and camera frames (`lippmann track`, `calibrate-stereo`): PNG
-/// and JPEG exactly as load_bgr_image; BMP, PPM/PGM, TIFF and the rest after
-/// the file-size limit, with the pixel limits checked on what OpenCV decoded
-/// (their headers are not parsed here; OpenCV's own cap, 2^30 pixels, bounds
-/// what it allocates for them). Same errors.
-vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
+/// The file's bytes, after checking that it exists and that its size is
+/// within limits.max_file_bytes. InputError naming the file.
+std::vector<std::uint8_t> read_image_file(const std::filesystem::path& file, const ImageLimits& limits = {});
 
-/// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg).
-/// Throws std::runtime_error.
+/// load_image on bytes read by read_image_file: the file that was checked is
+/// the one decoded, even if it is replaced meanwhile. Same errors.
+render::ImageRGBA8 decode_image(const std::filesystem::path& file, const std::vector<std::uint8_t>& bytes,
+                                const ImageLimits& limits = {});
+
+/// The image in B, G, R order, alpha dropped.
+vision::BgrImage bgr_of(const render::ImageRGBA8& rgba);
+
+/// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg,
+/// quality 95), any case. Throws std::runtime_error naming the file (another
+/// extension, a failed codec, a failed write).
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image);
 
 /// The PNG file's bytes for the image (RGBA, 8 bits a channel), in memory:
 /// what save_image writes to a .png, for a screenshot sent over a socket.
-/// Throws std::runtime_error when the codec fails, cv::Exception for an empty image.
+/// Throws std::runtime_error when the codec fails or the image is empty.
 std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image);
 
 }  // namespace lippmann::formats

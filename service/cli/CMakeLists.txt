@@ -13,7 +13,7 @@ add_executable(lippmann
   track_cmd.cpp
 )
 target_link_libraries(lippmann PRIVATE
-  lippmann_formats lippmann_synth lippmann_thread_pool lippmann_render_gpu lippmann_drivers lippmann_daemon
+  lippmann_formats lippmann_formats_any lippmann_synth lippmann_thread_pool lippmann_render_gpu lippmann_drivers lippmann_daemon
   CLI11::CLI11 nlohmann_json::nlohmann_json
   opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio opencv_calib3d
   lippmann_warnings)

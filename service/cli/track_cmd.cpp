@@ -16,6 +16,7 @@
 
 #include "formats/errors.h"
 #include "formats/image_io.h"
+#include "formats/image_io_any.h"
 #include "formats/rig_file.h"
 #include "service/cli/commands.h"
 #include "vision/one_euro.h"

@@ -31,7 +31,7 @@ target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_daemon
   PUBLIC lippmann_formats lippmann_calibration lippmann_synth lippmann_vision lippmann_drivers
     lippmann_thread_pool nlohmann_json::nlohmann_json
-  PRIVATE lippmann_render_gpu lippmann_warnings opencv_core opencv_imgproc opencv_imgcodecs)
+  PRIVATE lippmann_render_gpu lippmann_warnings opencv_core opencv_imgproc)
 target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 
 add_executable(lippmannd main.cpp)

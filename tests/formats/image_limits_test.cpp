@@ -13,6 +13,7 @@
 
 #include "formats/errors.h"
 #include "formats/image_io.h"
+#include "formats/image_io_any.h"
 #include "tests/common/test_files.h"
 
 namespace fs = std::filesystem;
