@@ -1,66 +1,98 @@
 #!/usr/bin/env bash
-# Builds the Debian package of Lippmann from a configured, built tree:
-#   packaging/build-deb.sh BUILD_DIR OUT_DIR
-# Installs the tree into a staging root (cmake --install, prefix /usr), adds
-# the control files (dependencies computed by dpkg-shlibdeps from the
-# binaries) and runs dpkg-deb. Prints the .deb's path.
+# Builds the Debian packages of Lippmann the Debian way (debian/, debhelper
+# 13, dpkg-buildpackage) from this source tree, for the build machine's
+# architecture or, cross-compiled, for another:
+#   packaging/build-deb.sh OUT [--arch ARCH]     e.g. --arch arm64
+# Prints the paths of the built .debs, one a line (lippmannd, lippmann-tools;
+# their -dbgsym packages, the stripped debug symbols, are put in OUT too). Installs what the build needs
+# first (as root; LIPPMANN_SKIP_APT=1 skips that). Runs lintian on the result
+# when it is installed; LIPPMANN_LINTIAN=0 skips that (docs/packaging.md).
+#
+# The tests are not run here (DEB_BUILD_OPTIONS=nocheck): CI runs the whole
+# suite on its own (docs/ci.md); LIPPMANN_DEB_CHECK=1 runs the build's unit
+# tests inside dpkg-buildpackage too.
 set -euo pipefail
-build=$(realpath "$1")
-out=$(realpath -m "$2")
 src=$(cd "$(dirname "$0")/.." && pwd)
-version=$(sed -n 's/^project(lippmann VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
+out=""
 arch=$(dpkg --print-architecture)
-work=$(mktemp -d)
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --arch) arch=$2; shift 2 ;;
+    --arch=*) arch=${1#--arch=}; shift ;;
+    -*) echo "build-deb.sh: unknown option $1" >&2; exit 2 ;;
+    *) out=$1; shift ;;
+  esac
+done
+[ -n "$out" ] || { echo "usage: build-deb.sh OUT [--arch ARCH]" >&2; exit 2; }
+out=$(realpath -m "$out")
+host=$(dpkg --print-architecture)
+cross=()
+[ "$arch" != "$host" ] && cross=(--arch "$arch")
+bash "$src/scripts/install-deps.sh" "${cross[@]}" >&2
+
+version=$(dpkg-parsechangelog -l "$src/debian/changelog" -S Version)
+cmake_version=$(sed -n 's/^project(lippmann VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
+[ "$version" = "$cmake_version" ] ||
+  { echo "build-deb.sh: debian/changelog says $version, CMakeLists.txt $cmake_version" >&2; exit 1; }
+
+# dpkg-buildpackage writes its results next to the source tree: a copy of
+# the tree (what git tracks plus new files not ignored; no build folders) in
+# a folder of its own.
+# A fixed folder per architecture: the compiler flags name it
+# (-ffile-prefix-map), so a random one would miss ccache every time. One
+# build of an architecture at a time (flock).
+work=${TMPDIR:-/var/tmp}/lippmann-deb-$arch
+exec 9>"$work.lock"
+flock 9
+rm -rf "$work"
+mkdir -p "$work"
 trap 'rm -rf "$work"' EXIT
-root=$work/root
-DESTDIR=$root cmake --install "$build" --prefix /usr >/dev/null
-
-# Dependencies of the installed binaries, as Debian computes them.
-mkdir -p "$work/debian"
-printf 'Source: lippmann\n\nPackage: lippmann\nArchitecture: any\n' >"$work/debian/control"
-deps=$(cd "$work" && dpkg-shlibdeps -O "$root/usr/bin/lippmann" "$root/usr/sbin/lippmannd" 2>/dev/null |
-       sed -n 's/^shlibs:Depends=//p')
-
-mkdir -p "$root/DEBIAN"
-cat >"$root/DEBIAN/control" <<CONTROL
-Package: lippmann
-Version: $version
-Architecture: $arch
-Maintainer: Lippmann developers <lippmann@localhost>
-Depends: ${deps:-libc6}, systemd
-Recommends: libegl-mesa0, libgl1-mesa-dri
-Section: misc
-Priority: optional
-Description: integral-imaging display that follows the user's fingertip
- lippmannd drives a lenslet-array display that floats a 3D image in front of
- the panel and moves it with the fingertip seen by two cameras; lippmann is
- the command-line tool (render, reconstruct, track, ctl).
-CONTROL
-echo /etc/lippmann/lippmann.toml >"$root/DEBIAN/conffiles"
-cat >"$root/DEBIAN/postinst" <<'POSTINST'
-#!/bin/sh
-set -e
-if [ "$1" = configure ]; then
-  systemd-sysusers lippmann.conf || true
-  if command -v udevadm >/dev/null; then
-    udevadm control --reload-rules || true
-    udevadm trigger --subsystem-match=gpio || true
-  fi
-  if [ -d /run/systemd/system ]; then
-    systemctl daemon-reload || true
-    systemctl enable lippmann.service || true
-  fi
+tree=$work/lippmann-$version
+mkdir -p "$tree"
+if git -C "$src" rev-parse --git-dir >/dev/null 2>&1; then
+  (cd "$src" && git ls-files -z --cached --others --exclude-standard | tar --null -T - -cf -) | tar -xf - -C "$tree"
+else
+  (cd "$src" && tar --exclude='./build*' --exclude=./out -cf - .) | tar -xf - -C "$tree"
 fi
-POSTINST
-cat >"$root/DEBIAN/prerm" <<'PRERM'
-#!/bin/sh
-set -e
-if [ -d /run/systemd/system ] && [ "$1" = remove ]; then
-  systemctl disable --now lippmann.service || true
+
+# Through ccache as scripts/build.sh does (CI builds a fresh clone each run).
+if command -v ccache >/dev/null; then
+  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null; then
+    export CCACHE_DIR=/var/cache/lippmann/ccache
+  fi
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR=$work
 fi
-PRERM
-chmod 0755 "$root/DEBIAN/postinst" "$root/DEBIAN/prerm"
+check=nocheck
+[ "${LIPPMANN_DEB_CHECK:-0}" = 1 ] && check=""
+profiles=()
+[ "$arch" != "$host" ] && profiles=(-Pcross,nocheck)
+jobs=${LIPPMANN_JOBS:-$(nproc)}
+log=$work/build.log
+start=$(date +%s)
+if ! (cd "$tree" && DEB_BUILD_OPTIONS="$check parallel=$jobs" \
+      dpkg-buildpackage -us -uc -b -a"$arch" "${profiles[@]}" >"$log" 2>&1); then
+  tail -40 "$log" >&2
+  echo "build-deb.sh: dpkg-buildpackage failed for $arch (log above)" >&2
+  exit 1
+fi
+echo "build-deb.sh: built for $arch in $(( $(date +%s) - start )) s" >&2
 mkdir -p "$out"
-deb=$out/lippmann_${version}_${arch}.deb
-dpkg-deb --root-owner-group -Zgzip --build "$root" "$deb" >/dev/null
-echo "$deb"
+debs=()
+for f in "$work"/*.deb "$work"/*.ddeb; do
+  [ -e "$f" ] || continue
+  mv -f "$f" "$out/"
+  case "$f" in
+    *-dbgsym_*) ;;  # the debug symbols: in OUT, not listed (nothing installs them on the board)
+    *.deb) debs+=("$out/$(basename "$f")") ;;
+  esac
+done
+changes=$(ls "$work"/*.changes)
+mv -f "$changes" "$work"/*.buildinfo "$out/"
+if [ "${LIPPMANN_LINTIAN:-1}" != 0 ] && command -v lintian >/dev/null; then
+  # Errors and warnings fail the build (the overrides in debian/ say why each one is accepted).
+  if ! lintian --fail-on error,warning --profile debian "$out/$(basename "$changes")" >&2; then
+    echo "build-deb.sh: lintian found errors or warnings (above)" >&2
+    exit 1
+  fi
+fi
+printf '%s\n' "${debs[@]}"

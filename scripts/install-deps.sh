@@ -23,8 +23,10 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev librapidcheck-dev python3-matplotlib
   # OpenCV's sample photographs: the walls of the rooms set (tests/vision/rooms.h, docs/vision.md)
   opencv-doc
-  # systemd tools for the unit checks (systemd-analyze), dpkg-deb for the package
-  systemd dpkg-dev
+  # systemd tools for the unit checks (systemd-analyze); the packages are built
+  # the Debian way (packaging/build-deb.sh: dpkg-buildpackage, debhelper 13) and
+  # checked with lintian
+  systemd dpkg-dev debhelper lintian
   # the fuzz build (scripts/fuzz.sh, docs/fuzz.md): libFuzzer is clang's, in the
   # compiler-rt archive libclang-rt-14-dev holds
   clang-14 libclang-rt-14-dev

@@ -2,7 +2,7 @@
 # CI check of the unit file: `systemd-analyze verify` clean and
 # `systemd-analyze security --offline=yes` exposure at most 2.0.
 #   check-unit.sh SYSTEMD_DIR LIPPMANND_BINARY
-# verify needs ExecStart's binary to exist: the unit is checked as installed,
+# verify needs the binaries of ExecStart and ExecReload to exist: the unit is checked as installed,
 # with only that path pointed at the freshly built binary.
 set -euo pipefail
 src=$1
@@ -13,7 +13,7 @@ if ! command -v systemd-analyze >/dev/null; then
 fi
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-sed "s#^ExecStart=/usr/sbin/lippmannd#ExecStart=$bin#" "$src/lippmann.service" >"$work/lippmann.service"
+sed -E "s#^(Exec[A-Za-z]*)=/usr/sbin/lippmannd#\1=$bin#" "$src/lippmann.service" >"$work/lippmann.service"
 
 out=$(systemd-analyze verify "$work/lippmann.service" 2>&1) || { echo "verify failed:"; echo "$out"; exit 1; }
 if [ -n "$out" ]; then

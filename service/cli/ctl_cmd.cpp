@@ -1,4 +1,4 @@
-// lippmann ctl status|next-scene|recalibrate|align ...|screenshot FILE: talks to a
+// lippmann ctl status|reload|next-scene|recalibrate|align ...|screenshot FILE: talks to a
 // running lippmannd over its control socket (docs/daemon.md).
 
 #include <cstdlib>
@@ -33,7 +33,7 @@ nlohmann::json ask(const std::string& socket, const std::string& request, std::s
 
 void add_ctl(CLI::App& app) {
   auto* cmd =
-      app.add_subcommand("ctl", "Control a running lippmannd (status, next-scene, recalibrate, align, screenshot)");
+      app.add_subcommand("ctl", "Control a running lippmannd (status, reload, next-scene, recalibrate, align, screenshot)");
   auto socket = std::make_shared<std::string>(default_socket());
   cmd->add_option("--socket", *socket,
                   "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
@@ -42,6 +42,8 @@ void add_ctl(CLI::App& app) {
   cmd->add_subcommand("status", "Print the daemon's status as JSON")->callback([socket] {
     std::cout << ask(*socket, "status").dump(2) << "\n";
   });
+  cmd->add_subcommand("reload", "Reload the configuration and wait for the answer (as systemctl reload does)")
+      ->callback([socket] { std::cout << ask(*socket, "reload").value("message", "") << "\n"; });
   cmd->add_subcommand("next-scene", "Show the next scene (as the button does)")->callback([socket] {
     std::cout << ask(*socket, "next-scene").value("message", "") << "\n";
   });

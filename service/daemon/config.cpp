@@ -322,6 +322,22 @@ void read_config_file(const fs::path& file, DaemonConfig& c) {
   c.files.push_back(file);
 }
 
+namespace {
+
+// The drop-ins of a configuration file: FILE.d/*.toml in name order.
+std::vector<fs::path> dropin_files(const fs::path& file) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  const fs::path dropins = file.string() + ".d";
+  if (fs::is_directory(dropins, ec))
+    for (const auto& e : fs::directory_iterator(dropins, ec))
+      if (e.is_regular_file() && e.path().extension() == ".toml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
 DaemonConfig load_config(const fs::path& file, bool required) {
   DaemonConfig c = default_config();
   std::error_code ec;
@@ -329,15 +345,26 @@ DaemonConfig load_config(const fs::path& file, bool required) {
     read_config_file(file, c);
   else if (required)
     throw formats::InputError(file.string() + ": configuration file not found");
-  const fs::path dropins = file.string() + ".d";
-  if (fs::is_directory(dropins, ec)) {
-    std::vector<fs::path> files;
-    for (const auto& e : fs::directory_iterator(dropins, ec))
-      if (e.is_regular_file() && e.path().extension() == ".toml") files.push_back(e.path());
-    std::sort(files.begin(), files.end());
-    for (const fs::path& f : files) read_config_file(f, c);
-  }
+  for (const fs::path& f : dropin_files(file)) read_config_file(f, c);
   return c;
+}
+
+fs::path control_dir_of(const fs::path& file) {
+  fs::path dir = default_config().runtime_dir;
+  std::vector<fs::path> files{file};
+  for (fs::path& f : dropin_files(file)) files.push_back(std::move(f));
+  for (const fs::path& f : files) {
+    try {
+      const toml::table table = formats::parse_toml_file(f);
+      if (const auto d = table["control"]["dir"].value<std::string>()) {
+        const fs::path p = *d;
+        dir = p.is_absolute() ? p : f.parent_path() / p;
+      }
+    } catch (const std::exception&) {
+      // A file that does not parse names no directory: the others still count.
+    }
+  }
+  return dir;
 }
 
 ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool first) {

@@ -164,6 +164,12 @@ DaemonConfig default_config();
 /// else only the defaults (and drop-ins, if any) apply. Throws InputError.
 DaemonConfig load_config(const std::filesystem::path& file, bool required);
 
+/// The control socket's directory the configuration `file` and its drop-ins
+/// name (`[control] dir`), read leniently: whatever else in them is wrong or
+/// missing (a reload is asked for because a file changed, maybe for the
+/// worse), else $RUNTIME_DIRECTORY, else /run/lippmann. For `lippmannd --reload`.
+std::filesystem::path control_dir_of(const std::filesystem::path& file);
+
 /// Reads one file's keys over `config` (keys left out keep their value).
 void read_config_file(const std::filesystem::path& file, DaemonConfig& config);
 

@@ -395,6 +395,16 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     json s = status();
     s["ok"] = true;
     reply.json = json_text(s);
+  } else if (verb == "reload") {
+    // What the unit's ExecReload asks for (`lippmannd --reload`): the same
+    // reload as SIGHUP, answered when it is done, so that `systemctl reload`
+    // fails, with the reason, when the configuration is refused.
+    log_info("reload asked for over the control socket: reloading " + config_file_.string());
+    last_reload_ns_ = now_ns();
+    reload_config();
+    reply.json = reload_error_.empty()
+                     ? result({true, "configuration reloaded (generation " + std::to_string(config_generation_) + ")"})
+                     : result({false, "the previous configuration stays in force: " + reload_error_});
   } else if (verb == "next-scene") {
     reply.json = result(execute(Command::next_scene));
   } else if (verb == "recalibrate") {
@@ -448,7 +458,7 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
   } else {
     reply.json =
-        result({false, "unknown request \"" + verb + "\" (status, next-scene, recalibrate, align, screenshot)"});
+        result({false, "unknown request \"" + verb + "\" (status, reload, next-scene, recalibrate, align, screenshot)"});
   }
   return reply;
 }

@@ -1,13 +1,50 @@
 // lippmannd: the appliance daemon (docs/daemon.md).
 //   lippmannd [--config FILE] [--simulate] [--output-dir DIR] [--max-frames N]
-// Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure.
+//   lippmannd [--config FILE] --reload [--socket PATH]   (the unit's ExecReload)
+// Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure
+// (--reload: 0 reloaded, 1 refused or no daemon).
 
 #include <CLI/CLI.hpp>
+#include <cstdlib>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "formats/errors.h"
+#include "service/daemon/config.h"
+#include "service/daemon/control_socket.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
+
+namespace {
+
+// `lippmannd --reload`: sends "reload" to the daemon's control socket
+// (`socket`, else the one the configuration names, read leniently: a
+// configuration that does not load may be what is being reloaded) and waits
+// for the answer. 0 when the daemon reloaded, 1 when it
+// refused (the reason on stderr, and so in the journal) or cannot be reached.
+int ask_to_reload(const std::string& config, const std::string& socket) {
+  using namespace lippmann::daemon;
+  const std::filesystem::path path =
+      socket.empty() ? control_dir_of(config.empty() ? kDefaultConfigFile : std::filesystem::path(config)) / "control.sock"
+                     : std::filesystem::path(socket);
+  try {
+    // A reload reads the configuration and the scene library: allowed a while.
+    const ControlReply r = control_request(path, "reload", 60.0);
+    const nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
+    if (j.is_discarded()) throw std::runtime_error(path.string() + ": not a JSON reply: " + r.json);
+    if (!j.value("ok", false)) {
+      log_error("reload refused: " + j.value("error", std::string("no reason given")));
+      return 1;
+    }
+    std::cout << j.value("message", std::string("reloaded")) << "\n";
+    return 0;
+  } catch (const std::exception& e) {
+    log_error(std::string("reload: ") + e.what());
+    return 1;
+  }
+}
+
+}  // namespace
 
 int main(int argc, char** argv) try {
   CLI::App app{"lippmannd: the Lippmann appliance daemon (cameras -> fingertip -> floating image)"};
@@ -18,12 +55,21 @@ int main(int argc, char** argv) try {
   app.add_flag("--simulate", simulate, "simulated cameras (synthetic hand) and headless output");
   app.add_option("--output-dir", output_dir, "where the headless output writes frames and status.json");
   app.add_option("--max-frames", max_frames, "stop cleanly after N presented frames");
+  bool reload = false;
+  std::string socket;
+  app.add_flag("--reload", reload,
+               "ask the running lippmannd to reload its configuration over its control socket and wait for the "
+               "answer (the unit's ExecReload: needs nothing but this binary); exit 1 when it is refused");
+  app.add_option("--socket", socket,
+                 "with --reload: the control socket (default: [control] dir of the configuration, else "
+                 "$RUNTIME_DIRECTORY, else /run/lippmann, + /control.sock)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   using namespace lippmann;
+  if (reload) return ask_to_reload(config, socket);
   try {
     daemon::DaemonOptions o;
     if (!config.empty()) o.config_file = config;

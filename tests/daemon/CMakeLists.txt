@@ -15,10 +15,14 @@ add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-
   ${PROJECT_SOURCE_DIR}/systemd $<TARGET_FILE:lippmannd>)
 set_tests_properties(daemon_unit_file PROPERTIES LABELS "unit;systemd" SKIP_RETURN_CODE 77 TIMEOUT 120)
 
-# The Debian package: built from this tree, with the files the appliance needs.
+# The Debian packages, built the Debian way from this tree (dpkg-buildpackage,
+# lintian clean), with the files, hardening and maintainer scripts the
+# appliance needs. A whole package build on both cores: run alone. Leaves the
+# .debs in package/ for the board image's test (fixture lippmann_debs).
 add_test(NAME daemon_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-package.sh ${PROJECT_SOURCE_DIR}
   ${PROJECT_BINARY_DIR})
-set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 120)
+set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 1500
+  RUN_SERIAL TRUE FIXTURES_SETUP lippmann_debs)
 
 # Align mode (issue 13): the pattern, adjustments, the registration file, the long press.
 lippmann_add_gtest(daemon_align_test SOURCES daemon_align_test.cpp LIBS lippmann_daemon LABELS integration)

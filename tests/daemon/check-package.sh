@@ -1,27 +1,103 @@
 #!/usr/bin/env bash
-# Builds the .deb (packaging/build-deb.sh) and checks that it carries what the
-# appliance needs, with the configuration as a conffile.
+# Builds the Debian packages the Debian way (packaging/build-deb.sh:
+# dpkg-buildpackage, debhelper 13, lintian clean) and checks what a kiosk
+# builder relies on:
+#   - the files: programs, unit, udev rule, sysusers file, configuration as a
+#     conffile, scenes, rig, man pages, copyright, changelog; md5sums and an
+#     Installed-Size;
+#   - hardening: stripped binaries (the debug symbols in -dbgsym), bind-now
+#     and relro, fortified calls, PIE;
+#   - the maintainer scripts: enabled also where systemd is not running (a
+#     chroot), started on install, restarted after an upgrade, stopped on
+#     removal, daemon-reload, the state removed on purge;
+#   - the daemon's dependencies: none of OpenCV's imgcodecs, videoio or GDAL;
+#   - the shipped configuration loads.
+# Leaves the .debs in BUILD/package/ (the board image's test uses them).
 set -euo pipefail
 src=$1
 build=$2
-command -v dpkg-deb >/dev/null || { echo "SKIP: needs dpkg-deb (package dpkg)"; exit 77; }
-deb=$(bash "$src/packaging/build-deb.sh" "$build" "$build/package")
-echo "built $deb"
-contents=$(dpkg-deb -c "$deb")
-for f in ./usr/sbin/lippmannd ./usr/bin/lippmann ./usr/lib/systemd/system/lippmann.service \
-         ./usr/lib/udev/rules.d/60-lippmann-gpio.rules ./usr/lib/sysusers.d/lippmann.conf ./etc/lippmann/lippmann.toml \
-         ./usr/share/lippmann/scenes/default/scene.toml ./usr/share/lippmann/scenes/default/boat.png \
-         ./usr/share/lippmann/rigs/default.toml; do
-  grep -q " $f\$" <<<"$contents" || { echo "missing in the package: $f"; exit 1; }
+for t in dpkg-buildpackage dh lintian; do
+  command -v "$t" >/dev/null || { echo "SKIP: needs $t (packages dpkg-dev, debhelper, lintian: scripts/install-deps.sh)"; exit 77; }
 done
-dpkg-deb -f "$deb" Depends | grep -q libc6 || { echo "no computed dependencies"; exit 1; }
-[ "$(dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles)" = /etc/lippmann/lippmann.toml ] ||
-  { echo "lippmann.toml is not a conffile"; exit 1; }
+out=$build/package
+rm -rf "$out"
+mapfile -t debs < <(LIPPMANN_SKIP_APT=1 bash "$src/packaging/build-deb.sh" "$out")
+fail() { echo "FAIL: $*"; exit 1; }
+daemon="" tools=""
+for d in "${debs[@]}"; do
+  case "$(dpkg-deb -f "$d" Package)" in
+    lippmannd) daemon=$d ;;
+    lippmann-tools) tools=$d ;;
+  esac
+done
+[ -n "$daemon" ] && [ -n "$tools" ] || fail "expected lippmannd and lippmann-tools, got: ${debs[*]}"
+ls "$out"/lippmannd-dbgsym_*.*deb >/dev/null 2>&1 || fail "no lippmannd-dbgsym package"
+echo "built: $(basename "$daemon") ($(du -k "$daemon" | cut -f1) KiB), $(basename "$tools") ($(du -k "$tools" | cut -f1) KiB)"
+
+contains() {  # deb path...
+  local deb=$1 list
+  shift
+  list=$(dpkg-deb -c "$deb")
+  for f in "$@"; do grep -q " \./${f#/}\$" <<<"$list" || fail "$(basename "$deb") lacks $f"; done
+}
+contains "$daemon" /usr/sbin/lippmannd /lib/systemd/system/lippmann.service /lib/udev/rules.d/60-lippmann-gpio.rules \
+  /usr/lib/sysusers.d/lippmannd.conf /etc/lippmann/lippmann.toml /usr/share/lippmann/scenes/default/scene.toml \
+  /usr/share/lippmann/scenes/default/boat.png /usr/share/lippmann/rigs/default.toml \
+  /usr/share/man/man8/lippmannd.8.gz /usr/share/doc/lippmannd/copyright /usr/share/doc/lippmannd/changelog.gz \
+  /usr/share/doc/lippmannd/daemon.md
+contains "$tools" /usr/bin/lippmann /usr/share/man/man1/lippmann.1.gz /usr/share/doc/lippmann-tools/copyright
+dpkg-deb -c "$tools" | grep -q "lippmannd\$" && fail "lippmann-tools carries the daemon"
+
+for d in "$daemon" "$tools"; do
+  size=$(dpkg-deb -f "$d" Installed-Size)
+  [ "${size:-0}" -gt 0 ] || fail "$(basename "$d") has no Installed-Size"
+  dpkg-deb --ctrl-tarfile "$d" | tar -t | grep -q '^\./md5sums$' || fail "$(basename "$d") has no md5sums"
+done
+[ "$(dpkg-deb --ctrl-tarfile "$daemon" | tar -xO ./conffiles)" = /etc/lippmann/lippmann.toml ] ||
+  fail "lippmann.toml is not the conffile"
+
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+dpkg-deb -x "$daemon" "$tmp/d"
+dpkg-deb -x "$tools" "$tmp/t"
+for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann"; do
+  name=$(basename "$bin")
+  readelf -S "$bin" | grep -q '\.debug_info' && fail "$name is not stripped"
+  readelf -d "$bin" | grep -Eq 'BIND_NOW|FLAGS.*NOW' || fail "$name is not linked with -z now"
+  readelf -l "$bin" | grep -q GNU_RELRO || fail "$name has no RELRO"
+  readelf -h "$bin" | grep -q 'DYN' || fail "$name is not PIE"
+  readelf --dyn-syms -W "$bin" | grep -q '__[a-z]*_chk' || fail "$name calls no fortified functions (-D_FORTIFY_SOURCE)"
+done
+echo "hardening: stripped, bind-now, relro, PIE, fortified"
+
+ctrl() { dpkg-deb --ctrl-tarfile "$daemon" | tar -xO "./$1" 2>/dev/null; }
+postinst=$(ctrl postinst) prerm=$(ctrl prerm) postrm=$(ctrl postrm)
+# Enabled even when systemd is not running (the chroot of an image build).
+grep -q 'deb-systemd-helper .*enable' <<<"$postinst" || fail "postinst does not enable the unit"
+grep -B3 'deb-systemd-helper .*enable' <<<"$postinst" | grep -q '/run/systemd/system' &&
+  fail "postinst enables the unit only when systemd runs"
+grep -q 'deb-systemd-invoke .*\(start\|restart\)' <<<"$postinst" || fail "postinst does not (re)start the unit"
+grep -q '_dh_action=restart' <<<"$postinst" || fail "postinst does not restart the unit after an upgrade"
+grep -q 'daemon-reload' <<<"$postinst" || fail "postinst does not reload systemd"
+grep -q 'systemd-sysusers' <<<"$postinst" || fail "postinst does not create the user"
+grep -q 'udevadm\|deb-systemd-invoke.*stop\|stop' <<<"$prerm$postrm" || true
+grep -q 'deb-systemd-invoke stop' <<<"$prerm" || fail "prerm does not stop the unit on removal"
+grep -q 'daemon-reload' <<<"$postrm" || fail "postrm does not reload systemd"
+grep -q 'purge' <<<"$postrm" && grep -q '/var/lib/lippmann' <<<"$postrm" || fail "postrm does not remove the state on purge"
+# No kill from procps: the reload goes through the control socket.
+grep -q '^ExecReload=/usr/sbin/lippmannd --reload' "$tmp/d/lib/systemd/system/lippmann.service" ||
+  fail "ExecReload is not lippmannd --reload"
+echo "maintainer scripts: enable (also in a chroot), start, restart on upgrade, stop, daemon-reload, purge"
+
+depends=$(dpkg-deb -f "$daemon" Depends)
+grep -Eq 'libopencv-(imgcodecs|videoio|highgui)|libgdal' <<<"$depends" && fail "lippmannd depends on $depends"
+grep -q libc6 <<<"$depends" || fail "no computed dependencies: $depends"
+echo "lippmannd Depends: $depends"
+
 # The shipped configuration is valid: lippmannd parses it (its paths need not exist here).
-tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
-dpkg-deb -x "$deb" "$tmp"
-sed -i "s#/usr/share/lippmann#$tmp/usr/share/lippmann#" "$tmp/etc/lippmann/lippmann.toml"
-printf '[control]\ndir = "%s/run"\n[state]\ndir = "%s/state"\n' "$tmp" "$tmp" >"$tmp/etc/lippmann/lippmann.toml.d/10-test.toml"
-"$tmp/usr/sbin/lippmannd" --config "$tmp/etc/lippmann/lippmann.toml" --simulate --max-frames 1 2>"$tmp/log" ||
-  { cat "$tmp/log"; echo "the shipped configuration does not load"; exit 1; }
-echo "package ok: $(dpkg-deb -f "$deb" Package) $(dpkg-deb -f "$deb" Version), Depends: $(dpkg-deb -f "$deb" Depends)"
+sed -i "s#/usr/share/lippmann#$tmp/d/usr/share/lippmann#" "$tmp/d/etc/lippmann/lippmann.toml"
+mkdir -p "$tmp/d/etc/lippmann/lippmann.toml.d"
+printf '[control]\ndir = "%s/run"\n[state]\ndir = "%s/state"\n' "$tmp" "$tmp" >"$tmp/d/etc/lippmann/lippmann.toml.d/10-test.toml"
+"$tmp/d/usr/sbin/lippmannd" --config "$tmp/d/etc/lippmann/lippmann.toml" --simulate --max-frames 1 2>"$tmp/log" ||
+  { cat "$tmp/log"; fail "the shipped configuration does not load"; }
+echo "package ok: lippmannd and lippmann-tools $(dpkg-deb -f "$daemon" Version)"

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <array>
@@ -19,6 +20,7 @@
 #include <limits>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "formats/calibration_file.h"
 #include "formats/image_io.h"
@@ -480,6 +482,50 @@ TEST(Lippmannd, SighupWithABrokenConfigKeepsTheOldOneAndAGoodOneIsApplied) {
   EXPECT_EQ(s["config"]["reload_error"], "");
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0);
+}
+
+// `lippmannd --reload` (the unit's ExecReload, which replaced a kill from
+// procps) finds the socket through the configuration, waits for the reload
+// and fails, with the reason, when the configuration is refused.
+std::pair<int, std::string> run_reload(const fs::path& config) {
+  const std::string cmd = std::string(LIPPMANND_BIN) + " --config " + config.string() + " --reload 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[512];
+  while (p && std::fgets(buf, sizeof buf, p)) out += buf;
+  const int status = p ? ::pclose(p) : -1;
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Lippmannd, ReloadOverTheControlSocketAnswersWhenDoneAndFailsOnABrokenConfig) {
+  DaemonProcess d("reload");
+  d.write_config(d.config_text("[follow]\nidle_hold_s = 1.5\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+
+  d.write_config(d.config_text("[follow]\nidle_hold_s = -4\n"));
+  auto [code, out] = run_reload(d.config_file());
+  EXPECT_EQ(code, 1) << out;
+  EXPECT_NE(out.find("follow.idle_hold_s = -4"), std::string::npos) << out;
+  json s = d.request("status");
+  EXPECT_EQ(s["config"]["generation"], 1);
+  EXPECT_EQ(s["config"]["idle_hold_s"], 1.5);
+
+  d.write_config(d.config_text("[follow]\nidle_hold_s = 0.7\n"));
+  std::tie(code, out) = run_reload(d.config_file());
+  EXPECT_EQ(code, 0) << out;
+  EXPECT_NE(out.find("generation 2"), std::string::npos) << out;
+  // Done when it answered: no waiting for the status to catch up.
+  s = d.request("status");
+  EXPECT_EQ(s["config"]["generation"], 2);
+  EXPECT_EQ(s["config"]["idle_hold_s"], 0.7);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0);
+
+  // No daemon: 1, saying so.
+  std::tie(code, out) = run_reload(d.config_file());
+  EXPECT_EQ(code, 1);
+  EXPECT_NE(out.find("control.sock"), std::string::npos) << out;
 }
 
 TEST(Lippmannd, MissingCamerasMeanDegradedTheSceneStaysOnAndRetriesBackOffMissingButtonsAreAWarning) {

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# What installing packages adds to a minimal Debian root: the dependency
+# closure, measured the way a kiosk builder meets it (docs/packaging.md).
+#   packaging/closure.sh BASE_ROOT [--recommends] DEB|PACKAGE...
+# BASE_ROOT: a Debian root with its apt lists, e.g. made by
+#   debootstrap --variant=minbase --include=systemd-sysv,udev,dbus,kmod bookworm ROOT
+#   chroot ROOT apt-get update
+# It is copied, never changed. Installs with apt in the copy (nothing
+# started: policy-rc.d), then prints the packages added, the MB added on
+# disk (du, after apt-get clean) and the ten largest added packages.
+set -euo pipefail
+base=$1
+shift
+recommends=--no-install-recommends
+args=()
+for a in "$@"; do
+  case "$a" in
+    --recommends) recommends=--install-recommends ;;
+    *.deb) args+=("/tmp/closure-debs/$(basename "$a")") ;;
+    *) args+=("$a") ;;
+  esac
+done
+work=$(mktemp -d /var/tmp/lippmann-closure.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+root=$work/root
+cp -a "$base" "$root"
+mkdir -p "$root/tmp/closure-debs"
+for a in "$@"; do case "$a" in *.deb) cp "$a" "$root/tmp/closure-debs/" ;; esac; done
+printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
+chmod +x "$root/usr/sbin/policy-rc.d"
+cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+chroot "$root" dpkg-query -W -f='${Package}\n' | sort >"$work/before"
+mb_before=$(du -sxm --exclude=./tmp "$root" | cut -f1)
+DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq "$recommends" "${args[@]}" >"$work/apt.log" 2>&1 ||
+  { tail -20 "$work/apt.log"; exit 1; }
+chroot "$root" apt-get clean
+rm -rf "$root/tmp/closure-debs"
+chroot "$root" dpkg-query -W -f='${Package}\n' | sort >"$work/after"
+mb_after=$(du -sxm --exclude=./tmp "$root" | cut -f1)
+added=$(comm -13 "$work/before" "$work/after")
+echo "packages added: $(wc -l <<<"$added")"
+echo "MB added: $((mb_after - mb_before)) (root $mb_before -> $mb_after MB)"
+echo "largest added (Installed-Size, MB):"
+for p in $added; do
+  chroot "$root" dpkg-query -W -f='${Installed-Size} ${Package}\n' "$p"
+done | sort -rn | head -10 | awk '{printf "  %7.1f %s\n", $1 / 1024, $2}'
