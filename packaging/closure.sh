@@ -7,7 +7,9 @@
 #   chroot ROOT apt-get update
 # It is copied, never changed. Installs with apt in the copy (nothing
 # started: policy-rc.d), then prints the packages added, the MB added on
-# disk (du, after apt-get clean) and the ten largest added packages.
+# disk (du --apparent-size, after apt-get clean: this machine's file system
+# compresses, so allocated blocks undercount), their Installed-Size sum, and
+# the ten largest added packages.
 set -euo pipefail
 base=$1
 shift
@@ -29,17 +31,19 @@ for a in "$@"; do case "$a" in *.deb) cp "$a" "$root/tmp/closure-debs/" ;; esac;
 printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
 chmod +x "$root/usr/sbin/policy-rc.d"
 cp /etc/resolv.conf "$root/etc/resolv.conf" 2>/dev/null || true
+chroot "$root" apt-get clean
 chroot "$root" dpkg-query -W -f='${Package}\n' | sort >"$work/before"
-mb_before=$(du -sxm --exclude=./tmp "$root" | cut -f1)
+mb_before=$(du -sxm --apparent-size "$root" | cut -f1)
 DEBIAN_FRONTEND=noninteractive chroot "$root" apt-get install -y -qq "$recommends" "${args[@]}" >"$work/apt.log" 2>&1 ||
   { tail -20 "$work/apt.log"; exit 1; }
 chroot "$root" apt-get clean
 rm -rf "$root/tmp/closure-debs"
 chroot "$root" dpkg-query -W -f='${Package}\n' | sort >"$work/after"
-mb_after=$(du -sxm --exclude=./tmp "$root" | cut -f1)
+mb_after=$(du -sxm --apparent-size "$root" | cut -f1)
 added=$(comm -13 "$work/before" "$work/after")
 echo "packages added: $(wc -l <<<"$added")"
-echo "MB added: $((mb_after - mb_before)) (root $mb_before -> $mb_after MB)"
+installed=$(for p in $added; do chroot "$root" dpkg-query -W -f='${Installed-Size}\n' "$p"; done | awk '{s += $1} END {printf "%.0f", s / 1024}')
+echo "MB added: $((mb_after - mb_before)) on disk (apparent size; root $mb_before -> $mb_after MB), $installed by Installed-Size"
 echo "largest added (Installed-Size, MB):"
 for p in $added; do
   chroot "$root" dpkg-query -W -f='${Installed-Size} ${Package}\n' "$p"

@@ -32,8 +32,8 @@ nlohmann::json ask(const std::string& socket, const std::string& request, std::s
 }  // namespace
 
 void add_ctl(CLI::App& app) {
-  auto* cmd =
-      app.add_subcommand("ctl", "Control a running lippmannd (status, reload, next-scene, recalibrate, align, screenshot)");
+  auto* cmd = app.add_subcommand(
+      "ctl", "Control a running lippmannd (status, reload, next-scene, recalibrate, align, screenshot)");
   auto socket = std::make_shared<std::string>(default_socket());
   cmd->add_option("--socket", *socket,
                   "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");

@@ -457,8 +457,8 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
   } else {
-    reply.json =
-        result({false, "unknown request \"" + verb + "\" (status, reload, next-scene, recalibrate, align, screenshot)"});
+    reply.json = result(
+        {false, "unknown request \"" + verb + "\" (status, reload, next-scene, recalibrate, align, screenshot)"});
   }
   return reply;
 }

@@ -25,8 +25,9 @@ namespace {
 int ask_to_reload(const std::string& config, const std::string& socket) {
   using namespace lippmann::daemon;
   const std::filesystem::path path =
-      socket.empty() ? control_dir_of(config.empty() ? kDefaultConfigFile : std::filesystem::path(config)) / "control.sock"
-                     : std::filesystem::path(socket);
+      socket.empty()
+          ? control_dir_of(config.empty() ? kDefaultConfigFile : std::filesystem::path(config)) / "control.sock"
+          : std::filesystem::path(socket);
   try {
     // A reload reads the configuration and the scene library: allowed a while.
     const ControlReply r = control_request(path, "reload", 60.0);

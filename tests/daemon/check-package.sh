@@ -46,12 +46,14 @@ contains "$daemon" /usr/sbin/lippmannd /lib/systemd/system/lippmann.service /lib
   /usr/share/man/man8/lippmannd.8.gz /usr/share/doc/lippmannd/copyright /usr/share/doc/lippmannd/changelog.gz \
   /usr/share/doc/lippmannd/daemon.md
 contains "$tools" /usr/bin/lippmann /usr/share/man/man1/lippmann.1.gz /usr/share/doc/lippmann-tools/copyright
-dpkg-deb -c "$tools" | grep -q "lippmannd\$" && fail "lippmann-tools carries the daemon"
+tools_list=$(dpkg-deb -c "$tools")
+grep -q "lippmannd\$" <<<"$tools_list" && fail "lippmann-tools carries the daemon"
 
 for d in "$daemon" "$tools"; do
   size=$(dpkg-deb -f "$d" Installed-Size)
   [ "${size:-0}" -gt 0 ] || fail "$(basename "$d") has no Installed-Size"
-  dpkg-deb --ctrl-tarfile "$d" | tar -t | grep -q '^\./md5sums$' || fail "$(basename "$d") has no md5sums"
+  control_files=$(dpkg-deb --ctrl-tarfile "$d" | tar -t)
+  grep -q '^\./md5sums$' <<<"$control_files" || fail "$(basename "$d") has no md5sums"
 done
 [ "$(dpkg-deb --ctrl-tarfile "$daemon" | tar -xO ./conffiles)" = /etc/lippmann/lippmann.toml ] ||
   fail "lippmann.toml is not the conffile"
@@ -62,11 +64,15 @@ dpkg-deb -x "$daemon" "$tmp/d"
 dpkg-deb -x "$tools" "$tmp/t"
 for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann"; do
   name=$(basename "$bin")
-  readelf -S "$bin" | grep -q '\.debug_info' && fail "$name is not stripped"
-  readelf -d "$bin" | grep -Eq 'BIND_NOW|FLAGS.*NOW' || fail "$name is not linked with -z now"
-  readelf -l "$bin" | grep -q GNU_RELRO || fail "$name has no RELRO"
-  readelf -h "$bin" | grep -q 'DYN' || fail "$name is not PIE"
-  readelf --dyn-syms -W "$bin" | grep -q '__[a-z]*_chk' || fail "$name calls no fortified functions (-D_FORTIFY_SOURCE)"
+  # Each listing read whole first: grep -q would stop reading early, and
+  # under pipefail readelf's SIGPIPE would count as a failure.
+  sections=$(readelf -S -W "$bin") dynamic=$(readelf -d "$bin") segments=$(readelf -l -W "$bin")
+  header=$(readelf -h "$bin") symbols=$(readelf --dyn-syms -W "$bin")
+  grep -q '\.debug_info' <<<"$sections" && fail "$name is not stripped"
+  grep -Eq 'BIND_NOW|FLAGS.*NOW' <<<"$dynamic" || fail "$name is not linked with -z now"
+  grep -q GNU_RELRO <<<"$segments" || fail "$name has no RELRO"
+  grep -q 'DYN' <<<"$header" || fail "$name is not PIE"
+  grep -Eq '__[a-z]+_chk@' <<<"$symbols" || fail "$name calls no fortified functions (-D_FORTIFY_SOURCE)"
 done
 echo "hardening: stripped, bind-now, relro, PIE, fortified"
 
@@ -74,13 +80,14 @@ ctrl() { dpkg-deb --ctrl-tarfile "$daemon" | tar -xO "./$1" 2>/dev/null; }
 postinst=$(ctrl postinst) prerm=$(ctrl prerm) postrm=$(ctrl postrm)
 # Enabled even when systemd is not running (the chroot of an image build).
 grep -q 'deb-systemd-helper .*enable' <<<"$postinst" || fail "postinst does not enable the unit"
-grep -B3 'deb-systemd-helper .*enable' <<<"$postinst" | grep -q '/run/systemd/system' &&
-  fail "postinst enables the unit only when systemd runs"
-grep -q 'deb-systemd-invoke .*\(start\|restart\)' <<<"$postinst" || fail "postinst does not (re)start the unit"
+before_enable=$(grep -B3 'deb-systemd-helper .*enable' <<<"$postinst")
+grep -q '/run/systemd/system' <<<"$before_enable" && fail "postinst enables the unit only when systemd runs"
+grep -q 'deb-systemd-invoke \$_dh_action' <<<"$postinst" || fail "postinst does not (re)start the unit"
+grep -q '_dh_action=start' <<<"$postinst" || fail "postinst does not start the unit on install"
 grep -q '_dh_action=restart' <<<"$postinst" || fail "postinst does not restart the unit after an upgrade"
+grep -q 'udevadm trigger --subsystem-match=gpio' <<<"$postinst" || fail "postinst does not apply the GPIO rule"
 grep -q 'daemon-reload' <<<"$postinst" || fail "postinst does not reload systemd"
 grep -q 'systemd-sysusers' <<<"$postinst" || fail "postinst does not create the user"
-grep -q 'udevadm\|deb-systemd-invoke.*stop\|stop' <<<"$prerm$postrm" || true
 grep -q 'deb-systemd-invoke stop' <<<"$prerm" || fail "prerm does not stop the unit on removal"
 grep -q 'daemon-reload' <<<"$postrm" || fail "postrm does not reload systemd"
 grep -q 'purge' <<<"$postrm" && grep -q '/var/lib/lippmann' <<<"$postrm" || fail "postrm does not remove the state on purge"
