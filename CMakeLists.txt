@@ -15,6 +15,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(LIPPMANN_WERROR "Treat warnings as errors" ON)
 option(LIPPMANN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
 option(LIPPMANN_TESTS "Build the tests and benchmarks" ON)
+# The benchmarks (tests/bench) with the tests; the arm64 build under qemu-user
+# leaves them out (scripts/test-arm64.sh: timings under emulation mean nothing).
+option(LIPPMANN_BENCH "Build the benchmarks with the tests" ON)
 # libFuzzer targets (tests/fuzz, docs/fuzz.md): clang only, in a build tree of
 # their own (scripts/fuzz.sh: build-fuzz/). Every project target is compiled
 # with coverage and ASan + UBSan, every UBSan finding aborting.
@@ -59,10 +62,28 @@ endif()
 # Release: -O3 lets GCC vectorise the renderer's inner loops; no -march, the
 # package must run on any CPU of its architecture.
 string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")
+# No fused multiply-add where the source has a product and a sum: GCC fuses
+# them by default in C++ wherever the target has FMA (aarch64 always, x86-64
+# only with -march), and the fused result rounds once where the source rounds
+# twice. Off, arm64 computes the frame as amd64 does (the golden images, the
+# renderer's vector paths: render/store_row.h). On x86-64 without -march there
+# is no FMA to use, so nothing changes there.
+target_compile_options(lippmann_warnings INTERFACE -ffp-contract=off)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs video videoio calib3d)
+# Debian's OpenCV CMake config (libopencv-dev) is not Multi-Arch: a cross
+# build beside the native OpenCV finds the target's modules through
+# cmake/opencv-multiarch, where imgcodecs, videoio and calib3d can be missing
+# (they do not co-install; docs/arm64.md). What links them is then left out
+# (cmake/exclude-unbuildable.cmake): the daemon needs none of them.
+if(CMAKE_CROSSCOMPILING AND NOT OpenCV_DIR)
+  find_package(OpenCV 4 QUIET CONFIG)
+  if(NOT OpenCV_FOUND)
+    set(OpenCV_DIR ${PROJECT_SOURCE_DIR}/cmake/opencv-multiarch CACHE PATH "OpenCV's CMake config" FORCE)
+  endif()
+endif()
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video OPTIONAL_COMPONENTS imgcodecs videoio calib3d)
 if(LIPPMANN_FUZZ)
   # Debian's toml++ is a shared library built without the sanitizers or
   # assertions: the fuzz build compiles the same 3.3.0 headers header-only,
@@ -96,3 +117,6 @@ if(LIPPMANN_TESTS)
 elseif(LIPPMANN_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
+
+include(cmake/exclude-unbuildable.cmake)
+lippmann_exclude_unbuildable()

@@ -4,22 +4,40 @@
 #include <cstring>
 #if defined(__SSE2__)
 #include <emmintrin.h>
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+#include <arm_neon.h>
 #endif
 #include <cmath>
 #include <numeric>
 
+#include "render/store_row.h"
+
 namespace lippmann::render {
-namespace {
 
-constexpr int kRowsPerTask = 8;
+namespace detail {
 
-inline RGBAf lerp(RGBAf a, RGBAf b, float w) {
-  return a + (b - a) * w;
-}
+#if defined(__SSE2__)
+const char* const kStoreRowPath = "sse2";
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+const char* const kStoreRowPath = "neon";
+#else
+const char* const kStoreRowPath = "portable";
+#endif
 
 // A row of premultiplied colours to RGBA bytes: v * 255 + 0.5 truncated (=
 // rounded; colours are never negative), clamped at 255, alpha forced opaque.
-// Written as flat loops over the channels so that the compiler vectorises them.
+// The product and the sum are rounded apart in every path (the project builds
+// with -ffp-contract=off: no fused multiply-add on aarch64 either), so that
+// the paths agree to the bit.
+void store_row_portable(const RGBAf* src, int pixels, float scale, std::uint8_t* out) {
+  const float k = 255.0f * scale;
+  for (int c = 0; c < pixels; ++c)
+    for (int ch = 0; ch < 4; ++ch) {
+      const float v = ch == 3 ? 255.0f : std::min(src[c][ch] * k + 0.5f, 255.0f);
+      out[4 * c + ch] = std::uint8_t(int(v));
+    }
+}
+
 void store_row(const RGBAf* src, int pixels, float scale, std::uint8_t* out) {
   const float k = 255.0f * scale;
   int c = 0;
@@ -34,12 +52,35 @@ void store_row(const RGBAf* src, int pixels, float scale, std::uint8_t* out) {
     const __m128i bytes = _mm_packus_epi16(_mm_packs_epi32(p0, p1), _mm_packs_epi32(p2, p3));
     _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 4 * std::ptrdiff_t(c)), _mm_or_si128(bytes, opaque));
   }
+#elif defined(__ARM_NEON) && defined(__aarch64__)
+  // 4 pixels at a time: the unsigned convert truncates (like int(v)) and
+  // saturates, the saturating narrows clamp to [0, 255] (like the min with
+  // 255), the alpha bytes are or-ed to 255.
+  const float32x4_t kk = vdupq_n_f32(k), half = vdupq_n_f32(0.5f);
+  const uint8x16_t opaque = vreinterpretq_u8_u32(vdupq_n_u32(0xff000000u));
+  for (; c + 4 <= pixels; c += 4) {
+    const float* f = reinterpret_cast<const float*>(src + c);
+    const uint32x4_t p0 = vcvtq_u32_f32(vaddq_f32(vmulq_f32(vld1q_f32(f), kk), half));
+    const uint32x4_t p1 = vcvtq_u32_f32(vaddq_f32(vmulq_f32(vld1q_f32(f + 4), kk), half));
+    const uint32x4_t p2 = vcvtq_u32_f32(vaddq_f32(vmulq_f32(vld1q_f32(f + 8), kk), half));
+    const uint32x4_t p3 = vcvtq_u32_f32(vaddq_f32(vmulq_f32(vld1q_f32(f + 12), kk), half));
+    const uint16x8_t h01 = vcombine_u16(vqmovn_u32(p0), vqmovn_u32(p1));
+    const uint16x8_t h23 = vcombine_u16(vqmovn_u32(p2), vqmovn_u32(p3));
+    const uint8x16_t bytes = vcombine_u8(vqmovn_u16(h01), vqmovn_u16(h23));
+    vst1q_u8(out + 4 * std::ptrdiff_t(c), vorrq_u8(bytes, opaque));
+  }
 #endif
-  for (; c < pixels; ++c)  // portable path (and the tail)
-    for (int ch = 0; ch < 4; ++ch) {
-      const float v = ch == 3 ? 255.0f : std::min(src[c][ch] * k + 0.5f, 255.0f);
-      out[4 * c + ch] = std::uint8_t(int(v));
-    }
+  store_row_portable(src + c, pixels - c, scale, out + 4 * std::ptrdiff_t(c));  // the tail
+}
+
+}  // namespace detail
+
+namespace {
+
+constexpr int kRowsPerTask = 8;
+
+inline RGBAf lerp(RGBAf a, RGBAf b, float w) {
+  return a + (b - a) * w;
 }
 
 // Zeroes the accumulators of [v0, v1) outside the runs of the nearest layer,
@@ -199,7 +240,7 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
           for (int sx = 0; sx < n; ++sx) pix[c - c0] += A[c * n + sx];
       }
     }
-    store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
+    detail::store_row(n > 1 ? pix.data() : acc.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
   }
 }
 
@@ -253,7 +294,7 @@ void CpuRenderer::render_rows_rotated(int r0, int r1, int c0, int c1, std::vecto
       }
       pix[std::size_t(col - c0)] = sum;
     }
-    store_row(pix.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
+    detail::store_row(pix.data(), c1 - c0, n > 1 ? scale : 1.0f, frame_.at(c0, row));
   }
 }
 

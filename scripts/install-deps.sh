@@ -2,9 +2,57 @@
 # Installs every build and test dependency of Lippmann from Debian bookworm's
 # packages. Run as root on a fresh machine; safe to run again (apt-get is
 # idempotent). LIPPMANN_SKIP_APT=1 skips it (for machines set up by hand).
+#
+# Usage: install-deps.sh                the native (amd64) build and every test
+#        install-deps.sh --arch arm64   the arm64 cross build beside it
+#                                       (scripts/test-arm64.sh, docs/arm64.md)
 set -euo pipefail
 [ "${LIPPMANN_SKIP_APT:-0}" = 1 ] && exit 0
 
+arch=
+case "${1:-}" in
+  --arch) arch="${2:?install-deps.sh: --arch needs an architecture (arm64)}" ;;
+  "") ;;
+  *) echo "install-deps.sh: unknown argument '$1' (--arch arm64)" >&2; exit 2 ;;
+esac
+if [ -n "$arch" ] && [ "$arch" != arm64 ]; then
+  echo "install-deps.sh: unknown architecture '$arch' (arm64)" >&2
+  exit 2
+fi
+
+if [ "$arch" = arm64 ]; then
+  # The cross set: Debian's cross toolchain, qemu-user to run the tests, and the
+  # arm64 (multiarch, Multi-Arch: same) -dev packages of what the daemon and the
+  # tests link, installed beside the native ones. Why each co-installs, and
+  # what cannot (OpenCV imgcodecs, videoio, calib3d: GDAL and GDCM are not
+  # Multi-Arch, so the command-line tool is not cross-built here): docs/arm64.md.
+  packages=(
+    crossbuild-essential-arm64 qemu-user pkgconf:arm64
+    # OpenCV: the modules the daemon and the tracker link, one -dev package each
+    # (libopencv-dev, with OpenCV's CMake config, is not Multi-Arch:
+    # cmake/opencv-multiarch stands in for it)
+    libopencv-core-dev:arm64 libopencv-imgproc-dev:arm64 libopencv-video-dev:arm64
+    libtomlplusplus-dev:arm64
+    # header-only, Architecture: all (Multi-Arch: foreign): the native package serves
+    libcli11-dev nlohmann-json3-dev libglm-dev
+    libegl-dev:arm64 libgles-dev:arm64 libgbm-dev:arm64 libdrm-dev:arm64
+    libgpiod-dev:arm64 libcamera-dev:arm64 libsystemd-dev:arm64
+    # the image codecs of formats/ (libpng, libjpeg-turbo, zlib)
+    libpng-dev:arm64 libjpeg-dev:arm64 zlib1g-dev:arm64
+    # the GPU tests' headless EGL under qemu-user: Mesa's llvmpipe for arm64
+    libegl-mesa0:arm64 libgl1-mesa-dri:arm64
+    # tests and benchmarks
+    libgtest-dev:arm64 libgmock-dev:arm64 librapidcheck-dev:arm64 libbenchmark-dev:arm64
+  )
+  if ! dpkg --print-foreign-architectures | grep -qx arm64; then
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "install-deps: arm64 is not a dpkg architecture here; run this script as root" >&2
+      exit 1
+    fi
+    dpkg --add-architecture arm64
+    apt-get update -qq
+  fi
+else
 packages=(
   # toolchain
   build-essential cmake ninja-build pkg-config git
@@ -31,13 +79,14 @@ packages=(
   # compiler-rt archive libclang-rt-14-dev holds
   clang-14 libclang-rt-14-dev
 )
+fi
 
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ "${#missing[@]}" -eq 0 ]; then
-  echo "install-deps: all ${#packages[@]} packages present"
+  echo "install-deps: all ${#packages[@]} packages present${arch:+ ($arch)}"
   exit 0
 fi
 if [ "$(id -u)" -ne 0 ]; then

@@ -32,7 +32,9 @@ add_subdirectory(drivers)
 add_subdirectory(vm)
 add_subdirectory(gpu)
 add_subdirectory(daemon)
-add_subdirectory(bench)
+if(LIPPMANN_BENCH)
+  add_subdirectory(bench)
+endif()
 add_subdirectory(fuzz)
 
 # Style (label style): every tracked C++ file as clang-format 14 formats it

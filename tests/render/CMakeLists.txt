@@ -7,3 +7,4 @@ lippmann_add_gtest(render_golden_test SOURCES golden_test.cpp LIBS lippmann_form
 lippmann_add_gtest(render_registration_test SOURCES registration_test.cpp
   LIBS lippmann_render rapidcheck rapidcheck_gtest)
 lippmann_add_gtest(render_alignment_pattern_test SOURCES alignment_pattern_test.cpp LIBS lippmann_render)
+lippmann_add_gtest(render_store_row_test SOURCES store_row_test.cpp LIBS lippmann_render)

@@ -1,0 +1,9 @@
+# The version of the per-module packages cmake/opencv-multiarch/OpenCVConfig.cmake
+# uses: Debian bookworm's OpenCV.
+set(PACKAGE_VERSION 4.6.0)
+if(PACKAGE_FIND_VERSION_MAJOR EQUAL 4 AND NOT PACKAGE_FIND_VERSION VERSION_GREATER PACKAGE_VERSION)
+  set(PACKAGE_VERSION_COMPATIBLE TRUE)
+  if(PACKAGE_FIND_VERSION VERSION_EQUAL PACKAGE_VERSION)
+    set(PACKAGE_VERSION_EXACT TRUE)
+  endif()
+endif()

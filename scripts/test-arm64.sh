@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# The arm64 cross build and its tests under qemu-user (docs/arm64.md), as CI
+# runs it (scripts/test.sh's arm64 step):
+#  1. the cross set of packages (scripts/install-deps.sh --arch arm64);
+#  2. a Release cross build in build-arm64/ with cmake/aarch64-linux-gnu.cmake
+#     (Debian's aarch64-linux-gnu-g++, the multiarch arm64 libraries), through
+#     ccache as scripts/build.sh does it, tests on, benchmarks off;
+#  3. ctest over the labels that run under qemu-aarch64 (each test program is
+#     started through it: CMAKE_CROSSCOMPILING_EMULATOR; there is no
+#     binfmt_misc here): unit, golden and gpu, less the tests that start
+#     built programs or scripts themselves (docs/arm64.md names them and why).
+# Prints the time of each step. Exit status: 1 when the build or a test failed.
+#
+# LIPPMANN_JOBS sets the build's and ctest's parallelism (default: nproc);
+# CCACHE_DIR and CCACHE_BASEDIR as for scripts/build.sh.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+jobs="${LIPPMANN_JOBS:-$(nproc)}"
+dir=build-arm64
+t0=$(date +%s)
+lap() { echo "test-arm64.sh: $1: $(($(date +%s) - t0)) s"; t0=$(date +%s); }
+
+bash scripts/install-deps.sh --arch arm64
+lap "cross packages"
+
+args=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake
+      -DLIPPMANN_TESTS=ON -DLIPPMANN_BENCH=OFF)
+if command -v ccache >/dev/null; then
+  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
+     [ -w /var/cache/lippmann/ccache ]; then
+    export CCACHE_DIR=/var/cache/lippmann/ccache
+  fi
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+  args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")
+fi
+cmake -S . -B "$dir" "${args[@]}" | grep -E '^-- (Not found|OpenCV)' || true
+# `all`: what cmake/exclude-unbuildable.cmake left out (the command-line tool
+# and what needs it, without OpenCV imgcodecs/videoio/calib3d for arm64) is not
+# in it. Test discovery (gtest_discover_tests) runs each program under qemu.
+cmake --build "$dir" -j "$jobs"
+lap "cross build"
+
+# What runs: the unit, golden and gpu labels. What does not, and why:
+#  - integration: the tests start lippmannd/lippmann themselves (posix_spawn of
+#    an arm64 binary: no binfmt_misc, so "Exec format error"), and most need the
+#    command-line tool, not built here;
+#  - systemd, package: shell scripts that run the built daemon or package the
+#    native tree (check-unit.sh, check-package.sh); the arm64 package is
+#    packaging/build-deb.sh --arch arm64;
+#  - vm: the VM suite boots amd64's kernel; style: architecture-free;
+#  - bench: not built (timings under emulation measure qemu).
+status=0
+(cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L '^(unit|golden|gpu)$' \
+  -LE '^(integration|systemd|package|vm|style|bench)$') || status=1
+lap "tests under qemu-aarch64"
+exit "$status"
