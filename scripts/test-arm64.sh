@@ -48,9 +48,15 @@ lap "cross build"
 #    native tree (check-unit.sh, check-package.sh); the arm64 package is
 #    packaging/build-deb.sh --arch arm64;
 #  - vm: the VM suite boots amd64's kernel; style: architecture-free;
-#  - bench: not built (timings under emulation measure qemu).
+#  - bench: not built (timings under emulation measure qemu);
+#  - by name, for the time alone (2.5 to 4.5 min each under qemu-user, 23 min
+#    of the 27 CPU-min the rest takes; they run natively in the Release and
+#    asan steps, and their code runs here in the shorter tests of the same
+#    suites): the five depths of DepthOfASingleLayer (the optics proof,
+#    reconstructing rendered frames) and two long room runs of RoomHardCases.
+slow='^(RealAndVirtualField/DepthOfASingleLayer\.|RoomHardCases\.(APersonWalkingBehindTheHand|ATipNearTheImageBorder))'
 status=0
 (cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L '^(unit|golden|gpu)$' \
-  -LE '^(integration|systemd|package|vm|style|bench)$') || status=1
+  -LE '^(integration|systemd|package|vm|style|bench)$' -E "$slow") || status=1
 lap "tests under qemu-aarch64"
 exit "$status"

@@ -13,12 +13,17 @@
 #     Release tree; the debug binaries take minutes to compress);
 #  4. the fuzz pass (scripts/fuzz.sh, docs/fuzz.md): the libFuzzer targets
 #     built with clang-14 in build-fuzz/ and run 15 s each on their seeds,
-#     and the committed regressions (each run from a fixed libFuzzer seed).
+#     and the committed regressions (each run from a fixed libFuzzer seed);
+#  5. the arm64 cross build (scripts/test-arm64.sh, docs/arm64.md): Debian's
+#     cross toolchain and the arm64 -dev packages, a Release build in
+#     build-arm64/ through ccache, the unit, golden and GPU tests under
+#     qemu-user (less those that start built programs, and a few slow ones).
 # Every step runs even when an earlier one failed; the exit status is 1 when
 # any failed, and the last lines are ctest's own. Tests that need what the
 # machine lacks skip loudly.
 # LIPPMANN_TEST_TIDY=0 leaves out step 2, LIPPMANN_TEST_ASAN=0 step 3,
-# LIPPMANN_TEST_FUZZ=0 step 4 (LIPPMANN_FUZZ_SECONDS sets its time per target).
+# LIPPMANN_TEST_FUZZ=0 step 4 (LIPPMANN_FUZZ_SECONDS sets its time per target),
+# LIPPMANN_TEST_ARM64=0 step 5.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
@@ -49,6 +54,11 @@ fi
 if [ "${LIPPMANN_TEST_FUZZ:-1}" != 0 ]; then
   step "fuzz pass (${LIPPMANN_FUZZ_SECONDS:-15} s per target)"
   bash scripts/fuzz.sh --seconds "${LIPPMANN_FUZZ_SECONDS:-15}" --seed 1 || failed+=("fuzz")
+fi
+
+if [ "${LIPPMANN_TEST_ARM64:-1}" != 0 ]; then
+  step "arm64 cross build and its tests under qemu-user"
+  bash scripts/test-arm64.sh || failed+=("arm64")
 fi
 
 if [ "${#failed[@]}" -gt 0 ]; then
