@@ -72,12 +72,14 @@ target_compile_options(lippmann_warnings INTERFACE -ffp-contract=off)
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
-# Debian's OpenCV CMake config (libopencv-dev) is not Multi-Arch: a cross
-# build beside the native OpenCV finds the target's modules through
-# cmake/opencv-multiarch, where imgcodecs, videoio and calib3d can be missing
-# (they do not co-install; docs/arm64.md). What links them is then left out
+# Debian's OpenCV CMake config is in libopencv-dev, which is not Multi-Arch
+# and depends on every OpenCV module: without it (a cross build beside the
+# native OpenCV, or a package build with only the per-module -dev packages)
+# the modules are found through cmake/opencv-multiarch, where imgcodecs,
+# videoio and calib3d can be missing (for arm64 they do not co-install;
+# docs/arm64.md). What links them is then left out
 # (cmake/exclude-unbuildable.cmake): the daemon needs none of them.
-if(CMAKE_CROSSCOMPILING AND NOT OpenCV_DIR)
+if(NOT OpenCV_DIR)
   find_package(OpenCV 4 QUIET CONFIG)
   if(NOT OpenCV_FOUND)
     set(OpenCV_DIR ${PROJECT_SOURCE_DIR}/cmake/opencv-multiarch CACHE PATH "OpenCV's CMake config" FORCE)

@@ -19,4 +19,7 @@ target_link_libraries(lippmann PRIVATE
   lippmann_warnings)
 target_include_directories(lippmann SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 set_target_properties(lippmann PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# OPTIONAL: a cross build without OpenCV imgcodecs/videoio/calib3d for the
+# target leaves lippmann out (cmake/exclude-unbuildable.cmake, docs/arm64.md);
+# its install then installs the daemon alone.
+install(TARGETS lippmann RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} OPTIONAL)
