@@ -74,7 +74,13 @@ Canvas draw_beach() {
   }
   cv::RNG rng(1908);  // pebbles: deterministic texture on the sand
   for (int k = 0; k < 260; ++k) {
-    const cv::Point p(rng.uniform(0, w), rng.uniform(278, h));
+    // One draw per statement: the order of a call's arguments is unspecified,
+    // and GCC evaluates them right to left on x86-64 but left to right on
+    // aarch64 (the pebbles moved on arm64). The order is x86-64's, the one the
+    // shipped scenes and the golden images were made with.
+    const int py = rng.uniform(278, h);
+    const int px = rng.uniform(0, w);
+    const cv::Point p(px, py);
     const double g = rng.uniform(120, 200);
     cv::circle(c, p, rng.uniform(1, 4), {g, g - 20, g - 50, 255}, cv::FILLED, cv::LINE_AA);
   }

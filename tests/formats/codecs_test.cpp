@@ -88,7 +88,9 @@ cv::Mat opencv_rgba(const std::vector<std::uint8_t>& bytes) {
   if (m.empty()) return m;
   if (m.depth() == CV_16U) m.convertTo(m, CV_8U, 1.0 / 257.0);
   cv::Mat rgba;
-  const int code = m.channels() == 1 ? cv::COLOR_GRAY2RGBA : m.channels() == 3 ? cv::COLOR_BGR2RGBA : cv::COLOR_BGRA2RGBA;
+  const int code = m.channels() == 1   ? cv::COLOR_GRAY2RGBA
+                   : m.channels() == 3 ? cv::COLOR_BGR2RGBA
+                                       : cv::COLOR_BGRA2RGBA;
   cv::cvtColor(m, rgba, code);
   return rgba;
 }
@@ -97,16 +99,19 @@ int max_difference(const cv::Mat& expected, const DecodedPixels& px, int channel
   int worst = 0;
   for (int y = 0; y < expected.rows; ++y)
     for (int x = 0; x < expected.cols * channels; ++x)
-      worst = std::max(worst, std::abs(int(expected.ptr(y)[x]) -
-                                       int(px.pixels[(std::size_t(y) * std::size_t(px.width) * std::size_t(channels)) +
-                                                     std::size_t(x)])));
+      worst = std::max(
+          worst,
+          std::abs(int(expected.ptr(y)[x]) -
+                   int(px.pixels[(std::size_t(y) * std::size_t(px.width) * std::size_t(channels)) + std::size_t(x)])));
   return worst;
 }
 
 TEST(Codecs, PngOfEveryColourTypeAndDepthDecodesAsOpenCvDecodedIt) {
-  const std::vector<std::pair<int, std::vector<int>>> types = {
-      {PNG_COLOR_TYPE_GRAY, {1, 2, 4, 8, 16}}, {PNG_COLOR_TYPE_PALETTE, {1, 2, 4, 8}}, {PNG_COLOR_TYPE_RGB, {8, 16}},
-      {PNG_COLOR_TYPE_GA, {8, 16}},            {PNG_COLOR_TYPE_RGB_ALPHA, {8, 16}}};
+  const std::vector<std::pair<int, std::vector<int>>> types = {{PNG_COLOR_TYPE_GRAY, {1, 2, 4, 8, 16}},
+                                                               {PNG_COLOR_TYPE_PALETTE, {1, 2, 4, 8}},
+                                                               {PNG_COLOR_TYPE_RGB, {8, 16}},
+                                                               {PNG_COLOR_TYPE_GA, {8, 16}},
+                                                               {PNG_COLOR_TYPE_RGB_ALPHA, {8, 16}}};
   int cases = 0;
   for (const auto& [type, depths] : types)
     for (const int depth : depths)
