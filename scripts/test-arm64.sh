@@ -7,12 +7,16 @@
 #     ccache as scripts/build.sh does it, tests on, benchmarks off;
 #  3. ctest over the labels that run under qemu-aarch64 (each test program is
 #     started through it: CMAKE_CROSSCOMPILING_EMULATOR; there is no
-#     binfmt_misc here): unit, golden and gpu, less the tests that start
-#     built programs or scripts themselves (docs/arm64.md names them and why).
+#     binfmt_misc here): unit and golden, less the tests that start built
+#     programs or scripts themselves and a few slow ones (docs/arm64.md names
+#     them and why).
 # Prints the time of each step. Exit status: 1 when the build or a test failed.
 #
 # LIPPMANN_JOBS sets the build's and ctest's parallelism (default: nproc);
-# CCACHE_DIR and CCACHE_BASEDIR as for scripts/build.sh.
+# CCACHE_DIR and CCACHE_BASEDIR as for scripts/build.sh. LIPPMANN_ARM64_GPU=1
+# runs the gpu label too (Mesa's llvmpipe under qemu-user works: in one run the
+# first 27 of its 31 tests all passed, in 20 CPU-min; the rest of the set takes 6).
+# LIPPMANN_ARM64_ALL=1 runs the slow tests left out by name as well.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
@@ -40,7 +44,8 @@ cmake -S . -B "$dir" "${args[@]}" | grep -E '^-- (Not found|OpenCV)' || true
 cmake --build "$dir" -j "$jobs"
 lap "cross build"
 
-# What runs: the unit, golden and gpu labels. What does not, and why:
+# What runs: the unit and golden labels (and gpu with LIPPMANN_ARM64_GPU=1).
+# What does not, and why:
 #  - integration: the tests start lippmannd/lippmann themselves (posix_spawn of
 #    an arm64 binary: no binfmt_misc, so "Exec format error"), and most need the
 #    command-line tool, not built here;
@@ -49,14 +54,18 @@ lap "cross build"
 #    packaging/build-deb.sh --arch arm64;
 #  - vm: the VM suite boots amd64's kernel; style: architecture-free;
 #  - bench: not built (timings under emulation measure qemu);
-#  - by name, for the time alone (2.5 to 4.5 min each under qemu-user, 23 min
-#    of the 27 CPU-min the rest takes; they run natively in the Release and
-#    asan steps, and their code runs here in the shorter tests of the same
-#    suites): the five depths of DepthOfASingleLayer (the optics proof,
-#    reconstructing rendered frames) and two long room runs of RoomHardCases.
-slow='^(RealAndVirtualField/DepthOfASingleLayer\.|RoomHardCases\.(APersonWalkingBehindTheHand|ATipNearTheImageBorder))'
+#  - by name, for the time alone (1 to 4.5 min each under qemu-user; together
+#    about 30 CPU-min, four times the rest; they run natively in the Release
+#    and asan steps, and their code runs here in the shorter tests of the same
+#    programs): the five depths of DepthOfASingleLayer (the optics proof,
+#    reconstructing rendered frames), two long room runs of RoomHardCases and
+#    the Hard and Arm sets of Accuracy (the tracker's figures over many frames).
+labels='^(unit|golden)$'
+[ "${LIPPMANN_ARM64_GPU:-0}" = 1 ] && labels='^(unit|golden|gpu)$'
+slow='^(RealAndVirtualField/DepthOfASingleLayer\.|RoomHardCases\.(APersonWalkingBehindTheHand|ATipNearTheImageBorder)|Accuracy\.(Hard|Arm)$)'
+[ "${LIPPMANN_ARM64_ALL:-0}" = 1 ] && slow='^$'
 status=0
-(cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L '^(unit|golden|gpu)$' \
+(cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L "$labels" \
   -LE '^(integration|systemd|package|vm|style|bench)$' -E "$slow") || status=1
 lap "tests under qemu-aarch64"
 exit "$status"
