@@ -16,7 +16,7 @@
 #     and the committed regressions (each run from a fixed libFuzzer seed);
 #  5. the arm64 cross build (scripts/test-arm64.sh, docs/arm64.md): Debian's
 #     cross toolchain and the arm64 -dev packages, a Release build in
-#     build-arm64/ through ccache, the unit, golden and GPU tests under
+#     build-arm64/ through ccache, the unit and golden tests under
 #     qemu-user (less those that start built programs, and a few slow ones).
 # Every step runs even when an earlier one failed; the exit status is 1 when
 # any failed, and the last lines are ctest's own. Tests that need what the
