@@ -3,7 +3,8 @@
 # 13, dpkg-buildpackage) from this source tree, for the build machine's
 # architecture or, cross-compiled, for another:
 #   packaging/build-deb.sh OUT [--arch ARCH]     e.g. --arch arm64
-# Prints the paths of the built .debs, one a line (lippmannd, lippmann-tools;
+# Prints the paths of the built .debs, one a line (lippmannd, lippmann-tools
+# (not cross-built: see the profiles below);
 # their -dbgsym packages, the stripped debug symbols, are put in OUT too). Installs what the build needs
 # first (as root; LIPPMANN_SKIP_APT=1 skips that). Runs lintian on the result
 # when it is installed; LIPPMANN_LINTIAN=0 skips that (docs/packaging.md).
@@ -65,7 +66,11 @@ fi
 check=nocheck
 [ "${LIPPMANN_DEB_CHECK:-0}" = 1 ] && check=""
 profiles=()
-[ "$arch" != "$host" ] && profiles=(-Pcross,nocheck)
+# Cross-built, the command-line tool is left out (profile
+# pkg.lippmann.notools): OpenCV's imgcodecs, videoio and calib3d for another
+# architecture do not co-install with the build machine's (GDAL; docs/arm64.md).
+# The board needs the daemon; the tools run on the developer's machine.
+[ "$arch" != "$host" ] && profiles=(-Pcross,nocheck,pkg.lippmann.notools)
 jobs=${LIPPMANN_JOBS:-$(nproc)}
 log=$work/build.log
 start=$(date +%s)
