@@ -9,7 +9,9 @@
 #     started through it: CMAKE_CROSSCOMPILING_EMULATOR; there is no
 #     binfmt_misc here): unit and golden, less the tests that start built
 #     programs or scripts themselves and a few slow ones (docs/arm64.md names
-#     them and why).
+#     them and why);
+#  4. the arm64 packages (packaging/build-deb.sh OUT --arch arm64) and a check
+#     that their daemon is an aarch64 program that runs under qemu-aarch64.
 # Prints the time of each step. Exit status: 1 when the build or a test failed.
 #
 # LIPPMANN_JOBS sets the build's and ctest's parallelism (default: nproc);
@@ -68,4 +70,24 @@ status=0
 (cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L "$labels" \
   -LE '^(integration|systemd|package|vm|style|bench)$' -E "$slow") || status=1
 lap "tests under qemu-aarch64"
+
+# 4. The arm64 package, as a board image takes it (docs/packaging.md): built
+#    the Debian way, lintian clean, the daemon an aarch64 executable that
+#    runs under qemu-aarch64.
+if debs=$(LIPPMANN_SKIP_APT=1 bash packaging/build-deb.sh "$dir/package" --arch arm64); then
+  deb=$(grep '/lippmannd_[^/]*_arm64\.deb$' <<<"$debs" || true)
+  tmp=$(mktemp -d)
+  if [ -n "$deb" ] && dpkg-deb -x "$deb" "$tmp" && file -b "$tmp/usr/sbin/lippmannd" | grep -q 'ARM aarch64' &&
+     qemu-aarch64 "$tmp/usr/sbin/lippmannd" --help >/dev/null; then
+    echo "test-arm64.sh: package ok: $(basename "$deb") ($(du -k "$deb" | cut -f1) KiB), Depends: $(dpkg-deb -f "$deb" Depends)"
+  else
+    echo "test-arm64.sh: FAILED: the arm64 package's daemon (${deb:-no lippmannd .deb in: $debs})"
+    status=1
+  fi
+  rm -rf "$tmp"
+else
+  echo "test-arm64.sh: FAILED: packaging/build-deb.sh --arch arm64"
+  status=1
+fi
+lap "arm64 package"
 exit "$status"
