@@ -29,7 +29,9 @@ out=$(realpath -m "$out")
 host=$(dpkg --print-architecture)
 cross=()
 [ "$arch" != "$host" ] && cross=(--arch "$arch")
-bash "$src/scripts/install-deps.sh" "${cross[@]}" >&2
+# The build machine's tools (debhelper, lintian, ...) and, cross-building, the target's libraries.
+bash "$src/scripts/install-deps.sh" >&2
+[ "$arch" != "$host" ] && bash "$src/scripts/install-deps.sh" "${cross[@]}" >&2
 
 version=$(dpkg-parsechangelog -l "$src/debian/changelog" -S Version)
 cmake_version=$(sed -n 's/^project(lippmann VERSION \([0-9.]*\).*/\1/p' "$src/CMakeLists.txt")
