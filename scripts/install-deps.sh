@@ -30,6 +30,10 @@ packages=(
   # the fuzz build (scripts/fuzz.sh, docs/fuzz.md): libFuzzer is clang's, in the
   # compiler-rt archive libclang-rt-14-dev holds
   clang-14 libclang-rt-14-dev
+  # the board image (packaging/build-image.sh, docs/image.md): the root from
+  # Debian's archive, ext4 filled from directories, the GPT disk; its VM test
+  # edits the test copy with debugfs and compares the panel with numpy/PIL
+  debootstrap e2fsprogs fdisk python3-numpy python3-pil
 )
 
 missing=()

@@ -28,3 +28,8 @@ target_link_libraries(vm_display_test PRIVATE lippmann_drivers PkgConfig::VM_LIB
 add_executable(vm_gbm_test vm_gbm_test.cpp)
 target_link_libraries(vm_gbm_test PRIVATE lippmann_drivers lippmann_render_gpu lippmann_formats lippmann_synth
   PkgConfig::VM_LIBDRM GTest::gtest GTest::gtest_main lippmann_warnings)
+
+# The board image (docs/image.md): packaging/build-image.sh's disk booted under
+# qemu with systemd as PID 1; the appliance checked as installed.
+add_test(NAME vm_image COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-image-test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(vm_image PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)

@@ -1,0 +1,289 @@
+#!/usr/bin/env bash
+# Builds the Lippmann board image: a GPT disk with a read-only root and a small
+# writable state partition, from Debian's packages (debootstrap, minbase,
+# bookworm) and the project's .debs installed with apt inside the chroot.
+#
+# Usage: build-image.sh OUT.img --deb FILE [--deb FILE...] [--arch amd64]
+#                       [--kernel linux-image-KVER=PKGVER] [--mirror URL]
+#        build-image.sh --base-key --deb FILE...   prints the base's cache key
+# Writes OUT.img, and beside it what a bootloader loads from the image's /boot:
+#   OUT.vmlinuz, OUT.initrd, OUT.cmdline (the kernel command line), and
+#   OUT.manifest (kernel, package versions, partition UUIDs).
+# Env: LIPPMANN_IMAGE_CACHE (default /var/cache/lippmann-image)
+#
+# The debootstrap result with the kernel, Mesa and the .debs' dependencies
+# installed is cached, keyed by the package list (the fixed one below, the
+# kernel, the .debs' Depends) and this script's hash; a warm build only copies
+# it, installs the .debs (offline) and makes the filesystems. Layout, kernel
+# and figures: docs/image.md.
+# Exit 77 (with a message naming it) when a tool is missing or the archive is
+# unreachable; 1 when something present fails.
+set -euo pipefail
+say() { echo "build-image: $*" >&2; }
+missing() { say "MISSING: $*"; exit 77; }
+usage() { sed -n '5,9p' "$0" >&2; exit 2; }
+
+[ $# -ge 1 ] || usage
+key_only=0
+if [ "$1" = --base-key ]; then key_only=1; out=/nonexistent.img; else out=$(realpath -m "$1"); fi
+shift
+debs=()
+arch=$(dpkg --print-architecture)
+kernel=""
+mirror=http://deb.debian.org/debian
+suite=bookworm
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --deb) debs+=("$(realpath "$2")"); shift 2 ;;
+    --arch) arch=$2; shift 2 ;;
+    --kernel) kernel=$2; shift 2 ;;
+    --mirror) mirror=$2; shift 2 ;;
+    *) usage ;;
+  esac
+done
+[ ${#debs[@]} -gt 0 ] || { say "give at least one --deb FILE"; usage; }
+[ "$arch" = "$(dpkg --print-architecture)" ] ||
+  { say "only the build machine's architecture ($(dpkg --print-architecture)) is supported, not $arch"; exit 2; }
+[ "$(id -u)" -eq 0 ] || missing "root (debootstrap and chroot)"
+for tool in debootstrap mkfs.ext4 tune2fs sfdisk dd chroot sha256sum dpkg-deb; do
+  command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
+done
+
+# The kernel: by default exactly the one the VM suite boots (tests/vm/
+# build-guest.sh: the version linux-headers-amd64 installed), so the test's
+# out-of-tree modules fit it; without those headers Debian's current one.
+if [ -z "$kernel" ]; then
+  headers_pkg=$(dpkg-query -W -f='${Depends}' "linux-headers-$arch" 2>/dev/null |
+                grep -o "linux-headers-[0-9][^ ,]*-$arch" | head -1) || true
+  if [ -n "$headers_pkg" ]; then
+    kernel="linux-image-${headers_pkg#linux-headers-}=$(dpkg-query -W -f='${Version}' "$headers_pkg")"
+  else
+    kernel="linux-image-$arch"
+  fi
+fi
+
+# What the appliance runs besides the .debs: systemd as PID 1 with udev (the
+# GPIO rule, device links) and dbus (systemctl, logind-free), kmod (module
+# autoloading), the kernel with an initramfs (initramfs-tools: the root is
+# found by UUID), and Mesa (the daemon draws with the GPU into the panel
+# through GBM; the .deb only recommends it, and images install without
+# recommends).
+base_pkgs=(systemd-sysv udev dbus kmod)
+extra_pkgs=(initramfs-tools zstd "$kernel" libegl-mesa0 libgl1-mesa-dri libgbm1)
+
+# The .debs' dependencies go into the cached base (apt-get satisfy), except
+# those on each other: a warm build then installs the .debs offline.
+names=()
+for d in "${debs[@]}"; do names+=("$(dpkg-deb -f "$d" Package)"); done
+deps=()
+for d in "${debs[@]}"; do
+  for field in Pre-Depends Depends; do
+    v=$(dpkg-deb -f "$d" "$field")
+    [ -n "$v" ] || continue
+    IFS=, read -ra clauses <<<"$v"
+    for c in "${clauses[@]}"; do
+      c=$(echo "$c" | sed 's/^ *//; s/ *$//')
+      own=0
+      for n in "${names[@]}"; do [[ "$c" =~ (^|[|[:space:]])$n([[:space:]]|\(|$) ]] && own=1; done
+      [ "$own" -eq 1 ] || deps+=("$c")
+    done
+  done
+done
+dep_list=$(printf '%s\n' "${deps[@]}" | sort -u | paste -sd, -)
+
+cache="${LIPPMANN_IMAGE_CACHE:-/var/cache/lippmann-image}"
+# The key: the package lists and the text of step 1 below (what makes the
+# base), so a change elsewhere in this script does not cost a cold build.
+key=$( { echo "$suite $arch $mirror"; echo "${base_pkgs[*]}"; echo "${extra_pkgs[*]}"; echo "$dep_list";
+         sed -n '/^# --- 1\./,/^# --- 2\./p' "$0"; } | sha256sum | cut -c1-16)
+[ "$key_only" -eq 0 ] || { echo "$key"; exit 0; }
+base="$cache/base-$arch-$key"
+mkdir -p "$cache"
+start=$(date +%s)
+
+mounted=()
+cleanup() {
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount -l "${mounted[i]}" 2>/dev/null || true; done
+  [ -n "${work:-}" ] && rm -rf "$work"
+}
+trap cleanup EXIT
+mount_in() {  # root: what apt and the maintainer scripts need in a chroot
+  mount -t proc proc "$1/proc" && mounted+=("$1/proc")
+  mount -t sysfs sysfs "$1/sys" && mounted+=("$1/sys")
+  mount --bind /dev "$1/dev" && mounted+=("$1/dev")
+  mount --bind /dev/pts "$1/dev/pts" && mounted+=("$1/dev/pts")
+}
+unmount_all() {
+  for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do umount "${mounted[i]}"; done
+  mounted=()
+}
+in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin DEBIAN_FRONTEND=noninteractive LC_ALL=C "$@"; }
+
+# --- 1. the base: debootstrap + kernel + Mesa + the .debs' dependencies (cached)
+if [ ! -f "$base/ready" ]; then
+  work=$(mktemp -d "$cache/.base-XXXXXX")
+  root=$work/root
+  log=$work/base.log
+  say "cold build of the base $key (log: $log)"
+  if ! debootstrap --variant=minbase --arch="$arch" --include="$(IFS=,; echo "${base_pkgs[*]}")" \
+       "$suite" "$root" "$mirror" >"$log" 2>&1; then
+    tail -15 "$log" >&2
+    grep -qiE 'Failed getting release|Could not resolve|Temporary failure|unable to fetch' "$log" &&
+      missing "the Debian archive $mirror (debootstrap could not download; no network?)"
+    say "debootstrap failed (log above)"
+    exit 1
+  fi
+  cat >"$root/etc/apt/sources.list" <<EOF
+deb $mirror $suite main
+deb $mirror $suite-updates main
+deb http://deb.debian.org/debian-security $suite-security main
+EOF
+  # Nothing starts in the chroot (invoke-rc.d asks this).
+  printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
+  chmod 0755 "$root/usr/sbin/policy-rc.d"
+  mount_in "$root"
+  in_root apt-get update -q >>"$log" 2>&1 || { tail -5 "$log" >&2; missing "the Debian archive (apt-get update failed in the chroot)"; }
+  in_root apt-get install -y -q --no-install-recommends "${extra_pkgs[@]}" >>"$log" 2>&1 ||
+    { tail -15 "$log" >&2; say "installing ${extra_pkgs[*]} failed"; exit 1; }
+  if [ -n "$dep_list" ]; then
+    in_root apt-get satisfy -y -q --no-install-recommends "$dep_list" >>"$log" 2>&1 ||
+      { tail -15 "$log" >&2; say "installing the .debs' dependencies failed: $dep_list"; exit 1; }
+  fi
+  in_root apt-get clean
+  unmount_all
+  rm -rf "$root"/var/lib/apt/lists/* "$root"/var/cache/apt/*.bin
+  say "base built in $(( $(date +%s) - start )) s"
+  touch "$work/ready"
+  # Older bases of this architecture are dead weight (about a GB each).
+  for old in "$cache/base-$arch-"*; do [ "$old" = "$base" ] || rm -rf "$old"; done
+  mv "$work" "$base"
+  work=""
+else
+  say "base cached: $base"
+fi
+
+# --- 2. the image's root: a copy of the base, the .debs installed with apt ----
+work=$(mktemp -d "$cache/.image-XXXXXX")
+root=$work/root
+# An overlay over the cached base (nothing copied); a copy where overlayfs
+# cannot be mounted.
+mkdir -p "$root" "$work/upper" "$work/ovl-work"
+if mount -t overlay overlay -o "lowerdir=$base/root,upperdir=$work/upper,workdir=$work/ovl-work" "$root" 2>/dev/null; then
+  mounted+=("$root")
+else
+  rmdir "$root"
+  cp -a "$base/root" "$root"
+fi
+mkdir -p "$root/tmp/debs"
+cp "${debs[@]}" "$root/tmp/debs/"
+mount_in "$root"
+ilog=$work/install.log
+in_root sh -c 'apt-get install -y -q --no-install-recommends /tmp/debs/*.deb' >"$ilog" 2>&1 ||
+  { cat "$ilog" >&2; say "installing the .debs failed"; exit 1; }
+rm -rf "$root/tmp/debs"
+
+# The appliance must be enabled by its package (debhelper's deb-systemd-helper
+# enables in a chroot).
+enabled_by=package
+for unit in lippmann.service lippmannd.service; do
+  [ -f "$root/lib/systemd/system/$unit" ] || continue
+  if ! in_root systemctl is-enabled -q "$unit" 2>/dev/null; then
+    # TODO(lead, issue 14): today's postinst enables only when
+    # /run/systemd/system exists, so in a chroot the unit stays disabled.
+    # Remove this once build-deb.sh's debhelper package has landed; the VM
+    # test reports the image as "enabled by the image script" until then.
+    say "WARNING: the package left $unit disabled in the chroot; enabling it here (TODO: the package's bug)"
+    in_root systemctl enable "$unit" >>"$ilog" 2>&1
+    enabled_by="image-script-workaround"
+  fi
+done
+# The chroot's mounts go (the overlay, last in the list, stays until the end).
+for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
+  [ "${mounted[i]}" = "$root" ] || umount "${mounted[i]}"
+done
+mounted=("$root")
+
+# --- 3. read-only root configuration ------------------------------------------
+root_uuid=$(cat /proc/sys/kernel/random/uuid)
+state_uuid=$(cat /proc/sys/kernel/random/uuid)
+disk_uuid=$(cat /proc/sys/kernel/random/uuid)
+kver=$(find "$root/boot" -maxdepth 1 -name 'vmlinuz-*' -printf '%f\n' | sed 's/^vmlinuz-//' | sort -V | tail -1)
+if [ -z "$kver" ] || [ ! -f "$root/boot/initrd.img-$kver" ]; then say "no kernel/initramfs in the image's /boot"; exit 1; fi
+# data=journal on the state partition: the daemon's saves are temp + fsync +
+# rename + fsync of the directory, which is atomic on ext4 in any mode; with
+# data=journal a file's data goes through the journal too, so after a power
+# cut a file is whole (old or new) even for a writer that did not fsync, at
+# the cost of writing the few KB of calibration twice. nodelalloc is implied.
+cat >"$root/etc/fstab" <<EOF
+# Lippmann board image (packaging/build-image.sh, docs/image.md)
+UUID=$root_uuid  /                  ext4   ro,noatime,errors=remount-ro              0 1
+UUID=$state_uuid /var/lib/lippmann  ext4   rw,noatime,nodev,nosuid,noexec,data=journal,errors=remount-ro 0 2
+tmpfs            /tmp               tmpfs  nodev,nosuid,mode=1777,size=64m           0 0
+tmpfs            /var/tmp           tmpfs  nodev,nosuid,mode=1777,size=16m           0 0
+EOF
+echo lippmann >"$root/etc/hostname"
+printf '127.0.0.1\tlocalhost\n127.0.1.1\tlippmann\n' >"$root/etc/hosts"
+# Empty machine-id on a read-only root: systemd makes a transient one each boot
+# (mounted over the file from /run) and does not treat the boot as the first.
+: >"$root/etc/machine-id"
+rm -f "$root/var/lib/dbus/machine-id"
+ln -s /etc/machine-id "$root/var/lib/dbus/machine-id"
+mkdir -p "$root/etc/systemd/journald.conf.d"
+printf '[Journal]\nStorage=volatile\nRuntimeMaxUse=16M\n' >"$root/etc/systemd/journald.conf.d/lippmann-image.conf"
+# The random seed file cannot be saved on a read-only root; the kernel's RNG
+# (6.1) does not block and seeds itself from the CPU and the board.
+ln -sf /dev/null "$root/etc/systemd/system/systemd-random-seed.service"
+rm -f "$root/usr/sbin/policy-rc.d" "$root"/var/cache/apt/archives/*.deb "$root"/var/cache/apt/*.bin
+rm -rf "$root"/var/lib/apt/lists/* "$root"/var/log/apt/* "$root"/tmp/* "$root"/var/tmp/*
+# The state partition's content: whatever the package put in /var/lib/lippmann.
+mkdir -p "$work/state" "$root/var/lib/lippmann"
+cp -a "$root/var/lib/lippmann/." "$work/state/"
+find "$root/var/lib/lippmann" -mindepth 1 -delete
+
+# shellcheck disable=SC2016
+pkgs_installed=$(in_root dpkg-query -W -f='${Package} ${Version}\n')
+{
+  echo "built: $(date -u +%Y-%m-%dT%H:%M:%SZ) by packaging/build-image.sh ($(sha256sum <"$0" | cut -c1-12))"
+  echo "base: $key"
+  echo "kernel: $kver"
+  echo "enabled_by: $enabled_by"
+  echo "root_uuid: $root_uuid"
+  echo "state_uuid: $state_uuid"
+  for d in "${debs[@]}"; do echo "deb: $(basename "$d") $(dpkg-deb -f "$d" Version)"; done
+  echo "packages: $(echo "$pkgs_installed" | wc -l)"
+  while read -r line; do echo "  $line"; done <<<"$pkgs_installed"
+} >"$work/manifest"
+mkdir -p "$root/usr/share/lippmann-image"
+cp "$work/manifest" "$root/usr/share/lippmann-image/manifest"
+
+# --- 4. filesystems from directories and the GPT disk (no loop devices) -------
+mib() { echo $(( ($1 + 1048575) / 1048576 )); }
+root_used=$(du -sxb "$root" | cut -f1)
+# Room for an upgrade done with the root remounted rw (docs/image.md).
+root_mib=$(( $(mib "$root_used") * 5 / 4 + 160 ))
+state_mib=64
+total_mib=$(( 1 + root_mib + state_mib + 1 ))
+rm -f "$out"
+truncate -s "${total_mib}M" "$out"
+sfdisk -q "$out" <<EOF
+label: gpt
+label-id: $disk_uuid
+unit: sectors
+start=2048, size=$(( root_mib * 2048 )), type=4f68bce3-e8cd-4db1-96e7-fbcaf984b709, name=lippmann-root
+start=$(( (1 + root_mib) * 2048 )), size=$(( state_mib * 2048 )), type=0fc63daf-8483-4772-8e79-3d69d8477de4, name=lippmann-state
+EOF
+# Each filesystem made in place, at its partition's offset (mke2fs -E offset).
+mkfs.ext4 -q -F -L lippmann-root -U "$root_uuid" -m 0 -E offset=$(( 1048576 )) -d "$root" "$out" "${root_mib}M" >/dev/null
+mkfs.ext4 -q -F -L lippmann-state -U "$state_uuid" -m 0 -E offset=$(( (1 + root_mib) * 1048576 )) -d "$work/state" \
+  "$out" "${state_mib}M" >/dev/null
+tune2fs -o journal_data "$out?offset=$(( (1 + root_mib) * 1048576 ))" >/dev/null
+sfdisk -q --verify "$out" >/dev/null || { say "the partition table does not verify after mkfs"; exit 1; }
+
+# What a bootloader loads from /boot.
+stem=${out%.img}
+cp "$root/boot/vmlinuz-$kver" "$stem.vmlinuz"
+cp "$root/boot/initrd.img-$kver" "$stem.initrd"
+echo "root=UUID=$root_uuid ro rootfstype=ext4 panic=-1" >"$stem.cmdline"
+cp "$work/manifest" "$stem.manifest"
+say "image $out: $(du -h --apparent-size "$out" | cut -f1) (root ${root_mib} MiB, $(mib "$root_used") MiB used; state ${state_mib} MiB), kernel $kver, in $(( $(date +%s) - start )) s"
+echo "$out"

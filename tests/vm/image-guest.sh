@@ -1,0 +1,225 @@
+#!/bin/bash
+# The board image's VM test, guest side: run by lippmann-vmtest.service (a
+# oneshot added only to the test's copy of the image, after multi-user.target)
+# with systemd as PID 1. Results go to the 9p share "results" (the host's
+# results directory): <piece>.status (PASS, FAIL or SKIP with the reason),
+# <piece>.log, figures.txt ("name value unit"). The boot's phase comes on the
+# kernel command line: lippmann.vmtest=1 (ready, panel, gpio, kill, stall,
+# registration saved, then power off) or 2 (the registration survived the
+# reboot, upgrade, purge). Host side: tests/vm/run-image-test.sh.
+set -uo pipefail
+export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
+R=/run/vmtest
+mkdir -p "$R"
+mountpoint -q "$R" || mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 results "$R" || {
+  echo "image-guest: cannot mount the results share" >/dev/console
+  systemctl poweroff --no-block
+  exit 1
+}
+phase=$(sed -n 's/.*lippmann\.vmtest=\([0-9]*\).*/\1/p' /proc/cmdline)
+exec >>"$R/guest-$phase.log" 2>&1
+echo "image-guest: phase $phase, kernel $(uname -r), uptime $(cut -d' ' -f1 /proc/uptime) s"
+
+unit=lippmann.service
+[ -f /lib/systemd/system/lippmannd.service ] && unit=lippmannd.service
+pkg=lippmann
+dpkg-query -W -f='${Status}' lippmannd 2>/dev/null | grep -q installed && pkg=lippmannd
+
+status() { echo "$2" >"$R/$1.status"; echo "== $1: $2"; }
+figure() { echo "$1 $2 $3" >>"$R/figures.txt"; echo "figure: $1 $2 $3"; }
+prop() { systemctl show -P "$1" "$unit"; }
+now() { date +%s.%N; }
+since() { awk "BEGIN{printf \"%.2f\", $(now) - $1}"; }
+ctl_status() { lippmann ctl status 2>/dev/null; }
+top_key() {  # KEY: a top-level string or number of `lippmann ctl status` (printed with indent 2)
+  ctl_status | sed -n "s/^  \"$1\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p"
+}
+running() { [ "$(prop ActiveState)" = active ] && [ "$(prop SubState)" = running ]; }
+wait_new_ready() {  # OLD_PID TIMEOUT_S: until a different main PID is active/running (READY again)
+  local old="$1" until=$(( $(date +%s) + $2 )) p
+  while [ "$(date +%s)" -lt "$until" ]; do
+    p=$(prop MainPID)
+    if [ "$p" != 0 ] && [ "$p" != "$old" ] && running; then echo "$p"; return 0; fi
+    sleep 0.2
+  done
+  return 1
+}
+
+if [ "$phase" = 1 ]; then
+  # --- ready: the unit reached READY (Type=notify) with no manual step ------
+  ok=0
+  for _ in $(seq 1 600); do running && { ok=1; break; }; sleep 0.2; done
+  {
+    systemctl status --no-pager "$unit"
+    systemctl show -p Type,ActiveState,SubState,UnitFileState,MainPID,NRestarts,ExecMainStartTimestampMonotonic,ActiveEnterTimestampMonotonic "$unit"
+    echo "is-enabled: $(systemctl is-enabled "$unit")"
+    journalctl -b -u "$unit" --no-pager
+  } >"$R/ready.log" 2>&1
+  if [ "$ok" = 1 ] && [ "$(prop Type)" = notify ]; then
+    status ready PASS
+    figure kernel_start_to_ready "$(awk "BEGIN{printf \"%.2f\", $(prop ActiveEnterTimestampMonotonic)/1e6}")" "s (guest CLOCK_MONOTONIC; READY=1 comes after the first presented frame)"
+    figure unit_start_to_ready "$(awk "BEGIN{printf \"%.2f\", ($(prop ActiveEnterTimestampMonotonic)-$(prop ExecMainStartTimestampMonotonic))/1e6}")" "s (lippmannd exec to READY)"
+  else
+    status ready "FAIL ($unit is $(prop ActiveState)/$(prop SubState), Type=$(prop Type), enabled: $(systemctl is-enabled "$unit" 2>&1))"
+  fi
+  by=$(sed -n 's/^enabled_by: //p' /usr/share/lippmann-image/manifest)
+  if [ "$(systemctl is-enabled "$unit" 2>&1)" != enabled ]; then
+    status enabled "FAIL ($unit is $(systemctl is-enabled "$unit" 2>&1) in the image)"
+  elif [ "$by" != package ]; then
+    status enabled "FAIL (enabled by build-image.sh's TODO workaround: the package left $unit disabled in the chroot)"
+  else
+    status enabled PASS
+  fi
+  systemd-analyze >"$R/systemd-analyze.txt" 2>&1
+  systemd-analyze blame --no-pager >>"$R/systemd-analyze.txt" 2>&1
+  systemd-analyze critical-chain --no-pager "$unit" >"$R/critical-chain.txt" 2>&1
+
+  # --- boot: the read-only layout as intended, no failed unit ----------------
+  failed=$(systemctl list-units --failed --plain --no-legend --no-pager | awk '{print $1}' | grep -v '^lippmann-vmtest' | paste -sd' ')
+  { findmnt -no TARGET,FSTYPE,OPTIONS / /var/lib/lippmann /tmp /var/tmp; cat /proc/mounts; systemctl list-units --failed --no-pager;
+    journalctl -b -p warning --no-pager; } >"$R/boot.log" 2>&1
+  why=""
+  findmnt -no OPTIONS / | grep -qw ro || why+="root not read-only; "
+  findmnt -no OPTIONS /var/lib/lippmann | grep -qw rw || why+="/var/lib/lippmann not a writable mount; "
+  findmnt -no OPTIONS /var/lib/lippmann | grep -qw 'data=journal' || why+="state not data=journal; "
+  [ "$(findmnt -no FSTYPE /tmp)" = tmpfs ] || why+="/tmp not tmpfs; "
+  [ -n "$failed" ] && why+="failed units: $failed; "
+  [ "$(findmnt -no SOURCE /etc/machine-id)" != "" ] || why+="machine-id not transient; "
+  if [ -z "$why" ]; then status boot PASS; else status boot "FAIL (${why%; })"; fi
+
+  # --- panel: what vkms scans out, read back (the host compares it) -----------
+  ctl_status >"$R/panel-before.json"
+  if lippmann ctl screenshot "$R/shot.png" >"$R/panel.log" 2>&1; then
+    ctl_status >"$R/panel-after.json"
+    status panel "PENDING (the host compares the read-back with the CPU renderer)"
+  else
+    status panel "FAIL (lippmann ctl screenshot failed: $(tail -1 "$R/panel.log"))"
+  fi
+
+  # --- gpio: a press of the simulated next-scene button switches the scene ----
+  gpio=$(cat /run/vmtest-gpio 2>/dev/null)
+  scene0=$(top_key scene)
+  if [ -z "$gpio" ] || [ ! -e "$gpio/sim_gpio1/pull" ]; then
+    status gpio "FAIL (no gpio-sim chip: see lippmann-vmtest-gpio.service's log)"
+  else
+    t0=$(now)
+    echo pull-down >"$gpio/sim_gpio1/pull"; sleep 0.2; echo pull-up >"$gpio/sim_gpio1/pull"
+    scene1=$scene0
+    for _ in $(seq 1 300); do scene1=$(top_key scene); [ -n "$scene1" ] && [ "$scene1" != "$scene0" ] && break; sleep 0.2; done
+    dt=$(since "$t0")
+    journalctl -b -u "$unit" --no-pager | tail -20 >"$R/gpio.log"
+    if [ -n "$scene0" ] && [ "$scene1" != "$scene0" ]; then
+      status gpio "PASS (scene $scene0 -> $scene1)"
+      figure gpio_press_to_scene_change "$dt" "s (press to status.scene changed; the new scene is drawn off the loop first)"
+    else
+      status gpio "FAIL (scene stayed '$scene0' for $dt s after the press)"
+    fi
+  fi
+
+  # --- kill: SIGKILL, Restart=on-failure brings it back to READY ------------
+  pid=$(prop MainPID); n0=$(prop NRestarts)
+  t0=$(now)
+  kill -KILL "$pid"
+  if new=$(wait_new_ready "$pid" 120); then
+    dt=$(since "$t0")
+    status kill "PASS (pid $pid killed, $new READY after $dt s, NRestarts $n0 -> $(prop NRestarts))"
+    figure sigkill_to_ready "$dt" "s (RestartSec=2s, then start to READY)"
+  else
+    status kill "FAIL (no new READY main process 120 s after SIGKILL of $pid: $(prop ActiveState)/$(prop SubState))"
+  fi
+
+  # --- stall: SIGSTOP, the watchdog (WatchdogSec=5s) trips, it comes back -----
+  pid=$(prop MainPID)
+  t0=$(now); t0s=$(date +%s)
+  kill -STOP "$pid"
+  if new=$(wait_new_ready "$pid" 180); then
+    dt=$(since "$t0")
+    trip=$(journalctl -b -u "$unit" -o short-unix --no-pager --since "@$t0s" | grep -m1 -i 'watchdog timeout' | cut -d' ' -f1)
+    status stall "PASS (pid $pid stopped, watchdog: '$(journalctl -b -u "$unit" --no-pager --since "@$t0s" | grep -m1 -i 'watchdog' | cut -c1-120)', $new READY after $dt s)"
+    [ -n "$trip" ] && figure watchdog_stop_to_trip "$(awk "BEGIN{printf \"%.2f\", $trip - $t0}")" "s (WatchdogSec=5s)"
+    figure watchdog_stop_to_ready "$dt" "s (trip, SIGABRT, RestartSec=2s, start to READY)"
+  else
+    kill -CONT "$pid" 2>/dev/null
+    status stall "FAIL (no new READY main process 180 s after SIGSTOP of $pid: $(prop ActiveState)/$(prop SubState))"
+  fi
+  journalctl -b -u "$unit" --no-pager | tail -40 >"$R/kill-stall.log"
+
+  # --- registration saved now, checked after the reboot ------------------------
+  {
+    lippmann ctl align on
+    lippmann ctl align rotation = 0.25
+    lippmann ctl align save
+    lippmann ctl align off
+    ls -la /var/lib/lippmann
+    cat /var/lib/lippmann/display_registration.toml
+  } >"$R/registration-save.log" 2>&1
+  sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1 >"$R/registration.sha"
+  sync
+  echo "image-guest: phase 1 done"
+  systemctl poweroff --no-block
+  exit 0
+fi
+
+# --- phase 2 ------------------------------------------------------------------
+for _ in $(seq 1 600); do running && break; sleep 0.2; done
+ctl_status >"$R/persist.json"
+want=$(cat "$R/registration.sha" 2>/dev/null)
+have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
+src=$(ctl_status | sed -n '/^  "registration": {/,/^  }/s/^    "source": "\(.*\)",\{0,1\}$/\1/p')
+rot=$(ctl_status | sed -n '/^  "registration": {/,/^  }/s/^    "rotation_deg": \([^,]*\),\{0,1\}$/\1/p')
+if [ -z "$want" ]; then
+  status persist "FAIL (no registration was saved before the reboot: see registration-save.log)"
+elif [ "$have" != "$want" ]; then
+  status persist "FAIL (display_registration.toml after the reboot: sha ${have:-missing}, before ${want})"
+elif [ "$src" != /var/lib/lippmann/display_registration.toml ] || [ "$rot" != 0.25 ]; then
+  status persist "FAIL (the file survived but the daemon runs with registration source '$src', rotation '$rot')"
+else
+  status persist "PASS (display_registration.toml survived the reboot; the daemon loaded rotation $rot deg from it)"
+fi
+
+# --- upgrade: a newer .deb installed with apt restarts the daemon ------------
+old=$(prop MainPID)
+old_ver=$(dpkg-query -W -f='${Version}' "$pkg")
+mount -o remount,rw / 2>"$R/upgrade.log"
+t0=$(now)
+apt-get install -y --no-install-recommends "$R"/debs-new/*.deb >>"$R/upgrade.log" 2>&1
+rc=$?
+new_ver=$(dpkg-query -W -f='${Version}' "$pkg")
+new=""
+new=$(wait_new_ready "$old" 90)
+dt=$(since "$t0")
+if [ -n "$new" ]; then exe=$(readlink "/proc/$new/exe"); else exe=$(readlink "/proc/$old/exe"); fi
+{ echo "old pid $old ($old_ver), new pid ${new:-none} ($new_ver), exe $exe"; journalctl -b -u "$unit" --no-pager | tail -15; } >>"$R/upgrade.log"
+if [ "$rc" -ne 0 ]; then
+  status upgrade "FAIL (apt-get install of the newer .deb exited $rc)"
+elif [ "$new_ver" = "$old_ver" ]; then
+  status upgrade "FAIL (the version stayed $old_ver)"
+elif [ -z "$new" ]; then
+  status upgrade "FAIL ($old_ver -> $new_ver installed, but the daemon was not restarted: pid $old still runs $exe)"
+elif [[ "$exe" == *"(deleted)"* ]]; then
+  status upgrade "FAIL (restarted, but pid $new runs a deleted binary: $exe)"
+else
+  status upgrade "PASS ($old_ver -> $new_ver, pid $old -> $new, exe $exe)"
+  figure upgrade_install_to_ready "$dt" "s (apt-get install of the newer .deb to the new daemon READY)"
+fi
+
+# --- purge: the state goes with the package ---------------------------------
+ls -la /var/lib/lippmann >"$R/purge.log" 2>&1
+apt-get purge -y "$pkg" >>"$R/purge.log" 2>&1
+rc=$?
+left=$(find /var/lib/lippmann -mindepth 1 -maxdepth 1 ! -name lost+found 2>/dev/null | paste -sd' ')
+{ echo "left: $left"; ls -la /var/lib/lippmann; systemctl status --no-pager "$unit"; } >>"$R/purge.log" 2>&1
+if [ "$rc" -ne 0 ]; then
+  status purge "FAIL (apt-get purge $pkg exited $rc)"
+elif dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'installed\|config-files'; then
+  status purge "FAIL ($pkg still $(dpkg-query -W -f='${Status}' "$pkg"))"
+elif [ -n "$left" ]; then
+  status purge "FAIL (the state stayed in /var/lib/lippmann: $left)"
+else
+  status purge PASS
+fi
+mount -o remount,ro / 2>/dev/null
+sync
+echo "image-guest: phase 2 done"
+systemctl poweroff --no-block
+exit 0

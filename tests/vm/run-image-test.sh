@@ -1,0 +1,256 @@
+#!/usr/bin/env bash
+# The board image's VM test (ctest vm_image, docs/image.md): builds the image
+# with packaging/build-image.sh (its base cached), makes a test copy with what
+# only the test needs (the VM cache's vkms/gpio-sim modules, a gpio-sim setup
+# unit, a drop-in pointing the buttons at the simulated chip, the guest test
+# unit), boots it twice under qemu with systemd as PID 1 and reports each piece
+# with its status and the figures.
+# Usage: run-image-test.sh SOURCE_DIR BUILD_DIR
+# Env:   LIPPMANN_IMAGE_DEBS  the project's .debs, space-separated (default:
+#                             built here, see build_debs below)
+#        LIPPMANN_IMAGE_TIMEOUT_S  per boot (default 420)
+# Exit 0 all passed, 1 a piece failed or did not run, 77 when this machine
+# lacks what the test needs (named).
+set -uo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+src="$(realpath "$1")"
+build="$(realpath "$2")"
+results="$build/tests/vm/image-results"
+timeout_s="${LIPPMANN_IMAGE_TIMEOUT_S:-420}"
+t_start=$(date +%s)
+say() { echo "image-test: $*"; }
+missing() { say "SKIP: MISSING $*"; exit 77; }
+step_time() { echo "$1 $(( $(date +%s) - $2 )) s" >>"$results/times.txt"; }
+
+for tool in qemu-system-x86_64 debugfs sfdisk dpkg-deb debootstrap mkfs.ext4; do
+  command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
+done
+/usr/bin/python3 -c 'import numpy, PIL' 2>/dev/null || missing "python3-numpy and python3-pil (the panel comparison)"
+[ "$(id -u)" -eq 0 ] || missing "root (debootstrap, chroot)"
+[ -x "$build/bin/lippmann" ] || { say "$build/bin/lippmann is not built (the reference render)"; exit 1; }
+
+rm -rf "$results"
+mkdir -p "$results/debs" "$results/debs-new" "$results/image"
+
+# --- the project's .debs ---------------------------------------------------------
+# THE ONE PLACE that knows how the packages are built. The debhelper packaging
+# (debian/, `build-deb.sh OUT`: lippmannd + lippmann-tools) is used when the
+# tree has it; until then the old `build-deb.sh BUILD_DIR OUT` (one lippmann
+# package from the built tree).
+build_debs() {
+  if [ -n "${LIPPMANN_IMAGE_DEBS:-}" ]; then
+    # shellcheck disable=SC2086
+    cp $LIPPMANN_IMAGE_DEBS "$results/debs/"
+  elif [ -f "$src/debian/control" ]; then
+    bash "$src/packaging/build-deb.sh" "$results/debs"
+  else
+    bash "$src/packaging/build-deb.sh" "$build" "$results/debs"
+  fi >"$results/build-deb.log" 2>&1 || { tail -20 "$results/build-deb.log"; say "building the .debs failed"; exit 1; }
+  rm -f "$results"/debs/*-dbgsym_* "$results"/debs/*.ddeb
+}
+t=$(date +%s)
+build_debs
+step_time debs "$t"
+debs=("$results"/debs/*.deb)
+[ -e "${debs[0]}" ] || { say "no .deb in $results/debs"; exit 1; }
+say "packages: $(cd "$results/debs" && echo *.deb)"
+
+# The upgrade: the same packages repacked with a bumped version.
+for d in "${debs[@]}"; do
+  x="$results/repack/$(basename "$d" .deb)"
+  mkdir -p "$x"
+  dpkg-deb -R "$d" "$x"
+  v=$(sed -n 's/^Version: //p' "$x/DEBIAN/control")
+  sed -i "s/^Version: .*/Version: $v+vmtest1/" "$x/DEBIAN/control"
+  # An exact dependency between the packages (= VERSION) follows the bump.
+  sed -i "s/(= $v)/(= $v+vmtest1)/g" "$x/DEBIAN/control"
+  dpkg-deb --root-owner-group -Zgzip -b "$x" "$results/debs-new/" >/dev/null || { say "repacking $d failed"; exit 1; }
+done
+rm -rf "$results/repack"
+
+# --- the VM suite's kernel modules (vkms, gpio-sim: not in Debian's config) --
+t=$(date +%s)
+guest="$(bash "$here/build-guest.sh")"
+rc=$?
+[ "$rc" -eq 77 ] && exit 77
+[ "$rc" -eq 0 ] || { say "build-guest.sh failed"; exit 1; }
+kver=$(cat "$guest/kernel-version")
+step_time guest-cache "$t"
+
+# --- the image (as shipped) ---------------------------------------------------
+t=$(date +%s)
+img="$results/image/lippmann.img"
+deb_args=()
+for d in "${debs[@]}"; do deb_args+=(--deb "$d"); done
+bash "$src/packaging/build-image.sh" "$img" "${deb_args[@]}" 2>&1 | tee "$results/build-image.log"
+rc=${PIPESTATUS[0]}
+[ "$rc" -eq 77 ] && { say "SKIP: the image could not be built (above)"; exit 77; }
+[ "$rc" -eq 0 ] || { say "build-image.sh failed (above)"; exit 1; }
+step_time image "$t"
+img_kver=$(sed -n 's/^kernel: //p' "$results/image/lippmann.manifest")
+[ "$img_kver" = "$kver" ] || { say "the image's kernel $img_kver is not the VM cache's $kver: the modules would not load"; exit 1; }
+img_pkgver=$(sed -n "s/^  linux-image-$kver //p" "$results/image/lippmann.manifest")
+case "$guest" in *"-$img_pkgver-"*) ;; *) say "the image's linux-image-$kver $img_pkgver is not the VM cache's ($guest)"; exit 1 ;; esac
+{
+  echo "image_size $(( $(stat -c %s "$img") / 1048576 )) MiB (disk, sparse: $(( $(du -k "$img" | cut -f1) / 1024 )) MiB allocated)"
+  echo "image_packages $(sed -n 's/^packages: //p' "$results/image/lippmann.manifest") installed"
+  sed -n 's/^build-image: image .*: \(.*\)$/image_build \1/p' "$results/build-image.log"
+} >>"$results/figures.txt"
+
+# --- the test copy: what only the test adds, written into the root with debugfs
+t=$(date +%s)
+test_img="$results/image/test.img"
+cp --sparse=always "$img" "$test_img"
+root_start=$(sfdisk -d "$test_img" | sed -n 's/.*start= *\([0-9]*\).*name="lippmann-root".*/\1/p')
+[ -n "$root_start" ] || { say "no lippmann-root partition in $test_img"; exit 1; }
+fs="$test_img?offset=$(( root_start * 512 ))"
+add="$results/add"
+mkdir -p "$add"
+cp "$here/image-guest.sh" "$add/lippmann-vmtest"
+cp "$here/image-gpio-setup.sh" "$add/lippmann-vmtest-gpio"
+chmod 0755 "$add/lippmann-vmtest" "$add/lippmann-vmtest-gpio"
+printf 'configfs\nvkms\ngpio-sim\n' >"$add/modules.conf"
+cat >"$add/50-vmtest.toml" <<'EOF'
+# The VM test's copy of the image only: the buttons on the gpio-sim chip.
+[buttons]
+chip = "lippmann-buttons"
+next_scene_line = "BTN_NEXT"
+recalibrate_line = "BTN_RECAL"
+EOF
+cat >"$add/lippmann-vmtest-gpio.service" <<'EOF'
+[Unit]
+Description=VM test: the buttons' gpio-sim chip
+DefaultDependencies=no
+After=systemd-modules-load.service sys-kernel-config.mount systemd-udevd.service
+Before=lippmann.service lippmannd.service
+[Service]
+Type=oneshot
+RemainAfterExit=yes
+ExecStart=/usr/local/sbin/lippmann-vmtest-gpio
+[Install]
+WantedBy=multi-user.target
+EOF
+cat >"$add/lippmann-vmtest.service" <<'EOF'
+[Unit]
+Description=VM test: the board image's checks (tests/vm/image-guest.sh)
+After=multi-user.target
+[Service]
+Type=oneshot
+TimeoutStartSec=900
+ExecStart=/usr/local/sbin/lippmann-vmtest
+StandardOutput=journal+console
+[Install]
+WantedBy=multi-user.target
+EOF
+m="/lib/modules/$kver"
+{
+  echo "mkdir /usr/local/sbin"
+  echo "mkdir $m/extra"
+  for k in "$guest/root/lib/modules/$kver/extra/"*.ko; do echo "write $k $m/extra/$(basename "$k")"; done
+  for f in "$guest/root/lib/modules/$kver/"modules.*; do
+    echo "rm $m/$(basename "$f")"
+    echo "write $f $m/$(basename "$f")"
+  done
+  echo "write $add/modules.conf /etc/modules-load.d/lippmann-vmtest.conf"
+  echo "write $add/50-vmtest.toml /etc/lippmann/lippmann.toml.d/50-vmtest.toml"
+  echo "write $add/lippmann-vmtest /usr/local/sbin/lippmann-vmtest"
+  echo "write $add/lippmann-vmtest-gpio /usr/local/sbin/lippmann-vmtest-gpio"
+  echo "write $add/lippmann-vmtest.service /etc/systemd/system/lippmann-vmtest.service"
+  echo "write $add/lippmann-vmtest-gpio.service /etc/systemd/system/lippmann-vmtest-gpio.service"
+  echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service /etc/systemd/system/lippmann-vmtest.service"
+  echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest-gpio.service /etc/systemd/system/lippmann-vmtest-gpio.service"
+} >"$add/debugfs.cmds"
+debugfs -w -f "$add/debugfs.cmds" "$fs" >"$results/debugfs.log" 2>&1
+for p in "$m/extra/vkms.ko" "$m/extra/gpio-sim.ko" /usr/local/sbin/lippmann-vmtest /etc/lippmann/lippmann.toml.d/50-vmtest.toml \
+         /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service; do
+  debugfs -R "stat $p" "$fs" 2>&1 | grep -q '^Inode:' || { cat "$results/debugfs.log"; say "debugfs did not write $p into the test copy"; exit 1; }
+done
+e2fsck -fn "$fs" >"$results/e2fsck.log" 2>&1 || { cat "$results/e2fsck.log"; say "the test copy's root does not check clean"; exit 1; }
+step_time test-copy "$t"
+
+# --- two boots: systemd as PID 1, the console timestamped as it arrives -----
+accel=tcg,thread=multi
+cpu=max
+if [ -w /dev/kvm ] && [ "${LIPPMANN_VM_NO_KVM:-0}" != 1 ]; then accel=kvm; cpu=host; fi
+cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 quiet systemd.show_status=1"
+boot() {  # PHASE
+  local phase=$1 t0
+  t0=$(date +%s.%N)
+  echo "$t0" >"$results/qemu-start-$phase"
+  timeout --foreground "$timeout_s" qemu-system-x86_64 \
+    -accel "$accel" -cpu "$cpu" -smp 2 -m 2048 \
+    -nographic -vga none -no-reboot -nic none -device virtio-rng-pci \
+    -drive "file=$test_img,format=raw,if=virtio" \
+    -kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd" \
+    -append "$cmdline lippmann.vmtest=$phase" \
+    -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" </dev/null 2>&1 |
+    while IFS= read -r line; do printf '%s %s\n' "$(date +%s.%N)" "$line"; done >"$results/console-$phase.log"
+  local rc=${PIPESTATUS[0]}
+  say "boot $phase: qemu exited $rc after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
+  return "$rc"
+}
+t=$(date +%s)
+boot 1
+step_time boot-1 "$t"
+ready_at=$(grep -m1 -aE 'Started .*lippmannd?\.service' "$results/console-1.log" | cut -d' ' -f1)
+if [ -n "$ready_at" ]; then
+  echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $ready_at - $(cat "$results/qemu-start-1")}") s (qemu start to systemd's 'Started' of the unit, i.e. READY=1 after the first presented frame; host clock)" >>"$results/figures.txt"
+fi
+
+# The panel: the read-back against the CPU renderer's image of the default scene.
+if grep -q '^PENDING' "$results/panel.status" 2>/dev/null; then
+  "$build/bin/lippmann" render --scene "$src/scenes/default/scene.toml" --out "$results/reference.png" >"$results/panel-ref.log" 2>&1
+  /usr/bin/python3 - "$results" >>"$results/panel.log" 2>&1 <<'PY'
+import json, sys, numpy as np
+from PIL import Image
+r = sys.argv[1]
+def status(s):
+    open(f"{r}/panel.status", "w").write(s + "\n")
+try:
+    before, after = (json.load(open(f"{r}/panel-{w}.json")) for w in ("before", "after"))
+    shot = np.asarray(Image.open(f"{r}/shot.png").convert("RGB"), dtype=np.float64)
+    ref = np.asarray(Image.open(f"{r}/reference.png").convert("RGB"), dtype=np.float64)
+except Exception as e:
+    status(f"FAIL (cannot read the read-back or the reference: {e})"); sys.exit(0)
+backend = after.get("render", {}).get("backend")
+how = "writeback connector (GPU scanout)" if backend == "gpu" else "front buffer (CPU, dumb buffers)"
+if after.get("layer_mm") != after.get("home_mm") or before.get("layer_mm") != after.get("layer_mm"):
+    status(f"FAIL (the boat was not at rest at home: {before.get('layer_mm')} -> {after.get('layer_mm')}, home {after.get('home_mm')})"); sys.exit(0)
+if shot.shape != ref.shape:
+    status(f"FAIL (read back {shot.shape[1]}x{shot.shape[0]}, reference {ref.shape[1]}x{ref.shape[0]})"); sys.exit(0)
+mse = float(np.mean((shot - ref) ** 2))
+psnr = 99.0 if mse == 0 else 10 * np.log10(255.0 ** 2 / mse)
+mx = int(np.max(np.abs(shot - ref)))
+print(f"panel: {after.get('output')}, backend {backend}, read back through the {how}: PSNR {psnr:.1f} dB, max diff {mx}")
+with open(f"{r}/figures.txt", "a") as f:
+    f.write(f"panel_psnr_vs_cpu {psnr:.1f} dB (read back through the {how}; max diff {mx} levels)\n")
+ok = psnr >= 40 and backend == "gpu"
+why = "" if ok else (f"PSNR {psnr:.1f} dB < 40" if psnr < 40 else f"backend {backend}: not read back through writeback")
+status(f"PASS (PSNR {psnr:.1f} dB through the {how})" if ok else f"FAIL ({why})")
+PY
+fi
+
+t=$(date +%s)
+boot 2
+step_time boot-2 "$t"
+
+# --- report ---------------------------------------------------------------------
+failed=0
+for piece in ready enabled boot panel gpio kill stall persist upgrade purge; do
+  if [ ! -f "$results/$piece.status" ]; then
+    echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
+    failed=1
+    continue
+  fi
+  echo "== $piece: $(head -1 "$results/$piece.status")"
+  case "$(head -1 "$results/$piece.status")" in PASS*) ;; *) failed=1 ;; esac
+done
+if [ -f "$results/critical-chain.txt" ]; then
+  echo "== critical chain (guest):"; sed 's/^/   /' "$results/critical-chain.txt"
+  echo "== systemd-analyze (guest), top of blame:"; head -12 "$results/systemd-analyze.txt" | sed 's/^/   /'
+fi
+echo "== step times:"; sed 's/^/   /' "$results/times.txt"
+echo "== figures:"; sed 's/^/   /' "$results/figures.txt"
+say "took $(( $(date +%s) - t_start )) s"
+[ "$failed" -eq 0 ] || exit 1
+exit 0
