@@ -233,6 +233,10 @@ printf '[Journal]\nStorage=volatile\nRuntimeMaxUse=16M\n' >"$root/etc/systemd/jo
 # The random seed file cannot be saved on a read-only root; the kernel's RNG
 # (6.1) does not block and seeds itself from the CPU and the board.
 ln -sf /dev/null "$root/etc/systemd/system/systemd-random-seed.service"
+# State directories systemd's own units expect (StateDirectory=) cannot be
+# made on a read-only root at their first start: made here (logind fails
+# without systemd/linger).
+for d in linger backlight rfkill pstore coredump; do mkdir -p "$root/var/lib/systemd/$d"; done
 rm -f "$root/usr/sbin/policy-rc.d" "$root"/var/cache/apt/archives/*.deb "$root"/var/cache/apt/*.bin
 rm -rf "$root"/var/lib/apt/lists/* "$root"/var/log/apt/* "$root"/tmp/* "$root"/var/tmp/*
 # The state partition's content: whatever the package put in /var/lib/lippmann.

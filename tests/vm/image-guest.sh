@@ -48,7 +48,8 @@ wait_new_ready() {  # OLD_PID TIMEOUT_S: until a different main PID is active/ru
 if [ "$phase" = 1 ]; then
   # --- ready: the unit reached READY (Type=notify) with no manual step ------
   ok=0
-  for _ in $(seq 1 600); do running && { ok=1; break; }; sleep 0.2; done
+  until=$(( $(date +%s) + 120 ))
+  while [ "$(date +%s)" -lt "$until" ]; do running && { ok=1; break; }; sleep 0.5; done
   {
     systemctl status --no-pager "$unit"
     systemctl show -p Type,ActiveState,SubState,UnitFileState,MainPID,NRestarts,ExecMainStartTimestampMonotonic,ActiveEnterTimestampMonotonic "$unit"
@@ -105,7 +106,10 @@ if [ "$phase" = 1 ]; then
     t0=$(now)
     echo pull-down >"$gpio/sim_gpio1/pull"; sleep 0.2; echo pull-up >"$gpio/sim_gpio1/pull"
     scene1=$scene0
-    for _ in $(seq 1 300); do scene1=$(top_key scene); [ -n "$scene1" ] && [ "$scene1" != "$scene0" ] && break; sleep 0.2; done
+    until=$(( $(date +%s) + 60 ))
+    while [ "$(date +%s)" -lt "$until" ]; do
+      scene1=$(top_key scene); [ -n "$scene1" ] && [ "$scene1" != "$scene0" ] && break; sleep 0.2
+    done
     dt=$(since "$t0")
     journalctl -b -u "$unit" --no-pager | tail -20 >"$R/gpio.log"
     if [ -n "$scene0" ] && [ "$scene1" != "$scene0" ]; then
@@ -161,7 +165,8 @@ if [ "$phase" = 1 ]; then
 fi
 
 # --- phase 2 ------------------------------------------------------------------
-for _ in $(seq 1 600); do running && break; sleep 0.2; done
+until=$(( $(date +%s) + 120 ))
+while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
 ctl_status >"$R/persist.json"
 want=$(cat "$R/registration.sha" 2>/dev/null)
 have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)

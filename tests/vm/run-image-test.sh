@@ -172,7 +172,9 @@ step_time test-copy "$t"
 accel=tcg,thread=multi
 cpu=max
 if [ -w /dev/kvm ] && [ "${LIPPMANN_VM_NO_KVM:-0}" != 1 ]; then accel=kvm; cpu=host; fi
-cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 quiet systemd.show_status=1"
+# Not quiet (loglevel 6): the kernel's first line, timestamped by the host as
+# it arrives, ties the guest's CLOCK_MONOTONIC to the host clock.
+cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 loglevel=6"
 boot() {  # PHASE
   local phase=$1 t0
   t0=$(date +%s.%N)
@@ -192,9 +194,19 @@ boot() {  # PHASE
 t=$(date +%s)
 boot 1
 step_time boot-1 "$t"
-ready_at=$(grep -m1 -aE 'Started .*lippmannd?\.service' "$results/console-1.log" | cut -d' ' -f1)
-if [ -n "$ready_at" ]; then
-  echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $ready_at - $(cat "$results/qemu-start-1")}") s (qemu start to systemd's 'Started' of the unit, i.e. READY=1 after the first presented frame; host clock)" >>"$results/figures.txt"
+# Boot to first frame: qemu start to READY=1 (sent after the first presented
+# frame). The host saw the kernel's first line at host time H with printk time
+# P, so the kernel started at H - P; READY came at the unit's
+# ActiveEnterTimestampMonotonic (guest kernel clock) after that.
+first=$(grep -m1 -aE '^[0-9.]+ \[ *[0-9]+\.[0-9]+\]' "$results/console-1.log")
+ready_mono=$(sed -n 's/^kernel_start_to_ready \([0-9.]*\) .*/\1/p' "$results/figures.txt")
+if [ -n "$first" ] && [ -n "$ready_mono" ]; then
+  h=${first%% *}
+  p=${first#*[}
+  p=${p%%]*}
+  p=${p// /}
+  echo "qemu_start_to_kernel_start $(awk "BEGIN{printf \"%.1f\", $h - $p - $(cat "$results/qemu-start-1")}") s (firmware, loading the kernel and initramfs)" >>"$results/figures.txt"
+  echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $h - $p - $(cat "$results/qemu-start-1") + $ready_mono}") s (qemu start to the daemon's READY=1, sent after its first presented frame; first boot, empty state partition)" >>"$results/figures.txt"
 fi
 
 # The panel: the read-back against the CPU renderer's image of the default scene.
