@@ -71,6 +71,9 @@ if [ "$phase" = 1 ]; then
   else
     status enabled PASS
   fi
+  # The boot is finished once this unit (Type=exec, after multi-user.target) started.
+  until=$(( $(date +%s) + 60 ))
+  while [ "$(date +%s)" -lt "$until" ] && ! systemd-analyze >/dev/null 2>&1; do sleep 1; done
   systemd-analyze >"$R/systemd-analyze.txt" 2>&1
   systemd-analyze blame --no-pager >>"$R/systemd-analyze.txt" 2>&1
   systemd-analyze critical-chain --no-pager "$unit" >"$R/critical-chain.txt" 2>&1
@@ -82,23 +85,22 @@ if [ "$phase" = 1 ]; then
   why=""
   findmnt -no OPTIONS / | grep -qw ro || why+="root not read-only; "
   findmnt -no OPTIONS /var/lib/lippmann | grep -qw rw || why+="/var/lib/lippmann not a writable mount; "
-  findmnt -no OPTIONS /var/lib/lippmann | grep -qw 'data=journal' || why+="state not data=journal; "
+  # data=journal is the superblock's default mount option (tune2fs -o
+  # journal_data): /proc/mounts shows only what differs from it.
+  findmnt -no OPTIONS /var/lib/lippmann | grep -qE 'data=(ordered|writeback)' && why+="state mounted without data=journal; "
+  tune2fs -l "$(findmnt -no SOURCE /var/lib/lippmann)" | grep -q '^Default mount options:.*journal_data' ||
+    why+="state partition's default mount options lack journal_data; "
   [ "$(findmnt -no FSTYPE /tmp)" = tmpfs ] || why+="/tmp not tmpfs; "
   [ -n "$failed" ] && why+="failed units: $failed; "
   [ "$(findmnt -no SOURCE /etc/machine-id)" != "" ] || why+="machine-id not transient; "
   if [ -z "$why" ]; then status boot PASS; else status boot "FAIL (${why%; })"; fi
 
-  # --- panel: what vkms scans out, read back (the host compares it) -----------
-  ctl_status >"$R/panel-before.json"
-  if lippmann ctl screenshot "$R/shot.png" >"$R/panel.log" 2>&1; then
-    ctl_status >"$R/panel-after.json"
-    status panel "PENDING (the host compares the read-back with the CPU renderer)"
-  else
-    status panel "FAIL (lippmann ctl screenshot failed: $(tail -1 "$R/panel.log"))"
-  fi
-
   # --- gpio: a press of the simulated next-scene button switches the scene ----
   gpio=$(cat /run/vmtest-gpio 2>/dev/null)
+  # A press while the daemon (re)starts is lost (a button held at start is no
+  # press): press once it has been READY for 3 s.
+  pid=$(prop MainPID); sleep 3
+  if [ "$(prop MainPID)" != "$pid" ] || ! running; then wait_new_ready "$pid" 60 >/dev/null; fi
   scene0=$(top_key scene)
   if [ -z "$gpio" ] || [ ! -e "$gpio/sim_gpio1/pull" ]; then
     status gpio "FAIL (no gpio-sim chip: see lippmann-vmtest-gpio.service's log)"
@@ -118,6 +120,21 @@ if [ "$phase" = 1 ]; then
     else
       status gpio "FAIL (scene stayed '$scene0' for $dt s after the press)"
     fi
+  fi
+
+  # --- panel: what vkms scans out, read back (the host compares it) -----------
+  ctl_status >"$R/panel-before.json"
+  pid=$(prop MainPID); n0=$(prop NRestarts)
+  if lippmann ctl screenshot "$R/shot.png" >"$R/panel.log" 2>&1; then
+    sleep 6  # past WatchdogSec: a screenshot that stalled the loop shows as a restart
+    ctl_status >"$R/panel-after.json"
+    if [ "$(prop MainPID)" != "$pid" ] || [ "$(prop NRestarts)" != "$n0" ]; then
+      status panel "FAIL (the daemon restarted after the screenshot: pid $pid -> $(prop MainPID), NRestarts $n0 -> $(prop NRestarts); see journal-1.log)"
+    else
+      status panel "PENDING (the host compares the read-back with the CPU renderer)"
+    fi
+  else
+    status panel "FAIL (lippmann ctl screenshot failed: $(tail -1 "$R/panel.log"))"
   fi
 
   # --- kill: SIGKILL, Restart=on-failure brings it back to READY ------------
@@ -158,6 +175,7 @@ if [ "$phase" = 1 ]; then
     cat /var/lib/lippmann/display_registration.toml
   } >"$R/registration-save.log" 2>&1
   sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1 >"$R/registration.sha"
+  journalctl -b --no-pager >"$R/journal-1.log" 2>&1
   sync
   echo "image-guest: phase 1 done"
   systemctl poweroff --no-block
@@ -223,6 +241,7 @@ elif [ -n "$left" ]; then
 else
   status purge PASS
 fi
+journalctl -b --no-pager >"$R/journal-2.log" 2>&1
 mount -o remount,ro / 2>/dev/null
 sync
 echo "image-guest: phase 2 done"

@@ -135,8 +135,7 @@ cat >"$add/lippmann-vmtest.service" <<'EOF'
 Description=VM test: the board image's checks (tests/vm/image-guest.sh)
 After=multi-user.target
 [Service]
-Type=oneshot
-TimeoutStartSec=900
+Type=exec
 ExecStart=/usr/local/sbin/lippmann-vmtest
 StandardOutput=journal+console
 [Install]
