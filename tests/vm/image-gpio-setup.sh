@@ -17,6 +17,11 @@ sysfs="/sys/devices/platform/$(cat "$g/dev_name")/$(cat "$g/bank0/chip_name")"
 echo pull-up >"$sysfs/sim_gpio1/pull"
 echo pull-up >"$sysfs/sim_gpio2/pull"
 echo "$sysfs" >/run/vmtest-gpio
-# The udev rule (60-lippmann-gpio.rules) gives the chip to the lippmann group.
-udevadm settle
+# The udev rule (60-lippmann-gpio.rules) gives the chip to the lippmann group:
+# wait for that node only (udevadm settle would wait for the whole coldplug).
+dev="/dev/$(cat "$g/bank0/chip_name")"
+for _ in $(seq 1 300); do
+  [ "$(stat -c %G "$dev" 2>/dev/null)" = lippmann ] && break
+  sleep 0.1
+done
 ls -l /dev/gpiochip*

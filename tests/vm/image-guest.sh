@@ -117,8 +117,13 @@ if [ "$phase" = 1 ]; then
     if [ -n "$scene0" ] && [ "$scene1" != "$scene0" ]; then
       status gpio "PASS (scene $scene0 -> $scene1)"
       figure gpio_press_to_scene_change "$dt" "s (press to status.scene changed; the new scene is drawn off the loop first)"
+    elif journalctl -b -u "$unit" --no-pager --since "@${t0%.*}" | grep -q 'button next_scene'; then
+      why="the press was seen (button next_scene) but the scene stayed '$scene0'"
+      journalctl -b -u "$unit" --no-pager --since "@${t0%.*}" | grep -q 'Watchdog timeout' &&
+        why+="; the watchdog killed the daemon while it switched scenes (it restarted on the initial scene)"
+      status gpio "FAIL ($why, $dt s)"
     else
-      status gpio "FAIL (scene stayed '$scene0' for $dt s after the press)"
+      status gpio "FAIL (no button event in the daemon's log; scene stayed '$scene0' for $dt s after the press)"
     fi
   fi
 
