@@ -92,7 +92,8 @@ done
 dep_list=$(printf '%s\n' "${deps[@]}" | sort -u | paste -sd, -)
 
 cache="${LIPPMANN_IMAGE_CACHE:-/var/cache/lippmann-image}"
-# The key: the package lists and the text of step 1 below (what makes the
+# The key: the package lists and the text of step 1 below, from its "# --- 1."
+# line to the "# --- 2." line included (what makes the
 # base), so a change elsewhere in this script does not cost a cold build.
 key=$( { echo "$suite $arch $mirror"; echo "${base_pkgs[*]}"; echo "${extra_pkgs[*]}"; echo "$dep_list";
          sed -n '/^# --- 1\./,/^# --- 2\./p' "$0"; } | sha256sum | cut -c1-16)
@@ -197,11 +198,12 @@ for unit in lippmann.service lippmannd.service; do
     enabled_by="image-script-workaround"
   fi
 done
-# The chroot's mounts go (the overlay, last in the list, stays until the end).
+# The chroot's mounts go (the overlay, if any, stays until the end).
+keep=()
 for ((i = ${#mounted[@]} - 1; i >= 0; i--)); do
-  [ "${mounted[i]}" = "$root" ] || umount "${mounted[i]}"
+  if [ "${mounted[i]}" = "$root" ]; then keep=("$root"); else umount "${mounted[i]}"; fi
 done
-mounted=("$root")
+mounted=("${keep[@]}")
 
 # --- 3. read-only root configuration ------------------------------------------
 root_uuid=$(cat /proc/sys/kernel/random/uuid)
