@@ -95,6 +95,16 @@ if [ "$phase" = 1 ]; then
   [ "$(findmnt -no SOURCE /etc/machine-id)" != "" ] || why+="machine-id not transient; "
   if [ -z "$why" ]; then status boot PASS; else status boot "FAIL (${why%; })"; fi
 
+  # Without a READY daemon the rest of boot 1 has nothing to check (and
+  # `kill 0` would hit this script's own process group).
+  if ! running || [ "$(prop MainPID)" = 0 ]; then
+    for p in gpio panel kill stall; do status "$p" "FAIL (the daemon is not running: $(prop ActiveState)/$(prop SubState), see ready.log)"; done
+    journalctl -b --no-pager >"$R/journal-1.log" 2>&1
+    sync
+    systemctl poweroff --no-block
+    exit 0
+  fi
+
   # --- gpio: a press of the simulated next-scene button switches the scene ----
   gpio=$(cat /run/vmtest-gpio 2>/dev/null)
   # A press while the daemon (re)starts is lost (a button held at start is no
@@ -145,7 +155,7 @@ if [ "$phase" = 1 ]; then
   # --- kill: SIGKILL, Restart=on-failure brings it back to READY ------------
   pid=$(prop MainPID); n0=$(prop NRestarts)
   t0=$(now)
-  kill -KILL "$pid"
+  [ "$pid" != 0 ] && kill -KILL "$pid"
   if new=$(wait_new_ready "$pid" 120); then
     dt=$(since "$t0")
     status kill "PASS (pid $pid killed, $new READY after $dt s, NRestarts $n0 -> $(prop NRestarts))"
@@ -157,7 +167,7 @@ if [ "$phase" = 1 ]; then
   # --- stall: SIGSTOP, the watchdog (WatchdogSec=5s) trips, it comes back -----
   pid=$(prop MainPID)
   t0=$(now); t0s=$(date +%s)
-  kill -STOP "$pid"
+  [ "$pid" != 0 ] && kill -STOP "$pid"
   if new=$(wait_new_ready "$pid" 180); then
     dt=$(since "$t0")
     trip=$(journalctl -b -u "$unit" -o short-unix --no-pager --since "@$t0s" | grep -m1 -i 'watchdog timeout' | cut -d' ' -f1)
