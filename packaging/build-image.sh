@@ -189,13 +189,10 @@ enabled_by=package
 for unit in lippmann.service lippmannd.service; do
   [ -f "$root/lib/systemd/system/$unit" ] || continue
   if ! in_root systemctl is-enabled -q "$unit" 2>/dev/null; then
-    # TODO(lead, issue 14): today's postinst enables only when
-    # /run/systemd/system exists, so in a chroot the unit stays disabled.
-    # Remove this once build-deb.sh's debhelper package has landed; the VM
-    # test reports the image as "enabled by the image script" until then.
-    say "WARNING: the package left $unit disabled in the chroot; enabling it here (TODO: the package's bug)"
-    in_root systemctl enable "$unit" >>"$ilog" 2>&1
-    enabled_by="image-script-workaround"
+    # Not papered over here: an image whose package does not enable its
+    # unit boots to a blank panel, and the VM test says so.
+    say "WARNING: the package left $unit disabled in the chroot: the image will not start it"
+    enabled_by="nobody (the package left it disabled)"
   fi
 done
 # The chroot's mounts go (the overlay, if any, stays until the end).

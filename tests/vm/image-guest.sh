@@ -67,7 +67,7 @@ if [ "$phase" = 1 ]; then
   if [ "$(systemctl is-enabled "$unit" 2>&1)" != enabled ]; then
     status enabled "FAIL ($unit is $(systemctl is-enabled "$unit" 2>&1) in the image)"
   elif [ "$by" != package ]; then
-    status enabled "FAIL (enabled by build-image.sh's TODO workaround: the package left $unit disabled in the chroot)"
+    status enabled "FAIL (the manifest says the unit was enabled by: $by)"
   else
     status enabled PASS
   fi
