@@ -249,7 +249,7 @@ left=$(find /var/lib/lippmann -mindepth 1 -maxdepth 1 ! -name lost+found 2>/dev/
 { echo "left: $left"; ls -la /var/lib/lippmann; systemctl status --no-pager "$unit"; } >>"$R/purge.log" 2>&1
 if [ "$rc" -ne 0 ]; then
   status purge "FAIL (apt-get purge $pkg exited $rc)"
-elif dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q 'installed\|config-files'; then
+elif dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -qE ' (installed|config-files|half-installed|half-configured|unpacked)$'; then
   status purge "FAIL ($pkg still $(dpkg-query -W -f='${Status}' "$pkg"))"
 elif [ -n "$left" ]; then
   status purge "FAIL (the state stayed in /var/lib/lippmann: $left)"
