@@ -217,9 +217,14 @@ if [ -n "$first" ] && [ -n "$ready_mono" ]; then
   echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $h - $p - $(cat "$results/qemu-start-1") + $ready_mono}") s (qemu start to the daemon's READY=1, sent after its first presented frame; first boot, empty state partition)" >>"$results/figures.txt"
 fi
 
-# The panel: the read-back against the CPU renderer's image of the default scene.
+# The panel: the read-back against the CPU renderer's image of the scene the
+# daemon said it showed (the gpio piece before it has switched scenes).
 if grep -q '^PENDING' "$results/panel.status" 2>/dev/null; then
-  "$build/bin/lippmann" render --scene "$src/scenes/default/scene.toml" --out "$results/reference.png" >"$results/panel-ref.log" 2>&1
+  shown=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1])).get("scene", ""))' \
+          "$results/panel-after.json" 2>/dev/null || true)
+  [ -f "$src/scenes/${shown:-default}/scene.toml" ] || shown=default
+  echo "panel: the daemon shows scene '$shown'; reference: lippmann render of scenes/$shown" >>"$results/panel.log"
+  "$build/bin/lippmann" render --scene "$src/scenes/$shown/scene.toml" --out "$results/reference.png" >"$results/panel-ref.log" 2>&1
   /usr/bin/python3 - "$results" >>"$results/panel.log" 2>&1 <<'PY'
 import json, sys, numpy as np
 from PIL import Image
