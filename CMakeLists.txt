@@ -67,8 +67,12 @@ string(APPEND CMAKE_CXX_FLAGS_RELEASE " -O3")
 # only with -march), and the fused result rounds once where the source rounds
 # twice. Off, arm64 computes the frame as amd64 does (the golden images, the
 # renderer's vector paths: render/store_row.h). On x86-64 without -march there
-# is no FMA to use, so nothing changes there.
-target_compile_options(lippmann_warnings INTERFACE -ffp-contract=off)
+# is no FMA to use, so nothing changes there: set for aarch64 only, so that the
+# x86-64 builds' compile lines (and their ccache and clang-tidy caches) stay as
+# they were.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(aarch64|arm64)$")
+  target_compile_options(lippmann_warnings INTERFACE -ffp-contract=off)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
