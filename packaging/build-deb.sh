@@ -58,12 +58,13 @@ else
   (cd "$src" && tar --exclude='./build*' --exclude=./out -cf - .) | tar -xf - -C "$tree"
 fi
 
-# Through ccache as scripts/build.sh does (CI builds a fresh clone each run).
-if command -v ccache >/dev/null; then
-  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null; then
-    export CCACHE_DIR=/var/cache/lippmann/ccache
-  fi
-  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR=$work
+# Through ccache as scripts/build.sh does (CI builds a fresh clone each run),
+# relative to the copy the package is built from.
+# shellcheck source=scripts/ccache-env.sh
+. "$src/scripts/ccache-env.sh"
+unset CCACHE_BASEDIR
+if lippmann_ccache "$work"; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache
 fi
 check=nocheck
 [ "${LIPPMANN_DEB_CHECK:-0}" = 1 ] && check=""

@@ -33,12 +33,9 @@ shift $(($# > 0 ? 1 : 0))
 targets=()
 for t in "$@"; do targets+=(--target "$t"); done
 
-if command -v ccache >/dev/null; then
-  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
-     [ -w /var/cache/lippmann/ccache ]; then
-    export CCACHE_DIR=/var/cache/lippmann/ccache
-  fi
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+# shellcheck source=scripts/ccache-env.sh
+. scripts/ccache-env.sh
+if lippmann_ccache "$PWD"; then
   # Debug builds (-g) put the build folder in the object: map the repository
   # root away so that the folder is no part of the cache key either.
   args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")

@@ -31,12 +31,9 @@ lap "cross packages"
 
 args=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_TOOLCHAIN_FILE=cmake/aarch64-linux-gnu.cmake
       -DLIPPMANN_TESTS=ON -DLIPPMANN_BENCH=OFF)
-if command -v ccache >/dev/null; then
-  if [ -z "${CCACHE_DIR:-}" ] && mkdir -p /var/cache/lippmann/ccache 2>/dev/null &&
-     [ -w /var/cache/lippmann/ccache ]; then
-    export CCACHE_DIR=/var/cache/lippmann/ccache
-  fi
-  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
+# shellcheck source=scripts/ccache-env.sh
+. scripts/ccache-env.sh
+if lippmann_ccache "$PWD"; then
   args+=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache "-DLIPPMANN_PREFIX_MAP=$PWD")
 fi
 cmake -S . -B "$dir" "${args[@]}" | grep -E '^-- (Not found|OpenCV)' || true
