@@ -21,12 +21,7 @@ std::string default_socket() {
 }
 
 nlohmann::json ask(const std::string& socket, const std::string& request, std::string* payload = nullptr) {
-  const daemon::ControlReply r = daemon::control_request(socket, request);
-  nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(socket + ": not a JSON reply: " + r.json);
-  if (!j.value("ok", false)) throw std::runtime_error(j.value("error", std::string("request refused")));
-  if (payload) *payload = r.payload;
-  return j;
+  return daemon::control_ask(socket, request, 5.0, payload);
 }
 
 }  // namespace

@@ -292,4 +292,14 @@ ControlReply control_request(const fs::path& socket_path, const std::string& req
   return r;
 }
 
+nlohmann::json control_ask(const fs::path& socket_path, const std::string& request, double timeout_s,
+                           std::string* payload) {
+  ControlReply r = control_request(socket_path, request, timeout_s);
+  nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
+  if (j.is_discarded()) throw std::runtime_error(socket_path.string() + ": not a JSON reply: " + r.json);
+  if (!j.value("ok", false)) throw std::runtime_error(j.value("error", std::string("request refused")));
+  if (payload) *payload = std::move(r.payload);
+  return j;
+}
+
 }  // namespace lippmann::daemon

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "drivers/unique_fd.h"
@@ -108,5 +109,12 @@ class ControlServer {
 /// and payload). Throws std::runtime_error naming the socket on failure.
 ControlReply control_request(const std::filesystem::path& socket_path, const std::string& request,
                              double timeout_s = 5.0);
+
+/// control_request with its JSON line parsed (lippmann ctl, lippmannd
+/// --reload): the reply when its "ok" is true. Throws std::runtime_error with
+/// the daemon's "error" when it refused, naming the socket when the reply is
+/// not JSON. `payload`, when given, receives the bytes after the line.
+nlohmann::json control_ask(const std::filesystem::path& socket_path, const std::string& request, double timeout_s = 5.0,
+                           std::string* payload = nullptr);
 
 }  // namespace lippmann::daemon

@@ -30,13 +30,7 @@ int ask_to_reload(const std::string& config, const std::string& socket) {
           : std::filesystem::path(socket);
   try {
     // A reload reads the configuration and the scene library: allowed a while.
-    const ControlReply r = control_request(path, "reload", 60.0);
-    const nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
-    if (j.is_discarded()) throw std::runtime_error(path.string() + ": not a JSON reply: " + r.json);
-    if (!j.value("ok", false)) {
-      log_error("reload refused: " + j.value("error", std::string("no reason given")));
-      return 1;
-    }
+    const nlohmann::json j = control_ask(path, "reload", 60.0);
     std::cout << j.value("message", std::string("reloaded")) << "\n";
     return 0;
   } catch (const std::exception& e) {
