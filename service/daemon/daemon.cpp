@@ -217,7 +217,6 @@ void Daemon::on_signal() {
 void Daemon::on_reload_timer() {
   if (!reload_timer_.consume() || !reload_pending_) return;
   reload_pending_ = false;
-  last_reload_ns_ = now_ns();
   const int n = std::exchange(sighups_pending_, 0);
   log_info("SIGHUP" + (n > 1 ? " (" + std::to_string(n) + " coalesced)" : std::string()) + ": reloading " +
            config_file_.string());
@@ -400,7 +399,6 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
     // reload as SIGHUP, answered when it is done, so that `systemctl reload`
     // fails, with the reason, when the configuration is refused.
     log_info("reload asked for over the control socket: reloading " + config_file_.string());
-    last_reload_ns_ = now_ns();
     reload_config();
     reply.json = reload_error_.empty()
                      ? result({true, "configuration reloaded (generation " + std::to_string(config_generation_) + ")"})

@@ -2,6 +2,7 @@
 // (plan_reload), the scene shown, the tracker and its skin box.
 
 #include "calibration/session.h"
+#include "drivers/gpio_buttons.h"
 #include "formats/calibration_file.h"
 #include "formats/registration_file.h"
 #include "formats/rig_file.h"
@@ -98,6 +99,7 @@ void Daemon::sink_changed(bool closing) {
 }
 
 void Daemon::reload_config() {
+  last_reload_ns_ = drivers::monotonic_now_ns();  // SIGHUPs within a second of any reload wait for its end (on_signal)
   notifier_.reloading();
   try {
     DaemonConfig next = load_config(config_file_, config_required_);
