@@ -55,17 +55,10 @@ fi
 
 # --- GPIO: a gpio-sim chip with named lines ------------------------------------
 load configfs
-mountpoint -q /sys/kernel/config || mount -t configfs none /sys/kernel/config
 if load gpio-sim; then
-  g=/sys/kernel/config/gpio-sim/lippmann
-  mkdir -p "$g/bank0/line1" "$g/bank0/line2"
-  echo 4 >"$g/bank0/num_lines"
-  echo lippmann-buttons >"$g/bank0/label"
-  echo BTN_NEXT >"$g/bank0/line1/name"
-  echo BTN_RECAL >"$g/bank0/line2/name"
-  echo 1 >"$g/live"
   export LIPPMANN_VM_GPIO_LABEL=lippmann-buttons
-  export LIPPMANN_VM_GPIO_SYSFS="/sys/devices/platform/$(cat "$g/dev_name")/$(cat "$g/bank0/chip_name")"
+  LIPPMANN_VM_GPIO_SYSFS="$(bash "$SOURCE_DIR/tests/vm/gpio-sim-chip.sh")"
+  export LIPPMANN_VM_GPIO_SYSFS
 fi
 
 # --- libcamera: vimc, and DRM: vkms ----------------------------------------------

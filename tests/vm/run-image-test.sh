@@ -108,7 +108,8 @@ add="$results/add"
 mkdir -p "$add"
 cp "$here/image-guest.sh" "$add/lippmann-vmtest"
 cp "$here/image-gpio-setup.sh" "$add/lippmann-vmtest-gpio"
-chmod 0755 "$add/lippmann-vmtest" "$add/lippmann-vmtest-gpio"
+cp "$here/gpio-sim-chip.sh" "$add/lippmann-vmtest-gpio-chip"
+chmod 0755 "$add/lippmann-vmtest" "$add/lippmann-vmtest-gpio" "$add/lippmann-vmtest-gpio-chip"
 printf 'configfs\nvkms\ngpio-sim\n' >"$add/modules.conf"
 cat >"$add/50-vmtest.toml" <<'EOF'
 # The VM test's copy of the image only: the buttons on the gpio-sim chip.
@@ -163,13 +164,14 @@ m="/lib/modules/$kver"
   echo "write $add/50-vmtest.toml /etc/lippmann/lippmann.toml.d/50-vmtest.toml"
   echo "write $add/lippmann-vmtest /usr/local/sbin/lippmann-vmtest"
   echo "write $add/lippmann-vmtest-gpio /usr/local/sbin/lippmann-vmtest-gpio"
+  echo "write $add/lippmann-vmtest-gpio-chip /usr/local/sbin/lippmann-vmtest-gpio-chip"
   echo "write $add/lippmann-vmtest.service /etc/systemd/system/lippmann-vmtest.service"
   echo "write $add/lippmann-vmtest-gpio.service /etc/systemd/system/lippmann-vmtest-gpio.service"
   echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service /etc/systemd/system/lippmann-vmtest.service"
   echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest-gpio.service /etc/systemd/system/lippmann-vmtest-gpio.service"
 } >"$add/debugfs.cmds"
 debugfs -w -f "$add/debugfs.cmds" "$fs" >"$results/debugfs.log" 2>&1
-for p in "$m/extra/vkms.ko" "$m/extra/gpio-sim.ko" /usr/local/sbin/lippmann-vmtest /etc/lippmann/lippmann.toml.d/50-vmtest.toml \
+for p in "$m/extra/vkms.ko" "$m/extra/gpio-sim.ko" /usr/local/sbin/lippmann-vmtest /usr/local/sbin/lippmann-vmtest-gpio-chip /etc/lippmann/lippmann.toml.d/50-vmtest.toml \
          /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service; do
   debugfs -R "stat $p" "$fs" 2>&1 | grep -q '^Inode:' || { cat "$results/debugfs.log"; say "debugfs did not write $p into the test copy"; exit 1; }
 done
