@@ -42,9 +42,10 @@ chroot "$root" dpkg-query -W -f='${Package}\n' | sort >"$work/after"
 mb_after=$(du -sxm --apparent-size "$root" | cut -f1)
 added=$(comm -13 "$work/before" "$work/after")
 echo "packages added: $(wc -l <<<"$added")"
-installed=$(for p in $added; do chroot "$root" dpkg-query -W -f='${Installed-Size}\n' "$p"; done | awk '{s += $1} END {printf "%.0f", s / 1024}')
+# The added packages' sizes in one query, for the sum and the largest ten.
+# shellcheck disable=SC2086
+chroot "$root" dpkg-query -W -f='${Installed-Size} ${Package}\n' $added | sort -rn >"$work/sizes"
+installed=$(awk '{s += $1} END {printf "%.0f", s / 1024}' "$work/sizes")
 echo "MB added: $((mb_after - mb_before)) on disk (apparent size; root $mb_before -> $mb_after MB), $installed by Installed-Size"
 echo "largest added (Installed-Size, MB):"
-for p in $added; do
-  chroot "$root" dpkg-query -W -f='${Installed-Size} ${Package}\n' "$p"
-done | sort -rn | head -10 | awk '{printf "  %7.1f %s\n", $1 / 1024, $2}'
+head -10 "$work/sizes" | awk '{printf "  %7.1f %s\n", $1 / 1024, $2}'
