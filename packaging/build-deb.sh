@@ -3,10 +3,10 @@
 # 13, dpkg-buildpackage) from this source tree, for the build machine's
 # architecture or, cross-compiled, for another:
 #   packaging/build-deb.sh OUT [--arch ARCH]     e.g. --arch arm64
-# Prints the paths of the built .debs, one a line (lippmannd, lippmann-tools
-# (not cross-built: see the profiles below);
-# their -dbgsym packages, the stripped debug symbols, are put in OUT too). Installs what the build needs
-# first (as root; LIPPMANN_SKIP_APT=1 skips that). Runs lintian on the result
+# Prints the paths of the built .debs, one a line: lippmannd and
+# lippmann-tools (the tools are not cross-built: see the profiles below).
+# Their -dbgsym packages, the stripped debug symbols, are put in OUT too.
+# Installs what the build needs first (as root; LIPPMANN_SKIP_APT=1 skips that). Runs lintian on the result
 # when it is installed; LIPPMANN_LINTIAN=0 skips that (docs/packaging.md).
 #
 # The tests are not run here (DEB_BUILD_OPTIONS=nocheck): CI runs the whole
@@ -97,7 +97,7 @@ done
 changes=$(ls "$work"/*.changes)
 mv -f "$changes" "$work"/*.buildinfo "$out/"
 if [ "${LIPPMANN_LINTIAN:-1}" != 0 ] && command -v lintian >/dev/null; then
-  # Errors and warnings fail the build (the overrides in debian/ say why each one is accepted).
+  # Errors and warnings fail the build; there are no overrides (docs/packaging.md, "lintian").
   if ! lintian --fail-on error,warning --profile debian "$out/$(basename "$changes")" >&2; then
     echo "build-deb.sh: lintian found errors or warnings (above)" >&2
     exit 1
