@@ -69,11 +69,11 @@ CalibrationSession::Event CalibrationSession::feed(const vision::StereoResult& r
     if (r.left_px) sampler_->add(left, *r.left_px);
     if (r.right_px) sampler_->add(right, *r.right_px);
   }
-  std::optional<Vec3> tip;
-  if (r.status == vision::TrackStatus::ok && r.tip_mm) tip = *r.tip_mm;
+  Sighting seen{std::nullopt, r.left_px, r.right_px};
+  if (r.status == vision::TrackStatus::ok && r.tip_mm) seen.tip_rig_mm = *r.tip_mm;
 
   const std::size_t before = procedure_.target_index();
-  switch (procedure_.feed(tip, now_ns)) {
+  switch (procedure_.feed(seen, now_ns)) {
     case CalibrationProcedure::Step::timed_out:
       message_ = procedure_.sampling_skin()
                      ? "calibration refused: timed out while learning the hand's colour (no fingertip held still "

@@ -64,6 +64,9 @@ inline double dot(Vec2 a, Vec2 b) {
 inline double norm(Vec2 a) {
   return std::sqrt(dot(a, a));
 }
+inline bool finite(Vec2 a) {
+  return std::isfinite(a.x) && std::isfinite(a.y);
+}
 
 /// Row-major 3x3 matrix.
 struct Mat3 {

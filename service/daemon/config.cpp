@@ -159,6 +159,7 @@ void read_calibration_keys(TomlReader& t, calibration::ProcedureConfig& c) {
   }
   c.dwell_s = positive(t, "dwell_s", c.dwell_s);
   c.still_mm = positive(t, "still_mm", c.still_mm);
+  c.still_px = positive(t, "still_px", c.still_px);
   c.settle_s = positive(t, "settle_s", c.settle_s, true);
   c.timeout_s = positive(t, "timeout_s", c.timeout_s);
   c.limits.max_rms_mm = positive(t, "max_rms_mm", c.limits.max_rms_mm);

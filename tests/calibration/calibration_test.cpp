@@ -21,6 +21,12 @@ std::vector<Vec3> targets() {
   return ProcedureConfig{}.targets_mm;
 }
 
+/// What the tracker reports for a consistent pair at rig_mm (the seed rig).
+Sighting seen_at(Vec3 rig_mm) {
+  const vision::Rig rig;
+  return {rig_mm, vision::project(rig, 0, rig_mm), vision::project(rig, 1, rig_mm)};
+}
+
 // ------------------------------------------------------------------ fit
 
 TEST(RigToDisplayFit, RecoversRandomRigidTransforms) {
@@ -112,7 +118,7 @@ TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComes
       const Vec3 target = truth.inverse(p.target_mm());
       const bool moving = (frames % 30) < 9;
       const Vec3 tip = target + Vec3{moving ? 20.0 * std::sin(frames) : jitter(rng), jitter(rng), jitter(rng)};
-      s = p.feed(frames % 17 == 0 ? std::nullopt : std::optional<Vec3>(tip), t);
+      s = p.feed(frames % 17 == 0 ? Sighting{} : seen_at(tip), t);
       if (s == CalibrationProcedure::Step::skin_sampled) {
         ++skin_holds;
         // The hold taught the colour only: no touch yet, marker 1 again.
@@ -129,7 +135,59 @@ TEST(CalibrationProcedure, ATouchIsAStillDwellAfterTheSettleTimeTheSkinHoldComes
     EXPECT_LT(vision::norm(f.transform.translation_mm - truth.translation_mm), 3.0);
 
     CalibrationProcedure never(cfg, 0);
-    EXPECT_EQ(never.feed(std::nullopt, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
+    EXPECT_EQ(never.feed({}, std::int64_t(cfg.timeout_s * 1e9) + 1), CalibrationProcedure::Step::timed_out);
+  }
+}
+
+TEST(CalibrationProcedure, TheSkinHoldIsStillInTheImagesEvenWhenThePairDoesNotTriangulate) {
+  // Under a light the old colour box does not fit, each view sees its own
+  // fragment of the hand: two still image tips, no 3D tip (epipolar
+  // mismatch). That hold is what the skin phase is for; the CI run of
+  // 61b59bc timed out on it for 60 s.
+  ProcedureConfig cfg;
+  cfg.dwell_s = 0.3;
+  cfg.settle_s = 0.2;
+  const std::int64_t step = 33'000'000;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> jitter_px(0, 0.7);
+  const auto fragments = [&](double wander_px) {
+    Sighting s;
+    s.left_px = vision::Vec2{300 + wander_px + jitter_px(rng), 200 + jitter_px(rng)};
+    s.right_px = vision::Vec2{350 + jitter_px(rng), 205 - wander_px + jitter_px(rng)};
+    return s;
+  };
+  {
+    CalibrationProcedure p(cfg, 0);
+    CalibrationProcedure::Step s = CalibrationProcedure::Step::running;
+    std::int64_t t = 0;
+    while (s == CalibrationProcedure::Step::running && t < 5'000'000'000) s = p.feed(fragments(0), t += step);
+    EXPECT_EQ(s, CalibrationProcedure::Step::skin_sampled);
+    EXPECT_LT(double(t) * 1e-9, cfg.settle_s + cfg.dwell_s + 0.2) << "held from the first frame after the settle";
+    // The touches need the 3D tip: the same sighting touches nothing.
+    for (int i = 0; i < 60; ++i) EXPECT_EQ(p.feed(fragments(0), t += step), CalibrationProcedure::Step::running);
+    EXPECT_TRUE(p.touches_rig_mm().empty());
+  }
+  {
+    // A hand still moving in either view (a 10 px sweep each way) is no hold,
+    // nor is one view alone.
+    CalibrationProcedure p(cfg, 0);
+    std::int64_t t = 0;
+    for (int i = 0; i < 60; ++i) {
+      EXPECT_EQ(p.feed(fragments(10 * std::sin(i * 0.7)), t += step), CalibrationProcedure::Step::running) << i;
+      Sighting one = fragments(0);
+      one.right_px.reset();
+      EXPECT_EQ(p.feed(one, t += step), CalibrationProcedure::Step::running) << i;
+    }
+    EXPECT_TRUE(p.sampling_skin());
+  }
+  {
+    // Non-finite image tips are no hold, and never a NaN mean.
+    CalibrationProcedure p(cfg, 0);
+    std::int64_t t = 0;
+    Sighting nan = fragments(0);
+    nan.left_px->x = std::nan("");
+    for (int i = 0; i < 60; ++i) EXPECT_EQ(p.feed(nan, t += step), CalibrationProcedure::Step::running);
+    EXPECT_TRUE(p.sampling_skin());
   }
 }
 

@@ -23,10 +23,14 @@ ProcedureConfig quick_config(bool renew_skin) {
   return c;
 }
 
+/// A consistent pair: the tip and its two views' tips, as the tracker reports them.
 vision::StereoResult tip_at(Vec3 rig_mm) {
   vision::StereoResult r;
   r.status = vision::TrackStatus::ok;
   r.tip_mm = rig_mm;
+  const vision::Rig rig;
+  r.left_px = vision::project(rig, 0, rig_mm);
+  r.right_px = vision::project(rig, 1, rig_mm);
   return r;
 }
 
