@@ -88,6 +88,7 @@ std::string signal_text(int signo) {
 Daemon::Daemon(DaemonOptions options)
     : options_(std::move(options)), signal_(block_signals_into_fd()), follower_(FollowConfig{}) {
   if (const char* d = std::getenv("LIPPMANN_DEBUG"); d && *d == '1') set_log_threshold(LogLevel::debug);
+  backend_.set_notifier(&notifier_);  // a GPU renderer built on the loop widens the watchdog
   cameras_ = std::make_unique<Cameras>(loop_, tag_source, tag_camera_retry);
   output_ = std::make_unique<Output>(loop_, tag_output, tag_output_retry);
   output_->on_sink_change([this](bool closing) { sink_changed(closing); });

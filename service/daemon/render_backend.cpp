@@ -6,6 +6,7 @@
 #include "render/gpu/egl_context.h"
 #include "render/gpu/gpu_renderer.h"
 #include "service/daemon/log.h"
+#include "service/daemon/sd_notify.h"
 
 namespace lippmann::daemon {
 
@@ -61,6 +62,7 @@ std::unique_ptr<render::Renderer> RenderBackend::adopt(std::unique_ptr<render::R
   retired_.clear();
   if (!context_ || !cpu) return cpu;
   try {
+    const WatchdogLeash leash(notifier_, kGpuBuildWatchdogUsec);
     auto gpu = std::make_unique<render::gpu::GpuRenderer>(*context_, scene, effects);
     gpu->render();
     return gpu;

@@ -7,6 +7,7 @@
 // shader this driver does not compile, a lost context) leaves the CPU
 // drawing, with the reason in the log and in status. Nothing stops showing.
 
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -20,6 +21,8 @@ class EglContext;
 }
 
 namespace lippmann::daemon {
+
+class Notifier;
 
 class RenderBackend {
  public:
@@ -42,6 +45,14 @@ class RenderBackend {
   /// backend to the CPU with the reason.
   std::unique_ptr<render::Renderer> adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
                                           const render::Effects& effects);
+
+  /// Told of the GPU renderer's build, which runs on the loop and may take
+  /// longer than the watchdog (WatchdogLeash, kGpuBuildWatchdogUsec).
+  void set_notifier(Notifier* n) { notifier_ = n; }
+  /// The watchdog's period while a GPU renderer is built: 60 s. Under
+  /// llvmpipe on an emulated CPU the build took longer than WatchdogSec=5 s;
+  /// on a real GPU it takes milliseconds. A build that hangs still trips it.
+  static constexpr std::uint64_t kGpuBuildWatchdogUsec = 60'000'000;
 
   /// The GPU failed while drawing: from now on the CPU (the reason kept),
   /// whatever choose() is asked, until clear_failure().
@@ -79,6 +90,7 @@ class RenderBackend {
   std::string reason_;
   std::string failure_;  // why the GPU failed while drawing
   std::string forced_;   // LIPPMANN_TEST_GPU_FAIL
+  Notifier* notifier_ = nullptr;
 };
 
 }  // namespace lippmann::daemon

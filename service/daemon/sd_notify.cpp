@@ -45,3 +45,23 @@ void Notifier::watchdog_kick(std::int64_t now_ns) {
 }
 
 }  // namespace lippmann::daemon
+
+namespace lippmann::daemon {
+
+bool Notifier::widen_watchdog(std::uint64_t usec) {
+  if (!ready_sent_ || watchdog_usec_ == 0 || usec <= watchdog_usec_ || widened_) return false;
+  widened_ = send("WATCHDOG=1\nWATCHDOG_USEC=" + std::to_string(usec));
+  return widened_;
+}
+
+void Notifier::restore_watchdog() {
+  if (!widened_) return;
+  widened_ = false;
+  send("WATCHDOG_USEC=" + std::to_string(watchdog_usec_) + "\nWATCHDOG=1");
+}
+
+WatchdogLeash::~WatchdogLeash() {
+  if (n_) n_->restore_watchdog();
+}
+
+}  // namespace lippmann::daemon

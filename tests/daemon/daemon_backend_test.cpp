@@ -15,6 +15,7 @@
 #include "render/cpu_renderer.h"
 #include "synth/scene_art.h"
 #include "tests/daemon/daemon_process.h"
+#include "tests/daemon/notify_sink.h"
 
 namespace lippmann::daemon::test {
 namespace {
@@ -140,6 +141,53 @@ TEST(LippmanndGpu, AutoOnHeadlessOutputDrawsOnTheCpuAndAReloadSwitchesBackends) 
   const int frames = s["frames"].get<int>();
   s = d.wait_for([frames](const json& j) { return j["frames"].get<int>() >= frames + 5; }, 30);
   ASSERT_FALSE(s.is_null()) << "frames stopped after the switch\n" << d.log();
+}
+
+TEST(LippmanndGpu, ASceneSwitchOnTheGpuWidensTheWatchdogForTheBuildAndSetsItBack) {
+  // The GPU renderer is built on the loop (texture uploads, the program
+  // compile). Under llvmpipe on an emulated CPU that outlasted WatchdogSec=5 s
+  // (the board image's test, docs/image.md): around the build the daemon asks
+  // systemd for a 60 s period and then for its own again. Not before READY
+  // (the watchdog runs from READY on), and never on the CPU backend.
+  const std::string widen = "WATCHDOG=1\nWATCHDOG_USEC=60000000", restore = "WATCHDOG_USEC=2000000\nWATCHDOG=1";
+  for (const std::string backend : {"gpu", "cpu"}) {
+    SCOPED_TRACE("render.backend = " + backend);
+    DaemonProcess d("gpu_leash_" + backend);
+    NotifySink sink(d.dir() / "notify.sock");
+    d.write_config(d.config_text("[render]\nbackend = \"" + backend + "\"\n"));
+    d.start({"--simulate"}, {"NOTIFY_SOCKET=" + (d.dir() / "notify.sock").string(), "WATCHDOG_USEC=2000000"});
+    json s = wait_frames(d, 3);
+    ASSERT_FALSE(s.is_null()) << d.log();
+    ASSERT_EQ(s["render"]["backend"], backend) << s["render"];
+    const auto at_start = sink.collect(1.5);
+    EXPECT_EQ(count(at_start, "READY=1"), 1);
+    EXPECT_EQ(count(at_start, widen), 0) << "the first renderer is built before READY";
+
+    const std::string first = s["scene"];
+    ASSERT_EQ(d.request("next-scene")["ok"], true);
+    s = d.wait_for([&](const json& j) { return j["scene"] != first && !j["scene_loading"].get<bool>(); }, 60);
+    ASSERT_FALSE(s.is_null()) << d.log();
+    auto m = sink.collect(1.5);
+    EXPECT_EQ(s["render"]["backend"], backend) << s["render"];
+    int widened_at = -1, restored_at = -1;
+    for (std::size_t i = 0; i < m.size(); ++i) {
+      if (m[i].second == widen && widened_at < 0) widened_at = int(i);
+      if (m[i].second == restore && restored_at < 0) restored_at = int(i);
+    }
+    if (backend == "gpu") {
+      ASSERT_GE(widened_at, 0) << "no widened watchdog around the GPU build";
+      ASSERT_GT(restored_at, widened_at) << "the period was not set back after the build";
+      EXPECT_EQ(count(m, widen), count(m, restore));
+      int kicks_after = 0;
+      for (std::size_t i = std::size_t(restored_at) + 1; i < m.size(); ++i) kicks_after += m[i].second == "WATCHDOG=1";
+      EXPECT_GE(kicks_after, 1) << "frames (and kicks) go on after the build";
+    } else {
+      EXPECT_EQ(widened_at, -1);
+      EXPECT_EQ(restored_at, -1);
+    }
+    d.signal(SIGTERM);
+    EXPECT_EQ(d.wait(20), 0);
+  }
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "render/reconstruct.h"
 #include "service/daemon/simulated_stereo.h"
 #include "synth/scene_art.h"
+#include "tests/daemon/notify_sink.h"
 
 namespace lippmann::daemon::test {
 namespace {
@@ -369,46 +370,6 @@ TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
 }
 
 // ------------------------------------------------------------------ systemd notification
-
-class NotifySink {
- public:
-  explicit NotifySink(const fs::path& path) : path_(path) {
-    fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
-    sockaddr_un a{};
-    a.sun_family = AF_UNIX;
-    EXPECT_LT(std::snprintf(a.sun_path, sizeof a.sun_path, "%s", path.c_str()), int(sizeof a.sun_path)) << path;
-    ::unlink(path.c_str());
-    EXPECT_EQ(::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a), 0);
-  }
-  ~NotifySink() { ::close(fd_); }
-  /// Messages received within timeout_s, each with its arrival time.
-  std::vector<std::pair<double, std::string>> collect(double timeout_s) const {
-    std::vector<std::pair<double, std::string>> out;
-    const auto t0 = std::chrono::steady_clock::now();
-    for (;;) {
-      const double left = timeout_s - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      if (left <= 0) break;
-      timeval tv{long(left), long((left - double(long(left))) * 1e6)};
-      ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-      char buf[1024];
-      const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      out.emplace_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
-                       std::string(buf, std::size_t(n)));
-    }
-    return out;
-  }
-
- private:
-  fs::path path_;
-  int fd_;
-};
-
-int count(const std::vector<std::pair<double, std::string>>& m, const std::string& what) {
-  int n = 0;
-  for (const auto& x : m) n += x.second == what;
-  return n;
-}
 
 TEST(Lippmannd, SdNotifyReadyAfterTheFirstFrameWatchdogWhileFramesFlowNoneWhenStalled) {
   DaemonProcess d("notify");

@@ -168,6 +168,33 @@ TEST(SdNotify, SendsToTheSocketAndRateLimitsTheWatchdog) {
   EXPECT_EQ(sock.receive(), "STATUS=tracking, 30.0 fps");
 }
 
+TEST(SdNotify, ALeashWidensTheWatchdogOnlyAfterReadyOnlyWiderAndSetsItBack) {
+  NotifySocket sock;
+  // NOLINTBEGIN(concurrency-mt-unsafe): as above
+  ::setenv("NOTIFY_SOCKET", sock.path().c_str(), 1);
+  ::setenv("WATCHDOG_USEC", "5000000", 1);
+  ::unsetenv("WATCHDOG_PID");
+  Notifier n;
+  ::unsetenv("NOTIFY_SOCKET");
+  ::unsetenv("WATCHDOG_USEC");
+  // NOLINTEND(concurrency-mt-unsafe)
+  { const WatchdogLeash before_ready(&n, 60'000'000); }  // the watchdog does not run yet
+  EXPECT_EQ(sock.receive(), "");
+  n.ready();
+  EXPECT_EQ(sock.receive(), "READY=1");
+  { const WatchdogLeash narrower(&n, 1'000'000); }  // a leash never shortens the period
+  EXPECT_EQ(sock.receive(), "");
+  {
+    const WatchdogLeash leash(&n, 60'000'000);
+    EXPECT_EQ(sock.receive(), "WATCHDOG=1\nWATCHDOG_USEC=60000000");
+    const WatchdogLeash nested(&n, 90'000'000);  // already widened: nothing more, and one restore
+    EXPECT_EQ(sock.receive(), "");
+  }
+  EXPECT_EQ(sock.receive(), "WATCHDOG_USEC=5000000\nWATCHDOG=1");
+  EXPECT_EQ(sock.receive(), "");
+  { const WatchdogLeash none(nullptr, 60'000'000); }  // no notifier: nothing
+}
+
 TEST(SdNotify, WithoutTheVariableNothingIsSent) {
   ::unsetenv("NOTIFY_SOCKET");  // NOLINT(concurrency-mt-unsafe): one thread, as above
   Notifier n;
