@@ -133,6 +133,18 @@ class NotifySocket {
   }
   ~NotifySocket() { ::close(fd_); }
   std::string path() const { return path_.string(); }
+  /// A Notifier told of this socket and of a watchdog period (microseconds).
+  Notifier notifier(const char* watchdog_usec) const {
+    // NOLINTBEGIN(concurrency-mt-unsafe): the environment the Notifier reads, set around it on the test's one thread
+    ::setenv("NOTIFY_SOCKET", path().c_str(), 1);
+    ::setenv("WATCHDOG_USEC", watchdog_usec, 1);
+    ::unsetenv("WATCHDOG_PID");
+    Notifier n;
+    ::unsetenv("NOTIFY_SOCKET");
+    ::unsetenv("WATCHDOG_USEC");
+    // NOLINTEND(concurrency-mt-unsafe)
+    return n;
+  }
   std::string receive() const {
     char buf[512];
     const ssize_t n = ::recv(fd_, buf, sizeof buf, 0);
@@ -146,14 +158,7 @@ class NotifySocket {
 
 TEST(SdNotify, SendsToTheSocketAndRateLimitsTheWatchdog) {
   NotifySocket sock;
-  // NOLINTBEGIN(concurrency-mt-unsafe): the environment the Notifier reads, set around it on the test's one thread
-  ::setenv("NOTIFY_SOCKET", sock.path().c_str(), 1);
-  ::setenv("WATCHDOG_USEC", "1000000", 1);
-  ::unsetenv("WATCHDOG_PID");
-  Notifier n;
-  ::unsetenv("NOTIFY_SOCKET");
-  ::unsetenv("WATCHDOG_USEC");
-  // NOLINTEND(concurrency-mt-unsafe)
+  Notifier n = sock.notifier("1000000");
   ASSERT_TRUE(n.enabled());
   EXPECT_EQ(n.watchdog_usec(), 1000000u);
   n.ready();
@@ -170,14 +175,7 @@ TEST(SdNotify, SendsToTheSocketAndRateLimitsTheWatchdog) {
 
 TEST(SdNotify, ALeashWidensTheWatchdogOnlyAfterReadyOnlyWiderAndSetsItBack) {
   NotifySocket sock;
-  // NOLINTBEGIN(concurrency-mt-unsafe): as above
-  ::setenv("NOTIFY_SOCKET", sock.path().c_str(), 1);
-  ::setenv("WATCHDOG_USEC", "5000000", 1);
-  ::unsetenv("WATCHDOG_PID");
-  Notifier n;
-  ::unsetenv("NOTIFY_SOCKET");
-  ::unsetenv("WATCHDOG_USEC");
-  // NOLINTEND(concurrency-mt-unsafe)
+  Notifier n = sock.notifier("5000000");
   { const WatchdogLeash before_ready(&n, 60'000'000); }  // the watchdog does not run yet
   EXPECT_EQ(sock.receive(), "");
   n.ready();
