@@ -31,6 +31,14 @@ target_compile_definitions(daemon_align_test PRIVATE LIPPMANND_BIN="$<TARGET_FIL
 add_dependencies(daemon_align_test lippmannd lippmann)
 
 # The renderer backend (issue 11): the GPU headless against the CPU, the fallbacks, a reload.
-lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration)
+# Its daemons draw with Mesa: under the sanitizer preset LeakSanitizer reports
+# Mesa's own allocations at exit (from the driver module, unloaded by then, so
+# no name to suppress by), as for tests/gpu; the address and UB checks stay on.
+set(daemon_gpu_env "")
+if(LIPPMANN_SANITIZE)
+  set(daemon_gpu_env "ASAN_OPTIONS=detect_leaks=0")
+endif()
+lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration
+  ENV ${daemon_gpu_env})
 target_compile_definitions(daemon_backend_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>")
 add_dependencies(daemon_backend_test lippmannd)

@@ -186,7 +186,7 @@ TEST(LippmanndGpu, ASceneSwitchOnTheGpuWidensTheWatchdogForTheBuildAndSetsItBack
       EXPECT_EQ(restored_at, -1);
     }
     d.signal(SIGTERM);
-    EXPECT_EQ(d.wait(20), 0);
+    EXPECT_EQ(d.wait(20), 0) << d.log();
   }
 }
 
