@@ -124,6 +124,13 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     ASSERT_GT(home[std::size_t(k)].cells, 100);
   }
 
+  // The pipeline and the One Euro filter lag the fingertip by about a frame,
+  // so the bounds allow for the distance it moves in one frame at the loop's
+  // measured rate: 0.9 and 0.4 mm at 30 fps, 4.4 and 2.1 mm in the sanitizer
+  // build's ~6 fps (where a fixed 6 mm in z failed once by 0.28 mm). The
+  // simulated path: a 25 mm circle in 6 s, z +- 6 mm twice per turn.
+  const double frame_s = 1.0 / std::max(status["fps"].get<double>(), 0.5);
+  const double lag_xy = 2 * vision::kPi * 25 / 6 * frame_s, lag_z = 6 * 2 * (2 * vision::kPi / 6) * frame_s;
   int measured = 0;
   double worst_xy = 0, worst_z = 0;
   for (int f = 84; f <= 120; f += 6) {
@@ -152,13 +159,13 @@ TEST(Lippmannd, SimulatedLoopTheBoatFollowsTheSyntheticFingertip) {
     // Euro filter's lag at up to 30 mm/s, one lens pitch (1.08 mm) of view
     // sampling; depth from stereo is coarser (dZ = Z^2 / (f b) = 3.7 mm per
     // pixel of disparity at 450 mm) and from the views' parallax too.
-    EXPECT_LT(exy, 5.0) << "frame " << f << ": boat at (" << bx << ", " << by << "), fingertip at (" << truth.x << ", "
-                        << truth.y << ")";
-    EXPECT_LT(ez, 6.0) << "frame " << f << ": boat at z " << bz << ", fingertip at z " << truth.z;
+    EXPECT_LT(exy, 5.0 + lag_xy) << "frame " << f << ": boat at (" << bx << ", " << by << "), fingertip at (" << truth.x
+                                 << ", " << truth.y << ")";
+    EXPECT_LT(ez, 6.0 + lag_z) << "frame " << f << ": boat at z " << bz << ", fingertip at z " << truth.z;
   }
   EXPECT_GE(measured, 3);
   std::cout << "[ measured ] " << measured << " frames: worst xy error " << worst_xy << " mm, worst z error " << worst_z
-            << " mm\n";
+            << " mm (bounds " << 5.0 + lag_xy << " and " << 6.0 + lag_z << " mm at " << 1 / frame_s << " fps)\n";
 }
 
 // ------------------------------------------------------------------ control socket
