@@ -118,12 +118,13 @@ chip = "lippmann-buttons"
 next_scene_line = "BTN_NEXT"
 recalibrate_line = "BTN_RECAL"
 # The CPU renderer into dumb buffers (render.backend "auto" would choose the
-# GPU, llvmpipe on vkms here). Two open findings on the GPU path in this
-# image under TCG (docs/image.md, "Findings"): lippmannd segfaults in an
-# llvmpipe thread at start since 09d8aba (not reproduced on the host, where
-# valgrind finds nothing of ours), and building a scene's GPU renderer on the
-# loop outlasts WatchdogSec on the emulated CPU. The GPU straight into the
-# vkms panel is the VM suite's piece (LippmanndOnDevices.DrawsWithTheGpu...).
+# GPU, llvmpipe on vkms here). An open finding on the GPU path in this image
+# under TCG (docs/image.md, "Findings"): lippmannd segfaults in an llvmpipe
+# thread at start since 09d8aba (not reproduced on the host, where valgrind
+# finds nothing of ours; still so at 2d6867d). The other, a scene's GPU
+# renderer built on the loop outlasting WatchdogSec, is mended (a 60 s
+# watchdog leash around the build). The GPU straight into the vkms panel is
+# the VM suite's piece (LippmanndOnDevices.DrawsWithTheGpu...).
 [render]
 backend = "cpu"
 EOF
