@@ -44,10 +44,6 @@ void Notifier::watchdog_kick(std::int64_t now_ns) {
   send("WATCHDOG=1");
 }
 
-}  // namespace lippmann::daemon
-
-namespace lippmann::daemon {
-
 bool Notifier::widen_watchdog(std::uint64_t usec) {
   if (!ready_sent_ || watchdog_usec_ == 0 || usec <= watchdog_usec_ || widened_) return false;
   widened_ = send("WATCHDOG=1\nWATCHDOG_USEC=" + std::to_string(usec));
