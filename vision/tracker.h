@@ -102,6 +102,7 @@ class StereoTracker {
   /// While held the room is not learned at all (a calibration: the user's
   /// hand is at the markers, still, and perhaps not yet skin to the old box).
   void hold_background(bool hold) { hold_background_ = hold; }
+  bool background_held() const { return hold_background_; }
 
   /// Off: no finger-width check (TrackerConfig::finger_width_min_mm). For
   /// the calibration's first hold, which learns the hand's colour: with the

@@ -2,30 +2,35 @@
 # socket, systemd integration (lippmann_daemon), and the lippmannd program.
 add_library(lippmann_daemon STATIC
   alignment.cpp
+  buttons.cpp
+  calibration_controller.cpp
   camera_pair_source.cpp
   cameras.cpp
+  command_router.cpp
   config.cpp
   control_protocol.cpp
   control_socket.cpp
   daemon.cpp
-  daemon_calibration.cpp
-  daemon_config.cpp
   daemon_state.cpp
-  daemon_status.cpp
   event_loop.cpp
   follower.cpp
-  gbm_sink.cpp
+  frame_sink.cpp
   frame_stats.cpp
+  gbm_sink.cpp
   headless_sink.cpp
   latency_stats.cpp
   log.cpp
   output.cpp
+  presenter.cpp
+  reload_coalescer.cpp
   render_backend.cpp
   scene_library.cpp
   scene_loader.cpp
   scene_player.cpp
+  screenshot_cache.cpp
   sd_notify.cpp
   simulated_stereo.cpp
+  tracking_pipeline.cpp
 )
 target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_daemon

@@ -4,7 +4,6 @@
 #include <cstdio>
 
 #include "drivers/device_error.h"
-#include "drivers/gpio_buttons.h"
 #include "service/daemon/camera_pair_source.h"
 #include "service/daemon/log.h"
 #include "service/daemon/simulated_stereo.h"
@@ -13,13 +12,18 @@ namespace lippmann::daemon {
 
 using nlohmann::json;
 
-Cameras::Cameras(EventLoop& loop, std::uint64_t source_tag, std::uint64_t retry_tag)
-    : loop_(loop), source_tag_(source_tag) {
-  loop_.watch(retry_.fd(), retry_tag);
+Cameras::Cameras(EventLoop& loop, CameraEvents events)
+    : loop_(loop), events_(std::move(events)), retry_(loop, [this] {
+        if (!source_) open();
+      }) {
+  // Both cameras may be ready in one wake-up: one poll after the batch serves them together.
+  loop_.add_after_batch([this] {
+    if (std::exchange(readable_, false)) drain();
+  });
 }
 
 Cameras::~Cameras() {
-  close("stopping");
+  close_source();
 }
 
 void Cameras::configure(const DaemonConfig& config, const vision::Rig& rig, std::int64_t start_ns) {
@@ -32,43 +36,51 @@ void Cameras::configure(const DaemonConfig& config, const vision::Rig& rig, std:
 
 bool Cameras::open() {
   try {
-    if (config_.kind == CameraConfig::Kind::simulated)
-      source_ = std::make_unique<SimulatedStereo>(simulation_, rig_, start_ns_);
-    else
+    if (config_.kind == CameraConfig::Kind::simulated) {
+      auto sim = std::make_unique<SimulatedStereo>(simulation_, rig_, start_ns_);
+      probe_ = sim.get();
+      source_ = std::move(sim);
+    } else {
       source_ = std::make_unique<CameraPairSource>(config_);
-    for (int fd : source_->poll_fds()) loop_.watch(fd, source_tag_);
+    }
+    for (int fd : source_->poll_fds()) watches_.push_back(loop_.add_fd(fd, [this] { readable_ = true; }));
     error_.clear();
     retry_.succeeded();
     last_pair_ns_ = drivers::monotonic_now_ns();
     log_info("cameras: " + source_->describe());
-    return true;
   } catch (const std::exception& e) {
-    source_.reset();
+    close_source();
     error_ = e.what();
     const double delay_s = retry_.after_failure();
     log_warning("cameras unavailable (" + error_ + "); retrying in " + std::to_string(delay_s) + " s");
+    if (events_.gone) events_.gone(error_);
     return false;
   }
+  if (events_.opened) events_.opened();
+  return true;
+}
+
+void Cameras::close_source() {
+  watches_.clear();
+  probe_ = nullptr;
+  if (source_) rejected_closed_ += source_->frames_rejected();
+  source_.reset();
+  readable_ = false;
 }
 
 void Cameras::close(const std::string& reason) {
   if (!source_) return;
-  for (int fd : source_->poll_fds()) loop_.unwatch(fd);
   log_info("cameras closed: " + reason);
-  rejected_closed_ += source_->frames_rejected();
-  source_.reset();
+  close_source();
 }
 
 void Cameras::lost(const std::string& why) {
   log_error("camera lost: " + why);
-  close(why);
+  if (source_) log_info("cameras closed: " + why);
+  close_source();
   error_ = why;
   retry_.after_loss();
-}
-
-bool Cameras::on_retry_timer() {
-  if (!retry_.consume() || source_) return false;
-  return open();
+  if (events_.gone) events_.gone(why);
 }
 
 void Cameras::device_added(const std::string& what) {
@@ -77,37 +89,30 @@ void Cameras::device_added(const std::string& what) {
   retry_.soon();
 }
 
-SourceEvent Cameras::poll() {
-  if (!source_) return {};
+void Cameras::drain() {
+  if (!source_) return;
+  const std::int64_t t0 = drivers::monotonic_now_ns();
   SourceEvent ev = source_->poll();
   if (ev.kind == SourceEvent::Kind::lost) {
     lost(ev.message);
-    return ev;
+    return;
   }
-  if (source_->rearm_after_poll()) {
-    for (int fd : source_->poll_fds()) {
-      loop_.unwatch(fd);
-      loop_.watch(fd, source_tag_);
-    }
-  }
-  if (ev.kind == SourceEvent::Kind::pair) last_pair_ns_ = drivers::monotonic_now_ns();
-  return ev;
+  if (source_->rearm_after_poll())
+    for (EventLoop::Watch& w : watches_) w.rearm();
+  if (ev.kind != SourceEvent::Kind::pair) return;
+  last_pair_ns_ = drivers::monotonic_now_ns();
+  if (events_.pair) events_.pair(ev, double(last_pair_ns_ - t0) * 1e-3);
 }
 
-bool Cameras::check_stall(std::int64_t now_ns, bool loop_was_blocked) {
+void Cameras::check_stall(std::int64_t now_ns, bool loop_was_blocked) {
   // A loop that was itself blocked has not been looking at the cameras: they
   // get a fresh window rather than the blame.
   if (loop_was_blocked) last_pair_ns_ = std::max(last_pair_ns_, now_ns);
-  if (!source_ || config_.stall_s <= 0 || double(now_ns - last_pair_ns_) * 1e-9 <= config_.stall_s) return false;
+  if (!source_ || config_.stall_s <= 0 || double(now_ns - last_pair_ns_) * 1e-9 <= config_.stall_s) return;
   char buf[96];
   // Fits: the seconds since the last pair are at most the machine's uptime.
   static_cast<void>(std::snprintf(buf, sizeof buf, "no stereo pair for %.1f s", double(now_ns - last_pair_ns_) * 1e-9));
   lost(source_->describe() + ": " + buf);
-  return true;
-}
-
-void Cameras::marker_shown(std::optional<vision::Vec3> display_mm) {
-  if (source_) source_->marker_shown(display_mm);
 }
 
 json Cameras::report() const {

@@ -1,7 +1,11 @@
 #pragma once
-// Where presented frames go: the panel (KmsSink: drivers/kms_output.h) or,
-// headless, memory plus PNG files. The seam between "what is
-// drawn" and "where pixels go", after kmscube.
+// Where presented frames go, after libcamera cam's FrameSink: the panel
+// (KmsSink through dumb buffers, GbmSink through the GPU's scanout) or,
+// headless, memory plus PNG files. The interface is what every sink does:
+// show a frame, say what is on show, be polled for its events (completed
+// flips) and finish its work before exit. A sink the GPU can draw into
+// straight (GbmSink) also offers a GpuTarget (gpu_target.h); whoever opened
+// it holds both, so no one asks a sink what it is.
 
 #include <cstdint>
 #include <optional>
@@ -11,14 +15,19 @@
 
 #include "render/image.h"
 
-namespace lippmann::render {
-class Renderer;
-}
-namespace lippmann::render::gpu {
-class EglContext;
-}
-
 namespace lippmann::daemon {
+
+/// The capture time of the pair behind a frame (0: none), and its index.
+struct FrameTag {
+  std::uint64_t index = 0;
+  std::int64_t capture_ns = 0;
+};
+
+/// A frame that reached the screen: when (the kernel's flip timestamp,
+/// CLOCK_MONOTONIC) and the capture time behind it (0: none).
+struct Scanout {
+  std::int64_t capture_ns = 0, scanout_ns = 0;
+};
 
 class FrameSink {
  public:
@@ -26,40 +35,32 @@ class FrameSink {
   virtual std::string describe() const = 0;
   /// Shows `frame` (panel-sized RGBA). Throws std::runtime_error when the
   /// output is gone (the daemon goes degraded and retries).
-  virtual void present(const render::ImageRGBA8& frame, std::uint64_t frame_index) = 0;
-  /// What the panel shows now (for screenshots).
+  virtual void present(const render::ImageRGBA8& frame, const FrameTag& tag) = 0;
+  /// What the panel shows now (for screenshots); empty when the sink cannot
+  /// tell (a GPU scanout without a writeback connector).
   virtual const render::ImageRGBA8& shown() const = 0;
-  /// A descriptor the loop polls for the output's events (page flips), or -1.
+  /// A descriptor the loop polls for the sink's events (page flips), or -1.
   virtual int poll_fd() const { return -1; }
-  /// Called when poll_fd() is readable. Throws std::runtime_error when the
-  /// output is gone.
-  virtual void handle_events() {}
-  /// The panel's mode, when the sink is a panel: frames of another size are
-  /// centred, not scaled. Nothing: any size is shown as it is.
-  virtual std::optional<std::pair<int, int>> mode_px() const { return std::nullopt; }
+  /// Called when poll_fd() is readable: the frames that reached the screen
+  /// since the last call. Throws std::runtime_error when the output is gone.
+  virtual std::vector<Scanout> handle_events() { return {}; }
   /// Finishes pending work (files being written) before the daemon exits.
   virtual void flush() {}
-  /// The panel's EGL context when the GPU can draw straight into its
-  /// framebuffer (GBM scanout), else null (headless, dumb buffers).
-  virtual render::gpu::EglContext* gpu_context() { return nullptr; }
-  /// Whether a frame offered now would be shown (a GPU sink: no flip
-  /// pending). The loop draws nothing while it is not.
-  virtual bool ready() const { return true; }
-  /// A GPU sink draws `renderer` (a GPU renderer on gpu_context()) straight
-  /// into the panel's framebuffer and shows it; `capture_ns` is the capture
-  /// time of the pair behind the frame (0: none). False when the renderer is
-  /// not one it can draw, or it is not ready: then present() is used.
-  virtual bool present_drawn(render::Renderer& /*renderer*/, std::int64_t /*capture_ns*/) { return false; }
-  /// A frame that reached the screen: when (the kernel's flip timestamp,
-  /// CLOCK_MONOTONIC) and the capture time behind it (0: none).
-  struct Scanout {
-    std::int64_t capture_ns = 0, scanout_ns = 0;
-  };
-  /// The capture time of the pair behind the frame present() gets next (0:
-  /// none): sinks that report scanouts tag the frame with it.
-  virtual void note_capture(std::int64_t /*capture_ns*/) {}
-  /// The scanouts since the last call (sinks that know them).
-  virtual std::vector<Scanout> take_scanouts() { return {}; }
+
+  /// The panel's mode, when the sink is a panel: frames of another size are
+  /// centred, not scaled. Nothing: any size is shown as it is.
+  const std::optional<std::pair<int, int>>& mode_px() const { return mode_px_; }
+
+ protected:
+  FrameSink() = default;
+  explicit FrameSink(std::pair<int, int> mode_px) : mode_px_(mode_px) {}
+
+ private:
+  std::optional<std::pair<int, int>> mode_px_;
 };
+
+/// XRGB8888 rows (as a DRM framebuffer holds them: B, G, R, X in memory) read
+/// back as RGBA, for screenshots of what a panel shows.
+render::ImageRGBA8 xrgb_to_rgba(const std::uint8_t* pixels, std::size_t pitch_bytes, int width, int height);
 
 }  // namespace lippmann::daemon

@@ -7,7 +7,18 @@
 
 namespace lippmann::daemon {
 
-GbmSink::GbmSink(const drivers::GbmScanoutConfig& config) : scanout_(std::make_unique<drivers::GbmScanout>(config)) {
+namespace {
+
+std::pair<int, int> mode_of(const drivers::GbmScanout& s) {
+  return {s.width(), s.height()};
+}
+
+}  // namespace
+
+GbmSink::GbmSink(const drivers::GbmScanoutConfig& config) : GbmSink(std::make_unique<drivers::GbmScanout>(config)) {}
+
+GbmSink::GbmSink(std::unique_ptr<drivers::GbmScanout> scanout)
+    : FrameSink(mode_of(*scanout)), scanout_(std::move(scanout)) {
   context_ = render::gpu::EglContext::on_gbm(scanout_->drm_fd());
   scanout_->create_surface(context_->shared_gbm_device());
   context_->attach_window_surface(scanout_->surface());
@@ -35,7 +46,7 @@ void GbmSink::draw_image(const render::ImageRGBA8& frame) {
   flip(0);
 }
 
-void GbmSink::present(const render::ImageRGBA8& frame, std::uint64_t /*frame_index*/) {
+void GbmSink::present(const render::ImageRGBA8& frame, const FrameTag& /*tag*/) {
   if (!scanout_->ready_for_frame()) {
     waiting_ = frame;  // the newest replaces an older waiting one
     has_waiting_ = true;
@@ -44,26 +55,24 @@ void GbmSink::present(const render::ImageRGBA8& frame, std::uint64_t /*frame_ind
   draw_image(frame);
 }
 
-bool GbmSink::present_drawn(render::Renderer& renderer, std::int64_t capture_ns) {
-  auto* gpu = dynamic_cast<render::gpu::GpuRenderer*>(&renderer);
-  if (!gpu || &gpu->context() != context_.get() || !scanout_->ready_for_frame()) return false;
+void GbmSink::draw(render::gpu::GpuRenderer& renderer, std::int64_t capture_ns) {
   has_waiting_ = false;  // the renderer's state is newer than any waiting image
-  gpu->draw(0);
+  renderer.draw(0);
   flip(capture_ns);
-  return true;
 }
 
-void GbmSink::handle_events() {
+std::vector<Scanout> GbmSink::handle_events() {
   scanout_->handle_events();
+  std::vector<Scanout> done;
   if (scanout_->flips_completed() != flips_seen_) {
     flips_seen_ = scanout_->flips_completed();
-    scanouts_.push_back({in_flight_capture_ns_, scanout_->last_flip_ns()});
-    if (scanouts_.size() > 256) scanouts_.erase(scanouts_.begin());
+    done.push_back({in_flight_capture_ns_, scanout_->last_flip_ns()});
   }
   if (has_waiting_ && scanout_->ready_for_frame()) {
     has_waiting_ = false;
     draw_image(waiting_);
   }
+  return done;
 }
 
 const render::ImageRGBA8& GbmSink::shown() const {
@@ -78,22 +87,8 @@ const render::ImageRGBA8& GbmSink::shown() const {
     log_warning("screenshot through the writeback connector failed: " + *why);
     return none_;
   }
-  shot_ = render::ImageRGBA8(writeback_->width(), writeback_->height());
-  for (int y = 0; y < shot_.height; ++y) {
-    const std::uint8_t* src = writeback_->pixels() + std::size_t(y) * writeback_->pitch();
-    std::uint8_t* dst = shot_.row(y);
-    for (int x = 0; x < shot_.width; ++x, src += 4, dst += 4) {
-      dst[0] = src[2];  // XRGB8888 in memory: B, G, R, X
-      dst[1] = src[1];
-      dst[2] = src[0];
-      dst[3] = 255;
-    }
-  }
+  shot_ = xrgb_to_rgba(writeback_->pixels(), writeback_->pitch(), writeback_->width(), writeback_->height());
   return shot_;
-}
-
-std::vector<FrameSink::Scanout> GbmSink::take_scanouts() {
-  return std::exchange(scanouts_, {});
 }
 
 }  // namespace lippmann::daemon

@@ -34,7 +34,8 @@ std::string HeadlessSink::describe() const {
   return "headless (every " + std::to_string(every_) + ". frame to " + frames_dir().string() + ")";
 }
 
-void HeadlessSink::present(const render::ImageRGBA8& frame, std::uint64_t frame_index) {
+void HeadlessSink::present(const render::ImageRGBA8& frame, const FrameTag& tag) {
+  const std::uint64_t frame_index = tag.index;
   shown_.width = frame.width;
   shown_.height = frame.height;
   shown_.pixels.assign(frame.pixels.begin(), frame.pixels.end());

@@ -24,7 +24,7 @@ class HeadlessSink final : public FrameSink {
   HeadlessSink& operator=(const HeadlessSink&) = delete;
 
   std::string describe() const override;
-  void present(const render::ImageRGBA8& frame, std::uint64_t frame_index) override;
+  void present(const render::ImageRGBA8& frame, const FrameTag& tag) override;
   const render::ImageRGBA8& shown() const override { return shown_; }
 
   /// Waits until the pending file (if any) is written.

@@ -13,10 +13,14 @@
 
 namespace lippmann::daemon {
 
-Output::Output(EventLoop& loop, std::uint64_t sink_tag, std::uint64_t retry_tag)
-    : loop_(loop), sink_tag_(sink_tag), sink_(std::make_unique<HeadlessSink>(std::filesystem::path(), 0)) {
-  loop_.watch(retry_.fd(), retry_tag);
-}
+Output::Output(EventLoop& loop, OutputEvents events)
+    : loop_(loop),
+      events_(std::move(events)),
+      retry_(loop,
+             [this] {
+               if (failed()) open_sink(true);
+             }),
+      sink_(std::make_unique<HeadlessSink>(std::filesystem::path(), 0)) {}
 
 // The frames log is for looking at afterwards, best effort: as a failed fopen
 // leaves it out, a failed write, flush or close does not stop the output.
@@ -67,7 +71,9 @@ void Output::open_sink(bool retrying) {
         drivers::GbmScanoutConfig g;
         g.output = k;
         g.modeset = drivers::parse_modeset(config_.modeset);
-        set_sink(std::make_unique<GbmSink>(g));
+        auto gbm = std::make_unique<GbmSink>(g);
+        GpuTarget* target = gbm.get();
+        set_sink(std::move(gbm), target);
         log_info("output: " + sink_->describe());
         recovered();
         return;
@@ -93,12 +99,14 @@ void Output::open_sink(bool retrying) {
   recovered();
 }
 
-void Output::set_sink(std::unique_ptr<FrameSink> sink) {
-  if (on_sink_change_ && sink_) on_sink_change_(true);
-  if (sink_ && sink_->poll_fd() >= 0) loop_.unwatch(sink_->poll_fd());
+void Output::set_sink(std::unique_ptr<FrameSink> sink, GpuTarget* gpu_target) {
+  if (events_.sink_change && sink_) events_.sink_change(true);
+  sink_watch_.reset();
+  gpu_target_ = nullptr;
   sink_ = std::move(sink);
-  if (sink_ && sink_->poll_fd() >= 0) loop_.watch(sink_->poll_fd(), sink_tag_);
-  if (on_sink_change_ && sink_) on_sink_change_(false);
+  gpu_target_ = gpu_target;
+  if (sink_ && sink_->poll_fd() >= 0) sink_watch_ = loop_.add_fd(sink_->poll_fd(), [this] { on_sink_events(); });
+  if (events_.sink_change && sink_) events_.sink_change(false);
 }
 
 void Output::fail(const std::string& what) {
@@ -109,27 +117,25 @@ void Output::fail(const std::string& what) {
   log_warning("display unavailable (" + what + "); retrying in " + std::to_string(delay_s) + " s");
 }
 
-void Output::on_retry_timer() {
-  if (retry_.consume() && failed()) open_sink(true);
-}
-
 void Output::device_added(const std::string& what) {
   if (!failed()) return;
   log_info("device added (" + what + "): retrying the display now");
   retry_.soon();
 }
 
-void Output::handle_events() {
+void Output::on_sink_events() {
+  std::vector<Scanout> done;
   try {
-    sink_->handle_events();
+    done = sink_->handle_events();
   } catch (const std::exception& e) {
     fail(e.what());
   }
+  if (events_.handled) events_.handled(done);
 }
 
-bool Output::present(const render::ImageRGBA8& frame, std::uint64_t frame_index) {
+bool Output::present(const render::ImageRGBA8& frame, const FrameTag& tag) {
   try {
-    sink_->present(frame, frame_index);
+    sink_->present(frame, tag);
     return true;
   } catch (const std::exception& e) {
     log_error(std::string("output failed: ") + e.what());
@@ -138,9 +144,11 @@ bool Output::present(const render::ImageRGBA8& frame, std::uint64_t frame_index)
   }
 }
 
-bool Output::present_drawn(render::Renderer& renderer, std::int64_t capture_ns) {
+bool Output::draw_on_target(render::gpu::GpuRenderer& renderer, std::int64_t capture_ns) {
+  if (!gpu_target_) return false;
   try {
-    return sink_->present_drawn(renderer, capture_ns);
+    gpu_target_->draw(renderer, capture_ns);
+    return true;
   } catch (const drivers::DeviceError& e) {
     log_error(std::string("output failed: ") + e.what());
     fail(e.what());

@@ -57,18 +57,19 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
   log_info(std::string("renderer: ") + name() + " (" + reason_ + ")");
 }
 
-std::unique_ptr<render::Renderer> RenderBackend::adopt(std::unique_ptr<render::Renderer> cpu,
-                                                       const render::Scene& scene, const render::Effects& effects) {
+RenderBackend::Adopted RenderBackend::adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
+                                            const render::Effects& effects) {
   retired_.clear();
-  if (!context_ || !cpu) return cpu;
+  if (!context_ || !cpu) return {std::move(cpu)};
   try {
     const WatchdogLeash leash(notifier_, kGpuBuildWatchdogUsec);
     auto gpu = std::make_unique<render::gpu::GpuRenderer>(*context_, scene, effects);
     gpu->render();
-    return gpu;
+    render::gpu::GpuRenderer* typed = gpu.get();
+    return {std::move(gpu), typed};
   } catch (const std::exception& e) {
     gpu_failed(e.what());
-    return cpu;
+    return {std::move(cpu)};
   }
 }
 

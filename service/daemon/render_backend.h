@@ -18,7 +18,8 @@
 
 namespace lippmann::render::gpu {
 class EglContext;
-}
+class GpuRenderer;
+}  // namespace lippmann::render::gpu
 
 namespace lippmann::daemon {
 
@@ -38,13 +39,18 @@ class RenderBackend {
   /// headless context.
   void choose(RenderConfig::Backend requested, render::gpu::EglContext* panel, const std::string& panel_note = "");
 
+  /// A renderer the backend made, and the same renderer typed when it is the
+  /// GPU's (it can then draw straight into a GpuTarget on its context).
+  struct Adopted {
+    std::unique_ptr<render::Renderer> renderer;
+    render::gpu::GpuRenderer* gpu = nullptr;
+  };
   /// The renderer for `scene`, made on the loop thread once the renderer it
-  /// replaces is gone: `cpu` itself on the
-  /// CPU backend; on the GPU a GpuRenderer drawn once (the textures uploaded,
-  /// the program compiled), or `cpu` after a failure, which switches the
-  /// backend to the CPU with the reason.
-  std::unique_ptr<render::Renderer> adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
-                                          const render::Effects& effects);
+  /// replaces is gone: `cpu` itself on the CPU backend; on the GPU a
+  /// GpuRenderer drawn once (the textures uploaded, the program compiled),
+  /// or `cpu` after a failure, which switches the backend to the CPU with
+  /// the reason.
+  Adopted adopt(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene, const render::Effects& effects);
 
   /// Told of the GPU renderer's build, which runs on the loop and may take
   /// longer than the watchdog (WatchdogLeash, kGpuBuildWatchdogUsec).
@@ -84,7 +90,7 @@ class RenderBackend {
   std::unique_ptr<render::gpu::EglContext> headless_;  // gpu with headless output
   // Contexts given up (a new choice, a failure) while a renderer on show may
   // still hold one: freed by the next adopt(), which comes after that
-  // renderer is gone (ScenePlayer drops the old renderer first).
+  // renderer is gone (the Presenter drops the old renderer first).
   std::vector<std::unique_ptr<render::gpu::EglContext>> retired_;
   render::gpu::EglContext* context_ = nullptr;  // the panel's or headless_
   std::string reason_;

@@ -1,6 +1,8 @@
 #pragma once
-// A device's retry: the backoff (backoff.h) on a timer in the loop. One for
-// the cameras, one for the panel.
+// A device's retry: the backoff (backoff.h) on a timer in the loop, whose
+// expiry calls the owner's handler. One for the cameras, one for the panel.
+
+#include <utility>
 
 #include "service/daemon/backoff.h"
 #include "service/daemon/event_loop.h"
@@ -9,7 +11,8 @@ namespace lippmann::daemon {
 
 class RetryTimer {
  public:
-  int fd() const { return timer_.fd(); }
+  /// `on_due` runs on the loop when the delay has passed.
+  RetryTimer(EventLoop& loop, EventLoop::Handler on_due) : watch_(loop.add_timer(timer_, std::move(on_due))) {}
   void set_limits(double initial_s, double max_s) { backoff_.set_limits(initial_s, max_s); }
   /// Opening failed again: the next attempt after a longer delay (returned).
   double after_failure() {
@@ -34,12 +37,11 @@ class RetryTimer {
     backoff_.reset();
     timer_.disarm();
   }
-  /// True when the timer fired (its fd was readable).
-  bool consume() { return timer_.consume(); }
 
  private:
   Backoff backoff_{0.5, 10};
   Timer timer_;
+  EventLoop::Watch watch_;  // after timer_: unwatched before the timer closes
 };
 
 }  // namespace lippmann::daemon

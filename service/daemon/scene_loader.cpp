@@ -5,7 +5,23 @@
 
 #include <stdexcept>
 
+#include "render/cpu_renderer.h"
+
 namespace lippmann::daemon {
+
+PreparedScene prepare_scene(std::shared_ptr<const SceneLibrary> library, std::size_t start) {
+  PreparedScene p;
+  p.library = std::move(library);
+  try {
+    p.scene = p.library->load_from(start, p.index, &p.errors, &p.nominal);
+    p.renderer = std::make_unique<render::CpuRenderer>(p.scene.scene, p.scene.effects);
+    p.renderer->render();
+  } catch (const std::exception& e) {  // std::bad_alloc, or the built-in default refused
+    p.renderer.reset();
+    p.errors.push_back(std::string("scene not loaded: ") + e.what());
+  }
+  return p;
+}
 
 SceneLoader::SceneLoader() : event_(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK)) {
   if (!event_.valid()) throw std::runtime_error("cannot create the scene loader's eventfd");
@@ -65,7 +81,7 @@ void SceneLoader::work() {
     waiting_.reset();
     loading_ = true;
     lock.unlock();
-    PreparedScene p = ScenePlayer::prepare(r.library, r.start);
+    PreparedScene p = prepare_scene(r.library, r.start);
     p.ticket = r.ticket;
     lock.lock();
     loading_ = false;

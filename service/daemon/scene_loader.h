@@ -14,12 +14,33 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "drivers/unique_fd.h"
-#include "service/daemon/scene_player.h"
+#include "formats/scene_file.h"
+#include "render/renderer.h"
+#include "service/daemon/scene_library.h"
 
 namespace lippmann::daemon {
+
+/// A scene read, checked and drawn once, ready to be shown.
+struct PreparedScene {
+  std::shared_ptr<const SceneLibrary> library;
+  std::size_t index = 0;
+  formats::LoadedScene scene;
+  render::DisplayParams nominal;               ///< the scene's display before the registration
+  std::unique_ptr<render::Renderer> renderer;  ///< the CPU's, drawn once; null when even the fallback failed
+  std::vector<std::string> errors;             ///< the entries skipped on the way
+  std::uint64_t ticket = 0;
+};
+
+/// Loads the first loadable scene of `library` from `start` on (wrapping
+/// around, skipping broken ones; the built-in default when none loads) and
+/// draws its first frame, serially. Safe on any thread; never throws (a
+/// failure is a result without renderer, its reason in errors).
+PreparedScene prepare_scene(std::shared_ptr<const SceneLibrary> library, std::size_t start);
 
 class SceneLoader {
  public:

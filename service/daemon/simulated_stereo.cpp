@@ -110,12 +110,12 @@ void SimulatedStereo::camera_loop() {
       const auto wait = std::chrono::nanoseconds(std::max<std::int64_t>(0, due_ns - drivers::monotonic_now_ns()));
       if (wake_.wait_for(lock, wait, [&] { return stop_; })) return;
     }
-    SourceEvent ev = capture(seq);
+    Shot shot = capture(seq);
     {
       std::lock_guard<std::mutex> lock(mutex_);
       if (stop_) return;
       if (slot_) ++superseded_;  // the loop did not take the previous pair in time
-      slot_ = std::move(ev);
+      slot_ = std::move(shot);
     }
     const std::uint64_t one = 1;
     [[maybe_unused]] const ssize_t w = ::write(event_.get(), &one, sizeof one);
@@ -129,14 +129,17 @@ SourceEvent SimulatedStereo::poll() {
   [[maybe_unused]] const ssize_t r = ::read(event_.get(), &count, sizeof count);
   std::lock_guard<std::mutex> lock(mutex_);
   if (!slot_) return {};
-  SourceEvent ev = std::move(*slot_);
+  Shot shot = std::move(*slot_);
   slot_.reset();
-  ev.superseded = std::exchange(superseded_, 0);
-  return ev;
+  shot.event.superseded = std::exchange(superseded_, 0);
+  truth_display_mm_ = shot.truth_display_mm;
+  synthesis_us_ = shot.synthesis_us;
+  return std::move(shot.event);
 }
 
-SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
-  SourceEvent ev;
+SimulatedStereo::Shot SimulatedStereo::capture(std::uint64_t sequence) {
+  Shot shot;
+  SourceEvent& ev = shot.event;
   const std::int64_t now_ns = drivers::monotonic_now_ns();
   const double t_s = double(now_ns - start_ns_) * 1e-9;
   std::optional<Vec3> target;
@@ -168,9 +171,9 @@ SourceEvent SimulatedStereo::capture(std::uint64_t sequence) {
   ev.kind = SourceEvent::Kind::pair;
   ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence);
   ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence);
-  ev.truth_display_mm = tip_d;
-  ev.synthesis_us = double(t_ns - now_ns) * 1e-3;
-  return ev;
+  shot.truth_display_mm = tip_d;
+  shot.synthesis_us = double(t_ns - now_ns) * 1e-3;
+  return shot;
 }
 
 }  // namespace lippmann::daemon

@@ -20,6 +20,7 @@
 #include "calibration/rig_to_display.h"
 #include "drivers/unique_fd.h"
 #include "service/daemon/config.h"
+#include "service/daemon/simulation_probe.h"
 #include "service/daemon/stereo_source.h"
 #include "synth/hand.h"
 #include "vision/rig.h"
@@ -34,7 +35,7 @@ calibration::RigToDisplay simulated_mount(const SimulationConfig& sim);
 /// the hand is away (the present/absent cycle).
 std::optional<vision::Vec3> simulated_tip_display(const SimulationConfig& sim, double t_s);
 
-class SimulatedStereo final : public StereoSource {
+class SimulatedStereo final : public StereoSource, public SimulationProbe {
  public:
   /// `start_ns` is CLOCK_MONOTONIC of the path's t = 0. Starts the camera thread.
   SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns);
@@ -46,16 +47,22 @@ class SimulatedStereo final : public StereoSource {
   std::vector<int> poll_fds() const override { return {event_.get()}; }
   SourceEvent poll() override;
 
-  /// The simulated user's finger goes to this display point and stays (a
-  /// calibration marker); nothing: back to the path. Takes effect from the
-  /// next pair the camera renders.
+  std::optional<vision::Vec3> truth_display_mm() const override { return truth_display_mm_; }
+  std::optional<double> synthesis_us() const override { return synthesis_us_; }
+  /// Takes effect from the next pair the camera renders; nothing: back to the path.
   void marker_shown(std::optional<vision::Vec3> display_mm) override;
 
   const calibration::RigToDisplay& mount() const { return mount_; }
 
  private:
+  /// A rendered pair with what only the simulation knows of it.
+  struct Shot {
+    SourceEvent event;
+    std::optional<vision::Vec3> truth_display_mm;
+    double synthesis_us = 0;
+  };
   void camera_loop();
-  SourceEvent capture(std::uint64_t sequence);
+  Shot capture(std::uint64_t sequence);
 
   SimulationConfig sim_;
   vision::Rig rig_;
@@ -67,10 +74,14 @@ class SimulatedStereo final : public StereoSource {
   std::mutex mutex_;  // guards everything below, shared with the camera thread
   std::condition_variable wake_;
   bool stop_ = false;
-  std::optional<SourceEvent> slot_;
+  std::optional<Shot> slot_;
   std::uint64_t superseded_ = 0;
   std::optional<vision::Vec3> user_target_;
   std::thread thread_;
+
+  // The loop thread's: of the pair poll() delivered last.
+  std::optional<vision::Vec3> truth_display_mm_;
+  std::optional<double> synthesis_us_;
 };
 
 }  // namespace lippmann::daemon

@@ -10,7 +10,6 @@
 #include <vector>
 
 #include "drivers/stereo_pairer.h"
-#include "vision/geometry.h"
 #include "vision/image.h"
 
 namespace lippmann::daemon {
@@ -24,10 +23,6 @@ struct SourceEvent {
   Kind kind = Kind::none;
   drivers::StereoPair pair;
   std::uint64_t superseded = 0;  ///< older pairs dropped in favour of this one
-  /// Simulated sources only: the fingertip's true position in the display frame.
-  std::optional<vision::Vec3> truth_display_mm;
-  /// Simulated sources only: how long rendering this synthetic pair took.
-  std::optional<double> synthesis_us;
   std::string message;
 };
 
@@ -41,19 +36,12 @@ class StereoSource {
   /// Never blocks.
   virtual SourceEvent poll() = 0;
   /// True when the loop must register poll_fds() with epoll again after each
-  /// poll(): some drivers (v4l2loopback 0.12) add their wait queue to a poll
-  /// table only while nothing is readable, so an fd added to epoll while a
-  /// frame was waiting is never woken again. Re-adding it right after a drain
-  /// (nothing readable) registers the wait queue.
+  /// poll() (EventLoop::Watch::rearm says why).
   virtual bool rearm_after_poll() const { return false; }
   /// Real cameras: how their frames paired (pairs, drops, skew); else nothing.
   virtual std::optional<drivers::PairingStats> pairing() const { return std::nullopt; }
   /// Frames the cameras received but refused (drivers::CameraSource::rejected_frames).
   virtual std::uint64_t frames_rejected() const { return 0; }
-  /// The display shows a calibration marker at this point (display frame),
-  /// or none any more. Real cameras have nothing to do with it; the simulated
-  /// user's finger goes there and stays, as a person's would.
-  virtual void marker_shown(std::optional<vision::Vec3> /*display_mm*/) {}
 };
 
 /// Both views of a pair, made once per pair.

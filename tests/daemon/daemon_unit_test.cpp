@@ -25,8 +25,10 @@
 #include "formats/errors.h"
 #include "service/daemon/config.h"
 #include "service/daemon/latency_stats.h"
+#include "service/daemon/presenter.h"
 #include "service/daemon/scene_library.h"
 #include "service/daemon/scene_loader.h"
+#include "service/daemon/scene_player.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
 #include "tests/common/test_files.h"
@@ -286,17 +288,28 @@ TEST(SceneLoader, LoadsOffTheCallersThreadAndOnlyTheNewestRequestIsTaken) {
   EXPECT_GT(p->renderer->frame().width, 0);
   EXPECT_FALSE(loader.busy());
 
-  // Shown: the library comes with it; a result without renderer keeps the scene on show.
-  ScenePlayer player;
-  RenderBackend cpu;
-  cpu.choose(RenderConfig::Backend::cpu, nullptr);
-  ASSERT_TRUE(player.show(std::move(*p), {}, cpu));
-  EXPECT_STREQ(player.renderer().backend(), "cpu");
+  // Shown: the library comes with it, the presenter draws it; a result
+  // without renderer keeps the scene on show.
+  EventLoop loop;
+  Presenter presenter(loop, nullptr, {});
+  OutputConfig headless;
+  headless.kind = OutputConfig::Kind::headless;
+  RenderConfig cpu;
+  cpu.backend = RenderConfig::Backend::cpu;
+  presenter.configure(headless, cpu, 0.5, 10, true, false);
+  int shown = 0;
+  ScenePlayer player(loop, presenter, [&] { ++shown; });
+  ASSERT_TRUE(player.show(std::move(*p)));
+  EXPECT_EQ(shown, 1);
+  EXPECT_STREQ(presenter.scene_backend(), "cpu");
   EXPECT_EQ(player.name(), "c_fields");
+  EXPECT_EQ(presenter.present_scene(0), Presenter::Result::presented);
+  EXPECT_EQ(presenter.output().sink().shown().width, presenter.scene_frame().width);
   PreparedScene failed;
   failed.library = lib;
   failed.errors = {"scene not loaded: std::bad_alloc"};
-  EXPECT_FALSE(player.show(std::move(failed), {}, cpu));
+  EXPECT_FALSE(player.show(std::move(failed)));
+  EXPECT_EQ(shown, 1);
   EXPECT_EQ(player.name(), "c_fields");
   EXPECT_TRUE(player.loaded());
 }

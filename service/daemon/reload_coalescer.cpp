@@ -1,0 +1,47 @@
+#include "service/daemon/reload_coalescer.h"
+
+#include <algorithm>
+
+#include "drivers/gpio_buttons.h"  // monotonic_now_ns
+
+namespace lippmann::daemon {
+
+ReloadCoalescer::ReloadCoalescer(EventLoop& loop, std::function<void(const std::string& why)> reload,
+                                 double min_interval_s)
+    : reload_(std::move(reload)), min_interval_s_(min_interval_s), watch_(loop.add_timer(timer_, [this] {
+        on_timer();
+      })) {}
+
+double ReloadCoalescer::delay_s(std::int64_t now_ns, std::int64_t last_reload_ns, double min_interval_s) {
+  const double since_s = last_reload_ns > 0 ? double(now_ns - last_reload_ns) * 1e-9 : min_interval_s;
+  return std::max(0.01, min_interval_s - since_s);
+}
+
+void ReloadCoalescer::request() {
+  ++requests_;
+  ++waiting_;
+  if (scheduled_) return;
+  scheduled_ = true;
+  timer_.arm(delay_s(drivers::monotonic_now_ns(), last_reload_ns_, min_interval_s_));
+}
+
+void ReloadCoalescer::on_timer() {
+  if (!scheduled_) return;
+  scheduled_ = false;
+  const int n = waiting_;
+  reload_now("SIGHUP" + (n > 1 ? " (" + std::to_string(n) + " coalesced)" : std::string()));
+}
+
+void ReloadCoalescer::reload_now(const std::string& why) {
+  // Stamped first: requests that arrive during the reload wait for its end.
+  last_reload_ns_ = drivers::monotonic_now_ns();
+  waiting_ = 0;
+  ++reloads_;
+  reload_(why);
+}
+
+nlohmann::json ReloadCoalescer::report() const {
+  return {{"reloads", reloads_}, {"requests", requests_}, {"pending", scheduled_}};
+}
+
+}  // namespace lippmann::daemon

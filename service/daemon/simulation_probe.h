@@ -1,0 +1,29 @@
+#pragma once
+// What only a simulated source knows, beside the production seam
+// (stereo_source.h): the fingertip's true position behind the pair delivered
+// last, how long rendering it took, and the simulated user who touches the
+// calibration marker shown on the display. Real cameras have no probe
+// (Cameras::simulation() is null), so nothing on the production path asks
+// for the truth.
+
+#include <optional>
+
+#include "vision/geometry.h"
+
+namespace lippmann::daemon {
+
+class SimulationProbe {
+ public:
+  virtual ~SimulationProbe() = default;
+  /// The fingertip's true position (display frame) in the pair poll()
+  /// delivered last; nothing while the hand is away or before any pair.
+  virtual std::optional<vision::Vec3> truth_display_mm() const = 0;
+  /// How long rendering that pair took.
+  virtual std::optional<double> synthesis_us() const = 0;
+  /// The display shows a calibration marker at this point (display frame),
+  /// or none any more: the simulated user's finger goes there and stays, as
+  /// a person's would.
+  virtual void marker_shown(std::optional<vision::Vec3> display_mm) = 0;
+};
+
+}  // namespace lippmann::daemon
