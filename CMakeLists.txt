@@ -18,6 +18,10 @@ option(LIPPMANN_TESTS "Build the tests and benchmarks" ON)
 # The benchmarks (tests/bench) with the tests; the arm64 build under qemu-user
 # leaves them out (scripts/test-arm64.sh: timings under emulation mean nothing).
 option(LIPPMANN_BENCH "Build the benchmarks with the tests" ON)
+# The daemon's test hooks ([test] in its configuration: control verbs that
+# stall the loop or fake a lost camera, GPU fault injection). The Debian
+# package is built without them (debian/rules): its daemon refuses [test].
+option(LIPPMANN_TEST_HOOKS "Build lippmannd with its test hooks" ON)
 # libFuzzer targets (tests/fuzz, docs/fuzz.md): clang only, in a build tree of
 # their own (scripts/fuzz.sh: build-fuzz/). Every project target is compiled
 # with coverage and ASan + UBSan, every UBSan finding aborting.

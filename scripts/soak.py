@@ -191,7 +191,7 @@ class Soak:
             f.write('[[layer]]\nname = "ghost"\nimage = "missing.png"\ndepth_mm = 5\nsize_mm = [10]\n')
         self.config = os.path.join(self.dir, "lippmann.toml")
         with open(self.config, "w") as f:
-            f.write(f'[control]\ndir = "{self.dir}/run"\ntest_commands = true\n'
+            f.write(f'[control]\ndir = "{self.dir}/run"\n[test]\nhooks = true\n'
                     f'[state]\ndir = "{self.dir}/state"\n[scenes]\ndir = "{scenes}"\n'
                     f'[output]\ndir = "{self.out}"\nevery = 15\n')
         self.samples = []   # (t, fps_window, frames, rss_kb, fds, fault)

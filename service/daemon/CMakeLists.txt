@@ -5,6 +5,9 @@ add_library(lippmann_daemon STATIC
   camera_pair_source.cpp
   cameras.cpp
   config.cpp
+  config_enums.cpp
+  config_schema.cpp
+  config_values.cpp
   control_protocol.cpp
   control_socket.cpp
   daemon.cpp
@@ -33,6 +36,9 @@ target_link_libraries(lippmann_daemon
     lippmann_thread_pool nlohmann_json::nlohmann_json
   PRIVATE lippmann_render_gpu lippmann_warnings opencv_core opencv_imgproc)
 target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The [test] section's hooks (docs/daemon.md): off in the Debian package
+# (debian/rules), whose configuration then refuses them (test_hooks_built()).
+target_compile_definitions(lippmann_daemon PRIVATE LIPPMANN_TEST_HOOKS=$<BOOL:${LIPPMANN_TEST_HOOKS}>)
 
 add_executable(lippmannd main.cpp)
 target_link_libraries(lippmannd PRIVATE lippmann_daemon lippmann_warnings CLI11::CLI11)

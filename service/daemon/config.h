@@ -2,7 +2,9 @@
 // The daemon's configuration: /etc/lippmann/lippmann.toml, then every *.toml
 // of the drop-in directory lippmann.toml.d/ beside it in name order, each
 // overriding the keys it sets. Every value is checked with the file, the key
-// and the value in the error (formats::InputError). docs/daemon.md lists the keys.
+// and the value in the error (formats::InputError). The keys are declared
+// once, in config_schema.cpp: it reads them, prints them (lippmannd
+// --print-config) and writes docs/daemon.md's table of them.
 
 #include <array>
 #include <cstdint>
@@ -13,6 +15,7 @@
 
 #include "calibration/procedure.h"
 #include "calibration/rig_to_display.h"
+#include "drivers/gbm_scanout.h"
 #include "drivers/gpio_buttons.h"
 #include "formats/limits.h"
 #include "render/display.h"
@@ -68,9 +71,12 @@ struct OutputConfig {
   /// headless; kms: the panel (missing: degraded, retried); headless: memory + PNG.
   enum class Kind { automatic, kms, headless };
   Kind kind = Kind::automatic;
-  std::string device = "auto";        ///< kms: /dev/dri/cardN or "auto"
-  std::string connector;              ///< kms: "HDMI-A-1"…; empty: the first connected
-  std::string modeset = "automatic";  ///< the GPU's scanout: "automatic" (atomic where offered), "atomic", "legacy"
+  std::string device = "auto";  ///< kms: /dev/dri/cardN or "auto"
+  std::string connector;        ///< kms: "HDMI-A-1"…; empty: the first connected
+  /// The GPU's scanout: automatic (atomic where the driver offers it, else
+  /// legacy), atomic (or a failure), legacy.
+  enum class Modeset { automatic, atomic, legacy };
+  Modeset modeset = Modeset::automatic;
   int mode_width_px = 0, mode_height_px = 0;  ///< kms: 0 = the preferred mode
   std::filesystem::path dir;                  ///< where status (and, headless, frames) go; empty = memory only
   int every = 10;                             ///< write every k-th presented frame as PNG (0 = none)
@@ -79,6 +85,8 @@ struct OutputConfig {
 
   bool operator==(const OutputConfig&) const = default;
 };
+std::string to_string(OutputConfig::Kind k);
+std::string to_string(OutputConfig::Modeset m);
 
 /// [render]: which renderer draws the elemental images (docs/gpu.md, "The
 /// daemon's renderer").
@@ -122,6 +130,18 @@ struct SimulationConfig {
 
   bool operator==(const SimulationConfig&) const = default;
 };
+std::string to_string(SimulationConfig::Path p);
+
+/// [test]: what only the tests use. A build with LIPPMANN_TEST_HOOKS=OFF (the
+/// Debian package) refuses every value but the defaults (test_hooks_built).
+struct TestConfig {
+  bool hooks = false;  ///< the control verbs test-stall, test-button, test-camera-loss
+  /// Fault injection in the GPU renderer: every GPU context fails (context),
+  /// or the GPU fails on its 10th frame (draw). Needs hooks.
+  enum class GpuFault { none, context, draw } gpu_fail = GpuFault::none;
+  bool operator==(const TestConfig&) const = default;
+};
+std::string to_string(TestConfig::GpuFault f);
 
 struct DaemonConfig {
   std::vector<std::filesystem::path> files;  ///< what was read, in order
@@ -139,9 +159,12 @@ struct DaemonConfig {
   SimulationConfig simulation;
   std::filesystem::path state_dir = "/var/lib/lippmann";
   std::filesystem::path runtime_dir = "/run/lippmann";
-  bool control_test_commands = false;  ///< test-only: enables "test-stall MS"
+  TestConfig test;
   double retry_initial_s = 0.5, retry_max_s = 10;
 };
+
+/// Whether this build has the test hooks (the CMake option LIPPMANN_TEST_HOOKS).
+bool test_hooks_built();
 
 /// What a reload from `old` to `next` must redo. A section compares as a
 /// whole (defaulted operator==): any change in [cameras] (or, when simulated,
@@ -155,6 +178,9 @@ ReloadPlan plan_reload(const DaemonConfig& old, const DaemonConfig& next, bool f
 
 /// The GPIO driver's settings for the [buttons] keys.
 drivers::GpioButtonsConfig buttons_config(const ButtonsConfig& b);
+
+/// The GBM scanout's modeset for output.modeset.
+drivers::Modeset scanout_modeset(OutputConfig::Modeset m);
 
 /// Built-in defaults; STATE_DIRECTORY / RUNTIME_DIRECTORY (set by systemd)
 /// replace the state and runtime directories.

@@ -438,13 +438,13 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
                                 {"height", screenshot_.height},
                                 {"layer_mm", vec_json(scenes_.layer_mm())},
                                 {"truth_display_mm", vec_json(truth_display_mm_)}});
-  } else if (verb == "test-camera-loss" && config_.control_test_commands) {
+  } else if (verb == "test-camera-loss" && config_.test.hooks) {
     // Test hook (the soak): the cameras fail as a pulled USB cable makes them.
     if (!cameras_->is_open()) return {result({false, "the cameras are not open"}), {}};
     cameras_->lost("test: camera loss injected");
     cameras_gone(cameras_->error());
     reply.json = result({true, "cameras lost; they come back at the next retry"});
-  } else if (verb == "test-button" && config_.control_test_commands) {
+  } else if (verb == "test-button" && config_.test.hooks) {
     // Test hook: a press as the GPIO driver reports it ("next_scene long").
     const auto space = arg.find(' ');
     const std::string name = arg.substr(0, space), kind = space == std::string::npos ? "" : arg.substr(space + 1);
@@ -452,7 +452,7 @@ ControlReply Daemon::on_control(const ControlRequest& request) {
       return {result({false, "test-button NAME short|long, NAME next_scene or recalibrate"}), {}};
     on_button(name, drivers::Press{.kind = kind == "long" ? drivers::PressKind::Long : drivers::PressKind::Short});
     reply.json = result({true, "pressed " + name + " (" + kind + ")"});
-  } else if (verb == "test-stall" && config_.control_test_commands) {
+  } else if (verb == "test-stall" && config_.test.hooks) {
     stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
     reply.json = result({true, "stalling the loop for " + std::to_string(stall_ms_) + " ms"});
   } else {

@@ -1,6 +1,8 @@
 // lippmannd: the appliance daemon (docs/daemon.md).
 //   lippmannd [--config FILE] [--simulate] [--output-dir DIR] [--max-frames N]
 //   lippmannd [--config FILE] --reload [--socket PATH]   (the unit's ExecReload)
+//   lippmannd [--config FILE] --print-config              (the configuration in effect, as TOML)
+//   lippmannd --config-keys-markdown                      (docs/daemon.md's table of the keys)
 // Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure
 // (--reload: 0 reloaded, 1 refused or no daemon).
 
@@ -11,6 +13,7 @@
 
 #include "formats/errors.h"
 #include "service/daemon/config.h"
+#include "service/daemon/config_schema.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
@@ -58,6 +61,12 @@ int main(int argc, char** argv) try {
   app.add_option("--socket", socket,
                  "with --reload: the control socket (default: [control] dir of the configuration, else "
                  "$RUNTIME_DIRECTORY, else /run/lippmann, + /control.sock)");
+  bool print_config = false, config_keys_markdown = false;
+  app.add_flag("--print-config", print_config,
+               "print the configuration in effect (the defaults, the file, its drop-ins) as TOML, every key with "
+               "its value, and exit; 2 when it is refused");
+  app.add_flag("--config-keys-markdown", config_keys_markdown,
+               "print the table of the configuration's keys that docs/daemon.md holds, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -65,7 +74,17 @@ int main(int argc, char** argv) try {
   }
   using namespace lippmann;
   if (reload) return ask_to_reload(config, socket);
+  if (config_keys_markdown) {
+    std::cout << daemon::config_keys_markdown();
+    return 0;
+  }
   try {
+    if (print_config) {
+      // As the daemon reads it: the default file only when it is there.
+      std::cout << daemon::print_config(
+          daemon::load_config(config.empty() ? daemon::kDefaultConfigFile : config, !config.empty()));
+      return 0;
+    }
     daemon::DaemonOptions o;
     if (!config.empty()) o.config_file = config;
     o.simulate = simulate;

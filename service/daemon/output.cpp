@@ -66,7 +66,7 @@ void Output::open_sink(bool retrying) {
       try {
         drivers::GbmScanoutConfig g;
         g.output = k;
-        g.modeset = drivers::parse_modeset(config_.modeset);
+        g.modeset = scanout_modeset(config_.modeset);
         set_sink(std::make_unique<GbmSink>(g));
         log_info("output: " + sink_->describe());
         recovered();

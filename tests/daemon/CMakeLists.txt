@@ -1,6 +1,7 @@
 # The daemon (issue 5): its parts in-process, then lippmannd itself as a
 # process driven through its control socket, signals and sd_notify.
-lippmann_add_gtest(daemon_unit_test SOURCES daemon_unit_test.cpp daemon_parts_test.cpp control_socket_test.cpp log_test.cpp LIBS lippmann_daemon rapidcheck rapidcheck_gtest)
+lippmann_add_gtest(daemon_unit_test SOURCES daemon_unit_test.cpp daemon_parts_test.cpp control_socket_test.cpp log_test.cpp
+  config_schema_test.cpp LIBS lippmann_daemon rapidcheck rapidcheck_gtest)
 lippmann_add_gtest(daemon_process_test SOURCES daemon_process_test.cpp LIBS lippmann_daemon LABELS integration)
 target_compile_definitions(daemon_process_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
@@ -9,6 +10,11 @@ lippmann_add_gtest(daemon_hostile_test SOURCES daemon_hostile_test.cpp LIBS lipp
 target_compile_definitions(daemon_hostile_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
 add_dependencies(daemon_hostile_test lippmannd lippmann)
+
+# docs/daemon.md's table of the configuration's keys is the schema's.
+add_test(NAME daemon_config_docs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/config-docs.sh --check
+  $<TARGET_FILE:lippmannd> ${PROJECT_SOURCE_DIR}/docs/daemon.md)
+set_tests_properties(daemon_config_docs PROPERTIES LABELS unit)
 
 # The unit file: systemd-analyze verify and the security exposure threshold.
 add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-unit.sh

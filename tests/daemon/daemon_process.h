@@ -50,7 +50,7 @@ class DaemonProcess {
 
   /// The base config (paths in dir) plus `extra`.
   std::string config_text(const std::string& extra, const std::string& scenes_dir = "") const {
-    return "[control]\ndir = \"" + (dir_ / "run").string() + "\"\ntest_commands = true\n" + "[state]\ndir = \"" +
+    return "[control]\ndir = \"" + (dir_ / "run").string() + "\"\n[test]\nhooks = true\n" + "[state]\ndir = \"" +
            (dir_ / "state").string() + "\"\n" + "[scenes]\ndir = \"" +
            (scenes_dir.empty() ? std::string(LIPPMANN_SOURCE_DIR) + "/scenes" : scenes_dir) + "\"\n" + extra;
   }

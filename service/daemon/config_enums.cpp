@@ -1,0 +1,88 @@
+#include "service/daemon/config_enums.h"
+
+#include <array>
+
+namespace lippmann::daemon {
+
+namespace {
+
+using Camera = CameraConfig::Kind;
+using Output = OutputConfig::Kind;
+using Modeset = OutputConfig::Modeset;
+using Backend = RenderConfig::Backend;
+using Path = SimulationConfig::Path;
+using GpuFault = TestConfig::GpuFault;
+
+constexpr std::array<Spelling<Camera>, 3> kCameras{{
+    {"simulated", Camera::simulated},
+    {"v4l2", Camera::v4l2},
+    {"libcamera", Camera::libcamera},
+}};
+constexpr std::array<Spelling<Output>, 3> kOutputs{{
+    {"auto", Output::automatic},
+    {"kms", Output::kms},
+    {"headless", Output::headless},
+}};
+// "automatic" was output.modeset's spelling before "auto" was everyone's.
+constexpr std::array<Spelling<Modeset>, 4> kModesets{{
+    {"auto", Modeset::automatic},
+    {"atomic", Modeset::atomic},
+    {"legacy", Modeset::legacy},
+    {"automatic", Modeset::automatic, true},
+}};
+constexpr std::array<Spelling<Backend>, 3> kBackends{{
+    {"auto", Backend::automatic},
+    {"cpu", Backend::cpu},
+    {"gpu", Backend::gpu},
+}};
+constexpr std::array<Spelling<Path>, 2> kPaths{{
+    {"circle", Path::circle},
+    {"still", Path::still},
+}};
+constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{{
+    {"none", GpuFault::none},
+    {"context", GpuFault::context},
+    {"draw", GpuFault::draw},
+}};
+
+}  // namespace
+
+std::span<const Spelling<Camera>> spellings(Camera /*tag*/) {
+  return kCameras;
+}
+std::span<const Spelling<Output>> spellings(Output /*tag*/) {
+  return kOutputs;
+}
+std::span<const Spelling<Modeset>> spellings(Modeset /*tag*/) {
+  return kModesets;
+}
+std::span<const Spelling<Backend>> spellings(Backend /*tag*/) {
+  return kBackends;
+}
+std::span<const Spelling<Path>> spellings(Path /*tag*/) {
+  return kPaths;
+}
+std::span<const Spelling<GpuFault>> spellings(GpuFault /*tag*/) {
+  return kGpuFaults;
+}
+
+std::string to_string(Camera k) {
+  return std::string(spelling_of(k));
+}
+std::string to_string(Output k) {
+  return std::string(spelling_of(k));
+}
+std::string to_string(Modeset m) {
+  return std::string(spelling_of(m));
+}
+std::string to_string(Backend b) {
+  return std::string(spelling_of(b));
+}
+std::string to_string(Path p) {
+  return std::string(spelling_of(p));
+}
+std::string to_string(GpuFault f) {
+  return std::string(spelling_of(f));
+}
+
+}  // namespace lippmann::daemon
