@@ -13,37 +13,20 @@ using Backend = RenderConfig::Backend;
 using Path = SimulationConfig::Path;
 using GpuFault = TestConfig::GpuFault;
 
-constexpr std::array<Spelling<Camera>, 3> kCameras{{
-    {"simulated", Camera::simulated},
-    {"v4l2", Camera::v4l2},
-    {"libcamera", Camera::libcamera},
-}};
-constexpr std::array<Spelling<Output>, 3> kOutputs{{
-    {"auto", Output::automatic},
-    {"kms", Output::kms},
-    {"headless", Output::headless},
-}};
+constexpr std::array<Spelling<Camera>, 3> kCameras{
+    {{"simulated", Camera::simulated}, {"v4l2", Camera::v4l2}, {"libcamera", Camera::libcamera}}};
+constexpr std::array<Spelling<Output>, 3> kOutputs{
+    {{"auto", Output::automatic}, {"kms", Output::kms}, {"headless", Output::headless}}};
 // "automatic" was output.modeset's spelling before "auto" was everyone's.
-constexpr std::array<Spelling<Modeset>, 4> kModesets{{
-    {"auto", Modeset::automatic},
-    {"atomic", Modeset::atomic},
-    {"legacy", Modeset::legacy},
-    {"automatic", Modeset::automatic, true},
-}};
-constexpr std::array<Spelling<Backend>, 3> kBackends{{
-    {"auto", Backend::automatic},
-    {"cpu", Backend::cpu},
-    {"gpu", Backend::gpu},
-}};
-constexpr std::array<Spelling<Path>, 2> kPaths{{
-    {"circle", Path::circle},
-    {"still", Path::still},
-}};
-constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{{
-    {"none", GpuFault::none},
-    {"context", GpuFault::context},
-    {"draw", GpuFault::draw},
-}};
+constexpr std::array<Spelling<Modeset>, 4> kModesets{{{"auto", Modeset::automatic},
+                                                      {"atomic", Modeset::atomic},
+                                                      {"legacy", Modeset::legacy},
+                                                      {"automatic", Modeset::automatic, true}}};
+constexpr std::array<Spelling<Backend>, 3> kBackends{
+    {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"gpu", Backend::gpu}}};
+constexpr std::array<Spelling<Path>, 2> kPaths{{{"circle", Path::circle}, {"still", Path::still}}};
+constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
+    {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
 
 }  // namespace
 

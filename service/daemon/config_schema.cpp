@@ -73,7 +73,9 @@ struct Rows {
   }
 };
 template <class Of>
-Rows(Of) -> Rows<Of>;
+Rows<Of> rows_of(Of of) {
+  return Rows<Of>{of};
+}
 
 // follow.volume_min_mm and volume_max_mm fill one optional box. A corner read
 // alone gets a NaN partner, which the check across keys refuses (config.cpp):
@@ -93,34 +95,43 @@ auto volume_corner() {
              }};
 }
 
+/// The keys that are DaemonConfig's own fields: their section's struct is the whole.
+struct Whole {
+  template <class C>
+  C& operator()(C& c) const {
+    return c;
+  }
+};
+const Rows<Whole> top{};
+
 ConfigSection cameras() {
-  const Rows in{[](auto& c) -> auto& { return c.cameras; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.cameras; });
   using C = CameraConfig;
-  return {.name = "cameras",
-          .keys = {
-              in("source", &C::kind, Choice<C::Kind>{},
-                 "where the pairs come from: two V4L2 devices, two libcamera cameras or the synthetic hand"),
-              in("left", &C::left, Text{},
-                 "the left camera: a device path or a stable name from /dev/v4l/by-id or by-path (v4l2), a camera "
-                 "id or part of one (libcamera)"),
-              in("right", &C::right, Text{}, "the right camera, as left"),
-              in("size_px", [](auto& s) { return std::tie(s.width_px, s.height_px); }, CameraSize{},
-                 "the capture size"),
-              in("fps", &C::fps, IntIn{0, 240}, "the capture rate; 0 leaves the driver's alone"),
-              in("max_skew_ms", &C::max_skew_ms, Positive{}, "left and right frames further apart are not a pair"),
-              in("stall_s", &C::stall_s, Positive{.zero_ok = true},
-                 "no pair for this long: the cameras count as lost (degraded, reopened with backoff); 0: never. "
-                 "Must exceed the frame period"),
-              in("auto_white_balance", &C::auto_white_balance, OrUnset<Flag>{},
-                 "false locks the white balance (skin colour stays put); unset: the camera's own setting"),
-          }};
+  return {
+      .name = "cameras",
+      .keys = {
+          in("source", &C::kind, Choice<C::Kind>{},
+             "where the pairs come from: two V4L2 devices, two libcamera cameras or the synthetic hand"),
+          in("left", &C::left, Text{},
+             "the left camera: a device path or a stable name from /dev/v4l/by-id or by-path (v4l2), a camera "
+             "id or part of one (libcamera)"),
+          in("right", &C::right, Text{}, "the right camera, as left"),
+          in(
+              "size_px", [](auto& s) { return std::tie(s.width_px, s.height_px); }, CameraSize{}, "the capture size"),
+          in("fps", &C::fps, IntIn{0, 240}, "the capture rate; 0 leaves the driver's alone"),
+          in("max_skew_ms", &C::max_skew_ms, Positive{}, "left and right frames further apart are not a pair"),
+          in("stall_s", &C::stall_s, Positive{.zero_ok = true},
+             "no pair for this long: the cameras count as lost (degraded, reopened with backoff); 0: never. "
+             "Must exceed the frame period"),
+          in("auto_white_balance", &C::auto_white_balance, OrUnset<Flag>{},
+             "false locks the white balance (skin colour stays put); unset: the camera's own setting"),
+      }};
 }
 
 ConfigSection rig() {
-  const Rows in{[](auto& c) -> auto& { return c; }};
   return {.name = "rig",
-          .keys = {in("file", &DaemonConfig::rig_file, FilePath{},
-              "a rig file (docs/vision.md); \"\": the seed's rig (rigs/default.toml)")}};
+          .keys = {top("file", &DaemonConfig::rig_file, FilePath{},
+                       "a rig file (docs/vision.md); \"\": the seed's rig (rigs/default.toml)")}};
 }
 
 ConfigSection display() {
@@ -150,20 +161,20 @@ ConfigSection display() {
         {"panel_offset_mm", pair(p.panel_offset_x_mm, p.panel_offset_y_mm)},
         {"viewer_distance_mm", p.viewer_distance_mm ? std::optional(toml_number(*p.viewer_distance_mm)) : std::nullopt},
         {"rotation_deg", toml_number(p.rotation_deg)},
-        {"lens_pitch_px", p.lens_pitch_px ? std::optional(pair((*p.lens_pitch_px)[0], (*p.lens_pitch_px)[1])) : std::nullopt},
+        {"lens_pitch_px",
+         p.lens_pitch_px ? std::optional(pair((*p.lens_pitch_px)[0], (*p.lens_pitch_px)[1])) : std::nullopt},
     };
   };
   return {.name = "display", .delegated = std::move(d)};
 }
 
 ConfigSection scenes() {
-  const Rows in{[](auto& c) -> auto& { return c; }};
-  return {.name = "scenes",
-          .keys = {
-              in("dir", &DaemonConfig::scenes_dir, FilePath{}, "the scenes: DIR/NAME/scene.toml or DIR/NAME.toml"),
-              in("initial", &DaemonConfig::initial_scene, Text{},
-                 "the scene shown first, by its name; \"\": the first"),
-          }};
+  return {
+      .name = "scenes",
+      .keys = {
+          top("dir", &DaemonConfig::scenes_dir, FilePath{}, "the scenes: DIR/NAME/scene.toml or DIR/NAME.toml"),
+          top("initial", &DaemonConfig::initial_scene, Text{}, "the scene shown first, by its name; \"\": the first"),
+      }};
 }
 
 ConfigSection limits() {
@@ -185,7 +196,7 @@ ConfigSection limits() {
 }
 
 ConfigSection buttons() {
-  const Rows in{[](auto& c) -> auto& { return c.buttons; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.buttons; });
   using B = ButtonsConfig;
   return {.name = "buttons",
           .keys = {
@@ -202,16 +213,17 @@ ConfigSection buttons() {
 }
 
 ConfigSection follow() {
-  const Rows in{[](auto& c) -> auto& { return c.follow; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.follow; });
   using F = FollowConfig;
   return {.name = "follow",
           .keys = {
               in("idle_hold_s", &F::idle_hold_s, Positive{.zero_ok = true},
                  "no fingertip: the layer holds for this long, then returns home"),
               in("follow_depth", &F::follow_depth, Flag{}, "the layer's depth follows the fingertip's z"),
-              in("depth_range_mm", [](auto& f) { return std::tie(f.depth_min_mm, f.depth_max_mm); }, DepthRange{},
-                 "the real-field range the layer's depth may take (the finger may go further, the image stops at "
-                 "the edge)"),
+              in(
+                  "depth_range_mm", [](auto& f) { return std::tie(f.depth_min_mm, f.depth_max_mm); }, DepthRange{},
+                  "the real-field range the layer's depth may take (the finger may go further, the image stops at "
+                  "the edge)"),
               in("volume_min_mm", volume_corner<false>(), OrUnset<Point3>{},
                  "the near lower left corner of where a fingertip is accepted (display frame; with volume_max_mm); "
                  "unset: the array plus volume_margin_mm sideways, from -volume_margin_mm to reach_mm in z. A tip "
@@ -228,7 +240,7 @@ ConfigSection follow() {
 }
 
 ConfigSection filter() {
-  const Rows in{[](auto& c) -> auto& { return c.follow.filter; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.follow.filter; });
   using P = vision::OneEuroParams;
   return {.name = "filter",
           .keys = {
@@ -242,32 +254,36 @@ ConfigSection filter() {
 }
 
 ConfigSection calibration() {
-  const Rows in{[](auto& c) -> auto& { return c.calibration; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.calibration; });
   using P = calibration::ProcedureConfig;
-  return {.name = "calibration",
+  return {
+      .name = "calibration",
       .keys = {
           in("targets_mm", &P::targets_mm, Targets{}, "the markers' positions, display frame, shown in this order"),
           in("dwell_s", &P::dwell_s, Positive{}, "a fingertip held still this long is a touch"),
           in("still_mm", &P::still_mm, Positive{}, "still: within this of the dwell's mean"),
           in("still_px", &P::still_px, Positive{},
              "the skin hold's still: each view's tip within this of its mean (px)"),
-          in("settle_s", &P::settle_s, Positive{.zero_ok = true},
-             "ignored after a marker appears (the user reacts)"),
+          in("settle_s", &P::settle_s, Positive{.zero_ok = true}, "ignored after a marker appears (the user reacts)"),
           in("timeout_s", &P::timeout_s, Positive{}, "the whole procedure's time"),
-          in("max_rms_mm", [](auto& p) -> auto& { return p.limits.max_rms_mm; }, Positive{},
-             "fit acceptance: the rigid fit's residual (rms) at most"),
-          in("scale_tolerance", [](auto& p) -> auto& { return p.limits.scale_tolerance; }, Positive{},
-             "fit acceptance: a similarity scale off 1 by more than this means a wrong rig file"),
-          in("min_spread_mm", [](auto& p) -> auto& { return p.limits.min_spread_mm; }, Positive{.zero_ok = true},
-             "fit acceptance: the touches' smallest spread along any axis (coplanar touches: refused)"),
+          in(
+              "max_rms_mm", [](auto& p) -> auto& { return p.limits.max_rms_mm; }, Positive{},
+              "fit acceptance: the rigid fit's residual (rms) at most"),
+          in(
+              "scale_tolerance", [](auto& p) -> auto& { return p.limits.scale_tolerance; }, Positive{},
+              "fit acceptance: a similarity scale off 1 by more than this means a wrong rig file"),
+          in(
+              "min_spread_mm", [](auto& p) -> auto& { return p.limits.min_spread_mm; }, Positive{.zero_ok = true},
+              "fit acceptance: the touches' smallest spread along any axis (coplanar touches: refused)"),
           in("renew_skin", &P::renew_skin, Flag{}, "a first hold on marker 1 renews the skin box from the user's hand"),
-          in("skin_min_samples", [](auto& p) -> auto& { return p.skin_fit.min_samples; }, IntIn{1, 10000000},
-             "the skin renewal's fit needs this many sampled pixels"),
+          in(
+              "skin_min_samples", [](auto& p) -> auto& { return p.skin_fit.min_samples; }, IntIn{1, 10000000},
+              "the skin renewal's fit needs this many sampled pixels"),
       }};
 }
 
 ConfigSection output() {
-  const Rows in{[](auto& c) -> auto& { return c.output; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.output; });
   using O = OutputConfig;
   return {.name = "output",
           .keys = {
@@ -281,8 +297,9 @@ ConfigSection output() {
               in("modeset", &O::modeset, Choice<O::Modeset>{},
                  "the GPU's scanout: auto (atomic where the driver offers it, else legacy), atomic (or a failure), "
                  "legacy"),
-              in("mode", [](auto& o) { return std::tie(o.mode_width_px, o.mode_height_px); }, PanelMode{},
-                 "the panel's mode; unset: its preferred mode (it must match [display])"),
+              in(
+                  "mode", [](auto& o) { return std::tie(o.mode_width_px, o.mode_height_px); }, PanelMode{},
+                  "the panel's mode; unset: its preferred mode (it must match [display])"),
               in("dir", &O::dir, FilePath{}, "where status.json (and, headless, the frames) go; \"\": memory only"),
               in("every", &O::every, IntIn{0, 1000000}, "headless: every k-th presented frame as PNG (0: none)"),
               in("threads", &O::threads, IntIn{1, 64}, "renderer threads"),
@@ -291,88 +308,88 @@ ConfigSection output() {
 }
 
 ConfigSection render() {
-  const Rows in{[](auto& c) -> auto& { return c.render; }};
-  return {.name = "render",
-          .keys = {in("backend", &RenderConfig::backend, Choice<RenderConfig::Backend>{},
-              "who draws the elemental images: auto (the GPU when the panel's DRM device has an EGL context, else "
-              "the CPU; headless output: the CPU), gpu (with headless output on a headless EGL context, its "
-              "frames read back), cpu. A GPU that cannot be used or fails while drawing leaves the CPU drawing, "
-              "the reason in the log and in status.render (\"The renderer\" below)")}};
+  const auto in = rows_of([](auto& c) -> auto& { return c.render; });
+  return {
+      .name = "render",
+      .keys = {in("backend", &RenderConfig::backend, Choice<RenderConfig::Backend>{},
+                  "who draws the elemental images: auto (the GPU when the panel's DRM device has an EGL context, else "
+                  "the CPU; headless output: the CPU), gpu (with headless output on a headless EGL context, its "
+                  "frames read back), cpu. A GPU that cannot be used or fails while drawing leaves the CPU drawing, "
+                  "the reason in the log and in status.render (\"The renderer\" below)")}};
 }
 
 ConfigSection simulation() {
-  const Rows in{[](auto& c) -> auto& { return c.simulation; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.simulation; });
   using S = SimulationConfig;
   return {.name = "simulation",
-      .keys = {
-          in("path", &S::path, Choice<S::Path>{},
-             "the simulated fingertip's path: a circle in the display's x-y plane, or still at center_mm"),
-          in("radius_mm", &S::radius_mm, Positive{.zero_ok = true}, "the circle's radius"),
-          in("period_s", &S::period_s, Positive{}, "the circle's period"),
-          in("center_mm", &S::center_mm, Point3{}, "the circle's centre, display frame"),
-          in("depth_amplitude_mm", &S::depth_amplitude_mm, Positive{.zero_ok = true},
-             "z goes up and down by this over a period"),
-          in("fps", &S::fps, Positive{.zero_ok = true},
-             "the simulated camera rate (0: as fast as the camera thread renders, for benchmarks)"),
-          in("present_s", &S::present_s, Positive{.zero_ok = true},
-             "the hand leaves for absent_s after present_s (> 0 when absent_s is)"),
-          in("absent_s", &S::absent_s, Positive{.zero_ok = true}, "how long the hand is away; 0: always there"),
-          in("arrive_s", &S::arrive_s, Positive{.zero_ok = true},
-             "the simulated user comes after this long: until then the cameras see the room alone (the tracker's "
-             "background model learns it, status learning); the present/absent cycle starts then"),
-          in("background", &S::background, ImageFile{},
-             "a photograph on the wall behind the hand (read with the configuration, so a bad file is refused "
-             "with it); \"\": the plain synthetic wall"),
-          in("background_width_mm", &S::background_width_mm, Positive{}, "the width the photograph spans"),
-          in("mount_error_deg", &S::mount_error_deg, Point3{},
-             "the simulated rig's true mounting off the default calibration: rotation"),
-          in("mount_error_mm", &S::mount_error_mm, Point3{}, "and translation"),
-          in("noise_sigma", &S::noise_sigma, Positive{.zero_ok = true}, "sensor noise (8-bit levels)"),
-          in("skin_rgb", &S::skin_rgb, Rgb8{}, "the simulated user's skin"),
-          in("light_rgb", &S::light_rgb, RgbGains{},
-             "the room light's gains (a warm light moves the hand's chroma out of the default skin box)"),
-      }};
+          .keys = {
+              in("path", &S::path, Choice<S::Path>{},
+                 "the simulated fingertip's path: a circle in the display's x-y plane, or still at center_mm"),
+              in("radius_mm", &S::radius_mm, Positive{.zero_ok = true}, "the circle's radius"),
+              in("period_s", &S::period_s, Positive{}, "the circle's period"),
+              in("center_mm", &S::center_mm, Point3{}, "the circle's centre, display frame"),
+              in("depth_amplitude_mm", &S::depth_amplitude_mm, Positive{.zero_ok = true},
+                 "z goes up and down by this over a period"),
+              in("fps", &S::fps, Positive{.zero_ok = true},
+                 "the simulated camera rate (0: as fast as the camera thread renders, for benchmarks)"),
+              in("present_s", &S::present_s, Positive{.zero_ok = true},
+                 "the hand leaves for absent_s after present_s (> 0 when absent_s is)"),
+              in("absent_s", &S::absent_s, Positive{.zero_ok = true}, "how long the hand is away; 0: always there"),
+              in("arrive_s", &S::arrive_s, Positive{.zero_ok = true},
+                 "the simulated user comes after this long: until then the cameras see the room alone (the tracker's "
+                 "background model learns it, status learning); the present/absent cycle starts then"),
+              in("background", &S::background, ImageFile{},
+                 "a photograph on the wall behind the hand (read with the configuration, so a bad file is refused "
+                 "with it); \"\": the plain synthetic wall"),
+              in("background_width_mm", &S::background_width_mm, Positive{}, "the width the photograph spans"),
+              in("mount_error_deg", &S::mount_error_deg, Point3{},
+                 "the simulated rig's true mounting off the default calibration: rotation"),
+              in("mount_error_mm", &S::mount_error_mm, Point3{}, "and translation"),
+              in("noise_sigma", &S::noise_sigma, Positive{.zero_ok = true}, "sensor noise (8-bit levels)"),
+              in("skin_rgb", &S::skin_rgb, Rgb8{}, "the simulated user's skin"),
+              in("light_rgb", &S::light_rgb, RgbGains{},
+                 "the room light's gains (a warm light moves the hand's chroma out of the default skin box)"),
+          }};
 }
 
 ConfigSection state() {
-  const Rows in{[](auto& c) -> auto& { return c; }};
-  return {.name = "state",
-          .keys = {in("dir", &DaemonConfig::state_dir, FilePath{},
-              "calibration.toml, display_registration.toml; $STATE_DIRECTORY (the unit's) replaces the default. "
-              "Changes on restart only")}};
+  return {
+      .name = "state",
+      .keys = {top("dir", &DaemonConfig::state_dir, FilePath{},
+                   "calibration.toml, display_registration.toml; $STATE_DIRECTORY (the unit's) replaces the default. "
+                   "Changes on restart only")}};
 }
 
 ConfigSection control() {
-  const Rows in{[](auto& c) -> auto& { return c; }};
   return {.name = "control",
-          .keys = {in("dir", &DaemonConfig::runtime_dir, FilePath{},
-              "control.sock; $RUNTIME_DIRECTORY (the unit's) replaces the default. Changes on restart only")}};
+          .keys = {top("dir", &DaemonConfig::runtime_dir, FilePath{},
+                       "control.sock; $RUNTIME_DIRECTORY (the unit's) replaces the default. Changes on restart only")}};
 }
 
 ConfigSection test() {
-  const Rows in{[](auto& c) -> auto& { return c.test; }};
+  const auto in = rows_of([](auto& c) -> auto& { return c.test; });
   return {
       .name = "test",
-      .keys = {
-          in("hooks", &TestConfig::hooks, Flag{},
-             "tests only: the control verbs test-stall MS (the loop sleeps: the watchdog stops), test-button "
-             "NAME short|long (a button's press) and test-camera-loss (the cameras fail as an unplugged cable "
-             "makes them). A build without test hooks (LIPPMANN_TEST_HOOKS=OFF: the Debian package) refuses any "
-             "[test] value but the default"),
-          in("gpu_fail", &TestConfig::gpu_fail, Choice<TestConfig::GpuFault>{},
-             "tests only, with hooks: context makes every GPU context fail, draw makes the GPU fail on its 10th "
-             "frame (the CPU takes over)"),
-      },
+      .keys =
+          {
+              in("hooks", &TestConfig::hooks, Flag{},
+                 "tests only: the control verbs test-stall MS (the loop sleeps: the watchdog stops), test-button "
+                 "NAME short|long (a button's press) and test-camera-loss (the cameras fail as an unplugged cable "
+                 "makes them). A build without test hooks (LIPPMANN_TEST_HOOKS=OFF: the Debian package) refuses any "
+                 "[test] value but the default"),
+              in("gpu_fail", &TestConfig::gpu_fail, Choice<TestConfig::GpuFault>{},
+                 "tests only, with hooks: context makes every GPU context fail, draw makes the GPU fail on its 10th "
+                 "frame (the CPU takes over)"),
+          },
       .test_only = true};
 }
 
 ConfigSection retry() {
-  const Rows in{[](auto& c) -> auto& { return c; }};
   return {.name = "retry",
           .keys = {
-              in("initial_s", &DaemonConfig::retry_initial_s, Positive{},
-                 "reopening the cameras or the panel: the first delay, doubling after each failure"),
-              in("max_s", &DaemonConfig::retry_max_s, Positive{}, "the longest delay, not below initial_s"),
+              top("initial_s", &DaemonConfig::retry_initial_s, Positive{},
+                  "reopening the cameras or the panel: the first delay, doubling after each failure"),
+              top("max_s", &DaemonConfig::retry_max_s, Positive{}, "the longest delay, not below initial_s"),
           }};
 }
 
@@ -395,8 +412,8 @@ std::string cell(const std::string& text) {
 
 const std::vector<ConfigSection>& config_schema() {
   static const std::vector<ConfigSection> schema{
-      cameras(), rig(),    display(), scenes(),     limits(), buttons(), follow(), filter(),
-      calibration(), output(), render(), simulation(), state(), control(), test(), retry(),
+      cameras(),     rig(),    display(), scenes(),     limits(), buttons(), follow(), filter(),
+      calibration(), output(), render(),  simulation(), state(),  control(), test(),   retry(),
   };
   return schema;
 }

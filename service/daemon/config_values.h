@@ -102,9 +102,9 @@ struct Choice {
     const auto found = spelling_to<E>(*s);
     if (!found) t.fail(key, "must be " + offered_spellings<E>());
     if (found->deprecated)
-      log_warning(formats::input_message(t.file(), t.full_key(key), t.text(key),
-                                         "a deprecated spelling, read as \"" + std::string(spelling_of(found->value)) +
-                                             "\" (write that)"));
+      log_warning(formats::input_message(
+          t.file(), t.full_key(key), t.text(key),
+          "a deprecated spelling, read as \"" + std::string(spelling_of(found->value)) + "\" (write that)"));
     return found->value;
   }
   static std::optional<std::string> print(E v) { return toml_string(spelling_of(v)); }
@@ -112,7 +112,11 @@ struct Choice {
     std::string out = offered_spellings<E>();
     for (const Spelling<E>& s : spellings(E{}))
       if (s.deprecated)
-        out.append(" (\"").append(s.text).append("\": deprecated, read as \"").append(spelling_of(s.value)).append("\")");
+        out.append(" (\"")
+            .append(s.text)
+            .append("\": deprecated, read as \"")
+            .append(spelling_of(s.value))
+            .append("\")");
     return out;
   }
 };
@@ -150,7 +154,7 @@ struct PanelMode {
   template <class P>
   static std::optional<std::string> print(const P& v) {
     if (std::get<0>(v) == 0 && std::get<1>(v) == 0) return std::nullopt;
-    return toml_integers(std::get<0>(v), std::get<1>(v));
+    return CameraSize::print(v);
   }
   static std::string accepts() { return "[width, height]: 1..8192 pixels, or unset"; }
 };

@@ -4,6 +4,8 @@
 // without hooks, and print_config read back giving the same configuration.
 // That docs/daemon.md's table is the schema's is the ctest daemon_config_docs.
 
+#include "service/daemon/config_schema.h"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -15,7 +17,6 @@
 #include "formats/toml_reader.h"
 #include "service/daemon/config.h"
 #include "service/daemon/config_enums.h"
-#include "service/daemon/config_schema.h"
 #include "tests/common/test_files.h"
 
 namespace lippmann::daemon {
@@ -212,14 +213,15 @@ TEST(ConfigSchema, TheTestSectionIsRefusedWithoutHooksAndGpuFailNeedsThem) {
     return c;
   };
   EXPECT_EQ(read_without_hooks("[test]\nhooks = false\ngpu_fail = \"none\"\n").test, TestConfig{});
-  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
-           {"[test]\nhooks = true\n", f + "test.hooks = true: " + no_hooks},
-           {"[test]\ngpu_fail = \"draw\"\n", f + "test.gpu_fail = 'draw': " + no_hooks}}) {
+  const auto refused = [&](const std::string& value) { return f + value + ": " + no_hooks; };
+  for (const auto& [text, value] :
+       std::vector<std::pair<std::string, std::string>>{{"[test]\nhooks = true\n", "test.hooks = true"},
+                                                        {"[test]\ngpu_fail = \"draw\"\n", "test.gpu_fail = 'draw'"}}) {
     try {
       read_without_hooks(text);
       ADD_FAILURE() << "accepted " << text;
     } catch (const formats::InputError& e) {
-      EXPECT_EQ(std::string(e.what()), message) << text;
+      EXPECT_EQ(std::string(e.what()), refused(value)) << text;
     }
   }
 
@@ -229,7 +231,7 @@ TEST(ConfigSchema, TheTestSectionIsRefusedWithoutHooksAndGpuFailNeedsThem) {
     const DaemonConfig c = loaded(file, "[test]\nhooks = true\ngpu_fail = \"draw\"\n");
     EXPECT_EQ(c.test, (TestConfig{true, TestConfig::GpuFault::draw}));
   } else {
-    EXPECT_EQ(error_of(file, "[test]\nhooks = true\n"), f + "test.hooks = true: " + no_hooks);
+    EXPECT_EQ(error_of(file, "[test]\nhooks = true\n"), refused("test.hooks = true"));
   }
 }
 
@@ -324,7 +326,8 @@ fps = 0
 present_s = 3
 absent_s = 1.5
 arrive_s = 0
-background = ")" + image + R"("
+background = ")" + image +
+                     R"("
 background_width_mm = 1500
 mount_error_deg = [1, -2, 0.5]
 mount_error_mm = [5, 0, -3]
@@ -376,10 +379,10 @@ TEST(ConfigSchema, PrintConfigReadsBackTheSame) {
 TEST(ConfigSchema, PrintConfigListsEveryKeyAndTheFilesRead) {
   const fs::path file = temp_dir("config_list") / "lippmann.toml";
   const std::string printed = print_config(loaded(file, "[cameras]\nfps = 15\n"));
-  EXPECT_EQ(printed.rfind("# lippmannd's configuration in effect: the defaults, then these files:\n#   \"" +
-                              file.string() + "\"\n",
-                          0),
-            0u)
+  EXPECT_EQ(
+      printed.rfind(
+          "# lippmannd's configuration in effect: the defaults, then these files:\n#   \"" + file.string() + "\"\n", 0),
+      0u)
       << printed;
   EXPECT_NE(printed.find("\n[cameras]\nsource = \"simulated\"\n"), std::string::npos) << printed;
   EXPECT_NE(printed.find("\nfps = 15\n"), std::string::npos) << printed;
