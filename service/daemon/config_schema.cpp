@@ -102,7 +102,7 @@ struct Whole {
     return c;
   }
 };
-const Rows<Whole> top{};
+const Rows<Whole> own{};
 
 ConfigSection cameras() {
   const auto in = rows_of([](auto& c) -> auto& { return c.cameras; });
@@ -130,7 +130,7 @@ ConfigSection cameras() {
 
 ConfigSection rig() {
   return {.name = "rig",
-          .keys = {top("file", &DaemonConfig::rig_file, FilePath{},
+          .keys = {own("file", &DaemonConfig::rig_file, FilePath{},
                        "a rig file (docs/vision.md); \"\": the seed's rig (rigs/default.toml)")}};
 }
 
@@ -172,8 +172,8 @@ ConfigSection scenes() {
   return {
       .name = "scenes",
       .keys = {
-          top("dir", &DaemonConfig::scenes_dir, FilePath{}, "the scenes: DIR/NAME/scene.toml or DIR/NAME.toml"),
-          top("initial", &DaemonConfig::initial_scene, Text{}, "the scene shown first, by its name; \"\": the first"),
+          own("dir", &DaemonConfig::scenes_dir, FilePath{}, "the scenes: DIR/NAME/scene.toml or DIR/NAME.toml"),
+          own("initial", &DaemonConfig::initial_scene, Text{}, "the scene shown first, by its name; \"\": the first"),
       }};
 }
 
@@ -355,14 +355,14 @@ ConfigSection simulation() {
 ConfigSection state() {
   return {
       .name = "state",
-      .keys = {top("dir", &DaemonConfig::state_dir, FilePath{},
+      .keys = {own("dir", &DaemonConfig::state_dir, FilePath{},
                    "calibration.toml, display_registration.toml; $STATE_DIRECTORY (the unit's) replaces the default. "
                    "Changes on restart only")}};
 }
 
 ConfigSection control() {
   return {.name = "control",
-          .keys = {top("dir", &DaemonConfig::runtime_dir, FilePath{},
+          .keys = {own("dir", &DaemonConfig::runtime_dir, FilePath{},
                        "control.sock; $RUNTIME_DIRECTORY (the unit's) replaces the default. Changes on restart only")}};
 }
 
@@ -387,9 +387,9 @@ ConfigSection test() {
 ConfigSection retry() {
   return {.name = "retry",
           .keys = {
-              top("initial_s", &DaemonConfig::retry_initial_s, Positive{},
+              own("initial_s", &DaemonConfig::retry_initial_s, Positive{},
                   "reopening the cameras or the panel: the first delay, doubling after each failure"),
-              top("max_s", &DaemonConfig::retry_max_s, Positive{}, "the longest delay, not below initial_s"),
+              own("max_s", &DaemonConfig::retry_max_s, Positive{}, "the longest delay, not below initial_s"),
           }};
 }
 
