@@ -184,7 +184,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   tracking_.configure(rig, tracker_config, !config_.rig_file.empty());
   tracking_.set_skin(calibration_.active_skin());
   follower_.set_config(config_.follow);
-  router_.enable_test_verbs(config_.control_test_commands);
+  router_.enable_test_verbs(config_.test.hooks);
   if (plan.new_thread_pool || !pool_) {
     pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
     presenter_.set_parallel(pool_->parallel_for());  // the old pool is gone; the next scene may take a while

@@ -7,7 +7,7 @@
 // the follower moves the scene's layer (or the calibration takes the tip),
 // then the presenter draws and shows the frame. The state is derived from
 // the parts' facts after each batch of events (daemon_state.h); the status
-// document is the parts' own reports put together (daemon_status.cpp).
+// document is the parts' own reports put together (Daemon::status).
 
 #include <cstdint>
 #include <filesystem>

@@ -70,7 +70,7 @@ void Output::open_sink(bool retrying) {
       try {
         drivers::GbmScanoutConfig g;
         g.output = k;
-        g.modeset = drivers::parse_modeset(config_.modeset);
+        g.modeset = scanout_modeset(config_.modeset);
         auto gbm = std::make_unique<GbmSink>(g);
         GpuTarget* target = gbm.get();
         set_sink(std::move(gbm), target);
