@@ -33,6 +33,7 @@ add_library(lippmann_daemon STATIC
   screenshot_cache.cpp
   sd_notify.cpp
   simulated_stereo.cpp
+  test_hooks.cpp
   tracking_pipeline.cpp
 )
 target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})

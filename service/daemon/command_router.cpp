@@ -12,7 +12,7 @@ namespace lippmann::daemon {
 namespace {
 
 constexpr std::array kVerbs{
-    VerbInfo{"status", "", "the status document (docs/daemon.md, \"Control socket and buttons\")", false},
+    VerbInfo{"status", "", "the status document (its keys: docs/daemon.md, \"Control socket and buttons\")", false},
     VerbInfo{"reload", "",
              "reload the configuration as SIGHUP does, answered when done (`lippmannd --reload`, the unit's "
              "ExecReload); refused with the reason when the configuration is",
@@ -20,13 +20,13 @@ constexpr std::array kVerbs{
     VerbInfo{"next-scene", "", "load the next scene (as a short press of the next-scene button)", false},
     VerbInfo{"recalibrate", "", "start a calibration (as the recalibrate button)", false},
     VerbInfo{"align", "[on|off|save|reset|QUANTITY +V|-V|=V]",
-             "align mode: the pattern, adjustments, the registration file (\"Alignment\" below); none: toggle (as a "
-             "long press of next-scene)",
+             "align mode: the pattern, adjustments, the registration file (docs/daemon.md, \"Alignment\"); none: "
+             "toggle (as a long press of next-scene)",
              false},
     VerbInfo{"screenshot", "", "what the panel shows, as PNG bytes after the JSON line", false},
     VerbInfo{"test-camera-loss", "", "the cameras fail as a pulled USB cable makes them (the soak)", true},
-    VerbInfo{"test-button", "NAME short|long",
-             "a press as the GPIO driver reports it; NAME next_scene or recalibrate", true},
+    VerbInfo{"test-button", "NAME short|long", "a press as the GPIO driver reports it; NAME next_scene or recalibrate",
+             true},
     VerbInfo{"test-stall", "MS", "the loop sleeps MS ms (0..60000) after this batch: no frames, no watchdog kicks",
              true},
 };
@@ -48,12 +48,21 @@ std::span<const VerbInfo> control_verbs() {
 }
 
 std::string control_verbs_markdown() {
+  // A "|" inside a cell would end it, in code spans too.
+  auto cell = [](std::string_view text) {
+    std::string out;
+    for (const char c : text) {
+      if (c == '|') out.push_back('\\');
+      out.push_back(c);
+    }
+    return out;
+  };
   std::string s = "| verb | argument | what it does |\n| --- | --- | --- |\n";
   for (const VerbInfo& v : kVerbs) {
     s += "| `";
     s += v.name;
     s += "` | ";
-    if (*v.argument) s.append("`").append(v.argument).append("`");
+    if (*v.argument) s.append("`").append(cell(v.argument)).append("`");
     s += " | ";
     if (v.test_only) s += "**test hook** (`test.hooks`): ";
     s.append(v.help).append(" |\n");
@@ -79,7 +88,8 @@ std::vector<std::string> CommandRouter::unbound() const {
 }
 
 ControlReply CommandRouter::route(const ControlRequest& request) const {
-  const auto info = std::find_if(kVerbs.begin(), kVerbs.end(), [&](const VerbInfo& v) { return request.verb == v.name; });
+  const auto* const info =
+      std::find_if(kVerbs.begin(), kVerbs.end(), [&](const VerbInfo& v) { return request.verb == v.name; });
   const auto h = handlers_.find(request.verb);
   if (info == kVerbs.end() || h == handlers_.end() || (info->test_only && !test_verbs_))
     return ok_reply(false, "unknown request \"" + request.verb + "\" (" + verb_list(test_verbs_) + ")");

@@ -4,10 +4,8 @@
 #include <sys/signalfd.h>
 #include <unistd.h>
 
-#include <chrono>
 #include <csignal>
 #include <cstdlib>
-#include <thread>
 
 #include "drivers/device_monitor.h"
 #include "drivers/gpio_buttons.h"
@@ -79,7 +77,7 @@ Daemon::Daemon(DaemonOptions options)
                                .skin_renewed = [this] { follower_.reset_filter(); },
                                .ended = [this] { follower_.restart(now_ns()); }}),
       follower_(FollowConfig{}),
-      presenter_(loop_, &notifier_,
+      presenter_(loop_, &notifier_, hooks_,
                  {.scanned_out =
                       [this](const Scanout& s, const std::string& backend) {
                         stats_.scanned_out(s.capture_ns, s.scanout_ns, backend);
@@ -109,8 +107,7 @@ Daemon::Daemon(DaemonOptions options)
   tick_.arm(0.1, 0.1);
   loop_.add_after_batch([this] {
     update_state();
-    if (stall_ms_ > 0)  // test hook: the loop is stuck (no frames, no watchdog)
-      std::this_thread::sleep_for(std::chrono::milliseconds(std::exchange(stall_ms_, 0)));
+    hooks_.after_batch();
   });
 
   bind_verbs();
@@ -184,7 +181,8 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   tracking_.configure(rig, tracker_config, !config_.rig_file.empty());
   tracking_.set_skin(calibration_.active_skin());
   follower_.set_config(config_.follow);
-  router_.enable_test_verbs(config_.test.hooks);
+  hooks_.configure(config_.test);
+  router_.enable_test_verbs(hooks_.verbs());
   if (plan.new_thread_pool || !pool_) {
     pool_ = std::make_unique<service::ThreadPool>(config_.output.threads);
     presenter_.set_parallel(pool_->parallel_for());  // the old pool is gone; the next scene may take a while
@@ -324,7 +322,7 @@ void Daemon::on_button(const std::string& name, const drivers::Press& press) {
 // ---------------------------------------------------------------- commands
 
 void Daemon::bind_verbs() {
-  auto result = [](std::pair<bool, std::string> r) { return ok_reply(r.first, r.second); };
+  auto result = [](const std::pair<bool, std::string>& r) { return ok_reply(r.first, r.second); };
   router_.bind("status", [this](const std::string&) {
     json s = status();
     s["ok"] = true;
@@ -347,24 +345,8 @@ void Daemon::bind_verbs() {
     return a ? result(align(*a)) : ok_reply(false, error);
   });
   router_.bind("screenshot", [this](const std::string&) { return screenshot(); });
-  router_.bind("test-camera-loss", [this](const std::string&) {
-    // The cameras fail as a pulled USB cable makes them.
-    if (!cameras_.is_open()) return ok_reply(false, "the cameras are not open");
-    cameras_.lost("test: camera loss injected");
-    return ok_reply(true, "cameras lost; they come back at the next retry");
-  });
-  router_.bind("test-button", [this](const std::string& arg) {
-    const auto space = arg.find(' ');
-    const std::string name = arg.substr(0, space), kind = space == std::string::npos ? "" : arg.substr(space + 1);
-    if ((name != "next_scene" && name != "recalibrate") || (kind != "short" && kind != "long"))
-      return ok_reply(false, "test-button NAME short|long, NAME next_scene or recalibrate");
-    on_button(name, drivers::Press{.kind = kind == "long" ? drivers::PressKind::Long : drivers::PressKind::Short});
-    return ok_reply(true, "pressed " + name + " (" + kind + ")");
-  });
-  router_.bind("test-stall", [this](const std::string& arg) {
-    stall_ms_ = int(std::clamp(std::strtol(arg.c_str(), nullptr, 10), 0L, 60000L));
-    return ok_reply(true, "stalling the loop for " + std::to_string(stall_ms_) + " ms");
-  });
+  hooks_.bind_verbs(router_, cameras_,
+                    [this](const std::string& name, const drivers::Press& p) { on_button(name, p); });
 }
 
 std::pair<bool, std::string> Daemon::next_scene() {

@@ -34,6 +34,7 @@
 #include "service/daemon/scene_player.h"
 #include "service/daemon/screenshot_cache.h"
 #include "service/daemon/sd_notify.h"
+#include "service/daemon/test_hooks.h"
 #include "service/daemon/tracking_pipeline.h"
 
 namespace lippmann::drivers {
@@ -115,6 +116,7 @@ class Daemon {
   drivers::UniqueFd signal_;
   Notifier notifier_;
   std::unique_ptr<service::ThreadPool> pool_;
+  TestHooks hooks_;
   EventLoop loop_;
   EventLoop::Watch signal_watch_;
   Timer tick_;
@@ -140,7 +142,6 @@ class Daemon {
   std::optional<StageTimes> present_waiting_;  // refused while a flip was pending
   DaemonState logged_state_ = DaemonState::starting;
   bool ready_sent_ = false;
-  int stall_ms_ = 0;  // test hook (test-stall)
   std::int64_t start_ns_ = 0, last_present_ns_ = 0, last_status_ns_ = 0, last_tick_ns_ = 0;
 };
 

@@ -3,6 +3,7 @@
 //   lippmannd [--config FILE] --reload [--socket PATH]   (the unit's ExecReload)
 //   lippmannd [--config FILE] --print-config              (the configuration in effect, as TOML)
 //   lippmannd --config-keys-markdown                      (docs/daemon.md's table of the keys)
+//   lippmannd --control-verbs-markdown                    (docs/daemon.md's table of the control verbs)
 // Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure
 // (--reload: 0 reloaded, 1 refused or no daemon).
 
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/errors.h"
+#include "service/daemon/command_router.h"
 #include "service/daemon/config.h"
 #include "service/daemon/config_schema.h"
 #include "service/daemon/control_socket.h"
@@ -61,12 +63,14 @@ int main(int argc, char** argv) try {
   app.add_option("--socket", socket,
                  "with --reload: the control socket (default: [control] dir of the configuration, else "
                  "$RUNTIME_DIRECTORY, else /run/lippmann, + /control.sock)");
-  bool print_config = false, config_keys_markdown = false;
+  bool print_config = false, config_keys_markdown = false, control_verbs_markdown = false;
   app.add_flag("--print-config", print_config,
                "print the configuration in effect (the defaults, the file, its drop-ins) as TOML, every key with "
                "its value, and exit; 2 when it is refused");
   app.add_flag("--config-keys-markdown", config_keys_markdown,
                "print the table of the configuration's keys that docs/daemon.md holds, and exit");
+  app.add_flag("--control-verbs-markdown", control_verbs_markdown,
+               "print the table of the control socket's verbs that docs/daemon.md holds, and exit");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -76,6 +80,10 @@ int main(int argc, char** argv) try {
   if (reload) return ask_to_reload(config, socket);
   if (config_keys_markdown) {
     std::cout << daemon::config_keys_markdown();
+    return 0;
+  }
+  if (control_verbs_markdown) {
+    std::cout << daemon::control_verbs_markdown();
     return 0;
   }
   try {

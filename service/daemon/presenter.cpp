@@ -7,11 +7,13 @@
 
 namespace lippmann::daemon {
 
-Presenter::Presenter(EventLoop& loop, Notifier* notifier, PresenterEvents events)
-    : events_(std::move(events)),
+Presenter::Presenter(EventLoop& loop, Notifier* notifier, const TestHooks& hooks, PresenterEvents events)
+    : hooks_(hooks),
+      events_(std::move(events)),
       output_(loop, OutputEvents{.sink_change = [this](bool closing) { sink_change(closing); },
                                  .handled = [this](const std::vector<Scanout>& s) { on_output_events(s); }}) {
   backend_.set_notifier(notifier);  // a GPU renderer built on the loop widens the watchdog
+  backend_.set_hooks(&hooks);
 }
 
 Presenter::~Presenter() = default;
@@ -37,8 +39,8 @@ void Presenter::set_parallel(const common::ParallelFor& parallel) {
 }
 
 void Presenter::open_output() {
-  const bool gpu_scanout = render_config_.backend != RenderConfig::Backend::cpu && !backend_.failed() &&
-                           !backend_.forced_context_failure();
+  const bool gpu_scanout =
+      render_config_.backend != RenderConfig::Backend::cpu && !backend_.failed() && !hooks_.gpu_context_fails();
   output_.open(output_config_, gpu_scanout, retry_initial_s_, retry_max_s_);
 }
 
@@ -110,8 +112,8 @@ bool Presenter::ready() const {
 
 bool Presenter::draw(std::int64_t capture_ns, bool to_target) {
   try {
-    if (backend_.forced_draw_failure(frames_))
-      throw render::gpu::GpuError("LIPPMANN_TEST_GPU_FAIL=draw (test hook): the GPU context is lost");
+    if (gpu_ && hooks_.gpu_draw_fails(frames_))
+      throw render::gpu::GpuError("test.gpu_fail = \"draw\" (test hook): the GPU context is lost");
     GpuTarget* target = output_.gpu_target();
     if (to_target && gpu_ && target && &gpu_->context() == &target->context() &&
         output_.draw_on_target(*gpu_, capture_ns))

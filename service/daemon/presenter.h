@@ -24,6 +24,7 @@
 #include "service/daemon/event_loop.h"
 #include "service/daemon/output.h"
 #include "service/daemon/render_backend.h"
+#include "service/daemon/test_hooks.h"
 
 namespace lippmann::daemon {
 
@@ -39,7 +40,8 @@ struct PresenterEvents {
 
 class Presenter {
  public:
-  Presenter(EventLoop& loop, Notifier* notifier, PresenterEvents events);
+  /// `hooks` may inject GPU faults (test_hooks.h).
+  Presenter(EventLoop& loop, Notifier* notifier, const TestHooks& hooks, PresenterEvents events);
   ~Presenter();
   Presenter(const Presenter&) = delete;
   Presenter& operator=(const Presenter&) = delete;
@@ -107,6 +109,7 @@ class Presenter {
   void adopt(std::unique_ptr<render::Renderer> cpu);
   Result presented(const std::string& backend);
 
+  const TestHooks& hooks_;
   PresenterEvents events_;
   // First, so destroyed last: its sink may hold the context the renderer
   // draws with (a GBM sink's).

@@ -8,9 +8,9 @@ namespace lippmann::daemon {
 
 ReloadCoalescer::ReloadCoalescer(EventLoop& loop, std::function<void(const std::string& why)> reload,
                                  double min_interval_s)
-    : reload_(std::move(reload)), min_interval_s_(min_interval_s), watch_(loop.add_timer(timer_, [this] {
-        on_timer();
-      })) {}
+    : reload_(std::move(reload)),
+      min_interval_s_(min_interval_s),
+      watch_(loop.add_timer(timer_, [this] { on_timer(); })) {}
 
 double ReloadCoalescer::delay_s(std::int64_t now_ns, std::int64_t last_reload_ns, double min_interval_s) {
   const double since_s = last_reload_ns > 0 ? double(now_ns - last_reload_ns) * 1e-9 : min_interval_s;

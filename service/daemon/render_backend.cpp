@@ -1,18 +1,13 @@
 #include "service/daemon/render_backend.h"
 
-#include <cstdlib>
-
 #include "render/cpu_renderer.h"
 #include "render/gpu/egl_context.h"
 #include "render/gpu/gpu_renderer.h"
 #include "service/daemon/log.h"
 #include "service/daemon/sd_notify.h"
+#include "service/daemon/test_hooks.h"
 
 namespace lippmann::daemon {
-
-RenderBackend::RenderBackend() {
-  if (const char* f = std::getenv("LIPPMANN_TEST_GPU_FAIL")) forced_ = f;
-}
 
 RenderBackend::~RenderBackend() = default;
 
@@ -33,8 +28,8 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
     use_cpu(asked);
   } else if (!failure_.empty()) {
     use_cpu(asked + ", but the GPU failed: " + failure_ + " (a reload with another [render] tries it again)");
-  } else if (forced_ == "context") {
-    use_cpu(asked + ", but the GPU cannot be used: LIPPMANN_TEST_GPU_FAIL=context (test hook)");
+  } else if (hooks_ && hooks_->gpu_context_fails()) {
+    use_cpu(asked + ", but the GPU cannot be used: test.gpu_fail = \"context\" (test hook)");
   } else if (panel) {
     if (headless_) retired_.push_back(std::move(headless_));
     context_ = panel;
@@ -77,10 +72,6 @@ void RenderBackend::gpu_failed(const std::string& why) {
   log_error("GPU renderer failed, the CPU draws from now on: " + why);
   failure_ = why;
   use_cpu("render.backend = " + to_string(requested_) + ", but the GPU failed: " + why);
-}
-
-bool RenderBackend::forced_draw_failure(std::uint64_t frames_drawn) const {
-  return gpu() && forced_ == "draw" && frames_drawn >= 10;
 }
 
 nlohmann::json RenderBackend::report() const {

@@ -24,10 +24,11 @@ class GpuRenderer;
 namespace lippmann::daemon {
 
 class Notifier;
+class TestHooks;
 
 class RenderBackend {
  public:
-  RenderBackend();
+  RenderBackend() = default;
   ~RenderBackend();
   RenderBackend(const RenderBackend&) = delete;
   RenderBackend& operator=(const RenderBackend&) = delete;
@@ -66,9 +67,9 @@ class RenderBackend {
   /// A reload with another [render]: the GPU may be tried again.
   void clear_failure() { failure_.clear(); }
   bool failed() const { return !failure_.empty(); }
-  /// LIPPMANN_TEST_GPU_FAIL=context: no GPU context at all, the panel's
-  /// included (the output then opens dumb buffers).
-  bool forced_context_failure() const { return forced_ == "context"; }
+  /// The test hooks (test.gpu_fail = "context": no GPU context at all);
+  /// null: none.
+  void set_hooks(const TestHooks* hooks) { hooks_ = hooks; }
 
   bool gpu() const { return context_ != nullptr; }
   /// The context the GPU renderer draws with (null on the CPU).
@@ -77,11 +78,6 @@ class RenderBackend {
   const std::string& reason() const { return reason_; }
   /// backend, requested, reason, and on the GPU the context's renderer.
   nlohmann::json report() const;
-
-  /// Test hook (docs/gpu.md): LIPPMANN_TEST_GPU_FAIL=context makes every GPU
-  /// context fail as a driver without GLES 3 would; =draw makes the GPU
-  /// renderer fail on its 10th frame, as a lost context would.
-  bool forced_draw_failure(std::uint64_t frames_drawn) const;
 
  private:
   void use_cpu(const std::string& why);
@@ -95,7 +91,7 @@ class RenderBackend {
   render::gpu::EglContext* context_ = nullptr;  // the panel's or headless_
   std::string reason_;
   std::string failure_;  // why the GPU failed while drawing
-  std::string forced_;   // LIPPMANN_TEST_GPU_FAIL
+  const TestHooks* hooks_ = nullptr;
   Notifier* notifier_ = nullptr;
 };
 

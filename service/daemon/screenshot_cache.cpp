@@ -19,7 +19,8 @@ ControlReply ScreenshotCache::reply(std::int64_t now_ns, std::uint64_t frame,
     height_ = f.height;
     made_ns_ = now_ns;
   }
-  nlohmann::json j = {{"ok", true}, {"png_bytes", png_.size()}, {"frame", frame_}, {"width", width_}, {"height", height_}};
+  nlohmann::json j = {
+      {"ok", true}, {"png_bytes", png_.size()}, {"frame", frame_}, {"width", width_}, {"height", height_}};
   j.update(extra);
   return {json_text(j), png_};
 }

@@ -18,8 +18,8 @@ class ScreenshotCache {
   /// The reply for a request at `now_ns` when `frame` frames were presented:
   /// the cached PNG when it is younger than a second, else `capture()`
   /// encoded. `extra` is added to the JSON line.
-  ControlReply reply(std::int64_t now_ns, std::uint64_t frame, const std::function<const render::ImageRGBA8&()>& capture,
-                     const nlohmann::json& extra);
+  ControlReply reply(std::int64_t now_ns, std::uint64_t frame,
+                     const std::function<const render::ImageRGBA8&()>& capture, const nlohmann::json& extra);
 
  private:
   std::string png_;

@@ -11,10 +11,11 @@ target_compile_definitions(daemon_hostile_test PRIVATE LIPPMANND_BIN="$<TARGET_F
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
 add_dependencies(daemon_hostile_test lippmannd lippmann)
 
-# docs/daemon.md's table of the configuration's keys is the schema's.
-add_test(NAME daemon_config_docs COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/config-docs.sh --check
+# docs/daemon.md's tables of the configuration's keys and of the control
+# verbs are the schema's and the verb table's.
+add_test(NAME daemon_docs_tables COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/docs-tables.sh --check
   $<TARGET_FILE:lippmannd> ${PROJECT_SOURCE_DIR}/docs/daemon.md)
-set_tests_properties(daemon_config_docs PROPERTIES LABELS unit)
+set_tests_properties(daemon_docs_tables PROPERTIES LABELS unit)
 
 # The unit file: systemd-analyze verify and the security exposure threshold.
 add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-unit.sh

@@ -102,21 +102,21 @@ TEST(LippmanndGpu, TheBoatMovedByTheFingertipIsDrawnWhereTheCpuDrawsIt) {
 
 TEST(LippmanndGpu, AGpuThatCannotBeUsedLeavesTheCpuDrawingWithTheReason) {
   DaemonProcess d("gpu_context_fails");
-  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
-  d.start({"--simulate"}, {"LIPPMANN_TEST_GPU_FAIL=context"});
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n", "", "gpu_fail = \"context\"\n"));
+  d.start({"--simulate"});
   const json s = wait_frames(d, 5);
   ASSERT_FALSE(s.is_null()) << d.log();
   EXPECT_EQ(s["render"]["backend"], "cpu");
   EXPECT_EQ(s["render"]["requested"], "gpu");
-  EXPECT_NE(s["render"]["reason"].get<std::string>().find("LIPPMANN_TEST_GPU_FAIL=context"), std::string::npos)
+  EXPECT_NE(s["render"]["reason"].get<std::string>().find("test.gpu_fail = \"context\""), std::string::npos)
       << s["render"];
   EXPECT_TRUE(s["degraded"].is_null()) << s;  // nothing degraded: the CPU draws
 }
 
 TEST(LippmanndGpu, AGpuLostWhileDrawingHandsOverToTheCpuAndFramesGoOn) {
   DaemonProcess d("gpu_lost");
-  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
-  d.start({"--simulate"}, {"LIPPMANN_TEST_GPU_FAIL=draw"});
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n", "", "gpu_fail = \"draw\"\n"));
+  d.start({"--simulate"});
   const json s = wait_frames(d, 40);
   ASSERT_FALSE(s.is_null()) << d.log();
   EXPECT_EQ(s["render"]["backend"], "cpu") << s["render"];

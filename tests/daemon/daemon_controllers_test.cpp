@@ -51,14 +51,14 @@ TEST(EventLoop, EachDescriptorRunsItsOwnHandlerThenTheAfterBatchHooksInOrder) {
   std::vector<std::string> calls;
   EventLoop::Watch wa = loop.add_fd(a.fds[0], [&] {
     a.drain();
-    calls.push_back("a");
+    calls.emplace_back("a");
   });
   EventLoop::Watch wb = loop.add_fd(b.fds[0], [&] {
     b.drain();
-    calls.push_back("b");
+    calls.emplace_back("b");
   });
-  loop.add_after_batch([&] { calls.push_back("after1"); });
-  loop.add_after_batch([&] { calls.push_back("after2"); });
+  loop.add_after_batch([&] { calls.emplace_back("after1"); });
+  loop.add_after_batch([&] { calls.emplace_back("after2"); });
   b.write();
   EXPECT_EQ(loop.run_once(1000), 1);
   EXPECT_EQ(calls, (std::vector<std::string>{"b", "after1", "after2"}));
@@ -125,8 +125,8 @@ TEST(ReloadCoalescer, TheDelayKeepsReloadsAnIntervalApartAndNeverBelowTenMillise
 TEST(ReloadCoalescer, AStormOfRequestsIsOneReloadNowAndOneAtTheIntervalsEnd) {
   EventLoop loop;
   std::vector<std::pair<std::string, std::int64_t>> reloads;
-  ReloadCoalescer c(loop, [&](const std::string& why) { reloads.emplace_back(why, drivers::monotonic_now_ns()); },
-                    0.3);
+  ReloadCoalescer c(
+      loop, [&](const std::string& why) { reloads.emplace_back(why, drivers::monotonic_now_ns()); }, 0.3);
   for (int i = 0; i < 5; ++i) c.request();
   for (int k = 0; k < 100 && reloads.empty(); ++k) loop.run_once(20);
   ASSERT_EQ(reloads.size(), 1u);
@@ -153,7 +153,8 @@ TEST(CommandRouter, AnswersByTheTableTestVerbsOnlyWhenEnabledUnknownVerbsListThe
   std::string got;
   for (const VerbInfo& v : control_verbs())
     r.bind(v.name, [&got, name = std::string(v.name)](const std::string& arg) {
-      got = name + "(" + arg + ")";
+      got = name;
+      got.append("(").append(arg).append(")");
       return ok_reply(true, name);
     });
   EXPECT_TRUE(r.unbound().empty());
@@ -238,7 +239,8 @@ struct TouchDriver {
   std::int64_t now_ns = 1'000'000'000;
 
   void feed_for(double seconds, std::optional<Vec3> tip_display) {
-    for (double t = 0; t < seconds && controller.active(); t += 1.0 / 30) {
+    const int frames = int(seconds * 30);
+    for (int i = 0; i < frames && controller.active(); ++i) {
       vision::StereoResult r;
       if (tip_display) {
         r.status = vision::TrackStatus::ok;
@@ -335,7 +337,8 @@ render::Scene one_layer_scene() {
 
 TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   EventLoop loop;
-  Presenter p(loop, nullptr, {});
+  const TestHooks hooks;
+  Presenter p(loop, nullptr, hooks, {});
   OutputConfig headless;
   headless.kind = OutputConfig::Kind::headless;
   RenderConfig cpu;
@@ -364,6 +367,43 @@ TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   EXPECT_EQ(p.last_backend(), "cpu");
   EXPECT_EQ(p.report()["backend"], "cpu");
   EXPECT_EQ(p.screenshot(true).pixels, marker.pixels);  // what the panel shows
+}
+
+TEST(Presenter, AGpuLostWhileDrawingLeavesTheCpuDrawingTheLayerWhereItWasMoved) {
+  if (!test_hooks_built()) GTEST_SKIP() << "needs a build with the test hooks (LIPPMANN_TEST_HOOKS=ON)";
+  EventLoop loop;
+  TestHooks hooks;
+  TestConfig t;
+  t.hooks = true;
+  t.gpu_fail = TestConfig::GpuFault::draw;
+  hooks.configure(t);
+  Presenter p(loop, nullptr, hooks, {});
+  OutputConfig headless;
+  headless.kind = OutputConfig::Kind::headless;
+  RenderConfig gpu;
+  gpu.backend = RenderConfig::Backend::gpu;
+  p.configure(headless, gpu, 0.5, 10, true, false);
+  if (p.report()["backend"] != "gpu")
+    GTEST_SKIP() << "needs a headless EGL context with GLES 3 (Mesa's surfaceless or device platform): "
+                 << p.report()["reason"];
+  const render::Scene s = one_layer_scene();
+  auto cpu = std::make_unique<render::CpuRenderer>(s, render::Effects{});
+  cpu->render();
+  p.show(std::move(cpu), s, render::Effects{});
+  ASSERT_STREQ(p.scene_backend(), "gpu");
+  ASSERT_TRUE(p.move_layer(0, 10, -5, 12).ok);
+  for (int i = 0; i < 12; ++i) ASSERT_EQ(p.present_scene(0), Presenter::Result::presented) << i;
+  EXPECT_STREQ(p.scene_backend(), "cpu");
+  EXPECT_EQ(p.report()["backend"], "cpu");
+  EXPECT_NE(p.report()["reason"].get<std::string>().find("the GPU failed"), std::string::npos) << p.report();
+
+  render::Scene moved = s;
+  moved.layers[0].center_x_mm = 10;
+  moved.layers[0].center_y_mm = -5;
+  moved.layers[0].depth_mm = 12;
+  render::CpuRenderer reference(moved, render::Effects{});
+  reference.render();
+  EXPECT_EQ(p.output().sink().shown().pixels, reference.frame().pixels) << "the CPU did not take the moved layer";
 }
 
 }  // namespace

@@ -49,9 +49,11 @@ class DaemonProcess {
   fs::path socket() const { return dir_ / "run" / "control.sock"; }
 
   /// The base config (paths in dir) plus `extra`.
-  std::string config_text(const std::string& extra, const std::string& scenes_dir = "") const {
-    return "[control]\ndir = \"" + (dir_ / "run").string() + "\"\n[test]\nhooks = true\n" + "[state]\ndir = \"" +
-           (dir_ / "state").string() + "\"\n" + "[scenes]\ndir = \"" +
+  /// `test_extra`: more keys of the [test] table (hooks = true is always set).
+  std::string config_text(const std::string& extra, const std::string& scenes_dir = "",
+                          const std::string& test_extra = "") const {
+    return "[control]\ndir = \"" + (dir_ / "run").string() + "\"\n[test]\nhooks = true\n" + test_extra +
+           "[state]\ndir = \"" + (dir_ / "state").string() + "\"\n" + "[scenes]\ndir = \"" +
            (scenes_dir.empty() ? std::string(LIPPMANN_SOURCE_DIR) + "/scenes" : scenes_dir) + "\"\n" + extra;
   }
   void write_config(const std::string& text) const { std::ofstream(config_file()) << text; }

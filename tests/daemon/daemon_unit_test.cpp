@@ -291,7 +291,8 @@ TEST(SceneLoader, LoadsOffTheCallersThreadAndOnlyTheNewestRequestIsTaken) {
   // Shown: the library comes with it, the presenter draws it; a result
   // without renderer keeps the scene on show.
   EventLoop loop;
-  Presenter presenter(loop, nullptr, {});
+  const TestHooks hooks;
+  Presenter presenter(loop, nullptr, hooks, {});
   OutputConfig headless;
   headless.kind = OutputConfig::Kind::headless;
   RenderConfig cpu;

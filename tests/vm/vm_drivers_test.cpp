@@ -818,7 +818,7 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
   std::filesystem::create_directories(dir);
   const std::string config = dir + "/lippmann.toml";
   const std::string run = "/run/lippmann-vm-daemon-gpu";
-  auto write_config = [&](const std::string& backend) {
+  auto write_config = [&](const std::string& backend, const std::string& test_table = "") {
     std::ofstream(config, std::ios::trunc)
         // No user comes: the boat stays at home, so the frame on the panel is
         // known (the boat moved is compared in the scanout piece, and by the
@@ -828,20 +828,20 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
         << "[output]\nkind = \"kms\"\ndevice = \"" << card << "\"\n"
         << "[render]\nbackend = \"" << backend << "\"\n"
         << "[scenes]\ndir = \"" << scenes << "\"\n[state]\ndir = \"" << dir << "/state\"\n"
-        << "[control]\ndir = \"" << run << "\"\n";
+        << "[control]\ndir = \"" << run << "\"\n"
+        << test_table;
   };
   const DaemonClient client{run + "/control.sock"};
   auto status = [&] { return client.status(); };
   auto wait_for = [&](const std::function<bool(const nlohmann::json&)>& pred, int seconds) {
     return client.wait_for(pred, seconds);
   };
-  auto start = [&](const char* env_kv) {
+  auto start = [&] {
     std::fflush(nullptr);  // NOLINT(cert-err33-c)
     const pid_t pid = ::fork();
     if (pid == 0) {
       const int log = ::open((dir + "/lippmannd.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
       ::dup2(log, 2);
-      if (env_kv) ::putenv(const_cast<char*>(env_kv));  // NOLINT: the forked child has one thread
       ::execl(daemon.c_str(), daemon.c_str(), "--config", config.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
@@ -872,7 +872,7 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
   };
 
   write_config("auto");
-  Reap reap{start(nullptr)};
+  Reap reap{start()};
   ASSERT_GT(reap.pid, 0);
   nlohmann::json s = wait_for([](const nlohmann::json& j) { return j["frames"].get<int>() >= 3; }, 180);
   ASSERT_FALSE(s.is_null()) << log_text();
@@ -944,9 +944,8 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
 
   // The GPU lost while drawing (the test hook: on its 10th frame): the CPU
   // draws into dumb buffers from then on, the reason in status.
-  write_config("auto");
-  static char forced[] = "LIPPMANN_TEST_GPU_FAIL=draw";
-  Reap again{start(forced)};
+  write_config("auto", "[test]\nhooks = true\ngpu_fail = \"draw\"\n");
+  Reap again{start()};
   s = wait_for([](const nlohmann::json& j) { return j["render"]["backend"] == "cpu" && j["frames"].get<int>() >= 14; },
                240);
   ASSERT_FALSE(s.is_null()) << status().dump() << "\n" << log_text();
