@@ -61,8 +61,8 @@ std::string CalibrationSession::skin_note() const {
   return "";
 }
 
-CalibrationSession::Event CalibrationSession::feed(const vision::StereoResult& r, const vision::ImageView& left,
-                                                   const vision::ImageView& right, std::int64_t now_ns) {
+CalibrationSession::Event CalibrationSession::feed(const vision::StereoResult& r, const common::ImageView& left,
+                                                   const common::ImageView& right, std::int64_t now_ns) {
   if (sampler_ && procedure_.sampling_skin()) {
     // The first hold: the hand around each tip found teaches the model
     // (about 20 us per view, only while the hold lasts).

@@ -12,10 +12,10 @@
 #include <string>
 
 #include "calibration/procedure.h"
+#include "common/image.h"
 #include "common/parallel.h"
 #include "render/cpu_renderer.h"
 #include "render/display.h"
-#include "vision/image.h"
 #include "vision/skin_fit.h"
 #include "vision/tracker.h"
 
@@ -42,7 +42,7 @@ class CalibrationSession {
 
   /// One pair: the tracker's result on it and its two views (sampled during
   /// the first hold), seen at now_ns.
-  Event feed(const vision::StereoResult& result, const vision::ImageView& left, const vision::ImageView& right,
+  Event feed(const vision::StereoResult& result, const common::ImageView& left, const common::ImageView& right,
              std::int64_t now_ns);
 
   /// The frame to show while calibrating (the marker).

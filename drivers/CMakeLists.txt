@@ -3,7 +3,9 @@
 # non-blocking "what happened" call, and knows nothing of what the frames or
 # presses mean. The pure pieces (stereo pairing, press detection) live here
 # too because they define what the drivers hand over. Frames come in the
-# tracker's pixel layouts (vision/image.h), so that no one converts them.
+# pixel layouts of common/image.h, which the tracker reads, so that no one
+# converts them; a driver depends on no other project library but common/ and
+# the codecs (the MJPEG decoder's JPEG).
 pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
 pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
@@ -30,5 +32,5 @@ add_library(lippmann_drivers STATIC
 )
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
-  PUBLIC PkgConfig::GPIODCXX lippmann_vision
+  PUBLIC PkgConfig::GPIODCXX lippmann_common
   PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM lippmann_codecs lippmann_warnings)

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "vision/image.h"
+#include "common/image.h"
 
 namespace lippmann::drivers {
 
@@ -15,7 +15,7 @@ struct Frame {
   int stride_bytes = 0;  ///< bytes from one row to the next in `data`
   /// MJPEG from a camera is decoded to bgr8 by the driver, so a Frame carries
   /// only the two layouts the tracker reads.
-  vision::PixelFormat format = vision::PixelFormat::yuyv;
+  common::PixelFormat format = common::PixelFormat::yuyv;
   /// CLOCK_MONOTONIC time at which the driver captured the frame (start of
   /// exposure or end of transfer, whatever the kernel driver reports).
   std::int64_t timestamp_ns = 0;
@@ -24,7 +24,7 @@ struct Frame {
   std::vector<std::uint8_t> data;
 
   /// The tracker's view on these pixels; valid while the frame lives.
-  vision::ImageView view() const {
+  common::ImageView view() const {
     return {data.data(), width, height, static_cast<std::size_t>(stride_bytes), format};
   }
 };

@@ -69,10 +69,10 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   };
   if (has(libcamera::formats::YUYV)) {
     sc.pixelFormat = libcamera::formats::YUYV;
-    format_ = vision::PixelFormat::yuyv;
+    format_ = common::PixelFormat::yuyv;
   } else if (has(libcamera::formats::RGB888)) {
     sc.pixelFormat = libcamera::formats::RGB888;
-    format_ = vision::PixelFormat::bgr8;
+    format_ = common::PixelFormat::bgr8;
   } else {
     std::string list;
     for (const auto& f : offered) list += (list.empty() ? "" : ", ") + f.toString();

@@ -64,7 +64,7 @@ class LibcameraCamera final : public CameraSource {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  vision::PixelFormat format() const { return format_; }
+  common::PixelFormat format() const { return format_; }
 
  private:
   struct Mapping {
@@ -85,7 +85,7 @@ class LibcameraCamera final : public CameraSource {
   libcamera::Stream* stream_ = nullptr;
   int width_ = 0, height_ = 0;
   unsigned stride_ = 0;
-  vision::PixelFormat format_ = vision::PixelFormat::yuyv;
+  common::PixelFormat format_ = common::PixelFormat::yuyv;
   bool acquired_ = false, started_ = false;
   UniqueFd event_;
 

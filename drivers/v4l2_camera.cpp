@@ -286,7 +286,7 @@ CaptureEvent V4l2Camera::next() {
       last_rejection_ = why;
       return event;
     }
-    f.format = vision::PixelFormat::bgr8;
+    f.format = common::PixelFormat::bgr8;
     f.stride_bytes = width_ * 3;
     f.data = std::move(decoded.bgr);
   } else {
@@ -296,7 +296,7 @@ CaptureEvent V4l2Camera::next() {
                       std::to_string(need),
                   EIO);
     }
-    f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? vision::PixelFormat::yuyv : vision::PixelFormat::bgr8;
+    f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? common::PixelFormat::yuyv : common::PixelFormat::bgr8;
     f.stride_bytes = static_cast<int>(stride_bytes_);
     f.data.assign(bytes, bytes + need);
   }

@@ -190,8 +190,8 @@ render::ImageRGBA8 decode_image(const std::filesystem::path& file, const std::ve
   return out;
 }
 
-vision::BgrImage bgr_of(const render::ImageRGBA8& rgba) {
-  vision::BgrImage out(rgba.width, rgba.height);
+common::BgrImage bgr_of(const render::ImageRGBA8& rgba) {
+  common::BgrImage out(rgba.width, rgba.height);
   for (int r = 0; r < rgba.height; ++r)
     for (int c = 0; c < rgba.width; ++c) {
       const std::uint8_t* s = rgba.at(c, r);
@@ -247,7 +247,7 @@ void save_image(const std::filesystem::path& file, const render::ImageRGBA8& ima
   if (!out.flush()) throw std::runtime_error(failed);
 }
 
-vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
+common::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
   return bgr_of(load_image(file, limits));
 }
 

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "common/image.h"
 #include "formats/limits.h"
 #include "render/image.h"
-#include "vision/image.h"
 
 namespace lippmann::formats {
 
@@ -44,7 +44,7 @@ ImageHeader probe_image(const std::filesystem::path& file, const ImageLimits& li
 
 /// The same as BGR8 for vision and synth (a wall photo, a camera frame read
 /// back): load_image's pixels in B, G, R order, alpha dropped. Same errors.
-vision::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
+common::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
 /// The file's bytes, after checking that it exists and that its size is
 /// within limits.max_file_bytes. InputError naming the file.
@@ -56,7 +56,7 @@ render::ImageRGBA8 decode_image(const std::filesystem::path& file, const std::ve
                                 const ImageLimits& limits = {});
 
 /// The image in B, G, R order, alpha dropped.
-vision::BgrImage bgr_of(const render::ImageRGBA8& rgba);
+common::BgrImage bgr_of(const render::ImageRGBA8& rgba);
 
 /// Writes PNG (by extension .png: the bytes of encode_png) or JPEG (.jpg/.jpeg,
 /// quality 95), any case. Throws std::runtime_error naming the file (another

@@ -8,7 +8,7 @@
 
 namespace lippmann::formats {
 
-vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
+common::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {
   const std::vector<std::uint8_t> bytes = read_image_file(file, limits);
   // PNG and JPEG by their signatures, so that a broken header is refused as load_image refuses it.
   const bool png = bytes.size() >= 4 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G';
@@ -22,7 +22,7 @@ vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const Ima
   }
   if (m.empty()) throw InputError(file.string() + ": not a readable image");
   check_image_header(file, ImageHeader{"image", std::uint32_t(m.cols), std::uint32_t(m.rows)}, limits);
-  vision::BgrImage out(m.cols, m.rows);
+  common::BgrImage out(m.cols, m.rows);
   for (int r = 0; r < m.rows; ++r) std::memcpy(out.at(0, r), m.ptr(r), std::size_t(m.cols) * 3);
   return out;
 }

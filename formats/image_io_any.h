@@ -6,8 +6,8 @@
 
 #include <filesystem>
 
+#include "common/image.h"
 #include "formats/limits.h"
-#include "vision/image.h"
 
 namespace lippmann::formats {
 
@@ -17,6 +17,6 @@ namespace lippmann::formats {
 /// the file-size limit, with the pixel limits checked on what OpenCV decoded
 /// (their headers are not parsed here; OpenCV's own cap, 2^30 pixels, bounds
 /// what it allocates for them). InputError naming the file.
-vision::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
+common::BgrImage load_any_bgr_image(const std::filesystem::path& file, const ImageLimits& limits = {});
 
 }  // namespace lippmann::formats

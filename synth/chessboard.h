@@ -2,8 +2,8 @@
 // Synthetic chessboard views of a known rig, to test stereo calibration
 // without a camera.
 
+#include "common/image.h"
 #include "synth/vision_types.h"
-#include "vision/image.h"
 #include "vision/rig.h"
 
 namespace lippmann::synth {

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include "vision/image.h"
+
 namespace lippmann::synth {
 
 using namespace vision;  // the synthetic world is made of vision's types

@@ -16,10 +16,10 @@
 #include <optional>
 #include <vector>
 
+#include "common/image.h"
 #include "common/parallel.h"
 #include "synth/vision_types.h"
 #include "vision/geometry.h"
-#include "vision/image.h"
 #include "vision/rig.h"
 
 namespace lippmann::synth {

@@ -1,70 +1,25 @@
 #pragma once
-// Plain image data for the tracker: a non-owning view on camera-native pixels
-// (BGR8 or YUYV 4:2:2) and small owning images. Row 0 is the top row; pixel
-// (col, row) has its centre at integer coordinates (col, row), as in OpenCV.
+// What the tracker computes on camera images (common/image.h: ImageView,
+// BgrImage, YuyvImage): masks, pixel rectangles, the full-range YCbCr
+// arithmetic of its skin model, and the 4:2:2 encoding its tests feed it.
+// Row 0 is the top row; pixel (col, row) has its centre at integer
+// coordinates (col, row), as in OpenCV.
 
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "common/image.h"
+
 namespace lippmann::vision {
 
-enum class PixelFormat {
-  bgr8,  ///< 3 bytes per pixel: B, G, R (OpenCV's default order)
-  yuyv,  ///< 4:2:2, 4 bytes per 2 pixels: Y0 Cb Y1 Cr (full-range YCbCr, V4L2 YUYV)
-};
-
-/// The V4L2 name of the layout ("BGR24", "YUYV"): the name the camera drivers'
-/// messages and the device documentation use.
-inline const char* to_string(PixelFormat format) {
-  switch (format) {
-    case PixelFormat::bgr8:
-      return "BGR24";
-    case PixelFormat::yuyv:
-      return "YUYV";
-  }
-  return "?";
-}
-
-/// A view on pixels owned by someone else (a cv::Mat, a V4L2 buffer, a BgrImage).
-/// stride_bytes is the distance between rows. YUYV needs an even width.
-struct ImageView {
-  const std::uint8_t* data = nullptr;
-  int width = 0;
-  int height = 0;
-  std::size_t stride_bytes = 0;
-  PixelFormat format = PixelFormat::bgr8;
-
-  bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
-  const std::uint8_t* row(int r) const { return data + std::size_t(r) * stride_bytes; }
-};
-
-/// Owning BGR8 image, tightly packed.
-struct BgrImage {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> pixels;  // width * height * 3
-
-  BgrImage() = default;
-  BgrImage(int w, int h) : width(w), height(h), pixels(std::size_t(w) * std::size_t(h) * 3, 0) {}
-  std::uint8_t* at(int col, int r) {
-    return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
-  }
-  const std::uint8_t* at(int col, int r) const {
-    return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
-  }
-  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 3, PixelFormat::bgr8}; }
-};
-
-/// Owning YUYV image (width even), tightly packed.
-struct YuyvImage {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> pixels;  // width * height * 2
-
-  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 2, PixelFormat::yuyv}; }
-};
+// The camera's pixels come as common's image vocabulary, which the tracker's
+// code names without the prefix.
+using common::BgrImage;
+using common::ImageView;
+using common::PixelFormat;
+using common::YuyvImage;
 
 /// Binary (0/1) or grey mask, one byte per pixel, tightly packed.
 struct Mask {

@@ -36,7 +36,7 @@ std::vector<fs::path> images_in(const std::string& option, const std::string& di
 }
 
 bool find_corners(const fs::path& file, cv::Size pattern, cv::Size& size, std::vector<cv::Point2f>& corners) {
-  vision::BgrImage bgr = formats::load_any_bgr_image(file);  // within the image limits
+  common::BgrImage bgr = formats::load_any_bgr_image(file);  // within the image limits
   cv::Mat grey;
   cv::cvtColor(cv::Mat(bgr.height, bgr.width, CV_8UC3, bgr.pixels.data()), grey, cv::COLOR_BGR2GRAY);
   if (size.width == 0) size = grey.size();

@@ -89,7 +89,7 @@ void add_synth(CLI::App& app) {
     if (!path) throw formats::InputError("--path " + o->path + ": must be random, sweep or circle");
     synth::RoomOptions room;
     if (!o->background.empty())  // InputError naming the file when it cannot be read
-      room.wall_photo = std::make_shared<const vision::BgrImage>(formats::load_bgr_image(o->background));
+      room.wall_photo = std::make_shared<const common::BgrImage>(formats::load_bgr_image(o->background));
     room.wall_photo_width_mm = o->background_width_mm;
     if (!o->wall_rgb.empty()) room.wall_rgb = parse_rgb("--wall-rgb", o->wall_rgb);
     room.hand_free_frames = o->hand_free;
@@ -114,7 +114,7 @@ void add_synth(CLI::App& app) {
       const char* sides[2] = {"left", "right"};
       nlohmann::ordered_json px[2];
       for (int c = 0; c < 2; ++c) {
-        const vision::BgrImage& img = frame.image[std::size_t(c)];
+        const common::BgrImage& img = frame.image[std::size_t(c)];
         cv::Mat m(img.height, img.width, CV_8UC3, const_cast<std::uint8_t*>(img.pixels.data()));
         const std::filesystem::path file = out / sides[c] / name;
         if (!cv::imwrite(file.string(), m)) throw std::runtime_error(file.string() + ": cannot write image");

@@ -36,7 +36,7 @@ bool is_image_name(const fs::path& p) {
 
 // A still image as BGR, within the image limits (formats/image_io.h).
 cv::Mat read_image(const fs::path& file) {
-  vision::BgrImage img = formats::load_any_bgr_image(file);
+  common::BgrImage img = formats::load_any_bgr_image(file);
   return cv::Mat(img.height, img.width, CV_8UC3, img.pixels.data()).clone();
 }
 
@@ -106,8 +106,8 @@ nlohmann::ordered_json candidates_json(const std::vector<vision::TipCandidate>& 
   return a;
 }
 
-vision::ImageView bgr_view(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, m.step[0], vision::PixelFormat::bgr8};
+common::ImageView bgr_view(const cv::Mat& m) {
+  return {m.data, m.cols, m.rows, m.step[0], common::PixelFormat::bgr8};
 }
 
 /// The image must have the rig's size; name is what to blame.

@@ -41,7 +41,7 @@ std::optional<Vec3> simulated_tip_display(const SimulationConfig& sim, double t_
 SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns)
     : sim_(sim), rig_(rig), mount_(simulated_mount(sim)), start_ns_(start_ns) {
   if (!sim.background.empty())  // an InputError naming the file: the cameras' supervisor reports and retries
-    wall_photo_ = std::make_shared<const vision::BgrImage>(formats::load_bgr_image(sim.background));
+    wall_photo_ = std::make_shared<const common::BgrImage>(formats::load_bgr_image(sim.background));
   event_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
   if (!event_.valid()) throw std::runtime_error("simulated cameras: eventfd failed");
   thread_ = std::thread([this] { camera_loop(); });
@@ -84,12 +84,12 @@ void add_sensor_noise(std::vector<std::uint8_t>& pixels, double sigma, std::uint
   }
 }
 
-drivers::Frame to_frame(vision::BgrImage&& img, std::int64_t t_ns, std::uint64_t seq) {
+drivers::Frame to_frame(common::BgrImage&& img, std::int64_t t_ns, std::uint64_t seq) {
   drivers::Frame f;
   f.width = img.width;
   f.height = img.height;
   f.stride_bytes = img.width * 3;
-  f.format = vision::PixelFormat::bgr8;
+  f.format = common::PixelFormat::bgr8;
   f.timestamp_ns = t_ns;
   f.sequence = seq;
   f.data = std::move(img.pixels);

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "calibration/rig_to_display.h"
+#include "common/image.h"
 #include "drivers/unique_fd.h"
 #include "service/daemon/config.h"
 #include "service/daemon/stereo_source.h"
@@ -61,7 +62,7 @@ class SimulatedStereo final : public StereoSource {
   vision::Rig rig_;
   calibration::RigToDisplay mount_;
   std::int64_t start_ns_;
-  std::shared_ptr<const vision::BgrImage> wall_photo_;  // simulation.background, or none
+  std::shared_ptr<const common::BgrImage> wall_photo_;  // simulation.background, or none
   drivers::UniqueFd event_;                             // eventfd: a pair is in the slot
 
   std::mutex mutex_;  // guards everything below, shared with the camera thread

@@ -109,7 +109,7 @@ int survey(const std::filesystem::path& dir) {
   std::cout << "| image | size | skin |\n| --- | --- | --- |\n";
   for (const auto& f : files) {
     try {
-      const lippmann::vision::BgrImage img = lippmann::formats::load_bgr_image(f);
+      const lippmann::common::BgrImage img = lippmann::formats::load_bgr_image(f);
       std::printf("| %s | %d x %d | %.1f %% |\n", f.filename().c_str(), img.width, img.height,
                   100 * rooms::skin_fraction(img));
     } catch (const std::exception& e) {

@@ -41,7 +41,7 @@ std::vector<CalibrationSession::Event> run_user(CalibrationSession& s, const Rig
   std::vector<CalibrationSession::Event> events;
   std::mt19937 rng(5);
   std::normal_distribution<double> jitter(0, 0.3);
-  const vision::ImageView none{};
+  const common::ImageView none{};
   for (int frame = 0; frame < 3000; ++frame) {
     t += kFrameNs;
     Vec3 at = s.marker_mm();

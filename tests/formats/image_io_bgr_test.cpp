@@ -25,7 +25,7 @@ TEST(ImageIo, BgrImageHasTheFilesColoursInBgrOrder) {
       p[3] = 128;                    // alpha: dropped
     }
   formats::save_image(dir / "a.png", img);
-  const vision::BgrImage bgr = formats::load_bgr_image(dir / "a.png");
+  const common::BgrImage bgr = formats::load_bgr_image(dir / "a.png");
   ASSERT_EQ(bgr.width, 3);
   ASSERT_EQ(bgr.height, 2);
   for (int r = 0; r < 2; ++r)

@@ -177,7 +177,7 @@ TEST(ImageLimits, TheToolsReaderKeepsTheLimitsForEveryFormat) {
   for (int i = 0; i < 6; ++i)
     ppm.insert(ppm.end(), {std::uint8_t(10 * i), std::uint8_t(100 + i), std::uint8_t(200 + i)});
   const fs::path small = write_bytes(dir / "small.ppm", ppm);
-  const vision::BgrImage img = formats::load_any_bgr_image(small);
+  const common::BgrImage img = formats::load_any_bgr_image(small);
   ASSERT_EQ(img.width, 3);
   ASSERT_EQ(img.height, 2);
   EXPECT_EQ(img.at(2, 1)[0], 205);  // B of the sixth pixel

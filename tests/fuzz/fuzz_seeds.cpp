@@ -19,7 +19,6 @@
 #include "formats/rig_file.h"
 #include "tests/common/test_files.h"
 #include "tests/fuzz/fuzz_support.h"
-#include "vision/image.h"
 
 namespace fs = std::filesystem;
 namespace formats = lippmann::formats;

@@ -31,7 +31,7 @@ lippmann::drivers::Frame frame_of(const std::uint8_t* part, std::size_t size, in
   f.width = kWidth;
   f.height = kHeight;
   f.stride_bytes = stride;
-  f.format = lippmann::vision::PixelFormat::yuyv;
+  f.format = lippmann::common::PixelFormat::yuyv;
   f.data.assign(std::size_t(stride) * kHeight, 0);
   if (size > 0)
     for (std::size_t i = 0; i < f.data.size(); ++i) f.data[i] = part[i % size];

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "common/image.h"
 #include "common/parallel.h"
 #include "synth/sets.h"
 #include "vision/tracker.h"
@@ -38,14 +39,14 @@ const std::vector<PhotoEntry>& photo_catalogue();
 
 /// Fraction of the image's pixels that vision::classify_skin with the default
 /// SkinParams calls skin (the raw chroma box, before the median filter).
-double skin_fraction(const vision::BgrImage& image);
+double skin_fraction(const common::BgrImage& image);
 
 /// A wall of the set: a photograph, or a plain colour.
 struct Wall {
   std::string name;  ///< the photo's file name, or "plain", "skin"
   std::string kind;  ///< "photo", "held_back", "plain", "skin"
   std::string file;  ///< the photo's full path ("" for a plain wall)
-  std::shared_ptr<const vision::BgrImage> photo;
+  std::shared_ptr<const common::BgrImage> photo;
   std::optional<std::array<std::uint8_t, 3>> rgb;  ///< a plain wall's colour (none: the set's default)
 };
 

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "synth/hand.h"
+#include "vision/image.h"
 
 int main(int argc, char** argv) {
   using namespace lippmann::vision;

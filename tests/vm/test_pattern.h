@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/image.h"
 #include "drivers/frame.h"
 
 namespace lippmann::vmtest {
@@ -72,7 +73,7 @@ inline std::uint32_t decode_index(const drivers::Frame& f) {
 inline Point blob_centroid(const drivers::Frame& f) {
   double sx = 0, sy = 0;
   long n = 0;
-  const bool yuyv = f.format == vision::PixelFormat::yuyv;
+  const bool yuyv = f.format == common::PixelFormat::yuyv;
   for (int y = kBarRows + 4; y < f.height; ++y) {
     const std::uint8_t* row = f.data.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(f.stride_bytes);
     for (int x = 0; x < f.width; ++x) {

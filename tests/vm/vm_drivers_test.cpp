@@ -72,7 +72,7 @@ struct CaptureStats {
   double fps = 0;
 };
 
-CaptureStats capture_frames(V4l2Camera& cam, int n, vision::PixelFormat expect) {
+CaptureStats capture_frames(V4l2Camera& cam, int n, common::PixelFormat expect) {
   CaptureStats s;
   std::int64_t first_ts = 0, last_ts = 0;
   std::uint64_t last_seq = 0;
@@ -105,7 +105,7 @@ CaptureStats capture_frames(V4l2Camera& cam, int n, vision::PixelFormat expect) 
 
 // Streams `n` frames from vivid in the given format and size, checks the
 // wire format the driver agreed to and reports the rate as a figure.
-void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fourcc, vision::PixelFormat expect,
+void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fourcc, common::PixelFormat expect,
                   int n) {
   NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
   V4l2Config c;
@@ -124,12 +124,12 @@ void stream_vivid(V4l2FormatChoice format, int width, int height, const char* fo
 
 // vivid offers YUYV: Auto must pick it.
 TEST(VividCapture, StreamsYuyvWithMonotonicTimestamps) {
-  stream_vivid(V4l2FormatChoice::Auto, 640, 480, "YUYV", vision::PixelFormat::yuyv, 30);
+  stream_vivid(V4l2FormatChoice::Auto, 640, 480, "YUYV", common::PixelFormat::yuyv, 30);
 }
 
 // 640x360: a size of vivid's webcam input.
 TEST(VividCapture, StreamsBgr24) {
-  stream_vivid(V4l2FormatChoice::Bgr24, 640, 360, "BGR3", vision::PixelFormat::bgr8, 15);
+  stream_vivid(V4l2FormatChoice::Bgr24, 640, 360, "BGR3", common::PixelFormat::bgr8, 15);
 }
 
 TEST(VividCapture, OpensByStablePathName) {
@@ -138,7 +138,7 @@ TEST(VividCapture, OpensByStablePathName) {
   c.device = name;  // a bare name, looked up in /dev/v4l/by-id and by-path
   V4l2Camera cam(c);
   EXPECT_EQ(cam.path().rfind("/dev/v4l/by-path/", 0), 0u) << cam.path();
-  EXPECT_EQ(capture_frames(cam, 3, vision::PixelFormat::yuyv).frames, 3);
+  EXPECT_EQ(capture_frames(cam, 3, common::PixelFormat::yuyv).frames, 3);
 }
 
 TEST(VividCapture, WrongSizeNamesDeviceAndFormat) {
@@ -206,7 +206,7 @@ TEST(VividHotplug, RemovedMidStreamIsReportedAndReopensWhenBack) {
   V4l2Config c;
   c.device = dev;
   auto cam = std::make_unique<V4l2Camera>(c);
-  ASSERT_EQ(capture_frames(*cam, 3, vision::PixelFormat::yuyv).frames, 3);
+  ASSERT_EQ(capture_frames(*cam, 3, common::PixelFormat::yuyv).frames, 3);
 
   // Unbinding the driver unregisters the video node, as unplugging a USB
   // camera does: the node goes away under the open fd.
@@ -237,7 +237,7 @@ TEST(VividHotplug, RemovedMidStreamIsReportedAndReopensWhenBack) {
     }
   }
   ASSERT_TRUE(back) << dev << " did not come back";
-  EXPECT_EQ(capture_frames(*back, 5, vision::PixelFormat::yuyv).frames, 5);
+  EXPECT_EQ(capture_frames(*back, 5, common::PixelFormat::yuyv).frames, 5);
 }
 
 // --- two v4l2loopback cameras fed by a writer process ------------------------
@@ -355,7 +355,7 @@ void run_stereo(Feed feed) {
   auto rcam = open_when_ready(rc);
   ASSERT_TRUE(lcam && rcam);
   EXPECT_EQ(fourcc_to_string(lcam->wire_fourcc()), mjpeg ? "MJPG" : "YUYV");
-  const vision::PixelFormat expect = mjpeg ? vision::PixelFormat::bgr8 : vision::PixelFormat::yuyv;
+  const common::PixelFormat expect = mjpeg ? common::PixelFormat::bgr8 : common::PixelFormat::yuyv;
 
   // A third of the frame period: clear of the neighbouring frames' instants.
   // The writer's two writes (each a 600 KB copy into the kernel, under
