@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 
 namespace lippmann::drivers {
 
@@ -29,7 +29,7 @@ class DeviceMonitor {
   std::vector<DeviceEvent> read();
 
  private:
-  UniqueFd fd_;
+  common::UniqueFd fd_;
 };
 
 /// Parses one kernel uevent datagram ("ACTION@DEVPATH\0KEY=VALUE\0..."); an

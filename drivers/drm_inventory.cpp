@@ -7,9 +7,9 @@
 #include <cstring>
 
 #include "common/errno_text.h"
+#include "common/unique_fd.h"
 #include "drivers/device_inventory.h"
 #include "drivers/kms_output.h"
-#include "drivers/unique_fd.h"
 
 namespace lippmann::drivers {
 
@@ -33,7 +33,7 @@ std::vector<DrmDeviceInfo> list_drm_devices() {
   for (const auto& node : drm_card_nodes()) {
     DrmDeviceInfo info;
     info.path = node;
-    UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC));
+    common::UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC));
     if (!fd.valid()) {
       info.error = errno_text(errno);
       out.push_back(std::move(info));

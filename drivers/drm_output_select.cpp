@@ -88,7 +88,7 @@ DrmOutput select_drm_output(const KmsOutputConfig& config) {
   if (candidates.empty()) throw DeviceError("/dev/dri", "no DRM card (no display driver loaded)");
   std::string reasons;
   for (const std::string& node : candidates) {
-    UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK));
+    common::UniqueFd fd(::open(node.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK));
     if (!fd.valid()) {
       reasons += "; " + node + ": " + errno_text(errno);
       continue;

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/unique_fd.h"
 #include "drivers/press_detector.h"
-#include "drivers/unique_fd.h"
 
 namespace lippmann::drivers {
 
@@ -68,8 +68,8 @@ class GpioButtons {
   gpiod::chip chip_;
   std::string chip_name_;
   std::vector<Button> buttons_;
-  UniqueFd epoll_;
-  UniqueFd timer_;
+  common::UniqueFd epoll_;
+  common::UniqueFd timer_;
 };
 
 /// CLOCK_MONOTONIC now, in ns.

@@ -19,7 +19,7 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 
 namespace lippmann::drivers {
 
@@ -100,7 +100,7 @@ class KmsOutput {
   static void on_flip(int fd, unsigned int sequence, unsigned int sec, unsigned int usec, void* data);
 
   std::string path_, connector_name_;
-  UniqueFd fd_;
+  common::UniqueFd fd_;
   std::uint32_t connector_id_ = 0, crtc_id_ = 0;
   int width_ = 0, height_ = 0, refresh_hz_ = 0;
   std::array<std::uint8_t, 68> mode_{};  // drmModeModeInfo, kept opaque here

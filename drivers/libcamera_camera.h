@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/unique_fd.h"
 #include "drivers/camera_source.h"
-#include "drivers/unique_fd.h"
 
 namespace libcamera {
 class Camera;  // NOLINT(cppcoreguidelines-virtual-class-destructor): libcamera's own class, reported here
@@ -87,7 +87,7 @@ class LibcameraCamera final : public CameraSource {
   unsigned stride_ = 0;
   common::PixelFormat format_ = common::PixelFormat::yuyv;
   bool acquired_ = false, started_ = false;
-  UniqueFd event_;
+  common::UniqueFd event_;
 
   std::mutex mutex_;  // guards completed_ and disconnected_ across the two threads
   std::deque<libcamera::Request*> completed_;

@@ -1,34 +1,12 @@
 #pragma once
-// A file descriptor owned by exactly one object: closed when the owner goes.
+// UniqueFd is common's (common/unique_fd.h). This name stays only for the
+// daemon's files under rewrite (event_loop.h, daemon.h, daemon.cpp), which
+// still say drivers::UniqueFd; delete it once they say common::UniqueFd.
 
-#include <unistd.h>
-
-#include <utility>
+#include "common/unique_fd.h"
 
 namespace lippmann::drivers {
 
-class UniqueFd {
- public:
-  UniqueFd() = default;
-  explicit UniqueFd(int fd) : fd_(fd) {}
-  UniqueFd(const UniqueFd&) = delete;
-  UniqueFd& operator=(const UniqueFd&) = delete;
-  UniqueFd(UniqueFd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-  UniqueFd& operator=(UniqueFd&& other) noexcept {
-    if (this != &other) reset(std::exchange(other.fd_, -1));
-    return *this;
-  }
-  ~UniqueFd() { reset(); }
-
-  int get() const { return fd_; }
-  bool valid() const { return fd_ >= 0; }
-  void reset(int fd = -1) {
-    if (fd_ >= 0) ::close(fd_);
-    fd_ = fd;
-  }
-
- private:
-  int fd_ = -1;
-};
+using common::UniqueFd;
 
 }  // namespace lippmann::drivers

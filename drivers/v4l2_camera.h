@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/unique_fd.h"
 #include "drivers/camera_source.h"
-#include "drivers/unique_fd.h"
 
 namespace lippmann::drivers {
 
@@ -93,7 +93,7 @@ class V4l2Camera final : public CameraSource {
 
   V4l2Config config_;
   std::string path_;
-  UniqueFd fd_;
+  common::UniqueFd fd_;
   std::string card_, driver_;
   std::uint32_t fourcc_ = 0;
   int width_ = 0, height_ = 0;

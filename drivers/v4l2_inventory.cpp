@@ -8,8 +8,8 @@
 #include <filesystem>
 
 #include "common/errno_text.h"
+#include "common/unique_fd.h"
 #include "drivers/device_inventory.h"
-#include "drivers/unique_fd.h"
 #include "drivers/v4l2_camera.h"
 #include "drivers/v4l2_query.h"
 
@@ -34,7 +34,7 @@ std::vector<CameraInfo> list_v4l2_cameras() {
       for (const auto& e : fs::directory_iterator(dir, ec))
         if (fs::equivalent(e.path(), node, ec)) info.stable_names.push_back(e.path().string());
     }
-    UniqueFd fd(::open(node.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC));
+    common::UniqueFd fd(::open(node.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC));
     if (!fd.valid()) {
       info.error = errno_text(errno);
       out.push_back(std::move(info));

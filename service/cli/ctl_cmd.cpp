@@ -8,7 +8,7 @@
 
 #include "formats/calibration_file.h"
 #include "service/cli/commands.h"
-#include "service/daemon/control_socket.h"
+#include "service/control/control_client.h"
 
 namespace lippmann::cli {
 

@@ -1,11 +1,11 @@
 # The appliance daemon: event loop, its parts, sinks and sources, the control
-# socket, systemd integration (lippmann_daemon), and the lippmannd program.
+# socket's server (its protocol and client are lippmann_control), systemd
+# integration (lippmann_daemon), and the lippmannd program.
 add_library(lippmann_daemon STATIC
   alignment.cpp
   camera_pair_source.cpp
   cameras.cpp
   config.cpp
-  control_protocol.cpp
   control_socket.cpp
   daemon.cpp
   daemon_calibration.cpp
@@ -30,7 +30,7 @@ add_library(lippmann_daemon STATIC
 target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_daemon
   PUBLIC lippmann_formats lippmann_calibration lippmann_synth lippmann_vision lippmann_drivers
-    lippmann_thread_pool nlohmann_json::nlohmann_json
+    lippmann_thread_pool lippmann_control nlohmann_json::nlohmann_json
   PRIVATE lippmann_render_gpu lippmann_warnings opencv_core opencv_imgproc)
 target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 

@@ -14,7 +14,7 @@
 #include "render/display.h"
 #include "render/image.h"
 #include "render/registration.h"
-#include "service/daemon/control_protocol.h"
+#include "service/control/control_protocol.h"
 
 namespace lippmann::daemon {
 

@@ -1,7 +1,6 @@
 #include "service/daemon/control_socket.h"
 
 #include <fcntl.h>
-#include <poll.h>
 #include <sys/epoll.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
@@ -17,21 +16,13 @@
 #include <stdexcept>
 
 #include "common/errno_text.h"
+#include "service/control/socket_address.h"
 
 namespace lippmann::daemon {
 
 namespace fs = std::filesystem;
 
 namespace {
-
-sockaddr_un address(const fs::path& p) {
-  sockaddr_un a{};
-  a.sun_family = AF_UNIX;
-  const std::string s = p.string();
-  if (s.size() >= sizeof a.sun_path) throw std::runtime_error(s + ": socket path too long");
-  std::memcpy(a.sun_path, s.c_str(), s.size() + 1);
-  return a;
-}
 
 std::int64_t monotonic_ns() {
   timespec t{};
@@ -59,7 +50,7 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimit
   ::unlink(path_.c_str());  // a socket left by a killed predecessor
   listen_.reset(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
   if (!listen_.valid()) throw std::runtime_error(path_.string() + ": socket: " + errno_text(errno));
-  const sockaddr_un a = address(path_);
+  const sockaddr_un a = socket_address(path_);
   // Created 0660 from the start (umask), not chmod'ed afterwards: no window
   // in which others could connect.
   const mode_t old = ::umask(0117);
@@ -136,7 +127,7 @@ void ControlServer::accept_all(std::int64_t now) {
     }
     const int fd = ::accept4(listen_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) return;  // EAGAIN: nobody else waiting (or out of descriptors: the next wake-up retries)
-    drivers::UniqueFd client(fd);
+    common::UniqueFd client(fd);
     tokens_ -= 1.0;
     if (clients_.size() >= limits_.max_clients) {
       ++counters_.refused_busy;
@@ -244,62 +235,6 @@ void ControlServer::arm_deadline_timer() {
     spec.it_value.tv_nsec = long(first % 1'000'000'000);
   }
   ::timerfd_settime(timer_.get(), TFD_TIMER_ABSTIME, &spec, nullptr);
-}
-
-ControlReply control_request(const fs::path& socket_path, const std::string& request, double timeout_s) {
-  drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0));
-  if (!fd.valid()) throw std::runtime_error(socket_path.string() + ": socket: " + errno_text(errno));
-  const sockaddr_un a = address(socket_path);
-  if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a) != 0)
-    throw std::runtime_error(socket_path.string() + ": cannot connect (" + errno_text(errno) +
-                             "): is lippmannd running, and are you in its group?");
-  // One deadline for the whole exchange, however the reply is split.
-  const std::int64_t deadline = monotonic_ns() + to_ns(timeout_s);
-  auto wait_for = [&](short events) {
-    for (;;) {
-      const std::int64_t left_ms = (deadline - monotonic_ns()) / 1'000'000;
-      if (left_ms <= 0)
-        throw std::runtime_error(socket_path.string() + ": no reply within " + std::to_string(timeout_s) + " s");
-      pollfd p{.fd = fd.get(), .events = events, .revents = 0};
-      const int r = ::poll(&p, 1, int(std::min<std::int64_t>(left_ms, 60'000)));
-      if (r > 0) return;
-      if (r < 0 && errno != EINTR) throw std::runtime_error(socket_path.string() + ": poll: " + errno_text(errno));
-    }
-  };
-  const std::string line = request + "\n";
-  for (std::size_t sent = 0; sent < line.size();) {
-    wait_for(POLLOUT);
-    const ssize_t k = ::send(fd.get(), line.data() + sent, line.size() - sent, MSG_NOSIGNAL | MSG_DONTWAIT);
-    if (k < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (k <= 0) throw std::runtime_error(socket_path.string() + ": send: " + errno_text(errno));
-    sent += std::size_t(k);
-  }
-  std::string all;
-  std::array<char, 65536> buf{};
-  for (;;) {
-    wait_for(POLLIN);
-    const ssize_t n = ::recv(fd.get(), buf.data(), buf.size(), MSG_DONTWAIT);
-    if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
-    if (n < 0) throw std::runtime_error(socket_path.string() + ": no reply: " + errno_text(errno));
-    if (n == 0) break;
-    all.append(buf.data(), std::size_t(n));
-  }
-  ControlReply r;
-  const auto nl = all.find('\n');
-  if (nl == std::string::npos) throw std::runtime_error(socket_path.string() + ": incomplete reply");
-  r.json = all.substr(0, nl);
-  r.payload = all.substr(nl + 1);
-  return r;
-}
-
-nlohmann::json control_ask(const fs::path& socket_path, const std::string& request, double timeout_s,
-                           std::string* payload) {
-  ControlReply r = control_request(socket_path, request, timeout_s);
-  nlohmann::json j = nlohmann::json::parse(r.json, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(socket_path.string() + ": not a JSON reply: " + r.json);
-  if (!j.value("ok", false)) throw std::runtime_error(j.value("error", std::string("request refused")));
-  if (payload) *payload = std::move(r.payload);
-  return j;
 }
 
 }  // namespace lippmann::daemon

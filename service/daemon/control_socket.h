@@ -1,6 +1,7 @@
 #pragma once
-// The control socket: RUNTIME_DIR/control.sock (AF_UNIX stream, mode 0660, so
-// only the service's user and group may talk to it). One request line per
+// The control socket's server: RUNTIME_DIR/control.sock (AF_UNIX stream, mode
+// 0660, so only the service's user and group may talk to it); the client is
+// service/control/control_client.h. One request line per
 // connection (control_protocol.h: "status", "next-scene", "recalibrate",
 // "screenshot"), one JSON line back, for "screenshot" followed by png_bytes of
 // PNG data; then the daemon closes the connection.
@@ -16,18 +17,12 @@
 #include <filesystem>
 #include <functional>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 
-#include "drivers/unique_fd.h"
-#include "service/daemon/control_protocol.h"
+#include "common/unique_fd.h"
+#include "service/control/control_protocol.h"
 
 namespace lippmann::daemon {
-
-struct ControlReply {
-  std::string json;     ///< one line, no newline
-  std::string payload;  ///< raw bytes after the line (screenshot PNG), may be empty
-};
 
 struct ControlLimits {
   std::size_t max_clients = 16;  ///< more at once are answered "busy" and closed
@@ -76,7 +71,7 @@ class ControlServer {
 
  private:
   struct Client {
-    drivers::UniqueFd fd;
+    common::UniqueFd fd;
     RequestReader reader;
     std::string out;  ///< reply line and payload
     std::size_t sent = 0;
@@ -97,24 +92,12 @@ class ControlServer {
   std::filesystem::path path_;
   Handler handler_;
   ControlLimits limits_;
-  drivers::UniqueFd listen_, epoll_, timer_;
+  common::UniqueFd listen_, epoll_, timer_;
   std::map<int, Client> clients_;  ///< by descriptor
   ControlCounters counters_;
   double tokens_ = 0;
   std::int64_t tokens_ns_ = 0;
   bool accepting_ = true;  ///< the listening socket is in the epoll set
 };
-
-/// Client side (lippmann ctl): sends `request`, returns the reply (JSON line
-/// and payload). Throws std::runtime_error naming the socket on failure.
-ControlReply control_request(const std::filesystem::path& socket_path, const std::string& request,
-                             double timeout_s = 5.0);
-
-/// control_request with its JSON line parsed (lippmann ctl, lippmannd
-/// --reload): the reply when its "ok" is true. Throws std::runtime_error with
-/// the daemon's "error" when it refused, naming the socket when the reply is
-/// not JSON. `payload`, when given, receives the bytes after the line.
-nlohmann::json control_ask(const std::filesystem::path& socket_path, const std::string& request, double timeout_s = 5.0,
-                           std::string* payload = nullptr);
 
 }  // namespace lippmann::daemon

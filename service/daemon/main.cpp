@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/errors.h"
+#include "service/control/control_client.h"
 #include "service/daemon/config.h"
-#include "service/daemon/control_socket.h"
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
 

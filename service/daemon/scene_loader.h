@@ -16,7 +16,7 @@
 #include <optional>
 #include <thread>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 #include "service/daemon/scene_player.h"
 
 namespace lippmann::daemon {
@@ -58,7 +58,7 @@ class SceneLoader {
   std::uint64_t next_ticket_ = 0;
   std::size_t last_start_ = 0;
   bool stop_ = false;
-  drivers::UniqueFd event_;
+  common::UniqueFd event_;
   std::thread worker_;
 };
 

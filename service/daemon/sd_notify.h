@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <string>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 
 namespace lippmann::daemon {
 
@@ -44,7 +44,7 @@ class Notifier {
   void restore_watchdog();
 
  private:
-  drivers::UniqueFd fd_;
+  common::UniqueFd fd_;
   std::string address_;
   std::uint64_t watchdog_usec_ = 0;
   std::int64_t last_kick_ns_ = -1;

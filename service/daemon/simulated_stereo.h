@@ -19,7 +19,7 @@
 
 #include "calibration/rig_to_display.h"
 #include "common/image.h"
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 #include "service/daemon/config.h"
 #include "service/daemon/stereo_source.h"
 #include "synth/hand.h"
@@ -63,7 +63,7 @@ class SimulatedStereo final : public StereoSource {
   calibration::RigToDisplay mount_;
   std::int64_t start_ns_;
   std::shared_ptr<const common::BgrImage> wall_photo_;  // simulation.background, or none
-  drivers::UniqueFd event_;                             // eventfd: a pair is in the slot
+  common::UniqueFd event_;                              // eventfd: a pair is in the slot
 
   std::mutex mutex_;  // guards everything below, shared with the camera thread
   std::condition_variable wake_;

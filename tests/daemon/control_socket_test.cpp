@@ -19,14 +19,15 @@
 #include <utility>
 #include <vector>
 
-#include "drivers/unique_fd.h"
-#include "service/daemon/control_protocol.h"
+#include "common/unique_fd.h"
+#include "service/control/control_client.h"
+#include "service/control/control_protocol.h"
 
 namespace lippmann::daemon {
 namespace {
 
 namespace fs = std::filesystem;
-using drivers::UniqueFd;
+using common::UniqueFd;
 using State = RequestReader::State;
 
 // ------------------------------------------------------------ the protocol

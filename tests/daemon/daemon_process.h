@@ -19,7 +19,7 @@
 #include <thread>
 #include <vector>
 
-#include "service/daemon/control_socket.h"
+#include "service/control/control_client.h"
 #include "tests/common/test_files.h"
 
 namespace lippmann::daemon::test {

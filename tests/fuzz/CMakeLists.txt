@@ -15,7 +15,7 @@ set(fuzz_libs_calibration_file lippmann_formats)
 set(fuzz_libs_mjpeg lippmann_drivers)
 set(fuzz_libs_yuyv_frame lippmann_drivers lippmann_vision)
 set(fuzz_libs_image lippmann_formats)
-set(fuzz_libs_control_protocol lippmann_daemon)
+set(fuzz_libs_control_protocol lippmann_control)
 set(fuzz_libs_registration_file lippmann_formats)
 
 # What ctest replays besides the regressions: the shipped files of a target's kind.

@@ -12,7 +12,7 @@
 #include <string>
 
 #include "common/utf8.h"
-#include "service/daemon/control_protocol.h"
+#include "service/control/control_protocol.h"
 #include "tests/fuzz/fuzz_support.h"
 
 namespace {

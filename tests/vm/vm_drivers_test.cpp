@@ -27,7 +27,7 @@
 #include "formats/image_io.h"
 #include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
-#include "service/daemon/control_socket.h"
+#include "service/control/control_client.h"
 #include "tests/common/test_files.h"
 #include "tests/vm/frame_writer.h"
 #include "tests/vm/test_pattern.h"

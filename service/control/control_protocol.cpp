@@ -1,4 +1,4 @@
-#include "service/daemon/control_protocol.h"
+#include "service/control/control_protocol.h"
 
 #include <charconv>
 #include <cmath>

@@ -2,8 +2,11 @@
 // The control socket's protocol as pure functions, with no socket in them:
 // the reader that gathers one request line from what a client sends (in any
 // pieces), the parser that checks the line and splits it into a verb and an
-// argument, and the error reply. ControlServer serves it; tests/fuzz/ fuzzes
-// exactly this code.
+// argument, the reply's shape and the error reply. ControlServer
+// (service/daemon/control_socket.h) serves it, control_client.h asks it;
+// tests/fuzz/ fuzzes exactly this code. The namespace is the daemon's: this
+// is the daemon's protocol, in a library of its own so that a client links
+// nothing else of the daemon.
 //
 // A request is one line of printable ASCII (0x20-0x7e), at most
 // kMaxRequestBytes including its newline; a trailing "\r" is dropped. The
@@ -21,6 +24,12 @@ inline constexpr std::size_t kMaxRequestBytes = 1024;
 struct ControlRequest {
   std::string verb;
   std::string arg;  ///< empty when the line has no space
+};
+
+/// The answer to one request: a JSON line, then (for "screenshot") raw bytes.
+struct ControlReply {
+  std::string json;     ///< one line, no newline
+  std::string payload;  ///< raw bytes after the line (screenshot PNG), may be empty
 };
 
 class RequestReader {

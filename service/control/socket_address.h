@@ -1,0 +1,15 @@
+#pragma once
+// The AF_UNIX address of the control socket, for the server that binds it
+// and the client that connects to it.
+
+#include <sys/un.h>
+
+#include <filesystem>
+
+namespace lippmann::daemon {
+
+/// `path` as an AF_UNIX address. Throws std::runtime_error naming the path
+/// when it does not fit (sun_path holds 107 bytes and the terminating NUL).
+sockaddr_un socket_address(const std::filesystem::path& path);
+
+}  // namespace lippmann::daemon
