@@ -15,5 +15,7 @@ add_library(lippmann_vision STATIC
 )
 target_include_directories(lippmann_vision PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenCV's background subtractor (video) learns the room behind the hand.
-target_link_libraries(lippmann_vision PRIVATE lippmann_warnings opencv_core opencv_imgproc opencv_video)
+# The images are common's (common/image.h).
+target_link_libraries(lippmann_vision PUBLIC lippmann_common
+  PRIVATE lippmann_warnings opencv_core opencv_imgproc opencv_video)
 target_include_directories(lippmann_vision SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

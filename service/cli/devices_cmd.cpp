@@ -32,7 +32,7 @@ void print_cameras(const std::vector<drivers::CameraInfo>& cams, const char* wha
 }  // namespace
 
 void add_devices(CLI::App& app) {
-  auto* cmd = app.add_subcommand("devices", "List cameras, GPIO chips and displays (DRM) on this machine");
+  auto* cmd = app.add_subcommand(kDevicesCommand.name, kDevicesCommand.summary);
   auto no_libcamera = std::make_shared<bool>(false);
   cmd->add_flag("--no-libcamera", *no_libcamera, "Skip libcamera (it probes every media device)");
   cmd->callback([no_libcamera] {

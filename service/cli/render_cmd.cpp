@@ -1,30 +1,24 @@
 // lippmann render --scene FILE --out EIA.png [--move NAME=X,Y,Z] [--supersample N]
 //                 [--threads N] [--bench N] [--gpu]
+// The CPU renderer draws here; with --gpu the job goes to `gpu` (render_run.h).
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <iostream>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <utility>
 
 #include "formats/errors.h"
-#include "formats/image_io.h"
 #include "render/cpu_renderer.h"
-#include "render/gpu/gpu_renderer.h"
 #include "service/cli/commands.h"
+#include "service/cli/render_run.h"
 #include "service/cli/scene_option.h"
 #include "service/thread_pool.h"
 
 namespace lippmann::cli {
 namespace {
 
-struct Move {
-  int layer;
-  double x, y, z;
-};
-
-Move parse_move(const formats::LoadedScene& s, const std::string& spec) {
+LayerMove parse_move(const formats::LoadedScene& s, const std::string& spec) {
   const auto eq = spec.find('=');
   if (eq == std::string::npos) throw formats::InputError("--move " + spec + ": expected NAME=X,Y,Z (mm)");
   const std::string name = spec.substr(0, eq);
@@ -48,14 +42,9 @@ Move parse_move(const formats::LoadedScene& s, const std::string& spec) {
   return {idx, v[0], v[1], v[2]};
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
-
 }  // namespace
 
-void add_render(CLI::App& app) {
+void add_render(CLI::App& app, GpuRender gpu) {
   auto* cmd = app.add_subcommand("render", "Compute the elemental image array of a scene");
   struct Opts {
     std::string scene, out;
@@ -73,77 +62,23 @@ void add_render(CLI::App& app) {
   cmd->add_option("--bench", o->bench, "Render N frames after a warm-up; print one JSON line")
       ->check(CLI::Range(1, 100000));
   cmd->add_flag("--gpu", o->gpu, "Render with the GPU (GLES 3 through headless EGL); --bench adds gpu_renderer");
-  cmd->callback([o] {
+  cmd->callback([o, gpu = std::move(gpu)] {
     if (o->out.empty() && o->bench == 0) throw formats::InputError("render: give --out FILE, --bench N, or both");
-    formats::LoadedScene s = load_scene_or_default(o->scene);
-    std::vector<Move> moves;
-    for (const std::string& m : o->moves) moves.push_back(parse_move(s, m));
-    render::Effects fx = s.effects;
-    if (o->supersample > 0) fx.supersample = o->supersample;
-    const int threads = o->threads > 0 ? o->threads : std::max(1, int(std::thread::hardware_concurrency()));
-    service::ThreadPool pool(threads);
-    // The same options and output for both renderers (they share the API).
-    // A GPU move only sets uniforms: its cost includes the redraw of the frame.
-    auto run = [&](auto& r, const char* renderer_name, const nlohmann::json& extra, bool render_after_move) {
-      for (const Move& m : moves) {
-        const render::MoveResult res = r.move_layer(m.layer, m.x, m.y, m.z);
-        if (!res.ok) throw formats::InputError("--move: " + res.error);
-      }
-      r.render();
-      if (!o->out.empty()) formats::save_image(o->out, r.frame());
-      if (o->bench > 0) {
-        using clock = std::chrono::steady_clock;
-        auto ms_since = [](clock::time_point t0) {
-          return std::chrono::duration<double, std::milli>(clock::now() - t0).count();
-        };
-        for (int i = 0; i < 3; ++i) r.render();  // warm-up
-        std::vector<double> full, move;
-        for (int i = 0; i < o->bench; ++i) {
-          const auto t0 = clock::now();
-          r.render();
-          full.push_back(ms_since(t0));
-        }
-        const int inter = render::interactive_layer(s.scene);
-        long long moved_px = 0;
-        if (inter >= 0) {
-          const render::Layer base = r.layer(inter);
-          for (int i = 0; i < o->bench; ++i) {
-            const double a = 2.0 * M_PI * i / 60.0;  // a 5 mm circle, one turn per 60 frames
-            const auto t0 = clock::now();
-            const auto res = r.move_layer(inter, base.center_x_mm + 5.0 * std::cos(a),
-                                          base.center_y_mm + 5.0 * std::sin(a), base.depth_mm);
-            if (render_after_move) r.render();
-            move.push_back(ms_since(t0));
-            moved_px += res.pixels_recomputed;
-          }
-        }
-        nlohmann::json j = {
-            {"frames", o->bench},
-            {"median_ms", median(full)},
-            {"min_ms", *std::min_element(full.begin(), full.end())},
-            {"threads", threads},
-            {"supersample", fx.supersample},
-            {"panel_px", {s.scene.display.panel_w_px, s.scene.display.panel_h_px}},
-            {"effects", {{"occlusion", fx.occlusion}, {"alpha", fx.alpha}, {"viewer_distance", fx.viewer_distance}}},
-            {"renderer", renderer_name}};
-        if (inter >= 0) {
-          j["move_median_ms"] = median(move);
-          j["move_pixels_mean"] = double(moved_px) / o->bench;
-        }
-        j.update(extra);
-        std::cout << j.dump() << std::endl;
-      }
-    };
+    RenderJob job;
+    job.scene = load_scene_or_default(o->scene);
+    for (const std::string& m : o->moves) job.moves.push_back(parse_move(job.scene, m));
+    job.effects = job.scene.effects;
+    job.out = o->out;
+    job.bench = o->bench;
+    job.threads = o->threads > 0 ? o->threads : std::max(1, int(std::thread::hardware_concurrency()));
+    if (o->supersample > 0) job.effects.supersample = o->supersample;
     if (o->gpu) {
-      auto ctx = render::gpu::EglContext::headless();
-      render::gpu::GpuRenderer r(*ctx, s.scene, fx);
-      run(r, "gpu",
-          {{"gpu_renderer", ctx->info().gl_renderer}, {"egl_platform", render::gpu::to_string(ctx->info().platform)}},
-          true);
+      gpu(job);
       return;
     }
-    render::CpuRenderer r(s.scene, fx, pool.parallel_for());
-    run(r, "cpu", nlohmann::json::object(), false);
+    service::ThreadPool pool(job.threads);
+    render::CpuRenderer r(job.scene.scene, job.effects, pool.parallel_for());
+    run_render(r, job, "cpu", nlohmann::json::object(), false);
   });
 }
 

@@ -127,7 +127,7 @@ double percentile(std::vector<double> v, double q) {
 }  // namespace
 
 void add_track(CLI::App& app) {
-  auto* cmd = app.add_subcommand("track", "Track the pointing fingertip in stereo images");
+  auto* cmd = app.add_subcommand(kTrackCommand.name, kTrackCommand.summary);
   struct Opts {
     std::string rig, left, right;
     bool json = false, filter = false, no_background = false;

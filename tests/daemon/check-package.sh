@@ -45,7 +45,8 @@ contains "$daemon" /usr/sbin/lippmannd /lib/systemd/system/lippmann.service /lib
   /usr/share/lippmann/scenes/default/boat.png /usr/share/lippmann/rigs/default.toml \
   /usr/share/man/man8/lippmannd.8.gz /usr/share/doc/lippmannd/copyright /usr/share/doc/lippmannd/changelog.gz \
   /usr/share/doc/lippmannd/daemon.md
-contains "$tools" /usr/bin/lippmann /usr/share/man/man1/lippmann.1.gz /usr/share/doc/lippmann-tools/copyright
+contains "$tools" /usr/bin/lippmann /usr/libexec/lippmann/lippmann-hw /usr/share/man/man1/lippmann.1.gz \
+  /usr/share/doc/lippmann-tools/copyright
 tools_list=$(dpkg-deb -c "$tools")
 grep -q "lippmannd\$" <<<"$tools_list" && fail "lippmann-tools carries the daemon"
 
@@ -62,7 +63,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 dpkg-deb -x "$daemon" "$tmp/d"
 dpkg-deb -x "$tools" "$tmp/t"
-for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann"; do
+for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann" "$tmp/t/usr/libexec/lippmann/lippmann-hw"; do
   name=$(basename "$bin")
   # Each listing read whole first: grep -q would stop reading early, and
   # under pipefail readelf's SIGPIPE would count as a failure.
@@ -75,6 +76,9 @@ for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann"; do
   grep -Eq '__[a-z]+_chk@' <<<"$symbols" || fail "$name calls no fortified functions (-D_FORTIFY_SOURCE)"
 done
 echo "hardening: stripped, bind-now, relro, PIE, fortified"
+# lippmann runs devices, track and render --gpu by exec'ing lippmann-hw: it
+# must look where the package puts it.
+grep -aq /usr/libexec/lippmann "$tmp/t/usr/bin/lippmann" || fail "lippmann does not look for /usr/libexec/lippmann/lippmann-hw"
 
 ctrl() { dpkg-deb --ctrl-tarfile "$daemon" | tar -xO "./$1" 2>/dev/null; }
 postinst=$(ctrl postinst) prerm=$(ctrl prerm) postrm=$(ctrl postrm)

@@ -3,11 +3,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include "formats/image_io.h"
 
@@ -20,9 +25,10 @@ struct Result {
   std::string out, err;
 };
 
-Result run(const std::string& args) {
+// Runs a shell command line; its exit status, stdout and stderr.
+Result run_command(const std::string& command) {
   const fs::path err = fs::temp_directory_path() / ("lippmann_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = std::string(LIPPMANN_BIN) + " " + args + " 2>" + err.string();
+  const std::string cmd = command + " 2>" + err.string();
   Result r;
   FILE* p = ::popen(cmd.c_str(), "r");
   std::array<char, 4096> buf;
@@ -36,6 +42,10 @@ Result run(const std::string& args) {
   }
   fs::remove(err);
   return r;
+}
+
+Result run(const std::string& args) {
+  return run_command(std::string(LIPPMANN_BIN) + " " + args);
 }
 
 const std::string kScenes = std::string(LIPPMANN_SOURCE_DIR) + "/scenes";
@@ -170,6 +180,73 @@ TEST(Cli, RuntimeFailureExitsOne) {
 TEST(Cli, HelpExitsZero) {
   EXPECT_EQ(run("--help").status, 0);
   EXPECT_EQ(run("render --help").status, 0);
+}
+
+// lippmann links no display, camera or GPU library; lippmann-hw runs the
+// subcommands that need one (service/cli/hand_over.h).
+const std::regex kHardwareLibrary("gbm|EGL|GLES|drm|camera|gpiod");
+
+std::vector<std::string> hardware_libraries(const std::string& ldd_output) {
+  std::vector<std::string> found;
+  std::istringstream lines(ldd_output);
+  for (std::string line; std::getline(lines, line);)
+    if (std::regex_search(line, kHardwareLibrary)) found.push_back(line);
+  return found;
+}
+
+TEST(CliHandOver, LippmannLinksNoDisplayCameraOrGpuLibrary) {
+  const Result r = run_command("ldd " + std::string(LIPPMANN_BIN));
+  ASSERT_EQ(r.status, 0) << r.err;
+  ASSERT_NE(r.out.find("libc.so"), std::string::npos) << "not a listing of the program's libraries:\n" << r.out;
+  const std::vector<std::string> found = hardware_libraries(r.out);
+  EXPECT_TRUE(found.empty()) << found.size() << " of them, the first: " << found.front();
+}
+
+TEST(CliHandOver, TheSameCheckSeesThemInLippmannHw) {
+  const Result r = run_command("ldd " + std::string(LIPPMANN_HW_BIN));
+  ASSERT_EQ(r.status, 0) << r.err;
+  const std::vector<std::string> found = hardware_libraries(r.out);
+  for (const char* lib : {"libgbm", "libEGL", "libGLESv2", "libdrm", "libcamera", "libgpiod"})
+    EXPECT_TRUE(std::any_of(found.begin(), found.end(), [&](const std::string& l) { return l.find(lib) != l.npos; }))
+        << lib << " not found by the check in:\n"
+        << r.out;
+}
+
+TEST(CliHandOver, HandedOverCommandsKeepTheirCommandLines) {
+  const Result help = run("--help");
+  for (const char* name : {"devices", "track", "render"})
+    EXPECT_NE(help.out.find(std::string("\n  ") + name + " "), std::string::npos) << name << "\n" << help.out;
+  // Options only lippmann-hw defines: its help came back.
+  Result r = run("devices --help");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("--no-libcamera"), std::string::npos) << r.out;
+  r = run("track --help");
+  EXPECT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("--rig"), std::string::npos) << r.out;
+  r = run("devices --no-libcamera");
+  EXPECT_EQ(r.status, 0) << r.err;
+  for (const char* heading : {"V4L2 cameras:", "GPIO chips:", "DRM devices:"})
+    EXPECT_NE(r.out.find(heading), std::string::npos) << heading << "\n" << r.out;
+  // Exit statuses come back too.
+  r = run("track --left x");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("--rig"), std::string::npos) << r.err;
+}
+
+TEST(CliHandOver, WithoutLippmannHwTheMessageSaysWhatIsMissing) {
+  const fs::path installed = fs::path(LIPPMANN_LIBEXEC_DIR) / "lippmann-hw";
+  if (fs::exists(installed)) GTEST_SKIP() << installed << " is installed: lippmann would run it";
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_cli_alone_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(LIPPMANN_BIN, dir / "lippmann", fs::copy_options::overwrite_existing);
+  for (const char* args : {"devices", "track --help", "render --gpu --bench 1"}) {
+    const Result r = run_command((dir / "lippmann").string() + " " + args);
+    EXPECT_EQ(r.status, 1) << args;
+    EXPECT_NE(r.err.find((dir / "lippmann-hw").string()), std::string::npos) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find(installed.string()), std::string::npos) << args << "\n" << r.err;
+  }
+  EXPECT_EQ(run_command((dir / "lippmann").string() + " optics").status, 0);  // the rest needs no lippmann-hw
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ mkdir -p "$results"
 printf 'BUILD_DIR=%q\nSOURCE_DIR=%q\n' "$build" "$src" >"$results/env"
 
 for exe in tests/vm/vm_drivers_test tests/vm/vm_libcamera_test tests/vm/vm_display_test tests/vm/vm_gbm_test tests/vm/lippmann_vm_render_hand \
-    tests/gpu/gpu_test bin/lippmann bin/lippmannd; do
+    tests/gpu/gpu_test bin/lippmann bin/lippmann-hw bin/lippmannd; do
   [ -x "$build/$exe" ] || { echo "run-suite: $build/$exe is not built"; exit 1; }
 done
 
