@@ -77,8 +77,16 @@ for bin in "$tmp/d/usr/sbin/lippmannd" "$tmp/t/usr/bin/lippmann" "$tmp/t/usr/lib
 done
 echo "hardening: stripped, bind-now, relro, PIE, fortified"
 # lippmann runs devices, track and render --gpu by exec'ing lippmann-hw: it
-# must look where the package puts it.
-grep -aq /usr/libexec/lippmann "$tmp/t/usr/bin/lippmann" || fail "lippmann does not look for /usr/libexec/lippmann/lippmann-hw"
+# must look where the package puts it (this machine has no lippmann-hw there,
+# unless the package is installed), and the packaged pair must run together.
+if [ ! -e /usr/libexec/lippmann/lippmann-hw ]; then
+  msg=$("$tmp/t/usr/bin/lippmann" devices --no-libcamera 2>&1) && fail "lippmann devices ran without lippmann-hw"
+  grep -q /usr/libexec/lippmann/lippmann-hw <<<"$msg" || fail "lippmann does not look in /usr/libexec/lippmann: $msg"
+fi
+cp "$tmp/t/usr/libexec/lippmann/lippmann-hw" "$tmp/t/usr/bin/"
+"$tmp/t/usr/bin/lippmann" devices --no-libcamera >"$tmp/devices" 2>&1 ||
+  { cat "$tmp/devices"; fail "the packaged lippmann devices fails beside its lippmann-hw"; }
+echo "lippmann-hw: looked for in /usr/libexec/lippmann, runs lippmann devices"
 
 ctrl() { dpkg-deb --ctrl-tarfile "$daemon" | tar -xO "./$1" 2>/dev/null; }
 postinst=$(ctrl postinst) prerm=$(ctrl prerm) postrm=$(ctrl postrm)
