@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "common/unique_fd.h"
 #include "drivers/camera_source.h"
-#include "drivers/unique_fd.h"
 
 namespace libcamera {
 class Camera;  // NOLINT(cppcoreguidelines-virtual-class-destructor): libcamera's own class, reported here
@@ -64,7 +64,7 @@ class LibcameraCamera final : public CameraSource {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  vision::PixelFormat format() const { return format_; }
+  common::PixelFormat format() const { return format_; }
 
  private:
   struct Mapping {
@@ -85,9 +85,9 @@ class LibcameraCamera final : public CameraSource {
   libcamera::Stream* stream_ = nullptr;
   int width_ = 0, height_ = 0;
   unsigned stride_ = 0;
-  vision::PixelFormat format_ = vision::PixelFormat::yuyv;
+  common::PixelFormat format_ = common::PixelFormat::yuyv;
   bool acquired_ = false, started_ = false;
-  UniqueFd event_;
+  common::UniqueFd event_;
 
   std::mutex mutex_;  // guards completed_ and disconnected_ across the two threads
   std::deque<libcamera::Request*> completed_;

@@ -58,8 +58,8 @@ void CalibrationController::start(const calibration::ProcedureConfig& config, co
   log_info(message_);
 }
 
-void CalibrationController::feed(const vision::StereoResult& result, const vision::ImageView& left,
-                                 const vision::ImageView& right, std::int64_t now_ns) {
+void CalibrationController::feed(const vision::StereoResult& result, const common::ImageView& left,
+                                 const common::ImageView& right, std::int64_t now_ns) {
   if (session_) on_event(session_->feed(result, left, right, now_ns));
 }
 

@@ -57,7 +57,7 @@ class CalibrationController {
   void start(const calibration::ProcedureConfig& config, const render::DisplayParams& display,
              common::ParallelFor parallel, std::int64_t now_ns);
   /// One pair's tracking result and views, seen at now_ns.
-  void feed(const vision::StereoResult& result, const vision::ImageView& left, const vision::ImageView& right,
+  void feed(const vision::StereoResult& result, const common::ImageView& left, const common::ImageView& right,
             std::int64_t now_ns);
   /// Ends the session without a result (no cameras, a camera went away).
   void abort(const std::string& why);

@@ -12,7 +12,7 @@
 #include <string>
 #include <utility>
 
-#include "service/daemon/control_protocol.h"
+#include "service/control/control_protocol.h"
 #include "service/daemon/control_socket.h"
 
 namespace lippmann::daemon {

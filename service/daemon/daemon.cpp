@@ -34,7 +34,7 @@ double us_between(std::int64_t a, std::int64_t b) {
 
 /// Signals go through the signalfd: blocked before any thread starts so that
 /// every thread inherits the mask.
-drivers::UniqueFd block_signals_into_fd() {
+common::UniqueFd block_signals_into_fd() {
   sigset_t set;
   sigemptyset(&set);
   sigaddset(&set, SIGTERM);
@@ -42,7 +42,7 @@ drivers::UniqueFd block_signals_into_fd() {
   sigaddset(&set, SIGHUP);
   pthread_sigmask(SIG_BLOCK, &set, nullptr);
   if (::signal(SIGPIPE, SIG_IGN) == SIG_ERR) throw std::runtime_error("cannot ignore SIGPIPE");
-  drivers::UniqueFd fd(::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK));
+  common::UniqueFd fd(::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK));
   if (!fd.valid()) throw std::runtime_error("cannot create the signalfd");
   return fd;
 }

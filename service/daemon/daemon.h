@@ -18,7 +18,7 @@
 #include <utility>
 
 #include "drivers/press_detector.h"
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 #include "service/daemon/alignment.h"
 #include "service/daemon/buttons.h"
 #include "service/daemon/calibration_controller.h"
@@ -113,7 +113,7 @@ class Daemon {
 
   // Blocked before any thread starts (the pool, the scene loader, the PNG
   // writer, the simulated cameras), so that every thread inherits the mask.
-  drivers::UniqueFd signal_;
+  common::UniqueFd signal_;
   Notifier notifier_;
   std::unique_ptr<service::ThreadPool> pool_;
   TestHooks hooks_;

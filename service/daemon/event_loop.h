@@ -15,7 +15,7 @@
 #include <span>
 #include <vector>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 
 namespace lippmann::daemon {
 
@@ -32,7 +32,7 @@ class Timer {
   bool consume();
 
  private:
-  drivers::UniqueFd fd_;
+  common::UniqueFd fd_;
 };
 
 class EventLoop {
@@ -96,7 +96,7 @@ class EventLoop {
   void remove(std::uint64_t id);
   void rearm(std::uint64_t id);
 
-  drivers::UniqueFd epoll_;
+  common::UniqueFd epoll_;
   std::map<std::uint64_t, Entry> entries_;
   std::vector<Handler> after_batch_;
   std::uint64_t next_id_ = 1;

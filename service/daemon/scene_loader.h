@@ -18,7 +18,7 @@
 #include <thread>
 #include <vector>
 
-#include "drivers/unique_fd.h"
+#include "common/unique_fd.h"
 #include "formats/scene_file.h"
 #include "render/renderer.h"
 #include "service/daemon/scene_library.h"
@@ -79,7 +79,7 @@ class SceneLoader {
   std::uint64_t next_ticket_ = 0;
   std::size_t last_start_ = 0;
   bool stop_ = false;
-  drivers::UniqueFd event_;
+  common::UniqueFd event_;
   std::thread worker_;
 };
 

@@ -18,7 +18,8 @@
 #include <thread>
 
 #include "calibration/rig_to_display.h"
-#include "drivers/unique_fd.h"
+#include "common/image.h"
+#include "common/unique_fd.h"
 #include "service/daemon/config.h"
 #include "service/daemon/simulation_probe.h"
 #include "service/daemon/stereo_source.h"
@@ -68,8 +69,8 @@ class SimulatedStereo final : public StereoSource, public SimulationProbe {
   vision::Rig rig_;
   calibration::RigToDisplay mount_;
   std::int64_t start_ns_;
-  std::shared_ptr<const vision::BgrImage> wall_photo_;  // simulation.background, or none
-  drivers::UniqueFd event_;                             // eventfd: a pair is in the slot
+  std::shared_ptr<const common::BgrImage> wall_photo_;  // simulation.background, or none
+  common::UniqueFd event_;                              // eventfd: a pair is in the slot
 
   std::mutex mutex_;  // guards everything below, shared with the camera thread
   std::condition_variable wake_;

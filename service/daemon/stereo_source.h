@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "drivers/stereo_pairer.h"
-#include "vision/image.h"
+#include "common/image.h"
 
 namespace lippmann::daemon {
 
@@ -46,7 +46,7 @@ class StereoSource {
 
 /// Both views of a pair, made once per pair.
 struct PairViews {
-  vision::ImageView left, right;
+  common::ImageView left, right;
 };
 inline PairViews pair_views(const drivers::StereoPair& p) {
   return {p.left.view(), p.right.view()};

@@ -185,7 +185,7 @@ drivers::Frame to_frame(vision::BgrImage&& img, std::int64_t t_ns) {
   f.width = img.width;
   f.height = img.height;
   f.stride_bytes = img.width * 3;
-  f.format = vision::PixelFormat::bgr8;
+  f.format = common::PixelFormat::bgr8;
   f.timestamp_ns = t_ns;
   f.data = std::move(img.pixels);
   return f;

@@ -1,11 +1,13 @@
 #pragma once
 // A file descriptor owned by exactly one object: closed when the owner goes.
+// Shared vocabulary: the drivers, the control socket and the daemon own
+// their descriptors with it.
 
 #include <unistd.h>
 
 #include <utility>
 
-namespace lippmann::drivers {
+namespace lippmann::common {
 
 class UniqueFd {
  public:
@@ -31,4 +33,4 @@ class UniqueFd {
   int fd_ = -1;
 };
 
-}  // namespace lippmann::drivers
+}  // namespace lippmann::common
