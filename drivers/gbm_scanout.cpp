@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/clock.h"
 #include "drivers/device_error.h"
 #include "drivers/drm_output_select.h"
 
@@ -53,12 +54,6 @@ std::map<std::string, std::uint32_t> properties(int fd, std::uint32_t object, st
   }
   if (props) drmModeFreeObjectProperties(props);
   return ids;
-}
-
-std::int64_t monotonic_ns() {
-  timespec t{};
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t(t.tv_sec) * 1000000000 + t.tv_nsec;
 }
 
 // The framebuffer id rides on the buffer object as its user data; the
@@ -244,7 +239,7 @@ void GbmScanout::first_frame(void* bo, std::uint32_t fb) {
   front_ = bo;  // drmModeSetCrtc returns once it is on screen; no event comes
   mode_set_ = true;
   ++flips_;
-  last_flip_ns_ = monotonic_ns();
+  last_flip_ns_ = common::monotonic_now_ns();
 }
 
 void GbmScanout::page_flip(std::uint32_t fb) {

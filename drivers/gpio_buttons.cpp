@@ -11,15 +11,10 @@
 #include <ctime>
 #include <system_error>
 
+#include "common/clock.h"
 #include "drivers/device_error.h"
 
 namespace lippmann::drivers {
-
-std::int64_t monotonic_now_ns() {
-  timespec ts{};
-  ::clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
 
 namespace {
 
@@ -117,7 +112,7 @@ std::vector<ButtonEvent> GpioButtons::read() {
     Button& b = buttons_[i];
     pollfd p{b.line.event_get_fd(), POLLIN, 0};
     while (::poll(&p, 1, 0) == 1 && (p.revents & POLLIN)) {
-      const std::int64_t now = monotonic_now_ns();
+      const std::int64_t now = common::monotonic_now_ns();
       for (const auto& e : b.line.event_read_multiple()) {
         const bool pressed = e.event_type == gpiod::line_event::RISING_EDGE;  // logical: active-low applied
         if (auto press = b.detector.on_edge(pressed, event_time_ns(e, now)))
@@ -126,7 +121,7 @@ std::vector<ButtonEvent> GpioButtons::read() {
     }
     // The v1 interface reads the level some time after the edge; a final
     // level it missed would leave the button stuck. Trust the line now.
-    const std::int64_t now = monotonic_now_ns();
+    const std::int64_t now = common::monotonic_now_ns();
     if (auto press = b.detector.on_edge(b.line.get_value() != 0, now))
       out.push_back({i, config_.buttons[i].name, *press});
     if (auto press = b.detector.poll(now)) out.push_back({i, config_.buttons[i].name, *press});

@@ -72,7 +72,4 @@ class GpioButtons {
   common::UniqueFd timer_;
 };
 
-/// CLOCK_MONOTONIC now, in ns.
-std::int64_t monotonic_now_ns();
-
 }  // namespace lippmann::drivers

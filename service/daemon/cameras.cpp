@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "common/clock.h"
 #include "drivers/device_error.h"
 #include "service/daemon/camera_pair_source.h"
 #include "service/daemon/log.h"
@@ -46,7 +47,7 @@ bool Cameras::open() {
     for (int fd : source_->poll_fds()) watches_.push_back(loop_.add_fd(fd, [this] { readable_ = true; }));
     error_.clear();
     retry_.succeeded();
-    last_pair_ns_ = drivers::monotonic_now_ns();
+    last_pair_ns_ = common::monotonic_now_ns();
     log_info("cameras: " + source_->describe());
   } catch (const std::exception& e) {
     close_source();
@@ -91,7 +92,7 @@ void Cameras::device_added(const std::string& what) {
 
 void Cameras::drain() {
   if (!source_) return;
-  const std::int64_t t0 = drivers::monotonic_now_ns();
+  const std::int64_t t0 = common::monotonic_now_ns();
   SourceEvent ev = source_->poll();
   if (ev.kind == SourceEvent::Kind::lost) {
     lost(ev.message);
@@ -100,7 +101,7 @@ void Cameras::drain() {
   if (source_->rearm_after_poll())
     for (EventLoop::Watch& w : watches_) w.rearm();
   if (ev.kind != SourceEvent::Kind::pair) return;
-  last_pair_ns_ = drivers::monotonic_now_ns();
+  last_pair_ns_ = common::monotonic_now_ns();
   if (events_.pair) events_.pair(ev, double(last_pair_ns_ - t0) * 1e-3);
 }
 

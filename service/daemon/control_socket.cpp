@@ -15,6 +15,7 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "common/clock.h"
 #include "common/errno_text.h"
 #include "service/control/socket_address.h"
 
@@ -23,12 +24,6 @@ namespace lippmann::daemon {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::int64_t monotonic_ns() {
-  timespec t{};
-  ::clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
 
 std::int64_t to_ns(double s) {
   return std::int64_t(s * 1e9);
@@ -65,7 +60,7 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimit
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, listen_.get(), EPOLLIN);
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, timer_.get(), EPOLLIN);
   tokens_ = limits_.accept_burst;
-  tokens_ns_ = monotonic_ns();
+  tokens_ns_ = common::monotonic_now_ns();
 }
 
 bool ControlServer::may_accept(std::int64_t now) {
@@ -90,7 +85,7 @@ ControlServer::~ControlServer() {
 void ControlServer::serve_ready() {
   std::array<epoll_event, 32> events{};
   const int n = ::epoll_wait(epoll_.get(), events.data(), int(events.size()), 0);
-  const std::int64_t now = monotonic_ns();
+  const std::int64_t now = common::monotonic_now_ns();
   for (int i = 0; i < n; ++i) {
     const int fd = events[std::size_t(i)].data.fd;
     const std::uint32_t what = events[std::size_t(i)].events;

@@ -7,8 +7,8 @@
 #include <csignal>
 #include <cstdlib>
 
+#include "common/clock.h"
 #include "drivers/device_monitor.h"
-#include "drivers/gpio_buttons.h"
 #include "formats/calibration_file.h"
 #include "formats/registration_file.h"
 #include "formats/rig_file.h"
@@ -26,7 +26,7 @@ using vision::Vec3;
 namespace {
 
 std::int64_t now_ns() {
-  return drivers::monotonic_now_ns();
+  return common::monotonic_now_ns();
 }
 double us_between(std::int64_t a, std::int64_t b) {
   return double(b - a) * 1e-3;

@@ -17,8 +17,8 @@
 #include <string>
 #include <utility>
 
-#include "drivers/press_detector.h"
 #include "common/unique_fd.h"
+#include "drivers/press_detector.h"
 #include "service/daemon/alignment.h"
 #include "service/daemon/buttons.h"
 #include "service/daemon/calibration_controller.h"

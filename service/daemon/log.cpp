@@ -9,6 +9,7 @@
 #include <mutex>
 #include <utility>
 
+#include "common/clock.h"
 #include "common/utf8.h"
 
 namespace lippmann::daemon {
@@ -20,12 +21,6 @@ std::mutex g_mutex;  // the limiter's state: the PNG writer and the pool's threa
 /// Kinds kept at most; past that the table starts again (a storm of distinct
 /// messages must not grow it without bound).
 constexpr std::size_t kMaxKinds = 256;
-
-std::int64_t monotonic_ns() {
-  timespec t{};
-  ::clock_gettime(CLOCK_MONOTONIC, &t);
-  return std::int64_t(t.tv_sec) * 1'000'000'000 + t.tv_nsec;
-}
 
 void write_line(const std::string& line) {
   const char* p = line.data();
@@ -85,7 +80,7 @@ void log(LogLevel level, const std::string& message) {
   if (level != LogLevel::debug) {
     static LogRateLimiter limiter;
     const std::lock_guard lock(g_mutex);
-    const auto admitted = limiter.admit(text, monotonic_ns());
+    const auto admitted = limiter.admit(text, common::monotonic_now_ns());
     if (!admitted) return;
     if (*admitted > 0) text.append(" (").append(std::to_string(*admitted)).append(" more like this suppressed)");
   }

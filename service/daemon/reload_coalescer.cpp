@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "drivers/gpio_buttons.h"  // monotonic_now_ns
+#include "common/clock.h"
 
 namespace lippmann::daemon {
 
@@ -22,7 +22,7 @@ void ReloadCoalescer::request() {
   ++waiting_;
   if (scheduled_) return;
   scheduled_ = true;
-  timer_.arm(delay_s(drivers::monotonic_now_ns(), last_reload_ns_, min_interval_s_));
+  timer_.arm(delay_s(common::monotonic_now_ns(), last_reload_ns_, min_interval_s_));
 }
 
 void ReloadCoalescer::on_timer() {
@@ -34,7 +34,7 @@ void ReloadCoalescer::on_timer() {
 
 void ReloadCoalescer::reload_now(const std::string& why) {
   // Stamped first: requests that arrive during the reload wait for its end.
-  last_reload_ns_ = drivers::monotonic_now_ns();
+  last_reload_ns_ = common::monotonic_now_ns();
   waiting_ = 0;
   ++reloads_;
   reload_(why);

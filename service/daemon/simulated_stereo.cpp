@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <utility>
 
+#include "common/clock.h"
 #include "drivers/gpio_buttons.h"
 #include "formats/image_io.h"
 
@@ -103,11 +104,11 @@ void SimulatedStereo::camera_loop() {
   // than a period the simulated camera runs slower (the next pair is due at
   // once), as an overloaded sensor pipeline would.
   const std::int64_t period_ns = sim_.fps > 0 ? std::int64_t(std::llround(1e9 / sim_.fps)) : 0;
-  std::int64_t due_ns = drivers::monotonic_now_ns();
+  std::int64_t due_ns = common::monotonic_now_ns();
   for (std::uint64_t seq = 0;; ++seq) {
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      const auto wait = std::chrono::nanoseconds(std::max<std::int64_t>(0, due_ns - drivers::monotonic_now_ns()));
+      const auto wait = std::chrono::nanoseconds(std::max<std::int64_t>(0, due_ns - common::monotonic_now_ns()));
       if (wake_.wait_for(lock, wait, [&] { return stop_; })) return;
     }
     Shot shot = capture(seq);
@@ -120,7 +121,7 @@ void SimulatedStereo::camera_loop() {
     const std::uint64_t one = 1;
     [[maybe_unused]] const ssize_t w = ::write(event_.get(), &one, sizeof one);
     // fps 0 (benchmarks): the next pair at once.
-    due_ns = period_ns > 0 ? std::max(due_ns + period_ns, drivers::monotonic_now_ns()) : 0;
+    due_ns = period_ns > 0 ? std::max(due_ns + period_ns, common::monotonic_now_ns()) : 0;
   }
 }
 
@@ -140,7 +141,7 @@ SourceEvent SimulatedStereo::poll() {
 SimulatedStereo::Shot SimulatedStereo::capture(std::uint64_t sequence) {
   Shot shot;
   SourceEvent& ev = shot.event;
-  const std::int64_t now_ns = drivers::monotonic_now_ns();
+  const std::int64_t now_ns = common::monotonic_now_ns();
   const double t_s = double(now_ns - start_ns_) * 1e-9;
   std::optional<Vec3> target;
   {
@@ -167,7 +168,7 @@ SimulatedStereo::Shot SimulatedStereo::capture(std::uint64_t sequence) {
     add_sensor_noise(f.image[std::size_t(c)].pixels, sim_.noise_sigma,
                      std::uint32_t(2 * sequence + std::uint64_t(c) + 1));
   // Timestamp at the end of the "exposure and transfer", as a driver would.
-  const std::int64_t t_ns = drivers::monotonic_now_ns();
+  const std::int64_t t_ns = common::monotonic_now_ns();
   ev.kind = SourceEvent::Kind::pair;
   ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence);
   ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence);

@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "drivers/stereo_pairer.h"
 #include "common/image.h"
+#include "drivers/stereo_pairer.h"
 
 namespace lippmann::daemon {
 

@@ -12,7 +12,7 @@
 #include <thread>
 
 #include "calibration/rig_to_display.h"
-#include "drivers/gpio_buttons.h"
+#include "common/clock.h"
 #include "formats/calibration_file.h"
 #include "render/cpu_renderer.h"
 #include "service/daemon/calibration_controller.h"
@@ -126,7 +126,7 @@ TEST(ReloadCoalescer, AStormOfRequestsIsOneReloadNowAndOneAtTheIntervalsEnd) {
   EventLoop loop;
   std::vector<std::pair<std::string, std::int64_t>> reloads;
   ReloadCoalescer c(
-      loop, [&](const std::string& why) { reloads.emplace_back(why, drivers::monotonic_now_ns()); }, 0.3);
+      loop, [&](const std::string& why) { reloads.emplace_back(why, common::monotonic_now_ns()); }, 0.3);
   for (int i = 0; i < 5; ++i) c.request();
   for (int k = 0; k < 100 && reloads.empty(); ++k) loop.run_once(20);
   ASSERT_EQ(reloads.size(), 1u);

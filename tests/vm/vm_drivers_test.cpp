@@ -20,6 +20,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "common/clock.h"
 #include "drivers/device_error.h"
 #include "drivers/gpio_buttons.h"
 #include "drivers/stereo_pairer.h"
@@ -93,7 +94,7 @@ CaptureStats capture_frames(V4l2Camera& cam, int n, common::PixelFormat expect) 
     } else {
       first_ts = f.timestamp_ns;
       // Driver timestamps are CLOCK_MONOTONIC: close to our monotonic now.
-      EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(monotonic_now_ns()), 2e9);
+      EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(common::monotonic_now_ns()), 2e9);
     }
     last_ts = f.timestamp_ns;
     last_seq = f.sequence;

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "common/clock.h"
 #include "drivers/device_error.h"
 #include "drivers/gpio_buttons.h"
 #include "drivers/libcamera_camera.h"
@@ -46,7 +47,7 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
         EXPECT_GT(f.sequence, last_seq);
       } else {
         first = f.timestamp_ns;
-        EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(monotonic_now_ns()), 2e9);
+        EXPECT_NEAR(static_cast<double>(f.timestamp_ns), static_cast<double>(common::monotonic_now_ns()), 2e9);
         // vimc's sensor draws a test pattern: not a blank image.
         int lo = 255, hi = 0;
         for (int x = 0; x < f.width; x += 7) {
