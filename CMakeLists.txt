@@ -130,3 +130,6 @@ endif()
 
 include(cmake/exclude-unbuildable.cmake)
 lippmann_exclude_unbuildable()
+# docs/architecture.md's library graph is checked against this (ctest docs_architecture).
+include(cmake/library-graph.cmake)
+lippmann_write_library_graph(${PROJECT_BINARY_DIR}/library_graph.txt)

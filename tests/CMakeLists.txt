@@ -37,6 +37,13 @@ if(LIPPMANN_BENCH)
 endif()
 add_subdirectory(fuzz)
 
+# docs/architecture.md against the tree: the library graph as CMake links it,
+# the folders' and the daemon parts' tables complete, the files that source
+# headers name existing (scripts/check-architecture.py).
+add_test(NAME docs_architecture COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-architecture.py
+  ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/library_graph.txt)
+set_tests_properties(docs_architecture PROPERTIES LABELS unit TIMEOUT 60)
+
 # Style (label style): every tracked C++ file as clang-format 14 formats it
 # (scripts/check-format.sh; clang-tidy is scripts/check-tidy.sh, see docs/ci.md).
 add_test(NAME format_check COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-format.sh)

@@ -15,6 +15,7 @@ add_library(lippmann_daemon STATIC
   control_socket.cpp
   daemon.cpp
   daemon_state.cpp
+  device_events.cpp
   event_loop.cpp
   follower.cpp
   frame_sink.cpp
@@ -32,6 +33,7 @@ add_library(lippmann_daemon STATIC
   scene_player.cpp
   screenshot_cache.cpp
   sd_notify.cpp
+  signals.cpp
   simulated_stereo.cpp
   test_hooks.cpp
   tracking_pipeline.cpp

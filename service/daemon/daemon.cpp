@@ -1,14 +1,10 @@
 #include "service/daemon/daemon.h"
 
 #include <sys/resource.h>
-#include <sys/signalfd.h>
-#include <unistd.h>
 
-#include <csignal>
 #include <cstdlib>
 
 #include "common/clock.h"
-#include "drivers/device_monitor.h"
 #include "formats/calibration_file.h"
 #include "formats/registration_file.h"
 #include "formats/rig_file.h"
@@ -32,28 +28,6 @@ double us_between(std::int64_t a, std::int64_t b) {
   return double(b - a) * 1e-3;
 }
 
-/// Signals go through the signalfd: blocked before any thread starts so that
-/// every thread inherits the mask.
-common::UniqueFd block_signals_into_fd() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGTERM);
-  sigaddset(&set, SIGINT);
-  sigaddset(&set, SIGHUP);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  if (::signal(SIGPIPE, SIG_IGN) == SIG_ERR) throw std::runtime_error("cannot ignore SIGPIPE");
-  common::UniqueFd fd(::signalfd(-1, &set, SFD_CLOEXEC | SFD_NONBLOCK));
-  if (!fd.valid()) throw std::runtime_error("cannot create the signalfd");
-  return fd;
-}
-
-/// The signal's description ("Terminated"), as strsignal(3) gives it but
-/// without its buffer, which another thread's call may overwrite.
-std::string signal_text(int signo) {
-  const char* d = sigdescr_np(signo);
-  return d ? std::string(d) : "Unknown signal " + std::to_string(signo);
-}
-
 // User + system CPU time of the whole process (every thread): with frames,
 // the CPU a frame costs, and so what is left for the tracker.
 double process_cpu_s() {
@@ -67,8 +41,12 @@ double process_cpu_s() {
 
 Daemon::Daemon(DaemonOptions options)
     : options_(std::move(options)),
-      signal_(block_signals_into_fd()),
-      signal_watch_(loop_.add_fd(signal_.get(), [this] { on_signal(); })),
+      signals_(loop_, {.stop =
+                           [this](const std::string& what) {
+                             log_info("signal " + what + ": stopping");
+                             loop_.stop();
+                           },
+                       .hangup = [this] { reloads_.request(); }}),
       tick_watch_(loop_.add_timer(tick_, [this] { on_tick(); })),
       calibration_(tracking_, {.marker_shown =
                                    [this](std::optional<Vec3> m) {
@@ -118,12 +96,10 @@ Daemon::Daemon(DaemonOptions options)
   } catch (const std::exception& e) {
     log_warning(std::string("control socket disabled: ") + e.what());
   }
-  try {
-    devices_ = std::make_unique<drivers::DeviceMonitor>();
-    devices_watch_ = loop_.add_fd(devices_->poll_fd(), [this] { on_devices(); });
-  } catch (const std::exception& e) {
-    log_warning(std::string("no device events (devices that come back wait for the next retry): ") + e.what());
-  }
+  devices_ = std::make_unique<DeviceEvents>(
+      loop_, DeviceAdded{.camera = [this](const std::string& what) { cameras_.device_added(what); },
+                         .display = [this](const std::string& what) { presenter_.output().device_added(what); },
+                         .gpio = [this](const std::string& what) { buttons_.device_added(what); }});
   buttons_.open(config_.buttons);
   cameras_.open();
   update_state();
@@ -223,18 +199,6 @@ void Daemon::reload(const std::string& why) {
 
 // ---------------------------------------------------------------- events
 
-void Daemon::on_signal() {
-  signalfd_siginfo si{};
-  while (::read(signal_.get(), &si, sizeof si) == ssize_t(sizeof si)) {
-    if (si.ssi_signo == SIGHUP) {
-      reloads_.request();
-    } else {
-      log_info("signal " + signal_text(int(si.ssi_signo)) + ": stopping");
-      loop_.stop();
-    }
-  }
-}
-
 void Daemon::on_tick() {
   const std::int64_t now = now_ns();
   // No pairs arrive while degraded: the scene is still shown (held or gone
@@ -281,21 +245,6 @@ void Daemon::on_pair(const SourceEvent& ev, double poll_us) {
   times.track_us = us_between(t0, t1);
   times.follow_us = us_between(t1, now_ns());
   present(times);
-}
-
-void Daemon::on_devices() {
-  // A device that appeared may be what a retry waits for.
-  for (const drivers::DeviceEvent& e : devices_->read()) {
-    log(LogLevel::debug, "uevent: " + e.action + " " + e.subsystem + " " + e.devname);
-    if (e.action != "add" && e.action != "bind") continue;
-    const std::string what = e.subsystem + " " + (e.devname.empty() ? std::string("device") : e.devname);
-    if (e.subsystem == "video4linux" || e.subsystem == "media")
-      cameras_.device_added(what);
-    else if (e.subsystem == "drm")
-      presenter_.output().device_added(what);
-    else if (e.subsystem == "gpio")
-      buttons_.device_added(what);
-  }
 }
 
 void Daemon::on_scene_shown() {

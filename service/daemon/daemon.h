@@ -17,7 +17,6 @@
 #include <string>
 #include <utility>
 
-#include "common/unique_fd.h"
 #include "drivers/press_detector.h"
 #include "service/daemon/alignment.h"
 #include "service/daemon/buttons.h"
@@ -26,6 +25,7 @@
 #include "service/daemon/command_router.h"
 #include "service/daemon/config.h"
 #include "service/daemon/daemon_state.h"
+#include "service/daemon/device_events.h"
 #include "service/daemon/event_loop.h"
 #include "service/daemon/follower.h"
 #include "service/daemon/frame_stats.h"
@@ -34,12 +34,10 @@
 #include "service/daemon/scene_player.h"
 #include "service/daemon/screenshot_cache.h"
 #include "service/daemon/sd_notify.h"
+#include "service/daemon/signals.h"
 #include "service/daemon/test_hooks.h"
 #include "service/daemon/tracking_pipeline.h"
 
-namespace lippmann::drivers {
-class DeviceMonitor;
-}
 namespace lippmann::service {
 class ThreadPool;
 }
@@ -81,10 +79,8 @@ class Daemon {
   void reload(const std::string& why);
 
   // what the parts tell
-  void on_signal();
   void on_tick();
   void on_pair(const SourceEvent& ev, double poll_us);
-  void on_devices();
   void on_scene_shown();
   void on_button(const std::string& name, const drivers::Press& press);
   void bind_verbs();
@@ -111,14 +107,13 @@ class Daemon {
   int config_generation_ = 0;
   std::string reload_error_;
 
-  // Blocked before any thread starts (the pool, the scene loader, the PNG
-  // writer, the simulated cameras), so that every thread inherits the mask.
-  common::UniqueFd signal_;
   Notifier notifier_;
-  std::unique_ptr<service::ThreadPool> pool_;
   TestHooks hooks_;
   EventLoop loop_;
-  EventLoop::Watch signal_watch_;
+  // Before any part that starts a thread (the scene loader, the cameras, the
+  // pool), so that every thread inherits the blocked signals.
+  Signals signals_;
+  std::unique_ptr<service::ThreadPool> pool_;
   Timer tick_;
   EventLoop::Watch tick_watch_;
 
@@ -135,8 +130,7 @@ class Daemon {
   ScreenshotCache screenshots_;
   std::unique_ptr<ControlServer> control_;
   EventLoop::Watch control_watch_;
-  std::unique_ptr<drivers::DeviceMonitor> devices_;  // uevents: a device came back
-  EventLoop::Watch devices_watch_;
+  std::unique_ptr<DeviceEvents> devices_;  // after the parts it tells
 
   FrameStats stats_;
   std::optional<StageTimes> present_waiting_;  // refused while a flip was pending
