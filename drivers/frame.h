@@ -27,6 +27,20 @@ struct Frame {
   common::ImageView view() const {
     return {data.data(), width, height, static_cast<std::size_t>(stride_bytes), format};
   }
+
+  /// A frame of `image`'s pixels (moved, not copied): what a simulated
+  /// camera hands over.
+  static Frame from_bgr(common::BgrImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
+    Frame f;
+    f.width = image.width;
+    f.height = image.height;
+    f.stride_bytes = image.width * 3;
+    f.format = common::PixelFormat::bgr8;
+    f.timestamp_ns = timestamp_ns;
+    f.sequence = sequence;
+    f.data = std::move(image.pixels);
+    return f;
+  }
 };
 
 /// Luma of pixel (x, y) for either format (Bgr24: Rec. 601 weights).

@@ -35,9 +35,9 @@ std::string signal_text(int signo) {
 }  // namespace
 
 Signals::Signals(EventLoop& loop, SignalEvents events)
-    : events_(std::move(events)), fd_(block_signals_into_fd()), watch_(loop.add_fd(fd_.get(), [this] {
-        on_readable();
-      })) {}
+    : events_(std::move(events)),
+      fd_(block_signals_into_fd()),
+      watch_(loop.add_fd(fd_.get(), [this] { on_readable(); })) {}
 
 void Signals::on_readable() {
   signalfd_siginfo si{};

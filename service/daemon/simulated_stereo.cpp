@@ -85,18 +85,6 @@ void add_sensor_noise(std::vector<std::uint8_t>& pixels, double sigma, std::uint
   }
 }
 
-drivers::Frame to_frame(common::BgrImage&& img, std::int64_t t_ns, std::uint64_t seq) {
-  drivers::Frame f;
-  f.width = img.width;
-  f.height = img.height;
-  f.stride_bytes = img.width * 3;
-  f.format = common::PixelFormat::bgr8;
-  f.timestamp_ns = t_ns;
-  f.sequence = seq;
-  f.data = std::move(img.pixels);
-  return f;
-}
-
 }  // namespace
 
 void SimulatedStereo::camera_loop() {
@@ -170,8 +158,8 @@ SimulatedStereo::Shot SimulatedStereo::capture(std::uint64_t sequence) {
   // Timestamp at the end of the "exposure and transfer", as a driver would.
   const std::int64_t t_ns = common::monotonic_now_ns();
   ev.kind = SourceEvent::Kind::pair;
-  ev.pair.left = to_frame(std::move(f.image[0]), t_ns, sequence);
-  ev.pair.right = to_frame(std::move(f.image[1]), t_ns, sequence);
+  ev.pair.left = drivers::Frame::from_bgr(std::move(f.image[0]), t_ns, sequence);
+  ev.pair.right = drivers::Frame::from_bgr(std::move(f.image[1]), t_ns, sequence);
   shot.truth_display_mm = tip_d;
   shot.synthesis_us = double(t_ns - now_ns) * 1e-3;
   return shot;

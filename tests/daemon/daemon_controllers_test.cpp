@@ -23,6 +23,7 @@
 #include "service/daemon/tracking_pipeline.h"
 #include "synth/hand.h"
 #include "tests/common/test_files.h"
+#include "tests/daemon/headless_presenter.h"
 
 namespace lippmann::daemon {
 namespace {
@@ -180,17 +181,6 @@ TEST(CommandRouter, AnswersByTheTableTestVerbsOnlyWhenEnabledUnknownVerbsListThe
     EXPECT_NE(md.find("| `" + std::string(v.name) + "` |"), std::string::npos) << v.name;
 }
 
-drivers::Frame to_frame(vision::BgrImage&& img, std::int64_t t_ns) {
-  drivers::Frame f;
-  f.width = img.width;
-  f.height = img.height;
-  f.stride_bytes = img.width * 3;
-  f.format = common::PixelFormat::bgr8;
-  f.timestamp_ns = t_ns;
-  f.data = std::move(img.pixels);
-  return f;
-}
-
 drivers::StereoPair synthetic_pair(const vision::Rig& rig, std::optional<Vec3> tip_rig_mm) {
   synth::HandPose pose;
   if (tip_rig_mm)
@@ -199,8 +189,8 @@ drivers::StereoPair synthetic_pair(const vision::Rig& rig, std::optional<Vec3> t
     pose.present = false;
   synth::StereoFrame f = synth::render_stereo(rig, pose, synth::SynthEffects{});
   drivers::StereoPair p;
-  p.left = to_frame(std::move(f.image[0]), 1);
-  p.right = to_frame(std::move(f.image[1]), 1);
+  p.left = drivers::Frame::from_bgr(std::move(f.image[0]), 1, 0);
+  p.right = drivers::Frame::from_bgr(std::move(f.image[1]), 1, 0);
   return p;
 }
 
@@ -255,7 +245,7 @@ struct TouchDriver {
 };
 
 TEST(CalibrationController, TouchesAtTheMarkersFitTheMountSaveItAndEndTheSession) {
-  const fs::path state = test::temp_dir("calibration_controller");
+  const fs::path state = lippmann::test::temp_dir("calibration_controller");
   TrackingPipeline tracking;
   int ended = 0, markers = 0;
   std::optional<Vec3> shown;
@@ -292,7 +282,7 @@ TEST(CalibrationController, TouchesAtTheMarkersFitTheMountSaveItAndEndTheSession
 }
 
 TEST(CalibrationController, AFitFromOnePointIsRefusedAndAnAbortKeepsTheOldCalibration) {
-  const fs::path state = test::temp_dir("calibration_refused");
+  const fs::path state = lippmann::test::temp_dir("calibration_refused");
   TrackingPipeline tracking;
   int ended = 0;
   CalibrationController c(tracking, {.marker_shown = {}, .skin_renewed = {}, .ended = [&] { ++ended; }});
@@ -339,11 +329,7 @@ TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   EventLoop loop;
   const TestHooks hooks;
   Presenter p(loop, nullptr, hooks, {});
-  OutputConfig headless;
-  headless.kind = OutputConfig::Kind::headless;
-  RenderConfig cpu;
-  cpu.backend = RenderConfig::Backend::cpu;
-  p.configure(headless, cpu, 0.5, 10, true, false);
+  test::configure_headless(p, RenderConfig::Backend::cpu);
   EXPECT_EQ(p.present_scene(0), Presenter::Result::failed) << "no scene yet";
 
   const render::Scene s = one_layer_scene();
@@ -378,11 +364,7 @@ TEST(Presenter, AGpuLostWhileDrawingLeavesTheCpuDrawingTheLayerWhereItWasMoved) 
   t.gpu_fail = TestConfig::GpuFault::draw;
   hooks.configure(t);
   Presenter p(loop, nullptr, hooks, {});
-  OutputConfig headless;
-  headless.kind = OutputConfig::Kind::headless;
-  RenderConfig gpu;
-  gpu.backend = RenderConfig::Backend::gpu;
-  p.configure(headless, gpu, 0.5, 10, true, false);
+  test::configure_headless(p, RenderConfig::Backend::gpu);
   if (p.report()["backend"] != "gpu")
     GTEST_SKIP() << "needs a headless EGL context with GLES 3 (Mesa's surfaceless or device platform): "
                  << p.report()["reason"];

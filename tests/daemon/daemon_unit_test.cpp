@@ -32,6 +32,7 @@
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/simulated_stereo.h"
 #include "tests/common/test_files.h"
+#include "tests/daemon/headless_presenter.h"
 
 namespace lippmann::daemon {
 namespace {
@@ -293,11 +294,7 @@ TEST(SceneLoader, LoadsOffTheCallersThreadAndOnlyTheNewestRequestIsTaken) {
   EventLoop loop;
   const TestHooks hooks;
   Presenter presenter(loop, nullptr, hooks, {});
-  OutputConfig headless;
-  headless.kind = OutputConfig::Kind::headless;
-  RenderConfig cpu;
-  cpu.backend = RenderConfig::Backend::cpu;
-  presenter.configure(headless, cpu, 0.5, 10, true, false);
+  test::configure_headless(presenter, RenderConfig::Backend::cpu);
   int shown = 0;
   ScenePlayer player(loop, presenter, [&] { ++shown; });
   ASSERT_TRUE(player.show(std::move(*p)));
