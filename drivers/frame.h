@@ -9,6 +9,12 @@
 
 namespace lippmann::drivers {
 
+/// What a driver's timestamp marks: V4L2_BUF_FLAG_TSTAMP_SRC_SOE (the start
+/// of exposure; libcamera's SensorTimestamp too) or _EOF (the last pixel
+/// received); unknown when the driver does not say.
+enum class TimestampSource { unknown, start_of_exposure, end_of_frame };
+const char* to_string(TimestampSource s);
+
 struct Frame {
   int width = 0;
   int height = 0;
@@ -16,12 +22,26 @@ struct Frame {
   /// MJPEG from a camera is decoded to bgr8 by the driver, so a Frame carries
   /// only the two layouts the tracker reads.
   common::PixelFormat format = common::PixelFormat::yuyv;
-  /// CLOCK_MONOTONIC time at which the driver captured the frame (start of
-  /// exposure or end of transfer, whatever the kernel driver reports).
+  /// CLOCK_MONOTONIC time the driver stamped the frame with: what it marks
+  /// is timestamp_source. The instant the image shows is exposure_mid_ns().
   std::int64_t timestamp_ns = 0;
+  TimestampSource timestamp_source = TimestampSource::unknown;
+  /// How long the sensor exposed the frame (0: unknown).
+  std::int64_t exposure_ns = 0;
+  /// The camera's frame period (0: unknown): a rolling shutter reads its
+  /// rows out over about this long.
+  std::int64_t frame_period_ns = 0;
   /// The driver's frame counter: a gap means frames were dropped.
   std::uint64_t sequence = 0;
   std::vector<std::uint8_t> data;
+
+  /// The midpoint of the frame's exposure, CLOCK_MONOTONIC (docs/latency.md):
+  /// start of exposure + exposure / 2; from an end-of-frame (or unknown)
+  /// stamp, minus half the readout of a rolling shutter (the middle row:
+  /// half a frame period) and half the exposure. An unknown exposure counts
+  /// as the whole period (a webcam's auto exposure indoors uses most of it).
+  /// With neither known it is the stamp itself.
+  std::int64_t exposure_mid_ns() const;
 
   /// The tracker's view on these pixels; valid while the frame lives.
   common::ImageView view() const {

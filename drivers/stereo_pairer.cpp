@@ -15,7 +15,7 @@ StereoPairer::StereoPairer(std::int64_t max_skew_ns, std::size_t max_queue)
 void StereoPairer::push(std::deque<Frame>& queue, std::uint64_t& dropped, Frame frame) const {
   // A timestamp going backwards (a camera reopened, a driver bug) would break
   // the ordering every decision below relies on: drop what is queued.
-  if (!queue.empty() && frame.timestamp_ns < queue.back().timestamp_ns) {
+  if (!queue.empty() && frame.exposure_mid_ns() < queue.back().exposure_mid_ns()) {
     dropped += queue.size();
     queue.clear();
   }
@@ -37,16 +37,16 @@ std::optional<StereoPair> StereoPairer::pop() {
   while (!left_.empty() && !right_.empty()) {
     const Frame& l = left_.front();
     const Frame& r = right_.front();
-    const std::int64_t d = l.timestamp_ns - r.timestamp_ns;
+    const std::int64_t d = l.exposure_mid_ns() - r.exposure_mid_ns();
     if (std::llabs(d) <= max_skew_ns_) {
       // The earlier of the two may have a successor on its own side that is
       // even closer to the other one: then the earlier frame is the odd one out.
-      if (d < 0 && left_.size() > 1 && std::llabs(left_[1].timestamp_ns - r.timestamp_ns) < -d) {
+      if (d < 0 && left_.size() > 1 && std::llabs(left_[1].exposure_mid_ns() - r.exposure_mid_ns()) < -d) {
         left_.pop_front();
         ++stats_.dropped_left;
         continue;
       }
-      if (d > 0 && right_.size() > 1 && std::llabs(right_[1].timestamp_ns - l.timestamp_ns) < d) {
+      if (d > 0 && right_.size() > 1 && std::llabs(right_[1].exposure_mid_ns() - l.exposure_mid_ns()) < d) {
         right_.pop_front();
         ++stats_.dropped_right;
         continue;

@@ -1,6 +1,7 @@
 #pragma once
-// Pairs left and right camera frames by their capture timestamps. Pure logic:
-// no devices, no clocks; the caller pushes frames as they arrive.
+// Pairs left and right camera frames by the midpoints of their exposures
+// (Frame::exposure_mid_ns): the instants the two images show. Pure logic: no
+// devices, no clocks; the caller pushes frames as they arrive.
 
 #include <cstdint>
 #include <deque>
@@ -14,7 +15,8 @@ namespace lippmann::drivers {
 struct StereoPair {
   Frame left;
   Frame right;
-  std::int64_t skew_ns() const { return left.timestamp_ns - right.timestamp_ns; }
+  /// How much later the left image was taken than the right.
+  std::int64_t skew_ns() const { return left.exposure_mid_ns() - right.exposure_mid_ns(); }
 };
 
 struct PairingStats {

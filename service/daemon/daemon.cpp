@@ -225,7 +225,7 @@ void Daemon::on_pair(const SourceEvent& ev, double poll_us) {
   const SimulationProbe* sim = cameras_.simulation();
   stats_.pair_taken(poll_us, sim ? sim->synthesis_us() : std::nullopt);
   StageTimes times;
-  times.capture_ns = std::min(ev.pair.left.timestamp_ns, ev.pair.right.timestamp_ns);
+  times.capture_ns = std::min(ev.pair.left.exposure_mid_ns(), ev.pair.right.exposure_mid_ns());
   const std::int64_t t0 = now_ns();
   const vision::StereoResult r = tracking_.track(ev.pair, ev.superseded);
   const std::int64_t t1 = now_ns();

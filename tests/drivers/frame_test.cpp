@@ -27,5 +27,29 @@ TEST(Frame, ViewSharesThePixelsStrideAndFormat) {
   EXPECT_EQ(f.view().format, common::PixelFormat::yuyv);
 }
 
+TEST(Frame, TheExposureMidpointFollowsWhatTheStampMarks) {
+  constexpr std::int64_t ms = 1'000'000;
+  Frame f;
+  f.timestamp_ns = 1000 * ms;
+  EXPECT_EQ(f.exposure_mid_ns(), 1000 * ms);  // nothing known: the stamp itself
+
+  f.frame_period_ns = 33 * ms;
+  f.exposure_ns = 10 * ms;
+  f.timestamp_source = TimestampSource::start_of_exposure;
+  EXPECT_EQ(f.exposure_mid_ns(), 1005 * ms);
+  f.exposure_ns = 0;  // unknown: the whole period
+  EXPECT_EQ(f.exposure_mid_ns(), 1000 * ms + 33 * ms / 2);
+
+  // The last pixel arrived at the stamp: the middle row was read half a
+  // period before, its exposure's midpoint half an exposure before that.
+  f.timestamp_source = TimestampSource::end_of_frame;
+  f.exposure_ns = 10 * ms;
+  EXPECT_EQ(f.exposure_mid_ns(), 1000 * ms - 33 * ms / 2 - 5 * ms);
+  f.timestamp_source = TimestampSource::unknown;  // counted as the end of the frame
+  EXPECT_EQ(f.exposure_mid_ns(), 1000 * ms - 33 * ms / 2 - 5 * ms);
+  EXPECT_STREQ(to_string(TimestampSource::start_of_exposure), "start_of_exposure");
+  EXPECT_STREQ(to_string(TimestampSource::end_of_frame), "end_of_frame");
+}
+
 }  // namespace
 }  // namespace lippmann::drivers
