@@ -95,6 +95,12 @@ TrackStatus StereoTracker::learn_background(const ImageView& left, const ImageVi
   return TrackStatus::ok;
 }
 
+StereoResult StereoTracker::track(const ImageView& left, const ImageView& right, const PairTimes& times) {
+  StereoResult r = track(left, right);
+  r.tip_time_ns = std::max(times.left_ns, times.right_ns);
+  return r;
+}
+
 StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
   const auto t0 = std::chrono::steady_clock::now();
   StereoResult out;

@@ -68,6 +68,13 @@ enum class TrackStatus {
 };
 std::string to_string(TrackStatus s);
 
+/// When each view's image was taken (the midpoints of their exposures,
+/// CLOCK_MONOTONIC ns). Two webcams are never synchronised: the tracker
+/// brings each view's tip to one instant before it triangulates.
+struct PairTimes {
+  std::int64_t left_ns = 0, right_ns = 0;
+};
+
 struct StereoResult {
   TrackStatus status = TrackStatus::no_hand;
   TriangulationStatus triangulation = TriangulationStatus::invalid_input;  ///< of the pair reported
@@ -77,6 +84,8 @@ struct StereoResult {
   std::vector<TipCandidate> left_candidates, right_candidates;
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest
   double track_us = 0;                       ///< both images plus triangulation
+  /// The instant the tip is for (CLOCK_MONOTONIC ns; 0 when untimed).
+  std::int64_t tip_time_ns = 0;
 };
 
 class StereoTracker {
@@ -87,6 +96,9 @@ class StereoTracker {
   /// When the chosen tips do not triangulate, the other candidate pairs are
   /// tried, best combined score first, and the first consistent pair wins.
   StereoResult track(const ImageView& left, const ImageView& right);
+  /// The same for images taken at `times`: the tip is where it was at
+  /// StereoResult::tip_time_ns (docs/latency.md, "Skew").
+  StereoResult track(const ImageView& left, const ImageView& right, const PairTimes& times);
 
   /// Forget the last tips (next frame searches the full frames) and the room.
   void reset();

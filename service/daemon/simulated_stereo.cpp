@@ -57,6 +57,10 @@ SimulatedStereo::~SimulatedStereo() {
   thread_.join();
 }
 
+std::optional<Vec3> SimulatedStereo::truth_at(std::int64_t t_ns) const {
+  return simulated_tip_display(sim_, double(t_ns - start_ns_) * 1e-9);
+}
+
 void SimulatedStereo::marker_shown(std::optional<Vec3> display_mm) {
   std::lock_guard<std::mutex> lock(mutex_);
   user_target_ = display_mm;

@@ -49,6 +49,7 @@ class SimulatedStereo final : public StereoSource, public SimulationProbe {
   SourceEvent poll() override;
 
   std::optional<vision::Vec3> truth_display_mm() const override { return truth_display_mm_; }
+  std::optional<vision::Vec3> truth_at(std::int64_t t_ns) const override;
   std::optional<double> synthesis_us() const override { return synthesis_us_; }
   /// Takes effect from the next pair the camera renders; nothing: back to the path.
   void marker_shown(std::optional<vision::Vec3> display_mm) override;

@@ -6,6 +6,7 @@
 // (Cameras::simulation() is null), so nothing on the production path asks
 // for the truth.
 
+#include <cstdint>
 #include <optional>
 
 #include "vision/geometry.h"
@@ -18,6 +19,10 @@ class SimulationProbe {
   /// The fingertip's true position (display frame) in the pair poll()
   /// delivered last; nothing while the hand is away or before any pair.
   virtual std::optional<vision::Vec3> truth_display_mm() const = 0;
+  /// The simulated fingertip (display frame) at any instant t_ns
+  /// (CLOCK_MONOTONIC), on the path the simulated user follows; nothing
+  /// while the hand is away. What the panel should show at its photon time.
+  virtual std::optional<vision::Vec3> truth_at(std::int64_t t_ns) const = 0;
   /// How long rendering that pair took.
   virtual std::optional<double> synthesis_us() const = 0;
   /// The display shows a calibration marker at this point (display frame),

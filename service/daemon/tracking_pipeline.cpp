@@ -18,7 +18,8 @@ vision::StereoResult TrackingPipeline::track(const drivers::StereoPair& pair, st
   ++pairs_;
   superseded_ += superseded;
   const PairViews views = pair_views(pair);
-  vision::StereoResult r = tracker_->track(views.left, views.right);
+  vision::StereoResult r = tracker_->track(
+      views.left, views.right, {.left_ns = pair.left.exposure_mid_ns(), .right_ns = pair.right.exposure_mid_ns()});
   status_ = vision::to_string(r.status);
   if (r.status != vision::TrackStatus::ok) ++rejected_[status_];
   tip_rig_mm_ = r.status == vision::TrackStatus::ok ? r.tip_mm : std::nullopt;
