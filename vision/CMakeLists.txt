@@ -9,8 +9,10 @@ add_library(lippmann_vision STATIC
   rig.cpp
   skin.cpp
   skin_fit.cpp
+  tip_estimator.cpp
   tracker.cpp
   triangulate.cpp
+  view_motion.cpp
   volume.cpp
 )
 target_include_directories(lippmann_vision PUBLIC ${PROJECT_SOURCE_DIR})

@@ -54,7 +54,8 @@ StereoTracker::StereoTracker(Rig rig, TrackerConfig config)
       pose_{camera_pose(rig, 0), camera_pose(rig, 1)},
       config_(config),
       volume_(config.volume.value_or(default_volume(rig))),
-      background_{BackgroundModel(config.background), BackgroundModel(config.background)} {
+      background_{BackgroundModel(config.background), BackgroundModel(config.background)},
+      motion_{ViewMotion(config.motion), ViewMotion(config.motion)} {
   for (int c = 0; c < 2; ++c)
     window_[c] = config_.gate_volume ? volume_window(rig_, c, volume_) : PixelRect{0, 0, rig_.width_px, rig_.height_px};
 }
@@ -62,6 +63,8 @@ StereoTracker::StereoTracker(Rig rig, TrackerConfig config)
 void StereoTracker::reset() {
   last_[0].reset();
   last_[1].reset();
+  motion_[0].forget();
+  motion_[1].forget();
   // The stream restarts (a reopened camera may have moved): learn the room again.
   background_[0].reset();
   background_[1].reset();
@@ -95,15 +98,21 @@ TrackStatus StereoTracker::learn_background(const ImageView& left, const ImageVi
   return TrackStatus::ok;
 }
 
-StereoResult StereoTracker::track(const ImageView& left, const ImageView& right, const PairTimes& times) {
-  StereoResult r = track(left, right);
-  r.tip_time_ns = std::max(times.left_ns, times.right_ns);
-  return r;
+StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
+  return track_at(left, right, nullptr);
 }
 
-StereoResult StereoTracker::track(const ImageView& left, const ImageView& right) {
+StereoResult StereoTracker::track(const ImageView& left, const ImageView& right, const PairTimes& times) {
+  return track_at(left, right, &times);
+}
+
+StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& right, const PairTimes* times) {
   const auto t0 = std::chrono::steady_clock::now();
   StereoResult out;
+  if (times) {
+    out.tip_time_ns = std::max(times->left_ns, times->right_ns);
+    out.skew_ns = times->left_ns - times->right_ns;
+  }
   const ImageView* views[2] = {&left, &right};
   bool sizes_ok = true;
   for (const ImageView* v : views)
@@ -167,9 +176,20 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
     // A pair inside the volume whose finger widths do not fit its depth is
     // not a fingertip (not_a_finger when no pair is).
     bool first = true, met_outside = false, not_finger = false;
+    // Skew: each view's candidates are brought to the later view's instant
+    // by that view's own image motion; without a history, as they are.
+    Vec2 shift[2];
+    for (int c = 0; c < 2 && times; ++c) {
+      const std::int64_t seen = c == 0 ? times->left_ns : times->right_ns;
+      if (const auto d = motion_[c].shift(seen, out.tip_time_ns)) {
+        shift[c] = *d;
+        out.compensated[std::size_t(c)] = true;
+        out.shift_px[std::size_t(c)] = *d;
+      }
+    }
     for (const Pair& p : pairs) {
       const Vec2 a = res[0].candidates[p.i].px, b = res[1].candidates[p.j].px;
-      Triangulation t = triangulate(rig_, a, b, config_.limits);
+      Triangulation t = triangulate(rig_, a + shift[0], b + shift[1], config_.limits);
       if (t.status == TriangulationStatus::ok && config_.gate_volume && !in_volume(rig_, volume_, *t.point_mm)) {
         t.status = TriangulationStatus::outside_volume;
         t.point_mm.reset();
@@ -195,12 +215,16 @@ StereoResult StereoTracker::track(const ImageView& left, const ImageView& right)
   }
   since_tip_ = out.status == TrackStatus::ok ? 0 : std::min(since_tip_ + 1, 1 << 20);
   for (int c = 0; c < 2; ++c) view_clear_[c] = res[c].status == ViewStatus::no_hand;
-  // The ROI follows the tips that were found, even in one view only.
+  // The ROI follows the tips that were found, even in one view only; so does
+  // each view's motion (the tips as seen, at the instants they were seen).
   for (int c = 0; c < 2; ++c) {
-    if (res[c].status == ViewStatus::found)
-      last_[c] = c == 0 ? out.left_px : out.right_px;
-    else
+    const std::optional<Vec2>& tip = c == 0 ? out.left_px : out.right_px;
+    if (res[c].status == ViewStatus::found) {
+      last_[c] = tip;
+      if (times && tip) motion_[c].observe(c == 0 ? times->left_ns : times->right_ns, *tip);
+    } else {
       last_[c].reset();
+    }
   }
   out.track_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -10,6 +10,7 @@
 //     if (r.status == vision::TrackStatus::ok) use(*r.tip_mm);
 //   }
 
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,7 @@
 #include "vision/rig.h"
 #include "vision/skin.h"
 #include "vision/triangulate.h"
+#include "vision/view_motion.h"
 #include "vision/volume.h"
 
 namespace lippmann::vision {
@@ -47,6 +49,9 @@ struct TrackerConfig {
   /// of fewer than 8 points) passes. min 0 and max 0: no check.
   double finger_width_min_mm = 8;
   double finger_width_max_mm = 32;
+  /// How each view's tip is brought to the pair's common instant (timed
+  /// track() only): view_motion.h.
+  ViewMotionParams motion;
 };
 
 enum class TrackStatus {
@@ -84,8 +89,15 @@ struct StereoResult {
   std::vector<TipCandidate> left_candidates, right_candidates;
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest
   double track_us = 0;                       ///< both images plus triangulation
-  /// The instant the tip is for (CLOCK_MONOTONIC ns; 0 when untimed).
+  /// The instant the tip is for (CLOCK_MONOTONIC ns; 0 when untimed): the
+  /// later view's. The other view's candidates were moved to it by that
+  /// view's own motion (shift_px, compensated) or, without a history, used
+  /// as they are (compensated false: the pair is triangulated as if taken
+  /// together).
   std::int64_t tip_time_ns = 0;
+  std::int64_t skew_ns = 0;  ///< left image minus right image
+  std::array<bool, 2> compensated{false, false};
+  std::array<Vec2, 2> shift_px{};
 };
 
 class StereoTracker {
@@ -142,11 +154,13 @@ class StereoTracker {
   FingertipFinder finder_[2];
   BackgroundModel background_[2];
   std::optional<Vec2> last_[2];
+  ViewMotion motion_[2];
   int since_tip_ = 1 << 20;  // frames since the last tip in the volume
   bool view_clear_[2] = {true, true};
   bool hold_background_ = false;  // the last frame's view found no skin (foreground) component
   bool check_width_ = true;
   bool finger_width_plausible(const TipCandidate& a, const TipCandidate& b, Vec3 point_mm) const;
+  StereoResult track_at(const ImageView& left, const ImageView& right, const PairTimes* times);
 };
 
 }  // namespace lippmann::vision

@@ -25,6 +25,7 @@ add_library(lippmann_daemon STATIC
   latency_stats.cpp
   log.cpp
   output.cpp
+  photon_clock.cpp
   presenter.cpp
   reload_coalescer.cpp
   render_backend.cpp

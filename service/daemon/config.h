@@ -20,8 +20,8 @@
 #include "formats/limits.h"
 #include "render/display.h"
 #include "synth/hand.h"
-#include "vision/one_euro.h"
 #include "vision/skin_fit.h"
+#include "vision/tip_estimator.h"
 
 namespace lippmann::daemon {
 
@@ -55,7 +55,8 @@ struct FollowConfig {
   double idle_hold_s = 2.0;                    ///< no hand: the image holds this long, then returns home
   bool follow_depth = true;                    ///< the layer's depth follows the fingertip's z
   double depth_min_mm = 6, depth_max_mm = 40;  ///< the real-field range the layer may take
-  vision::OneEuroParams filter;
+  /// [filter]: the tip's estimator and its prediction to photon time.
+  vision::TipEstimatorParams estimator;
   /// Where a fingertip is accepted, display frame (mm). Nothing: the array
   /// plus volume_margin_mm sideways, from volume_margin_mm behind the panel to
   /// reach_mm in front of it.

@@ -12,6 +12,7 @@ using Modeset = OutputConfig::Modeset;
 using Backend = RenderConfig::Backend;
 using Path = SimulationConfig::Path;
 using GpuFault = TestConfig::GpuFault;
+using Estimator = vision::TipEstimatorParams::Kind;
 
 constexpr std::array<Spelling<Camera>, 3> kCameras{
     {{"simulated", Camera::simulated}, {"v4l2", Camera::v4l2}, {"libcamera", Camera::libcamera}}};
@@ -25,6 +26,10 @@ constexpr std::array<Spelling<Modeset>, 4> kModesets{{{"auto", Modeset::automati
 constexpr std::array<Spelling<Backend>, 3> kBackends{
     {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"gpu", Backend::gpu}}};
 constexpr std::array<Spelling<Path>, 2> kPaths{{{"circle", Path::circle}, {"still", Path::still}}};
+constexpr std::array<Spelling<Estimator>, 4> kEstimators{{{"gated", Estimator::gated},
+                                                          {"kalman", Estimator::kalman},
+                                                          {"one_euro_predict", Estimator::one_euro_predict},
+                                                          {"one_euro", Estimator::one_euro}}};
 constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
     {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
 
@@ -44,6 +49,9 @@ std::span<const Spelling<Backend>> spellings(Backend /*tag*/) {
 }
 std::span<const Spelling<Path>> spellings(Path /*tag*/) {
   return kPaths;
+}
+std::span<const Spelling<Estimator>> spellings(Estimator /*tag*/) {
+  return kEstimators;
 }
 std::span<const Spelling<GpuFault>> spellings(GpuFault /*tag*/) {
   return kGpuFaults;

@@ -29,6 +29,7 @@ std::span<const Spelling<OutputConfig::Modeset>> spellings(OutputConfig::Modeset
 std::span<const Spelling<RenderConfig::Backend>> spellings(RenderConfig::Backend /*tag*/);
 std::span<const Spelling<SimulationConfig::Path>> spellings(SimulationConfig::Path /*tag*/);
 std::span<const Spelling<TestConfig::GpuFault>> spellings(TestConfig::GpuFault /*tag*/);
+std::span<const Spelling<vision::TipEstimatorParams::Kind>> spellings(vision::TipEstimatorParams::Kind /*tag*/);
 
 /// The spelling a value is printed with.
 template <class E>

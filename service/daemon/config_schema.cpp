@@ -240,16 +240,32 @@ ConfigSection follow() {
 }
 
 ConfigSection filter() {
-  const auto in = rows_of([](auto& c) -> auto& { return c.follow.filter; });
+  const auto in = rows_of([](auto& c) -> auto& { return c.follow.estimator; });
+  const auto euro = rows_of([](auto& c) -> auto& { return c.follow.estimator.one_euro; });
+  using E = vision::TipEstimatorParams;
   using P = vision::OneEuroParams;
   return {.name = "filter",
           .keys = {
-              in("min_cutoff_hz", &P::min_cutoff_hz, Positive{},
-                 "the fingertip's One Euro filter (vision/one_euro.h): its cutoff at rest"),
-              in("beta_per_mm", &P::beta_per_mm, Positive{.zero_ok = true}, "cutoff increase per mm/s of speed"),
-              in("derivative_cutoff_hz", &P::derivative_cutoff_hz, Positive{}, "the speed estimate's cutoff"),
-              in("reset_after_s", &P::reset_after_s, Positive{},
-                 "a gap longer than this (hand lost, camera stalled) restarts the filter at the new sample"),
+              in("estimator", &E::kind, Choice<E::Kind>{},
+                 "the fingertip's estimator (vision/tip_estimator.h, docs/latency.md \"Prediction\"): gated (the "
+                 "Kalman prediction to the frame's photon time while the finger moves, One Euro smoothing while it "
+                 "is still), kalman, one_euro_predict, one_euro (no prediction)"),
+              euro("min_cutoff_hz", &P::min_cutoff_hz, Positive{},
+                   "the One Euro filter's cutoff at rest (gated: the still finger's smoothing)"),
+              euro("beta_per_mm", &P::beta_per_mm, Positive{.zero_ok = true}, "cutoff increase per mm/s of speed"),
+              euro("derivative_cutoff_hz", &P::derivative_cutoff_hz, Positive{}, "the speed estimate's cutoff"),
+              euro("reset_after_s", &P::reset_after_s, Positive{},
+                   "a gap longer than this (hand lost, camera stalled) restarts the estimate at the new sample"),
+              in("noise_lateral_mm", &E::noise_lateral_mm, Positive{},
+                 "the measured tip's noise across the views (1 sigma; kalman, gated)"),
+              in("noise_depth_mm", &E::noise_depth_mm, Positive{}, "the measured tip's noise in depth (1 sigma)"),
+              in("process_noise", &E::process_noise, Positive{},
+                 "the Kalman filter's white jerk at rest (mm^2/s^5): larger follows a start sooner, jitters more"),
+              in("gate_low_mm_s", &E::gate_low_mm_s, Positive{.zero_ok = true},
+                 "gated: below this speed the still smoothing alone"),
+              in("gate_high_mm_s", &E::gate_high_mm_s, Positive{},
+                 "gated: above this speed the Kalman prediction alone (a blend between)"),
+              in("max_horizon_s", &E::max_horizon_s, Positive{}, "no prediction reaches further ahead than this"),
           }};
 }
 

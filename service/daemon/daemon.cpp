@@ -57,8 +57,9 @@ Daemon::Daemon(DaemonOptions options)
       follower_(FollowConfig{}),
       presenter_(loop_, &notifier_, hooks_,
                  {.scanned_out =
-                      [this](const Scanout& s, const std::string& backend) {
+                      [this](const Scanout& s, std::int64_t photon_ns, const std::string& backend) {
                         stats_.scanned_out(s.capture_ns, s.scanout_ns, backend);
+                        stats_.photon(s.capture_ns, s.scanout_ns, photon_ns);
                       },
                   .ready =
                       [this] {
@@ -225,10 +226,11 @@ void Daemon::on_pair(const SourceEvent& ev, double poll_us) {
   const SimulationProbe* sim = cameras_.simulation();
   stats_.pair_taken(poll_us, sim ? sim->synthesis_us() : std::nullopt);
   StageTimes times;
-  times.capture_ns = std::min(ev.pair.left.exposure_mid_ns(), ev.pair.right.exposure_mid_ns());
   const std::int64_t t0 = now_ns();
+  times.arrival_ns = t0;
   const vision::StereoResult r = tracking_.track(ev.pair, ev.superseded);
   const std::int64_t t1 = now_ns();
+  times.capture_ns = r.tip_time_ns;
   const std::optional<Vec3>& tip = tracking_.tip_rig_mm();
   const calibration::RigToDisplay& to_display = calibration_.calibration().transform;
   if (calibration_.active()) {
@@ -236,7 +238,10 @@ void Daemon::on_pair(const SourceEvent& ev, double poll_us) {
     const PairViews views = pair_views(ev.pair);
     calibration_.feed(r, views.left, views.right, t1);
   } else {
-    const Follower::Step step = follower_.feed(tip, to_display, double(times.capture_ns) * 1e-9, t1);
+    // The layer goes where the finger will be when this frame's light
+    // leaves the panel (docs/latency.md).
+    const Follower::Step step =
+        follower_.feed(tip, to_display, r.tip_time_ns, presenter_.expected_photon_ns(now_ns()), t1);
     tracking_.set_tip_display_mm(step.tip_display_mm);
     if (step.target_mm && !alignment_.on()) scenes_.move_layer_to(*step.target_mm);  // aligning: nothing moves
     if (step.verdict == Follower::Verdict::outside_volume) tracking_.reject("outside_display_volume");
@@ -354,6 +359,9 @@ void Daemon::present(const StageTimes& times) {
   const std::int64_t t1 = now_ns();
   last_present_ns_ = t1;
   stats_.presented(times, t0, t1, presenter_.last_backend());
+  // Headless, the photon time is the present's; a panel's is known at its flip (scanned_out).
+  const std::int64_t photon = presenter_.last_photon_ns();
+  if (!presenter_.mode_px()) stats_.photon(times.capture_ns, t1, photon);
   if (!ready_sent_) {
     ready_sent_ = true;
     notifier_.ready();
@@ -368,7 +376,9 @@ void Daemon::present(const StageTimes& times) {
                                  {"track", tracking_.status()},
                                  {"tip_display_mm", vec_json(tracking_.tip_display_mm())},
                                  {"layer_mm", scenes_.has_interactive() ? vec_json(scenes_.layer_mm()) : json(nullptr)},
-                                 {"truth_display_mm", vec_json(sim ? sim->truth_display_mm() : std::nullopt)}});
+                                 {"photon_t_s", double(photon - start_ns_) * 1e-9},
+                                 {"truth_display_mm", vec_json(sim ? sim->truth_display_mm() : std::nullopt)},
+                                 {"truth_photon_mm", vec_json(sim ? sim->truth_at(photon) : std::nullopt)}});
   if (options_.max_frames > 0 && presenter_.frames() >= options_.max_frames) loop_.stop();
 }
 

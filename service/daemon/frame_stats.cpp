@@ -19,6 +19,7 @@ void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, s
                            const std::string& backend) {
   if (t.capture_ns > 0) {
     capture_to_present_.add(double(presented_ns - t.capture_ns) * 1e-3);
+    if (t.arrival_ns > 0) exposure_to_arrival_.add(double(t.arrival_ns - t.capture_ns) * 1e-3);
     track_.add(t.track_us);
     follow_.add(t.follow_us);
     present_.add(double(presented_ns - present_start_ns) * 1e-3);
@@ -28,6 +29,12 @@ void FrameStats::presented(const StageTimes& t, std::int64_t present_start_ns, s
   present_times_ns_.push_back(presented_ns);
   while (!present_times_ns_.empty() && presented_ns - present_times_ns_.front() > 2'000'000'000)
     present_times_ns_.pop_front();
+}
+
+void FrameStats::photon(std::int64_t capture_ns, std::int64_t presented_ns, std::int64_t photon_ns) {
+  if (capture_ns <= 0 || photon_ns < capture_ns) return;
+  capture_to_photon_.add(double(photon_ns - capture_ns) * 1e-3);
+  present_to_photon_.add(double(std::max<std::int64_t>(0, photon_ns - presented_ns)) * 1e-3);
 }
 
 void FrameStats::scanned_out(std::int64_t capture_ns, std::int64_t scanout_ns, const std::string& backend) {
@@ -48,7 +55,18 @@ json FrameStats::latency_report() const {
   // "render" is the stage after tracking: following (or calibrating) and the
   // renderer's update of the frame; the key keeps its name for the tools
   // that read it.
+  // capture_to_photon is from the instant the tip is for (the later
+  // exposure midpoint) to the light leaving the panel; "budget" splits it by
+  // stage at the median (docs/latency.md): the stages' medians need not sum
+  // to the whole's.
   return {{"capture_to_present", percentiles(capture_to_present_)},
+          {"capture_to_photon", percentiles(capture_to_photon_)},
+          {"budget",
+           {{"exposure_to_arrival", exposure_to_arrival_.percentile(0.5) * 1e-3},
+            {"track", track_.percentile(0.5) * 1e-3},
+            {"render", follow_.percentile(0.5) * 1e-3},
+            {"present", present_.percentile(0.5) * 1e-3},
+            {"present_to_photon", present_to_photon_.percentile(0.5) * 1e-3}}},
           {"track", percentiles(track_)},
           {"render", percentiles(follow_)},
           {"present", percentiles(present_)},

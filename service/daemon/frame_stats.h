@@ -14,7 +14,10 @@
 namespace lippmann::daemon {
 
 struct StageTimes {
-  std::int64_t capture_ns = 0;  ///< the pair's capture time (0: no pair behind this frame)
+  /// The instant the pair's tip is for: the later exposure midpoint (0: no
+  /// pair behind this frame).
+  std::int64_t capture_ns = 0;
+  std::int64_t arrival_ns = 0;  ///< when the loop took the pair from the cameras
   double track_us = 0;          ///< the tracker on the pair
   double follow_us = 0;         ///< following or calibrating, and the renderer's update
 };
@@ -28,6 +31,10 @@ class FrameStats {
   /// presented_ns, from t0_ns to then in the renderer's sync and the sink.
   void presented(const StageTimes& t, std::int64_t present_start_ns, std::int64_t presented_ns,
                  const std::string& backend);
+  /// The light of a frame whose pair's tip is for capture_ns left the panel
+  /// at photon_ns (headless: when it was presented; a panel: its flip plus
+  /// half a refresh), presented_ns being when present() returned for it.
+  void photon(std::int64_t capture_ns, std::int64_t presented_ns, std::int64_t photon_ns);
   /// A frame reached the screen at scanout_ns (the flip event's time); its
   /// pair was captured at capture_ns (0: no pair behind it).
   void scanned_out(std::int64_t capture_ns, std::int64_t scanout_ns, const std::string& backend);
@@ -41,6 +48,7 @@ class FrameStats {
 
  private:
   LatencyWindow capture_to_present_, track_, follow_, present_, source_, synthesis_;
+  LatencyWindow capture_to_photon_, exposure_to_arrival_, present_to_photon_;
   std::map<std::string, LatencyWindow> capture_to_present_by_backend_, present_by_backend_,
       capture_to_scanout_by_backend_;
   std::deque<std::int64_t> scanout_times_ns_;

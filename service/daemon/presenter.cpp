@@ -1,5 +1,6 @@
 #include "service/daemon/presenter.h"
 
+#include "common/clock.h"
 #include "render/cpu_renderer.h"
 #include "render/gpu/egl_context.h"
 #include "render/gpu/gpu_renderer.h"
@@ -45,6 +46,7 @@ void Presenter::open_output() {
 }
 
 void Presenter::sink_change(bool closing) {
+  photons_.restart();
   GpuTarget* target = output_.gpu_target();
   if (closing) {
     // A GPU renderer drawing with the closing sink's context goes first.
@@ -59,8 +61,10 @@ void Presenter::sink_change(bool closing) {
 }
 
 void Presenter::on_output_events(const std::vector<Scanout>& scanouts) {
-  for (const Scanout& s : scanouts)
-    if (events_.scanned_out) events_.scanned_out(s, last_backend_);
+  for (const Scanout& s : scanouts) {
+    photons_.flipped(s.scanout_ns);
+    if (events_.scanned_out) events_.scanned_out(s, photons_.photon_of_flip(s.scanout_ns), last_backend_);
+  }
   if (ready() && events_.ready) events_.ready();
 }
 
@@ -94,7 +98,9 @@ void Presenter::renew_renderer() {
 
 render::MoveResult Presenter::move_layer(int index, double center_x_mm, double center_y_mm, double depth_mm) {
   if (!renderer_ || index < 0 || std::size_t(index) >= scene_.layers.size()) return {.error = "no such layer"};
+  const std::int64_t t0 = common::monotonic_now_ns();
   render::MoveResult m = renderer_->move_layer(index, center_x_mm, center_y_mm, depth_mm);
+  photons_.moved(common::monotonic_now_ns() - t0);
   if (m.ok) {
     // Kept, so that a renderer made anew (another backend) draws the layer here.
     render::Layer& l = scene_.layers[std::size_t(index)];
@@ -129,7 +135,10 @@ bool Presenter::draw(std::int64_t capture_ns, bool to_target) {
   return false;
 }
 
-Presenter::Result Presenter::presented(const std::string& backend) {
+Presenter::Result Presenter::presented(const std::string& backend, std::int64_t start_ns) {
+  const std::int64_t end_ns = common::monotonic_now_ns();
+  photons_.presented(start_ns, end_ns);
+  last_photon_ns_ = photons_.photon_of_ready(end_ns);
   ++frames_;
   last_backend_ = backend;
   return Result::presented;
@@ -139,15 +148,17 @@ Presenter::Result Presenter::present_scene(std::int64_t capture_ns) {
   // A flip is pending: a frame drawn now would never be shown.
   if (!ready()) return Result::waiting;
   if (!renderer_) return Result::failed;
-  if (draw(capture_ns, true)) return presented(renderer_->backend());
+  const std::int64_t start_ns = common::monotonic_now_ns();
+  if (draw(capture_ns, true)) return presented(renderer_->backend(), start_ns);
   if (!output_.present(renderer_->frame(), {.index = frames_ + 1, .capture_ns = capture_ns})) return Result::failed;
-  return presented(renderer_->backend());
+  return presented(renderer_->backend(), start_ns);
 }
 
 Presenter::Result Presenter::present_image(const render::ImageRGBA8& image, std::int64_t capture_ns) {
   if (!ready()) return Result::waiting;
+  const std::int64_t start_ns = common::monotonic_now_ns();
   if (!output_.present(image, {.index = frames_ + 1, .capture_ns = capture_ns})) return Result::failed;
-  return presented("cpu");
+  return presented("cpu", start_ns);
 }
 
 const render::ImageRGBA8& Presenter::scene_frame() {

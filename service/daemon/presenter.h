@@ -23,6 +23,7 @@
 #include "service/daemon/config.h"
 #include "service/daemon/event_loop.h"
 #include "service/daemon/output.h"
+#include "service/daemon/photon_clock.h"
 #include "service/daemon/render_backend.h"
 #include "service/daemon/test_hooks.h"
 
@@ -32,8 +33,9 @@ class Notifier;
 
 /// What the presenter tells its owner, on the loop thread.
 struct PresenterEvents {
-  /// A frame reached the screen (its flip event); `backend` drew it.
-  std::function<void(const Scanout& scanout, const std::string& backend)> scanned_out;
+  /// A frame reached the screen (its flip event; its light leaves the panel
+  /// at photon_ns); `backend` drew it.
+  std::function<void(const Scanout& scanout, std::int64_t photon_ns, const std::string& backend)> scanned_out;
   /// A flip completed: a frame refused as `waiting` can be presented now.
   std::function<void()> ready;
 };
@@ -77,6 +79,11 @@ class Presenter {
   Result present_image(const render::ImageRGBA8& image, std::int64_t capture_ns);
   /// Frames presented so far.
   std::uint64_t frames() const { return frames_; }
+  /// When a frame whose present starts at now_ns will be seen
+  /// (photon_clock.h): what the fingertip is predicted to.
+  std::int64_t expected_photon_ns(std::int64_t now_ns) const { return photons_.expected_photon_ns(now_ns); }
+  /// When the frame presented last will be (headless: was) seen.
+  std::int64_t last_photon_ns() const { return last_photon_ns_; }
   /// Who drew the frame presented last ("cpu" or "gpu").
   const std::string& last_backend() const { return last_backend_; }
 
@@ -107,7 +114,7 @@ class Presenter {
   /// adopted by the backend in force (a new choice, or the CPU after a failure).
   void renew_renderer();
   void adopt(std::unique_ptr<render::Renderer> cpu);
-  Result presented(const std::string& backend);
+  Result presented(const std::string& backend, std::int64_t start_ns);
 
   const TestHooks& hooks_;
   PresenterEvents events_;
@@ -126,6 +133,8 @@ class Presenter {
   render::gpu::GpuRenderer* gpu_ = nullptr;  // renderer_ when it is the GPU's
   std::uint64_t frames_ = 0;
   std::string last_backend_ = "cpu";
+  PhotonClock photons_;
+  std::int64_t last_photon_ns_ = 0;
 };
 
 }  // namespace lippmann::daemon

@@ -59,14 +59,14 @@ TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
   f.set_scene({0, 0, 18}, 30, 20);
   const calibration::RigToDisplay identity{};
   // Inside: the target is the (filtered) tip itself; the first sample passes the filter as it is.
-  Follower::Step s = f.feed(Vec3{5, -4, 20}, identity, 0.0, 0);
+  Follower::Step s = f.feed(Vec3{5, -4, 20}, identity, 0, 0, 0);
   ASSERT_TRUE(s.target_mm && s.tip_display_mm);
   EXPECT_NEAR(s.target_mm->x, 5, 1e-9);
   EXPECT_NEAR(s.target_mm->z, 20, 1e-9);
   EXPECT_TRUE(f.hand());
   // Far out: the layer stays over the array and within [depth_min, depth_max].
   f.restart(0);
-  s = f.feed(Vec3{500, -500, 900}, identity, 1.0, 1000 * kMs);
+  s = f.feed(Vec3{500, -500, 900}, identity, 1000 * kMs, 1000 * kMs, 1000 * kMs);
   ASSERT_TRUE(s.target_mm);
   EXPECT_EQ(s.target_mm->x, 30);
   EXPECT_EQ(s.target_mm->y, -20);
@@ -75,13 +75,13 @@ TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
   // Depth not followed: the layer keeps its home depth.
   cfg.follow_depth = false;
   f.set_config(cfg);
-  s = f.feed(Vec3{1, 1, 35}, identity, 2.0, 2000 * kMs);
+  s = f.feed(Vec3{1, 1, 35}, identity, 2000 * kMs, 2000 * kMs, 2000 * kMs);
   EXPECT_EQ(s.target_mm->z, 18);
   // The calibration maps rig to display.
   calibration::RigToDisplay shift{};
   shift.translation_mm = {10, 0, 0};
   f.restart(0);
-  s = f.feed(Vec3{1, 1, 20}, shift, 3.0, 3000 * kMs);
+  s = f.feed(Vec3{1, 1, 20}, shift, 3000 * kMs, 3000 * kMs, 3000 * kMs);
   EXPECT_NEAR(s.tip_display_mm->x, 11, 1e-9);
 }
 
@@ -91,13 +91,13 @@ TEST(Follower, WithoutAHandTheLayerHoldsThenGoesHome) {
   cfg.enter_frames = 1;
   Follower f(cfg);
   f.set_scene({1, 2, 18}, 30, 20);
-  f.feed(Vec3{5, 5, 20}, {}, 0.0, 0);
-  Follower::Step s = f.feed(std::nullopt, {}, 1.0, 1000 * kMs);
+  f.feed(Vec3{5, 5, 20}, {}, 0, 0, 0);
+  Follower::Step s = f.feed(std::nullopt, {}, 1000 * kMs, 1000 * kMs, 1000 * kMs);
   EXPECT_FALSE(f.hand());
   EXPECT_FALSE(s.tip_display_mm);
   EXPECT_FALSE(s.target_mm) << "held for idle_hold_s";
   EXPECT_FALSE(f.idle(1999 * kMs));
-  s = f.feed(std::nullopt, {}, 2.0, 2000 * kMs);
+  s = f.feed(std::nullopt, {}, 2000 * kMs, 2000 * kMs, 2000 * kMs);
   ASSERT_TRUE(s.target_mm);
   EXPECT_EQ(s.target_mm->x, 1);
   EXPECT_EQ(s.target_mm->z, 18);
@@ -121,7 +121,7 @@ TEST(Follower, ATipMovesNothingUntilItHasBeenInsideTheVolumeForEnterFrames) {
   std::int64_t t = 0;
   auto at = [&](std::optional<Vec3> tip) {
     t += 33 * kMs;
-    return f.feed(tip, {}, double(t) * 1e-9, t);
+    return f.feed(tip, {}, t, t, t);
   };
   // Two pairs inside, then one outside (a wall 1 m away): the run starts again.
   EXPECT_EQ(at(Vec3{5, 5, 20}).verdict, Follower::Verdict::entering);
