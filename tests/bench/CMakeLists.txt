@@ -26,6 +26,13 @@ add_test(NAME vision_bench_smoke COMMAND vision_bench --benchmark_min_time=0.01
   --benchmark_filter=OpenCvBaseline|FullFrame$|Roi$)
 set_tests_properties(vision_bench_smoke PROPERTIES LABELS bench)
 
+# Time-correct tracking (issue 21): the tip estimators' and the view motion's
+# cost per frame; scripts/bench-motion.py adds the simulator's accuracy.
+add_executable(motion_bench motion_bench.cpp)
+target_link_libraries(motion_bench PRIVATE lippmann_vision benchmark::benchmark lippmann_warnings)
+add_test(NAME motion_bench_smoke COMMAND motion_bench --benchmark_min_time=0.01)
+set_tests_properties(motion_bench_smoke PROPERTIES LABELS bench)
+
 # Tracking in real rooms (issue 10): the tracker over photographed walls, hand-free
 # frames and runs without a hand; scripts/bench-rooms.py writes docs/bench/rooms.md.
 add_executable(rooms_eval rooms_eval.cpp)
