@@ -22,6 +22,7 @@
 #include "synth/hand.h"
 #include "vision/skin_fit.h"
 #include "vision/tip_estimator.h"
+#include "vision/view_motion.h"
 
 namespace lippmann::daemon {
 
@@ -57,6 +58,9 @@ struct FollowConfig {
   double depth_min_mm = 6, depth_max_mm = 40;  ///< the real-field range the layer may take
   /// [filter]: the tip's estimator and its prediction to photon time.
   vision::TipEstimatorParams estimator;
+  /// [filter] skew_model: how each view's tip is brought to the pair's
+  /// instant before triangulation (the tracker's, vision/view_motion.h).
+  vision::ViewMotionParams::Model skew_model = vision::ViewMotionParams::Model::velocity;
   /// Where a fingertip is accepted, display frame (mm). Nothing: the array
   /// plus volume_margin_mm sideways, from volume_margin_mm behind the panel to
   /// reach_mm in front of it.

@@ -13,6 +13,7 @@ using Backend = RenderConfig::Backend;
 using Path = SimulationConfig::Path;
 using GpuFault = TestConfig::GpuFault;
 using Estimator = vision::TipEstimatorParams::Kind;
+using SkewModel = vision::ViewMotionParams::Model;
 
 constexpr std::array<Spelling<Camera>, 3> kCameras{
     {{"simulated", Camera::simulated}, {"v4l2", Camera::v4l2}, {"libcamera", Camera::libcamera}}};
@@ -30,6 +31,8 @@ constexpr std::array<Spelling<Estimator>, 4> kEstimators{{{"gated", Estimator::g
                                                           {"kalman", Estimator::kalman},
                                                           {"one_euro_predict", Estimator::one_euro_predict},
                                                           {"one_euro", Estimator::one_euro}}};
+constexpr std::array<Spelling<SkewModel>, 3> kSkewModels{
+    {{"velocity", SkewModel::velocity}, {"acceleration", SkewModel::acceleration}, {"off", SkewModel::off}}};
 constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
     {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
 
@@ -52,6 +55,9 @@ std::span<const Spelling<Path>> spellings(Path /*tag*/) {
 }
 std::span<const Spelling<Estimator>> spellings(Estimator /*tag*/) {
   return kEstimators;
+}
+std::span<const Spelling<SkewModel>> spellings(SkewModel /*tag*/) {
+  return kSkewModels;
 }
 std::span<const Spelling<GpuFault>> spellings(GpuFault /*tag*/) {
   return kGpuFaults;

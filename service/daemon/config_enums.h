@@ -30,6 +30,7 @@ std::span<const Spelling<RenderConfig::Backend>> spellings(RenderConfig::Backend
 std::span<const Spelling<SimulationConfig::Path>> spellings(SimulationConfig::Path /*tag*/);
 std::span<const Spelling<TestConfig::GpuFault>> spellings(TestConfig::GpuFault /*tag*/);
 std::span<const Spelling<vision::TipEstimatorParams::Kind>> spellings(vision::TipEstimatorParams::Kind /*tag*/);
+std::span<const Spelling<vision::ViewMotionParams::Model>> spellings(vision::ViewMotionParams::Model /*tag*/);
 
 /// The spelling a value is printed with.
 template <class E>

@@ -242,6 +242,7 @@ ConfigSection follow() {
 ConfigSection filter() {
   const auto in = rows_of([](auto& c) -> auto& { return c.follow.estimator; });
   const auto euro = rows_of([](auto& c) -> auto& { return c.follow.estimator.one_euro; });
+  const auto follow = rows_of([](auto& c) -> auto& { return c.follow; });
   using E = vision::TipEstimatorParams;
   using P = vision::OneEuroParams;
   return {.name = "filter",
@@ -266,6 +267,9 @@ ConfigSection filter() {
               in("gate_high_mm_s", &E::gate_high_mm_s, Positive{},
                  "gated: above this speed the Kalman prediction alone (a blend between)"),
               in("max_horizon_s", &E::max_horizon_s, Positive{}, "no prediction reaches further ahead than this"),
+              follow("skew_model", &FollowConfig::skew_model, Choice<vision::ViewMotionParams::Model>{},
+                     "how each view's tip is brought to the pair's later instant before the triangulation (two "
+                     "webcams are never synchronised; vision/view_motion.h): velocity, acceleration, off"),
           }};
 }
 

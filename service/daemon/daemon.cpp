@@ -155,6 +155,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
           log_info("removed " + std::to_string(n) + " stale temporary file(s) of " + f.string());
     calibration_.load(config_.state_dir);
   }
+  tracker_config.motion.model = config_.follow.skew_model;
   tracking_.configure(rig, tracker_config, !config_.rig_file.empty());
   tracking_.set_skin(calibration_.active_skin());
   follower_.set_config(config_.follow);
