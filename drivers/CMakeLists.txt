@@ -12,6 +12,7 @@ pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
 pkg_check_modules(LIBGBM REQUIRED IMPORTED_TARGET gbm)
 
 add_library(lippmann_drivers STATIC
+  camera_clock.cpp
   device_error.cpp
   device_monitor.cpp
   drm_inventory.cpp

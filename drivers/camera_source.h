@@ -34,6 +34,13 @@ class CameraSource {
   /// Frames received but refused (a JPEG that is corrupt or of another size
   /// than the format's): skipped by next(), counted here for status.
   virtual std::uint64_t rejected_frames() const { return 0; }
+  /// Set once the driver found its timestamps in another clock than the one
+  /// it named (or in none) and converted or replaced them: what it found,
+  /// for the log (drivers/camera_clock.h). Empty while they are as reported.
+  virtual const std::string& timestamp_note() const {
+    static const std::string none;
+    return none;
+  }
 };
 
 }  // namespace lippmann::drivers

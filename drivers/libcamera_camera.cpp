@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 
+#include "drivers/camera_clock.h"
 #include "drivers/device_error.h"
 
 namespace lippmann::drivers {
@@ -193,7 +194,21 @@ CaptureEvent LibcameraCamera::next() {
     f.height = height_;
     f.stride_bytes = static_cast<int>(stride_);
     f.format = format_;
-    f.timestamp_ns = static_cast<std::int64_t>(md.timestamp);
+    const libcamera::ControlList& result = request->metadata();
+    const MonotonicStamp stamp = decode_libcamera_stamp(result.get(libcamera::controls::SensorTimestamp),
+                                                        static_cast<std::int64_t>(md.timestamp), sample_clocks());
+    if (stamp.how != MonotonicStamp::How::as_reported && timestamp_note_.empty())
+      timestamp_note_ =
+          describe_conversion(stamp, id_ + ": " +
+                                         (result.contains(libcamera::controls::SensorTimestamp.id())
+                                              ? "SensorTimestamp stamps"
+                                              : "buffer timestamps (no SensorTimestamp in the metadata)"));
+    f.timestamp_ns = stamp.timestamp_ns;
+    f.timestamp_source = stamp.source;
+    // Where the pipeline reports them (an IPA with AE: the Raspberry Pi's;
+    // vimc reports neither): both in microseconds.
+    f.exposure_ns = std::int64_t{result.get(libcamera::controls::ExposureTime).value_or(0)} * 1000;
+    f.frame_period_ns = result.get(libcamera::controls::FrameDuration).value_or(0) * 1000;
     f.sequence = md.sequence;
     const auto* src = static_cast<const std::uint8_t*>(m.data) + plane.offset;
     f.data.assign(src, src + need);

@@ -65,6 +65,7 @@ class LibcameraCamera final : public CameraSource {
   int width() const { return width_; }
   int height() const { return height_; }
   common::PixelFormat format() const { return format_; }
+  const std::string& timestamp_note() const override { return timestamp_note_; }
 
  private:
   struct Mapping {
@@ -87,6 +88,7 @@ class LibcameraCamera final : public CameraSource {
   unsigned stride_ = 0;
   common::PixelFormat format_ = common::PixelFormat::yuyv;
   bool acquired_ = false, started_ = false;
+  std::string timestamp_note_;
   common::UniqueFd event_;
 
   std::mutex mutex_;  // guards completed_ and disconnected_ across the two threads

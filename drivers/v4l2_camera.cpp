@@ -8,6 +8,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "common/clock.h"
+#include "drivers/camera_clock.h"
 #include "drivers/device_error.h"
 #include "drivers/mjpeg_decoder.h"
 #include "drivers/v4l2_query.h"
@@ -49,6 +51,10 @@ std::uint32_t choice_fourcc(V4l2FormatChoice c) {
   }
   return 0;
 }
+
+// A UVC control read is a USB control transfer on the loop's thread: the
+// exposure is refreshed this often, never per frame.
+constexpr std::int64_t kExposureReadPeriodNs = 1'000'000'000;
 
 struct ControlName {
   std::uint32_t id;
@@ -92,6 +98,10 @@ V4l2Camera::V4l2Camera(const V4l2Config& config) : config_(config) {
   negotiate_format();
   negotiate_rate();
   apply_controls();
+  v4l2_queryctrl q{};
+  q.id = V4L2_CID_EXPOSURE_ABSOLUTE;
+  has_exposure_control_ = xioctl(fd_.get(), VIDIOC_QUERYCTRL, &q) == 0 && !(q.flags & V4L2_CTRL_FLAG_DISABLED);
+  if (has_exposure_control_) read_exposure(common::monotonic_now_ns());  // after apply_controls set it
   start_streaming();
 }
 
@@ -164,9 +174,10 @@ void V4l2Camera::negotiate_rate() {
   }
   parm = {};
   parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-  if (xioctl(fd_.get(), VIDIOC_G_PARM, &parm) == 0 && parm.parm.capture.timeperframe.numerator != 0)
-    fps_ = static_cast<double>(parm.parm.capture.timeperframe.denominator) /
-           static_cast<double>(parm.parm.capture.timeperframe.numerator);
+  if (xioctl(fd_.get(), VIDIOC_G_PARM, &parm) != 0) parm = {};
+  const v4l2_fract& tpf = parm.parm.capture.timeperframe;
+  if (tpf.numerator != 0) fps_ = static_cast<double>(tpf.denominator) / static_cast<double>(tpf.numerator);
+  frame_period_ns_ = drivers::frame_period_ns(tpf.numerator, tpf.denominator, config_.fps);
 }
 
 void V4l2Camera::set_control(std::uint32_t id, std::int32_t value) {
@@ -198,6 +209,15 @@ void V4l2Camera::apply_controls() {
   if (config_.exposure_100us) set_control(V4L2_CID_EXPOSURE_ABSOLUTE, *config_.exposure_100us);
   if (config_.auto_white_balance) set_control(V4L2_CID_AUTO_WHITE_BALANCE, *config_.auto_white_balance ? 1 : 0);
   if (config_.white_balance_kelvin) set_control(V4L2_CID_WHITE_BALANCE_TEMPERATURE, *config_.white_balance_kelvin);
+}
+
+void V4l2Camera::read_exposure(std::int64_t now_ns) {
+  exposure_read_ns_ = now_ns;
+  v4l2_control c{};
+  c.id = V4L2_CID_EXPOSURE_ABSOLUTE;
+  // A failed read keeps the last value: a camera going away is dequeue's to report.
+  if (xioctl(fd_.get(), VIDIOC_G_CTRL, &c) == 0 && c.value > 0)
+    exposure_ns_ = static_cast<std::int64_t>(c.value) * 100'000;  // 100 us units
 }
 
 void V4l2Camera::start_streaming() {
@@ -238,6 +258,10 @@ CaptureEvent V4l2Camera::lost(const std::string& what, int errno_value) {
 CaptureEvent V4l2Camera::next() {
   CaptureEvent event;
   if (dead_) return lost("device lost earlier", ENODEV);
+  if (has_exposure_control_) {
+    const std::int64_t now_ns = common::monotonic_now_ns();
+    if (now_ns - exposure_read_ns_ >= kExposureReadPeriodNs) read_exposure(now_ns);
+  }
   v4l2_buffer b{};
   b.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
   b.memory = V4L2_MEMORY_MMAP;
@@ -245,6 +269,7 @@ CaptureEvent V4l2Camera::next() {
     if (errno == EAGAIN) return event;
     return lost("capture failed (VIDIOC_DQBUF)", errno);
   }
+  const ClockSample dequeued = sample_clocks();
   struct Requeue {  // the buffer goes back to the driver whatever happens below
     V4l2Camera* self;
     v4l2_buffer* b;
@@ -264,8 +289,20 @@ CaptureEvent V4l2Camera::next() {
   }
   const auto* bytes = static_cast<const std::uint8_t*>(buffers_[b.index].data);
   Frame& f = event.frame;
-  f.timestamp_ns = static_cast<std::int64_t>(b.timestamp.tv_sec) * 1'000'000'000 +
-                   static_cast<std::int64_t>(b.timestamp.tv_usec) * 1000;
+  const MonotonicStamp stamp = decode_v4l2_stamp(b.flags,
+                                                 static_cast<std::int64_t>(b.timestamp.tv_sec) * 1'000'000'000 +
+                                                     static_cast<std::int64_t>(b.timestamp.tv_usec) * 1000,
+                                                 dequeued);
+  if (stamp.how != MonotonicStamp::How::as_reported && timestamp_note_.empty())
+    timestamp_note_ =
+        describe_conversion(stamp, path_ + ": V4L2 timestamps " +
+                                       ((b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_COPY
+                                            ? std::string("copied from a writer (V4L2_BUF_FLAG_TIMESTAMP_COPY)")
+                                            : std::string("of no named clock (no V4L2_BUF_FLAG_TIMESTAMP_ flag)")));
+  f.timestamp_ns = stamp.timestamp_ns;
+  f.timestamp_source = stamp.source;
+  f.exposure_ns = exposure_ns_;
+  f.frame_period_ns = frame_period_ns_;
   f.sequence = b.sequence;
   f.width = width_;
   f.height = height_;

@@ -65,6 +65,13 @@ class V4l2Camera final : public CameraSource {
   int height() const { return height_; }
   /// The rate the driver agreed to (0 when it does not say).
   double fps() const { return fps_; }
+  /// What every frame carries as its period: the negotiated timeperframe,
+  /// else the configured fps, else 0 (unknown).
+  std::int64_t frame_period_ns() const { return frame_period_ns_; }
+  /// The exposure the camera reports (V4L2_CID_EXPOSURE_ABSOLUTE), 0 when
+  /// it has no such control. Read at open and at most once a second while
+  /// frames are taken (a UVC control read is a USB round trip), never per frame.
+  std::int64_t exposure_ns() const { return exposure_ns_; }
   /// Frames the driver flagged as bad: dropped.
   std::uint64_t dropped_frames() const { return dropped_; }
   /// MJPEG frames the decoder refused: corrupt, of another size than the
@@ -73,6 +80,7 @@ class V4l2Camera final : public CameraSource {
   std::uint64_t rejected_frames() const override { return rejected_; }
   /// Why the last one was refused (empty before any).
   const std::string& last_rejection() const { return last_rejection_; }
+  const std::string& timestamp_note() const override { return timestamp_note_; }
 
   /// Sets a V4L2 control by id; throws DeviceError naming the control when
   /// the device lacks it or refuses the value.
@@ -87,6 +95,7 @@ class V4l2Camera final : public CameraSource {
   void negotiate_format();
   void negotiate_rate();
   void apply_controls();
+  void read_exposure(std::int64_t now_ns);
   void start_streaming();
   std::string format_label() const;
   CaptureEvent lost(const std::string& what, int errno_value);
@@ -99,6 +108,11 @@ class V4l2Camera final : public CameraSource {
   int width_ = 0, height_ = 0;
   std::uint32_t stride_bytes_ = 0, image_bytes_ = 0;
   double fps_ = 0;
+  std::int64_t frame_period_ns_ = 0;
+  bool has_exposure_control_ = false;
+  std::int64_t exposure_ns_ = 0;
+  std::int64_t exposure_read_ns_ = 0;  ///< CLOCK_MONOTONIC of the last read
+  std::string timestamp_note_;
   std::vector<Buffer> buffers_;
   bool streaming_ = false;
   bool dead_ = false;

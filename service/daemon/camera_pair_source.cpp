@@ -65,6 +65,11 @@ SourceEvent CameraPairSource::poll() {
       else
         pairer_.push_right(std::move(e.frame));
     }
+    // A driver that had to convert or replace its timestamps says so once.
+    if (!timestamp_note_logged_[side] && !cam.timestamp_note().empty()) {
+      timestamp_note_logged_[side] = true;
+      log(LogLevel::notice, cam.timestamp_note());
+    }
   }
   if (auto p = pairer_.pop_newest(&ev.superseded)) {
     ev.kind = SourceEvent::Kind::pair;

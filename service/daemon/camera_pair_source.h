@@ -1,7 +1,7 @@
 #pragma once
 // Real cameras: two drivers::CameraSource (V4L2 or libcamera) whose frames
-// are paired by capture timestamp (drivers::StereoPairer); poll() hands over
-// the newest pair only.
+// are paired by the midpoints of their exposures (drivers::StereoPairer);
+// poll() hands over the newest pair only.
 
 #include <memory>
 
@@ -33,6 +33,7 @@ class CameraPairSource final : public StereoSource {
   std::unique_ptr<drivers::LibcameraManager> manager_;  // libcamera only; outlives the cameras
   std::unique_ptr<drivers::CameraSource> left_, right_;
   drivers::StereoPairer pairer_;
+  bool timestamp_note_logged_[2] = {false, false};  // left, right: said once
 };
 
 }  // namespace lippmann::daemon

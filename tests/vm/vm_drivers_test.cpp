@@ -194,6 +194,76 @@ TEST(VividCapture, ControlsAreSetOrNamedWhenMissing) {
   }
 }
 
+// vivid's "Timestamp Source" control (VIVID_CID_TSTAMP_SRC in the kernel's
+// vivid-ctrls.c): 0 "End of Frame" (the default), 1 "Start of Exposure".
+constexpr std::uint32_t kVividTimestampSource = 0x00f0f000 + 24;
+
+// Takes `n` frames and checks what they carry of their timing: `source`, no
+// exposure (vivid has no exposure_time_absolute), the negotiated period, and
+// a midpoint near the time each frame was taken from the driver: never more
+// than a period after it, and for the promptest frame at most two periods
+// before (waiting in the queue only adds). Returns the median gap in ms.
+double check_vivid_timing(V4l2Camera& cam, TimestampSource source, int n) {
+  const auto period_ns = static_cast<double>(cam.frame_period_ns());
+  EXPECT_NEAR(period_ns, 1e9 / cam.fps(), 1.0);
+  std::vector<double> gaps_ns;
+  for (int i = 0; i < n + 2; ++i) {
+    CaptureEvent e = wait_event(cam, 3000ms);
+    const std::int64_t dequeued_ns = common::monotonic_now_ns();
+    EXPECT_EQ(e.kind, CaptureEvent::Kind::Frame) << e.message;
+    if (e.kind != CaptureEvent::Kind::Frame) break;
+    // Frames drawn before a change of the control reach us after it: skip two.
+    if (i < 2) continue;
+    const Frame& f = e.frame;
+    EXPECT_EQ(f.timestamp_source, source) << "frame " << f.sequence;
+    EXPECT_EQ(f.exposure_ns, 0);
+    EXPECT_EQ(f.frame_period_ns, cam.frame_period_ns());
+    const auto gap_ns = static_cast<double>(dequeued_ns - f.exposure_mid_ns());
+    EXPECT_GT(gap_ns, -period_ns) << "frame " << f.sequence << ": its image shows a time after it arrived";
+    gaps_ns.push_back(gap_ns);
+  }
+  if (gaps_ns.empty()) return 0;
+  std::sort(gaps_ns.begin(), gaps_ns.end());
+  EXPECT_LT(gaps_ns.front(), 2 * period_ns) << "no frame's midpoint within two periods of its arrival";
+  return gaps_ns[gaps_ns.size() / 2] * 1e-6;
+}
+
+// What vivid says of its frames' times: monotonic stamps of the end of the
+// frame (0.9 of a period after it draws it), or of the start of exposure (the
+// instant it draws it) with its control; the midpoint derived from either.
+TEST(VividCapture, FramesCarryWhatTheirExposureMidpointNeeds) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  V4l2Camera cam(c);
+  EXPECT_EQ(cam.exposure_ns(), 0) << "vivid has grown an exposure control";
+  EXPECT_TRUE(cam.timestamp_note().empty()) << cam.timestamp_note();
+  cam.set_control(kVividTimestampSource, 0);
+  figure("vivid_eof_arrival_minus_midpoint_median", check_vivid_timing(cam, TimestampSource::end_of_frame, 10), "ms");
+  struct Restore {  // vivid keeps the control for every later open
+    V4l2Camera& cam;
+    ~Restore() {
+      try {
+        cam.set_control(kVividTimestampSource, 0);
+      } catch (const DeviceError& e) {
+        ADD_FAILURE() << e.what();
+      }
+    }
+  } restore{cam};
+  cam.set_control(kVividTimestampSource, 1);
+  figure("vivid_soe_arrival_minus_midpoint_median", check_vivid_timing(cam, TimestampSource::start_of_exposure, 10),
+         "ms");
+  figure("vivid_frame_period", static_cast<double>(cam.frame_period_ns()) * 1e-6, "ms");
+
+  // What one control read costs (vivid's: an ioctl into its control
+  // framework; a UVC camera's is a USB control transfer on top, which is why
+  // the exposure is read at most once a second).
+  const int reads = 200;
+  const std::int64_t t0 = common::monotonic_now_ns();
+  for (int i = 0; i < reads; ++i) static_cast<void>(cam.get_control(V4L2_CID_BRIGHTNESS));
+  figure("vivid_control_read", static_cast<double>(common::monotonic_now_ns() - t0) * 1e-3 / reads, "us");
+}
+
 void write_sysfs(const std::string& path, const std::string& value) {
   std::ofstream f(path);
   f << value;
@@ -383,6 +453,10 @@ void run_stereo(Feed feed) {
           break;
         }
         EXPECT_EQ(e.frame.format, expect);
+        // v4l2loopback 0.12 sets no timestamp flag: no clock named, nothing
+        // of what the stamp marks (its write() time, in CLOCK_MONOTONIC).
+        EXPECT_EQ(e.frame.timestamp_source, TimestampSource::unknown);
+        EXPECT_NEAR(static_cast<double>(e.frame.timestamp_ns), static_cast<double>(common::monotonic_now_ns()), 2e9);
         ++captured[side];
         (side == 0 ? static_cast<void>(pairer.push_left(std::move(e.frame)))
                    : static_cast<void>(pairer.push_right(std::move(e.frame))));
@@ -428,6 +502,9 @@ void run_stereo(Feed feed) {
     }
   }
   const auto s = pairer.stats();
+  for (const V4l2Camera* cam : {lcam.get(), rcam.get()})
+    EXPECT_NE(cam->timestamp_note().find("are CLOCK_MONOTONIC: used as they are"), std::string::npos)
+        << cam->timestamp_note();
   const std::string tag = feed == Feed::Hand ? "loopback_hand" : mjpeg ? "loopback_mjpeg" : "loopback_yuyv";
   figure(tag + "_max_skew_allowed", static_cast<double>(max_skew_ns) / 1e6, "ms");
   // Pairs joining frames of different instants. Timestamp pairing is right
@@ -758,6 +835,11 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   figure("daemon_pairing_skew_median", s["pairing"]["skew_ms"]["median"].get<double>(), "ms");
   figure("daemon_pairing_dropped",
          s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(), "frames");
+  // v4l2loopback names no clock: its stamps are found to be CLOCK_MONOTONIC,
+  // and the log says so once a camera.
+  EXPECT_NE(log_text().find("timestamps of no named clock (no V4L2_BUF_FLAG_TIMESTAMP_ flag) are CLOCK_MONOTONIC"),
+            std::string::npos)
+      << log_text();
 
   // The cameras stop delivering (the writer goes away, as a stuck USB camera
   // would: no error, no frames): degraded after cameras.stall_s, the scene

@@ -4,10 +4,12 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <vector>
 
 #include "common/clock.h"
 #include "drivers/device_error.h"
@@ -33,13 +35,22 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
   int frames = 0;
   std::int64_t first = 0, last = 0;
   std::uint64_t last_seq = 0;
+  std::vector<double> gaps_ns;  // from each frame's exposure midpoint to its arrival
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(90);  // a busy host: speed is not the point
   while (frames < want && std::chrono::steady_clock::now() < end) {
     pollfd p{cam.poll_fd(), POLLIN, 0};
     ::poll(&p, 1, 1000);
     for (CaptureEvent e = cam.next(); e.kind != CaptureEvent::Kind::None; e = cam.next()) {
+      const std::int64_t arrived_ns = common::monotonic_now_ns();
       ASSERT_EQ(e.kind, CaptureEvent::Kind::Frame) << e.message;
       const Frame& f = e.frame;
+      // vimc's pipeline puts SensorTimestamp in every request's metadata (the
+      // V4L2 buffer's CLOCK_MONOTONIC stamp: no conversion, no note), and
+      // neither ExposureTime nor FrameDuration: the midpoint is the stamp.
+      EXPECT_EQ(f.timestamp_source, TimestampSource::start_of_exposure) << "no SensorTimestamp";
+      EXPECT_EQ(f.exposure_ns, 0) << "vimc reports ExposureTime now";
+      EXPECT_EQ(f.frame_period_ns, 0) << "vimc reports FrameDuration now";
+      gaps_ns.push_back(static_cast<double>(arrived_ns - f.exposure_mid_ns()));
       EXPECT_EQ(f.width, cam.width());
       EXPECT_EQ(f.height, cam.height());
       if (frames > 0) {
@@ -62,8 +73,19 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
     }
   }
   EXPECT_EQ(frames, want);
+  EXPECT_TRUE(cam.timestamp_note().empty()) << cam.timestamp_note();
   if (frames > 1) {
     const double fps = (frames - 1) * 1e9 / static_cast<double>(last - first);
+    // The midpoint is before the frame's arrival, and for the promptest
+    // frame within two of the periods measured (waiting only adds).
+    const double period_ns = 1e9 / fps;
+    std::sort(gaps_ns.begin(), gaps_ns.end());
+    EXPECT_GE(gaps_ns.front(), 0) << "a frame's image shows a time after it arrived";
+    EXPECT_LT(gaps_ns.front(), 2 * period_ns);
+    std::printf("FIGURE libcamera_vimc_arrival_minus_midpoint_median = %.3f ms\n", gaps_ns[gaps_ns.size() / 2] * 1e-6);
+    if (const char* dir = std::getenv("LIPPMANN_VM_RESULTS"))
+      std::ofstream(std::string(dir) + "/figures.txt", std::ios::app)
+          << "libcamera_vimc_arrival_minus_midpoint_median = " << gaps_ns[gaps_ns.size() / 2] * 1e-6 << " ms\n";
     const std::string name =
         "libcamera_vimc_" + std::to_string(cam.width()) + "x" + std::to_string(cam.height()) + "_fps";
     std::printf("FIGURE %s = %.3f frames/s\n", name.c_str(), fps);
