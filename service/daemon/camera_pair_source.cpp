@@ -60,6 +60,7 @@ SourceEvent CameraPairSource::poll() {
       if (log_enabled(LogLevel::debug))
         log(LogLevel::debug, std::string(side == 0 ? "left" : "right") + " frame " + std::to_string(e.frame.sequence) +
                                  " at " + std::to_string(e.frame.timestamp_ns / 1000) + " us");
+      (side == 0 ? timing_.left : timing_.right) = CameraTiming::of(e.frame);
       if (side == 0)
         pairer_.push_left(std::move(e.frame));
       else

@@ -26,6 +26,7 @@ class CameraPairSource final : public StereoSource {
   SourceEvent poll() override;
 
   std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
+  std::optional<TimingReport> timing() const override { return timing_; }
   std::uint64_t frames_rejected() const override { return left_->rejected_frames() + right_->rejected_frames(); }
 
  private:
@@ -33,6 +34,7 @@ class CameraPairSource final : public StereoSource {
   std::unique_ptr<drivers::LibcameraManager> manager_;  // libcamera only; outlives the cameras
   std::unique_ptr<drivers::CameraSource> left_, right_;
   drivers::StereoPairer pairer_;
+  TimingReport timing_;
   bool timestamp_note_logged_[2] = {false, false};  // left, right: said once
 };
 

@@ -13,6 +13,17 @@ namespace lippmann::daemon {
 
 using nlohmann::json;
 
+json timing_json(const TimingReport& t) {
+  auto camera = [](const std::optional<CameraTiming>& c) {
+    if (!c) return json(nullptr);
+    auto ms = [](std::int64_t ns) { return ns > 0 ? json(double(ns) * 1e-6) : json(nullptr); };
+    return json{{"timestamp_source", drivers::to_string(c->timestamp_source)},
+                {"exposure_ms", ms(c->exposure_ns)},
+                {"period_ms", ms(c->frame_period_ns)}};
+  };
+  return {{"left", camera(t.left)}, {"right", camera(t.right)}};
+}
+
 Cameras::Cameras(EventLoop& loop, CameraEvents events)
     : loop_(loop), events_(std::move(events)), retry_(loop, [this] {
         if (!source_) open();
@@ -126,6 +137,8 @@ json Cameras::report() const {
                 {{"median", double(p->median_abs_skew_ns) * 1e-6},
                  {"p95", double(p->p95_abs_skew_ns) * 1e-6},
                  {"max", double(p->max_abs_skew_ns) * 1e-6}}}};
+  if (const auto t = source_ ? source_->timing() : std::nullopt; t && pairing.is_object())
+    pairing["timing"] = timing_json(*t);
   const std::uint64_t rejected = rejected_closed_ + (source_ ? source_->frames_rejected() : 0);
   return {{"cameras", source_ ? json(source_->describe()) : json(nullptr)},
           {"pairing", pairing},

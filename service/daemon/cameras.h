@@ -33,6 +33,10 @@ struct CameraEvents {
   std::function<void(const std::string& why)> gone;
 };
 
+/// {"left": ..., "right": ...}, each camera's {"timestamp_source",
+/// "exposure_ms", "period_ms"} (null: not known), or null before its first frame.
+nlohmann::json timing_json(const TimingReport& t);
+
 class Cameras {
  public:
   Cameras(EventLoop& loop, CameraEvents events);

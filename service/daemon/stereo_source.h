@@ -14,6 +14,20 @@
 
 namespace lippmann::daemon {
 
+/// What a camera's last frame said about its timing (drivers/frame.h): the
+/// facts its exposure midpoint is derived from.
+struct CameraTiming {
+  drivers::TimestampSource timestamp_source = drivers::TimestampSource::unknown;
+  std::int64_t exposure_ns = 0;      ///< 0: unknown
+  std::int64_t frame_period_ns = 0;  ///< 0: unknown
+  static CameraTiming of(const drivers::Frame& f) { return {f.timestamp_source, f.exposure_ns, f.frame_period_ns}; }
+};
+
+/// Both cameras' timing; a camera that has sent no frame yet has none.
+struct TimingReport {
+  std::optional<CameraTiming> left, right;
+};
+
 struct SourceEvent {
   enum class Kind {
     none,  ///< nothing new
@@ -40,6 +54,8 @@ class StereoSource {
   virtual bool rearm_after_poll() const { return false; }
   /// Real cameras: how their frames paired (pairs, drops, skew); else nothing.
   virtual std::optional<drivers::PairingStats> pairing() const { return std::nullopt; }
+  /// Real cameras: what their last frames said of their timing; else nothing.
+  virtual std::optional<TimingReport> timing() const { return std::nullopt; }
   /// Frames the cameras received but refused (drivers::CameraSource::rejected_frames).
   virtual std::uint64_t frames_rejected() const { return 0; }
 };

@@ -1,10 +1,11 @@
 // The daemon's pure parts on their own: the retry backoff, the state derived
 // from facts, the follower (tip in, layer target out), what a reload must
-// redo, the frame statistics.
+// redo, the frame statistics, the cameras' timing as status shows it.
 
 #include <gtest/gtest.h>
 
 #include "service/daemon/backoff.h"
+#include "service/daemon/cameras.h"
 #include "service/daemon/config.h"
 #include "service/daemon/daemon_state.h"
 #include "service/daemon/follower.h"
@@ -226,6 +227,25 @@ TEST(FrameStats, RateOverTheLastTwoSecondsAndStagePercentiles) {
   EXPECT_NEAR(r["track"]["p50"].get<double>(), 0.5, 1e-9);
   EXPECT_EQ(r["simulated_capture"]["samples"], 0);
   EXPECT_EQ(r["source"]["samples"], 1);
+}
+
+// What each camera's last frame said: a UVC webcam's stamp with its
+// exposure, a camera that says neither; one that has sent nothing yet.
+TEST(CameraTiming, StatusShowsEachCamerasSourceExposureAndPeriod) {
+  drivers::Frame uvc;
+  uvc.timestamp_source = drivers::TimestampSource::start_of_exposure;
+  uvc.exposure_ns = 15'600'000;  // exposure_time_absolute = 156
+  uvc.frame_period_ns = 33'333'333;
+  TimingReport t{.left = CameraTiming::of(uvc), .right = CameraTiming{}};
+  nlohmann::json j = timing_json(t);
+  EXPECT_EQ(j["left"]["timestamp_source"], "start_of_exposure");
+  EXPECT_NEAR(j["left"]["exposure_ms"].get<double>(), 15.6, 1e-9);
+  EXPECT_NEAR(j["left"]["period_ms"].get<double>(), 33.333333, 1e-6);
+  EXPECT_EQ(j["right"]["timestamp_source"], "unknown");
+  EXPECT_TRUE(j["right"]["exposure_ms"].is_null());
+  EXPECT_TRUE(j["right"]["period_ms"].is_null());
+  t.right.reset();
+  EXPECT_TRUE(timing_json(t)["right"].is_null());
 }
 
 }  // namespace

@@ -835,8 +835,17 @@ TEST(LippmanndOnDevices, TracksThroughV4l2ShowsOnKmsAndObeysTheButtons) {
   figure("daemon_pairing_skew_median", s["pairing"]["skew_ms"]["median"].get<double>(), "ms");
   figure("daemon_pairing_dropped",
          s["pairing"]["dropped_left"].get<double>() + s["pairing"]["dropped_right"].get<double>(), "frames");
-  // v4l2loopback names no clock: its stamps are found to be CLOCK_MONOTONIC,
-  // and the log says so once a camera.
+  // Each camera's timing as its last frame said it: v4l2loopback names no
+  // clock (its stamps are found to be CLOCK_MONOTONIC, and the log says so
+  // once) and so nothing of what they mark; no exposure control; the period
+  // v4l2loopback's timeperframe reports.
+  for (const char* side : {"left", "right"}) {
+    const nlohmann::json& t = s["pairing"]["timing"][side];
+    ASSERT_TRUE(t.is_object()) << side << ": " << s["pairing"].dump();
+    EXPECT_EQ(t["timestamp_source"], "unknown") << side;
+    EXPECT_TRUE(t["exposure_ms"].is_null()) << side;
+    EXPECT_GT(t["period_ms"].get<double>(), 0) << side;
+  }
   EXPECT_NE(log_text().find("timestamps of no named clock (no V4L2_BUF_FLAG_TIMESTAMP_ flag) are CLOCK_MONOTONIC"),
             std::string::npos)
       << log_text();
