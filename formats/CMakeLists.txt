@@ -13,6 +13,7 @@ target_link_libraries(lippmann_codecs PRIVATE PkgConfig::LIBPNG PkgConfig::LIBJP
 add_library(lippmann_formats STATIC
   calibration_file.cpp
   image_io.cpp
+  pair_times_file.cpp
   registration_file.cpp
   rig_file.cpp
   scene_file.cpp

@@ -1,6 +1,9 @@
 // lippmann track --rig RIG.toml --left L --right R [--json] [--filter] [--fps N]
-//                [--background BL,BR | --no-background]
+//                [--background BL,BR | --no-background] [--timestamps FILE]
 // L and R: an image file, a directory of images (sorted by name) or a video file.
+// FILE: each pair's exposure midpoints, one line "LEFT_NS RIGHT_NS" a pair
+// (formats/pair_times_file.h); without it the two views of a pair are taken
+// as simultaneous, at frame / fps.
 // Over a sequence the background model runs as in the daemon: its first
 // frames are `learning` unless --background gives it a pair without a hand.
 // A single pair without --background is tracked on colour alone.
@@ -17,6 +20,7 @@
 #include "formats/errors.h"
 #include "formats/image_io.h"
 #include "formats/image_io_any.h"
+#include "formats/pair_times_file.h"
 #include "formats/rig_file.h"
 #include "service/cli/commands.h"
 #include "vision/one_euro.h"
@@ -118,6 +122,34 @@ void check_rig_size(const cv::Mat& m, const std::string& name, const vision::Rig
                               std::to_string(rig.height_px) + "]");
 }
 
+/// The times file has a line for each of `pairs` pairs: no fewer, and when
+/// the sequence is `complete` (not still going on), no more.
+void check_times_count(const std::vector<formats::PairTimesLine>& times, const std::string& file, long pairs,
+                       bool complete) {
+  if (times.empty()) return;
+  const auto n = long(times.size());
+  const std::string of_the_file = " of the file's " + std::to_string(n) + " pairs of times, but the sequence has ";
+  if (pairs > n)
+    formats::throw_input(
+        file, "line " + std::to_string(times.back().line), "",
+        "the last" + of_the_file + (complete ? std::to_string(pairs) : "more") + " pairs: one line a pair");
+  if (complete && pairs < n)
+    formats::throw_input(file, "line " + std::to_string(times[std::size_t(pairs)].line), "",
+                         "pair " + std::to_string(pairs + 1) + of_the_file + "only " + std::to_string(pairs) +
+                             " pairs: one line a pair");
+}
+
+/// When pair `frame` was taken: its line of the file, else both views at frame / fps.
+vision::PairTimes pair_times(const std::vector<formats::PairTimesLine>& times, const std::string& file, long frame,
+                             double fps) {
+  if (times.empty()) {
+    const auto t_ns = std::int64_t(std::llround(double(frame) * 1e9 / fps));
+    return {.left_ns = t_ns, .right_ns = t_ns};
+  }
+  check_times_count(times, file, frame + 1, false);
+  return times[std::size_t(frame)].times;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -129,7 +161,7 @@ double percentile(std::vector<double> v, double q) {
 void add_track(CLI::App& app) {
   auto* cmd = app.add_subcommand(kTrackCommand.name, kTrackCommand.summary);
   struct Opts {
-    std::string rig, left, right;
+    std::string rig, left, right, timestamps;
     bool json = false, filter = false, no_background = false;
     double fps = 30;
     std::vector<std::string> background;
@@ -140,7 +172,9 @@ void add_track(CLI::App& app) {
   cmd->add_option("--right", o->right, "Right camera: image, directory of images or video")->required();
   cmd->add_flag("--json", o->json, "One JSON object per pair, then a summary object");
   cmd->add_flag("--filter", o->filter, "Also report the One Euro filtered tip (tip_filtered_mm)");
-  cmd->add_option("--fps", o->fps, "Frame rate for the filter's timestamps")->check(CLI::PositiveNumber);
+  cmd->add_option("--fps", o->fps, "Frame rate: the pairs' times without --timestamps")->check(CLI::PositiveNumber);
+  cmd->add_option("--timestamps", o->timestamps,
+                  "Each pair's exposure midpoints, one line LEFT_NS RIGHT_NS a pair ('#' comments)");
   cmd->add_option("--background", o->background,
                   "A pair without a hand, LEFT,RIGHT: the room the background model starts from")
       ->delimiter(',')
@@ -154,6 +188,10 @@ void add_track(CLI::App& app) {
                                 o->right + " has " + std::to_string(right.count()));
     if (o->no_background && !o->background.empty())
       throw formats::InputError("--background and --no-background: choose one");
+    const std::vector<formats::PairTimesLine> file_times =
+        o->timestamps.empty() ? std::vector<formats::PairTimesLine>{} : formats::read_pair_times(o->timestamps);
+    // Counts known up front: a file of the wrong length is refused before any pair is tracked.
+    if (left.count() >= 0) check_times_count(file_times, o->timestamps, left.count(), true);
     vision::TrackerConfig config = rf.tracker;
     // One still pair and no room given: nothing to learn the room from.
     if (o->no_background || (o->background.empty() && left.count() == 1 && right.count() == 1))
@@ -186,14 +224,15 @@ void add_track(CLI::App& app) {
                                   std::to_string(frame) + " but the other camera goes on: mismatched inputs");
       check_rig_size(l, lname, rf.rig, o->rig);
       check_rig_size(r, rname, rf.rig, o->rig);
-      const vision::StereoResult res = tracker.track(bgr_view(l), bgr_view(r));
+      const vision::StereoResult res =
+          tracker.track(bgr_view(l), bgr_view(r), pair_times(file_times, o->timestamps, frame, o->fps));
       const std::string status = vision::to_string(res.status);
       ++counts[status];
       times.push_back(res.track_us);
       std::optional<vision::Vec3> filtered;
       if (o->filter) {
         if (res.tip_mm)
-          filtered = filter.filter(*res.tip_mm, double(frame) / o->fps);
+          filtered = filter.filter(*res.tip_mm, double(res.tip_time_ns) * 1e-9);
         else
           filter.reset();
       }
@@ -205,6 +244,7 @@ void add_track(CLI::App& app) {
             {"right", px_json(res.right_px)},
             {"tip_mm", res.tip_mm ? nlohmann::ordered_json::array({res.tip_mm->x, res.tip_mm->y, res.tip_mm->z})
                                   : nlohmann::ordered_json(nullptr)},
+            {"tip_time_ns", res.tip_mm ? nlohmann::ordered_json(res.tip_time_ns) : nlohmann::ordered_json(nullptr)},
             {"candidates",
              {{"left", candidates_json(res.left_candidates)}, {"right", candidates_json(res.right_candidates)}}},
             {"epipolar_error_px", res.epipolar_error_px},
@@ -220,6 +260,7 @@ void add_track(CLI::App& app) {
         std::cout << "  (" << res.track_us << " us)\n";
       }
     }
+    check_times_count(file_times, o->timestamps, frame, true);
     const long ok = counts.contains("ok") ? counts["ok"] : 0;
     if (o->json) {
       nlohmann::ordered_json s = {{"summary", true},

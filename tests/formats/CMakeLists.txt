@@ -12,3 +12,4 @@ pkg_check_modules(TEST_LIBJPEG REQUIRED IMPORTED_TARGET libjpeg)
 lippmann_add_gtest(formats_codecs_test SOURCES codecs_test.cpp
   LIBS lippmann_codecs opencv_core opencv_imgproc opencv_imgcodecs PkgConfig::TEST_LIBPNG PkgConfig::TEST_LIBJPEG)
 target_include_directories(formats_codecs_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+lippmann_add_gtest(formats_pair_times_file_test SOURCES pair_times_file_test.cpp LIBS lippmann_formats)

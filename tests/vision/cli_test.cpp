@@ -145,6 +145,83 @@ TEST(VisionCli, SynthThenTrack) {
   fs::remove_all(dir);
 }
 
+// A recorded sequence tracked with its real timing (--timestamps): a still
+// hand gives the same tips as when the views are taken as simultaneous, and
+// each tip says the instant it is for. A file that does not fit the sequence
+// is refused naming the file, the line and the value, before any pair.
+TEST(VisionCli, TrackWithTheTimesOfARecording) {
+  const fs::path dir = temp_dir("times");
+  ASSERT_EQ(
+      run("synth --rig " + kRig + " --out " + (dir / "one").string() + " --frames 1 --set arm --path sweep --threads 2")
+          .status,
+      0);
+  ASSERT_EQ(run("synth --rig " + kRig + " --out " + (dir / "room").string() + " --frames 1 --no-hand --set arm").status,
+            0);
+  // A still hand: one pair, four times.
+  for (const char* side : {"left", "right"}) {
+    fs::create_directories(dir / "still" / side);
+    for (int i = 0; i < 4; ++i)
+      fs::copy_file(dir / "one" / side / "000000.png", dir / "still" / side / ("00000" + std::to_string(i) + ".png"));
+  }
+  const std::string track = "track --rig " + kRig + " --left " + (dir / "still" / "left").string() + " --right " +
+                            (dir / "still" / "right").string() + " --json --background " +
+                            (dir / "room" / "left" / "000000.png").string() + "," +
+                            (dir / "room" / "right" / "000000.png").string();
+  auto rows = [](const std::string& out) {
+    std::vector<nlohmann::json> r;
+    std::istringstream lines(out);
+    for (std::string line; std::getline(lines, line);) r.push_back(nlohmann::json::parse(line));
+    return r;
+  };
+  const Output simultaneous = run(track);
+  ASSERT_EQ(simultaneous.status, 0) << simultaneous.out;
+  // 30 frames a second, the right camera 15 ms behind the left.
+  const fs::path times = dir / "times.txt";
+  write_file(times,
+             "# left_ns right_ns\n"
+             "5000000000 5015000000\n"
+             "5033333333 5048333333  # a comment\n"
+             "\n"
+             "5066666667 5081666667\n"
+             "5100000000 5115000000\n");
+  const Output timed = run(track + " --timestamps " + times.string());
+  ASSERT_EQ(timed.status, 0) << timed.out;
+  const auto a = rows(simultaneous.out), b = rows(timed.out);
+  ASSERT_EQ(a.size(), 5u);
+  ASSERT_EQ(b.size(), 5u);
+  const std::int64_t left_ns[] = {5'000'000'000, 5'033'333'333, 5'066'666'667, 5'100'000'000};
+  for (std::size_t i = 0; i < 4; ++i) {
+    ASSERT_EQ(a[i]["status"], "ok") << i;
+    ASSERT_EQ(b[i]["status"], "ok") << i;
+    for (std::size_t k = 0; k < 3; ++k)
+      EXPECT_NEAR(b[i]["tip_mm"][k].get<double>(), a[i]["tip_mm"][k].get<double>(), 1e-3) << i;
+    // Without times, both views at frame / fps; with them, an instant of the pair's.
+    EXPECT_EQ(a[i]["tip_time_ns"].get<std::int64_t>(), std::llround(double(i) * 1e9 / 30)) << i;
+    const auto t = b[i]["tip_time_ns"].get<std::int64_t>();
+    EXPECT_GE(t, left_ns[i]) << i;
+    EXPECT_LE(t, left_ns[i] + 15'000'000) << i;
+  }
+
+  auto refused = [&](const std::string& name, const std::string& text, const std::string& expected) {
+    write_file(dir / name, text);
+    const Output r = run(track + " --timestamps " + (dir / name).string());
+    EXPECT_EQ(r.status, 2) << name << ": " << r.out;
+    EXPECT_NE(r.out.find((dir / name).string() + ": " + expected), std::string::npos) << name << ": " << r.out;
+    EXPECT_EQ(r.out.find("\"frame\""), std::string::npos) << name << ": a pair was tracked first\n" << r.out;
+  };
+  refused("short.txt", "1 2\n3 4\n# the end\n5 6\n",
+          "line 4: the last of the file's 3 pairs of times, but the sequence has 4 pairs");
+  refused("long.txt", "1 2\n3 4\n5 6\n7 8\n9 10\n",
+          "line 5: pair 5 of the file's 5 pairs of times, but the sequence has only 4 pairs");
+  refused("word.txt", "1 2\n3 four\n5 6\n7 8\n", "line 2 = four: not a time");
+  refused("backwards.txt", "1 2\n3 4\n2 6\n7 8\n", "line 3 = 2: the left time does not increase (line 2 has 3)");
+  refused("empty.txt", "# no pairs\n", "no times");
+  const Output none = run(track + " --timestamps " + (dir / "nonexistent.txt").string());
+  EXPECT_EQ(none.status, 2) << none.out;
+  EXPECT_NE(none.out.find("nonexistent.txt: cannot be read"), std::string::npos) << none.out;
+  fs::remove_all(dir);
+}
+
 TEST(VisionCli, SynthInARoom) {
   // A photo on the wall, two hand-free frames first: those frames say so and carry no truth.
   const fs::path dir = temp_dir("room");
