@@ -60,10 +60,16 @@ SourceEvent CameraPairSource::poll() {
       if (log_enabled(LogLevel::debug))
         log(LogLevel::debug, std::string(side == 0 ? "left" : "right") + " frame " + std::to_string(e.frame.sequence) +
                                  " at " + std::to_string(e.frame.timestamp_ns / 1000) + " us");
+      (side == 0 ? timing_.left : timing_.right) = CameraTiming::of(e.frame);
       if (side == 0)
         pairer_.push_left(std::move(e.frame));
       else
         pairer_.push_right(std::move(e.frame));
+    }
+    // A driver that had to convert or replace its timestamps says so once.
+    if (!timestamp_note_logged_[side] && !cam.timestamp_note().empty()) {
+      timestamp_note_logged_[side] = true;
+      log(LogLevel::notice, cam.timestamp_note());
     }
   }
   if (auto p = pairer_.pop_newest(&ev.superseded)) {

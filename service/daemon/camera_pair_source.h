@@ -1,7 +1,7 @@
 #pragma once
 // Real cameras: two drivers::CameraSource (V4L2 or libcamera) whose frames
-// are paired by capture timestamp (drivers::StereoPairer); poll() hands over
-// the newest pair only.
+// are paired by the midpoints of their exposures (drivers::StereoPairer);
+// poll() hands over the newest pair only.
 
 #include <memory>
 
@@ -26,6 +26,7 @@ class CameraPairSource final : public StereoSource {
   SourceEvent poll() override;
 
   std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
+  std::optional<TimingReport> timing() const override { return timing_; }
   std::uint64_t frames_rejected() const override { return left_->rejected_frames() + right_->rejected_frames(); }
 
  private:
@@ -33,6 +34,8 @@ class CameraPairSource final : public StereoSource {
   std::unique_ptr<drivers::LibcameraManager> manager_;  // libcamera only; outlives the cameras
   std::unique_ptr<drivers::CameraSource> left_, right_;
   drivers::StereoPairer pairer_;
+  TimingReport timing_;
+  bool timestamp_note_logged_[2] = {false, false};  // left, right: said once
 };
 
 }  // namespace lippmann::daemon
