@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "vision/image.h"
 
@@ -279,6 +281,19 @@ std::array<double, 3> wall_rgb_at(const Rig& rig, const SynthEffects& fx, double
   return {double(fx.background_rgb[0]), double(fx.background_rgb[1]), double(fx.background_rgb[2])};
 }
 
+std::array<BgrImage, 2> render_wall(const Rig& rig, const SynthEffects& effects) {
+  SynthEffects fx = effects;
+  fx.person.reset();
+  fx.distractors = 0;  // drawn after the clutter: the wall's layout stays the same
+  fx.noise_sigma = 0;
+  fx.motion_blur_px = 0;
+  fx.views = {true, true};
+  fx.wall.reset();
+  HandPose nobody;
+  nobody.present = false;
+  return render_stereo(rig, nobody, fx).image;
+}
+
 bool hand_inside_images(const Rig& rig, const HandPose& pose, double margin_px) {
   std::vector<Capsule> caps = hand_capsules(pose);
   if (pose.arm) caps.pop_back();
@@ -388,10 +403,20 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
   for (int c = 0; c < 2; ++c) {
     const CameraPose cam = camera_pose(rig, c);
     if (pose.present) out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
+    if (!fx.views[std::size_t(c)]) continue;
     const PixelRect fg = foreground_rect(cam, scene.objects, w, h);
     for (Object& o : scene.objects) o.screen = foreground_rect(cam, {o}, w, h);
     BgrImage& img = out.image[std::size_t(c)];
-    img = BgrImage(w, h);
+    // Outside the foreground rectangle no object can be hit: a pixel there
+    // is the wall's, traced with one ray, which is what the cached wall holds.
+    const BgrImage* wall = fx.wall ? &(*fx.wall)[std::size_t(c)] : nullptr;
+    if (wall && (wall->width != w || wall->height != h))
+      throw std::invalid_argument("render_stereo: the cached wall is " + std::to_string(wall->width) + "x" +
+                                  std::to_string(wall->height) + " pixels, the rig's images " + std::to_string(w) +
+                                  "x" + std::to_string(h));
+    img = wall ? *wall : BgrImage(w, h);
+    const int x_begin = wall ? fg.x0 : 0, x_end = wall ? fg.x1 : w;
+    const int y_begin = wall ? fg.y0 : 0, y_end = wall ? fg.y1 : h;
     // Without distortion a pixel's ray direction is affine in (col, row).
     const Mat3 cam_to_rig = transpose(cam.world_to_camera);
     const CameraIntrinsics& k = cam.intrinsics;
@@ -399,9 +424,9 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
     const Vec3 dir_row = (1.0 / k.fy_px) * Vec3{cam_to_rig(0, 1), cam_to_rig(1, 1), cam_to_rig(2, 1)};
     const Vec3 dir_0 =
         Vec3{cam_to_rig(0, 2), cam_to_rig(1, 2), cam_to_rig(2, 2)} - k.cx_px * dir_col - k.cy_px * dir_row;
-    common::run_parallel(pf, h, [&](int row_begin, int row_end) {
-      for (int y = row_begin; y < row_end; ++y)
-        for (int x = 0; x < w; ++x) {
+    common::run_parallel(pf, std::max(0, y_end - y_begin), [&](int row_begin, int row_end) {
+      for (int y = y_begin + row_begin; y < y_begin + row_end; ++y)
+        for (int x = x_begin; x < x_end; ++x) {
           // Several rays only where some object can be (its screen rectangle).
           bool fine = false;
           if (x >= fg.x0 && x < fg.x1 && y >= fg.y0 && y < fg.y1)

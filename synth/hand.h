@@ -85,6 +85,15 @@ struct SynthEffects {
   std::uint32_t layout_seed = 1;                    ///< clutter and distractor placement
   std::uint32_t noise_seed = 1;                     ///< per frame
   int supersample = 2;                              ///< rays per pixel side where the foreground is (anti-aliasing)
+  /// Which cameras' images are rendered (left, right). A camera left out
+  /// costs nothing: its image stays empty, its tip_px is still given. Two
+  /// cameras exposing at different instants render one view each.
+  std::array<bool, 2> views{true, true};
+  /// The wall alone as these effects draw it (render_wall), shared: pixels
+  /// that no object can reach are copied from it instead of traced. It must
+  /// come from the same rig and wall effects (background, photo, clutter,
+  /// light); null = every pixel traced.
+  std::shared_ptr<const std::array<BgrImage, 2>> wall;
 };
 
 struct StereoFrame {
@@ -99,6 +108,11 @@ struct StereoFrame {
 /// Renders the pose seen by both cameras. pf runs rows in parallel (empty = serial).
 StereoFrame render_stereo(const Rig& rig, const HandPose& pose, const SynthEffects& effects,
                           const common::ParallelFor& pf = {});
+
+/// Both cameras' views of the wall alone (no hand, no person, no
+/// distractors, no noise or blur): what SynthEffects::wall caches for a
+/// camera that renders the same room frame after frame.
+std::array<BgrImage, 2> render_wall(const Rig& rig, const SynthEffects& effects);
 
 /// The wall's own colour (R, G, B, 0..255, before the light's gain) at the
 /// wall point (x_mm, wall_depth_mm, z_mm): the photo's or background_rgb.

@@ -73,6 +73,21 @@ void BM_SimulatedCamerasAlone(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulatedCamerasAlone)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
+// What the simulated cameras render now: one camera's view at a time (each
+// at its own exposure instant), the wall cached, on the camera thread alone.
+void BM_SimulatedCameraView(benchmark::State& state) {
+  const vision::Rig rig;
+  synth::HandPose pose;
+  synth::SynthEffects fx;
+  fx.wall = std::make_shared<const std::array<common::BgrImage, 2>>(synth::render_wall(rig, fx));
+  fx.views = {true, false};
+  for (auto _ : state) {
+    synth::StereoFrame f = synth::render_stereo(rig, pose, fx);
+    benchmark::DoNotOptimize(f.image[0].pixels.data());
+  }
+}
+BENCHMARK(BM_SimulatedCameraView)->Unit(benchmark::kMillisecond);
+
 }  // namespace
 
 BENCHMARK_MAIN();

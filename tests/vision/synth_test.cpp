@@ -101,3 +101,43 @@ TEST(Synth, SequencesAreReproducibleAndKeepTheHandInView) {
     }
   }
 }
+
+TEST(Synth, OneViewAndTheCachedWallDrawTheSamePixels) {
+  const Rig rig;
+  synth::HandPose pose;
+  pose.tip_mm = {20, 430, 60};
+  synth::SynthEffects fx;
+  fx.clutter_rects = 6;  // a wall with something on it, so a wrong copy shows
+  fx.distractors = 2;
+  fx.noise_sigma = 2;
+  auto photo = std::make_shared<BgrImage>(64, 48);
+  for (std::size_t i = 0; i < photo->pixels.size(); ++i) photo->pixels[i] = std::uint8_t(i * 7);
+  fx.wall_photo = photo;
+  const synth::StereoFrame both = synth::render_stereo(rig, pose, fx);
+
+  synth::SynthEffects cached = fx;
+  cached.wall = std::make_shared<const std::array<BgrImage, 2>>(synth::render_wall(rig, fx));
+  for (std::size_t c = 0; c < 2; ++c) {
+    synth::SynthEffects one = cached;
+    one.views = {c == 0, c == 1};
+    const synth::StereoFrame f = synth::render_stereo(rig, pose, one);
+    EXPECT_EQ(f.image[c].pixels, both.image[c].pixels) << "camera " << c;
+    EXPECT_TRUE(f.image[1 - c].pixels.empty());
+    ASSERT_TRUE(f.tip_px[1 - c]);  // the view left out still has its truth
+    EXPECT_EQ(norm(*f.tip_px[1 - c] - *both.tip_px[1 - c]), 0.0);
+  }
+  // No hand: the cached wall is the whole picture.
+  synth::HandPose nobody;
+  nobody.present = false;
+  cached.distractors = 0;
+  fx.distractors = 0;
+  EXPECT_EQ(synth::render_stereo(rig, nobody, cached).image[1].pixels,
+            synth::render_stereo(rig, nobody, fx).image[1].pixels);
+  // A wall cached for other images is refused, not copied.
+  Rig small = rig;
+  small.width_px = 320;
+  small.height_px = 240;
+  small.cx_px = 159.5;
+  small.cy_px = 119.5;
+  EXPECT_THROW(synth::render_stereo(small, pose, cached), std::invalid_argument);
+}
