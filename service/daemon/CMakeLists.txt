@@ -34,6 +34,7 @@ add_library(lippmann_daemon STATIC
   screenshot_cache.cpp
   sd_notify.cpp
   signals.cpp
+  simulated_path.cpp
   simulated_stereo.cpp
   test_hooks.cpp
   tracking_pipeline.cpp

@@ -102,11 +102,14 @@ struct RenderConfig {
 std::string to_string(RenderConfig::Backend b);
 
 struct SimulationConfig {
-  enum class Path { circle, still };
+  /// The fingertip's path (simulated_path.h): a circle, still, reaches from
+  /// point to point, or a still finger's tremor.
+  enum class Path { circle, still, reach, tremor };
   Path path = Path::circle;
   double radius_mm = 25, period_s = 8;  ///< the circle in the display's x-y plane
   vision::Vec3 center_mm{0, 0, 18};     ///< display frame
   double depth_amplitude_mm = 6;        ///< z goes +- this over a period
+  std::uint32_t seed = 1;               ///< the reaches and the tremor
   double fps = 30;                      ///< camera rate; 0 = as fast as the loop runs
   double present_s = 0, absent_s = 0;   ///< hand present/absent cycle (absent_s 0: always there)
   /// The simulated user comes after this long: until then the cameras see

@@ -24,7 +24,8 @@ constexpr std::array<Spelling<Modeset>, 4> kModesets{{{"auto", Modeset::automati
                                                       {"automatic", Modeset::automatic, true}}};
 constexpr std::array<Spelling<Backend>, 3> kBackends{
     {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"gpu", Backend::gpu}}};
-constexpr std::array<Spelling<Path>, 2> kPaths{{{"circle", Path::circle}, {"still", Path::still}}};
+constexpr std::array<Spelling<Path>, 4> kPaths{
+    {{"circle", Path::circle}, {"still", Path::still}, {"reach", Path::reach}, {"tremor", Path::tremor}}};
 constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
     {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
 

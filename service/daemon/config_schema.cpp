@@ -324,12 +324,17 @@ ConfigSection simulation() {
   return {.name = "simulation",
           .keys = {
               in("path", &S::path, Choice<S::Path>{},
-                 "the simulated fingertip's path: a circle in the display's x-y plane, or still at center_mm"),
+                 "the simulated fingertip's path: a circle in the display's x-y plane; still at center_mm; reach: "
+                 "minimum-jerk moves of 50-150 mm in 0.3-0.8 s between random points within (60, 45, 12) mm of "
+                 "center_mm, each followed by a hold of 0.5-2 s; tremor: still at center_mm with a physiological "
+                 "tremor (8-12 Hz, 0.1-0.3 mm)"),
               in("radius_mm", &S::radius_mm, Positive{.zero_ok = true}, "the circle's radius"),
               in("period_s", &S::period_s, Positive{}, "the circle's period"),
               in("center_mm", &S::center_mm, Point3{}, "the circle's centre, display frame"),
               in("depth_amplitude_mm", &S::depth_amplitude_mm, Positive{.zero_ok = true},
                  "z goes up and down by this over a period"),
+              in("seed", &S::seed, IntIn{0, 4294967295},
+                 "the reaches' points and times and the tremor: a run repeats with its seed"),
               in("fps", &S::fps, Positive{.zero_ok = true},
                  "the simulated camera rate (0: as fast as the camera thread renders, for benchmarks)"),
               in("present_s", &S::present_s, Positive{.zero_ok = true},

@@ -26,19 +26,6 @@ calibration::RigToDisplay simulated_mount(const SimulationConfig& sim) {
   return t;
 }
 
-std::optional<Vec3> simulated_tip_display(const SimulationConfig& sim, double t_s) {
-  if (t_s < sim.arrive_s) return std::nullopt;
-  t_s -= sim.arrive_s;
-  if (sim.absent_s > 0) {
-    const double cycle = sim.present_s + sim.absent_s;
-    if (std::fmod(t_s, cycle) >= sim.present_s) return std::nullopt;
-  }
-  if (sim.path == SimulationConfig::Path::still) return sim.center_mm;
-  const double a = 2 * vision::kPi * t_s / sim.period_s;
-  return Vec3{sim.center_mm.x + sim.radius_mm * std::cos(a), sim.center_mm.y + sim.radius_mm * std::sin(a),
-              sim.center_mm.z + sim.depth_amplitude_mm * std::sin(2 * a)};
-}
-
 SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, const vision::Rig& rig, std::int64_t start_ns)
     : sim_(sim), rig_(rig), mount_(simulated_mount(sim)), start_ns_(start_ns) {
   if (!sim.background.empty())  // an InputError naming the file: the cameras' supervisor reports and retries

@@ -1,7 +1,7 @@
 #pragma once
 // The simulated cameras: the synthetic stereo hand renderer (synth/hand.h)
 // seen by the configured rig, the hand's fingertip moving along a path in
-// front of the display. Like a real camera it runs beside the loop: a camera
+// front of the display (simulated_path.h). Like a real camera it runs beside the loop: a camera
 // thread renders pairs at the camera rate (serially: it is the camera, not a
 // user of the loop's thread pool) into a one-pair slot and signals an
 // eventfd; a pair the loop has not taken when the next is ready is dropped
@@ -21,6 +21,7 @@
 #include "common/image.h"
 #include "common/unique_fd.h"
 #include "service/daemon/config.h"
+#include "service/daemon/simulated_path.h"
 #include "service/daemon/simulation_probe.h"
 #include "service/daemon/stereo_source.h"
 #include "synth/hand.h"
@@ -31,10 +32,6 @@ namespace lippmann::daemon {
 /// The rig's true mounting in the simulation: the default calibration turned
 /// and shifted by the configured mount error.
 calibration::RigToDisplay simulated_mount(const SimulationConfig& sim);
-
-/// The path's fingertip in the display frame at time t_s, or nothing while
-/// the hand is away (the present/absent cycle).
-std::optional<vision::Vec3> simulated_tip_display(const SimulationConfig& sim, double t_s);
 
 class SimulatedStereo final : public StereoSource, public SimulationProbe {
  public:

@@ -151,6 +151,7 @@ TEST(ConfigSchema, EveryKindRefusesAValueOutOfItsRangeNamingTheFileTheKeyAndTheV
            {"[simulation]\nbackground = \"no-such-wall.jpg\"", "simulation.background = 'no-such-wall.jpg': "},
            {"[simulation]\nskin_rgb = [1, 2, 3.5]", "simulation.skin_rgb = [ 1, 2, 3.5 ]: must be [r, g, b], integers"},
            {"[simulation]\nlight_rgb = [1, 5, 1]", "simulation.light_rgb = [ 1, 5, 1 ]: must be [r, g, b] gains"},
+           {"[simulation]\nseed = -1", "simulation.seed = -1: must be between 0 and 4294967295"},
            {"[calibration]\ntargets_mm = [0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, -1]",
             "calibration.targets_mm = [ 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, -1 ]: every target must be finite and in "
             "front of the array (z > 0)"},
@@ -322,6 +323,7 @@ radius_mm = 0
 period_s = 4
 center_mm = [1, -2, 30]
 depth_amplitude_mm = 0
+seed = 7
 fps = 0
 present_s = 3
 absent_s = 1.5
