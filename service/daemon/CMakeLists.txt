@@ -36,6 +36,7 @@ add_library(lippmann_daemon STATIC
   signals.cpp
   simulated_path.cpp
   simulated_stereo.cpp
+  simulated_timing.cpp
   test_hooks.cpp
   tracking_pipeline.cpp
 )

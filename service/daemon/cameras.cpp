@@ -38,7 +38,7 @@ void Cameras::configure(const DaemonConfig& config, const vision::Rig& rig, std:
 bool Cameras::open() {
   try {
     if (config_.kind == CameraConfig::Kind::simulated) {
-      auto sim = std::make_unique<SimulatedStereo>(simulation_, rig_, start_ns_);
+      auto sim = std::make_unique<SimulatedStereo>(simulation_, config_.max_skew_ms, rig_, start_ns_);
       probe_ = sim.get();
       source_ = std::move(sim);
     } else {

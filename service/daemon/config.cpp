@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string_view>
 
+#include "common/format.h"
 #include "formats/errors.h"
 #include "formats/toml_reader.h"
 #include "service/daemon/config_schema.h"
@@ -49,6 +50,14 @@ void check_across_keys(const fs::path& file, const DaemonConfig& c) {
   }
   if (c.simulation.absent_s > 0 && c.simulation.present_s <= 0)
     fail("simulation", "present_s", "must be positive when absent_s is set");
+  if (c.simulation.fps <= 0 && c.simulation.fps_right > 0)
+    fail("simulation", "fps_right", "needs fps > 0 (fps = 0 runs both cameras as fast as they render)");
+  const double fastest_fps = std::max(c.simulation.fps, c.simulation.fps_right);
+  if (fastest_fps > 0 && c.simulation.exposure_ms > 1000 / fastest_fps)
+    fail("simulation", "exposure_ms",
+         "must not exceed the frame period of the faster camera (" + common::format_number(1000 / fastest_fps, 4) +
+             " ms)");
+  if (c.simulation.exposure_ms > 1000) fail("simulation", "exposure_ms", "must not exceed 1000 ms");
   if (c.retry_max_s < c.retry_initial_s) fail("retry", "max_s", "must not be below initial_s");
   if (c.test.gpu_fail != TestConfig::GpuFault::none && !c.test.hooks)
     fail("test", "gpu_fail", "needs test.hooks = true (fault injection is a test hook)");

@@ -15,6 +15,7 @@
 
 #include "calibration/procedure.h"
 #include "calibration/rig_to_display.h"
+#include "drivers/frame.h"
 #include "drivers/gbm_scanout.h"
 #include "drivers/gpio_buttons.h"
 #include "formats/limits.h"
@@ -109,9 +110,20 @@ struct SimulationConfig {
   double radius_mm = 25, period_s = 8;  ///< the circle in the display's x-y plane
   vision::Vec3 center_mm{0, 0, 18};     ///< display frame
   double depth_amplitude_mm = 6;        ///< z goes +- this over a period
-  std::uint32_t seed = 1;               ///< the reaches and the tremor
-  double fps = 30;                      ///< camera rate; 0 = as fast as the loop runs
-  double present_s = 0, absent_s = 0;   ///< hand present/absent cycle (absent_s 0: always there)
+  std::uint32_t seed = 1;               ///< the reaches, the tremor and the timestamps' jitter
+  /// The two cameras, each on its own clock as two USB webcams are: the
+  /// left exposes frame k at t0 + k / fps, the right at t0 + skew_ms + m /
+  /// fps_right; a frame arrives transfer_ms after its exposure ends.
+  double fps = 30;       ///< the left camera's rate; 0 = both as fast as the camera thread renders
+  double fps_right = 0;  ///< 0: fps
+  double skew_ms = 0;    ///< how long after the left camera the right one exposes
+  double exposure_ms = 10, transfer_ms = 15;
+  /// What the simulated drivers' timestamps mark (drivers/frame.h).
+  drivers::TimestampSource timestamps = drivers::TimestampSource::start_of_exposure;
+  enum class Jitter { gaussian, uniform };
+  double jitter_ms = 0.5;  ///< the timestamps' noise: gaussian sigma, or uniform +-jitter_ms
+  Jitter jitter_distribution = Jitter::gaussian;
+  double present_s = 0, absent_s = 0;  ///< hand present/absent cycle (absent_s 0: always there)
   /// The simulated user comes after this long: until then the cameras see
   /// the room alone (what the background model learns first). The
   /// present/absent cycle starts when the user arrives.
@@ -134,6 +146,7 @@ struct SimulationConfig {
   bool operator==(const SimulationConfig&) const = default;
 };
 std::string to_string(SimulationConfig::Path p);
+std::string to_string(SimulationConfig::Jitter j);
 
 /// [test]: what only the tests use. A build with LIPPMANN_TEST_HOOKS=OFF (the
 /// Debian package) refuses every value but the defaults (test_hooks_built).

@@ -11,6 +11,8 @@ using Output = OutputConfig::Kind;
 using Modeset = OutputConfig::Modeset;
 using Backend = RenderConfig::Backend;
 using Path = SimulationConfig::Path;
+using Jitter = SimulationConfig::Jitter;
+using Stamps = drivers::TimestampSource;
 using GpuFault = TestConfig::GpuFault;
 
 constexpr std::array<Spelling<Camera>, 3> kCameras{
@@ -26,6 +28,10 @@ constexpr std::array<Spelling<Backend>, 3> kBackends{
     {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"gpu", Backend::gpu}}};
 constexpr std::array<Spelling<Path>, 4> kPaths{
     {{"circle", Path::circle}, {"still", Path::still}, {"reach", Path::reach}, {"tremor", Path::tremor}}};
+constexpr std::array<Spelling<Jitter>, 2> kJitters{{{"gaussian", Jitter::gaussian}, {"uniform", Jitter::uniform}}};
+// A simulated driver says what its stamps mark; "unknown" is no driver's to simulate.
+constexpr std::array<Spelling<Stamps>, 2> kStamps{
+    {{"start_of_exposure", Stamps::start_of_exposure}, {"end_of_frame", Stamps::end_of_frame}}};
 constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
     {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
 
@@ -46,6 +52,12 @@ std::span<const Spelling<Backend>> spellings(Backend /*tag*/) {
 std::span<const Spelling<Path>> spellings(Path /*tag*/) {
   return kPaths;
 }
+std::span<const Spelling<Jitter>> spellings(Jitter /*tag*/) {
+  return kJitters;
+}
+std::span<const Spelling<Stamps>> spellings(Stamps /*tag*/) {
+  return kStamps;
+}
 std::span<const Spelling<GpuFault>> spellings(GpuFault /*tag*/) {
   return kGpuFaults;
 }
@@ -64,6 +76,9 @@ std::string to_string(Backend b) {
 }
 std::string to_string(Path p) {
   return std::string(spelling_of(p));
+}
+std::string to_string(Jitter j) {
+  return std::string(spelling_of(j));
 }
 std::string to_string(GpuFault f) {
   return std::string(spelling_of(f));

@@ -28,6 +28,8 @@ std::span<const Spelling<OutputConfig::Kind>> spellings(OutputConfig::Kind /*tag
 std::span<const Spelling<OutputConfig::Modeset>> spellings(OutputConfig::Modeset /*tag*/);
 std::span<const Spelling<RenderConfig::Backend>> spellings(RenderConfig::Backend /*tag*/);
 std::span<const Spelling<SimulationConfig::Path>> spellings(SimulationConfig::Path /*tag*/);
+std::span<const Spelling<SimulationConfig::Jitter>> spellings(SimulationConfig::Jitter /*tag*/);
+std::span<const Spelling<drivers::TimestampSource>> spellings(drivers::TimestampSource /*tag*/);
 std::span<const Spelling<TestConfig::GpuFault>> spellings(TestConfig::GpuFault /*tag*/);
 
 /// The spelling a value is printed with.

@@ -88,6 +88,13 @@ std::optional<double> Positive::read(TomlReader& t, const std::string& key) cons
   return v;
 }
 
+std::optional<double> NumberIn::read(TomlReader& t, const std::string& key) const {
+  const auto v = t.number(key);
+  if (v && (!std::isfinite(*v) || *v < lo || *v > hi))
+    t.fail(key, "must be between " + toml_number(lo) + " and " + toml_number(hi));
+  return v;
+}
+
 std::optional<long long> IntIn::read(TomlReader& t, const std::string& key) const {
   const auto v = t.integer(key);
   if (v && (*v < lo || *v > hi)) t.fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));

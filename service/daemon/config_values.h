@@ -78,6 +78,14 @@ struct Positive {
   std::string accepts() const { return zero_ok ? "a number >= 0" : "a number > 0"; }
 };
 
+/// A finite number from lo to hi.
+struct NumberIn {
+  double lo = 0, hi = 0;
+  std::optional<double> read(TomlReader& t, const std::string& key) const;
+  static std::optional<std::string> print(double v) { return toml_number(v); }
+  std::string accepts() const { return "a number " + toml_number(lo) + ".." + toml_number(hi); }
+};
+
 /// An integer from lo to hi.
 struct IntIn {
   long long lo = 0, hi = 0;

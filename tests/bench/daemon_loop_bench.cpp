@@ -16,6 +16,7 @@
 
 #include "service/daemon/daemon.h"
 #include "service/daemon/log.h"
+#include "service/daemon/simulated_stereo.h"
 #include "service/thread_pool.h"
 #include "synth/hand.h"
 
@@ -77,7 +78,8 @@ BENCHMARK(BM_SimulatedCamerasAlone)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecon
 // at its own exposure instant), the wall cached, on the camera thread alone.
 void BM_SimulatedCameraView(benchmark::State& state) {
   const vision::Rig rig;
-  synth::HandPose pose;
+  const daemon::SimulationConfig sim;
+  const synth::HandPose pose = daemon::simulated_pose(daemon::simulated_mount(sim), sim.center_mm);
   synth::SynthEffects fx;
   fx.wall = std::make_shared<const std::array<common::BgrImage, 2>>(synth::render_wall(rig, fx));
   fx.views = {true, false};

@@ -76,6 +76,10 @@ TEST(ConfigEnums, EverySpellingReadsBackAsItsValueAndPrintsAsItsOne) {
                                              [](const DaemonConfig& c) { return c.render.backend; });
   spellings_read_back<SimulationConfig::Path>("simulation", "path",
                                               [](const DaemonConfig& c) { return c.simulation.path; });
+  spellings_read_back<SimulationConfig::Jitter>("simulation", "jitter_distribution",
+                                                [](const DaemonConfig& c) { return c.simulation.jitter_distribution; });
+  spellings_read_back<drivers::TimestampSource>("simulation", "timestamps",
+                                                [](const DaemonConfig& c) { return c.simulation.timestamps; });
   if (test_hooks_built())
     spellings_read_back<TestConfig::GpuFault>(
         "test", "gpu_fail", [](const DaemonConfig& c) { return c.test.gpu_fail; }, "hooks = true\n");
@@ -151,7 +155,14 @@ TEST(ConfigSchema, EveryKindRefusesAValueOutOfItsRangeNamingTheFileTheKeyAndTheV
            {"[simulation]\nbackground = \"no-such-wall.jpg\"", "simulation.background = 'no-such-wall.jpg': "},
            {"[simulation]\nskin_rgb = [1, 2, 3.5]", "simulation.skin_rgb = [ 1, 2, 3.5 ]: must be [r, g, b], integers"},
            {"[simulation]\nlight_rgb = [1, 5, 1]", "simulation.light_rgb = [ 1, 5, 1 ]: must be [r, g, b] gains"},
+           {"[simulation]\nskew_ms = -1500", "simulation.skew_ms = -1500: must be between -1000 and 1000"},
+           {"[simulation]\ntransfer_ms = -1", "simulation.transfer_ms = -1: must be between 0 and 1000"},
+           {"[simulation]\njitter_ms = 101", "simulation.jitter_ms = 101: must be between 0 and 100"},
+           {"[simulation]\nexposure_ms = 0", "simulation.exposure_ms = 0: must be positive"},
+           {"[simulation]\nfps_right = -30", "simulation.fps_right = -30: must be zero or positive"},
            {"[simulation]\nseed = -1", "simulation.seed = -1: must be between 0 and 4294967295"},
+           {"[simulation]\ntimestamps = \"unknown\"",
+            R"(simulation.timestamps = 'unknown': must be "start_of_exposure" or "end_of_frame")"},
            {"[calibration]\ntargets_mm = [0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, -1]",
             "calibration.targets_mm = [ 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, -1 ]: every target must be finite and in "
             "front of the array (z > 0)"},
@@ -172,18 +183,24 @@ TEST(ConfigSchema, ChecksAcrossKeysComeAfterTheFileOnTheConfigurationSoFar) {
   const fs::path d = temp_dir("config_across");
   const fs::path file = d / "lippmann.toml", dropin = d / "lippmann.toml.d/50-more.toml";
   const std::string f = file.string() + ": ";
-  EXPECT_EQ(error_of(file, "[buttons]\nchip = \"gpiochip0\"\n"),
-            f + R"(buttons.chip = "gpiochip0": a chip is set but no line (set next_scene_line and/or )"
-                "recalibrate_line)");
-  EXPECT_EQ(error_of(file, "[follow]\nvolume_min_mm = [-1, -1, -1]\n"),
-            f + "follow.volume_max_mm: volume_min_mm and volume_max_mm go together");
-  EXPECT_EQ(error_of(file, "[follow]\nvolume_max_mm = [1, 1, 1]\n"),
-            f + "follow.volume_min_mm: volume_min_mm and volume_max_mm go together");
-  EXPECT_EQ(error_of(file, "[follow]\nvolume_min_mm = [-1, -1, -1]\nvolume_max_mm = [1, 1, -1]\n"),
-            f + "follow.volume_max_mm = [1, 1, -1]: must exceed volume_min_mm in x, y and z");
-  EXPECT_EQ(error_of(file, "[simulation]\nabsent_s = 2\n"),
-            f + "simulation.present_s = 0: must be positive when absent_s is set");
-  EXPECT_EQ(error_of(file, "[retry]\ninitial_s = 4\nmax_s = 2\n"), f + "retry.max_s = 2: must not be below initial_s");
+  for (const auto& [text, message] : std::vector<std::pair<std::string, std::string>>{
+           {"[buttons]\nchip = \"gpiochip0\"\n",
+            R"(buttons.chip = "gpiochip0": a chip is set but no line (set next_scene_line and/or recalibrate_line))"},
+           {"[follow]\nvolume_min_mm = [-1, -1, -1]\n",
+            "follow.volume_max_mm: volume_min_mm and volume_max_mm go together"},
+           {"[follow]\nvolume_max_mm = [1, 1, 1]\n",
+            "follow.volume_min_mm: volume_min_mm and volume_max_mm go together"},
+           {"[follow]\nvolume_min_mm = [-1, -1, -1]\nvolume_max_mm = [1, 1, -1]\n",
+            "follow.volume_max_mm = [1, 1, -1]: must exceed volume_min_mm in x, y and z"},
+           {"[simulation]\nabsent_s = 2\n", "simulation.present_s = 0: must be positive when absent_s is set"},
+           {"[retry]\ninitial_s = 4\nmax_s = 2\n", "retry.max_s = 2: must not be below initial_s"},
+           {"[simulation]\nfps = 0\nfps_right = 15\n",
+            "simulation.fps_right = 15: needs fps > 0 (fps = 0 runs both cameras as fast as they render)"},
+           {"[simulation]\nfps_right = 60\nexposure_ms = 20\n",
+            "simulation.exposure_ms = 20: must not exceed the frame period of the faster camera (16.67 ms)"},
+           {"[simulation]\nfps = 0\nexposure_ms = 1001\n", "simulation.exposure_ms = 1001: must not exceed 1000 ms"},
+       })
+    EXPECT_EQ(error_of(file, text), f + message) << text;
 
   // A drop-in changes one key of a pair the file set, and is named when the pair is wrong.
   write(file, "[follow]\nvolume_min_mm = [-1, -1, -1]\nvolume_max_mm = [1, 1, 1]\n[retry]\ninitial_s = 1\nmax_s = 8\n");
@@ -324,7 +341,14 @@ period_s = 4
 center_mm = [1, -2, 30]
 depth_amplitude_mm = 0
 seed = 7
-fps = 0
+fps = 25
+fps_right = 12.5
+skew_ms = -4
+exposure_ms = 20
+transfer_ms = 30
+timestamps = "end_of_frame"
+jitter_ms = 1
+jitter_distribution = "uniform"
 present_s = 3
 absent_s = 1.5
 arrive_s = 0

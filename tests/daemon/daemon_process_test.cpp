@@ -535,8 +535,10 @@ TEST(Lippmannd, AMissingPanelMeansDegradedTheLoopGoesOnInMemoryAndRetries) {
       << s["degraded"];
   EXPECT_NE(s["output"].get<std::string>().find("headless"), std::string::npos) << s["output"];
   EXPECT_FALSE(s["cameras"].is_null());  // the cameras are fine
-  EXPECT_TRUE(s["pairing"].is_null());   // simulated: one synthetic pair, nothing to pair
-  EXPECT_EQ(s["frames_rejected"], 0);    // no camera frame refused (docs/drivers.md)
+  // Simulated cameras are paired as real ones are (drivers::StereoPairer).
+  ASSERT_FALSE(s["pairing"].is_null());
+  EXPECT_GT(s["pairing"]["pairs"].get<int>(), 0);
+  EXPECT_EQ(s["frames_rejected"], 0);  // no camera frame refused (docs/drivers.md)
   std::string png;
   EXPECT_EQ(d.request("screenshot", &png)["ok"], true);
   EXPECT_GT(png.size(), 1000u);
