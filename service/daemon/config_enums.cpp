@@ -11,6 +11,8 @@ using Output = OutputConfig::Kind;
 using Modeset = OutputConfig::Modeset;
 using Backend = RenderConfig::Backend;
 using Path = SimulationConfig::Path;
+using Jitter = SimulationConfig::Jitter;
+using Stamps = drivers::TimestampSource;
 using GpuFault = TestConfig::GpuFault;
 using Estimator = vision::TipEstimatorParams::Kind;
 using SkewModel = vision::ViewMotionParams::Model;
@@ -26,7 +28,12 @@ constexpr std::array<Spelling<Modeset>, 4> kModesets{{{"auto", Modeset::automati
                                                       {"automatic", Modeset::automatic, true}}};
 constexpr std::array<Spelling<Backend>, 3> kBackends{
     {{"auto", Backend::automatic}, {"cpu", Backend::cpu}, {"gpu", Backend::gpu}}};
-constexpr std::array<Spelling<Path>, 2> kPaths{{{"circle", Path::circle}, {"still", Path::still}}};
+constexpr std::array<Spelling<Path>, 4> kPaths{
+    {{"circle", Path::circle}, {"still", Path::still}, {"reach", Path::reach}, {"tremor", Path::tremor}}};
+constexpr std::array<Spelling<Jitter>, 2> kJitters{{{"gaussian", Jitter::gaussian}, {"uniform", Jitter::uniform}}};
+// A simulated driver says what its stamps mark; "unknown" is no driver's to simulate.
+constexpr std::array<Spelling<Stamps>, 2> kStamps{
+    {{"start_of_exposure", Stamps::start_of_exposure}, {"end_of_frame", Stamps::end_of_frame}}};
 constexpr std::array<Spelling<Estimator>, 4> kEstimators{{{"gated", Estimator::gated},
                                                           {"kalman", Estimator::kalman},
                                                           {"one_euro_predict", Estimator::one_euro_predict},
@@ -59,6 +66,12 @@ std::span<const Spelling<Estimator>> spellings(Estimator /*tag*/) {
 std::span<const Spelling<SkewModel>> spellings(SkewModel /*tag*/) {
   return kSkewModels;
 }
+std::span<const Spelling<Jitter>> spellings(Jitter /*tag*/) {
+  return kJitters;
+}
+std::span<const Spelling<Stamps>> spellings(Stamps /*tag*/) {
+  return kStamps;
+}
 std::span<const Spelling<GpuFault>> spellings(GpuFault /*tag*/) {
   return kGpuFaults;
 }
@@ -77,6 +90,9 @@ std::string to_string(Backend b) {
 }
 std::string to_string(Path p) {
   return std::string(spelling_of(p));
+}
+std::string to_string(Jitter j) {
+  return std::string(spelling_of(j));
 }
 std::string to_string(GpuFault f) {
   return std::string(spelling_of(f));

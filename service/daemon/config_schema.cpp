@@ -344,14 +344,37 @@ ConfigSection simulation() {
   return {.name = "simulation",
           .keys = {
               in("path", &S::path, Choice<S::Path>{},
-                 "the simulated fingertip's path: a circle in the display's x-y plane, or still at center_mm"),
+                 "the simulated fingertip's path: a circle in the display's x-y plane; still at center_mm; reach: "
+                 "minimum-jerk moves of 50-150 mm in 0.3-0.8 s between random points within (60, 45, 12) mm of "
+                 "center_mm, each followed by a hold of 0.5-2 s; tremor: still at center_mm with a physiological "
+                 "tremor (8-12 Hz, 0.1-0.3 mm)"),
               in("radius_mm", &S::radius_mm, Positive{.zero_ok = true}, "the circle's radius"),
               in("period_s", &S::period_s, Positive{}, "the circle's period"),
               in("center_mm", &S::center_mm, Point3{}, "the circle's centre, display frame"),
               in("depth_amplitude_mm", &S::depth_amplitude_mm, Positive{.zero_ok = true},
                  "z goes up and down by this over a period"),
+              in("seed", &S::seed, IntIn{0, 4294967295},
+                 "the reaches' points and times, the tremor and the timestamps' jitter: a run repeats with its seed"),
               in("fps", &S::fps, Positive{.zero_ok = true},
-                 "the simulated camera rate (0: as fast as the camera thread renders, for benchmarks)"),
+                 "the left simulated camera's rate (0: both cameras as fast as the camera thread renders, a frame at "
+                 "most every exposure_ms, for "
+                 "benchmarks)"),
+              in("fps_right", &S::fps_right, Positive{.zero_ok = true},
+                 "the right camera's rate, on its own clock (29.97 beside 30, 15 beside 30); 0: fps"),
+              in("skew_ms", &S::skew_ms, NumberIn{-1000, 1000},
+                 "how long after the left camera the right one exposes (its first frame; negative: before)"),
+              in("exposure_ms", &S::exposure_ms, Positive{},
+                 "each frame's exposure; the image shows the hand at its midpoint. At most a frame period"),
+              in("transfer_ms", &S::transfer_ms, NumberIn{0, 1000},
+                 "from the end of a frame's exposure to its arrival (USB transfer, decoding); an end_of_frame stamp "
+                 "is never after the arrival"),
+              in("timestamps", &S::timestamps, Choice<drivers::TimestampSource>{},
+                 "what the simulated drivers' timestamps mark: the start of the exposure (UVC, libcamera) or the "
+                 "end of the frame (the last row read out: the middle row's exposure end + half a frame period)"),
+              in("jitter_ms", &S::jitter_ms, NumberIn{0, 100},
+                 "noise on each timestamp (not on the instant the image shows): gaussian sigma or uniform half-width"),
+              in("jitter_distribution", &S::jitter_distribution, Choice<S::Jitter>{},
+                 "the timestamps' noise: gaussian or uniform"),
               in("present_s", &S::present_s, Positive{.zero_ok = true},
                  "the hand leaves for absent_s after present_s (> 0 when absent_s is)"),
               in("absent_s", &S::absent_s, Positive{.zero_ok = true}, "how long the hand is away; 0: always there"),
