@@ -47,9 +47,7 @@ class Clock {
   bool has() const { return has_; }
   std::int64_t last_ns() const { return last_ns_; }
   /// The horizon from the last sample to t_ns, within [0, max_s].
-  double horizon_s(std::int64_t t_ns, double max_s) const {
-    return std::clamp(seconds(t_ns - last_ns_), 0.0, max_s);
-  }
+  double horizon_s(std::int64_t t_ns, double max_s) const { return std::clamp(seconds(t_ns - last_ns_), 0.0, max_s); }
 
  private:
   bool has_ = false;

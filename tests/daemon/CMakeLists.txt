@@ -16,7 +16,9 @@ add_dependencies(daemon_hostile_test lippmannd lippmann)
 # verbs are the schema's and the verb table's.
 add_test(NAME daemon_docs_tables COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/docs-tables.sh --check
   $<TARGET_FILE:lippmannd> ${PROJECT_SOURCE_DIR}/docs/daemon.md)
-set_tests_properties(daemon_docs_tables PROPERTIES LABELS unit)
+# Label style: architecture-free, and it runs the built lippmannd from a
+# script (no qemu-user under it in the arm64 step).
+set_tests_properties(daemon_docs_tables PROPERTIES LABELS style)
 
 # The unit file: systemd-analyze verify and the security exposure threshold.
 add_test(NAME daemon_unit_file COMMAND bash ${PROJECT_SOURCE_DIR}/systemd/check-unit.sh
@@ -47,6 +49,8 @@ if(LIPPMANN_SANITIZE)
   set(daemon_gpu_env "ASAN_OPTIONS=detect_leaks=0")
 endif()
 lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration
+  ENV ${daemon_gpu_env})
+lippmann_add_gtest(daemon_presenter_gpu_test SOURCES presenter_gpu_test.cpp LIBS lippmann_daemon LABELS gpu
   ENV ${daemon_gpu_env})
 target_compile_definitions(daemon_backend_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>")
 add_dependencies(daemon_backend_test lippmannd)

@@ -310,21 +310,6 @@ TEST(CalibrationController, AFitFromOnePointIsRefusedAndAnAbortKeepsTheOldCalibr
   EXPECT_EQ(c.report()["calibration"]["message"], "calibration aborted: a camera went away");
 }
 
-render::Scene one_layer_scene() {
-  render::Scene s;
-  s.display = render::DisplayParams{};
-  render::Layer l;
-  l.name = "dot";
-  auto img = std::make_shared<render::ImageRGBA8>(8, 8);
-  std::fill(img->pixels.begin(), img->pixels.end(), std::uint8_t(255));
-  l.image = img;
-  l.depth_mm = 10;
-  l.width_mm = l.height_mm = 8;
-  l.interactive = true;
-  s.layers.push_back(l);
-  return s;
-}
-
 TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   EventLoop loop;
   const TestHooks hooks;
@@ -332,7 +317,7 @@ TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   test::configure_headless(p, RenderConfig::Backend::cpu);
   EXPECT_EQ(p.present_scene(0), Presenter::Result::failed) << "no scene yet";
 
-  const render::Scene s = one_layer_scene();
+  const render::Scene s = test::one_layer_scene();
   auto r = std::make_unique<render::CpuRenderer>(s, render::Effects{});
   r->render();
   p.show(std::move(r), s, render::Effects{});
@@ -353,39 +338,6 @@ TEST(Presenter, DrawsTheSceneAndImagesIntoTheSinkAndCountsThem) {
   EXPECT_EQ(p.last_backend(), "cpu");
   EXPECT_EQ(p.report()["backend"], "cpu");
   EXPECT_EQ(p.screenshot(true).pixels, marker.pixels);  // what the panel shows
-}
-
-TEST(Presenter, AGpuLostWhileDrawingLeavesTheCpuDrawingTheLayerWhereItWasMoved) {
-  if (!test_hooks_built()) GTEST_SKIP() << "needs a build with the test hooks (LIPPMANN_TEST_HOOKS=ON)";
-  EventLoop loop;
-  TestHooks hooks;
-  TestConfig t;
-  t.hooks = true;
-  t.gpu_fail = TestConfig::GpuFault::draw;
-  hooks.configure(t);
-  Presenter p(loop, nullptr, hooks, {});
-  test::configure_headless(p, RenderConfig::Backend::gpu);
-  if (p.report()["backend"] != "gpu")
-    GTEST_SKIP() << "needs a headless EGL context with GLES 3 (Mesa's surfaceless or device platform): "
-                 << p.report()["reason"];
-  const render::Scene s = one_layer_scene();
-  auto cpu = std::make_unique<render::CpuRenderer>(s, render::Effects{});
-  cpu->render();
-  p.show(std::move(cpu), s, render::Effects{});
-  ASSERT_STREQ(p.scene_backend(), "gpu");
-  ASSERT_TRUE(p.move_layer(0, 10, -5, 12).ok);
-  for (int i = 0; i < 12; ++i) ASSERT_EQ(p.present_scene(0), Presenter::Result::presented) << i;
-  EXPECT_STREQ(p.scene_backend(), "cpu");
-  EXPECT_EQ(p.report()["backend"], "cpu");
-  EXPECT_NE(p.report()["reason"].get<std::string>().find("the GPU failed"), std::string::npos) << p.report();
-
-  render::Scene moved = s;
-  moved.layers[0].center_x_mm = 10;
-  moved.layers[0].center_y_mm = -5;
-  moved.layers[0].depth_mm = 12;
-  render::CpuRenderer reference(moved, render::Effects{});
-  reference.render();
-  EXPECT_EQ(p.output().sink().shown().pixels, reference.frame().pixels) << "the CPU did not take the moved layer";
 }
 
 }  // namespace
