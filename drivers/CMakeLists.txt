@@ -32,5 +32,5 @@ add_library(lippmann_drivers STATIC
 )
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
-  PUBLIC PkgConfig::GPIODCXX lippmann_common
-  PRIVATE PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM lippmann_codecs lippmann_warnings)
+  PUBLIC lippmann_common
+  PRIVATE PkgConfig::GPIODCXX PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM lippmann_codecs lippmann_warnings)

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <charconv>
 #include <ctime>
+#include <gpiod.hpp>
 #include <system_error>
 
 #include "common/clock.h"
@@ -46,16 +47,26 @@ std::int64_t event_time_ns(const gpiod::line_event& e, std::int64_t now_ns) {
 
 }  // namespace
 
-GpioButtons::GpioButtons(const GpioButtonsConfig& config) : config_(config) {
+struct GpioButtons::Lines {
+  struct Button {
+    gpiod::line line;
+    PressDetector detector;
+  };
+  gpiod::chip chip;
+  std::vector<Button> buttons;
+};
+
+GpioButtons::GpioButtons(const GpioButtonsConfig& config) : config_(config), lines_(std::make_unique<Lines>()) {
   const std::string where = "GPIO chip '" + config.chip + "'";
   if (config.chip.empty()) throw DeviceError("(buttons)", "no GPIO chip named in the configuration");
+  gpiod::chip& chip = lines_->chip;
   try {
-    chip_.open(config.chip, config.chip.front() == '/' ? gpiod::chip::OPEN_BY_PATH : gpiod::chip::OPEN_LOOKUP);
+    chip.open(config.chip, config.chip.front() == '/' ? gpiod::chip::OPEN_BY_PATH : gpiod::chip::OPEN_LOOKUP);
   } catch (const std::exception& e) {
     throw DeviceError(where, std::string("cannot open (") + e.what() + "); `gpiodetect` lists the chips");
   }
-  if (!chip_) throw DeviceError(where, "not found; `gpiodetect` lists the chips");
-  chip_name_ = chip_.name();
+  if (!chip) throw DeviceError(where, "not found; `gpiodetect` lists the chips");
+  chip_name_ = chip.name();
 
   epoll_.reset(::epoll_create1(EPOLL_CLOEXEC));
   timer_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC));
@@ -73,11 +84,11 @@ GpioButtons::GpioButtons(const GpioButtonsConfig& config) : config_(config) {
     const auto [end, ec] = std::from_chars(b.line.data(), b.line.data() + b.line.size(), offset);
     try {
       if (ec == std::errc() && end == b.line.data() + b.line.size()) {
-        if (offset >= chip_.num_lines())
-          throw DeviceError(line_where, "no such line: the chip has " + std::to_string(chip_.num_lines()) + " lines");
-        line = chip_.get_line(offset);
+        if (offset >= chip.num_lines())
+          throw DeviceError(line_where, "no such line: the chip has " + std::to_string(chip.num_lines()) + " lines");
+        line = chip.get_line(offset);
       } else {
-        line = chip_.find_line(b.line);
+        line = chip.find_line(b.line);
         if (!line) throw DeviceError(line_where, "no line of that name on " + chip_name_ + " (`gpioinfo` lists them)");
       }
       if (line.is_used()) throw DeviceError(line_where, "busy: already used by '" + line.consumer() + "'");
@@ -93,13 +104,15 @@ GpioButtons::GpioButtons(const GpioButtonsConfig& config) : config_(config) {
     if (::epoll_ctl(epoll_.get(), EPOLL_CTL_ADD, fd, &ev) != 0)
       throw DeviceError(line_where, errno_message("epoll_ctl", errno));
     const bool pressed = line.get_value() != 0;
-    buttons_.push_back({line, PressDetector(config.debounce_ns, config.long_press_ns, pressed)});
+    lines_->buttons.push_back({line, PressDetector(config.debounce_ns, config.long_press_ns, pressed)});
   }
 }
 
+GpioButtons::~GpioButtons() = default;
+
 std::vector<unsigned> GpioButtons::offsets() const {
   std::vector<unsigned> out;
-  for (const auto& b : buttons_) out.push_back(b.line.offset());
+  for (const auto& b : lines_->buttons) out.push_back(b.line.offset());
   return out;
 }
 
@@ -108,8 +121,8 @@ std::vector<ButtonEvent> GpioButtons::read() {
   std::uint64_t expirations = 0;
   while (::read(timer_.get(), &expirations, sizeof expirations) > 0) {
   }
-  for (std::size_t i = 0; i < buttons_.size(); ++i) {
-    Button& b = buttons_[i];
+  for (std::size_t i = 0; i < lines_->buttons.size(); ++i) {
+    Lines::Button& b = lines_->buttons[i];
     pollfd p{b.line.event_get_fd(), POLLIN, 0};
     while (::poll(&p, 1, 0) == 1 && (p.revents & POLLIN)) {
       const std::int64_t now = common::monotonic_now_ns();
@@ -132,7 +145,7 @@ std::vector<ButtonEvent> GpioButtons::read() {
 
 void GpioButtons::arm_timer() {
   std::optional<std::int64_t> deadline;
-  for (const auto& b : buttons_) {
+  for (const auto& b : lines_->buttons) {
     if (auto d = b.detector.next_deadline_ns()) deadline = deadline ? std::min(*deadline, *d) : *d;
   }
   itimerspec spec{};

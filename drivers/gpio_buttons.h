@@ -3,9 +3,11 @@
 // events, software debounce (the v1 kernel interface has none), short and
 // long presses. One object owns the chip, the line requests, an epoll fd over
 // their event fds and a timerfd for the debounce and long-press deadlines.
+// libgpiod's objects are kept in the source (Lines), so that this header needs
+// none of its headers: whoever includes it does not need libgpiod's.
 
 #include <cstdint>
-#include <gpiod.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -45,6 +47,7 @@ class GpioButtons {
   /// chip or the line when either is missing or busy: the daemon then runs
   /// without buttons.
   explicit GpioButtons(const GpioButtonsConfig& config);
+  ~GpioButtons();
   GpioButtons(const GpioButtons&) = delete;
   GpioButtons& operator=(const GpioButtons&) = delete;
 
@@ -58,16 +61,12 @@ class GpioButtons {
   std::vector<unsigned> offsets() const;
 
  private:
-  struct Button {
-    gpiod::line line;
-    PressDetector detector;
-  };
+  struct Lines;  // the chip and the requested lines with their press detectors
   void arm_timer();
 
   GpioButtonsConfig config_;
-  gpiod::chip chip_;
+  std::unique_ptr<Lines> lines_;
   std::string chip_name_;
-  std::vector<Button> buttons_;
   common::UniqueFd epoll_;
   common::UniqueFd timer_;
 };

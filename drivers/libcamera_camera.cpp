@@ -12,20 +12,38 @@
 
 namespace lippmann::drivers {
 
-LibcameraManager::LibcameraManager() : manager_(std::make_unique<libcamera::CameraManager>()) {
-  const int r = manager_->start();
+struct LibcameraManager::Impl {
+  libcamera::CameraManager manager;
+};
+
+LibcameraManager::LibcameraManager() : impl_(std::make_unique<Impl>()) {
+  const int r = impl_->manager.start();
   if (r != 0) throw DeviceError("libcamera", errno_message("cannot start the camera manager", -r));
 }
 
 LibcameraManager::~LibcameraManager() {
-  manager_->stop();
+  impl_->manager.stop();
+}
+
+libcamera::CameraManager& LibcameraManager::manager() {
+  return impl_->manager;
 }
 
 std::vector<std::string> LibcameraManager::camera_ids() const {
   std::vector<std::string> ids;
-  for (const auto& c : manager_->cameras()) ids.push_back(c->id());
+  for (const auto& c : impl_->manager.cameras()) ids.push_back(c->id());
   return ids;
 }
+
+struct LibcameraCamera::Buffers {
+  struct Mapping {
+    void* data = nullptr;
+    std::size_t length = 0;
+  };
+  std::unique_ptr<libcamera::FrameBufferAllocator> allocator;
+  std::vector<std::unique_ptr<libcamera::Request>> requests;
+  std::vector<Mapping> mappings;  // one per request, same index
+};
 
 namespace {
 
@@ -35,7 +53,8 @@ std::string size_label(const libcamera::StreamConfiguration& s) {
 
 }  // namespace
 
-LibcameraCamera::LibcameraCamera(LibcameraManager& manager, const LibcameraConfig& config) {
+LibcameraCamera::LibcameraCamera(LibcameraManager& manager, const LibcameraConfig& config)
+    : buffers_(std::make_unique<Buffers>()) {
   try {
     open(manager, config);
   } catch (...) {
@@ -96,24 +115,25 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   event_.reset(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC | EFD_SEMAPHORE));
   if (!event_.valid()) throw DeviceError(id_, errno_message("eventfd", errno));
 
-  allocator_ = std::make_unique<libcamera::FrameBufferAllocator>(camera_);
-  if (allocator_->allocate(stream_) < 0) throw DeviceError(id_, "cannot allocate frame buffers");
-  for (const auto& buffer : allocator_->buffers(stream_)) {
-    auto request = camera_->createRequest(requests_.size());
+  Buffers& b = *buffers_;
+  b.allocator = std::make_unique<libcamera::FrameBufferAllocator>(camera_);
+  if (b.allocator->allocate(stream_) < 0) throw DeviceError(id_, "cannot allocate frame buffers");
+  for (const auto& buffer : b.allocator->buffers(stream_)) {
+    auto request = camera_->createRequest(b.requests.size());
     if (!request || request->addBuffer(stream_, buffer.get()) != 0) throw DeviceError(id_, "cannot create a request");
     // Map the buffer's first plane from its dmabuf once; frames are copied out.
     const auto& plane = buffer->planes()[0];
     const std::size_t length = plane.offset + plane.length;
     void* p = ::mmap(nullptr, length, PROT_READ, MAP_SHARED, plane.fd.get(), 0);
     if (p == MAP_FAILED) throw DeviceError(id_, errno_message("cannot mmap a frame buffer", errno));
-    mappings_.push_back({p, length});
-    requests_.push_back(std::move(request));
+    b.mappings.push_back({p, length});
+    b.requests.push_back(std::move(request));
   }
   camera_->requestCompleted.connect(this, &LibcameraCamera::on_request_completed);
   camera_->disconnected.connect(this, &LibcameraCamera::on_disconnected);
   if (camera_->start() != 0) throw DeviceError(id_, "format " + asked + ": cannot start");
   started_ = true;
-  for (auto& r : requests_)
+  for (auto& r : b.requests)
     if (camera_->queueRequest(r.get()) != 0) throw DeviceError(id_, "cannot queue a request");
 }
 
@@ -128,10 +148,10 @@ void LibcameraCamera::teardown() {
     camera_->requestCompleted.disconnect(this);
     camera_->disconnected.disconnect(this);
   }
-  for (auto& m : mappings_) ::munmap(m.data, m.length);
-  mappings_.clear();
-  requests_.clear();
-  allocator_.reset();
+  for (auto& m : buffers_->mappings) ::munmap(m.data, m.length);
+  buffers_->mappings.clear();
+  buffers_->requests.clear();
+  buffers_->allocator.reset();
   if (acquired_) camera_->release();
   acquired_ = false;
   camera_.reset();
@@ -179,7 +199,7 @@ CaptureEvent LibcameraCamera::next() {
   libcamera::FrameBuffer* buffer = request->buffers().begin()->second;
   const libcamera::FrameMetadata& md = buffer->metadata();
   if (md.status == libcamera::FrameMetadata::FrameSuccess) {
-    const Mapping& m = mappings_[request->cookie()];
+    const Buffers::Mapping& m = buffers_->mappings[request->cookie()];
     const auto& plane = buffer->planes()[0];
     const std::size_t need = static_cast<std::size_t>(stride_) * static_cast<std::size_t>(height_);
     if (plane.length < need || plane.offset + need > m.length) {

@@ -3,6 +3,10 @@
 // board, vimc in the VM tests. Completed requests are handed from libcamera's
 // thread to the caller's event loop through an eventfd; the frame is copied
 // and the request requeued on the caller's thread, never on libcamera's.
+// libcamera's objects are named here but owned through types defined in the
+// source (LibcameraManager::Impl, LibcameraCamera::Buffers), so that this
+// header needs none of libcamera's definitions: a source can implement it
+// without libcamera's headers.
 
 #include <cstdint>
 #include <deque>
@@ -17,7 +21,6 @@
 namespace libcamera {
 class Camera;  // NOLINT(cppcoreguidelines-virtual-class-destructor): libcamera's own class, reported here
 class CameraManager;
-class FrameBufferAllocator;
 class Request;
 class Stream;
 }  // namespace libcamera
@@ -35,10 +38,11 @@ class LibcameraManager {
   LibcameraManager& operator=(const LibcameraManager&) = delete;
 
   std::vector<std::string> camera_ids() const;
-  libcamera::CameraManager& manager() { return *manager_; }
+  libcamera::CameraManager& manager();
 
  private:
-  std::unique_ptr<libcamera::CameraManager> manager_;
+  struct Impl;  // the started libcamera::CameraManager
+  std::unique_ptr<Impl> impl_;
 };
 
 struct LibcameraConfig {
@@ -67,10 +71,7 @@ class LibcameraCamera final : public CameraSource {
   common::PixelFormat format() const { return format_; }
 
  private:
-  struct Mapping {
-    void* data = nullptr;
-    std::size_t length = 0;
-  };
+  struct Buffers;  // the frame buffer allocator, one request and one mapping per buffer
   void open(LibcameraManager& manager, const LibcameraConfig& config);
   void teardown();
   void on_request_completed(libcamera::Request* request);  // libcamera's thread
@@ -79,9 +80,7 @@ class LibcameraCamera final : public CameraSource {
 
   std::string id_;
   std::shared_ptr<libcamera::Camera> camera_;
-  std::unique_ptr<libcamera::FrameBufferAllocator> allocator_;
-  std::vector<std::unique_ptr<libcamera::Request>> requests_;
-  std::vector<Mapping> mappings_;  // one per request, same index
+  std::unique_ptr<Buffers> buffers_;
   libcamera::Stream* stream_ = nullptr;
   int width_ = 0, height_ = 0;
   unsigned stride_ = 0;

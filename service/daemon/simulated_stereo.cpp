@@ -10,7 +10,6 @@
 #include <utility>
 
 #include "common/clock.h"
-#include "drivers/gpio_buttons.h"
 #include "formats/image_io.h"
 
 namespace lippmann::daemon {
