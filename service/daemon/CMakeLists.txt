@@ -20,6 +20,7 @@ add_library(lippmann_daemon STATIC
   frame_sink.cpp
   frame_stats.cpp
   gbm_sink.cpp
+  gpu_factory.cpp
   headless_sink.cpp
   latency_stats.cpp
   log.cpp

@@ -5,7 +5,7 @@
 
 #include "common/errno_text.h"
 #include "drivers/device_error.h"
-#include "service/daemon/gbm_sink.h"
+#include "service/daemon/gpu_factory.h"
 #include "service/daemon/headless_sink.h"
 #include "service/daemon/kms_sink.h"
 #include "service/daemon/log.h"
@@ -71,9 +71,8 @@ void Output::open_sink(bool retrying) {
         drivers::GbmScanoutConfig g;
         g.output = k;
         g.modeset = scanout_modeset(config_.modeset);
-        auto gbm = std::make_unique<GbmSink>(g);
-        GpuTarget* target = gbm.get();
-        set_sink(std::move(gbm), target);
+        GpuSink gbm = open_gpu_sink(g);
+        set_sink(std::move(gbm.sink), gbm.target);
         log_info("output: " + sink_->describe());
         recovered();
         return;

@@ -2,7 +2,6 @@
 
 #include "render/cpu_renderer.h"
 #include "render/gpu/egl_context.h"
-#include "render/gpu/gpu_renderer.h"
 #include "service/daemon/log.h"
 
 namespace lippmann::daemon {
@@ -67,9 +66,11 @@ void Presenter::on_output_events(const std::vector<Scanout>& scanouts) {
 void Presenter::adopt(std::unique_ptr<render::Renderer> cpu) {
   renderer_.reset();  // before the backend frees a context it may draw with
   gpu_ = nullptr;
+  gpu_context_ = nullptr;
   RenderBackend::Adopted a = backend_.adopt(std::move(cpu), scene_, effects_);
   renderer_ = std::move(a.renderer);
   gpu_ = a.gpu;
+  gpu_context_ = a.gpu_context;
 }
 
 void Presenter::show(std::unique_ptr<render::Renderer> cpu, const render::Scene& scene,
@@ -115,8 +116,7 @@ bool Presenter::draw(std::int64_t capture_ns, bool to_target) {
     if (gpu_ && hooks_.gpu_draw_fails(frames_))
       throw render::gpu::GpuError("test.gpu_fail = \"draw\" (test hook): the GPU context is lost");
     GpuTarget* target = output_.gpu_target();
-    if (to_target && gpu_ && target && &gpu_->context() == &target->context() &&
-        output_.draw_on_target(*gpu_, capture_ns))
+    if (to_target && gpu_ && target && gpu_context_ == &target->context() && output_.draw_on_target(*gpu_, capture_ns))
       return true;
     renderer_->sync_frame();
   } catch (const render::gpu::GpuError& e) {

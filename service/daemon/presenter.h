@@ -123,7 +123,8 @@ class Presenter {
   render::Scene scene_;  // the scene on show, its layers where they were moved
   render::Effects effects_;
   std::unique_ptr<render::Renderer> renderer_;
-  render::gpu::GpuRenderer* gpu_ = nullptr;  // renderer_ when it is the GPU's
+  render::gpu::GpuRenderer* gpu_ = nullptr;         // renderer_ when it is the GPU's
+  render::gpu::EglContext* gpu_context_ = nullptr;  // the context gpu_ draws with
   std::uint64_t frames_ = 0;
   std::string last_backend_ = "cpu";
 };

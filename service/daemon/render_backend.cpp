@@ -1,8 +1,6 @@
 #include "service/daemon/render_backend.h"
 
-#include "render/cpu_renderer.h"
 #include "render/gpu/egl_context.h"
-#include "render/gpu/gpu_renderer.h"
 #include "service/daemon/log.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/test_hooks.h"
@@ -58,10 +56,7 @@ RenderBackend::Adopted RenderBackend::adopt(std::unique_ptr<render::Renderer> cp
   if (!context_ || !cpu) return {std::move(cpu)};
   try {
     const WatchdogLeash leash(notifier_, kGpuBuildWatchdogUsec);
-    auto gpu = std::make_unique<render::gpu::GpuRenderer>(*context_, scene, effects);
-    gpu->render();
-    render::gpu::GpuRenderer* typed = gpu.get();
-    return {std::move(gpu), typed};
+    return make_gpu_renderer(*context_, scene, effects);
   } catch (const std::exception& e) {
     gpu_failed(e.what());
     return {std::move(cpu)};

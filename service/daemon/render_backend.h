@@ -15,10 +15,10 @@
 
 #include "render/renderer.h"
 #include "service/daemon/config.h"
+#include "service/daemon/gpu_factory.h"
 
 namespace lippmann::render::gpu {
 class EglContext;
-class GpuRenderer;
 }  // namespace lippmann::render::gpu
 
 namespace lippmann::daemon {
@@ -42,10 +42,7 @@ class RenderBackend {
 
   /// A renderer the backend made, and the same renderer typed when it is the
   /// GPU's (it can then draw straight into a GpuTarget on its context).
-  struct Adopted {
-    std::unique_ptr<render::Renderer> renderer;
-    render::gpu::GpuRenderer* gpu = nullptr;
-  };
+  using Adopted = TypedRenderer;
   /// The renderer for `scene`, made on the loop thread once the renderer it
   /// replaces is gone: `cpu` itself on the CPU backend; on the GPU a
   /// GpuRenderer drawn once (the textures uploaded, the program compiled),
