@@ -1,11 +1,8 @@
 // The lippmann program end to end: exit statuses, JSON outputs, files written.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,34 +12,14 @@
 #include <vector>
 
 #include "formats/image_io.h"
+#include "tests/common/run_command.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-
-// Runs a shell command line; its exit status, stdout and stderr.
-Result run_command(const std::string& command) {
-  const fs::path err = fs::temp_directory_path() / ("lippmann_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = command + " 2>" + err.string();
-  Result r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  if (FILE* e = std::fopen(err.c_str(), "r")) {
-    while ((n = std::fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-    std::fclose(e);  // NOLINT(cert-err33-c): read only, nothing to lose
-  }
-  fs::remove(err);
-  return r;
-}
+using Result = lippmann::test::CommandResult;
+using lippmann::test::run_command;
 
 Result run(const std::string& args) {
   return run_command(std::string(LIPPMANN_BIN) + " " + args);
