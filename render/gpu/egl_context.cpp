@@ -117,18 +117,6 @@ struct EglContext::Impl {
   }
 };
 
-const char* to_string(EglPlatform p) {
-  switch (p) {
-    case EglPlatform::Surfaceless:
-      return "surfaceless";
-    case EglPlatform::Device:
-      return "device";
-    case EglPlatform::Gbm:
-      return "gbm";
-  }
-  return "?";
-}
-
 namespace {
 
 const char* client_extensions_or_throw() {

@@ -28,7 +28,17 @@ enum class EglPlatform {
   Device,       // EGL_EXT_platform_device (first device that initialises)
   Gbm,          // EGL_PLATFORM_GBM_KHR on a DRM file descriptor
 };
-const char* to_string(EglPlatform p);
+inline const char* to_string(EglPlatform p) {
+  switch (p) {
+    case EglPlatform::Surfaceless:
+      return "surfaceless";
+    case EglPlatform::Device:
+      return "device";
+    case EglPlatform::Gbm:
+      return "gbm";
+  }
+  return "?";
+}
 
 /// What the context runs on, for logs, `--bench` output and bug reports.
 struct EglInfo {
