@@ -29,6 +29,32 @@ option(LIPPMANN_FUZZ "Build the libFuzzer targets (clang)" OFF)
 if(LIPPMANN_FUZZ AND NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
   message(FATAL_ERROR "LIPPMANN_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++-14): libFuzzer is clang's")
 endif()
+# The optional libraries (docs/architecture.md, "Optional features"). Off, a
+# library's code is left out and a stand-in (*_absent.cpp) implements its
+# header, throwing an error that names the option: the daemon then runs as
+# it does when that device is missing. Neither the library nor its -dev
+# package is needed then.
+option(LIPPMANN_WITH_LIBCAMERA "Cameras through libcamera" ON)
+option(LIPPMANN_WITH_GPU "The GPU: the GLES renderer (render/gpu/, EGL) and the panel's GBM scanout" ON)
+option(LIPPMANN_WITH_GPIOD "GPIO buttons through libgpiod" ON)
+# The options as compile definitions (common/build_features.h), for the few
+# sources and tests that report or check them; set per source, not per
+# target, so that the rest of the tree compiles alike with and without the
+# libraries and shares ccache's entries.
+set(LIPPMANN_FEATURE_DEFINITIONS "")
+set(without "")
+foreach(feature LIBCAMERA GPU GPIOD)
+  if(LIPPMANN_WITH_${feature})
+    list(APPEND LIPPMANN_FEATURE_DEFINITIONS LIPPMANN_WITH_${feature}=1)
+  else()
+    list(APPEND LIPPMANN_FEATURE_DEFINITIONS LIPPMANN_WITH_${feature}=0)
+    list(APPEND without LIPPMANN_WITH_${feature})
+  endif()
+endforeach()
+if(without)
+  list(JOIN without ", " without)
+  message(STATUS "Built without: ${without} (docs/architecture.md, \"Optional features\")")
+endif()
 
 # Warnings for every target of the project (not for third-party headers,
 # which come in as SYSTEM includes).

@@ -6,10 +6,30 @@
 # pixel layouts of common/image.h, which the tracker reads, so that no one
 # converts them; a driver depends on no other project library but common/ and
 # the codecs (the MJPEG decoder's JPEG).
-pkg_check_modules(GPIODCXX REQUIRED IMPORTED_TARGET libgpiodcxx)
-pkg_check_modules(LIBCAMERA REQUIRED IMPORTED_TARGET libcamera)
 pkg_check_modules(LIBDRM REQUIRED IMPORTED_TARGET libdrm)
-pkg_check_modules(LIBGBM REQUIRED IMPORTED_TARGET gbm)
+
+# The optional libraries (CMakeLists.txt, LIPPMANN_WITH_*): the driver, or a
+# stand-in that implements its header and says the build has none. GBM has
+# none: only the GPU's code (the daemon's GbmSink, the VM tests) opens a
+# GbmScanout, and that code is left out with it.
+#   optional_driver(FEATURE PKG_MODULE SOURCES... [STAND_IN SOURCE])
+set(optional_sources "")
+set(optional_libs "")
+set(stand_ins "")
+function(optional_driver feature module)
+  cmake_parse_arguments(D "" "STAND_IN" "SOURCES" ${ARGN})
+  if(LIPPMANN_WITH_${feature})
+    pkg_check_modules(${feature} REQUIRED IMPORTED_TARGET ${module})
+    set(optional_sources ${optional_sources} ${D_SOURCES} PARENT_SCOPE)
+    set(optional_libs ${optional_libs} PkgConfig::${feature} PARENT_SCOPE)
+  else()
+    set(stand_ins ${stand_ins} ${D_STAND_IN} PARENT_SCOPE)
+  endif()
+endfunction()
+optional_driver(GPIOD libgpiodcxx SOURCES gpio_buttons.cpp gpio_inventory.cpp STAND_IN gpio_absent.cpp)
+optional_driver(LIBCAMERA libcamera SOURCES libcamera_camera.cpp STAND_IN libcamera_absent.cpp)
+optional_driver(GPU gbm SOURCES gbm_scanout.cpp)
+set_property(SOURCE ${stand_ins} APPEND PROPERTY COMPILE_DEFINITIONS ${LIPPMANN_FEATURE_DEFINITIONS})
 
 add_library(lippmann_drivers STATIC
   device_error.cpp
@@ -17,20 +37,18 @@ add_library(lippmann_drivers STATIC
   drm_inventory.cpp
   drm_output_select.cpp
   frame.cpp
-  gbm_scanout.cpp
-  gpio_buttons.cpp
-  gpio_inventory.cpp
   kms_output.cpp
   drm_writeback.cpp
-  libcamera_camera.cpp
   mjpeg_decoder.cpp
   press_detector.cpp
   stereo_pairer.cpp
   v4l2_camera.cpp
   v4l2_inventory.cpp
   v4l2_query.cpp
+  ${optional_sources}
+  ${stand_ins}
 )
 target_include_directories(lippmann_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_drivers
   PUBLIC lippmann_common
-  PRIVATE PkgConfig::GPIODCXX PkgConfig::LIBCAMERA PkgConfig::LIBDRM PkgConfig::LIBGBM lippmann_codecs lippmann_warnings)
+  PRIVATE ${optional_libs} PkgConfig::LIBDRM lippmann_codecs lippmann_warnings)

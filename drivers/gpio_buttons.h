@@ -4,7 +4,8 @@
 // long presses. One object owns the chip, the line requests, an epoll fd over
 // their event fds and a timerfd for the debounce and long-press deadlines.
 // libgpiod's objects are kept in the source (Lines), so that this header needs
-// none of its headers: whoever includes it does not need libgpiod's.
+// none of its headers: a build without libgpiod (LIPPMANN_WITH_GPIOD=OFF)
+// compiles gpio_absent.cpp against it instead.
 
 #include <cstdint>
 #include <memory>

@@ -5,8 +5,8 @@
 // and the request requeued on the caller's thread, never on libcamera's.
 // libcamera's objects are named here but owned through types defined in the
 // source (LibcameraManager::Impl, LibcameraCamera::Buffers), so that this
-// header needs none of libcamera's definitions: a source can implement it
-// without libcamera's headers.
+// header needs none of libcamera's definitions: a build without it
+// (LIPPMANN_WITH_LIBCAMERA=OFF) compiles libcamera_absent.cpp against it.
 
 #include <cstdint>
 #include <deque>

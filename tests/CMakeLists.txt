@@ -29,8 +29,17 @@ add_subdirectory(formats)
 add_subdirectory(service)
 add_subdirectory(vision)
 add_subdirectory(drivers)
-add_subdirectory(vm)
-add_subdirectory(gpu)
+# The VM suite and the board image's test boot what the packages install, all
+# of it: they need every optional library (docs/architecture.md, "Optional
+# features"), as does the package test (tests/daemon). The GPU's tests need
+# the GPU; tests/features checks what a build without a library does instead.
+if(LIPPMANN_WITH_LIBCAMERA AND LIPPMANN_WITH_GPU AND LIPPMANN_WITH_GPIOD)
+  add_subdirectory(vm)
+endif()
+if(LIPPMANN_WITH_GPU)
+  add_subdirectory(gpu)
+endif()
+add_subdirectory(features)
 add_subdirectory(daemon)
 if(LIPPMANN_BENCH)
   add_subdirectory(bench)

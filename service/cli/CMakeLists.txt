@@ -40,10 +40,19 @@ set_target_properties(lippmann PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BIN
 # Building lippmann builds all of it: its hardware half comes along.
 add_dependencies(lippmann lippmann-hw)
 
+# render --gpu without the GPU (LIPPMANN_WITH_GPU=OFF): a stand-in that says
+# the build has none. `devices` says which listing the build cannot make.
+if(LIPPMANN_WITH_GPU)
+  set(render_gpu_source render_gpu.cpp)
+else()
+  set(render_gpu_source render_gpu_absent.cpp)
+endif()
+set_property(SOURCE devices_cmd.cpp render_gpu_absent.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  ${LIPPMANN_FEATURE_DEFINITIONS})
 add_executable(lippmann-hw
   hw_main.cpp
   devices_cmd.cpp
-  render_gpu.cpp
+  ${render_gpu_source}
   track_cmd.cpp
 )
 target_link_libraries(lippmann-hw PRIVATE

@@ -5,6 +5,7 @@
 #include <iostream>
 #include <memory>
 
+#include "common/build_features.h"
 #include "drivers/device_inventory.h"
 #include "service/cli/commands.h"
 
@@ -41,7 +42,10 @@ void add_devices(CLI::App& app) {
 
     std::cout << "GPIO chips:\n";
     const auto chips = drivers::list_gpio_chips();
-    if (chips.empty()) std::cout << "  (none)\n";
+    // A chip list has no place for a note: a build without libgpiod says so here.
+    if (chips.empty())
+      std::cout << "  (none" << (common::kGpiod.built ? "" : ": " + common::none_built_message(common::kGpiod))
+                << ")\n";
     for (const auto& chip : chips) {
       std::cout << "  " << chip.name << "  label '" << chip.label << "', " << chip.lines.size() << " lines\n";
       for (const auto& l : chip.lines) {

@@ -1,8 +1,22 @@
 # The appliance daemon: event loop, its parts, sinks and sources, the control
 # socket's server (its protocol and client are lippmann_control), systemd
 # integration (lippmann_daemon), and the lippmannd program.
+
+# What the daemon makes on the GPU (gpu_factory.h): the GBM sink and the GPU
+# renderer, or without the GPU (LIPPMANN_WITH_GPU=OFF) the stand-in that says
+# there is none. build_info.cpp reports the build's options (status.build).
+if(LIPPMANN_WITH_GPU)
+  set(gpu_sources gbm_sink.cpp gpu_factory.cpp)
+else()
+  set(gpu_sources gpu_factory_absent.cpp)
+endif()
+set_property(SOURCE gpu_factory_absent.cpp build_info.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  ${LIPPMANN_FEATURE_DEFINITIONS})
+set_property(SOURCE build_info.cpp APPEND PROPERTY COMPILE_DEFINITIONS LIPPMANN_VERSION="${PROJECT_VERSION}")
+
 add_library(lippmann_daemon STATIC
   alignment.cpp
+  build_info.cpp
   buttons.cpp
   calibration_controller.cpp
   camera_pair_source.cpp
@@ -19,8 +33,6 @@ add_library(lippmann_daemon STATIC
   follower.cpp
   frame_sink.cpp
   frame_stats.cpp
-  gbm_sink.cpp
-  gpu_factory.cpp
   headless_sink.cpp
   latency_stats.cpp
   log.cpp
@@ -36,6 +48,7 @@ add_library(lippmann_daemon STATIC
   simulated_stereo.cpp
   test_hooks.cpp
   tracking_pipeline.cpp
+  ${gpu_sources}
 )
 target_include_directories(lippmann_daemon PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_daemon

@@ -12,6 +12,7 @@
 #include "formats/calibration_file.h"
 #include "formats/registration_file.h"
 #include "formats/rig_file.h"
+#include "service/daemon/build_info.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/log.h"
 #include "service/daemon/status_json.h"
@@ -99,6 +100,7 @@ Daemon::Daemon(DaemonOptions options)
       buttons_(loop_, [this](const std::string& name, const drivers::Press& p) { on_button(name, p); }),
       reloads_(loop_, [this](const std::string& why) { reload(why); }) {
   if (const char* d = std::getenv("LIPPMANN_DEBUG"); d && *d == '1') set_log_threshold(LogLevel::debug);
+  log_info(build_summary());
   config_required_ = options_.config_file.has_value();
   config_file_ = options_.config_file.value_or(kDefaultConfigFile);
   start_ns_ = now_ns();
@@ -472,6 +474,7 @@ json Daemon::status() const {
       {"output_dir_error", out.dir_error().empty() ? json(nullptr) : json(out.dir_error())},
       {"uptime_s", double(now_ns() - start_ns_) * 1e-9},
       {"cpu_s", process_cpu_s()},
+      {"build", build_report()},
   };
   j.update(tracking_.report());
   j.update(calibration_.report());

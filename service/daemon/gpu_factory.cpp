@@ -5,6 +5,10 @@
 
 namespace lippmann::daemon {
 
+std::string gpu_absent() {
+  return {};
+}
+
 TypedRenderer make_gpu_renderer(render::gpu::EglContext& context, const render::Scene& scene,
                                 const render::Effects& effects) {
   auto gpu = std::make_unique<render::gpu::GpuRenderer>(context, scene, effects);

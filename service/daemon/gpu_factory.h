@@ -2,9 +2,13 @@
 // What the daemon makes on the GPU, in one place: the GPU renderer of a scene
 // and the panel the GPU draws into (GbmSink). The render path
 // (render_backend.cpp, output.cpp, presenter.cpp) asks here and includes
-// neither the GPU renderer's nor the GBM sink's header (they need GLES's).
+// neither the GPU renderer's nor the GBM sink's header (they need GLES's),
+// so that it compiles alike in a build with the GPU and in one without
+// (LIPPMANN_WITH_GPU=OFF, docs/architecture.md "Optional features"), where
+// gpu_factory_absent.cpp stands in for gpu_factory.cpp and gbm_sink.cpp.
 
 #include <memory>
+#include <string>
 
 #include "drivers/gbm_scanout.h"
 #include "render/renderer.h"
@@ -13,6 +17,11 @@
 #include "service/daemon/gpu_target.h"
 
 namespace lippmann::daemon {
+
+/// Empty in a build with the GPU; in one without, why there is none ("this
+/// build has none (LIPPMANN_WITH_GPU=OFF)"), which the backend gives as its
+/// reason to draw on the CPU.
+std::string gpu_absent();
 
 /// A renderer and, when it is the GPU's, the same renderer typed (it can then
 /// draw straight into a GpuTarget on its context).

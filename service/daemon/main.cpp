@@ -4,6 +4,7 @@
 //   lippmannd [--config FILE] --print-config              (the configuration in effect, as TOML)
 //   lippmannd --config-keys-markdown                      (docs/daemon.md's table of the keys)
 //   lippmannd --control-verbs-markdown                    (docs/daemon.md's table of the control verbs)
+//   lippmannd --version                                   (the version and what the build has: build_info.h)
 // Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure
 // (--reload: 0 reloaded, 1 refused or no daemon).
 
@@ -14,6 +15,7 @@
 
 #include "formats/errors.h"
 #include "service/control/control_client.h"
+#include "service/daemon/build_info.h"
 #include "service/daemon/command_router.h"
 #include "service/daemon/config.h"
 #include "service/daemon/config_schema.h"
@@ -48,6 +50,7 @@ int ask_to_reload(const std::string& config, const std::string& socket) {
 
 int main(int argc, char** argv) try {
   CLI::App app{"lippmannd: the Lippmann appliance daemon (cameras -> fingertip -> floating image)"};
+  app.set_version_flag("--version", lippmann::daemon::build_summary());
   std::string config, output_dir;
   bool simulate = false;
   std::uint64_t max_frames = 0;

@@ -22,8 +22,11 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
   const std::string no_panel =
       panel_note.empty() ? std::string("no panel with an EGL context (headless output, or a panel without GBM)")
                          : panel_note;
+  const std::string absent = gpu_absent();
   if (requested == RenderConfig::Backend::cpu) {
     use_cpu(asked);
+  } else if (!absent.empty()) {
+    use_cpu(asked + ", but the GPU cannot be used: " + absent);
   } else if (!failure_.empty()) {
     use_cpu(asked + ", but the GPU failed: " + failure_ + " (a reload with another [render] tries it again)");
   } else if (hooks_ && hooks_->gpu_context_fails()) {

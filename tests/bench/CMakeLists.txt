@@ -1,13 +1,15 @@
 
 # GPU renderer (issue 4): draw + readback on headless EGL against the CPU renderer.
-add_executable(gpu_renderer_bench gpu_renderer_bench.cpp)
-target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_formats lippmann_synth lippmann_thread_pool
-  benchmark::benchmark lippmann_warnings)
-target_compile_definitions(gpu_renderer_bench PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_test(NAME gpu_renderer_bench_smoke COMMAND gpu_renderer_bench --benchmark_min_time=0.01)
-set_tests_properties(gpu_renderer_bench_smoke PROPERTIES LABELS "bench;gpu")
-if(LIPPMANN_SANITIZE)  # Mesa's own allocations: see tests/gpu/CMakeLists.txt
-  set_tests_properties(gpu_renderer_bench_smoke PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+if(LIPPMANN_WITH_GPU)
+  add_executable(gpu_renderer_bench gpu_renderer_bench.cpp)
+  target_link_libraries(gpu_renderer_bench PRIVATE lippmann_render_gpu lippmann_formats lippmann_synth
+    lippmann_thread_pool benchmark::benchmark lippmann_warnings)
+  target_compile_definitions(gpu_renderer_bench PRIVATE LIPPMANN_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_test(NAME gpu_renderer_bench_smoke COMMAND gpu_renderer_bench --benchmark_min_time=0.01)
+  set_tests_properties(gpu_renderer_bench_smoke PROPERTIES LABELS "bench;gpu")
+  if(LIPPMANN_SANITIZE)  # Mesa's own allocations: see tests/gpu/CMakeLists.txt
+    set_tests_properties(gpu_renderer_bench_smoke PROPERTIES ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
 endif()
 
 # CPU renderer (issue 2): against the scalar baseline, threads, move, effects, supersampling.

@@ -25,11 +25,15 @@ set_tests_properties(daemon_unit_file PROPERTIES LABELS "unit;systemd" SKIP_RETU
 # The Debian packages, built the Debian way from this tree (dpkg-buildpackage,
 # lintian clean), with the files, hardening and maintainer scripts the
 # appliance needs. A whole package build on both cores: run alone. Leaves the
-# .debs in package/ for the board image's test (fixture lippmann_debs).
-add_test(NAME daemon_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-package.sh ${PROJECT_SOURCE_DIR}
-  ${PROJECT_BINARY_DIR})
-set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 1500
-  RUN_SERIAL TRUE FIXTURES_SETUP lippmann_debs)
+# .debs in package/ for the board image's test (fixture lippmann_debs). The
+# packages have every optional library (debian/rules): a build tree without
+# one has no package test.
+if(LIPPMANN_WITH_LIBCAMERA AND LIPPMANN_WITH_GPU AND LIPPMANN_WITH_GPIOD)
+  add_test(NAME daemon_package COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-package.sh ${PROJECT_SOURCE_DIR}
+    ${PROJECT_BINARY_DIR})
+  set_tests_properties(daemon_package PROPERTIES LABELS "unit;package" SKIP_RETURN_CODE 77 TIMEOUT 1500
+    RUN_SERIAL TRUE FIXTURES_SETUP lippmann_debs)
+endif()
 
 # Align mode (issue 13): the pattern, adjustments, the registration file, the long press.
 lippmann_add_gtest(daemon_align_test SOURCES daemon_align_test.cpp LIBS lippmann_daemon LABELS integration)
@@ -41,11 +45,15 @@ add_dependencies(daemon_align_test lippmannd lippmann)
 # Its daemons draw with Mesa: under the sanitizer preset LeakSanitizer reports
 # Mesa's own allocations at exit (from the driver module, unloaded by then, so
 # no name to suppress by), as for tests/gpu; the address and UB checks stay on.
-set(daemon_gpu_env "")
-if(LIPPMANN_SANITIZE)
-  set(daemon_gpu_env "ASAN_OPTIONS=detect_leaks=0")
+# Every test there is of a GPU that exists (the CPU runs are their controls):
+# without the GPU, tests/features/without_gpu_test.cpp checks the fallback.
+if(LIPPMANN_WITH_GPU)
+  set(daemon_gpu_env "")
+  if(LIPPMANN_SANITIZE)
+    set(daemon_gpu_env "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration
+    ENV ${daemon_gpu_env})
+  target_compile_definitions(daemon_backend_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>")
+  add_dependencies(daemon_backend_test lippmannd)
 endif()
-lippmann_add_gtest(daemon_backend_test SOURCES daemon_backend_test.cpp LIBS lippmann_daemon LABELS integration
-  ENV ${daemon_gpu_env})
-target_compile_definitions(daemon_backend_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>")
-add_dependencies(daemon_backend_test lippmannd)

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "formats/image_io.h"
+#include "tests/common/feature_libraries.h"
 #include "tests/common/run_command.h"
 
 namespace {
@@ -183,7 +184,11 @@ TEST(CliHandOver, TheSameCheckSeesThemInLippmannHw) {
   const Result r = run_command("ldd " + std::string(LIPPMANN_HW_BIN));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> found = hardware_libraries(r.out);
-  for (const char* lib : {"libgbm", "libEGL", "libGLESv2", "libdrm", "libcamera", "libgpiod"})
+  std::vector<const char*> libs{"libdrm"};  // and those of the optional features built
+  for (const lippmann::common::BuildFeature& f : lippmann::common::kBuildFeatures)
+    if (f.built)
+      for (const char* lib : lippmann::test::libraries_of(f)) libs.push_back(lib);
+  for (const char* lib : libs)
     EXPECT_TRUE(std::any_of(found.begin(), found.end(), [&](const std::string& l) { return l.find(lib) != l.npos; }))
         << lib << " not found by the check in:\n"
         << r.out;
