@@ -8,6 +8,9 @@
 #        build.sh fuzz            the libFuzzer build (clang-14, ASan + UBSan +
 #                                 fuzzer instrumentation, -g -O1), in build-fuzz/
 #                                 (scripts/fuzz.sh, docs/fuzz.md)
+#        build.sh minimal         Release without the optional libraries
+#                                 (LIPPMANN_WITH_LIBCAMERA, _GPU, _GPIOD off;
+#                                 no benchmarks), in build-minimal/ (docs/ci.md)
 # TARGET...: only those targets (default: all of the preset's).
 #
 # Compiles go through ccache when it is installed, with a cache that outlives
@@ -27,7 +30,9 @@ case "$preset" in
   fuzz) dir=build-fuzz args=(-G Ninja -DCMAKE_CXX_COMPILER=clang++-14 -DCMAKE_BUILD_TYPE=Debug
                              "-DCMAKE_CXX_FLAGS_DEBUG=-g -O1" -DLIPPMANN_FUZZ=ON -DLIPPMANN_TESTS=OFF
                              -DLIPPMANN_WERROR=OFF) ;;
-  *) echo "build.sh: unknown preset '$preset' (release, debug-asan or fuzz)" >&2; exit 2 ;;
+  minimal) dir=build-minimal args=(-G Ninja -DCMAKE_BUILD_TYPE=Release -DLIPPMANN_WITH_LIBCAMERA=OFF
+                                   -DLIPPMANN_WITH_GPU=OFF -DLIPPMANN_WITH_GPIOD=OFF -DLIPPMANN_BENCH=OFF) ;;
+  *) echo "build.sh: unknown preset '$preset' (release, debug-asan, fuzz or minimal)" >&2; exit 2 ;;
 esac
 shift $(($# > 0 ? 1 : 0))
 targets=()

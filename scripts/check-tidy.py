@@ -57,7 +57,7 @@ def load_db(build):
         if not path.startswith(ROOT + os.sep) or os.path.relpath(path, ROOT).startswith("build"):
             continue
         args = e["arguments"] if "arguments" in e else shlex.split(e["command"])
-        db.setdefault(os.path.relpath(path, ROOT), (e["directory"], args))
+        db.setdefault(os.path.relpath(path, ROOT), (e["directory"], args, build))
     return db
 
 
@@ -132,14 +132,14 @@ def cache_key(src, directory, args, common):
 
 
 def check_one(src, entry, tidy, cache_dir, common):
-    directory, args = entry
+    directory, args, build = entry
     key = cache_key(src, directory, args, common) if cache_dir else None
     path = os.path.join(cache_dir, key[:2], key) if key else None
     if path and os.path.exists(path):
         with open(path) as f:
             return src, f.read().replace(MARK, ROOT), True, 0
     # Compiler warnings are GCC's job (-Werror there); here only the checks.
-    res = run([tidy, "-p", os.path.join(ROOT, "build"), "--quiet", "--extra-arg=-Wno-everything",
+    res = run([tidy, "-p", build, "--quiet", "--extra-arg=-Wno-everything",
                os.path.join(ROOT, src)], cwd=ROOT)
     out = res.stdout
     ok = res.returncode == 0 or any(DIAG.match(l) for l in out.splitlines())
@@ -184,6 +184,15 @@ def main():
     tidy, version = tidy_binary()
     build = os.path.join(ROOT, "build")
     db = load_db(build)
+    # The sources only a build without the optional libraries compiles (the
+    # stand-ins, their tests: docs/architecture.md, "Optional features") are
+    # checked from build-minimal/ when it is configured (test.sh's step before).
+    minimal = os.path.join(ROOT, "build-minimal")
+    own = 0
+    if os.path.exists(os.path.join(minimal, "compile_commands.json")):
+        for src, entry in load_db(minimal).items():
+            own += src not in db
+            db.setdefault(src, entry)
     if opt.changed is not None:
         names = changed_files(opt.changed)
         todo = sources_for(names, db)
@@ -194,7 +203,8 @@ def main():
         what = f"{len(todo)} sources for {len(names)} files"
     else:
         todo = sorted(db)
-        what = f"all {len(todo)} sources in build/compile_commands.json"
+        what = f"all {len(todo)} sources in build/compile_commands.json" + (
+            f" ({own} of them from build-minimal/'s)" if own else "")
     if not todo:
         print(f"check-tidy: nothing to check ({what})")
         return 0

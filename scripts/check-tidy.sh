@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # clang-tidy 14 with the repository's .clang-tidy over the project's sources
-# (build/compile_commands.json), in parallel; fails listing every finding.
+# (build/compile_commands.json, and build-minimal/'s for the sources only a
+# build without the optional libraries compiles, when it is configured), in
+# parallel; fails listing every finding.
 # Results are cached per preprocessed source (/var/cache/lippmann/clang-tidy),
 # so a run after a small change re-checks only the sources it touched.
 #

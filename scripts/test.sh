@@ -3,27 +3,32 @@
 #  1. Release build in build/ and every ctest test (unit, property,
 #     golden-image, integration, GPU-headless, VM, the benchmarks' smoke run,
 #     the format check);
-#  2. clang-tidy (scripts/check-tidy.sh) over every source, re-checking only
+#  2. the minimal preset in build-minimal/ (scripts/build.sh minimal: Release
+#     without libcamera, the GPU and libgpiod, no benchmarks) and its tests
+#     less the VM suite, the style check and the package, which are not
+#     configured there (docs/architecture.md, "Optional features");
+#  3. clang-tidy (scripts/check-tidy.sh) over every source, re-checking only
 #     the sources whose preprocessed text changed since a run on this machine
 #     (its result cache), and starting none after LIPPMANN_TIDY_BUDGET_S
 #     (default 2400 s; a cold cache takes about 9 min on 2 cores). Sources
 #     left unchecked by the budget fail the step;
-#  3. the debug-asan preset (ASan + UBSan) in build-asan/ and the same tests
+#  4. the debug-asan preset (ASan + UBSan) in build-asan/ and the same tests
 #     less the VM suite, the style check and the package (built from the
 #     Release tree; the debug binaries take minutes to compress);
-#  4. the fuzz pass (scripts/fuzz.sh, docs/fuzz.md): the libFuzzer targets
+#  5. the fuzz pass (scripts/fuzz.sh, docs/fuzz.md): the libFuzzer targets
 #     built with clang-14 in build-fuzz/ and run 15 s each on their seeds,
 #     and the committed regressions (each run from a fixed libFuzzer seed);
-#  5. the arm64 cross build (scripts/test-arm64.sh, docs/arm64.md): Debian's
+#  6. the arm64 cross build (scripts/test-arm64.sh, docs/arm64.md): Debian's
 #     cross toolchain and the arm64 -dev packages, a Release build in
 #     build-arm64/ through ccache, the unit and golden tests under
 #     qemu-user (less those that start built programs, and a few slow ones).
 # Every step runs even when an earlier one failed; the exit status is 1 when
 # any failed, and the last lines are ctest's own. Tests that need what the
 # machine lacks skip loudly.
-# LIPPMANN_TEST_TIDY=0 leaves out step 2, LIPPMANN_TEST_ASAN=0 step 3,
-# LIPPMANN_TEST_FUZZ=0 step 4 (LIPPMANN_FUZZ_SECONDS sets its time per target),
-# LIPPMANN_TEST_ARM64=0 step 5.
+# LIPPMANN_TEST_MINIMAL=0 leaves out step 2, LIPPMANN_TEST_TIDY=0 step 3
+# (without step 2 it does not see the stand-ins only build-minimal/ compiles),
+# LIPPMANN_TEST_ASAN=0 step 4, LIPPMANN_TEST_FUZZ=0 step 5
+# (LIPPMANN_FUZZ_SECONDS sets its time per target), LIPPMANN_TEST_ARM64=0 step 6.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
@@ -34,6 +39,17 @@ step "Release build"
 bash scripts/build.sh
 step "Release tests"
 (cd build && ctest --output-on-failure -j "$jobs" --timeout 1500) || failed+=("release tests")
+
+if [ "${LIPPMANN_TEST_MINIMAL:-1}" != 0 ]; then
+  step "minimal build (no libcamera, GPU or libgpiod)"
+  if bash scripts/build.sh minimal; then
+    step "minimal tests (all but labels vm, style and package)"
+    (cd build-minimal && ctest --output-on-failure -j "$jobs" --timeout 1500 -LE '^(vm|style|package)$') ||
+      failed+=("minimal tests")
+  else
+    failed+=("minimal build")
+  fi
+fi
 
 if [ "${LIPPMANN_TEST_TIDY:-1}" != 0 ]; then
   step "clang-tidy"
