@@ -5,8 +5,10 @@
 #     the format check);
 #  2. the minimal preset in build-minimal/ (scripts/build.sh minimal: Release
 #     without libcamera, the GPU and libgpiod, no benchmarks) and its tests
-#     less the VM suite, the style check and the package, which are not
-#     configured there (docs/architecture.md, "Optional features");
+#     of the programs (label integration) and of the features (label
+#     features); the unit tests of vision/, render/ and the rest compile
+#     alike in both trees and ran in step 1 (docs/architecture.md,
+#     "Optional features");
 #  3. clang-tidy (scripts/check-tidy.sh) over every source, re-checking only
 #     the sources whose preprocessed text changed since a run on this machine
 #     (its result cache), and starting none after LIPPMANN_TIDY_BUDGET_S
@@ -43,8 +45,9 @@ step "Release tests"
 if [ "${LIPPMANN_TEST_MINIMAL:-1}" != 0 ]; then
   step "minimal build (no libcamera, GPU or libgpiod)"
   if bash scripts/build.sh minimal; then
-    step "minimal tests (all but labels vm, style and package)"
-    (cd build-minimal && ctest --output-on-failure -j "$jobs" --timeout 1500 -LE '^(vm|style|package)$') ||
+    step "minimal tests (labels integration and features)"
+    (cd build-minimal && ctest --output-on-failure -j "$jobs" --timeout 1500 -L '^(integration|features)$' \
+      -LE '^(vm|style|package)$') ||
       failed+=("minimal tests")
   else
     failed+=("minimal build")

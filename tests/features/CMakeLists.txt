@@ -12,7 +12,7 @@ if(NOT LIPPMANN_WITH_GPIOD)
   list(APPEND without_sources without_gpiod_test.cpp)
 endif()
 lippmann_add_gtest(features_test SOURCES build_features_test.cpp ${without_sources}
-  LIBS lippmann_daemon LABELS integration)
+  LIBS lippmann_daemon LABELS "integration;features")
 target_compile_definitions(features_test PRIVATE ${LIPPMANN_FEATURE_DEFINITIONS}
   LIPPMANND_BIN="$<TARGET_FILE:lippmannd>" LIPPMANN_BIN="$<TARGET_FILE:lippmann>"
   LIPPMANN_HW_BIN="$<TARGET_FILE:lippmann-hw>")
@@ -31,5 +31,5 @@ endforeach()
 if(features_off AND CMAKE_GENERATOR MATCHES "Ninja")
   add_test(NAME features_no_library_headers COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check-no-headers.sh
     ${CMAKE_MAKE_PROGRAM} ${PROJECT_BINARY_DIR} ${features_off})
-  set_tests_properties(features_no_library_headers PROPERTIES LABELS unit TIMEOUT 60)
+  set_tests_properties(features_no_library_headers PROPERTIES LABELS "unit;features" TIMEOUT 60)
 endif()
