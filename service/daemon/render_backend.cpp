@@ -1,8 +1,6 @@
 #include "service/daemon/render_backend.h"
 
-#include "render/cpu_renderer.h"
 #include "render/gpu/egl_context.h"
-#include "render/gpu/gpu_renderer.h"
 #include "service/daemon/log.h"
 #include "service/daemon/sd_notify.h"
 #include "service/daemon/test_hooks.h"
@@ -24,8 +22,11 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
   const std::string no_panel =
       panel_note.empty() ? std::string("no panel with an EGL context (headless output, or a panel without GBM)")
                          : panel_note;
+  const std::string absent = gpu_absent();
   if (requested == RenderConfig::Backend::cpu) {
     use_cpu(asked);
+  } else if (!absent.empty()) {
+    use_cpu(asked + ", but the GPU cannot be used: " + absent);
   } else if (!failure_.empty()) {
     use_cpu(asked + ", but the GPU failed: " + failure_ + " (a reload with another [render] tries it again)");
   } else if (hooks_ && hooks_->gpu_context_fails()) {
@@ -58,10 +59,7 @@ RenderBackend::Adopted RenderBackend::adopt(std::unique_ptr<render::Renderer> cp
   if (!context_ || !cpu) return {std::move(cpu)};
   try {
     const WatchdogLeash leash(notifier_, kGpuBuildWatchdogUsec);
-    auto gpu = std::make_unique<render::gpu::GpuRenderer>(*context_, scene, effects);
-    gpu->render();
-    render::gpu::GpuRenderer* typed = gpu.get();
-    return {std::move(gpu), typed};
+    return make_gpu_renderer(*context_, scene, effects);
   } catch (const std::exception& e) {
     gpu_failed(e.what());
     return {std::move(cpu)};

@@ -1,11 +1,8 @@
 // The lippmann program end to end: exit statuses, JSON outputs, files written.
 
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <algorithm>
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,34 +12,15 @@
 #include <vector>
 
 #include "formats/image_io.h"
+#include "tests/common/feature_libraries.h"
+#include "tests/common/run_command.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string out, err;
-};
-
-// Runs a shell command line; its exit status, stdout and stderr.
-Result run_command(const std::string& command) {
-  const fs::path err = fs::temp_directory_path() / ("lippmann_cli_err_" + std::to_string(::getpid()));
-  const std::string cmd = command + " 2>" + err.string();
-  Result r;
-  FILE* p = ::popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf;
-  std::size_t n;
-  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.out.append(buf.data(), n);
-  const int st = ::pclose(p);
-  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  if (FILE* e = std::fopen(err.c_str(), "r")) {
-    while ((n = std::fread(buf.data(), 1, buf.size(), e)) > 0) r.err.append(buf.data(), n);
-    std::fclose(e);  // NOLINT(cert-err33-c): read only, nothing to lose
-  }
-  fs::remove(err);
-  return r;
-}
+using Result = lippmann::test::CommandResult;
+using lippmann::test::run_command;
 
 Result run(const std::string& args) {
   return run_command(std::string(LIPPMANN_BIN) + " " + args);
@@ -206,7 +184,11 @@ TEST(CliHandOver, TheSameCheckSeesThemInLippmannHw) {
   const Result r = run_command("ldd " + std::string(LIPPMANN_HW_BIN));
   ASSERT_EQ(r.status, 0) << r.err;
   const std::vector<std::string> found = hardware_libraries(r.out);
-  for (const char* lib : {"libgbm", "libEGL", "libGLESv2", "libdrm", "libcamera", "libgpiod"})
+  std::vector<const char*> libs{"libdrm"};  // and those of the optional features built
+  for (const lippmann::common::BuildFeature& f : lippmann::common::kBuildFeatures)
+    if (f.built)
+      for (const char* lib : lippmann::test::libraries_of(f)) libs.push_back(lib);
+  for (const char* lib : libs)
     EXPECT_TRUE(std::any_of(found.begin(), found.end(), [&](const std::string& l) { return l.find(lib) != l.npos; }))
         << lib << " not found by the check in:\n"
         << r.out;
