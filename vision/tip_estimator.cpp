@@ -110,7 +110,7 @@ class KalmanCA {
     double FP[9] = {}, P[9] = {};
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k) FP[i * 3 + j] += F[i * 3 + k] * a.P[std::size_t(k * 3 + j)];
+        for (int k = 0; k < 3; ++k) FP[i * 3 + j] += F[i * 3 + k] * a.P[std::size_t(k) * 3 + std::size_t(j)];
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         for (int k = 0; k < 3; ++k) P[i * 3 + j] += FP[i * 3 + k] * F[j * 3 + k];
@@ -122,7 +122,7 @@ class KalmanCA {
     const double K[3] = {P[0] / s, P[3] / s, P[6] / s};
     for (int i = 0; i < 3; ++i) a.x[std::size_t(i)] = x[std::size_t(i)] + K[i] * y;
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) a.P[std::size_t(i * 3 + j)] = P[i * 3 + j] - K[i] * P[j];
+      for (int j = 0; j < 3; ++j) a.P[std::size_t(i) * 3 + std::size_t(j)] = P[i * 3 + j] - K[i] * P[j];
     // A manoeuvre shows as innovations larger than the filter expects.
     const double nis = y * y / s;
     a.q = nis > p_.maneuver_nis ? std::min(p_.process_noise_max, a.q * p_.maneuver_gain)

@@ -42,7 +42,10 @@ std::optional<ViewMotion::Fit> ViewMotion::fit(std::int64_t at_ns) const {
     const double dt = double(t - newest) * 1e-9;
     if (-dt > params_.window_s) continue;
     double w = 1;
-    for (int k = 0; k < 5; ++k, w *= dt) s[k] += w;
+    for (double& sk : s) {
+      sk += w;
+      w *= dt;
+    }
     w = 1;
     for (auto& rk : r) {
       rk = rk + w * p;

@@ -3,12 +3,13 @@
 // library as built or not, and the programs link the libraries of those built
 // and of no other.
 
+#include "common/build_features.h"
+
 #include <gtest/gtest.h>
 
 #include <csignal>
 #include <string>
 
-#include "common/build_features.h"
 #include "tests/common/feature_libraries.h"
 #include "tests/common/run_command.h"
 #include "tests/daemon/daemon_process.h"

@@ -51,8 +51,7 @@ TEST(WithoutLibcamera, ADaemonAskedForLibcameraIsDegradedWithTheReason) {
   EXPECT_EQ(s["state"], "degraded");
   EXPECT_NE(s["degraded"].get<std::string>().find(kNone), std::string::npos) << s["degraded"];
   EXPECT_TRUE(s["cameras"].is_null());
-  EXPECT_NE(d.log().find("<4>lippmannd: cameras unavailable (" + kNone + "); retrying"), std::string::npos)
-      << d.log();
+  EXPECT_NE(d.log().find("<4>lippmannd: cameras unavailable (" + kNone + "); retrying"), std::string::npos) << d.log();
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }

@@ -24,16 +24,16 @@ TEST(ViewMotion, AConstantVelocityIsRecoveredAndATipBroughtForwardByIt) {
   ViewMotion m;
   EXPECT_FALSE(m.shift(0, 10 * kMs)) << "no history: the tip is used as it is";
   const Vec2 v{300, -120};  // px/s
-  for (int i = 0; i < 5; ++i) m.observe(i * 33 * kMs, Vec2{100, 200} + (i * 0.033) * v);
+  for (int i = 0; i < 5; ++i) m.observe(i * (33 * kMs), Vec2{100, 200} + (i * 0.033) * v);
   ASSERT_TRUE(m.velocity_px_s());
   EXPECT_NEAR(m.velocity_px_s()->x, 300, 1e-6);
   EXPECT_NEAR(m.velocity_px_s()->y, -120, 1e-6);
-  const auto d = m.shift(5 * 33 * kMs, 5 * 33 * kMs + 15 * kMs);  // a view 15 ms older than the pair's instant
+  const auto d = m.shift(5 * (33 * kMs), 5 * (33 * kMs) + 15 * kMs);  // a view 15 ms older than the pair's instant
   ASSERT_TRUE(d);
   EXPECT_NEAR(d->x, 4.5, 1e-6);
   EXPECT_NEAR(d->y, -1.8, 1e-6);
   // Never further than max_shift_s.
-  const auto far = m.shift(5 * 33 * kMs, 5 * 33 * kMs + 1000 * kMs);
+  const auto far = m.shift(5 * (33 * kMs), 5 * (33 * kMs) + 1000 * kMs);
   ASSERT_TRUE(far);
   EXPECT_NEAR(far->x, 300 * ViewMotionParams{}.max_shift_s, 1e-6);
 }
@@ -137,7 +137,7 @@ TEST(TipEstimator, AStillFingerStaysStillAndAPredictionNeverLeavesTheHorizon) {
     std::optional<Vec3> prev;
     std::vector<double> steps;
     for (int i = 0; i < 150; ++i) {
-      const std::int64_t t = i * 33 * kMs;
+      const std::int64_t t = i * (33 * kMs);
       e->update(Vec3{n(rng), n(rng), 18 + 2 * n(rng)}, t);
       const auto q = e->predict(t + 40 * kMs);
       ASSERT_TRUE(q && finite(*q));
@@ -150,7 +150,7 @@ TEST(TipEstimator, AStillFingerStaysStillAndAPredictionNeverLeavesTheHorizon) {
       EXPECT_LT(p90, 0.3) << to_string(kind) << ": a still finger's image shivers";
     }
     // A horizon far beyond max_horizon_s is clamped to it.
-    const auto a = e->predict(150 * 33 * kMs + 1000 * kMs), b = e->predict(150 * 33 * kMs + 100000 * kMs);
+    const auto a = e->predict(150 * (33 * kMs) + 1000 * kMs), b = e->predict(150 * (33 * kMs) + 100000 * kMs);
     ASSERT_TRUE(a && b);
     EXPECT_EQ(*a, *b) << to_string(kind);
   }
@@ -171,9 +171,9 @@ TEST(TipEstimator, HardCasesGiveAFiniteAnswer) {
   EXPECT_NEAR(e->predict(3000 * kMs)->x, 80, 1e-9);
   // A sudden stop: the prediction comes back to the resting finger.
   e->reset();
-  for (int i = 0; i < 30; ++i) e->update({i * 10.0, 0, 20}, i * 33 * kMs);  // 300 mm/s
-  for (int i = 30; i < 60; ++i) e->update({290, 0, 20}, i * 33 * kMs);      // stopped at 290
-  const auto rest = e->predict(60 * 33 * kMs);
+  for (int i = 0; i < 30; ++i) e->update({i * 10.0, 0, 20}, i * (33 * kMs));  // 300 mm/s
+  for (int i = 30; i < 60; ++i) e->update({290, 0, 20}, i * (33 * kMs));      // stopped at 290
+  const auto rest = e->predict(60 * (33 * kMs));
   ASSERT_TRUE(rest);
   EXPECT_NEAR(rest->x, 290, 1.5);
   // Extreme values stay finite.

@@ -956,6 +956,14 @@ TEST(LippmanndOnDevices, DrawsWithTheGpuStraightIntoThePanel) {
       figure("daemon_" + backend + "_capture_to_scanout_p50", b["capture_to_scanout"]["p50"].get<double>(), "ms");
       figure("daemon_" + backend + "_capture_to_scanout_p99", b["capture_to_scanout"]["p99"].get<double>(), "ms");
     }
+    // From the tip's instant to the light leaving the panel (the flip plus
+    // half a refresh, docs/latency.md), and the stages' medians.
+    const nlohmann::json& l = j["latency_ms"];
+    EXPECT_GT(l["capture_to_photon"]["samples"].get<int>(), 0) << backend << ": no photon time from the flips";
+    figure("daemon_" + backend + "_capture_to_photon_p50", l["capture_to_photon"]["p50"].get<double>(), "ms");
+    figure("daemon_" + backend + "_capture_to_photon_p99", l["capture_to_photon"]["p99"].get<double>(), "ms");
+    const std::string budget = "daemon_" + backend + "_budget_";
+    for (const auto& [stage, ms] : l["budget"].items()) figure(budget + stage, ms.get<double>(), "ms (median)");
     figure("daemon_" + backend + "_fps", j["fps"].get<double>(), "frames/s (4 simulated pairs/s)");
     const int frames = j["frames"].get<int>() - frames0;
     if (frames > 0)
