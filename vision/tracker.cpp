@@ -181,7 +181,7 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
     Vec2 shift[2];
     for (int c = 0; c < 2 && times; ++c) {
       const std::int64_t seen = c == 0 ? times->left_ns : times->right_ns;
-      if (const auto d = motion_[c].shift(seen, out.tip_time_ns)) {
+      if (const auto d = motion_[c].shift(seen, res[c].tip, out.tip_time_ns)) {
         shift[c] = *d;
         out.compensated[std::size_t(c)] = true;
         out.shift_px[std::size_t(c)] = *d;

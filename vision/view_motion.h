@@ -7,9 +7,10 @@
 // Each view's own track gives its image-plane motion; the tracker moves each
 // view's candidates to the pair's common instant before it triangulates.
 //
-// The model is a polynomial fitted by least squares to the last samples:
-// constant velocity (a line through the last `history` tips) or constant
-// acceleration (a parabola). Pure: the caller says when each tip was seen.
+// The model is a polynomial fitted by least squares to the view's tip seen
+// now and the ones before it: constant acceleration (a parabola through three
+// tips, the default) or constant velocity (a line through two). Pure: the
+// caller says when each tip was seen.
 
 #include <cstdint>
 #include <deque>
@@ -22,9 +23,13 @@ namespace lippmann::vision {
 
 struct ViewMotionParams {
   enum class Model { off, velocity, acceleration };
-  Model model = Model::velocity;
-  /// Tips fitted (at least 2 for velocity, 3 for acceleration).
-  int history = 4;
+  Model model = Model::acceleration;
+  /// Tips fitted, the view's tip seen now among them; 0 (or fewer than the
+  /// model needs): the model's fewest, 2 for velocity, 3 for acceleration.
+  /// More tips are older motion: on a 25 mm circle at 313 mm/s a line
+  /// through four tips (100 ms) points 36 degrees off the finger's way
+  /// (docs/latency.md, "Skew").
+  int history = 0;
   /// Tips older than this are not fitted: the finger's motion changes.
   double window_s = 0.2;
   /// A view whose last tip is older than this has no history (the hand was
@@ -50,6 +55,11 @@ class ViewMotion {
   /// when the view has no usable history (too few tips, too old, or the
   /// model is off): the tip is then used as it is.
   std::optional<Vec2> shift(std::int64_t from_ns, std::int64_t to_ns) const;
+  /// The same for the view's tip seen now, at `from_ns`, not yet observed:
+  /// it is fitted with the history as the newest sample, so the motion is
+  /// the view's at that instant, not the history's (on a curve, a line
+  /// through the last tips alone is the motion of 50 ms ago).
+  std::optional<Vec2> shift(std::int64_t from_ns, Vec2 seen_px, std::int64_t to_ns) const;
   /// The fitted image velocity (px/s), when there is one.
   std::optional<Vec2> velocity_px_s() const;
   std::size_t samples() const { return samples_.size(); }
@@ -60,10 +70,12 @@ class ViewMotion {
     std::int64_t t0_ns = 0;
     Vec2 c0, c1, c2;
   };
-  std::optional<Fit> fit(std::int64_t at_ns) const;
+  using Samples = std::deque<std::pair<std::int64_t, Vec2>>;
+  std::optional<Fit> fit(const Samples& samples, std::int64_t at_ns) const;
+  std::optional<Vec2> shift_by(const Samples& samples, std::int64_t from_ns, std::int64_t to_ns) const;
 
   ViewMotionParams params_;
-  std::deque<std::pair<std::int64_t, Vec2>> samples_;
+  Samples samples_;
 };
 
 }  // namespace lippmann::vision

@@ -43,7 +43,10 @@ TEST(ViewMotion, TheAccelerationModelFollowsACurveTheVelocityModelCannot) {
   p.model = ViewMotionParams::Model::acceleration;
   p.history = 5;
   ViewMotion quad(p);
-  ViewMotion line;
+  ViewMotionParams l;
+  l.model = ViewMotionParams::Model::velocity;
+  l.history = 5;
+  ViewMotion line(l);
   auto x = [](double t) { return 100 + 200 * t + 0.5 * 4000 * t * t; };  // 4000 px/s^2
   for (int i = 0; i < 5; ++i) {
     const double t = i * 0.033;
@@ -60,7 +63,9 @@ TEST(ViewMotion, TheAccelerationModelFollowsACurveTheVelocityModelCannot) {
 }
 
 TEST(ViewMotion, BackwardsTimesGapsAndNonFiniteTipsRestartOrAreIgnored) {
-  ViewMotion m;
+  ViewMotionParams line;
+  line.model = ViewMotionParams::Model::velocity;
+  ViewMotion m(line);
   m.observe(100 * kMs, {10, 10});
   m.observe(133 * kMs, {20, 10});
   EXPECT_EQ(m.samples(), 2u);
@@ -83,6 +88,47 @@ TEST(ViewMotion, BackwardsTimesGapsAndNonFiniteTipsRestartOrAreIgnored) {
   o.observe(0, {0, 0});
   o.observe(33 * kMs, {10, 0});
   EXPECT_FALSE(o.shift(33 * kMs, 40 * kMs));
+}
+
+TEST(ViewMotion, OnACurveTheTipSeenNowWithTheTwoBeforeBringsItWhereItWillBe) {
+  // A tip on a circle of 40 px at 2 turns a second (the image of a 25 mm
+  // circle at 313 mm/s), seen at 30 fps, brought 15 ms forward.
+  auto circle = [](double t) {
+    const double w = 4 * kPi;
+    return Vec2{320 + 40 * std::cos(w * t), 240 + 40 * std::sin(w * t)};
+  };
+  ViewMotion parabola, line4([] {
+    ViewMotionParams p;
+    p.model = ViewMotionParams::Model::velocity;
+    p.history = 4;
+    return p;
+  }());
+  double err_now = 0, err_history = 0, err_none = 0;
+  int n = 0;
+  for (int i = 0; i < 60; ++i) {
+    const double t = i / 30.0, to = t + 0.015;
+    const std::int64_t t_ns = std::int64_t(t * 1e9), to_ns = std::int64_t(to * 1e9);
+    const Vec2 seen = circle(t), truth = circle(to);
+    const auto with_now = parabola.shift(t_ns, seen, to_ns);
+    const auto history_only = line4.shift(t_ns, to_ns);
+    if (i == 0) {
+      EXPECT_FALSE(with_now) << "no history: as it is";
+    }
+    if (i >= 4) {
+      ASSERT_TRUE(with_now && history_only) << i;
+      err_now += norm(seen + *with_now - truth);
+      err_history += norm(seen + *history_only - truth);
+      err_none += norm(seen - truth);
+      ++n;
+    }
+    parabola.observe(t_ns, seen);
+    line4.observe(t_ns, seen);
+  }
+  EXPECT_LT(err_now / n, 0.15 * err_none / n) << "the parabola through the tip seen now and the two before";
+  EXPECT_LT(err_now / n, 0.25 * err_history / n) << "a line through the four tips before lags the curve";
+  // A seen tip that is not finite, or not after the history: as it is.
+  EXPECT_FALSE(parabola.shift(std::int64_t(2.0 * 1e9), Vec2{std::nan(""), 0}, std::int64_t(2.015 * 1e9)));
+  EXPECT_FALSE(parabola.shift(std::int64_t(1.0 * 1e9), circle(1.0), std::int64_t(1.015 * 1e9)));
 }
 
 /// A tip at 30 fps on a path, with noise, fed to `e`; returns the errors of
