@@ -77,8 +77,9 @@ class KalmanCA {
       a = Axis{};
       a.x = {v[k], 0, 0};
       // Unknown speed and acceleration: a finger moves up to about 1 m/s.
-      a.P = {r[k] * r[k], 0, 0, 0, 1e6, 0, 0, 0, 1e8};
-      a.q = p_.process_noise;
+      a.velocity_only = k == 2;
+      a.P = {r[k] * r[k], 0, 0, 0, 1e6, 0, 0, 0, a.velocity_only ? 0 : 1e8};
+      a.q = q_min(a);
     }
   }
 
@@ -99,11 +100,18 @@ class KalmanCA {
     std::array<double, 3> x{0, 0, 0};
     std::array<double, 9> P{};  // row-major
     double q = 0;
+    bool velocity_only = false;  // depth: constant velocity, no acceleration state
   };
+  double q_min(const Axis& a) const { return a.velocity_only ? p_.process_noise_depth : p_.process_noise; }
+  double q_max(const Axis& a) const {
+    return std::max(q_min(a), a.velocity_only ? p_.process_noise_depth_max : p_.process_noise_max);
+  }
 
   void update_axis(Axis& a, double z, double r2, double dt) const {
-    // Predict: x = F x, P = F P F' + Q (white jerk of density q).
-    const double F[9] = {1, dt, 0.5 * dt * dt, 0, 1, dt, 0, 0, 1};
+    // Predict: x = F x, P = F P F' + Q (white jerk of density q; velocity
+    // only: white acceleration, the acceleration state held at 0).
+    const bool cv = a.velocity_only;
+    const double F[9] = {1, dt, cv ? 0.0 : 0.5 * dt * dt, 0, 1, cv ? 0.0 : dt, 0, 0, cv ? 0.0 : 1.0};
     std::array<double, 3> x{};
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) x[std::size_t(i)] += F[i * 3 + j] * a.x[std::size_t(j)];
@@ -115,8 +123,10 @@ class KalmanCA {
       for (int j = 0; j < 3; ++j)
         for (int k = 0; k < 3; ++k) P[i * 3 + j] += FP[i * 3 + k] * F[j * 3 + k];
     const double d2 = dt * dt, d3 = d2 * dt, d4 = d3 * dt, d5 = d4 * dt;
-    const double Q[9] = {d5 / 20, d4 / 8, d3 / 6, d4 / 8, d3 / 3, d2 / 2, d3 / 6, d2 / 2, dt};
-    for (int i = 0; i < 9; ++i) P[i] += a.q * Q[i];
+    const std::array<double, 9> Q =
+        cv ? std::array<double, 9>{d3 / 3, d2 / 2, 0, d2 / 2, dt, 0, 0, 0, 0}
+           : std::array<double, 9>{d5 / 20, d4 / 8, d3 / 6, d4 / 8, d3 / 3, d2 / 2, d3 / 6, d2 / 2, dt};
+    for (int i = 0; i < 9; ++i) P[i] += a.q * Q[std::size_t(i)];
     // Update with the position measured.
     const double y = z - x[0], s = P[0] + r2;
     const double K[3] = {P[0] / s, P[3] / s, P[6] / s};
@@ -125,12 +135,11 @@ class KalmanCA {
       for (int j = 0; j < 3; ++j) a.P[std::size_t(i) * 3 + std::size_t(j)] = P[i * 3 + j] - K[i] * P[j];
     // A manoeuvre shows as innovations larger than the filter expects.
     const double nis = y * y / s;
-    a.q = nis > p_.maneuver_nis ? std::min(p_.process_noise_max, a.q * p_.maneuver_gain)
-                                : std::max(p_.process_noise, a.q * 0.7);
+    a.q = nis > p_.maneuver_nis ? std::min(q_max(a), a.q * p_.maneuver_gain) : std::max(q_min(a), a.q * 0.7);
     if (!std::isfinite(a.x[0]) || !std::isfinite(a.x[1]) || !std::isfinite(a.x[2])) {
       a.x = {z, 0, 0};  // never NaN downstream: start from the measurement
-      a.P = {r2, 0, 0, 0, 1e6, 0, 0, 0, 1e8};
-      a.q = p_.process_noise;
+      a.P = {r2, 0, 0, 0, 1e6, 0, 0, 0, cv ? 0 : 1e8};
+      a.q = q_min(a);
     }
   }
 

@@ -40,10 +40,16 @@ struct TipEstimatorParams {
   OneEuroParams one_euro{.min_cutoff_hz = 0.3, .beta_per_mm = 0.05, .derivative_cutoff_hz = 1.0, .reset_after_s = 0.5};
   /// The measurement's noise (1 sigma, mm): across the view and in depth,
   /// where a stereo rig is several times worse (display x, y and z).
-  double noise_lateral_mm = 0.15, noise_depth_mm = 0.8;
-  /// The Kalman filter's process noise at rest (white jerk, mm^2/s^5) and
-  /// the most it may rise to while the finger manoeuvres.
-  double process_noise = 1e3, process_noise_max = 1e7;
+  double noise_lateral_mm = 0.15, noise_depth_mm = 1.5;
+  /// The Kalman filter's process noise at rest across the views (x, y: a
+  /// constant-acceleration model driven by white jerk, mm^2/s^5) and the most
+  /// it may rise to while the finger manoeuvres.
+  double process_noise = 1e7, process_noise_max = 1e10;
+  /// In depth (z) the measurement is several times noisier: a parabola
+  /// through noisy depths amplifies the noise threefold 20 ms ahead, so depth
+  /// is a constant-velocity model driven by white acceleration (mm^2/s^3),
+  /// with its own ceiling (docs/latency.md, "Prediction").
+  double process_noise_depth = 1e6, process_noise_depth_max = 1e9;
   /// A normalised innovation above this says the finger manoeuvres: the
   /// process noise is multiplied by maneuver_gain (then decays by 0.7 a sample).
   double maneuver_nis = 4, maneuver_gain = 16;

@@ -61,7 +61,7 @@ struct FollowConfig {
   vision::TipEstimatorParams estimator;
   /// [filter] skew_model: how each view's tip is brought to the pair's
   /// instant before triangulation (the tracker's, vision/view_motion.h).
-  vision::ViewMotionParams::Model skew_model = vision::ViewMotionParams::Model::velocity;
+  vision::ViewMotionParams::Model skew_model = vision::ViewMotionParams::Model::acceleration;
   /// Where a fingertip is accepted, display frame (mm). Nothing: the array
   /// plus volume_margin_mm sideways, from volume_margin_mm behind the panel to
   /// reach_mm in front of it.

@@ -261,7 +261,11 @@ ConfigSection filter() {
                  "the measured tip's noise across the views (1 sigma; kalman, gated)"),
               in("noise_depth_mm", &E::noise_depth_mm, Positive{}, "the measured tip's noise in depth (1 sigma)"),
               in("process_noise", &E::process_noise, Positive{},
-                 "the Kalman filter's white jerk at rest (mm^2/s^5): larger follows a start sooner, jitters more"),
+                 "the Kalman filter's white jerk at rest across the views (x, y; mm^2/s^5): larger follows a "
+                 "start sooner, jitters more"),
+              in("process_noise_depth", &E::process_noise_depth, Positive{},
+                 "in depth (z), where the measurement is noisier, a constant-velocity model's white "
+                 "acceleration at rest (mm^2/s^3)"),
               in("gate_low_mm_s", &E::gate_low_mm_s, Positive{.zero_ok = true},
                  "gated: below this speed the still smoothing alone"),
               in("gate_high_mm_s", &E::gate_high_mm_s, Positive{},
@@ -269,7 +273,8 @@ ConfigSection filter() {
               in("max_horizon_s", &E::max_horizon_s, Positive{}, "no prediction reaches further ahead than this"),
               follow("skew_model", &FollowConfig::skew_model, Choice<vision::ViewMotionParams::Model>{},
                      "how each view's tip is brought to the pair's later instant before the triangulation (two "
-                     "webcams are never synchronised; vision/view_motion.h): velocity, acceleration, off"),
+                     "webcams are never synchronised; vision/view_motion.h): acceleration (a parabola through its tip "
+                     "and the two before), velocity (a line through its tip and the one before), off"),
           }};
 }
 

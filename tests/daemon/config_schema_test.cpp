@@ -312,12 +312,13 @@ beta_per_mm = 0
 derivative_cutoff_hz = 2
 reset_after_s = 0.75
 noise_lateral_mm = 0.25
-noise_depth_mm = 1.5
+noise_depth_mm = 2.5
 process_noise = 5000
+process_noise_depth = 2e6
 gate_low_mm_s = 10
 gate_high_mm_s = 120
 max_horizon_s = 0.08
-skew_model = "acceleration"
+skew_model = "velocity"
 [calibration]
 targets_mm = [-10, -10, 10, 10, -10, 20, 10, 10, 10, -10, 10, 20]
 dwell_s = 0.75
