@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <vector>
 
 namespace lippmann::daemon {
 
@@ -11,20 +12,29 @@ namespace {
 /// vblank); one longer is no panel's (a stall, a paused loop).
 constexpr std::int64_t kMinPeriodNs = 4'000'000, kMaxPeriodNs = 100'000'000;
 constexpr std::size_t kFlipsKept = 32;
+/// The costs whose median is the next frame's: about half a second.
+constexpr std::size_t kCostsKept = 15;
+
+void keep(std::deque<std::int64_t>& v, std::int64_t ns) {
+  v.push_back(std::max<std::int64_t>(0, ns));
+  while (v.size() > kCostsKept) v.pop_front();
+}
 
 }  // namespace
 
+std::int64_t PhotonClock::median(const std::deque<std::int64_t>& v) {
+  if (v.empty()) return 0;
+  std::vector<std::int64_t> s(v.begin(), v.end());
+  std::nth_element(s.begin(), s.begin() + std::ptrdiff_t(s.size() / 2), s.end());
+  return s[s.size() / 2];
+}
+
 void PhotonClock::presented(std::int64_t start_ns, std::int64_t end_ns) {
-  const double cost = double(std::max<std::int64_t>(0, end_ns - start_ns));
-  // Smoothed over about ten frames: one slow frame does not move it much.
-  cost_ns_ = has_cost_ ? cost_ns_ + 0.1 * (cost - cost_ns_) : cost;
-  has_cost_ = true;
+  keep(costs_, end_ns - start_ns);
 }
 
 void PhotonClock::moved(std::int64_t ns) {
-  const double d = double(std::max<std::int64_t>(0, ns));
-  move_ns_ = has_move_ ? move_ns_ + 0.1 * (d - move_ns_) : d;
-  has_move_ = true;
+  keep(moves_, ns);
 }
 
 void PhotonClock::flipped(std::int64_t flip_ns) {

@@ -30,7 +30,7 @@ class PhotonClock {
 
   /// The photon time of a frame whose present starts at now_ns.
   std::int64_t expected_photon_ns(std::int64_t now_ns) const {
-    return photon_of_ready(now_ns + std::int64_t(move_ns_) + present_cost_ns());
+    return photon_of_ready(now_ns + move_cost_ns() + present_cost_ns());
   }
   /// The photon time of a frame handed to the sink at ready_ns.
   std::int64_t photon_of_ready(std::int64_t ready_ns) const;
@@ -38,13 +38,16 @@ class PhotonClock {
   std::int64_t photon_of_flip(std::int64_t flip_ns) const { return flip_ns + period_ns() / 2; }
   /// The refresh period seen (0: headless, or fewer than two flips).
   std::int64_t period_ns() const;
-  /// What presenting a frame has cost lately (ns, smoothed).
-  std::int64_t present_cost_ns() const { return std::int64_t(cost_ns_); }
+  /// What presenting a frame has cost lately (ns): the median of the last
+  /// frames, so that the periodic slow one (a PNG written every k-th frame
+  /// headless) does not make every other frame's photon time late.
+  std::int64_t present_cost_ns() const { return median(costs_); }
+  std::int64_t move_cost_ns() const { return median(moves_); }
 
  private:
-  double cost_ns_ = 0, move_ns_ = 0;
-  bool has_cost_ = false, has_move_ = false;
-  std::deque<std::int64_t> flips_;  // the recent flip timestamps
+  static std::int64_t median(const std::deque<std::int64_t>& v);
+  std::deque<std::int64_t> costs_, moves_;  // the recent presents' and moves' costs
+  std::deque<std::int64_t> flips_;          // the recent flip timestamps
 };
 
 }  // namespace lippmann::daemon

@@ -10,6 +10,7 @@
 #include "service/daemon/daemon_state.h"
 #include "service/daemon/follower.h"
 #include "service/daemon/frame_stats.h"
+#include "service/daemon/photon_clock.h"
 
 namespace lippmann::daemon {
 namespace {
@@ -51,6 +52,32 @@ TEST(DaemonState, IsDerivedFromTheFactsDegradedFirst) {
 }
 
 constexpr std::int64_t kMs = 1'000'000;
+
+TEST(PhotonClock, HeadlessTheMedianCostIgnoresThePeriodicSlowFrameAPanelAddsVblankAndHalfARefresh) {
+  PhotonClock c;
+  EXPECT_EQ(c.expected_photon_ns(100 * kMs), 100 * kMs) << "nothing known yet: now";
+  // Headless: 1 ms presents, every tenth a 12 ms one (a PNG written).
+  for (int i = 0; i < 30; ++i) c.presented(i * (33 * kMs), i * (33 * kMs) + (i % 10 == 9 ? 12 : 1) * kMs);
+  c.moved(kMs / 2);
+  EXPECT_EQ(c.present_cost_ns(), kMs) << "the median, not a mean pulled up by the slow frames";
+  EXPECT_EQ(c.expected_photon_ns(1000 * kMs), 1000 * kMs + kMs + kMs / 2);
+  EXPECT_EQ(c.period_ns(), 0) << "no flips: headless";
+  // A panel at 60 Hz (one vblank missed: the period is still the smallest interval).
+  const std::int64_t period = 16'666'667;
+  for (std::int64_t k : {0, 1, 2, 4, 5}) c.flipped(2000 * kMs + k * period);
+  EXPECT_EQ(c.period_ns(), period);
+  const std::int64_t last = 2000 * kMs + 5 * period;
+  // Ready 2 ms after the last flip: shown at the next vblank, half a refresh later the middle row.
+  EXPECT_EQ(c.photon_of_ready(last + 2 * kMs), last + period + period / 2);
+  EXPECT_EQ(c.photon_of_ready(last + period + kMs), last + 2 * period + period / 2);
+  EXPECT_EQ(c.photon_of_flip(last), last + period / 2);
+  // A clock that went back starts the flips afresh; restart forgets them too.
+  c.flipped(last - 100 * kMs);
+  EXPECT_EQ(c.period_ns(), 0);
+  c.flipped(last);
+  c.restart();
+  EXPECT_EQ(c.period_ns(), 0);
+}
 
 TEST(Follower, ATipMovesTheLayerClampedOverTheArrayAndIntoTheDepthRange) {
   FollowConfig cfg;
