@@ -373,11 +373,18 @@ void Daemon::present(const StageTimes& times) {
   // Liveness is told from here only: a loop that stops presenting stops the kicks.
   notifier_.watchdog_kick(t1);
   const SimulationProbe* sim = cameras_.simulation();
+  // The triangulated tip before the estimator, in the display frame.
+  std::optional<Vec3> measured;
+  if (tracking_.tip_rig_mm()) measured = calibration_.calibration().transform.apply(*tracking_.tip_rig_mm());
   presenter_.output().log_frame({{"frame", presenter_.frames()},
                                  {"t_s", double(t1 - start_ns_) * 1e-9},
                                  {"state", to_string(state())},
                                  {"track", tracking_.status()},
                                  {"tip_display_mm", vec_json(tracking_.tip_display_mm())},
+                                 {"tip_measured_mm", vec_json(measured)},
+                                 {"tip_t_s", double(tracking_.tip_time_ns() - start_ns_) * 1e-9},
+                                 {"skew_ms", double(tracking_.skew_ns()) * 1e-6},
+                                 {"compensated", tracking_.compensated()},
                                  {"layer_mm", scenes_.has_interactive() ? vec_json(scenes_.layer_mm()) : json(nullptr)},
                                  {"photon_t_s", double(photon - start_ns_) * 1e-9},
                                  {"truth_display_mm", vec_json(sim ? sim->truth_display_mm() : std::nullopt)},

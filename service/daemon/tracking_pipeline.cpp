@@ -21,6 +21,9 @@ vision::StereoResult TrackingPipeline::track(const drivers::StereoPair& pair, st
   vision::StereoResult r = tracker_->track(
       views.left, views.right, {.left_ns = pair.left.exposure_mid_ns(), .right_ns = pair.right.exposure_mid_ns()});
   status_ = vision::to_string(r.status);
+  tip_time_ns_ = r.tip_time_ns;
+  skew_ns_ = r.skew_ns;
+  compensated_ = r.compensated;
   if (r.status != vision::TrackStatus::ok) ++rejected_[status_];
   tip_rig_mm_ = r.status == vision::TrackStatus::ok ? r.tip_mm : std::nullopt;
   tip_display_mm_.reset();

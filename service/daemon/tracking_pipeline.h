@@ -5,6 +5,7 @@
 // nothing counted by reason. What follows the tip (the follower, or a
 // calibration) is the caller's; the verdicts it reaches are counted here.
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -45,6 +46,12 @@ class TrackingPipeline {
   /// A tip moved nothing for `reason` (the follower's verdict).
   void reject(const std::string& reason) { ++rejected_[reason]; }
   const std::string& status() const { return status_; }
+  /// The last pair's timing: the instant its tip is for (the later view's
+  /// exposure midpoint), left minus right (ns), and which views were brought
+  /// to that instant by their own motion (docs/latency.md, "Skew").
+  std::int64_t tip_time_ns() const { return tip_time_ns_; }
+  std::int64_t skew_ns() const { return skew_ns_; }
+  const std::array<bool, 2>& compensated() const { return compensated_; }
 
   /// The cameras were (re)opened: the last tips and the room are forgotten.
   void reset() { tracker_->reset(); }
@@ -67,6 +74,8 @@ class TrackingPipeline {
   /// follower's (outside_display_volume, entering).
   std::map<std::string, std::uint64_t> rejected_;
   std::uint64_t pairs_ = 0, superseded_ = 0;
+  std::int64_t tip_time_ns_ = 0, skew_ns_ = 0;
+  std::array<bool, 2> compensated_{};
 };
 
 }  // namespace lippmann::daemon

@@ -7,6 +7,11 @@ lippmann_add_gtest(daemon_process_test SOURCES daemon_process_test.cpp LIBS lipp
 target_compile_definitions(daemon_process_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
 add_dependencies(daemon_process_test lippmannd lippmann)
+# A moving finger (issue 21): the truth at photon time, the prediction at speed, two rates, leaving the volume.
+lippmann_add_gtest(daemon_motion_test SOURCES daemon_motion_test.cpp LIBS lippmann_daemon LABELS integration)
+target_compile_definitions(daemon_motion_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
+  LIPPMANN_BIN="$<TARGET_FILE:lippmann>")
+add_dependencies(daemon_motion_test lippmannd lippmann)
 lippmann_add_gtest(daemon_hostile_test SOURCES daemon_hostile_test.cpp LIBS lippmann_daemon LABELS integration)
 target_compile_definitions(daemon_hostile_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"
   LIPPMANN_BIN="$<TARGET_FILE:lippmann>")

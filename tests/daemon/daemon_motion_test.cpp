@@ -25,16 +25,16 @@ using nlohmann::json;
 
 constexpr double kArriveS = 1.0;
 
-struct Run {
+struct DaemonRun {
   std::vector<json> frames;
   json status;
 };
 
-Run run_daemon(const std::string& name, const std::string& extra, int frames) {
+DaemonRun run_daemon(const std::string& name, const std::string& extra, int frames) {
   DaemonProcess d(name);
   d.write_config(d.config_text("[simulation]\narrive_s = " + std::to_string(kArriveS) + "\n" + extra));
   d.start({"--simulate", "--output-dir", (d.dir() / "out").string(), "--max-frames", std::to_string(frames)});
-  Run r;
+  DaemonRun r;
   const int rc = d.wait(240);
   EXPECT_EQ(rc, 0) << d.log();
   if (rc != 0) return r;
@@ -45,13 +45,17 @@ Run run_daemon(const std::string& name, const std::string& extra, int frames) {
   return r;
 }
 
-vision::Vec3 vec(const json& j) { return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()}; }
+vision::Vec3 vec(const json& j) {
+  return {j[0].get<double>(), j[1].get<double>(), j[2].get<double>()};
+}
 
-bool finite(const vision::Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool all_finite(const vision::Vec3& v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 
 /// The boat against the truth at photon time, over the tracked frames from a
 /// second after the user arrives.
-std::vector<double> photon_errors(const Run& r) {
+std::vector<double> photon_errors(const DaemonRun& r) {
   std::vector<double> e;
   for (const json& f : r.frames) {
     if (f["t_s"].get<double>() < kArriveS + 1 || f["track"] != "ok" || f["layer_mm"].is_null() ||
@@ -71,19 +75,23 @@ double median(std::vector<double> v) {
 /// The prediction is judged against a finger sampled at the camera rate: a
 /// loop far slower (the sanitizer build draws about 6 frames a second) sees
 /// 313 mm/s as 50 mm jumps, which no estimator is for.
-bool at_camera_rate(const Run& r) { return r.status.value("fps", 0.0) >= 20; }
+bool at_camera_rate(const DaemonRun& r) {
+  return r.status.value("fps", 0.0) >= 20;
+}
 
 TEST(LippmanndMotion, TheTruthAtPhotonTimeIsThePathEvaluatedAtPhotonTime) {
   // The circle as docs/daemon.md writes it (simulation.path), from its keys,
   // not from the daemon's code: at 313 mm/s a millisecond is 0.3 mm.
   const double period = 0.5, radius = 25, cz = 18, depth = 6;
-  const Run r = run_daemon("truth", "period_s = 0.5\nskew_ms = 15\n", 75);
+  const DaemonRun r = run_daemon("truth", "period_s = 0.5\nskew_ms = 15\n", 75);
   ASSERT_EQ(r.frames.size(), 75u);
   int checked = 0, before = 0;
   for (const json& f : r.frames) {
     const double t = f["photon_t_s"].get<double>();
     ASSERT_TRUE(std::isfinite(t)) << f;
-    EXPECT_GE(t + 1e-6, f["t_s"].get<double>()) << "the light leaves after the present begins: " << f;
+    if (!f["tip_measured_mm"].is_null()) {
+      EXPECT_GT(t, f["tip_t_s"].get<double>()) << "the light leaves after the finger was seen: " << f;
+    }
     if (t < kArriveS) {
       EXPECT_TRUE(f["truth_photon_mm"].is_null()) << "no finger before the user arrives: " << f;
       ++before;
@@ -100,19 +108,19 @@ TEST(LippmanndMotion, TheTruthAtPhotonTimeIsThePathEvaluatedAtPhotonTime) {
 }
 
 TEST(LippmanndMotion, AtSpeedThePredictionToPhotonTimeClosesTheFiltersLag) {
-  const std::string fast = "period_s = 0.5\nskew_ms = 15\n";
-  const Run filter = run_daemon("lag", fast + "[filter]\nestimator = \"one_euro\"\nskew_model = \"off\"\n", 150);
-  const Run gated = run_daemon("predict", fast + "[filter]\nestimator = \"gated\"\n", 150);
+  const std::string fast = "period_s = 0.5\n";
+  const DaemonRun filter = run_daemon("lag", fast + "[filter]\nestimator = \"one_euro\"\n", 150);
+  const DaemonRun gated = run_daemon("predict", fast + "[filter]\nestimator = \"gated\"\n", 150);
   if (!at_camera_rate(filter) || !at_camera_rate(gated))
     GTEST_SKIP() << "needs the loop at the cameras' 30 fps (here " << filter.status.value("fps", 0.0) << " and "
                  << gated.status.value("fps", 0.0) << " fps): a sanitizer build or a loaded machine";
   const double lag = median(photon_errors(filter)), predicted = median(photon_errors(gated));
-  std::cout << "[ measured ] 313 mm/s, skew 15 ms: the boat " << lag << " mm from the finger at photon time with the"
-            << " filter alone, " << predicted << " mm predicted and skew-compensated\n";
+  std::cout << "[ measured ] 313 mm/s: the boat " << lag << " mm from the finger at photon time with the filter alone, "
+            << predicted << " mm predicted\n";
   ASSERT_GT(photon_errors(gated).size(), 40u);
   EXPECT_GT(lag, 8) << "the filter alone trails a fast finger by centimetres: this test would not see a change";
-  // Issue 21's figure is 3 mm (docs/bench/motion.md); a shared machine's
-  // loop delays the frames unevenly, which the prediction cannot know.
+  // docs/bench/motion.md has the figures; a shared machine's loop delays
+  // the frames unevenly, which the prediction cannot know.
   EXPECT_LT(predicted, 4.5);
   EXPECT_LT(predicted, 0.4 * lag);
   const json& lat = gated.status["latency_ms"];
@@ -121,26 +129,60 @@ TEST(LippmanndMotion, AtSpeedThePredictionToPhotonTimeClosesTheFiltersLag) {
   EXPECT_TRUE(lat["budget"].is_object() && !lat["budget"].empty()) << lat;
 }
 
+/// The triangulated tip (before the estimator) against the path at the
+/// instant it is for (tip_t_s), in depth: where skew shows.
+std::vector<double> measured_depth_errors(const DaemonRun& r, double period_s) {
+  std::vector<double> e;
+  for (const json& f : r.frames) {
+    if (f["t_s"].get<double>() < kArriveS + 1 || f["tip_measured_mm"].is_null()) continue;
+    const double a = 2 * vision::kPi * (f["tip_t_s"].get<double>() - kArriveS) / period_s;
+    e.push_back(std::abs(vec(f["tip_measured_mm"]).z - (18 + 6 * std::sin(2 * a))));
+  }
+  return e;
+}
+
+TEST(LippmanndMotion, TheRightCamera15MsLateEachViewIsBroughtToTheLaterInstantBeforeTheTriangulation) {
+  const std::string skewed = "period_s = 1\nskew_ms = 15\n";
+  const DaemonRun off = run_daemon("skew_off", skewed + "[filter]\nskew_model = \"off\"\n", 120);
+  const DaemonRun on = run_daemon("skew_on", skewed, 120);
+  if (!at_camera_rate(off) || !at_camera_rate(on))
+    GTEST_SKIP() << "needs the loop at the cameras' 30 fps: each view's motion is fitted over its last frames";
+  int compensated = 0, with_tip = 0;
+  for (const json& f : on.frames) {
+    if (f["tip_measured_mm"].is_null()) continue;
+    ++with_tip;
+    EXPECT_NEAR(f["skew_ms"].get<double>(), -15, 3) << "left minus right: the right camera exposes later; " << f;
+    compensated += f["compensated"][0].get<bool>() ? 1 : 0;
+  }
+  EXPECT_GT(compensated, with_tip / 2) << "the earlier (left) view brought forward on most pairs";
+  const double plain = median(measured_depth_errors(off, 1)), brought = median(measured_depth_errors(on, 1));
+  std::cout << "[ measured ] 157 mm/s, skew 15 ms: the triangulated depth " << plain << " mm off as if simultaneous, "
+            << brought << " mm with each view brought to the later instant\n";
+  EXPECT_LT(brought, 0.75 * plain);
+}
+
 TEST(LippmanndMotion, ARightCameraAt15FpsBesideALeftAt30StillTracksEveryPairItMakes) {
-  const Run r = run_daemon("rates", "period_s = 1\nfps_right = 15\njitter_ms = 2\n", 90);
+  const DaemonRun r = run_daemon("rates", "period_s = 1\nfps_right = 15\njitter_ms = 2\n", 90);
   ASSERT_EQ(r.frames.size(), 90u);
   int ok = 0;
   for (const json& f : r.frames) {
     if (f["track"] != "ok") continue;
     ++ok;
     ASSERT_FALSE(f["layer_mm"].is_null()) << f;
-    EXPECT_TRUE(finite(vec(f["layer_mm"]))) << f;
+    EXPECT_TRUE(all_finite(vec(f["layer_mm"]))) << f;
   }
   EXPECT_GT(ok, 10) << "tracked frames";
   const double e = median(photon_errors(r));
   std::cout << "[ measured ] 157 mm/s, cameras at 30 and 15 fps: median " << e << " mm at photon time\n";
-  if (at_camera_rate(r)) EXPECT_LT(e, 8) << "a pair every 67 ms, the finger 10 mm further in that time";
+  if (at_camera_rate(r)) {
+    EXPECT_LT(e, 8) << "a pair every 67 ms, the finger 10 mm further in that time";
+  }
 }
 
 TEST(LippmanndMotion, AFingerLeavingTheVolumeAtSpeedNeverTakesTheBoatOffTheArray) {
   // A 150 mm circle in 2 s (470 mm/s): the finger goes beyond the array
   // (162 x 162 mm, its 30 mm margin) and comes back, twice a turn.
-  const Run r = run_daemon("leave", "period_s = 2\nradius_mm = 150\ndepth_amplitude_mm = 40\n", 120);
+  const DaemonRun r = run_daemon("leave", "period_s = 2\nradius_mm = 150\ndepth_amplitude_mm = 40\n", 120);
   ASSERT_EQ(r.frames.size(), 120u);
   const formats::LoadedScene scene = formats::finish_scene(synth::default_scene(), "default");
   const render::DisplayParams& disp = scene.scene.display;
@@ -153,7 +195,7 @@ TEST(LippmanndMotion, AFingerLeavingTheVolumeAtSpeedNeverTakesTheBoatOffTheArray
     }
     ASSERT_FALSE(f["layer_mm"].is_null()) << f;
     const vision::Vec3 l = vec(f["layer_mm"]);
-    ASSERT_TRUE(finite(l)) << f;
+    ASSERT_TRUE(all_finite(l)) << f;
     EXPECT_LE(std::abs(l.x), half_w + 1e-6) << f;
     EXPECT_LE(std::abs(l.y), half_h + 1e-6) << f;
     EXPECT_GE(l.z, 6 - 1e-6) << f;  // follow.depth_range_mm's defaults
