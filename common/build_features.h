@@ -1,7 +1,7 @@
 #pragma once
 // The optional libraries this build was configured with: each a CMake option,
 // ON by default (docs/architecture.md, "Optional features"). Off, the code
-// that uses the library is left out and a stand-in (*_absent.cpp) implements
+// that uses the library is left out and a stand-in (drivers/gpio_absent.cpp and its kind) implements
 // the same header, saying so in the words of none_built().
 //
 // Only the sources CMake names (LIPPMANN_FEATURE_DEFINITIONS: the stand-ins,
