@@ -3,7 +3,9 @@
 # (lippmannd --simulate: a synthetic hand moving in front of the display, seen
 # by two simulated cameras, tracked, the boat of the built-in default scene
 # following the fingertip, rendered headless) and writes what the panel shows
-# plus a status summary to out/demo/; then the optics and the still pipeline.
+# plus a status summary to out/demo/; then the same loop in front of a
+# cluttered wall, and with a fast finger (the boat's error at photon time,
+# predicted and before); then the optics and the still pipeline.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
@@ -33,6 +35,29 @@ print(f"demo: cluttered wall: {len(before)} frames with nobody there, the boat l
       f" {len(after)} frames with the hand, it followed on {sum(r['layer_mm'] != home for r in after)}")
 PY
 fi
+# A finger that moves as people's do: 313 mm/s on a 25 mm circle, the right
+# camera exposing 15 ms after the left (two webcams are never in step). The
+# boat is drawn where the finger will be when the frame's light leaves the
+# panel (docs/latency.md); "before" is the filter alone with the pair taken
+# as simultaneous, as the daemon did before issue 21.
+for run in "predicted:gated:acceleration" "before:one_euro:off"; do
+  IFS=: read -r name estimator skew <<<"$run"
+  mkdir -p "$out/fast_$name"
+  rm -rf "$out/fast_$name/frames"
+  printf '[simulation]\nperiod_s = 0.5\nskew_ms = 15\n[filter]\nestimator = "%s"\nskew_model = "%s"\n' \
+    "$estimator" "$skew" > "$out/fast_$name/lippmann.toml"
+  build/bin/lippmannd --simulate --config "$out/fast_$name/lippmann.toml" --output-dir "$out/fast_$name" \
+    --max-frames 150
+  /usr/bin/python3 - "$out/fast_$name/frames.jsonl" "$name" <<'PY'
+import json, math, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+err = sorted(math.dist(r["layer_mm"], r["truth_photon_mm"]) for r in rows
+             if r["t_s"] > 2 and r["track"] == "ok" and r.get("layer_mm") and r.get("truth_photon_mm"))
+if err:
+    print(f"demo: finger at 313 mm/s, cameras 15 ms apart, {sys.argv[2]}: the boat is {err[len(err) // 2]:.1f} mm"
+          f" (median), {err[int(0.9 * len(err))]:.1f} mm (p90) from the finger when the frame's light leaves the panel")
+PY
+done
 $bin reconstruct --in "$last" --view-deg 0,0 --scale 4 --out "$out/loop_view_last.png"
 $bin optics
 $bin render --out "$out/eia.png"
