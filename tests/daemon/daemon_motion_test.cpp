@@ -25,7 +25,9 @@ using nlohmann::json;
 
 constexpr double kArriveS = 1.0;
 
-struct DaemonRun {
+// A run's frames.jsonl lines and status.json. (clang-tidy reads nlohmann::json's
+// move, which asserts its invariant, as one that may throw.)
+struct DaemonRun {  // NOLINT(bugprone-exception-escape)
   std::vector<json> frames;
   json status;
 };

@@ -107,7 +107,7 @@ TEST(ViewMotion, OnACurveTheTipSeenNowWithTheTwoBeforeBringsItWhereItWillBe) {
   int n = 0;
   for (int i = 0; i < 60; ++i) {
     const double t = i / 30.0, to = t + 0.015;
-    const std::int64_t t_ns = std::int64_t(t * 1e9), to_ns = std::int64_t(to * 1e9);
+    const auto t_ns = std::int64_t(t * 1e9), to_ns = std::int64_t(to * 1e9);
     const Vec2 seen = circle(t), truth = circle(to);
     const auto with_now = parabola.shift(t_ns, seen, to_ns);
     const auto history_only = line4.shift(t_ns, to_ns);
