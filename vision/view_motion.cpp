@@ -29,16 +29,16 @@ void ViewMotion::observe(std::int64_t t_ns, Vec2 px) {
   while (samples_.size() > std::size_t(params_.history)) samples_.pop_front();
 }
 
-std::optional<ViewMotion::Fit> ViewMotion::fit(const Samples& samples, std::int64_t at_ns) const {
+std::optional<ViewMotion::Fit> ViewMotion::fit(std::int64_t at_ns) const {
   const bool quadratic = params_.model == ViewMotionParams::Model::acceleration;
-  if (params_.model == ViewMotionParams::Model::off || samples.empty()) return std::nullopt;
+  if (params_.model == ViewMotionParams::Model::off || samples_.empty()) return std::nullopt;
   // Only the tips inside the window, and only a history that is recent.
-  const std::int64_t newest = samples.back().first;
+  const std::int64_t newest = samples_.back().first;
   if (std::abs(double(at_ns - newest)) * 1e-9 > params_.max_gap_s) return std::nullopt;
   double s[5] = {0, 0, 0, 0, 0};  // sums of dt^k
   Vec2 r[3];                      // sums of p dt^k
   int n = 0;
-  for (const auto& [t, p] : samples) {
+  for (const auto& [t, p] : samples_) {
     const double dt = double(t - newest) * 1e-9;
     if (-dt > params_.window_s) continue;
     double w = 1;
@@ -86,24 +86,18 @@ std::optional<ViewMotion::Fit> ViewMotion::fit(const Samples& samples, std::int6
   return f;
 }
 
-std::optional<Vec2> ViewMotion::shift(std::int64_t from_ns, std::int64_t to_ns) const {
-  return shift_by(samples_, from_ns, to_ns);
-}
-
 std::optional<Vec2> ViewMotion::shift(std::int64_t from_ns, Vec2 seen_px, std::int64_t to_ns) const {
   if (!std::isfinite(seen_px.x) || !std::isfinite(seen_px.y)) return std::nullopt;
-  // Without a recent history the tip seen now is no motion: as it is.
-  if (samples_.empty() || from_ns <= samples_.back().first ||
-      double(from_ns - samples_.back().first) * 1e-9 > params_.max_gap_s)
-    return std::nullopt;
-  Samples with = samples_;
-  with.emplace_back(from_ns, seen_px);
-  while (with.size() > std::size_t(params_.history)) with.pop_front();
-  return shift_by(with, from_ns, to_ns);
+  // The tip seen now joins a copy of the history by observe()'s rules: a time
+  // that does not advance, or a gap, leaves it alone there, no motion, and
+  // the tip is used as it is.
+  ViewMotion with = *this;
+  with.observe(from_ns, seen_px);
+  return with.shift(from_ns, to_ns);
 }
 
-std::optional<Vec2> ViewMotion::shift_by(const Samples& samples, std::int64_t from_ns, std::int64_t to_ns) const {
-  const std::optional<Fit> f = fit(samples, from_ns);
+std::optional<Vec2> ViewMotion::shift(std::int64_t from_ns, std::int64_t to_ns) const {
+  const std::optional<Fit> f = fit(from_ns);
   if (!f) return std::nullopt;
   const double limit = params_.max_shift_s;
   const double span = std::clamp(double(to_ns - from_ns) * 1e-9, -limit, limit);
@@ -115,7 +109,7 @@ std::optional<Vec2> ViewMotion::shift_by(const Samples& samples, std::int64_t fr
 
 std::optional<Vec2> ViewMotion::velocity_px_s() const {
   if (samples_.empty()) return std::nullopt;
-  const std::optional<Fit> f = fit(samples_, samples_.back().first);
+  const std::optional<Fit> f = fit(samples_.back().first);
   if (!f) return std::nullopt;
   return f->c1;
 }

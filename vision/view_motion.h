@@ -70,12 +70,10 @@ class ViewMotion {
     std::int64_t t0_ns = 0;
     Vec2 c0, c1, c2;
   };
-  using Samples = std::deque<std::pair<std::int64_t, Vec2>>;
-  std::optional<Fit> fit(const Samples& samples, std::int64_t at_ns) const;
-  std::optional<Vec2> shift_by(const Samples& samples, std::int64_t from_ns, std::int64_t to_ns) const;
+  std::optional<Fit> fit(std::int64_t at_ns) const;
 
   ViewMotionParams params_;
-  Samples samples_;
+  std::deque<std::pair<std::int64_t, Vec2>> samples_;
 };
 
 }  // namespace lippmann::vision
