@@ -1,7 +1,9 @@
 #include "vision/fingertip.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <optional>
 
 namespace lippmann::vision {
 namespace {
@@ -11,25 +13,34 @@ std::size_t wrap(long long i, std::size_t n) {
   return std::size_t(((i % m) + m) % m);
 }
 
-// Chroma (Cb, Cr) at a sub-pixel position, bilinear between pixel centres.
+// Chroma (Cb, Cr) at a sub-pixel position, bilinear between the sites of
+// the samples: pixel centres in BGR; in YUYV the centre of each pixel pair,
+// whose one chroma sample is that of the pair's mean colour (bgr_to_yuyv; a
+// camera's 4:2:2 filter sits it about there too). Interpolating per pixel
+// instead would hold the chroma flat across each pair and move every edge
+// found on it toward the pairs' borders.
 bool chroma_at(const ImageView& img, Vec2 p, double& cb, double& cr) {
   if (!(p.x >= 0 && p.y >= 0 && p.x <= img.width - 1 && p.y <= img.height - 1)) return false;
-  const int x0 = std::min(int(p.x), img.width - 2 < 0 ? 0 : img.width - 2);
-  const int y0 = std::min(int(p.y), img.height - 2 < 0 ? 0 : img.height - 2);
-  const double fx = p.x - x0, fy = p.y - y0;
+  const bool yuyv = img.format != PixelFormat::bgr8;
+  const int sites = yuyv ? img.width / 2 : img.width;
+  if (sites < 1) return false;
+  const double sx = std::clamp(yuyv ? 0.5 * (p.x - 0.5) : p.x, 0.0, double(sites - 1));
+  const int x0 = std::min(int(sx), std::max(0, sites - 2));
+  const int y0 = std::min(int(p.y), std::max(0, img.height - 2));
+  const double fx = sx - x0, fy = p.y - y0;
   cb = cr = 0;
   for (int j = 0; j < 2; ++j)
     for (int i = 0; i < 2; ++i) {
-      const int x = std::min(x0 + i, img.width - 1), y = std::min(y0 + j, img.height - 1);
+      const int x = std::min(x0 + i, sites - 1), y = std::min(y0 + j, img.height - 1);
       const double w = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
       const std::uint8_t* row = img.row(y);
       double b, r;
-      if (img.format == PixelFormat::bgr8) {
+      if (!yuyv) {
         const std::uint8_t* q = row + 3 * std::ptrdiff_t(x);
         b = chroma_cb(q[2], q[1], q[0]);
         r = chroma_cr(q[2], q[1], q[0]);
       } else {
-        const std::uint8_t* q = row + 4 * std::ptrdiff_t(x / 2);
+        const std::uint8_t* q = row + 4 * std::ptrdiff_t(x);
         b = q[1];
         r = q[3];
       }
@@ -206,6 +217,134 @@ double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 
   return width;
 }
 
+namespace {
+
+// The chroma averaged over three points across `dir` (0.75 px apart), at
+// `p + s dir`: one noisy pixel does not move an edge.
+bool chroma_across(const ImageView& image, Vec2 p, Vec2 dir, double s, double& cb, double& cr) {
+  const Vec2 across{-dir.y, dir.x};
+  cb = cr = 0;
+  int got = 0;
+  for (int l = -1; l <= 1; ++l) {
+    double b, r;
+    if (chroma_at(image, p + s * dir + double(l) * 0.75 * across, b, r)) {
+      cb += b;
+      cr += r;
+      ++got;
+    }
+  }
+  if (got == 0) return false;
+  cb /= got;
+  cr /= got;
+  return true;
+}
+
+// Where the colour along `dir` from `p` crosses halfway from skin (at -span)
+// to background (at +span): with t = the chroma's position between the two
+// (0 inside, 1 outside), linear in the blend of an anti-aliased edge, the
+// edge is where t = 1/2. In quarter-pixel steps, interpolated between them.
+// Nothing when the inside is not skin or the two sides hardly differ (a skin
+// coloured background beside the finger: no edge to find).
+std::optional<double> colour_edge(const ImageView& image, const SkinParams& skin, Vec2 p, Vec2 dir, double span) {
+  double cb_in, cr_in, cb_out, cr_out;
+  if (!chroma_across(image, p, dir, -span, cb_in, cr_in) || !chroma_across(image, p, dir, span, cb_out, cr_out))
+    return std::nullopt;
+  const bool in_skin = cb_in >= skin.cb_min && cb_in <= skin.cb_max && cr_in >= skin.cr_min && cr_in <= skin.cr_max;
+  const double dcb = cb_out - cb_in, dcr = cr_out - cr_in, contrast2 = dcb * dcb + dcr * dcr;
+  if (!in_skin || contrast2 < 64) return std::nullopt;
+  double prev_s = -span, prev_t = 0;
+  for (int k = 1; - span + 0.25 * k <= span + 1e-9; ++k) {
+    const double s = -span + 0.25 * k;
+    double cb, cr;
+    if (!chroma_across(image, p, dir, s, cb, cr)) return std::nullopt;
+    const double t = ((cb - cb_in) * dcb + (cr - cr_in) * dcr) / contrast2;
+    if (t >= 0.5) return t > prev_t ? prev_s + (s - prev_s) * (0.5 - prev_t) / (t - prev_t) : s;
+    prev_s = s;
+    prev_t = t;
+  }
+  return std::nullopt;
+}
+
+// Across the finger, relative to the apex: the line through the midpoints of
+// chords behind it, each side's edge found on the colour image, evaluated at
+// the apex. The contour's points are whole pixels of a median-filtered mask,
+// so their mean jumps by half a pixel as one pixel flips, and a still finger's
+// disparity (its depth) with it; the colour edges move continuously. The
+// chords run from half the cap's radius (nearer the apex the edge grazes the
+// chord) to twice it (the straight sides). Nothing when fewer than three
+// chords have both edges.
+std::optional<double> colour_lateral(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
+                                     std::size_t apex, Vec2 u, double step_px) {
+  const std::size_t n = contour.size();
+  const Vec2 v{-u.y, u.x}, a = contour[apex];
+  const double radius = 0.5 * finger_width_px(contour, apex, u);
+  if (!(radius >= 2.0)) return std::nullopt;
+  // At most 16 chords: a protrusion much wider than a finger gains nothing from more.
+  const double d_lo = std::max(1.0, 0.5 * radius), d_hi = std::min(2.0 * radius, d_lo + 15.0);
+  // The contour's side points per chord depth: the nearest in depth each way.
+  const auto reach = static_cast<long long>(std::min<std::size_t>(n / 2, std::size_t(8.0 * radius / step_px) + 4));
+  std::vector<double> depth, mid;
+  const int chords = int(std::floor(d_hi - d_lo + 1e-9)) + 1;
+  for (int i = 0; i < chords; ++i) {
+    const double d = d_lo + double(i);
+    std::array<std::optional<double>, 2> edge;
+    for (int side = 0; side < 2; ++side) {
+      const long long dir = side ? 1 : -1;
+      double best = step_px, lateral = 0;
+      bool found = false;
+      for (long long k = 1; k <= reach; ++k) {
+        const Vec2 p = contour[wrap(static_cast<long long>(apex) + dir * k, n)];
+        const double off = std::abs(dot(a - p, u) - d);
+        if (off <= best) {
+          best = off;
+          lateral = dot(p - a, v);
+          found = true;
+        }
+        if (dot(a - p, u) > d + 2.0 * step_px) break;  // past this depth
+      }
+      if (!found) continue;
+      const double sign = lateral >= 0 ? 1.0 : -1.0;
+      const Vec2 out = sign * v;
+      const std::optional<double> e = colour_edge(image, skin, a - d * u + lateral * v, out, 3.0 * step_px);
+      if (e) edge[std::size_t(side)] = lateral + sign * *e;
+    }
+    if (!edge[0] || !edge[1] || (*edge[0] >= 0) == (*edge[1] >= 0)) continue;  // both sides, opposite
+    depth.push_back(d);
+    mid.push_back(0.5 * (*edge[0] + *edge[1]));
+  }
+  const auto fit = [&](double& m0, double& slope) {
+    const auto k = double(depth.size());
+    double sd = 0, sm = 0, sdd = 0, sdm = 0;
+    for (std::size_t i = 0; i < depth.size(); ++i) {
+      sd += depth[i];
+      sm += mid[i];
+      sdd += depth[i] * depth[i];
+      sdm += depth[i] * mid[i];
+    }
+    const double det = k * sdd - sd * sd;
+    slope = det > 1e-9 ? (k * sdm - sd * sm) / det : 0.0;
+    m0 = (sm - slope * sd) / k;
+  };
+  if (depth.size() < 3) return std::nullopt;
+  double m0 = 0, slope = 0;
+  fit(m0, slope);
+  // A chord whose edge met something else (a knuckle, a shadow) is dropped once.
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < depth.size(); ++i)
+    if (std::abs(mid[i] - (m0 + slope * depth[i])) <= 0.75) {
+      depth[kept] = depth[i];
+      mid[kept] = mid[i];
+      ++kept;
+    }
+  depth.resize(kept);
+  mid.resize(kept);
+  if (depth.size() < 3) return std::nullopt;
+  fit(m0, slope);
+  return std::isfinite(m0) ? std::optional<double>(m0) : std::nullopt;
+}
+
+}  // namespace
+
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
                 double step_px) {
   const std::size_t n = contour.size();
@@ -215,8 +354,11 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
   const std::size_t apex = axis_apex(contour, tip_index, step_px, &u);
   if (!(norm(u) > 0.5)) return tip;
   const Vec2 v{-u.y, u.x};
-  // Across the finger: the mean lateral position of the contour points on the
-  // cap (within ~2 px of the apex along the axis), symmetric about the axis.
+  // Across the finger: the mean lateral position of the contour points on
+  // the cap (within ~2 px of the apex along the axis), symmetric about the
+  // axis; then on the colour edges of its sides (colour_lateral), unless
+  // those say something else than a sub-pixel correction of it (a knuckle or
+  // a fist edge is no finger with two sides).
   const long long arc = std::max<long long>(3, std::lround(12.0 / step_px));
   double lateral = 0;
   int count = 0;
@@ -227,46 +369,13 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
       ++count;
     }
   }
-  const Vec2 centre = contour[apex] + (count > 0 ? lateral / count : 0.0) * v;
-  // Along the axis: the colour goes from skin (inside) to background; with
-  // t = the chroma's position between the two (0 inside, 1 outside), linear in
-  // the blend of an anti-aliased edge, the edge is where t = 1/2.
-  auto sample = [&](double s, double& cb, double& cr) {
-    cb = cr = 0;
-    int got = 0;
-    for (int l = -1; l <= 1; ++l) {
-      double b, r;
-      if (chroma_at(image, centre + s * u + double(l) * 0.75 * v, b, r)) {
-        cb += b;
-        cr += r;
-        ++got;
-      }
-    }
-    if (got == 0) return false;
-    cb /= got;
-    cr /= got;
-    return true;
-  };
-  double cb_in, cr_in, cb_out, cr_out;
-  const double s_in = -3.0 * step_px, s_out = 3.0 * step_px;
-  if (!sample(s_in, cb_in, cr_in) || !sample(s_out, cb_out, cr_out)) return centre;
-  const bool in_skin = cb_in >= skin.cb_min && cb_in <= skin.cb_max && cr_in >= skin.cr_min && cr_in <= skin.cr_max;
-  const double dcb = cb_out - cb_in, dcr = cr_out - cr_in, contrast2 = dcb * dcb + dcr * dcr;
-  if (!in_skin || contrast2 < 64) return centre;
-  double prev_s = s_in, prev_t = 0;
-  for (int k = 1; s_in + 0.25 * k <= s_out + 1e-9; ++k) {  // quarter-pixel steps
-    const double s = s_in + 0.25 * k;
-    double cb, cr;
-    if (!sample(s, cb, cr)) break;
-    const double t = ((cb - cb_in) * dcb + (cr - cr_in) * dcr) / contrast2;
-    if (t >= 0.5) {
-      const double edge = t > prev_t ? prev_s + (s - prev_s) * (0.5 - prev_t) / (t - prev_t) : s;
-      return centre + edge * u;
-    }
-    prev_s = s;
-    prev_t = t;
-  }
-  return centre;
+  if (count > 0) lateral /= count;
+  const std::optional<double> colour = colour_lateral(image, skin, contour, apex, u, step_px);
+  if (colour && std::abs(*colour - lateral) <= 1.5 * step_px) lateral = *colour;
+  const Vec2 centre = contour[apex] + lateral * v;
+  // Along the axis: where the colour crosses from skin to background.
+  const std::optional<double> edge = colour_edge(image, skin, centre, u, 3.0 * step_px);
+  return edge ? centre + *edge * u : centre;
 }
 
 ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, const SkinParams& skin,

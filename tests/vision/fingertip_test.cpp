@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
+#include <vector>
 
 #include "synth/hand.h"
 #include "tests/vision/learn_room.h"
+#include "vision/skin.h"
 #include "vision/tracker.h"
 
 using namespace lippmann::vision;
@@ -228,4 +231,49 @@ TEST(Tracker, RoiFollowsAMovingHand) {
     roi_frames += r.left_roi && r.right_roi;
   }
   EXPECT_EQ(roi_frames, 5);  // all but the first
+}
+
+// A finger that creeps sideways and toward the cameras by hundredths of a
+// millimetre: its depth must creep too, not jump. The mask's contour is whole
+// pixels, so a tip centred on it moves by half a pixel at a time, one pixel
+// of disparity, about 2 mm in depth at 450 mm; centred on the colour edges of
+// the finger's sides it moves continuously. Measured (docs/vision.md,
+// Sub-pixel refinement): the depth error's spread about its mean over the
+// creep is 0.5 to 0.7 mm in BGR, 0.5 to 0.8 mm in YUYV, against 1.1 to 1.9 mm
+// for the contour's centre; the bound is 1.2 mm.
+TEST(Tracker, AFingerCreepingByHundredthsOfAMillimetreCreepsInDepth) {
+  Rig rig;
+  for (const bool yuyv : {false, true})
+    for (const Vec3 dir : {Vec3{1, 0, 0}, Vec3{0, -1, 0}}) {
+      StereoTracker tracker(rig, {});
+      synth::SynthEffects fx;
+      fx.noise_sigma = 2;
+      synth::HandPose none;
+      none.present = false;
+      const synth::StereoFrame room = synth::render_stereo(rig, none, fx);
+      if (yuyv)
+        tracker.learn_background(bgr_to_yuyv(room.image[0].view()).view(), bgr_to_yuyv(room.image[1].view()).view());
+      else
+        tracker.learn_background(room.image[0].view(), room.image[1].view());
+      std::vector<double> depth_error;
+      for (int i = 0; i < 20; ++i) {
+        synth::HandPose pose;
+        pose.tip_mm = pose.tip_mm + (0.1 * i) * dir;
+        fx.noise_seed = std::uint32_t(i + 1);
+        const synth::StereoFrame f = synth::render_stereo(rig, pose, fx);
+        const StereoResult r =
+            yuyv ? tracker.track(bgr_to_yuyv(f.image[0].view()).view(), bgr_to_yuyv(f.image[1].view()).view())
+                 : tracker.track(f.image[0].view(), f.image[1].view());
+        ASSERT_EQ(r.status, TrackStatus::ok) << i;
+        depth_error.push_back(r.tip_mm->y - f.tip_mm.y);  // rig y: away from the cameras
+      }
+      double mean = 0, spread = 0;
+      for (const double e : depth_error) mean += e / double(depth_error.size());
+      for (const double e : depth_error) spread += (e - mean) * (e - mean) / double(depth_error.size());
+      spread = std::sqrt(spread);
+      std::cout << (yuyv ? "YUYV" : "BGR") << " creep along (" << dir.x << ", " << dir.y << ", " << dir.z
+                << "): depth error mean " << mean << " mm, spread " << spread << " mm\n";
+      EXPECT_LT(spread, 1.2) << (yuyv ? "YUYV" : "BGR") << " along " << dir.x << " " << dir.y;
+      EXPECT_LT(std::abs(mean), 3.0);
+    }
 }
