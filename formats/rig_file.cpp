@@ -152,6 +152,10 @@ void read_tracking(TomlReader& t, vision::TrackerConfig& c) {
     c.tip.roi_half_px = int(*v);
   }
   if (auto v = t.boolean("subpixel")) c.tip.subpixel = *v;
+  if (auto v = t.integer("edge_chords")) {
+    if (*v != 0 && (*v < 3 || *v > 16)) t.fail("edge_chords", "must be 0 (the contour's centre) or an integer 3..16");
+    c.tip.edge_chords = int(*v);
+  }
   if (auto v = t.boolean("half_resolution")) c.tip.half_resolution = *v;
   if (auto v = t.integer("max_candidates")) {
     if (*v < 1 || *v > 5) t.fail("max_candidates", "must be an integer 1..5");

@@ -43,15 +43,28 @@ variants = [  # (table, plot label, benchmark)
     ("ROI (defaults)", "ROI (defaults)", "BM_Roi"),
     ("ROI, half resolution", "ROI, half resolution", "BM_RoiHalfRes"),
     ("ROI, background model off", "ROI, background off", "BM_RoiNoBackground"),
+    ("ROI, no sub-pixel", "ROI, no sub-pixel", "BM_RoiNoSubpixel"),
+    ("ROI, centred on the contour (edge_chords 0)", "ROI, edge_chords 0", "BM_RoiEdgeChords/0"),
+    ("ROI, 3 edge chords", "ROI, 3 chords", "BM_RoiEdgeChords/3"),
+    ("ROI, 16 edge chords", "ROI, 16 chords", "BM_RoiEdgeChords/16"),
 ]
-rows = ["| in the plot | variant | CPU us per pair | vs OpenCV | detected | 2D median px | 2D p90 px | 3D median mm | 3D p90 mm |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+rows = ["| in the plot | variant | CPU us per pair | vs OpenCV | detected | 2D median px | 2D p90 px | 3D median mm | 3D p90 mm "
+        "| creeping finger: depth spread mm |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 points = []
+
+
+def spread(r):
+    """The creep's depth spread; the OpenCV baseline has no stereo tracker to creep."""
+    v = r.get("creep_depth_spread_mm")
+    return "-" if v is None else "lost" if v < 0 else f"{v:.2f}"
+
+
 for k, (label, short, name) in enumerate(variants, 1):
     r = runs[name]
     t = r["cpu_time"]
     rows.append(f"| {k} | {label} | {t:.0f} | {base / t:.1f}x | {100 * r['detect']:.0f} % | {r['err2d_med_px']:.2f} | "
-                f"{r['err2d_p90_px']:.2f} | {r['err3d_med_mm']:.2f} | {r['err3d_p90_mm']:.2f} |")
+                f"{r['err2d_p90_px']:.2f} | {r['err3d_med_mm']:.2f} | {r['err3d_p90_mm']:.2f} | {spread(r)} |")
     points.append(benchplot.point(benchplot.repetitions(data["benchmarks"], name), "cpu_time", "err3d_med_mm",
                                   f"{k} {short}"))  # numbered as in the table
 
@@ -69,7 +82,9 @@ for r_px in (10, 20, 40, 80):
 
 text = "\n".join(["<!-- written by scripts/bench-vision.py; medians of 3 runs, one core -->",
                   "Fingertip tracking, 24 pairs of the hard set, 640 x 480 (docs/vision.md, Speed);",
-                  "the plot is vision_speed_accuracy.svg, points numbered as in the first column:", "",
+                  "the plot is vision_speed_accuracy.svg, points numbered as in the first column. The",
+                  "last column is the shiver of a still finger: the spread of the depth error about its",
+                  "mean while the finger creeps by 0.1 mm a frame (docs/vision.md, Sub-pixel refinement):", "",
                   *rows, "", "Nobody there: the hard set's room alone, frame after frame (docs/vision.md,",
                   "Telling the hand from the room):", "", *nohand, "", "Skin-model renewal, sampling both views of a pair (docs/vision.md):", "", *skin, ""])
 with open(os.path.join(root, "docs", "bench", "vision.md"), "w") as f:

@@ -271,22 +271,22 @@ std::optional<double> colour_edge(const ImageView& image, const SkinParams& skin
 // so their mean jumps by half a pixel as one pixel flips, and a still finger's
 // disparity (its depth) with it; the colour edges move continuously. The
 // chords run from half the cap's radius (nearer the apex the edge grazes the
-// chord) to twice it (the straight sides). Nothing when fewer than three
-// chords have both edges.
+// chord) to twice it (the straight sides), `chords` of them evenly spaced
+// (at most 16 px apart in depth from the first). Nothing when fewer than
+// three chords have both edges.
 std::optional<double> colour_lateral(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                                     std::size_t apex, Vec2 u, double step_px) {
+                                     std::size_t apex, Vec2 u, double step_px, int chords) {
   const std::size_t n = contour.size();
   const Vec2 v{-u.y, u.x}, a = contour[apex];
   const double radius = 0.5 * finger_width_px(contour, apex, u);
   if (!(radius >= 2.0)) return std::nullopt;
-  // At most 16 chords: a protrusion much wider than a finger gains nothing from more.
   const double d_lo = std::max(1.0, 0.5 * radius), d_hi = std::min(2.0 * radius, d_lo + 15.0);
+  const double gap = chords > 1 ? (d_hi - d_lo) / double(chords - 1) : 0.0;
   // The contour's side points per chord depth: the nearest in depth each way.
   const auto reach = static_cast<long long>(std::min<std::size_t>(n / 2, std::size_t(8.0 * radius / step_px) + 4));
   std::vector<double> depth, mid;
-  const int chords = int(std::floor(d_hi - d_lo + 1e-9)) + 1;
   for (int i = 0; i < chords; ++i) {
-    const double d = d_lo + double(i);
+    const double d = d_lo + gap * double(i);
     std::array<std::optional<double>, 2> edge;
     for (int side = 0; side < 2; ++side) {
       const long long dir = side ? 1 : -1;
@@ -346,7 +346,7 @@ std::optional<double> colour_lateral(const ImageView& image, const SkinParams& s
 }  // namespace
 
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
-                double step_px) {
+                double step_px, int edge_chords) {
   const std::size_t n = contour.size();
   const Vec2 tip = contour[tip_index];
   if (n < 8) return tip;
@@ -370,7 +370,8 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
     }
   }
   if (count > 0) lateral /= count;
-  const std::optional<double> colour = colour_lateral(image, skin, contour, apex, u, step_px);
+  const std::optional<double> colour =
+      edge_chords >= 3 ? colour_lateral(image, skin, contour, apex, u, step_px, edge_chords) : std::nullopt;
   if (colour && std::abs(*colour - lateral) <= 1.5 * step_px) lateral = *colour;
   const Vec2 centre = contour[apex] + lateral * v;
   // Along the axis: where the colour crosses from skin to background.
@@ -436,8 +437,9 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
         if (norm(d) > 1e-9) axis = (1.0 / norm(d)) * d;
       }
       cand.width_px = finger_width_px(contour_, cand.contour_index, axis);
-      cand.px = params.subpixel ? refine_tip(image, skin, contour_, cand.contour_index, double(step))
-                                : contour_[cand.contour_index];
+      cand.px = params.subpixel
+                    ? refine_tip(image, skin, contour_, cand.contour_index, double(step), params.edge_chords)
+                    : contour_[cand.contour_index];
       cand.distance_px *= step;
       cand.prominence_px *= step;
       cand.component = int(k);

@@ -29,7 +29,10 @@ struct FingertipParams {
   /// largest skin region (a person walking behind it, a face on the wall);
   /// the stereo pairing decides which one holds the tip.
   int max_components = 3;
-  bool subpixel = true;          ///< refine the chosen tip on the colour image (see docs/vision.md)
+  bool subpixel = true;  ///< refine the chosen tip on the colour image (see docs/vision.md)
+  /// With subpixel: chords across the finger whose colour edges centre the tip
+  /// (3..16); 0 centres it on the cap's contour points (whole pixels, cheaper).
+  int edge_chords = 6;
   bool half_resolution = false;  ///< segment at half resolution, refine at full
   bool use_roi = true;           ///< search around the hint first
   int roi_half_px = 88;          ///< ROI = hint +- this, clamped to the image
@@ -111,11 +114,13 @@ std::size_t axis_apex(const std::vector<Vec2>& contour, std::size_t index, doubl
 /// knuckle or a fist edge, rounded on a large radius, keeps widening).
 double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 u);
 
-/// Sub-pixel tip: the apex, centred across the finger on the contour points of
-/// the cap, then moved along the finger axis to where the colour crosses
-/// halfway from skin to background (undoes the median filter's erosion). contour in image pixels, i = index of the tip
-/// on it.
+/// Sub-pixel tip: the apex, centred across the finger on the colour edges of
+/// its sides along `edge_chords` chords behind it (or, with fewer than 3, or
+/// when those fail, on the contour points of the cap), then moved along the
+/// finger axis to where the colour crosses halfway from skin to background
+/// (undoes the median filter's erosion). contour in image pixels, tip_index =
+/// the tip's index on it.
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
-                double contour_step_px);
+                double contour_step_px, int edge_chords = 6);
 
 }  // namespace lippmann::vision

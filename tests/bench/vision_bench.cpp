@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -89,6 +90,59 @@ void learn_room(StereoTracker& t, const Frames& f) {
   if (t.config().background.enabled) t.learn_background(view(f.room.image[0]), view(f.room.image[1]));
 }
 
+// A finger that creeps by 0.1 mm a frame, sideways and then away from the
+// cameras, over a plain wall with sensor noise (tests/vision/fingertip_test,
+// Tracker.AFingerCreeping...): the hard set's errors are those of a finger
+// that jumps from pose to pose; this is the shiver of a still one.
+struct Creep {
+  synth::StereoFrame room;
+  std::array<std::vector<synth::StereoFrame>, 2> frames;
+};
+
+const Creep& creep() {
+  static const Creep c = [] {
+    Creep out;
+    const Rig rig;
+    synth::SynthEffects fx;
+    fx.noise_sigma = 2;
+    synth::HandPose none;
+    none.present = false;
+    out.room = synth::render_stereo(rig, none, fx);
+    const std::array<Vec3, 2> dirs{Vec3{1, 0, 0}, Vec3{0, -1, 0}};
+    for (std::size_t d = 0; d < 2; ++d)
+      for (int i = 0; i < 20; ++i) {
+        synth::HandPose pose;
+        pose.tip_mm = pose.tip_mm + (0.1 * i) * dirs[d];
+        fx.noise_seed = std::uint32_t(i + 1);
+        out.frames[d].push_back(synth::render_stereo(rig, pose, fx));
+      }
+    return out;
+  }();
+  return c;
+}
+
+// The depth error's spread about its mean on each creep, root mean square of
+// the two; -1 when a pair is lost.
+double creep_depth_spread_mm(const Rig& rig, const TrackerConfig& cfg) {
+  const Creep& c = creep();
+  double sum = 0;
+  for (const std::vector<synth::StereoFrame>& frames : c.frames) {
+    StereoTracker t(rig, cfg);
+    if (cfg.background.enabled) t.learn_background(view(c.room.image[0]), view(c.room.image[1]));
+    std::vector<double> e;
+    for (const synth::StereoFrame& f : frames) {
+      const StereoResult r = t.track(view(f.image[0]), view(f.image[1]));
+      if (!r.tip_mm) return -1;
+      e.push_back(r.tip_mm->y - f.tip_mm.y);
+    }
+    double mean = 0, var = 0;
+    for (const double x : e) mean += x / double(e.size());
+    for (const double x : e) var += (x - mean) * (x - mean) / double(e.size());
+    sum += var;
+  }
+  return std::sqrt(sum / 2);
+}
+
 void run_ours(benchmark::State& state, TrackerConfig cfg) {
   cv::setNumThreads(1);
   const Frames& f = frames();
@@ -101,6 +155,7 @@ void run_ours(benchmark::State& state, TrackerConfig cfg) {
       acc.add(f, i, r.left_px, r.right_px, r.tip_mm);
     }
     acc.report(state);
+    state.counters["creep_depth_spread_mm"] = creep_depth_spread_mm(f.rig, cfg);
   }
   // Per pair in the steady state of a tracked hand. When the sequence
   // restarts, the room is learned again (the ROI must not jump back) and its
@@ -213,6 +268,20 @@ static void BM_FullFrameNoSubpixel(benchmark::State& state) {
   run_ours(state, c);
 }
 BENCHMARK(BM_FullFrameNoSubpixel)->Unit(benchmark::kMicrosecond);
+
+static void BM_RoiEdgeChords(benchmark::State& state) {
+  TrackerConfig c;
+  c.tip.edge_chords = int(state.range(0));
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiEdgeChords)->Arg(0)->Arg(3)->Arg(16)->Unit(benchmark::kMicrosecond);
+
+static void BM_RoiNoSubpixel(benchmark::State& state) {
+  TrackerConfig c;
+  c.tip.subpixel = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiNoSubpixel)->Unit(benchmark::kMicrosecond);
 
 static void BM_FullFrameMedian(benchmark::State& state) {
   TrackerConfig c = full_frame();

@@ -289,6 +289,7 @@ TEST(VisionCli, RigFileErrorsNameFileKeyAndValue) {
                         Case{"[rig]\n[skin]\ncr = [180, 140]\n", "skin.cr"},
                         Case{"[rig]\n[skin]\nmedian_px = 4\n", "skin.median_px = 4"},
                         Case{"[rig]\n[tracking]\nroi_half_px = 2\n", "tracking.roi_half_px = 2"},
+                        Case{"[rig]\n[tracking]\nedge_chords = 2\n", "tracking.edge_chords = 2"},
                         Case{"[rig]\nfocal = 554\n", "rig.focal = 554: unknown key"},
                         Case{"[rig]\nmodel = \"calibrated\"\n", "rig.left"}, Case{"[camera]\n", "rig"}}) {
     write_file(dir / "bad.toml", c.text);
