@@ -265,21 +265,22 @@ std::optional<double> colour_edge(const ImageView& image, const SkinParams& skin
   return std::nullopt;
 }
 
-// Across the finger, relative to the apex: the line through the midpoints of
-// chords behind it, each side's edge found on the colour image, evaluated at
-// the apex. The contour's points are whole pixels of a median-filtered mask,
-// so their mean jumps by half a pixel as one pixel flips, and a still finger's
-// disparity (its depth) with it; the colour edges move continuously. The
-// chords run from half the cap's radius (nearer the apex the edge grazes the
-// chord) to twice it (the straight sides), `chords` of them evenly spaced
-// (at most 16 px apart in depth from the first). Nothing when fewer than
-// three chords have both edges.
-std::optional<double> colour_lateral(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                                     std::size_t apex, Vec2 u, double step_px, int chords) {
+// The finger's midline from the colour edges of its sides: chords across the
+// axis `u` at depths behind `origin`, each side's edge found on the colour
+// image from the contour's point at that depth, and the line through the
+// chords' midpoints (lateral offset m0 at the origin, and its slope against
+// depth). The chords run from half the cap's radius (nearer the apex the
+// edge grazes the chord) to twice it (the straight sides), `chords` of them
+// evenly spaced (at most 15 px apart in depth from the first). Nothing when
+// fewer than three chords have both edges.
+struct Midline {
+  double m0 = 0, slope = 0;
+};
+
+std::optional<Midline> chord_midline(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
+                                     std::size_t apex, Vec2 origin, Vec2 u, double radius, double step_px, int chords) {
   const std::size_t n = contour.size();
-  const Vec2 v{-u.y, u.x}, a = contour[apex];
-  const double radius = 0.5 * finger_width_px(contour, apex, u);
-  if (!(radius >= 2.0)) return std::nullopt;
+  const Vec2 v{-u.y, u.x};
   const double d_lo = std::max(1.0, 0.5 * radius), d_hi = std::min(2.0 * radius, d_lo + 15.0);
   const double gap = chords > 1 ? (d_hi - d_lo) / double(chords - 1) : 0.0;
   // The contour's side points per chord depth: the nearest in depth each way.
@@ -294,25 +295,25 @@ std::optional<double> colour_lateral(const ImageView& image, const SkinParams& s
       bool found = false;
       for (long long k = 1; k <= reach; ++k) {
         const Vec2 p = contour[wrap(static_cast<long long>(apex) + dir * k, n)];
-        const double off = std::abs(dot(a - p, u) - d);
+        const double off = std::abs(dot(origin - p, u) - d);
         if (off <= best) {
           best = off;
-          lateral = dot(p - a, v);
+          lateral = dot(p - origin, v);
           found = true;
         }
-        if (dot(a - p, u) > d + 2.0 * step_px) break;  // past this depth
+        if (dot(origin - p, u) > d + 2.0 * step_px) break;  // past this depth
       }
       if (!found) continue;
       const double sign = lateral >= 0 ? 1.0 : -1.0;
-      const Vec2 out = sign * v;
-      const std::optional<double> e = colour_edge(image, skin, a - d * u + lateral * v, out, 3.0 * step_px);
+      const std::optional<double> e = colour_edge(image, skin, origin - d * u + lateral * v, sign * v, 3.0 * step_px);
       if (e) edge[std::size_t(side)] = lateral + sign * *e;
     }
     if (!edge[0] || !edge[1] || (*edge[0] >= 0) == (*edge[1] >= 0)) continue;  // both sides, opposite
     depth.push_back(d);
     mid.push_back(0.5 * (*edge[0] + *edge[1]));
   }
-  const auto fit = [&](double& m0, double& slope) {
+  Midline line;
+  const auto fit = [&] {
     const auto k = double(depth.size());
     double sd = 0, sm = 0, sdd = 0, sdm = 0;
     for (std::size_t i = 0; i < depth.size(); ++i) {
@@ -322,16 +323,15 @@ std::optional<double> colour_lateral(const ImageView& image, const SkinParams& s
       sdm += depth[i] * mid[i];
     }
     const double det = k * sdd - sd * sd;
-    slope = det > 1e-9 ? (k * sdm - sd * sm) / det : 0.0;
-    m0 = (sm - slope * sd) / k;
+    line.slope = det > 1e-9 ? (k * sdm - sd * sm) / det : 0.0;
+    line.m0 = (sm - line.slope * sd) / k;
   };
   if (depth.size() < 3) return std::nullopt;
-  double m0 = 0, slope = 0;
-  fit(m0, slope);
+  fit();
   // A chord whose edge met something else (a knuckle, a shadow) is dropped once.
   std::size_t kept = 0;
   for (std::size_t i = 0; i < depth.size(); ++i)
-    if (std::abs(mid[i] - (m0 + slope * depth[i])) <= 0.75) {
+    if (std::abs(mid[i] - (line.m0 + line.slope * depth[i])) <= 0.75) {
       depth[kept] = depth[i];
       mid[kept] = mid[i];
       ++kept;
@@ -339,8 +339,42 @@ std::optional<double> colour_lateral(const ImageView& image, const SkinParams& s
   depth.resize(kept);
   mid.resize(kept);
   if (depth.size() < 3) return std::nullopt;
-  fit(m0, slope);
-  return std::isfinite(m0) ? std::optional<double>(m0) : std::nullopt;
+  fit();
+  if (!std::isfinite(line.m0) || !std::isfinite(line.slope)) return std::nullopt;
+  return line;
+}
+
+// Across the finger: the point on its colour midline at the apex, and the
+// midline's direction. The contour's points are whole pixels of a
+// median-filtered mask, so their mean jumps by half a pixel as one pixel
+// flips, and a still finger's disparity (its depth) with it; the colour
+// edges move continuously. The contour's axis can be a few degrees off
+// (which plateau point the apex search settles on), and chords across a
+// tilted axis meet the round cap unevenly: the chords are laid again across
+// the midline the first ones found, so that the answer does not depend on
+// where the search started (a region of interest and the full frame agree).
+struct Centre {
+  Vec2 point, axis;
+};
+
+std::optional<Centre> colour_centre(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
+                                    std::size_t apex, Vec2 u, double step_px, int chords) {
+  const double radius = 0.5 * finger_width_px(contour, apex, u);
+  if (!(radius >= 2.0)) return std::nullopt;
+  Vec2 origin = contour[apex];
+  std::optional<Midline> line;
+  for (int pass = 0; pass < 2; ++pass) {
+    const std::optional<Midline> next = chord_midline(image, skin, contour, apex, origin, u, radius, step_px, chords);
+    if (!next) break;
+    line = next;
+    if (pass == 1 || std::abs(line->slope) > 0.25) break;  // more than 14 degrees off: no finger's axis
+    const Vec2 v{-u.y, u.x}, turned = u - line->slope * v;
+    origin = origin + line->m0 * v;
+    u = (1.0 / norm(turned)) * turned;
+  }
+  if (!line) return std::nullopt;
+  const Vec2 v{-u.y, u.x};
+  return Centre{origin + line->m0 * v, u};
 }
 
 }  // namespace
@@ -356,7 +390,7 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
   const Vec2 v{-u.y, u.x};
   // Across the finger: the mean lateral position of the contour points on
   // the cap (within ~2 px of the apex along the axis), symmetric about the
-  // axis; then on the colour edges of its sides (colour_lateral), unless
+  // axis; then on the colour edges of its sides (colour_centre), unless
   // those say something else than a sub-pixel correction of it (a knuckle or
   // a fist edge is no finger with two sides).
   const long long arc = std::max<long long>(3, std::lround(12.0 / step_px));
@@ -370,10 +404,13 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
     }
   }
   if (count > 0) lateral /= count;
-  const std::optional<double> colour =
-      edge_chords >= 3 ? colour_lateral(image, skin, contour, apex, u, step_px, edge_chords) : std::nullopt;
-  if (colour && std::abs(*colour - lateral) <= 1.5 * step_px) lateral = *colour;
-  const Vec2 centre = contour[apex] + lateral * v;
+  Vec2 centre = contour[apex] + lateral * v;
+  const std::optional<Centre> colour =
+      edge_chords >= 3 ? colour_centre(image, skin, contour, apex, u, step_px, edge_chords) : std::nullopt;
+  if (colour && std::abs(dot(colour->point - centre, v)) <= 1.5 * step_px) {
+    centre = colour->point;
+    u = colour->axis;
+  }
   // Along the axis: where the colour crosses from skin to background.
   const std::optional<double> edge = colour_edge(image, skin, centre, u, 3.0 * step_px);
   return edge ? centre + *edge * u : centre;
