@@ -90,7 +90,7 @@ struct StereoResult {
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest
   double track_us = 0;                       ///< both images plus triangulation
   /// The instant the tip is for (CLOCK_MONOTONIC ns; 0 when untimed): the
-  /// later view's. The other view's candidates were moved to it by that
+  /// earlier view's. The other view's candidates were moved to it by that
   /// view's own motion (shift_px, compensated) or, without a history, used
   /// as they are (compensated false: the pair is triangulated as if taken
   /// together).

@@ -121,9 +121,10 @@ TEST(LippmanndMotion, AtSpeedThePredictionToPhotonTimeClosesTheFiltersLag) {
             << predicted << " mm predicted\n";
   ASSERT_GT(photon_errors(gated).size(), 40u);
   EXPECT_GT(lag, 8) << "the filter alone trails a fast finger by centimetres: this test would not see a change";
-  // docs/bench/motion.md has the figures; a shared machine's loop delays
+  // docs/bench/motion.md has the figures (2.2 to 2.6 mm here, 3 mm the
+  // issue's target); a shared machine's loop delays
   // the frames unevenly, which the prediction cannot know.
-  EXPECT_LT(predicted, 4.5);
+  EXPECT_LT(predicted, 3.5);
   EXPECT_LT(predicted, 0.4 * lag);
   const json& lat = gated.status["latency_ms"];
   EXPECT_GT(lat["capture_to_photon"]["p50"].get<double>(), 0) << lat;
@@ -143,7 +144,7 @@ std::vector<double> measured_depth_errors(const DaemonRun& r, double period_s) {
   return e;
 }
 
-TEST(LippmanndMotion, TheRightCamera15MsLateEachViewIsBroughtToTheLaterInstantBeforeTheTriangulation) {
+TEST(LippmanndMotion, TheRightCamera15MsLateIsBroughtBackToTheLeftsInstantBeforeTheTriangulation) {
   const std::string skewed = "period_s = 1\nskew_ms = 15\n";
   const DaemonRun off = run_daemon("skew_off", skewed + "[filter]\nskew_model = \"off\"\n", 120);
   const DaemonRun on = run_daemon("skew_on", skewed, 120);
@@ -154,13 +155,14 @@ TEST(LippmanndMotion, TheRightCamera15MsLateEachViewIsBroughtToTheLaterInstantBe
     if (f["tip_measured_mm"].is_null()) continue;
     ++with_tip;
     EXPECT_NEAR(f["skew_ms"].get<double>(), -15, 3) << "left minus right: the right camera exposes later; " << f;
-    compensated += f["compensated"][0].get<bool>() ? 1 : 0;
+    compensated += f["compensated"][1].get<bool>() ? 1 : 0;
   }
-  EXPECT_GT(compensated, with_tip / 2) << "the earlier (left) view brought forward on most pairs";
+  EXPECT_GT(compensated, with_tip / 2) << "the later (right) view brought back on most pairs";
   const double plain = median(measured_depth_errors(off, 1)), brought = median(measured_depth_errors(on, 1));
   std::cout << "[ measured ] 157 mm/s, skew 15 ms: the triangulated depth " << plain << " mm off as if simultaneous, "
-            << brought << " mm with each view brought to the later instant\n";
-  EXPECT_LT(brought, 0.75 * plain);
+            << brought << " mm with the right view brought back to the left's instant\n";
+  // Measured 0.5 to 0.8 mm against 7 to 7.6 mm (docs/latency.md, "Skew").
+  EXPECT_LT(brought, 0.3 * plain);
 }
 
 TEST(LippmanndMotion, ARightCameraAt15FpsBesideALeftAt30StillTracksEveryPairItMakes) {

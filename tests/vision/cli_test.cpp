@@ -193,8 +193,11 @@ TEST(VisionCli, TrackWithTheTimesOfARecording) {
   for (std::size_t i = 0; i < 4; ++i) {
     ASSERT_EQ(a[i]["status"], "ok") << i;
     ASSERT_EQ(b[i]["status"], "ok") << i;
+    // Within 0.1 mm: the first pair is found on the full frame and the next
+    // ones in the region of interest, whose tips differ by up to 0.07 px, and
+    // the right view's motion through them is interpolated 15 ms back.
     for (std::size_t k = 0; k < 3; ++k)
-      EXPECT_NEAR(b[i]["tip_mm"][k].get<double>(), a[i]["tip_mm"][k].get<double>(), 1e-3) << i;
+      EXPECT_NEAR(b[i]["tip_mm"][k].get<double>(), a[i]["tip_mm"][k].get<double>(), 0.1) << i;
     // Without times, both views at frame / fps; with them, an instant of the pair's.
     EXPECT_EQ(a[i]["tip_time_ns"].get<std::int64_t>(), std::llround(double(i) * 1e9 / 30)) << i;
     const auto t = b[i]["tip_time_ns"].get<std::int64_t>();
