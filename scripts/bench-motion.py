@@ -200,8 +200,17 @@ def main():
            ", ".join(f"{k} {fmt(v, 1)}" for k, v in lat["budget"].items()) + ".", ""]
 
     os.makedirs(os.path.join(root, "docs", "bench"), exist_ok=True)
-    with open(os.path.join(root, "docs", "bench", "motion.md"), "w") as f:
-        f.write("\n".join(md))
+    path = os.path.join(root, "docs", "bench", "motion.md")
+    # The reading of the tables ("## What this says", written by hand) stays:
+    # the new numbers are for it to be checked against.
+    kept = ""
+    if os.path.exists(path):
+        old = open(path).read()
+        at = old.find("\n## What this says")
+        if at >= 0:
+            kept = old[at:]
+    with open(path, "w") as f:
+        f.write("\n".join(md).rstrip("\n") + "\n" + kept)
     plot(curve)
     print("\n".join(md))
 

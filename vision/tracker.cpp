@@ -110,7 +110,7 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
   const auto t0 = std::chrono::steady_clock::now();
   StereoResult out;
   if (times) {
-    out.tip_time_ns = std::min(times->left_ns, times->right_ns);
+    out.tip_time_ns = times->left_ns + (times->right_ns - times->left_ns) / 2;
     out.skew_ns = times->left_ns - times->right_ns;
   }
   const ImageView* views[2] = {&left, &right};
@@ -176,12 +176,13 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
     // A pair inside the volume whose finger widths do not fit its depth is
     // not a fingertip (not_a_finger when no pair is).
     bool first = true, met_outside = false, not_finger = false;
-    // Skew: each view's candidates are brought to the earlier view's instant
+    // Skew: each view's candidates are brought to the pair's middle instant
     // by that view's own image motion; without a history, as they are. The
-    // later view's instant lies between its tip seen now and the one before:
-    // its motion is interpolated there, where bringing the earlier view
-    // forward would extrapolate, and a lateral error in one view is a
-    // disparity error, magnified into depth (docs/latency.md, "Skew").
+    // earlier view is extrapolated half the skew forward, the later one
+    // interpolated half back (between its tip seen now and the one before):
+    // one view's lateral error is a disparity error, magnified into depth,
+    // and each millisecond the tip's instant moves back the estimator must
+    // predict further (docs/latency.md, "Skew").
     Vec2 shift[2];
     for (int c = 0; c < 2 && times; ++c) {
       const std::int64_t seen = c == 0 ? times->left_ns : times->right_ns;

@@ -90,8 +90,8 @@ struct StereoResult {
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest
   double track_us = 0;                       ///< both images plus triangulation
   /// The instant the tip is for (CLOCK_MONOTONIC ns; 0 when untimed): the
-  /// earlier view's. The other view's candidates were moved to it by that
-  /// view's own motion (shift_px, compensated) or, without a history, used
+  /// middle of the two views' instants. Each view's candidates were moved to
+  /// it by that view's own motion (shift_px, compensated) or, without a history, used
   /// as they are (compensated false: the pair is triangulated as if taken
   /// together).
   std::int64_t tip_time_ns = 0;

@@ -272,7 +272,7 @@ ConfigSection filter() {
                  "gated: above this speed the Kalman prediction alone (a blend between)"),
               in("max_horizon_s", &E::max_horizon_s, Positive{}, "no prediction reaches further ahead than this"),
               follow("skew_model", &FollowConfig::skew_model, Choice<vision::ViewMotionParams::Model>{},
-                     "how each view's tip is brought to the pair's earlier instant before the triangulation (two "
+                     "how each view's tip is brought to the pair's middle instant before the triangulation (two "
                      "webcams are never synchronised; vision/view_motion.h): acceleration (a parabola through its tip "
                      "and the two before), velocity (a line through its tip and the one before), off"),
           }};

@@ -294,7 +294,9 @@ SourceEvent SimulatedStereo::poll() {
     // Frames before a paired one never pair any more.
     w.erase(w.begin(), it != w.end() ? std::next(it) : w.begin());
   }
-  truth_display_mm_ = truth_at(std::min(last_views_[0].exposure_mid_ns, last_views_[1].exposure_mid_ns));
+  // At the tip's instant (StereoResult::tip_time_ns): the middle of the pair's.
+  truth_display_mm_ =
+      truth_at(last_views_[0].exposure_mid_ns + (last_views_[1].exposure_mid_ns - last_views_[0].exposure_mid_ns) / 2);
   synthesis_us_ = last_views_[0].render_us + last_views_[1].render_us;
   return ev;
 }

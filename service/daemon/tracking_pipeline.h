@@ -46,7 +46,8 @@ class TrackingPipeline {
   /// A tip moved nothing for `reason` (the follower's verdict).
   void reject(const std::string& reason) { ++rejected_[reason]; }
   const std::string& status() const { return status_; }
-  /// The last pair's timing: the instant its tip is for (the earlier view's
+  /// The last pair's timing: the instant its tip is for (the middle of its views'
+  /// midpoints
   /// exposure midpoint), left minus right (ns), and which views were brought
   /// to that instant by their own motion (docs/latency.md, "Skew").
   std::int64_t tip_time_ns() const { return tip_time_ns_; }

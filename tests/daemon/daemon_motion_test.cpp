@@ -144,7 +144,7 @@ std::vector<double> measured_depth_errors(const DaemonRun& r, double period_s) {
   return e;
 }
 
-TEST(LippmanndMotion, TheRightCamera15MsLateIsBroughtBackToTheLeftsInstantBeforeTheTriangulation) {
+TEST(LippmanndMotion, TheRightCamera15MsLateEachViewIsBroughtToTheMiddleInstantBeforeTheTriangulation) {
   const std::string skewed = "period_s = 1\nskew_ms = 15\n";
   const DaemonRun off = run_daemon("skew_off", skewed + "[filter]\nskew_model = \"off\"\n", 120);
   const DaemonRun on = run_daemon("skew_on", skewed, 120);
@@ -157,11 +157,11 @@ TEST(LippmanndMotion, TheRightCamera15MsLateIsBroughtBackToTheLeftsInstantBefore
     EXPECT_NEAR(f["skew_ms"].get<double>(), -15, 3) << "left minus right: the right camera exposes later; " << f;
     compensated += f["compensated"][1].get<bool>() ? 1 : 0;
   }
-  EXPECT_GT(compensated, with_tip / 2) << "the later (right) view brought back on most pairs";
+  EXPECT_GT(compensated, with_tip / 2) << "the views brought to the middle instant on most pairs";
   const double plain = median(measured_depth_errors(off, 1)), brought = median(measured_depth_errors(on, 1));
   std::cout << "[ measured ] 157 mm/s, skew 15 ms: the triangulated depth " << plain << " mm off as if simultaneous, "
-            << brought << " mm with the right view brought back to the left's instant\n";
-  // Measured 0.5 to 0.8 mm against 7 to 7.6 mm (docs/latency.md, "Skew").
+            << brought << " mm with each view brought to the middle instant\n";
+  // Measured about 0.55 mm against 7 to 7.7 mm (docs/latency.md, "Skew").
   EXPECT_LT(brought, 0.3 * plain);
 }
 

@@ -226,9 +226,9 @@ TEST(SimulatedCameras, TheTruthAtAFramesInstantIsWhereItsImageShowsTheFingertip)
       const auto before = vision::project(rig, int(c), cams.mount().inverse(*cams.truth_at(mid_ns - 20 * kMs)));
       EXPECT_GT(vision::norm(*before - *s.views[c].tip_px), 3.0);
     }
-    // The pair's truth is at the earlier view's instant, the tip's (StereoResult::tip_time_ns).
+    // The pair's truth is at the middle of its views' instants, the tip's (StereoResult::tip_time_ns).
     ASSERT_TRUE(s.truth_mm);
-    EXPECT_EQ(vision::norm(*s.truth_mm - *cams.truth_at(std::min(s.left_mid_ns, s.right_mid_ns))), 0.0);
+    EXPECT_EQ(vision::norm(*s.truth_mm - *cams.truth_at(s.left_mid_ns + (s.right_mid_ns - s.left_mid_ns) / 2)), 0.0);
   }
 }
 

@@ -231,7 +231,7 @@ TEST(TipEstimator, HardCasesGiveAFiniteAnswer) {
 }
 
 /// Tracks a pair whose views were rendered with the hand at two instants.
-TEST(SkewCompensation, AMovingHandSeenAtTwoInstantsIsTriangulatedWhereItIsAtTheEarlierOne) {
+TEST(SkewCompensation, AMovingHandSeenAtTwoInstantsIsTriangulatedWhereItIsBetweenThem) {
   const Rig rig;
   synth::SynthEffects fx;
   // The hand moves along the rig's X (across the views: the disparity's direction) at 300 mm/s.
@@ -255,17 +255,18 @@ TEST(SkewCompensation, AMovingHandSeenAtTwoInstantsIsTriangulatedWhereItIsAtTheE
     const common::BgrImage l = view(0, tl), r = view(1, tr);
     const PairTimes times{std::int64_t(tl * 1e9), std::int64_t(tr * 1e9)};
     const StereoResult a = compensated.track(l.view(), r.view(), times);
-    const StereoResult b = plain.track(l.view(), r.view(), PairTimes{times.left_ns, times.left_ns});
+    const std::int64_t mid_ns = times.left_ns + (times.right_ns - times.left_ns) / 2;
+    const StereoResult b = plain.track(l.view(), r.view(), PairTimes{mid_ns, mid_ns});
     ASSERT_EQ(a.status, TrackStatus::ok) << i;
     ASSERT_EQ(b.status, TrackStatus::ok) << i;
-    EXPECT_EQ(a.tip_time_ns, times.left_ns);  // the earlier view's: the right's motion is interpolated
+    EXPECT_EQ(a.tip_time_ns, mid_ns);  // the left extrapolated half the skew forward, the right interpolated back
     EXPECT_EQ(a.skew_ns, times.left_ns - times.right_ns);
     if (i == 0) {
-      EXPECT_FALSE(a.compensated[1]) << "no history yet: the view is used as it is";
+      EXPECT_FALSE(a.compensated[0] || a.compensated[1]) << "no history yet: the views are used as they are";
     }
     if (i < 3) continue;
-    EXPECT_TRUE(a.compensated[1]) << "the later (right) view brought back to the left's instant";
-    const Vec3 truth = pose_at(tl).tip_mm;
+    EXPECT_TRUE(a.compensated[0] && a.compensated[1]) << "both views brought to the middle instant";
+    const Vec3 truth = pose_at(0.5 * (tl + tr)).tip_mm;
     err_compensated += norm(*a.tip_mm - truth);
     err_plain += norm(*b.tip_mm - truth);
     ++n;
