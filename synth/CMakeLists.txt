@@ -6,9 +6,10 @@ add_library(lippmann_synth STATIC
   hand.cpp
   scene_art.cpp
   sets.cpp
+  webcam.cpp
 )
 target_include_directories(lippmann_synth PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(lippmann_synth
   PUBLIC lippmann_vision lippmann_render lippmann_common
-  PRIVATE lippmann_warnings opencv_core opencv_imgproc)
+  PRIVATE lippmann_codecs lippmann_warnings opencv_core opencv_imgproc)
 target_include_directories(lippmann_synth SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "synth/webcam.h"
 #include "vision/image.h"
 
 namespace lippmann::synth {
@@ -196,32 +197,78 @@ PixelRect foreground_rect(const CameraPose& pose, const std::vector<Object>& obj
           clampi(std::ceil(y1) + 1, h)};
 }
 
-void motion_blur(BgrImage& img, double length_px, Vec2 dir) {
-  const double n = norm(dir);
-  if (!(n > 0) || !(length_px > 0)) return;
-  dir = (1.0 / n) * dir;
+/// A box blur of length_px along dir (unit) of the float image src (w x h x 3)
+/// over the rows and columns [x0, x1) x [y0, y1), bilinear taps clamped to the image.
+void blur_along(const std::vector<float>& src, int w, int h, double length_px, Vec2 dir, int x0, int x1, int y0, int y1,
+                std::vector<float>& out) {
   const int taps = std::max(2, int(std::ceil(length_px)) + 1);
-  const BgrImage src = img;
-  for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x) {
+  out = src;
+  auto at = [&](int xx, int yy, int c) {
+    return double(src[(std::size_t(std::min(yy, h - 1)) * std::size_t(w) + std::size_t(std::min(xx, w - 1))) * 3 +
+                      std::size_t(c)]);
+  };
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
       double acc[3] = {0, 0, 0};
       for (int k = 0; k < taps; ++k) {
         const double s = (double(k) / double(taps - 1) - 0.5) * length_px;
-        const double sx = std::clamp(x + s * dir.x, 0.0, double(img.width - 1));
-        const double sy = std::clamp(y + s * dir.y, 0.0, double(img.height - 1));
-        const int ix = std::min(int(sx), img.width - 2 < 0 ? 0 : img.width - 2);
-        const int iy = std::min(int(sy), img.height - 2 < 0 ? 0 : img.height - 2);
+        const double sx = std::clamp(x + s * dir.x, 0.0, double(w - 1));
+        const double sy = std::clamp(y + s * dir.y, 0.0, double(h - 1));
+        const int ix = std::min(int(sx), std::max(0, w - 2));
+        const int iy = std::min(int(sy), std::max(0, h - 2));
         const double fx = sx - ix, fy = sy - iy;
-        for (int c = 0; c < 3; ++c) {
-          auto at = [&](int xx, int yy) {
-            return double(src.at(std::min(xx, img.width - 1), std::min(yy, img.height - 1))[c]);
-          };
-          acc[c] += (1 - fy) * ((1 - fx) * at(ix, iy) + fx * at(ix + 1, iy)) +
-                    fy * ((1 - fx) * at(ix, iy + 1) + fx * at(ix + 1, iy + 1));
+        for (int c = 0; c < 3; ++c)
+          acc[c] += (1 - fy) * ((1 - fx) * at(ix, iy, c) + fx * at(ix + 1, iy, c)) +
+                    fy * ((1 - fx) * at(ix, iy + 1, c) + fx * at(ix + 1, iy + 1, c));
+      }
+      for (int c = 0; c < 3; ++c)
+        out[(std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3 + std::size_t(c)] = float(acc[c] / taps);
+    }
+}
+
+/// The whole image blurred along dir (a camera that moves).
+void motion_blur(BgrImage& img, double length_px, Vec2 dir) {
+  const double n = norm(dir);
+  if (!(n > 0) || !(length_px > 0)) return;
+  std::vector<float> src(img.pixels.begin(), img.pixels.end()), out;
+  blur_along(src, img.width, img.height, length_px, (1.0 / n) * dir, 0, img.width, 0, img.height, out);
+  for (std::size_t i = 0; i < out.size(); ++i) img.pixels[i] = std::uint8_t(std::lround(out[i]));
+}
+
+/// Only what moves blurred (a fixed camera): the wall plus the blurred
+/// difference to it, computed where the difference is (grown by the blur).
+void blur_moving(BgrImage& img, const BgrImage& wall, double length_px, Vec2 dir) {
+  const double n = norm(dir);
+  if (!(n > 0) || !(length_px > 0) || wall.width != img.width || wall.height != img.height) return;
+  const int w = img.width, h = img.height;
+  std::vector<float> diff(img.pixels.size());
+  int x0 = w, x1 = 0, y0 = h, y1 = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3 + std::size_t(c);
+        diff[i] = float(int(img.pixels[i]) - int(wall.pixels[i]));
+        if (diff[i] != 0) {
+          x0 = std::min(x0, x);
+          x1 = std::max(x1, x + 1);
+          y0 = std::min(y0, y);
+          y1 = std::max(y1, y + 1);
         }
       }
-      for (int c = 0; c < 3; ++c) img.at(x, y)[c] = std::uint8_t(std::lround(acc[c] / taps));
-    }
+  if (x0 >= x1) return;
+  const int grow = int(std::ceil(length_px / 2)) + 1;
+  x0 = std::max(0, x0 - grow);
+  x1 = std::min(w, x1 + grow);
+  y0 = std::max(0, y0 - grow);
+  y1 = std::min(h, y1 + grow);
+  std::vector<float> out;
+  blur_along(diff, w, h, length_px, (1.0 / n) * dir, x0, x1, y0, y1, out);
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = (std::size_t(y) * std::size_t(w) + std::size_t(x)) * 3 + std::size_t(c);
+        img.pixels[i] = std::uint8_t(std::clamp(std::lround(double(wall.pixels[i]) + double(out[i])), 0L, 255L));
+      }
 }
 
 }  // namespace
@@ -289,6 +336,7 @@ std::array<BgrImage, 2> render_wall(const Rig& rig, const SynthEffects& effects)
   fx.motion_blur_px = 0;
   fx.views = {true, true};
   fx.wall.reset();
+  fx.webcam.reset();  // the wall as the scene gives it, before any camera
   HandPose nobody;
   nobody.present = false;
   return render_stereo(rig, nobody, fx).image;
@@ -400,6 +448,7 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
   }
 
   const int w = rig.width_px, h = rig.height_px, ss = std::max(1, fx.supersample);
+  std::shared_ptr<const std::array<BgrImage, 2>> own_wall;  // the blur's wall when none is cached
   for (int c = 0; c < 2; ++c) {
     const CameraPose cam = camera_pose(rig, c);
     if (pose.present) out.tip_px[std::size_t(c)] = project(cam, pose.tip_mm);
@@ -450,12 +499,23 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
             p[2 - c3] = std::uint8_t(std::clamp(std::lround(acc[c3] / (n * n)), 0L, 255L));
         }
     });
-    if (fx.motion_blur_px > 0) motion_blur(img, fx.motion_blur_px, fx.motion_dir);
+    if (fx.webcam) {
+      // A fixed camera: what moves is blurred, the wall stays sharp.
+      const double blur = webcam_frame(*fx.webcam, c, fx.frame_index).blur_px;
+      if (blur > 0 && !scene.objects.empty()) {
+        if (!wall && !own_wall) own_wall = std::make_shared<const std::array<BgrImage, 2>>(render_wall(rig, fx));
+        blur_moving(img, wall ? *wall : (*own_wall)[std::size_t(c)], blur, fx.motion_dir);
+      }
+    } else if (fx.motion_blur_px > 0) {
+      motion_blur(img, fx.motion_blur_px, fx.motion_dir);
+    }
     if (fx.noise_sigma > 0) {
       std::mt19937 rng(fx.noise_seed * 2654435761u + std::uint32_t(c) * 40503u + 17u);
       std::normal_distribution<double> noise(0.0, fx.noise_sigma);
       for (std::uint8_t& v : img.pixels) v = std::uint8_t(std::clamp(int(v + noise(rng) + 256.5) - 256, 0, 255));
     }
+    if (fx.webcam && apply_webcam(*fx.webcam, c, fx.frame_index, img) == WebcamWire::yuyv)
+      out.yuyv[std::size_t(c)] = vision::bgr_to_yuyv(img.view());
   }
   return out;
 }

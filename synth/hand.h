@@ -19,6 +19,7 @@
 #include "common/image.h"
 #include "common/parallel.h"
 #include "synth/vision_types.h"
+#include "synth/webcam.h"
 #include "vision/geometry.h"
 #include "vision/rig.h"
 
@@ -94,6 +95,11 @@ struct SynthEffects {
   /// come from the same rig and wall effects (background, photo, clutter,
   /// light); null = every pixel traced.
   std::shared_ptr<const std::array<BgrImage, 2>> wall;
+  /// A cheap webcam's effects (synth/webcam.h), per camera; null = an ideal
+  /// camera (the effects above only). With it motion_blur_px is unused: the
+  /// model draws the blur of what moves, along motion_dir.
+  std::shared_ptr<const WebcamModel> webcam;
+  std::int64_t frame_index = 0;  ///< the frame's number in its sequence (the webcam's time)
 };
 
 struct StereoFrame {
@@ -103,6 +109,14 @@ struct StereoFrame {
   std::array<std::optional<Vec2>, 2>
       tip_px;  ///< its projection in each camera (may lie off-image; none without a hand)
   Rig rig;     ///< the rig that describes the images
+  /// A webcam that sends YUYV: the frame as it arrives (image holds its BGR
+  /// before the conversion); empty otherwise.
+  std::array<common::YuyvImage, 2> yuyv;
+  /// What the tracker gets from camera c: the YUYV frame when there is one, else the BGR.
+  common::ImageView view(int c) const {
+    const auto i = std::size_t(c);
+    return yuyv[i].pixels.empty() ? image[i].view() : yuyv[i].view();
+  }
 };
 
 /// Renders the pose seen by both cameras. pf runs rows in parallel (empty = serial).

@@ -115,6 +115,18 @@ std::vector<SynthSample> synth_sequence(const Rig& rig, SynthSet set, SynthPath 
     e.wall_photo_width_mm = room.wall_photo_width_mm;
     if (room.wall_rgb) e.background_rgb = *room.wall_rgb;
     if (room.noise_sigma) e.noise_sigma = *room.noise_sigma;
+    if (room.camera) {
+      e.webcam = room.camera;
+      e.frame_index = f;
+      // The blur's direction: the tip's motion in the left image over the
+      // neighbouring frames (a still or lone hand: along the rows).
+      const SynthSample& a = out[std::size_t(std::max(0, f - 1))];
+      const SynthSample& b = out[std::size_t(std::min(frames - 1, f + 1))];
+      if (a.pose.present && b.pose.present) {
+        const auto pa = vision::project(rig, 0, a.pose.tip_mm), pb = vision::project(rig, 0, b.pose.tip_mm);
+        if (pa && pb && norm(*pb - *pa) > 1e-6) e.motion_dir = *pb - *pa;
+      }
+    }
     if (room.person) {
       WalkingPerson p;
       const double phase = frames > 1 ? double(f) / double(frames - 1) : 0.5;

@@ -50,6 +50,10 @@ struct RoomOptions {
   bool no_hand = false;               ///< no frame has a hand
   bool person = false;                ///< someone walks behind, across the whole view, over the run
   std::optional<double> noise_sigma;  ///< sensor noise instead of the set's
+  /// The cameras are cheap webcams (synth/webcam.h): each frame gets the
+  /// model, its frame number and the direction the tip moves in the left
+  /// image (the blur's); null = ideal cameras.
+  std::shared_ptr<const WebcamModel> camera;
 };
 
 /// frames samples: the first hand_free_frames (all of them with no_hand) have

@@ -7,6 +7,7 @@
 //       [--walls a.jpg,plain,...] [--paths sweep,circle,random] [--frames N]
 //       [--hand-free N] [--no-hand-frames N] [--threads N]
 //       [--sets photos,no_hand,...] (only these sets' runs) [--trace] (a line per frame on stderr)
+//       [--camera clean|webcam|webcam-jumping|webcam-mjpeg] (synth/webcam.h)
 //   build/tests/bench/rooms_eval --survey [--photos DIR]   (skin fraction of every image there)
 //
 // Rendering dominates (50 to 100 ms a pair on one core, more where someone
@@ -169,7 +170,11 @@ int main(int argc, char** argv) {
         do_survey = true;
       else if (a == "--trace")
         trace = true;
-      else if (a == "--sets")
+      else if (a == "--camera") {
+        plan.camera = value();
+        if (!synth::parse_camera_model(plan.camera))
+          throw lippmann::formats::InputError("--camera " + plan.camera + ": must be " + synth::camera_model_names());
+      } else if (a == "--sets")
         sets_only = split(value());
       else if (a == "--paths") {
         plan.paths.clear();

@@ -101,6 +101,11 @@ Run make_run(const Rig& rig, const Wall& wall, const std::string& set, std::opti
   room.noise_sigma = plan.noise_sigma;
   room.person = person;
   room.no_hand = !path;
+  if (const auto model = synth::parse_camera_model(plan.camera); model && *model) {
+    synth::WebcamModel m = **model;
+    m.seed = seed;
+    room.camera = std::make_shared<const synth::WebcamModel>(m);
+  }
   room.hand_free_frames = path ? plan.hand_free : 0;
   const int frames = path ? plan.frames : plan.no_hand_frames;
   const synth::SynthPath p = path.value_or(synth::SynthPath::sweep);
@@ -117,6 +122,7 @@ Run make_run(const Rig& rig, const Wall& wall, const std::string& set, std::opti
     r.command += " --wall-rgb " + std::to_string((*wall.rgb)[0]) + "," + std::to_string((*wall.rgb)[1]) + "," +
                  std::to_string((*wall.rgb)[2]);
   if (person) r.command += " --person";
+  if (plan.camera != "clean") r.command += " --camera " + plan.camera;
   return r;
 }
 
@@ -151,10 +157,17 @@ RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& ru
   out.path = run.path;
   out.command = run.command;
   StereoTracker tracker(rig, config);  // a new room: nothing carried over from the last run
-  for (const synth::SynthSample& s : run.samples) {
-    const synth::StereoFrame f = synth::render_stereo(rig, s.pose, s.effects, pf);
+  // The room does not change over a run: its wall is traced once (the
+  // pixels no object reaches are copied from it; the webcam's blur needs it).
+  std::shared_ptr<const std::array<BgrImage, 2>> wall;
+  if (!run.samples.empty())
+    wall = std::make_shared<const std::array<BgrImage, 2>>(synth::render_wall(rig, run.samples.front().effects));
+  for (const synth::SynthSample& sample : run.samples) {
+    synth::SynthEffects fx = sample.effects;
+    fx.wall = wall;
+    const synth::StereoFrame f = synth::render_stereo(rig, sample.pose, fx, pf);
     const auto t0 = std::chrono::steady_clock::now();
-    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+    const StereoResult r = tracker.track(f.view(0), f.view(1));
     const auto t1 = std::chrono::steady_clock::now();
     out.track_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
     ++out.frames;

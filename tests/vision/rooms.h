@@ -64,6 +64,9 @@ struct Plan {
   double noise_sigma = 2;             ///< sensor noise of every run (a real camera's)
   std::vector<synth::SynthPath> paths{synth::SynthPath::sweep, synth::SynthPath::circle, synth::SynthPath::random};
   std::vector<std::string> person_walls{"plain", "home.jpg", "building.jpg"};  ///< runs with someone walking behind
+  /// The cameras: "clean" (ideal) or a synth::parse_camera_model name; each
+  /// run's webcams are seeded by its seed.
+  std::string camera = "clean";
 };
 
 /// One run: what to render, and the `lippmann synth` command that writes the same frames.
