@@ -71,6 +71,8 @@ void BackgroundModel::reset() {
   foreground_ = {};
   reference_.clear();
   ref_width_ = ref_height_ = 0;
+  photometry_ = {};
+  identity_ = true;
 }
 
 namespace {
@@ -111,6 +113,7 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
     const std::uint8_t* row = image.row(y);
     const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
     const std::uint8_t* known = settled_.data() + std::size_t(y / s) * std::size_t(cell_cols_);
+    const std::uint16_t* lut = identity_ ? nullptr : normaliser(y);
     for (int c = next_set(m, c_begin, c_end); c < c_end; c = next_set(m, c + 1, c_end)) {
       const int x = x0 + c * step;
       if (known[shift >= 0 ? x >> shift : x / s] < needed) continue;
@@ -125,8 +128,13 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
         i1 = mp + 1;
         i2 = mp + 3;
       }
-      const int d = std::max({std::abs(int(row[i0]) * 16 - int(ref[i0])), std::abs(int(row[i1]) * 16 - int(ref[i1])),
-                              std::abs(int(row[i2]) * 16 - int(ref[i2]))});
+      int d;
+      if (!lut)
+        d = std::max({std::abs(int(row[i0]) * 16 - int(ref[i0])), std::abs(int(row[i1]) * 16 - int(ref[i1])),
+                      std::abs(int(row[i2]) * 16 - int(ref[i2]))});
+      else
+        d = std::max({std::abs(int(lut[row[i0]]) - int(ref[i0])), std::abs(int(lut[256 + row[i1]]) - int(ref[i1])),
+                      std::abs(int(lut[512 + row[i2]]) - int(ref[i2]))});
       if (d <= t) m[c] = 0;
     }
   }
@@ -157,19 +165,28 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
   const int t = params_.pixel_threshold * 16;
   const std::size_t cell_bytes = std::size_t(s) * bytes_per_px;
   differing_.assign(std::size_t(cell_cols_), 0);
+  const bool bgr = image.format == PixelFormat::bgr8;
+  // The byte i of a row is channel kChannel[i % 12] (B G R, or Y Cb Y Cr as Y Cb Cr).
+  static constexpr std::array<int, 12> kBgr{0, 1, 2, 0, 1, 2, 0, 1, 2, 0, 1, 2},
+      kYuyv{0, 1, 0, 2, 0, 1, 0, 2, 0, 1, 0, 2};
+  const std::array<int, 12>& channel = bgr ? kBgr : kYuyv;
   for (int r = 0; r < image.height; ++r) {
     const std::uint8_t* src = image.row(r);
     std::uint16_t* ref = reference_.data() + std::size_t(r) * row_bytes;
+    const std::uint16_t* lut = normaliser(r);
+    auto value = [&](std::size_t i) {
+      return identity_ ? int(src[i]) * 16 : int(lut[256 * std::size_t(channel[i % 12]) + src[i]]);
+    };
     const std::uint8_t* mv = k > 0 && r / s < moving.rows ? moving.ptr<std::uint8_t>(r / s) : nullptr;
     for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
       if (mv && int(c) < moving.cols && mv[c] != 0) continue;
       const std::size_t i1 = std::min(row_bytes, i0 + cell_bytes);
       if (k == 0) {
-        for (std::size_t i = i0; i < i1; ++i) ref[i] = std::uint16_t(src[i] * 16);
+        for (std::size_t i = i0; i < i1; ++i) ref[i] = std::uint16_t(value(i));
       } else {
         int differ = 0;
         for (std::size_t i = i0; i < i1; ++i) {
-          const int d = int(src[i]) * 16 - int(ref[i]);
+          const int d = value(i) - int(ref[i]);
           differ += std::abs(d) > t;
           ref[i] = std::uint16_t(int(ref[i]) + (d >> k));
         }
@@ -193,11 +210,215 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
   }
 }
 
+namespace {
+
+/// The median of a histogram of n values, bin b covering [lo + b w, lo + (b + 1) w),
+/// interpolated within its bin.
+double histogram_median(const std::uint32_t* h, int bins, long n, double lo, double w) {
+  const double half = 0.5 * double(n);
+  double acc = 0;
+  for (int b = 0; b < bins; ++b) {
+    if (acc + h[b] >= half && h[b] > 0) return lo + (b + (half - acc) / h[b]) * w;
+    acc += h[b];
+  }
+  return lo + bins * w;
+}
+
+constexpr int kRatioBins = 1024;  // gains 0 .. 4 in 1/256 steps
+constexpr double kRatioWidth = 4.0 / kRatioBins;
+constexpr int kOffsetBins = 512;  // YUYV chroma offsets -64 .. 64 levels in 1/4 steps
+constexpr double kOffsetLo = -64, kOffsetWidth = 128.0 / kOffsetBins;
+
+}  // namespace
+
+bool BackgroundModel::estimate_photometry(const ImageView& image) {
+  auto identity = [&] {
+    photometry_ = {};
+    identity_ = true;
+    return true;
+  };
+  if (!params_.photometry || reference_.empty() || image.width != ref_width_ || image.height != ref_height_ ||
+      image.format != ref_format_)
+    return identity();
+  const bool bgr = image.format == PixelFormat::bgr8;
+  const int s = params_.scale, step = 8, band_rows = photometry_.band_rows;
+  const int bands = (image.height + band_rows - 1) / band_rows;
+  histogram_.assign(3 * std::size_t(kRatioBins), 0);
+  samples_.clear();
+  // A grid point is room when no foreground cell of the last frame is within
+  // two cells of it (the hand moves between the frames the coarse model sees).
+  const Mask& fg = foreground_;
+  auto near_foreground = [&](int x, int y) {
+    if (fg.data.empty()) return false;
+    const int cx = x / s, cy = y / s;
+    for (int r = std::max(0, cy - 2); r <= std::min(fg.height - 1, cy + 2); ++r) {
+      const std::uint8_t* f = fg.row(r);
+      for (int c = std::max(0, cx - 2); c <= std::min(fg.width - 1, cx + 2); ++c)
+        if (f[c] != 0) return true;
+    }
+    return false;
+  };
+  long n = 0, all = 0;
+  double sum_v = 0, sum_r = 0;  // every room point's first channel, usable or not
+  for (int y = step / 2; y < image.height; y += step) {
+    const std::uint8_t* row = image.row(y);
+    const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
+    for (int x = step / 2; x < image.width; x += step) {
+      if (near_foreground(x, y)) continue;
+      std::size_t i[3];
+      if (bgr) {
+        i[0] = 3 * std::size_t(x);
+        i[1] = i[0] + 1;
+        i[2] = i[0] + 2;
+      } else {
+        const std::size_t mp = 4 * std::size_t(x / 2);
+        i[0] = mp + std::size_t(x & 1) * 2;
+        i[1] = mp + 1;
+        i[2] = mp + 3;
+      }
+      Sample smp{y / band_rows, {}, {}};
+      bool usable = true;
+      for (int k = 0; k < 3; ++k) {
+        smp.v[k] = double(row[i[k]]);
+        smp.r[k] = double(ref[i[k]]) / 16.0;
+      }
+      sum_v += smp.v[0];
+      sum_r += smp.r[0];
+      ++all;
+      // Ratios mean something away from black and from clipping (luma, or every channel).
+      for (int k = 0; k < (bgr ? 3 : 1); ++k)
+        usable = usable && smp.r[k] >= 24.0 && smp.r[k] <= 235.0 && smp.v[k] <= 250.0 && smp.v[k] >= 4.0;
+      if (!usable) continue;
+      for (int k = 0; k < (bgr ? 3 : 1); ++k) {
+        const int b = std::min(kRatioBins - 1, int(smp.v[k] / smp.r[k] * (1.0 / kRatioWidth)));
+        ++histogram_[std::size_t(k) * std::size_t(kRatioBins) + std::size_t(b)];
+      }
+      samples_.push_back(smp);
+      ++n;
+    }
+  }
+  const double range = std::max(1.0, params_.photometric_range);
+  if (n < 64) {
+    // Too few points to estimate from (a room too dark or too bright to
+    // compare, or covered): keep the last estimate, unless the mean level
+    // moved beyond any camera's gain (the lights went on in a dark room).
+    const double mean_gain = (sum_v + double(all)) / (sum_r + double(all));
+    return all < 64 || (mean_gain >= 1 / range && mean_gain <= range);
+  }
+  Photometry p;
+  p.band_rows = band_rows;
+  p.samples = int(n);
+  for (int k = 0; k < (bgr ? 3 : 1); ++k)
+    p.gain[std::size_t(k)] =
+        histogram_median(histogram_.data() + std::ptrdiff_t(k) * kRatioBins, kRatioBins, n, 0, kRatioWidth);
+  for (int k = 0; k < (bgr ? 3 : 1); ++k)
+    if (!(p.gain[std::size_t(k)] >= 1 / range && p.gain[std::size_t(k)] <= range)) return false;
+  if (!bgr) {  // the chroma offsets after the luma gain
+    std::fill(histogram_.begin(), histogram_.end(), 0);
+    for (const Sample& smp : samples_)
+      for (int k = 1; k < 3; ++k) {
+        const double d = (smp.v[k] - 128.0) - p.gain[0] * (smp.r[k] - 128.0);
+        const int b = std::clamp(int((d - kOffsetLo) / kOffsetWidth), 0, kOffsetBins - 1);
+        ++histogram_[std::size_t(k) * std::size_t(kRatioBins) + std::size_t(b)];
+      }
+    for (int k = 1; k < 3; ++k)
+      p.gain[std::size_t(k)] =
+          histogram_median(histogram_.data() + std::ptrdiff_t(k) * kRatioBins, kOffsetBins, n, kOffsetLo, kOffsetWidth);
+  }
+  // Bands of rows: what the global gain leaves (a rolling shutter's flicker),
+  // on the sum of the channels (BGR) or luma.
+  p.band.assign(std::size_t(bands), 1.0f);
+  band_ratios_.clear();
+  {
+    std::vector<int> counts(std::size_t(bands), 0);
+    for (const Sample& smp : samples_) ++counts[std::size_t(smp.band)];
+    std::vector<std::size_t> start(std::size_t(bands) + 1, 0);
+    for (int b = 0; b < bands; ++b)
+      start[std::size_t(b) + 1] = start[std::size_t(b)] + std::size_t(counts[std::size_t(b)]);
+    band_ratios_.assign(samples_.size(), 0.0f);
+    std::vector<std::size_t> at{start.begin(), start.end() - 1};
+    for (const Sample& smp : samples_) {
+      const double predicted =
+          bgr ? smp.r[0] * p.gain[0] + smp.r[1] * p.gain[1] + smp.r[2] * p.gain[2] : smp.r[0] * p.gain[0];
+      const double seen = bgr ? smp.v[0] + smp.v[1] + smp.v[2] : smp.v[0];
+      band_ratios_[at[std::size_t(smp.band)]++] = float(seen / std::max(1.0, predicted));
+    }
+    std::vector<float> raw(std::size_t(bands), 1.0f);
+    for (int b = 0; b < bands; ++b) {
+      const auto b0 = band_ratios_.begin() + std::ptrdiff_t(start[std::size_t(b)]);
+      const auto b1 = band_ratios_.begin() + std::ptrdiff_t(start[std::size_t(b) + 1]);
+      if (b1 - b0 < 16) continue;  // too few room points: the global gain alone
+      const auto mid = b0 + (b1 - b0) / 2;
+      std::nth_element(b0, mid, b1);
+      raw[std::size_t(b)] = std::clamp(*mid, 0.7f, 1.3f);
+    }
+    for (int b = 0; b < bands; ++b) {  // smoothed [1 2 1] / 4 (a flicker band spans several)
+      const float l = raw[std::size_t(std::max(0, b - 1))], r = raw[std::size_t(std::min(bands - 1, b + 1))];
+      p.band[std::size_t(b)] = 0.25f * l + 0.5f * raw[std::size_t(b)] + 0.25f * r;
+    }
+  }
+  photometry_ = std::move(p);
+  identity_ = false;
+  lut_.assign(std::size_t(bands) * 3 * 256, 0);
+  lut_ready_.assign(std::size_t(bands), 0);
+  return true;
+}
+
+const std::uint16_t* BackgroundModel::normaliser(int y) const {
+  if (identity_) {
+    if (lut_.size() != std::size_t(3 * 256) || lut_ready_.empty() || lut_ready_[0] == 0) {
+      lut_.resize(std::size_t(3 * 256));
+      for (std::size_t k = 0; k < 3; ++k)
+        for (std::size_t v = 0; v < 256; ++v) lut_[k * 256 + v] = std::uint16_t(v * 16);
+      lut_ready_.assign(1, 1);
+    }
+    return lut_.data();
+  }
+  const Photometry& p = photometry_;
+  const int band = std::clamp(y / p.band_rows, 0, int(p.band.size()) - 1);
+  std::uint16_t* lut = lut_.data() + std::size_t(band) * 3 * 256;
+  if (lut_ready_[std::size_t(band)] != 0) return lut;
+  const auto b = double(p.band[std::size_t(band)]);
+  const bool bgr = ref_format_ == PixelFormat::bgr8;
+  for (std::size_t k = 0; k < 3; ++k)
+    for (int v = 0; v < 256; ++v) {
+      double n;
+      if (bgr)
+        n = v / (p.gain[k] * b);
+      else if (k == 0)
+        n = v / (p.gain[0] * b);
+      else
+        n = 128 + (v - 128 - p.gain[k]) / (p.gain[0] * b);
+      lut[k * 256 + std::size_t(v)] = std::uint16_t(std::clamp(std::lround(n * 16), 0L, 255L * 16));
+    }
+  lut_ready_[std::size_t(band)] = 1;
+  return lut;
+}
+
+void BackgroundModel::normalise_small(cv::Mat& small) const {
+  if (identity_) return;
+  for (int r = 0; r < small.rows; ++r) {
+    const std::uint16_t* lut = normaliser(r * params_.scale);
+    auto* o = small.ptr<std::uint8_t>(r);
+    for (int c = 0; c < small.cols; ++c)
+      for (std::size_t k = 0; k < 3; ++k) {
+        std::uint8_t& v = o[3 * std::size_t(c) + k];
+        v = std::uint8_t((lut[k * 256 + v] + 8) / 16);
+      }
+  }
+}
+
 void BackgroundModel::apply(const ImageView& image, bool learn) {
   if (image.empty() || image.width < params_.scale || image.height < params_.scale) return;
   Impl& m = *impl_;
   const int cols = image.width / params_.scale, rows = image.height / params_.scale;
   if (learned_ > 0 && (cols != m.fg.cols || rows != m.fg.rows)) reset();  // another frame size: start again
+  // The camera's photometry of this frame (every frame: the hand is found
+  // through it). A gain beyond any camera's is the room's change: start again.
+  if (!estimate_photometry(image)) {
+    ++relearned_;
+    reset();
+  }
   const bool first = learned_ == 0;
   if (first) learn = true;  // nothing known yet: this frame starts the model
   // Once established the coarse model looks at every learn_every-th frame
@@ -205,6 +426,7 @@ void BackgroundModel::apply(const ImageView& image, bool learn) {
   // found on the full-resolution reference in every frame.
   if (established() && looked_++ % std::max(1, params_.learn_every) != 0) return;
   downscale(image, params_.scale, m.small);
+  normalise_small(m.small);
   if (learn) {
     // MOG2's own rate, 1 / min(2 * frames, history): fast from the first
     // frames, then slow.

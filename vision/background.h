@@ -14,6 +14,7 @@
 //    doubled the 3D error on plain walls).
 // Stateful, one per camera; no I/O, no threads.
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -59,6 +60,28 @@ struct BackgroundParams {
   /// within learn_every frames. The hand is found on the full-resolution
   /// reference in every frame.
   int learn_every = 4;
+  /// The camera's own photometry is expected to move (auto-exposure, auto
+  /// white balance, mains flicker): every frame a global gain per channel
+  /// and a gain per band of rows are estimated from the pixels known to be
+  /// room (medians of ratios to the reference on a sparse grid, away from
+  /// the last foreground) and the frame is compared, and learned, through
+  /// them. false: the frame is compared as it is.
+  bool photometry = true;
+  /// A global gain outside [1 / range, range] of the learned room's is not
+  /// the camera's exposure loop (a jumping AE stays within +-25 %, a smooth
+  /// one within +-20 %): the room changed (the lights), learn again.
+  double photometric_range = 1.6;
+};
+
+/// The camera's photometry of one frame relative to the reference: BGR:
+/// value = reference * gain[k] * band; YUYV: Y = reference * gain[0] * band,
+/// chroma - 128 = (reference - 128) * gain[0] * band + gain[k] (an offset,
+/// levels).
+struct Photometry {
+  std::array<double, 3> gain{1, 1, 1};
+  std::vector<float> band;  ///< per band_rows rows, a luma gain after the global one (empty: 1)
+  int band_rows = 16;
+  int samples = 0;  ///< grid points it was estimated from (0: not estimated)
 };
 
 class BackgroundModel {
@@ -89,6 +112,10 @@ class BackgroundModel {
   /// apart (a tip 146 mm off).
   void keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const;
 
+  /// The last frame's photometry relative to the reference (identity before
+  /// there is one, or with photometry off).
+  const Photometry& photometry() const { return photometry_; }
+
   /// Frames learned since the last reset.
   long learned_frames() const { return learned_; }
   /// Enough quiet frames learned for the foreground to mean something.
@@ -118,6 +145,26 @@ class BackgroundModel {
   int cell_cols_ = 0;
   std::vector<std::uint16_t> differing_;  // learn_reference's per-cell count, one cell row at a time
   void learn_reference(const ImageView& image, const cv::Mat& moving);
+  /// Estimates photometry_ from `image` against the reference; false when the
+  /// global gain is beyond photometric_range (not the camera: the room).
+  bool estimate_photometry(const ImageView& image);
+  /// The downscaled frame brought to the reference's photometry.
+  void normalise_small(cv::Mat& small) const;
+  /// Per channel (B G R, or Y Cb Cr) of row y: 8-bit value -> the
+  /// reference's photometry, 16x fixed point (v * 16 when the photometry is
+  /// the identity). Built per band on first use.
+  const std::uint16_t* normaliser(int y) const;
+  Photometry photometry_;
+  bool identity_ = true;
+  mutable std::vector<std::uint16_t> lut_;  // per band 3 x 256
+  mutable std::vector<std::uint8_t> lut_ready_;
+  std::vector<std::uint32_t> histogram_;  // estimate_photometry's, reused
+  struct Sample {
+    int band;
+    double v[3], r[3];
+  };
+  std::vector<Sample> samples_;
+  std::vector<float> band_ratios_;
   long learned_ = 0, relearned_ = 0;
   int quiet_ = 0;    // consecutive quiet learned frames (counting stops once established)
   long looked_ = 0;  // frames since established

@@ -6,6 +6,7 @@ lippmann_add_gtest(vision_fingertip_test SOURCES fingertip_test.cpp one_euro_tes
   room_hard_cases_test.cpp
   LIBS lippmann_vision lippmann_synth)
 lippmann_add_gtest(vision_motion_test SOURCES motion_test.cpp LIBS lippmann_vision lippmann_synth)
+lippmann_add_gtest(vision_webcam_test SOURCES webcam_test.cpp LIBS lippmann_vision lippmann_synth)
 lippmann_add_gtest(vision_skin_fit_test SOURCES skin_fit_test.cpp
   LIBS lippmann_vision lippmann_synth rapidcheck rapidcheck_gtest)
 lippmann_add_gtest(vision_accuracy_test SOURCES accuracy_test.cpp
