@@ -61,6 +61,18 @@ struct Frame {
     f.data = std::move(image.pixels);
     return f;
   }
+  /// The same for a camera that sends YUYV.
+  static Frame from_yuyv(common::YuyvImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
+    Frame f;
+    f.width = image.width;
+    f.height = image.height;
+    f.stride_bytes = image.width * 2;
+    f.format = common::PixelFormat::yuyv;
+    f.timestamp_ns = timestamp_ns;
+    f.sequence = sequence;
+    f.data = std::move(image.pixels);
+    return f;
+  }
 };
 
 /// Luma of pixel (x, y) for either format (Bgr24: Rec. 601 weights).

@@ -22,17 +22,22 @@ photo=/usr/share/doc/opencv-doc/examples/data/fruits.jpg
 if [ -f "$photo" ]; then
   mkdir -p "$out/room"
   rm -rf "$out/room/frames"
-  printf '[simulation]\nbackground = "%s"\narrive_s = 3\n' "$photo" > "$out/room/lippmann.toml"
+  # Two cheap webcams (synth/webcam.h): auto-exposure, white balance, flicker,
+  # vignetting, motion blur, YUYV or MJPEG.
+  printf '[simulation]\nbackground = "%s"\narrive_s = 3\ncamera = "webcam"\n' "$photo" > "$out/room/lippmann.toml"
   build/bin/lippmannd --simulate --config "$out/room/lippmann.toml" --output-dir "$out/room" --max-frames 150
   /usr/bin/python3 - "$out/room/frames.jsonl" <<'PY'
-import json, sys
+import json, math, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
 home = rows[0]["layer_mm"]
 before = [r for r in rows if r.get("truth_display_mm") is None]
 after = [r for r in rows if r.get("truth_display_mm") is not None]
 moved_before = sum(r["layer_mm"] != home for r in before)
-print(f"demo: cluttered wall: {len(before)} frames with nobody there, the boat left home on {moved_before};"
-      f" {len(after)} frames with the hand, it followed on {sum(r['layer_mm'] != home for r in after)}")
+err = sorted(math.dist(r["tip_display_mm"], r["truth_display_mm"]) for r in after if r.get("tip_display_mm"))
+print(f"demo: cluttered wall through two webcams: {len(before)} frames with nobody there, the boat left home on"
+      f" {moved_before}; {len(after)} frames with the hand, it followed on"
+      f" {sum(r['layer_mm'] != home for r in after)}" +
+      (f", the tip {err[len(err) // 2]:.1f} mm from the finger (median)" if err else ""))
 PY
 fi
 # A finger that moves as people's do: 313 mm/s on a 25 mm circle, the right

@@ -2,11 +2,15 @@
 //                [--set easy|arm|hard] [--seed S] [--threads N]
 //                [--background PHOTO [--background-width-mm W]] [--wall-rgb R,G,B]
 //                [--hand-free N | --no-hand] [--person] [--noise SIGMA]
+//                [--camera clean|webcam|webcam-jumping|...] (synth/webcam.h)
 // Writes DIR/left/NNNNNN.png, DIR/right/NNNNNN.png and DIR/truth.jsonl (one
 // JSON object per frame: whether a hand is there, the exact fingertip and its
 // projections; null on frames without a hand), plus DIR/rig.toml (the rig
 // that describes the images). The room options (a photo on the wall, frames
-// without a hand, someone walking behind) are synth::RoomOptions.
+// without a hand, someone walking behind) are synth::RoomOptions. With a
+// webcam model the images are what the camera delivers (MJPEG decoded); a
+// camera that sends YUYV is written as the colour it converted, and
+// truth.jsonl says each side's wire.
 
 #include <cstdio>
 #include <fstream>
@@ -54,7 +58,7 @@ std::array<std::uint8_t, 3> parse_rgb(const std::string& option, const std::stri
 void add_synth(CLI::App& app) {
   auto* cmd = app.add_subcommand("synth", "Render a synthetic stereo sequence of a pointing hand with ground truth");
   struct Opts {
-    std::string rig, out, path = "random", set = "easy", background, wall_rgb;
+    std::string rig, out, path = "random", set = "easy", background, wall_rgb, camera = "clean";
     int frames = 40, threads = 0, hand_free = 0;
     unsigned seed = 1;
     double background_width_mm = 2000, noise = -1;
@@ -81,6 +85,9 @@ void add_synth(CLI::App& app) {
   cmd->add_flag("--person", o->person, "Someone (skin-coloured) walks behind, across the view, over the run");
   cmd->add_option("--noise", o->noise, "Sensor noise sigma (8-bit levels) instead of the set's")
       ->check(CLI::Range(0.0, 100.0));
+  cmd->add_option("--camera", o->camera,
+                  std::string("The cameras: ") + synth::camera_model_names() +
+                      " (auto-exposure, white balance, flicker, vignetting, blur, YUYV or MJPEG; docs/vision.md)");
   cmd->callback([o] {
     const formats::RigFile rf = formats::load_rig_file(o->rig);
     const auto set = synth::parse_synth_set(o->set);
@@ -96,6 +103,13 @@ void add_synth(CLI::App& app) {
     room.no_hand = o->no_hand;
     room.person = o->person;
     if (o->noise >= 0) room.noise_sigma = o->noise;
+    const auto camera = synth::parse_camera_model(o->camera);
+    if (!camera) throw formats::InputError("--camera " + o->camera + ": must be " + synth::camera_model_names());
+    if (*camera) {
+      synth::WebcamModel m = **camera;
+      m.seed = o->seed;
+      room.camera = std::make_shared<const synth::WebcamModel>(m);
+    }
     const std::vector<synth::SynthSample> seq = synth::synth_sequence(rf.rig, *set, *path, o->frames, o->seed, room);
     const int threads = o->threads > 0 ? o->threads : int(std::max(1u, std::thread::hardware_concurrency()));
     service::ThreadPool pool(threads);
@@ -135,6 +149,14 @@ void add_synth(CLI::App& app) {
           {"left", px[0]},
           {"right", px[1]}};
       if (s.effects.person) row["person_x_mm"] = s.effects.person->x_mm;
+      if (s.effects.webcam) {
+        const char* wires[2];
+        for (int c = 0; c < 2; ++c) {
+          const synth::WebcamFrame w = synth::webcam_frame(*s.effects.webcam, c, s.effects.frame_index);
+          wires[c] = w.wire == synth::WebcamWire::mjpeg ? "mjpeg" : w.wire == synth::WebcamWire::yuyv ? "yuyv" : "bgr";
+        }
+        row["wire"] = {{"left", wires[0]}, {"right", wires[1]}};
+      }
       truth << row.dump() << "\n";
     }
     std::string how = "lippmann synth --set " + o->set + " --path " + o->path + " --seed " + std::to_string(o->seed);
@@ -145,6 +167,7 @@ void add_synth(CLI::App& app) {
     if (o->hand_free > 0) how += " --hand-free " + std::to_string(o->hand_free);
     if (o->person) how += " --person";
     if (o->noise >= 0) how += " --noise " + std::to_string(o->noise);
+    if (o->camera != "clean") how += " --camera " + o->camera;
     formats::save_rig_file(out / "rig.toml", described,
                            "Rig of the synthetic sequence in this directory (" + how + ")");
     std::cout << "wrote " << o->frames << " stereo pairs and truth.jsonl to " << out.string() << "\n";

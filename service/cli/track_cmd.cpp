@@ -262,6 +262,23 @@ void add_track(CLI::App& app) {
     }
     check_times_count(file_times, o->timestamps, frame, true);
     const long ok = counts.contains("ok") ? counts["ok"] : 0;
+    // A run that never let the room settle: unrelated pairs (each its own
+    // scene), or a camera that moved all along. Say what to do about it.
+    std::string hint;
+    if (config.background.enabled && frame >= 2) {
+      const long learning = counts.contains("learning") ? counts["learning"] : 0;
+      const long relearned = tracker.background(0).relearned() + tracker.background(1).relearned();
+      if (frame >= 3 && 2 * relearned >= frame)
+        hint = "the room never settled (" + std::to_string(learning) + " of " + std::to_string(frame) +
+               " pairs learning, the room model started again " + std::to_string(relearned) +
+               " times): the pairs look unrelated, not one fixed camera's sequence; --no-background tracks each "
+               "pair on colour alone";
+      else if (learning == frame)
+        hint =
+            "every pair was learning (the room model needs a few still frames of the room first): --background "
+            "gives it a pair without the hand, --no-background tracks on colour alone";
+    }
+    if (!hint.empty()) std::cerr << "lippmann track: " << hint << "\n";
     if (o->json) {
       nlohmann::ordered_json s = {{"summary", true},
                                   {"frames", frame},
@@ -270,6 +287,7 @@ void add_track(CLI::App& app) {
                                   {"status_counts", counts},
                                   {"track_us_median", percentile(times, 0.5)},
                                   {"track_us_p90", percentile(times, 0.9)}};
+      if (!hint.empty()) s["hint"] = hint;
       std::cout << s.dump() << "\n";
     } else {
       std::cout << frame << " pairs, " << ok << " ok, median " << percentile(times, 0.5) << " us per pair\n";

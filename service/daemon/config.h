@@ -147,6 +147,10 @@ struct SimulationConfig {
   /// is what a calibration's skin renewal is for.
   std::array<std::uint8_t, 3> skin_rgb = synth::SynthEffects{}.skin_rgb;
   std::array<double, 3> light_rgb{1, 1, 1};
+  /// The simulated cameras: "clean" (ideal) or a webcam model
+  /// (synth::parse_camera_model: auto-exposure, white balance, flicker,
+  /// vignetting, blur, YUYV or MJPEG), seeded by seed.
+  std::string camera = "clean";
 
   bool operator==(const SimulationConfig&) const = default;
 };

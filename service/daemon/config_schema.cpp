@@ -397,6 +397,11 @@ ConfigSection simulation() {
               in("skin_rgb", &S::skin_rgb, Rgb8{}, "the simulated user's skin"),
               in("light_rgb", &S::light_rgb, RgbGains{},
                  "the room light's gains (a warm light moves the hand's chroma out of the default skin box)"),
+              in("camera", &S::camera, CameraModelName{},
+                 "the simulated cameras: clean (ideal), webcam (two cheap USB webcams: auto-exposure and white "
+                 "balance wandering, 100 Hz flicker, vignetting, motion blur, YUYV or MJPEG; docs/vision.md, \"The "
+                 "webcam model\"), webcam-jumping (a gain drawn anew every frame), or one effect alone: "
+                 "webcam-light, webcam-blur, webcam-yuyv, webcam-mjpeg"),
           }};
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "formats/image_io.h"
+#include "synth/webcam.h"
 
 namespace lippmann::daemon::values {
 
@@ -182,6 +183,16 @@ std::optional<std::array<double, 3>> RgbGains::read(TomlReader& t, const std::st
   for (const double x : *v)
     if (!(x > 0 && x <= 4)) t.fail(key, "must be [r, g, b] gains, each in (0, 4]");
   return std::array<double, 3>{(*v)[0], (*v)[1], (*v)[2]};
+}
+
+std::optional<std::string> CameraModelName::read(TomlReader& t, const std::string& key) {
+  auto v = t.string(key);
+  if (v && !synth::parse_camera_model(*v)) t.fail(key, std::string("must be ") + synth::camera_model_names());
+  return v;
+}
+
+std::string CameraModelName::accepts() {
+  return synth::camera_model_names();
 }
 
 }  // namespace lippmann::daemon::values

@@ -191,6 +191,13 @@ struct Rgb8 {
   static std::string accepts() { return "[r, g, b]: integers 0..255"; }
 };
 
+/// simulation.camera: a camera model synth::parse_camera_model knows.
+struct CameraModelName {
+  static std::optional<std::string> read(TomlReader& t, const std::string& key);
+  static std::optional<std::string> print(const std::string& v) { return toml_string(v); }
+  static std::string accepts();
+};
+
 /// simulation.light_rgb: [r, g, b] gains, each in (0, 4].
 struct RgbGains {
   static std::optional<std::array<double, 3>> read(TomlReader& t, const std::string& key);

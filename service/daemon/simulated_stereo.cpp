@@ -162,6 +162,13 @@ void SimulatedStereo::camera_loop() {
   fx.wall_photo_width_mm = sim_.background_width_mm;
   // The room does not change: its wall is traced once, not for every frame.
   fx.wall = std::make_shared<const std::array<common::BgrImage, 2>>(synth::render_wall(rig_, fx));
+  // The cameras as webcams (simulation.camera), each frame its sequence number's.
+  if (const auto model = synth::parse_camera_model(sim_.camera); model && *model) {
+    synth::WebcamModel m = **model;
+    m.seed = sim_.seed;
+    if (sim_.fps > 0) m.fps = sim_.fps;
+    fx.webcam = std::make_shared<const synth::WebcamModel>(m);
+  }
 
   const std::array<CameraClock, 2> timings = camera_timings(sim_, clocks_start_ns_);
   std::array<Clock, 2> clocks{Clock{timings[0], StampJitter(sim_, 0)}, Clock{timings[1], StampJitter(sim_, 1)}};
@@ -252,12 +259,19 @@ SimulatedStereo::Shot SimulatedStereo::render(int camera, std::uint64_t sequence
   const std::int64_t t0_ns = common::monotonic_now_ns();
   synth::SynthEffects fx = effects;
   fx.views = {camera == 0, camera == 1};
-  synth::StereoFrame f = synth::render_stereo(rig_, simulated_pose(mount_, truth_at(times.exposure_mid_ns)), fx);
   const auto c = std::size_t(camera);
-  add_sensor_noise(f.image[c].pixels, sim_.noise_sigma, std::uint32_t(2 * sequence + c + 1));
+  if (fx.webcam) {
+    // A webcam: the sensor's noise before the camera's gains and its wire.
+    fx.noise_sigma = sim_.noise_sigma;
+    fx.noise_seed = std::uint32_t(2 * sequence + c + 1);
+    fx.frame_index = std::int64_t(sequence);
+  }
+  synth::StereoFrame f = synth::render_stereo(rig_, simulated_pose(mount_, truth_at(times.exposure_mid_ns)), fx);
+  if (!fx.webcam) add_sensor_noise(f.image[c].pixels, sim_.noise_sigma, std::uint32_t(2 * sequence + c + 1));
   Shot shot;
   shot.camera = camera;
-  shot.frame = drivers::Frame::from_bgr(std::move(f.image[c]), 0, sequence);
+  shot.frame = f.yuyv[c].pixels.empty() ? drivers::Frame::from_bgr(std::move(f.image[c]), 0, sequence)
+                                        : drivers::Frame::from_yuyv(std::move(f.yuyv[c]), 0, sequence);
   shot.truth = {sequence, times.exposure_mid_ns, f.tip_px[c], double(common::monotonic_now_ns() - t0_ns) * 1e-3};
   return shot;
 }

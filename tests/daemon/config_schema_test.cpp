@@ -155,6 +155,7 @@ TEST(ConfigSchema, EveryKindRefusesAValueOutOfItsRangeNamingTheFileTheKeyAndTheV
            {"[simulation]\nbackground = \"no-such-wall.jpg\"", "simulation.background = 'no-such-wall.jpg': "},
            {"[simulation]\nskin_rgb = [1, 2, 3.5]", "simulation.skin_rgb = [ 1, 2, 3.5 ]: must be [r, g, b], integers"},
            {"[simulation]\nlight_rgb = [1, 5, 1]", "simulation.light_rgb = [ 1, 5, 1 ]: must be [r, g, b] gains"},
+           {"[simulation]\ncamera = \"fisheye\"", "simulation.camera = 'fisheye': must be clean, webcam"},
            {"[simulation]\nskew_ms = -1500", "simulation.skew_ms = -1500: must be between -1000 and 1000"},
            {"[simulation]\ntransfer_ms = -1", "simulation.transfer_ms = -1: must be between 0 and 1000"},
            {"[simulation]\njitter_ms = 101", "simulation.jitter_ms = 101: must be between 0 and 100"},
@@ -369,6 +370,7 @@ mount_error_mm = [5, 0, -3]
 noise_sigma = 0
 skin_rgb = [200, 150, 120]
 light_rgb = [1.25, 1, 0.7]
+camera = "webcam-jumping"
 [state]
 dir = "/var/lib/other"
 [control]

@@ -60,6 +60,39 @@ void write_file(const fs::path& p, const std::string& text) {
 
 }  // namespace
 
+// A folder of unrelated pairs (each its own scene: three walls in turn)
+// never lets the room settle: track says so, and what to do.
+TEST(VisionCli, UnrelatedPairsGetAHintToTrackOnColourAlone) {
+  const fs::path dir = temp_dir("unrelated");
+  const char* walls[3] = {"70,90,110", "200,200,190", "30,60,30"};
+  for (int w = 0; w < 3; ++w) {
+    const fs::path part = dir / ("wall" + std::to_string(w));
+    ASSERT_EQ(run("synth --rig " + kRig + " --out " + part.string() + " --frames 3 --set arm --path random --seed " +
+                  std::to_string(w + 3) + " --wall-rgb " + walls[w] + " --threads 2")
+                  .status,
+              0);
+    for (int f = 0; f < 3; ++f)
+      for (const char* side : {"left", "right"}) {
+        char from[32], to[32];
+        static_cast<void>(std::snprintf(from, sizeof from, "%06d.png", f));      // any int fits
+        static_cast<void>(std::snprintf(to, sizeof to, "%06d.png", 3 * f + w));  // any int fits
+        fs::create_directories(dir / side);
+        fs::copy_file(part / side / from, dir / side / to);
+      }
+  }
+  const Output t = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
+                       (dir / "right").string() + " --json");
+  ASSERT_EQ(t.status, 0) << t.out;
+  EXPECT_NE(t.out.find("the pairs look unrelated"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("--no-background tracks each pair on colour alone"), std::string::npos) << t.out;
+  // On colour alone: no hint, and the hands are found.
+  const Output c = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
+                       (dir / "right").string() + " --json --no-background");
+  ASSERT_EQ(c.status, 0) << c.out;
+  EXPECT_EQ(c.out.find("look unrelated"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("\"ok\":9"), std::string::npos) << c.out;
+}
+
 TEST(VisionCli, SynthThenTrack) {
   const fs::path dir = temp_dir("synth");
   const Output s =
@@ -82,6 +115,8 @@ TEST(VisionCli, SynthThenTrack) {
                               (dir / "right").string() + " --json");
   ASSERT_EQ(learning.status, 0) << learning.out;
   EXPECT_NE(learning.out.find("\"status\":\"learning\""), std::string::npos) << learning.out;
+  EXPECT_NE(learning.out.find("every pair was learning"), std::string::npos) << learning.out;
+  EXPECT_NE(learning.out.find("--no-background"), std::string::npos) << learning.out;
 
   const Output t = run("track --rig " + kRig + " --left " + (dir / "left").string() + " --right " +
                        (dir / "right").string() + " --json --background " + room_pair);

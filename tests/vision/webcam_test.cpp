@@ -7,6 +7,8 @@
 // Each gives the right tip or a status; with the photometry off the same
 // sequences fail (the feature, not the data, makes them pass).
 
+#include "synth/webcam.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,7 +17,6 @@
 #include <numeric>
 
 #include "synth/hand.h"
-#include "synth/webcam.h"
 #include "tests/vision/learn_room.h"
 #include "vision/tracker.h"
 
