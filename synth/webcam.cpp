@@ -81,8 +81,12 @@ struct Waves {
   }
 };
 
-double srgb_to_linear(double v) { return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4); }
-double linear_to_srgb(double v) { return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055; }
+double srgb_to_linear(double v) {
+  return v <= 0.04045 ? v / 12.92 : std::pow((v + 0.055) / 1.055, 2.4);
+}
+double linear_to_srgb(double v) {
+  return v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1 / 2.4) - 0.055;
+}
 
 struct Tables {
   std::array<double, 256> to_linear{};
@@ -115,8 +119,8 @@ WebcamFrame webcam_frame(const WebcamModel& model, int camera, std::int64_t fram
   const double pick = u(cam);
   f.wire = model.wire != WebcamWire::either ? model.wire : pick < 0.5 ? WebcamWire::yuyv : WebcamWire::mjpeg;
   const double q = u(cam);
-  f.quality = std::clamp(int(std::lround(model.mjpeg_quality[0] + (model.mjpeg_quality[1] - model.mjpeg_quality[0]) * q)),
-                         1, 100);
+  f.quality = std::clamp(
+      int(std::lround(model.mjpeg_quality[0] + (model.mjpeg_quality[1] - model.mjpeg_quality[0]) * q)), 1, 100);
   const double t = double(frame) / std::max(1e-3, model.fps);
   switch (model.exposure) {
     case WebcamExposure::locked:

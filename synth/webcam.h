@@ -61,10 +61,10 @@ struct WebcamModel {
   /// The exposure time the AE picked is drawn per camera from this range
   /// (ms); at a multiple of 1 / flicker_hz the ripple integrates to nothing.
   std::array<double, 2> exposure_ms{4, 16};
-  bool power_line_locked = false;  ///< the camera's power-line control set: exposure a multiple of 1 / flicker_hz
-  double readout_ms = 25;          ///< rolling shutter: first row to last
-  double vignetting = 0.25;        ///< darkening at the corners (linear light)
-  std::array<double, 2> blur_px{2, 8};  ///< motion blur of what moves, per frame drawn from this range; {0, 0}: none
+  bool power_line_locked = false;        ///< the camera's power-line control set: exposure a multiple of 1 / flicker_hz
+  double readout_ms = 25;                ///< rolling shutter: first row to last
+  double vignetting = 0.25;              ///< darkening at the corners (linear light)
+  std::array<double, 2> blur_px{2, 8};   ///< motion blur of what moves, per frame drawn from this range; {0, 0}: none
   WebcamWire wire = WebcamWire::either;  ///< either: each camera draws YUYV or MJPEG
   std::array<int, 2> mjpeg_quality{55, 85};  ///< per camera drawn from this range
 };
