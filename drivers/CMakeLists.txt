@@ -33,6 +33,7 @@ set_property(SOURCE ${stand_ins} APPEND PROPERTY COMPILE_DEFINITIONS ${LIPPMANN_
 
 add_library(lippmann_drivers STATIC
   camera_clock.cpp
+  camera_controls.cpp
   device_error.cpp
   device_monitor.cpp
   drm_inventory.cpp
@@ -44,6 +45,7 @@ add_library(lippmann_drivers STATIC
   press_detector.cpp
   stereo_pairer.cpp
   v4l2_camera.cpp
+  v4l2_controls.cpp
   v4l2_inventory.cpp
   v4l2_query.cpp
   ${optional_sources}

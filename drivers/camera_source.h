@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "drivers/camera_controls.h"
 #include "drivers/frame.h"
 
 namespace lippmann::drivers {
@@ -41,6 +42,9 @@ class CameraSource {
     static const std::string none;
     return none;
   }
+  /// The exposure, gain, white balance and power-line controls the camera
+  /// offers (drivers/camera_controls.h), owned by the source; null: none.
+  virtual CameraControls* controls() { return nullptr; }
 };
 
 }  // namespace lippmann::drivers

@@ -40,6 +40,7 @@ libcamera::CameraManager& LibcameraManager::manager() {
 // NOLINTEND(readability-convert-member-functions-to-static)
 
 struct LibcameraCamera::Buffers {};
+class LibcameraCamera::Controls {};
 
 LibcameraCamera::LibcameraCamera(LibcameraManager& /*manager*/, const LibcameraConfig& /*config*/) {
   throw no_libcamera();
@@ -49,6 +50,10 @@ LibcameraCamera::~LibcameraCamera() = default;
 
 CaptureEvent LibcameraCamera::next() {
   return {};
+}
+
+CameraControls* LibcameraCamera::controls() {
+  return nullptr;
 }
 
 std::vector<CameraInfo> list_libcamera_cameras() {

@@ -5,7 +5,9 @@
 #include <sys/mman.h>
 #include <unistd.h>
 
+#include <array>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 
 #include "drivers/camera_clock.h"
@@ -45,6 +47,138 @@ struct LibcameraCamera::Buffers {
   std::vector<std::unique_ptr<libcamera::Request>> requests;
   std::vector<Mapping> mappings;  // one per request, same index
 };
+
+// The controls where the camera's ControlInfoMap has them. libcamera has no
+// "get": the values are the completed requests' metadata (free, no device
+// round trip), and a set is carried by the next request queued.
+class LibcameraCamera::Controls final : public CameraControls {
+ public:
+  Controls(std::string id, const libcamera::ControlInfoMap& map) : id_(std::move(id)) {
+    namespace lc = libcamera::controls;
+    auto add = [&](Control c, const libcamera::ControlId& native) {
+      const auto it = map.find(&native);
+      if (it == map.end()) return;
+      ControlInfo info;
+      info.control = c;
+      info.native = native.name();
+      info.minimum = number(it->second.min());
+      info.maximum = number(it->second.max());
+      info.default_value = number(it->second.def());
+      if (c == Control::auto_exposure || c == Control::auto_white_balance) {
+        info.minimum = 0;
+        info.maximum = 1;
+        info.value = 1;  // libcamera's algorithms start in auto
+      }
+      info_.push_back(info);
+    };
+    add(Control::auto_exposure, lc::AeEnable);
+    add(Control::exposure, lc::ExposureTime);
+    add(Control::gain, lc::AnalogueGain);
+    add(Control::auto_white_balance, lc::AwbEnable);
+    add(Control::red_gain, lc::ColourGains);
+    add(Control::blue_gain, lc::ColourGains);
+    for (ControlInfo& i : info_)
+      if (i.control == Control::blue_gain)
+        i.native = "ColourGains[1]";
+      else if (i.control == Control::red_gain)
+        i.native = "ColourGains[0]";
+  }
+
+  const std::vector<ControlInfo>& available() const override { return info_; }
+
+  Read get(Control c) override {
+    ControlInfo* i = entry(c);
+    if (!i) return {std::nullopt, id_ + ": has no " + std::string(to_string(c)) + " control"};
+    if (!i->value) return {std::nullopt, id_ + ": " + i->native + " not reported in a request's metadata yet"};
+    return {i->value, {}};
+  }
+
+  std::string set(Control c, double v) override {
+    namespace lc = libcamera::controls;
+    ControlInfo* i = entry(c);
+    if (!i) return id_ + ": has no " + std::string(to_string(c)) + " control";
+    if (!std::isfinite(v) || (i->maximum > i->minimum && (v < i->minimum || v > i->maximum)))
+      return id_ + ": " + i->native + ": " + std::to_string(v) + " out of range " + std::to_string(i->minimum) + ".." +
+             std::to_string(i->maximum);
+    switch (c) {
+      case Control::auto_exposure:
+        pending_.set(lc::AeEnable.id(), libcamera::ControlValue(v != 0));
+        break;
+      case Control::auto_white_balance:
+        pending_.set(lc::AwbEnable.id(), libcamera::ControlValue(v != 0));
+        break;
+      case Control::exposure:
+        pending_.set(lc::ExposureTime.id(), libcamera::ControlValue(static_cast<std::int32_t>(std::lround(v))));
+        break;
+      case Control::gain:
+        pending_.set(lc::AnalogueGain.id(), libcamera::ControlValue(static_cast<float>(v)));
+        break;
+      case Control::red_gain:
+      case Control::blue_gain: {
+        gains_[c == Control::red_gain ? 0 : 1] = static_cast<float>(v);
+        pending_.set(lc::ColourGains.id(), libcamera::ControlValue(libcamera::Span<const float, 2>(gains_)));
+        break;
+      }
+      default:
+        return id_ + ": cannot set " + std::string(to_string(c));
+    }
+    i->value = v;
+    return {};
+  }
+
+  /// The completed request's metadata: the values the algorithms chose.
+  void observe(const libcamera::ControlList& md) {
+    namespace lc = libcamera::controls;
+    if (auto e = md.get(lc::ExposureTime)) remember(Control::exposure, double(*e));
+    if (auto g = md.get(lc::AnalogueGain)) remember(Control::gain, double(*g));
+    if (auto g = md.get(lc::ColourGains)) {
+      gains_ = {(*g)[0], (*g)[1]};
+      remember(Control::red_gain, double((*g)[0]));
+      remember(Control::blue_gain, double((*g)[1]));
+    }
+  }
+
+  /// What was set since the last request: moved into `request`'s controls.
+  void apply(libcamera::Request& request) {
+    if (pending_.empty()) return;
+    for (const auto& [id, value] : pending_) request.controls().set(id, value);
+    pending_.clear();
+  }
+
+ private:
+  static double number(const libcamera::ControlValue& v) {
+    if (v.isNone() || v.isArray()) return 0;
+    switch (v.type()) {
+      case libcamera::ControlTypeBool:
+        return v.get<bool>() ? 1 : 0;
+      case libcamera::ControlTypeInteger32:
+        return v.get<std::int32_t>();
+      case libcamera::ControlTypeInteger64:
+        return double(v.get<std::int64_t>());
+      case libcamera::ControlTypeFloat:
+        return v.get<float>();
+      default:
+        return 0;
+    }
+  }
+  ControlInfo* entry(Control c) {
+    for (ControlInfo& i : info_)
+      if (i.control == c) return &i;
+    return nullptr;
+  }
+  void remember(Control c, double v) {
+    if (ControlInfo* i = entry(c)) i->value = v;
+  }
+
+  std::string id_;
+  std::vector<ControlInfo> info_;
+  std::array<float, 2> gains_{1, 1};
+  libcamera::ControlList pending_;
+};
+
+CameraControls* LibcameraCamera::controls() {
+  return controls_.get();
+}
 
 namespace {
 
@@ -112,6 +246,7 @@ void LibcameraCamera::open(LibcameraManager& manager, const LibcameraConfig& con
   width_ = static_cast<int>(sc.size.width);
   height_ = static_cast<int>(sc.size.height);
   stride_ = sc.stride;
+  controls_ = std::make_unique<Controls>(id_, camera_->controls());
 
   event_.reset(::eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC | EFD_SEMAPHORE));
   if (!event_.valid()) throw DeviceError(id_, errno_message("eventfd", errno));
@@ -228,6 +363,7 @@ CaptureEvent LibcameraCamera::next() {
     // Where the pipeline reports them (an IPA with AE: the Raspberry Pi's;
     // vimc reports neither): both in microseconds.
     f.exposure_ns = std::int64_t{result.get(libcamera::controls::ExposureTime).value_or(0)} * 1000;
+    if (controls_) controls_->observe(result);
     f.frame_period_ns = result.get(libcamera::controls::FrameDuration).value_or(0) * 1000;
     f.sequence = md.sequence;
     const auto* src = static_cast<const std::uint8_t*>(m.data) + plane.offset;
@@ -235,6 +371,7 @@ CaptureEvent LibcameraCamera::next() {
     event.kind = CaptureEvent::Kind::Frame;
   }
   request->reuse(libcamera::Request::ReuseBuffers);
+  if (controls_) controls_->apply(*request);
   if (camera_->queueRequest(request) != 0) {
     event.kind = CaptureEvent::Kind::Lost;
     event.message = id_ + ": cannot requeue a request (camera gone?)";

@@ -70,6 +70,11 @@ class LibcameraCamera final : public CameraSource {
   int height() const { return height_; }
   common::PixelFormat format() const { return format_; }
   const std::string& timestamp_note() const override { return timestamp_note_; }
+  /// AeEnable, ExposureTime, AnalogueGain, AwbEnable, ColourGains where the
+  /// camera's ControlInfoMap has them (libcamera 0.0.3 has no flicker
+  /// control to set). Values are the last completed request's metadata;
+  /// a set goes with the next request queued.
+  CameraControls* controls() override;
 
  private:
   struct Buffers;  // the frame buffer allocator, one request and one mapping per buffer
@@ -82,6 +87,8 @@ class LibcameraCamera final : public CameraSource {
   std::string id_;
   std::shared_ptr<libcamera::Camera> camera_;
   std::unique_ptr<Buffers> buffers_;
+  class Controls;  // drivers::CameraControls over the camera's ControlInfoMap
+  std::unique_ptr<Controls> controls_;
   libcamera::Stream* stream_ = nullptr;
   int width_ = 0, height_ = 0;
   unsigned stride_ = 0;

@@ -98,6 +98,7 @@ V4l2Camera::V4l2Camera(const V4l2Config& config) : config_(config) {
   negotiate_format();
   negotiate_rate();
   apply_controls();
+  controls_ = std::make_unique<V4l2Controls>(fd_.get(), path_);
   v4l2_queryctrl q{};
   q.id = V4L2_CID_EXPOSURE_ABSOLUTE;
   has_exposure_control_ = xioctl(fd_.get(), VIDIOC_QUERYCTRL, &q) == 0 && !(q.flags & V4L2_CTRL_FLAG_DISABLED);

@@ -5,12 +5,14 @@
 #include <linux/videodev2.h>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/unique_fd.h"
 #include "drivers/camera_source.h"
+#include "drivers/v4l2_controls.h"
 
 namespace lippmann::drivers {
 
@@ -81,6 +83,8 @@ class V4l2Camera final : public CameraSource {
   /// Why the last one was refused (empty before any).
   const std::string& last_rejection() const { return last_rejection_; }
   const std::string& timestamp_note() const override { return timestamp_note_; }
+  /// The controls queried at open, after the configured ones were applied.
+  CameraControls* controls() override { return controls_.get(); }
 
   /// Sets a V4L2 control by id; throws DeviceError naming the control when
   /// the device lacks it or refuses the value.
@@ -113,6 +117,7 @@ class V4l2Camera final : public CameraSource {
   std::int64_t exposure_ns_ = 0;
   std::int64_t exposure_read_ns_ = 0;  ///< CLOCK_MONOTONIC of the last read
   std::string timestamp_note_;
+  std::unique_ptr<V4l2Controls> controls_;
   std::vector<Buffer> buffers_;
   bool streaming_ = false;
   bool dead_ = false;
