@@ -19,6 +19,7 @@ add_library(lippmann_daemon STATIC
   build_info.cpp
   buttons.cpp
   calibration_controller.cpp
+  camera_control_policy.cpp
   camera_pair_source.cpp
   cameras.cpp
   command_router.cpp

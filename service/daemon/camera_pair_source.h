@@ -28,6 +28,7 @@ class CameraPairSource final : public StereoSource {
   std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
   std::optional<TimingReport> timing() const override { return timing_; }
   std::uint64_t frames_rejected() const override { return left_->rejected_frames() + right_->rejected_frames(); }
+  drivers::CameraControls* controls(int side) override { return (side == 0 ? left_ : right_)->controls(); }
 
  private:
   CameraConfig config_;

@@ -60,6 +60,13 @@ bool Cameras::open() {
     retry_.succeeded();
     last_pair_ns_ = common::monotonic_now_ns();
     log_info("cameras: " + source_->describe());
+    policy_ = CameraControlPolicy({.lock = config_.lock_controls,
+                                   .power_line_hz = config_.power_line_hz,
+                                   .settle_s = config_.settle_s,
+                                   .white_balance_configured = config_.auto_white_balance.has_value()});
+    if (config_.kind != CameraConfig::Kind::simulated)
+      for (const std::string& line : policy_.open({source_->controls(0), source_->controls(1)}, last_pair_ns_))
+        log_info(line);
   } catch (const std::exception& e) {
     close_source();
     error_ = e.what();
@@ -73,6 +80,7 @@ bool Cameras::open() {
 }
 
 void Cameras::close_source() {
+  policy_.close();  // before the controls it acts on go
   watches_.clear();
   probe_ = nullptr;
   if (source_) rejected_closed_ += source_->frames_rejected();
@@ -116,6 +124,11 @@ void Cameras::drain() {
   if (events_.pair) events_.pair(ev, double(last_pair_ns_ - t0) * 1e-3);
 }
 
+void Cameras::after_pair(const std::array<RoomState, 2>& rooms) {
+  if (!source_) return;
+  for (const std::string& line : policy_.step(rooms, common::monotonic_now_ns())) log_info(line);
+}
+
 void Cameras::check_stall(std::int64_t now_ns, bool loop_was_blocked) {
   // A loop that was itself blocked has not been looking at the cameras: they
   // get a fresh window rather than the blame.
@@ -140,9 +153,11 @@ json Cameras::report() const {
   if (const auto t = source_ ? source_->timing() : std::nullopt; t && pairing.is_object())
     pairing["timing"] = timing_json(*t);
   const std::uint64_t rejected = rejected_closed_ + (source_ ? source_->frames_rejected() : 0);
-  return {{"cameras", source_ ? json(source_->describe()) : json(nullptr)},
-          {"pairing", pairing},
-          {"frames_rejected", rejected}};
+  return {
+      {"cameras", source_ ? json(source_->describe()) : json(nullptr)},
+      {"pairing", pairing},
+      {"frames_rejected", rejected},
+      {"camera_controls", policy_.phase() == CameraControlPolicy::Phase::closed ? json(nullptr) : policy_.report()}};
 }
 
 }  // namespace lippmann::daemon

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "service/daemon/camera_control_policy.h"
 #include "service/daemon/config.h"
 #include "service/daemon/event_loop.h"
 #include "service/daemon/retry_timer.h"
@@ -58,6 +59,12 @@ class Cameras {
   void lost(const std::string& why);
   /// A camera device appeared: retry soon instead of at the end of the backoff.
   void device_added(const std::string& what);
+  /// After each pair, both rooms' state (the tracker's background models):
+  /// the control policy locks, keeps or lets go of the cameras' exposure and
+  /// white balance (camera_control_policy.h), on this thread; what it did is logged.
+  void after_pair(const std::array<RoomState, 2>& rooms);
+  const CameraControlPolicy& control_policy() const { return policy_; }
+
   /// Called every tick: a loop that was itself blocked gives the cameras a
   /// fresh window; cameras silent for stall_s are lost.
   void check_stall(std::int64_t now_ns, bool loop_was_blocked);
@@ -69,9 +76,11 @@ class Cameras {
   /// The simulated source's probe while one is open; null for real cameras.
   SimulationProbe* simulation() const { return probe_; }
 
-  /// {"cameras": ..., "pairing": ..., "frames_rejected": N} for the status
-  /// document; N counts the frames refused since the daemon started, over
-  /// every reopening of the cameras.
+  /// {"cameras": ..., "pairing": ..., "frames_rejected": N, "camera_controls":
+  /// ...} for the status document; N counts the frames refused since the
+  /// daemon started, over every reopening of the cameras; camera_controls
+  /// is the policy's report (CameraControlPolicy::report), null without
+  /// real cameras.
   nlohmann::json report() const;
 
  private:
@@ -86,6 +95,7 @@ class Cameras {
   vision::Rig rig_;
   std::int64_t start_ns_ = 0;
   std::unique_ptr<StereoSource> source_;
+  CameraControlPolicy policy_;        // over source_'s controls while it is open
   SimulationProbe* probe_ = nullptr;  // source_ itself when it is the simulation
   std::vector<EventLoop::Watch> watches_;
   bool readable_ = false;  // a source fd was readable in this batch

@@ -41,6 +41,12 @@ struct CameraConfig {
   /// without an error: a stuck USB camera, a writer gone): degraded, reopened
   /// with backoff. 0: never.
   double stall_s = 2;
+  /// The control policy (docs/daemon.md, "Camera controls"): exposure and
+  /// white balance locked once the room is learned, relocked after a real
+  /// change; false leaves them to the cameras.
+  bool lock_controls = true;
+  double settle_s = 2;    ///< in auto at least this long before a lock
+  int power_line_hz = 0;  ///< 50 or 60: the cameras' anti-flicker; 0: the camera's own setting
 
   bool operator==(const CameraConfig&) const = default;
 };

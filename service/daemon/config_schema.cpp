@@ -124,7 +124,16 @@ ConfigSection cameras() {
              "no pair for this long: the cameras count as lost (degraded, reopened with backoff); 0: never. "
              "Must exceed the frame period"),
           in("auto_white_balance", &C::auto_white_balance, OrUnset<Flag>{},
-             "false locks the white balance (skin colour stays put); unset: the camera's own setting"),
+             "false locks the white balance (skin colour stays put); unset: the camera's own setting. Set, the "
+             "control policy leaves white balance alone"),
+          in("lock_controls", &C::lock_controls, Flag{},
+             "lock exposure and white balance once the room is learned, relock after a real change, the two "
+             "cameras matched (docs/daemon.md, \"Camera controls\"); false: the cameras' own auto"),
+          in("settle_s", &C::settle_s, NumberIn{0, 60},
+             "the cameras stay in auto at least this long (after opening, after a real change) before a lock"),
+          in("power_line_hz", &C::power_line_hz, IntOneOf{{0, 50, 60}},
+             "the mains frequency, for the cameras' anti-flicker (power_line_frequency); 0: the camera's own "
+             "setting"),
       }};
 }
 

@@ -1,5 +1,6 @@
 #include "service/daemon/config_values.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -99,6 +100,25 @@ std::optional<long long> IntIn::read(TomlReader& t, const std::string& key) cons
   const auto v = t.integer(key);
   if (v && (*v < lo || *v > hi)) t.fail(key, "must be between " + std::to_string(lo) + " and " + std::to_string(hi));
   return v;
+}
+
+namespace {
+std::string one_of(const std::vector<long long>& allowed) {
+  std::string s;
+  for (std::size_t i = 0; i < allowed.size(); ++i)
+    s += (i == 0 ? "" : i + 1 == allowed.size() ? " or " : ", ") + std::to_string(allowed[i]);
+  return s;
+}
+}  // namespace
+
+std::optional<long long> IntOneOf::read(TomlReader& t, const std::string& key) const {
+  const auto v = t.integer(key);
+  if (v && std::find(allowed.begin(), allowed.end(), *v) == allowed.end()) t.fail(key, "must be " + one_of(allowed));
+  return v;
+}
+
+std::string IntOneOf::accepts() const {
+  return one_of(allowed);
 }
 
 std::optional<vision::Vec3> Point3::read(TomlReader& t, const std::string& key) {

@@ -94,6 +94,14 @@ struct IntIn {
   std::string accepts() const { return "an integer " + std::to_string(lo) + ".." + std::to_string(hi); }
 };
 
+/// An integer, one of a few.
+struct IntOneOf {
+  std::vector<long long> allowed;
+  std::optional<long long> read(TomlReader& t, const std::string& key) const;
+  static std::optional<std::string> print(long long v) { return std::to_string(v); }
+  std::string accepts() const;
+};
+
 /// [x, y, z], finite.
 struct Point3 {
   static std::optional<vision::Vec3> read(TomlReader& t, const std::string& key);

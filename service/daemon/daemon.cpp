@@ -29,6 +29,21 @@ double us_between(std::int64_t a, std::int64_t b) {
   return double(b - a) * 1e-3;
 }
 
+// Each camera's room model as the control policy sees it: without a room
+// model (background off), a room that is always known and never changes.
+std::array<RoomState, 2> room_states(const vision::StereoTracker& t) {
+  std::array<RoomState, 2> rooms{};
+  for (int side = 0; side < 2; ++side) {
+    if (!t.config().background.enabled) {
+      rooms[side] = {true, 0};
+      continue;
+    }
+    const vision::BackgroundModel& b = t.background(side);
+    rooms[side] = {b.established(), b.relearned()};
+  }
+  return rooms;
+}
+
 // User + system CPU time of the whole process (every thread): with frames,
 // the CPU a frame costs, and so what is left for the tracker.
 double process_cpu_s() {
@@ -232,6 +247,7 @@ void Daemon::on_pair(const SourceEvent& ev, double poll_us) {
   const std::int64_t t0 = now_ns();
   times.arrival_ns = t0;
   const vision::StereoResult r = tracking_.track(ev.pair, ev.superseded);
+  cameras_.after_pair(room_states(tracking_.tracker()));
   const std::int64_t t1 = now_ns();
   times.capture_ns = r.tip_time_ns;
   const std::optional<Vec3>& tip = tracking_.tip_rig_mm();

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "common/image.h"
+#include "drivers/camera_controls.h"
 #include "drivers/stereo_pairer.h"
 
 namespace lippmann::daemon {
@@ -58,6 +59,9 @@ class StereoSource {
   virtual std::optional<TimingReport> timing() const { return std::nullopt; }
   /// Frames the cameras received but refused (drivers::CameraSource::rejected_frames).
   virtual std::uint64_t frames_rejected() const { return 0; }
+  /// Real cameras: camera `side`'s (0 left, 1 right) exposure, gain, white
+  /// balance and power-line controls, owned by the source; null: none.
+  virtual drivers::CameraControls* controls(int /*side*/) { return nullptr; }
 };
 
 /// Both views of a pair, made once per pair.

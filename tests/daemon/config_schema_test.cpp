@@ -148,6 +148,10 @@ TEST(ConfigSchema, EveryKindRefusesAValueOutOfItsRangeNamingTheFileTheKeyAndTheV
             "cameras.size_px = [ 641, 480 ]: must be [w, h] with 16..8192 pixels and an even width"},
            {"[cameras]\nauto_white_balance = 1", "cameras.auto_white_balance = 1: must be true or false"},
            {"[cameras]\nleft = 0", "cameras.left = 0: must be a string"},
+           {"[cameras]\npower_line_hz = 55", "cameras.power_line_hz = 55: must be 0, 50 or 60"},
+           {"[cameras]\npower_line_hz = \"50\"", "cameras.power_line_hz = '50': must be an integer"},
+           {"[cameras]\nlock_controls = 1", "cameras.lock_controls = 1: must be true or false"},
+           {"[cameras]\nsettle_s = 61", "cameras.settle_s = 61: must be between 0 and 60"},
            {"[follow]\ndepth_range_mm = [40, 6]",
             "follow.depth_range_mm = [ 40, 6 ]: must be [near, far] with near < far, within +-1000 mm"},
            {"[simulation]\ncenter_mm = [0, 0]", "simulation.center_mm = [ 0, 0 ]: must be an array of 3 numbers"},
@@ -268,6 +272,9 @@ fps = 60
 max_skew_ms = 12.5
 stall_s = 0
 auto_white_balance = false
+lock_controls = false
+settle_s = 4.5
+power_line_hz = 50
 [rig]
 file = "/etc/lippmann/rig.toml"
 [display]
