@@ -29,6 +29,7 @@
 #include "formats/scene_file.h"
 #include "render/cpu_renderer.h"
 #include "service/control/control_client.h"
+#include "service/daemon/camera_control_policy.h"
 #include "tests/common/test_files.h"
 #include "tests/vm/frame_writer.h"
 #include "tests/vm/test_pattern.h"
@@ -192,6 +193,48 @@ TEST(VividCapture, ControlsAreSetOrNamedWhenMissing) {
   } catch (const DeviceError& e) {
     EXPECT_NE(std::string(e.what()).find("white_balance_automatic"), std::string::npos) << e.what();
   }
+}
+
+// The control policy's vocabulary on vivid (docs/daemon.md, "Camera
+// controls"): of exposure, gain, white balance and power line vivid has
+// gain alone (0..255, default 100, in a cluster with autogain); it is read
+// and set through drivers::CameraControls, and the policy finds nothing to
+// lock and says so.
+TEST(VividCapture, OffersGainAloneOfThePolicysControlsAndThePolicyLocksNothing) {
+  NEED_ENV(dev, "LIPPMANN_VM_VIVID", "a vivid capture node");
+  V4l2Config c;
+  c.device = dev;
+  V4l2Camera cam(c);
+  CameraControls* controls = cam.controls();
+  ASSERT_NE(controls, nullptr);
+  ASSERT_EQ(controls->available().size(), 1u);
+  const ControlInfo& gain = controls->available()[0];
+  EXPECT_EQ(gain.control, Control::gain);
+  EXPECT_EQ(gain.native, "gain");
+  EXPECT_EQ(gain.minimum, 0);
+  EXPECT_EQ(gain.maximum, 255);
+  EXPECT_EQ(gain.default_value, 100);
+  EXPECT_FALSE(controls->has(Control::exposure));
+  EXPECT_FALSE(controls->has(Control::power_line));
+  cam.set_control(V4L2_CID_AUTOGAIN, 0);  // the gain is the autogain's while that is on
+  EXPECT_EQ(controls->set(Control::gain, 150), "");
+  const CameraControls::Read read = controls->get(Control::gain);
+  ASSERT_TRUE(read.value) << read.error;
+  EXPECT_EQ(*read.value, 150);
+  const std::string refused = controls->set(Control::gain, 300);
+  EXPECT_NE(refused.find("out of range"), std::string::npos) << refused;
+  EXPECT_NE(controls->set(Control::exposure, 10'000).find("has no exposure_us control"), std::string::npos);
+
+  daemon::CameraControlPolicy policy({.power_line_hz = 50});
+  policy.open({controls, controls}, 0);
+  policy.step({daemon::RoomState{true, 0}, daemon::RoomState{true, 0}}, 5'000'000'000);
+  EXPECT_EQ(policy.camera(0).exposure.state, "none");
+  EXPECT_EQ(policy.camera(0).white_balance.state, "none");
+  EXPECT_EQ(policy.camera(0).power_line, "none");
+  EXPECT_EQ(*controls->get(Control::gain).value, 150);  // gain alone is never touched
+  const nlohmann::json report = policy.report();
+  EXPECT_EQ(report["left"]["controls"].size(), 1u);
+  EXPECT_EQ(report["left"]["controls"][0]["native"], "gain");
 }
 
 // vivid's "Timestamp Source" control (VIVID_CID_TSTAMP_SRC in the kernel's

@@ -30,6 +30,13 @@ TEST(LibcameraVimc, CapturesFramesThroughTheEventLoop) {
   c.height = 0;
   LibcameraCamera cam(manager, c);
   std::printf("configured %s %dx%d\n", to_string(cam.format()), cam.width(), cam.height());
+  // The control policy's vocabulary (docs/daemon.md, "Camera controls"):
+  // vimc's pipeline has Brightness, Contrast and Saturation, none of
+  // AeEnable, ExposureTime, AnalogueGain, AwbEnable, ColourGains.
+  ASSERT_NE(cam.controls(), nullptr);
+  for (const ControlInfo& i : cam.controls()->available()) std::printf("control: %s\n", i.native.c_str());
+  EXPECT_TRUE(cam.controls()->available().empty());
+  EXPECT_NE(cam.controls()->set(Control::exposure, 10'000).find("has no exposure_us control"), std::string::npos);
 
   const int want = 10;
   int frames = 0;
