@@ -135,6 +135,15 @@ std::vector<std::string> CameraControlPolicy::open(std::array<CameraControls*, 2
 }
 
 void CameraControlPolicy::close() {
+  // What was locked goes back to auto: the device keeps its controls after
+  // the daemon, and the next user of the camera expects it to adapt. A
+  // camera already gone just refuses (nothing to say then).
+  for (int side = 0; side < 2; ++side) {
+    CameraControls* cam = cams_[side];
+    if (!cam) continue;
+    if (state_[side].exposure.state == "locked") static_cast<void>(cam->set(Control::auto_exposure, 1));
+    if (state_[side].white_balance.state == "locked") static_cast<void>(cam->set(Control::auto_white_balance, 1));
+  }
   cams_ = {};
   phase_ = Phase::closed;
   for (CameraState& st : state_) {

@@ -63,7 +63,8 @@ class CameraControlPolicy {
   /// The cameras were opened: their controls (null: a camera with none; both
   /// must outlive close()). Returns what was done, for the log.
   std::vector<std::string> open(std::array<drivers::CameraControls*, 2> cameras, std::int64_t now_ns);
-  /// The cameras are gone: nothing is touched any more.
+  /// The cameras are closing: what was locked is put back in auto (the
+  /// device keeps its controls after us), then nothing is touched any more.
   void close();
   /// After each pair, both rooms' state: what was done (usually nothing).
   std::vector<std::string> step(const std::array<RoomState, 2>& rooms, std::int64_t now_ns);

@@ -271,10 +271,17 @@ TEST(CameraControlPolicy, ANewRoomModelCountingFromZeroIsNoChange) {
   EXPECT_EQ(r.policy.phase(), CameraControlPolicy::Phase::settling);
 }
 
-TEST(CameraControlPolicy, ClosedTouchesNothing) {
+TEST(CameraControlPolicy, ClosingPutsWhatWasLockedBackInAutoThenTouchesNothing) {
   Rig r;
+  r.right.refuse_manual[Control::auto_white_balance] = "fake: no manual white balance";
   r.open();
+  r.policy.step({kKnown, kKnown}, 3 * kS);
+  ASSERT_EQ(r.left.value(Control::auto_exposure), 0);
   r.policy.close();
+  EXPECT_EQ(r.left.value(Control::auto_exposure), 1);
+  EXPECT_EQ(r.left.value(Control::auto_white_balance), 1);
+  EXPECT_EQ(r.right.value(Control::auto_exposure), 1);
+  EXPECT_EQ(r.right.value(Control::auto_white_balance), 1);
   const std::size_t sets = r.left.sets.size();
   r.policy.step({kKnown, kKnown}, 10 * kS);
   EXPECT_EQ(r.left.sets.size(), sets);
