@@ -241,30 +241,39 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
       image.format != ref_format_)
     return identity();
   const bool bgr = image.format == PixelFormat::bgr8;
-  const int s = params_.scale, step = 8, band_rows = photometry_.band_rows;
+  // The grid: every 32nd column of every 8th row (1200 points on 640 x 480,
+  // 40 in each 16-row band; denser grids cost more and estimated no better).
+  const int s = params_.scale, step_x = 32, step_y = 8, band_rows = photometry_.band_rows;
   const int bands = (image.height + band_rows - 1) / band_rows;
   histogram_.assign(3 * std::size_t(kRatioBins), 0);
   samples_.clear();
+  samples_.reserve(std::size_t((image.width / step_x + 1) * (image.height / step_y + 1)));
   // A grid point is room when no foreground cell of the last frame is within
-  // two cells of it (the hand moves between the frames the coarse model sees).
+  // two cells of it (the hand moves between the frames the coarse model
+  // sees): the foreground cells (few) mark the grid points around them.
+  const int gw = (image.width + step_x - 1) / step_x, gh = (image.height + step_y - 1) / step_y;
+  near_.assign(std::size_t(gw) * std::size_t(gh), 0);
   const Mask& fg = foreground_;
-  auto near_foreground = [&](int x, int y) {
-    if (fg.data.empty()) return false;
-    const int cx = x / s, cy = y / s;
-    for (int r = std::max(0, cy - 2); r <= std::min(fg.height - 1, cy + 2); ++r) {
-      const std::uint8_t* f = fg.row(r);
-      for (int c = std::max(0, cx - 2); c <= std::min(fg.width - 1, cx + 2); ++c)
-        if (f[c] != 0) return true;
+  for (int r = 0; r < fg.height; ++r) {
+    const std::uint8_t* f = fg.row(r);
+    for (int c = next_set(f, 0, fg.width); c < fg.width; c = next_set(f, c + 1, fg.width)) {
+      // Cells c +- 2 cover image columns [(c - 2) s, (c + 3) s).
+      const int gx0 = std::max(0, ((c - 2) * s - step_x / 2 + step_x - 1) / step_x);
+      const int gx1 = std::min(gw - 1, ((c + 3) * s - 1 - step_x / 2) / step_x);
+      const int gy0 = std::max(0, ((r - 2) * s - step_y / 2 + step_y - 1) / step_y);
+      const int gy1 = std::min(gh - 1, ((r + 3) * s - 1 - step_y / 2) / step_y);
+      for (int gy = gy0; gy <= gy1; ++gy)
+        for (int gx = gx0; gx <= gx1; ++gx) near_[std::size_t(gy) * std::size_t(gw) + std::size_t(gx)] = 1;
     }
-    return false;
-  };
+  }
   long n = 0, all = 0;
   double sum_v = 0, sum_r = 0;  // every room point's first channel, usable or not
-  for (int y = step / 2; y < image.height; y += step) {
+  for (int gy = 0, y = step_y / 2; y < image.height; ++gy, y += step_y) {
     const std::uint8_t* row = image.row(y);
     const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
-    for (int x = step / 2; x < image.width; x += step) {
-      if (near_foreground(x, y)) continue;
+    const std::uint8_t* near = near_.data() + std::size_t(gy) * std::size_t(gw);
+    for (int gx = 0, x = step_x / 2; x < image.width; ++gx, x += step_x) {
+      if (near[gx] != 0) continue;
       std::size_t i[3];
       if (bgr) {
         i[0] = 3 * std::size_t(x);
@@ -380,17 +389,18 @@ const std::uint16_t* BackgroundModel::normaliser(int y) const {
   if (lut_ready_[std::size_t(band)] != 0) return lut;
   const auto b = double(p.band[std::size_t(band)]);
   const bool bgr = ref_format_ == PixelFormat::bgr8;
-  for (std::size_t k = 0; k < 3; ++k)
-    for (int v = 0; v < 256; ++v) {
-      double n;
-      if (bgr)
-        n = v / (p.gain[k] * b);
-      else if (k == 0)
-        n = v / (p.gain[0] * b);
-      else
-        n = 128 + (v - 128 - p.gain[k]) / (p.gain[0] * b);
-      lut[k * 256 + std::size_t(v)] = std::uint16_t(std::clamp(std::lround(n * 16), 0L, 255L * 16));
+  // 16 v / (gain band) in 16.16 fixed point (YUYV chroma: 16 (128 + (v - 128
+  // - offset) / (gain band))): a multiply and a shift per entry.
+  for (std::size_t k = 0; k < 3; ++k) {
+    const double scale = 16.0 / ((bgr || k == 0 ? p.gain[k] : p.gain[0]) * b);
+    const auto f = std::int64_t(std::llround(scale * 65536));
+    const bool chroma = !bgr && k > 0;
+    const auto base = chroma ? std::int64_t(std::llround((128 * 16 - (128 + p.gain[k]) * scale) * 65536)) : 0;
+    for (std::int64_t v = 0; v < 256; ++v) {
+      const std::int64_t n = (base + v * f + 32768) >> 16;
+      lut[k * 256 + std::size_t(v)] = std::uint16_t(std::clamp<std::int64_t>(n, 0, 255 * 16));
     }
+  }
   lut_ready_[std::size_t(band)] = 1;
   return lut;
 }

@@ -333,6 +333,38 @@ static void BM_NoHand(benchmark::State& state) {
 }
 BENCHMARK(BM_NoHand)->Arg(1)->Arg(4)->Arg(16)->Unit(benchmark::kMicrosecond);
 
+// The room model's photometric estimate (issue 22): both cameras' models,
+// established, applied to a pair with the hand in view, estimate on (1) or
+// off (0). Most frames are ones the coarse model does not look at (learn_every),
+// so the difference between the rows is the estimate's cost per pair.
+static void BM_BackgroundPhotometry(benchmark::State& state) {
+  cv::setNumThreads(1);
+  const Frames& f = frames();
+  BackgroundParams p;
+  p.photometry = state.range(0) != 0;
+  std::array<BackgroundModel, 2> models{BackgroundModel(p), BackgroundModel(p)};
+  for (int k = 0; k < 8; ++k)
+    for (std::size_t c = 0; c < 2; ++c)
+      models[c].apply(view(f.no_hand[std::size_t(k) % f.no_hand.size()].image[c]), true);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    if (i == f.frames.size()) i = 0;
+    for (std::size_t c = 0; c < 2; ++c) models[c].apply(view(f.frames[i].image[c]), false);
+    benchmark::DoNotOptimize(models[0].photometry().gain[0]);
+    ++i;
+  }
+  state.counters["relearned"] = double(models[0].relearned() + models[1].relearned());
+  state.counters["gain"] = models[0].photometry().gain[1];
+}
+BENCHMARK(BM_BackgroundPhotometry)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+static void BM_RoiNoPhotometry(benchmark::State& state) {
+  TrackerConfig c;
+  c.background.photometry = false;
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiNoPhotometry)->Unit(benchmark::kMicrosecond);
+
 static void BM_RoiHalfRes(benchmark::State& state) {
   TrackerConfig c;
   c.tip.half_resolution = true;
