@@ -219,45 +219,91 @@ double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 
 
 namespace {
 
-// The chroma averaged over three points across `dir` (0.75 px apart), at
-// `p + s dir`: one noisy pixel does not move an edge.
-bool chroma_across(const ImageView& image, Vec2 p, Vec2 dir, double s, double& cb, double& cr) {
-  const Vec2 across{-dir.y, dir.x};
-  cb = cr = 0;
-  int got = 0;
-  for (int l = -1; l <= 1; ++l) {
-    double b, r;
-    if (chroma_at(image, p + s * dir + double(l) * 0.75 * across, b, r)) {
-      cb += b;
-      cr += r;
-      ++got;
+// Luma at a sub-pixel position, bilinear between pixel centres: BT.601 of
+// each pixel in BGR (luma_y), the pixel's own Y sample in YUYV. Luma comes
+// at full resolution from every camera format; chroma does not (one sample
+// per pixel pair in YUYV, per 2 x 2 block in a 4:2:0 MJPEG, whose chroma
+// planes the decoder interpolates and whose 8 x 8 blocks smear it further).
+bool luma_at(const ImageView& img, Vec2 p, double& y) {
+  if (!(p.x >= 0 && p.y >= 0 && p.x <= img.width - 1 && p.y <= img.height - 1)) return false;
+  const bool yuyv = img.format != PixelFormat::bgr8;
+  const int x0 = std::min(int(p.x), std::max(0, img.width - 2));
+  const int y0 = std::min(int(p.y), std::max(0, img.height - 2));
+  const double fx = p.x - x0, fy = p.y - y0;
+  y = 0;
+  for (int j = 0; j < 2; ++j) {
+    const std::uint8_t* row = img.row(std::min(y0 + j, img.height - 1));
+    for (int i = 0; i < 2; ++i) {
+      const int x = std::min(x0 + i, img.width - 1);
+      const double w = (i ? fx : 1 - fx) * (j ? fy : 1 - fy);
+      if (yuyv) {
+        y += w * row[2 * std::ptrdiff_t(x)];
+      } else {
+        const std::uint8_t* q = row + 3 * std::ptrdiff_t(x);
+        y += w * luma_y(q[2], q[1], q[0]);
+      }
     }
   }
+  return true;
+}
+
+// A colour sample for the edge search: luma and chroma.
+struct Ycc {
+  double y = 0, cb = 0, cr = 0;
+};
+
+// The colour averaged over three points across `dir` (0.75 px apart), at
+// `p + s dir`: one noisy pixel does not move an edge. Luma only when asked.
+bool colour_across(const ImageView& image, Vec2 p, Vec2 dir, double s, bool with_luma, Ycc& out) {
+  const Vec2 across{-dir.y, dir.x};
+  out = {};
+  int got = 0;
+  for (int l = -1; l <= 1; ++l) {
+    const Vec2 q = p + s * dir + double(l) * 0.75 * across;
+    double y = 0, b, r;
+    if (!chroma_at(image, q, b, r) || (with_luma && !luma_at(image, q, y))) continue;
+    out.y += y;
+    out.cb += b;
+    out.cr += r;
+    ++got;
+  }
   if (got == 0) return false;
-  cb /= got;
-  cr /= got;
+  out.y /= got;
+  out.cb /= got;
+  out.cr /= got;
   return true;
 }
 
 // Where the colour along `dir` from `p` crosses halfway from skin (at -span)
-// to background (at +span): with t = the chroma's position between the two
+// to background (at +span): with t = the colour's position between the two
 // (0 inside, 1 outside), linear in the blend of an anti-aliased edge, the
 // edge is where t = 1/2. In quarter-pixel steps, interpolated between them.
-// Nothing when the inside is not skin or the two sides hardly differ (a skin
-// coloured background beside the finger: no edge to find).
-std::optional<double> colour_edge(const ImageView& image, const SkinParams& skin, Vec2 p, Vec2 dir, double span) {
-  double cb_in, cr_in, cb_out, cr_out;
-  if (!chroma_across(image, p, dir, -span, cb_in, cr_in) || !chroma_across(image, p, dir, span, cb_out, cr_out))
+// A motion-blurred edge is a ramp as long as the blur, and t = 1/2 is its
+// middle (where the edge was at mid-exposure) while the ramp fits in the
+// span. t is measured on chroma (Cb, Cr projected on their difference
+// between the two sides) or, with EdgeSignal::luma, on luma where the two
+// sides' luma differs by at least kMinLumaStep (else on chroma). Chroma
+// decides in both what is skin: nothing when the inside is not skin or
+// the two sides hardly differ in chroma (a skin-coloured background beside
+// the finger: no edge to find).
+constexpr double kMinLumaStep = 12;  // 8-bit levels
+
+std::optional<double> colour_edge(const ImageView& image, const SkinParams& skin, Vec2 p, Vec2 dir, double span,
+                                  EdgeSignal signal) {
+  const bool want_luma = signal == EdgeSignal::luma;
+  Ycc in, out;
+  if (!colour_across(image, p, dir, -span, want_luma, in) || !colour_across(image, p, dir, span, want_luma, out))
     return std::nullopt;
-  const bool in_skin = cb_in >= skin.cb_min && cb_in <= skin.cb_max && cr_in >= skin.cr_min && cr_in <= skin.cr_max;
-  const double dcb = cb_out - cb_in, dcr = cr_out - cr_in, contrast2 = dcb * dcb + dcr * dcr;
+  const bool in_skin = in.cb >= skin.cb_min && in.cb <= skin.cb_max && in.cr >= skin.cr_min && in.cr <= skin.cr_max;
+  const double dy = out.y - in.y, dcb = out.cb - in.cb, dcr = out.cr - in.cr, contrast2 = dcb * dcb + dcr * dcr;
   if (!in_skin || contrast2 < 64) return std::nullopt;
+  const bool on_luma = want_luma && std::abs(dy) >= kMinLumaStep;
   double prev_s = -span, prev_t = 0;
   for (int k = 1; - span + 0.25 * k <= span + 1e-9; ++k) {
     const double s = -span + 0.25 * k;
-    double cb, cr;
-    if (!chroma_across(image, p, dir, s, cb, cr)) return std::nullopt;
-    const double t = ((cb - cb_in) * dcb + (cr - cr_in) * dcr) / contrast2;
+    Ycc c;
+    if (!colour_across(image, p, dir, s, on_luma, c)) return std::nullopt;
+    const double t = on_luma ? (c.y - in.y) / dy : ((c.cb - in.cb) * dcb + (c.cr - in.cr) * dcr) / contrast2;
     if (t >= 0.5) return t > prev_t ? prev_s + (s - prev_s) * (0.5 - prev_t) / (t - prev_t) : s;
     prev_s = s;
     prev_t = t;
@@ -278,14 +324,19 @@ struct Midline {
 };
 
 std::optional<Midline> chord_midline(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                                     std::size_t apex, Vec2 origin, Vec2 u, double radius, double step_px, int chords) {
+                                     std::size_t apex, Vec2 origin, Vec2 u, double radius, double step_px, int chords,
+                                     EdgeSignal signal) {
   const std::size_t n = contour.size();
   const Vec2 v{-u.y, u.x};
   const double d_lo = std::max(1.0, 0.5 * radius), d_hi = std::min(2.0 * radius, d_lo + 15.0);
   const double gap = chords > 1 ? (d_hi - d_lo) / double(chords - 1) : 0.0;
   // The contour's side points per chord depth: the nearest in depth each way.
   const auto reach = static_cast<long long>(std::min<std::size_t>(n / 2, std::size_t(8.0 * radius / step_px) + 4));
-  std::vector<double> depth, mid;
+  // At most kMaxChords chords (FingertipParams::edge_chords): fixed arrays, nothing allocated per candidate.
+  constexpr int kMaxChords = 16;
+  chords = std::min(chords, kMaxChords);
+  std::array<double, kMaxChords> depth{}, mid{};
+  std::size_t count = 0;
   for (int i = 0; i < chords; ++i) {
     const double d = d_lo + gap * double(i);
     std::array<std::optional<double>, 2> edge;
@@ -305,18 +356,20 @@ std::optional<Midline> chord_midline(const ImageView& image, const SkinParams& s
       }
       if (!found) continue;
       const double sign = lateral >= 0 ? 1.0 : -1.0;
-      const std::optional<double> e = colour_edge(image, skin, origin - d * u + lateral * v, sign * v, 3.0 * step_px);
+      const std::optional<double> e =
+          colour_edge(image, skin, origin - d * u + lateral * v, sign * v, 3.0 * step_px, signal);
       if (e) edge[std::size_t(side)] = lateral + sign * *e;
     }
     if (!edge[0] || !edge[1] || (*edge[0] >= 0) == (*edge[1] >= 0)) continue;  // both sides, opposite
-    depth.push_back(d);
-    mid.push_back(0.5 * (*edge[0] + *edge[1]));
+    depth[count] = d;
+    mid[count] = 0.5 * (*edge[0] + *edge[1]);
+    ++count;
   }
   Midline line;
   const auto fit = [&] {
-    const auto k = double(depth.size());
+    const auto k = double(count);
     double sd = 0, sm = 0, sdd = 0, sdm = 0;
-    for (std::size_t i = 0; i < depth.size(); ++i) {
+    for (std::size_t i = 0; i < count; ++i) {
       sd += depth[i];
       sm += mid[i];
       sdd += depth[i] * depth[i];
@@ -326,19 +379,18 @@ std::optional<Midline> chord_midline(const ImageView& image, const SkinParams& s
     line.slope = det > 1e-9 ? (k * sdm - sd * sm) / det : 0.0;
     line.m0 = (sm - line.slope * sd) / k;
   };
-  if (depth.size() < 3) return std::nullopt;
+  if (count < 3) return std::nullopt;
   fit();
   // A chord whose edge met something else (a knuckle, a shadow) is dropped once.
   std::size_t kept = 0;
-  for (std::size_t i = 0; i < depth.size(); ++i)
+  for (std::size_t i = 0; i < count; ++i)
     if (std::abs(mid[i] - (line.m0 + line.slope * depth[i])) <= 0.75) {
       depth[kept] = depth[i];
       mid[kept] = mid[i];
       ++kept;
     }
-  depth.resize(kept);
-  mid.resize(kept);
-  if (depth.size() < 3) return std::nullopt;
+  count = kept;
+  if (count < 3) return std::nullopt;
   fit();
   if (!std::isfinite(line.m0) || !std::isfinite(line.slope)) return std::nullopt;
   return line;
@@ -358,13 +410,14 @@ struct Centre {
 };
 
 std::optional<Centre> colour_centre(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour,
-                                    std::size_t apex, Vec2 u, double step_px, int chords) {
+                                    std::size_t apex, Vec2 u, double step_px, int chords, EdgeSignal signal) {
   const double radius = 0.5 * finger_width_px(contour, apex, u);
   if (!(radius >= 2.0)) return std::nullopt;
   Vec2 origin = contour[apex];
   std::optional<Midline> line;
   for (int pass = 0; pass < 2; ++pass) {
-    const std::optional<Midline> next = chord_midline(image, skin, contour, apex, origin, u, radius, step_px, chords);
+    const std::optional<Midline> next =
+        chord_midline(image, skin, contour, apex, origin, u, radius, step_px, chords, signal);
     if (!next) break;
     line = next;
     if (pass == 1 || std::abs(line->slope) > 0.25) break;  // more than 14 degrees off: no finger's axis
@@ -380,7 +433,7 @@ std::optional<Centre> colour_centre(const ImageView& image, const SkinParams& sk
 }  // namespace
 
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
-                double step_px, int edge_chords) {
+                double step_px, int edge_chords, EdgeSignal signal) {
   const std::size_t n = contour.size();
   const Vec2 tip = contour[tip_index];
   if (n < 8) return tip;
@@ -406,13 +459,13 @@ Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vecto
   if (count > 0) lateral /= count;
   Vec2 centre = contour[apex] + lateral * v;
   const std::optional<Centre> colour =
-      edge_chords >= 3 ? colour_centre(image, skin, contour, apex, u, step_px, edge_chords) : std::nullopt;
+      edge_chords >= 3 ? colour_centre(image, skin, contour, apex, u, step_px, edge_chords, signal) : std::nullopt;
   if (colour && std::abs(dot(colour->point - centre, v)) <= 1.5 * step_px) {
     centre = colour->point;
     u = colour->axis;
   }
   // Along the axis: where the colour crosses from skin to background.
-  const std::optional<double> edge = colour_edge(image, skin, centre, u, 3.0 * step_px);
+  const std::optional<double> edge = colour_edge(image, skin, centre, u, 3.0 * step_px, signal);
   return edge ? centre + *edge * u : centre;
 }
 
@@ -448,9 +501,11 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
   largest_components(filtered_, min_area, std::max(1, params.max_components), blobs_, components_);
   if (components_.empty()) return res;
   res.components = int(components_.size());
+  if (contours_.size() < components_.size()) contours_.resize(components_.size());
   const Vec2 origin{double(window.x0), double(window.y0)};
   for (std::size_t k = 0; k < components_.size(); ++k) {
     const Blob& blob = components_[k];
+    std::vector<Vec2>& contour_ = contours_[k];
     trace_outer_contour(filtered_, int(blob.start.x), int(blob.start.y), contour_);
     Vec2 reference;
     bool touches = false;
@@ -474,9 +529,11 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
         if (norm(d) > 1e-9) axis = (1.0 / norm(d)) * d;
       }
       cand.width_px = finger_width_px(contour_, cand.contour_index, axis);
-      cand.px = params.subpixel
-                    ? refine_tip(image, skin, contour_, cand.contour_index, double(step), params.edge_chords)
-                    : contour_[cand.contour_index];
+      // The chosen candidate (the first) at once; the others now or, deferred, when the pairing asks.
+      cand.refined = params.subpixel && (!defer_ || res.candidates.empty());
+      cand.px = cand.refined ? refine_tip(image, skin, contour_, cand.contour_index, double(step), params.edge_chords,
+                                          params.edge_signal)
+                             : contour_[cand.contour_index];
       cand.distance_px *= step;
       cand.prominence_px *= step;
       cand.component = int(k);
@@ -490,6 +547,18 @@ ViewResult FingertipFinder::find_in(const ImageView& image, PixelRect window, co
   res.tip = res.candidates.front().px;
   res.status = ViewStatus::found;
   return res;
+}
+
+void FingertipFinder::refine(const ImageView& image, const SkinParams& skin, const FingertipParams& params,
+                             ViewResult& res, std::size_t i) const {
+  if (!params.subpixel || i >= res.candidates.size()) return;
+  TipCandidate& c = res.candidates[i];
+  const auto k = std::size_t(c.component);
+  if (c.refined || k >= contours_.size() || c.contour_index >= contours_[k].size()) return;
+  c.refined = true;
+  c.px = refine_tip(image, skin, contours_[k], c.contour_index, params.half_resolution ? 2.0 : 1.0, params.edge_chords,
+                    params.edge_signal);
+  if (i == 0) res.tip = c.px;
 }
 
 ViewResult FingertipFinder::find(const ImageView& image, const SkinParams& skin, const FingertipParams& params,

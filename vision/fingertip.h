@@ -2,7 +2,7 @@
 // Fingertip of a pointing hand in one camera image: skin mask, median filter,
 // the largest components, centroid, contour extremities (up to five candidates
 // per component with scores), the pointing one chosen, optional sub-pixel
-// refinement of every candidate, and a
+// refinement of every candidate (or, deferred, of those asked for), and a
 // region-of-interest search around the last tip with full-frame fallback.
 
 #include <cstddef>
@@ -16,6 +16,19 @@
 #include "vision/skin.h"
 
 namespace lippmann::vision {
+
+/// What the sub-pixel tip finds the finger's colour edges on (docs/vision.md,
+/// "Sub-pixel refinement").
+enum class EdgeSignal {
+  /// Cb and Cr: blind to the shading that darkens a finger toward its rim,
+  /// the sharpest edge where the camera sends full-resolution colour.
+  chroma,
+  /// Luma where it differs between the two sides (else chroma): full
+  /// resolution in every format, for an MJPEG camera, whose 4:2:0 chroma in
+  /// 8 x 8 blocks blurs and shifts chroma edges by a pixel; shading moves
+  /// the luma edge of a finger's darker side inward by up to a pixel.
+  luma,
+};
 
 struct FingertipParams {
   /// Contour points this close to the searched window's edge (image border or
@@ -33,9 +46,10 @@ struct FingertipParams {
   /// With subpixel: chords across the finger whose colour edges centre the tip
   /// (3..16); 0 centres it on the cap's contour points (whole pixels, cheaper).
   int edge_chords = 6;
-  bool half_resolution = false;  ///< segment at half resolution, refine at full
-  bool use_roi = true;           ///< search around the hint first
-  int roi_half_px = 88;          ///< ROI = hint +- this, clamped to the image
+  EdgeSignal edge_signal = EdgeSignal::chroma;  ///< with subpixel: where the colour edges are found
+  bool half_resolution = false;                 ///< segment at half resolution, refine at full
+  bool use_roi = true;                          ///< search around the hint first
+  int roi_half_px = 88;                         ///< ROI = hint +- this, clamped to the image
 };
 
 struct TipCandidate {
@@ -49,6 +63,9 @@ struct TipCandidate {
   /// the axis_apex fit or, for a contour too short for it, across the
   /// direction from the reference point; 0 when not measured.
   double width_px = 0;
+  /// px is the sub-pixel tip (refine_tip); false: the apex's contour point,
+  /// not refined (FingertipFinder::defer_subpixel, or subpixel off).
+  bool refined = false;
 };
 
 enum class ViewStatus { found, no_hand, no_tip };
@@ -84,13 +101,27 @@ class FingertipFinder {
   ViewResult find_in(const ImageView& image, PixelRect window, const SkinParams& skin, const FingertipParams& params,
                      const BackgroundModel* background = nullptr);
 
+  /// With params.subpixel, find refines only the chosen candidate (the
+  /// first) and leaves the others at their apex's contour point until
+  /// refine() is asked for them: the stereo pairing needs the sub-pixel tip
+  /// of the pairs it tries, mostly the first, not of every extremity of
+  /// every component. Off (the default): every candidate is refined.
+  void defer_subpixel(bool on) { defer_ = on; }
+
+  /// Refines candidate i of `res`, the answer of this finder's last find on
+  /// `image` with the same skin and params (its contours are kept until the
+  /// next find); nothing when it is refined already (or subpixel is off).
+  void refine(const ImageView& image, const SkinParams& skin, const FingertipParams& params, ViewResult& res,
+              std::size_t i) const;
+
  private:
+  bool defer_ = false;
+  std::vector<std::vector<Vec2>> contours_;  // per component searched, image pixels
   Mask raw_, filtered_;
   std::vector<std::uint16_t> median_scratch_;
   BlobWorkspace blobs_;
   std::vector<Blob> components_;
   std::vector<TipCandidate> local_;
-  std::vector<Vec2> contour_;
   std::vector<double> dist_;
   std::vector<std::uint8_t> cut_;
 };
@@ -121,6 +152,6 @@ double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 
 /// (undoes the median filter's erosion). contour in image pixels, tip_index =
 /// the tip's index on it.
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
-                double contour_step_px, int edge_chords = 6);
+                double contour_step_px, int edge_chords = 6, EdgeSignal signal = EdgeSignal::chroma);
 
 }  // namespace lippmann::vision

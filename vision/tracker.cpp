@@ -56,6 +56,9 @@ StereoTracker::StereoTracker(Rig rig, TrackerConfig config)
       volume_(config.volume.value_or(default_volume(rig))),
       background_{BackgroundModel(config.background), BackgroundModel(config.background)},
       motion_{ViewMotion(config.motion), ViewMotion(config.motion)} {
+  // Only the candidates of the pairs tried need the sub-pixel tip (track_at).
+  finder_[0].defer_subpixel(true);
+  finder_[1].defer_subpixel(true);
   for (int c = 0; c < 2; ++c)
     window_[c] = config_.gate_volume ? volume_window(rig_, c, volume_) : PixelRect{0, 0, rig_.width_px, rig_.height_px};
 }
@@ -150,8 +153,6 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
     out.track_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     return out;
   }
-  out.left_candidates = res[0].candidates;
-  out.right_candidates = res[1].candidates;
   out.left_roi = res[0].used_roi;
   out.right_roi = res[1].used_roi;
   const bool found0 = res[0].status == ViewStatus::found, found1 = res[1].status == ViewStatus::found;
@@ -193,6 +194,10 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
       }
     }
     for (const Pair& p : pairs) {
+      // Each view's finder refined its chosen candidate; the others are
+      // refined when a pair first needs them (FingertipFinder::defer_subpixel).
+      finder_[0].refine(left, config_.skin, config_.tip, res[0], p.i);
+      finder_[1].refine(right, config_.skin, config_.tip, res[1], p.j);
       const Vec2 a = res[0].candidates[p.i].px, b = res[1].candidates[p.j].px;
       Triangulation t = triangulate(rig_, a + shift[0], b + shift[1], config_.limits);
       if (t.status == TriangulationStatus::ok && config_.gate_volume && !in_volume(rig_, volume_, *t.point_mm)) {
@@ -218,6 +223,8 @@ StereoResult StereoTracker::track_at(const ImageView& left, const ImageView& rig
     if (out.status != TrackStatus::ok && met_outside) out.status = TrackStatus::outside_volume;
     if (out.status != TrackStatus::ok) out.tip_mm.reset();
   }
+  out.left_candidates = res[0].candidates;
+  out.right_candidates = res[1].candidates;
   since_tip_ = out.status == TrackStatus::ok ? 0 : std::min(since_tip_ + 1, 1 << 20);
   for (int c = 0; c < 2; ++c) view_clear_[c] = res[c].status == ViewStatus::no_hand;
   // The ROI follows the tips that were found, even in one view only; so does

@@ -86,6 +86,8 @@ struct StereoResult {
   std::optional<Vec2> left_px, right_px;                                   ///< the tips used (image col, row)
   std::optional<Vec3> tip_mm;                                              ///< rig frame; only when status == ok
   double epipolar_error_px = 0;
+  /// Each view's candidates; those of the pairs tried are refined (sub-pixel),
+  /// the others keep their apex's contour point (TipCandidate::refined).
   std::vector<TipCandidate> left_candidates, right_candidates;
   bool left_roi = false, right_roi = false;  ///< answered from the region of interest
   double track_us = 0;                       ///< both images plus triangulation
