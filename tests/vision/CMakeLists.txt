@@ -23,3 +23,7 @@ target_link_libraries(lippmann_rooms PUBLIC lippmann_vision lippmann_synth lippm
 lippmann_add_gtest(vision_rooms_test SOURCES rooms_test.cpp
   LIBS lippmann_rooms lippmann_thread_pool)
 add_dependencies(vision_rooms_test lippmann)  # a run's command is checked against its frames
+
+# The tip through MJPEG and motion blur (issue 22); LIPPMANN_CODEC_EVAL=1 prints the full table.
+lippmann_add_gtest(vision_codec_test SOURCES codec_test.cpp
+  LIBS lippmann_vision lippmann_synth lippmann_drivers lippmann_thread_pool)
