@@ -47,6 +47,7 @@ variants = [  # (table, plot label, benchmark)
     ("ROI, centred on the contour (edge_chords 0)", "ROI, edge_chords 0", "BM_RoiEdgeChords/0"),
     ("ROI, 3 edge chords", "ROI, 3 chords", "BM_RoiEdgeChords/3"),
     ("ROI, 16 edge chords", "ROI, 16 chords", "BM_RoiEdgeChords/16"),
+    ("ROI, edges on luma (edge_signal luma, for MJPEG cameras)", "ROI, luma edges", "BM_RoiLumaEdges"),
 ]
 rows = ["| in the plot | variant | CPU us per pair | vs OpenCV | detected | 2D median px | 2D p90 px | 3D median mm | 3D p90 mm "
         "| creeping finger: depth spread mm |",

@@ -276,6 +276,15 @@ static void BM_RoiEdgeChords(benchmark::State& state) {
 }
 BENCHMARK(BM_RoiEdgeChords)->Arg(0)->Arg(3)->Arg(16)->Unit(benchmark::kMicrosecond);
 
+// Edges on luma (FingertipParams::edge_signal), for MJPEG cameras: its cost,
+// and what it gives away on these clean frames (tests/vision/codec_test for MJPEG).
+static void BM_RoiLumaEdges(benchmark::State& state) {
+  TrackerConfig c;
+  c.tip.edge_signal = EdgeSignal::luma;
+  run_ours(state, c);
+}
+BENCHMARK(BM_RoiLumaEdges)->Unit(benchmark::kMicrosecond);
+
 static void BM_RoiNoSubpixel(benchmark::State& state) {
   TrackerConfig c;
   c.tip.subpixel = false;
