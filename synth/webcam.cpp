@@ -124,6 +124,7 @@ WebcamFrame webcam_frame(const WebcamModel& model, int camera, std::int64_t fram
   const double t = double(frame) / std::max(1e-3, model.fps);
   switch (model.exposure) {
     case WebcamExposure::locked:
+      f.gain = model.locked_gain;
       break;
     case WebcamExposure::smooth:
       f.gain = std::exp(gain.at(t));

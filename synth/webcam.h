@@ -46,6 +46,7 @@ struct WebcamModel {
   std::uint32_t seed = 1;  ///< per rig; each camera draws its own parameters from (seed, camera)
   double fps = 30;         ///< frame f is at t = f / fps (flicker, the AE's waves)
   WebcamExposure exposure = WebcamExposure::smooth;
+  double locked_gain = 1;        ///< locked: the gain the exposure stays at (a control set it)
   double exposure_sigma = 0.06;  ///< smooth: the gain's typical excursion (log scale, standard deviation)
   /// smooth: the waves' periods are drawn from [p, 4 p]: p = 0.7 s gives a
   /// few % a frame at 30 fps.

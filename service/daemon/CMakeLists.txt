@@ -50,6 +50,7 @@ add_library(lippmann_daemon STATIC
   sd_notify.cpp
   signals.cpp
   simulated_path.cpp
+  simulated_controls.cpp
   simulated_stereo.cpp
   simulated_timing.cpp
   test_hooks.cpp

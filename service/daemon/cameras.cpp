@@ -64,7 +64,8 @@ bool Cameras::open() {
                                    .power_line_hz = config_.power_line_hz,
                                    .settle_s = config_.settle_s,
                                    .white_balance_configured = config_.auto_white_balance.has_value()});
-    if (config_.kind != CameraConfig::Kind::simulated)
+    // Real cameras, or simulated webcams (their controls stand in for a UVC camera's).
+    if (config_.kind != CameraConfig::Kind::simulated || source_->controls(0) || source_->controls(1))
       for (const std::string& line : policy_.open({source_->controls(0), source_->controls(1)}, last_pair_ns_))
         log_info(line);
   } catch (const std::exception& e) {

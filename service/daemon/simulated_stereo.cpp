@@ -83,6 +83,13 @@ SimulatedStereo::SimulatedStereo(const SimulationConfig& sim, double max_skew_ms
       pairer_(std::int64_t(std::llround(max_skew_ms * 1e6))) {
   if (!sim.background.empty())  // an InputError naming the file: the cameras' supervisor reports and retries
     wall_photo_ = std::make_shared<const common::BgrImage>(formats::load_bgr_image(sim.background));
+  // Webcams (simulation.camera) have controls the daemon's policy locks.
+  if (const auto model = synth::parse_camera_model(sim.camera); model && *model) {
+    synth::WebcamModel m = **model;
+    m.seed = sim.seed;
+    if (sim.fps > 0) m.fps = sim.fps;
+    for (int c = 0; c < 2; ++c) controls_[std::size_t(c)] = std::make_unique<SimulatedControls>(m, c);
+  }
   event_.reset(::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK));
   if (!event_.valid()) throw std::runtime_error("simulated cameras: eventfd failed");
   thread_ = std::thread([this] { camera_loop(); });
@@ -162,13 +169,6 @@ void SimulatedStereo::camera_loop() {
   fx.wall_photo_width_mm = sim_.background_width_mm;
   // The room does not change: its wall is traced once, not for every frame.
   fx.wall = std::make_shared<const std::array<common::BgrImage, 2>>(synth::render_wall(rig_, fx));
-  // The cameras as webcams (simulation.camera), each frame its sequence number's.
-  if (const auto model = synth::parse_camera_model(sim_.camera); model && *model) {
-    synth::WebcamModel m = **model;
-    m.seed = sim_.seed;
-    if (sim_.fps > 0) m.fps = sim_.fps;
-    fx.webcam = std::make_shared<const synth::WebcamModel>(m);
-  }
 
   const std::array<CameraClock, 2> timings = camera_timings(sim_, clocks_start_ns_);
   std::array<Clock, 2> clocks{Clock{timings[0], StampJitter(sim_, 0)}, Clock{timings[1], StampJitter(sim_, 1)}};
@@ -260,8 +260,10 @@ SimulatedStereo::Shot SimulatedStereo::render(int camera, std::uint64_t sequence
   synth::SynthEffects fx = effects;
   fx.views = {camera == 0, camera == 1};
   const auto c = std::size_t(camera);
-  if (fx.webcam) {
-    // A webcam: the sensor's noise before the camera's gains and its wire.
+  if (const auto& controls = controls_[c]) {
+    // A webcam (simulation.camera) as its controls leave it: the sensor's
+    // noise before the camera's gains and its wire; each frame its sequence number's.
+    fx.webcam = std::make_shared<const synth::WebcamModel>(controls->model_for(std::int64_t(sequence)));
     fx.noise_sigma = sim_.noise_sigma;
     fx.noise_seed = std::uint32_t(2 * sequence + c + 1);
     fx.frame_index = std::int64_t(sequence);

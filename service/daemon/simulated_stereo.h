@@ -33,6 +33,7 @@
 #include "common/unique_fd.h"
 #include "drivers/stereo_pairer.h"
 #include "service/daemon/config.h"
+#include "service/daemon/simulated_controls.h"
 #include "service/daemon/simulated_path.h"
 #include "service/daemon/simulated_timing.h"
 #include "service/daemon/simulation_probe.h"
@@ -69,6 +70,8 @@ class SimulatedStereo final : public StereoSource, public SimulationProbe {
   std::vector<int> poll_fds() const override { return {event_.get()}; }
   SourceEvent poll() override;
   std::optional<drivers::PairingStats> pairing() const override { return pairer_.stats(); }
+  /// The simulated webcams' controls (simulated_controls.h); null with clean cameras.
+  drivers::CameraControls* controls(int side) override { return controls_[side == 0 ? 0 : 1].get(); }
 
   /// The truth at the later of the two exposure midpoints of the pair
   /// delivered last (the instant its tracked tip is for).
@@ -138,6 +141,7 @@ class SimulatedStereo final : public StereoSource, public SimulationProbe {
   std::uint64_t takings_ = 0;                // how often the loop took them
   /// When the user's finger went to a marker or back to the path (marker_shown).
   std::vector<std::pair<std::int64_t, std::optional<vision::Vec3>>> markers_;
+  std::array<std::unique_ptr<SimulatedControls>, 2> controls_;  // before the thread: it reads them
   std::thread thread_;
 
   // The loop thread's.
