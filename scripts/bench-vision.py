@@ -43,6 +43,7 @@ variants = [  # (table, plot label, benchmark)
     ("ROI (defaults)", "ROI (defaults)", "BM_Roi"),
     ("ROI, half resolution", "ROI, half resolution", "BM_RoiHalfRes"),
     ("ROI, background model off", "ROI, background off", "BM_RoiNoBackground"),
+    ("ROI, the room model's photometric estimate off", "ROI, photometry off", "BM_RoiNoPhotometry"),
     ("ROI, no sub-pixel", "ROI, no sub-pixel", "BM_RoiNoSubpixel"),
     ("ROI, centred on the contour (edge_chords 0)", "ROI, edge_chords 0", "BM_RoiEdgeChords/0"),
     ("ROI, 3 edge chords", "ROI, 3 chords", "BM_RoiEdgeChords/3"),
@@ -74,6 +75,12 @@ for k in (1, 4, 16):
     r = runs[f"BM_NoHand/{k}"]
     nohand.append(f"| {k}{' (default)' if k == 4 else ''} frames | {r['cpu_time']:.0f} | {100 * r['tip_rate']:.1f} % |")
 
+photometry = ["| photometric estimate | CPU us per pair (both cameras' room models, a pair with the hand) |",
+              "| --- | --- |"]
+for k, what in ((0, "off"), (1, "on (default)")):
+    photometry.append(f"| {what} | {runs[f'BM_BackgroundPhotometry/{k}']['cpu_time']:.0f} |")
+photometry.append(f"| the estimate's cost | {runs['BM_BackgroundPhotometry/1']['cpu_time'] - runs['BM_BackgroundPhotometry/0']['cpu_time']:.0f} |")
+
 skin = ["| radius_px | CPU us per pair | samples per pair | hand pixels in the fitted box | wall pixels in it |",
         "| --- | --- | --- | --- | --- |"]
 for r_px in (10, 20, 40, 80):
@@ -87,7 +94,10 @@ text = "\n".join(["<!-- written by scripts/bench-vision.py; medians of 3 runs, o
                   "last column is the shiver of a still finger: the spread of the depth error about its",
                   "mean while the finger creeps by 0.1 mm a frame (docs/vision.md, Sub-pixel refinement):", "",
                   *rows, "", "Nobody there: the hard set's room alone, frame after frame (docs/vision.md,",
-                  "Telling the hand from the room):", "", *nohand, "", "Skin-model renewal, sampling both views of a pair (docs/vision.md):", "", *skin, ""])
+                  "Telling the hand from the room):", "", *nohand, "",
+                  "The room model's photometric estimate (a camera's own gain, white balance and flicker;",
+                  "docs/vision.md, Webcams): both room models applied to a pair, the estimate off and on:", "",
+                  *photometry, "", "Skin-model renewal, sampling both views of a pair (docs/vision.md):", "", *skin, ""])
 with open(os.path.join(root, "docs", "bench", "vision.md"), "w") as f:
     f.write(text)
 

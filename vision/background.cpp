@@ -113,7 +113,7 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
     const std::uint8_t* row = image.row(y);
     const std::uint16_t* ref = reference_.data() + std::size_t(y) * ref_row_bytes_;
     const std::uint8_t* known = settled_.data() + std::size_t(y / s) * std::size_t(cell_cols_);
-    const std::uint16_t* lut = identity_ ? nullptr : normaliser(y);
+    const Normaliser* norm = identity_ ? nullptr : &normaliser(y);
     for (int c = next_set(m, c_begin, c_end); c < c_end; c = next_set(m, c + 1, c_end)) {
       const int x = x0 + c * step;
       if (known[shift >= 0 ? x >> shift : x / s] < needed) continue;
@@ -129,12 +129,12 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
         i2 = mp + 3;
       }
       int d;
-      if (!lut)
+      if (!norm)
         d = std::max({std::abs(int(row[i0]) * 16 - int(ref[i0])), std::abs(int(row[i1]) * 16 - int(ref[i1])),
                       std::abs(int(row[i2]) * 16 - int(ref[i2]))});
       else
-        d = std::max({std::abs(int(lut[row[i0]]) - int(ref[i0])), std::abs(int(lut[256 + row[i1]]) - int(ref[i1])),
-                      std::abs(int(lut[512 + row[i2]]) - int(ref[i2]))});
+        d = std::max({std::abs((*norm)(0, row[i0]) - int(ref[i0])), std::abs((*norm)(1, row[i1]) - int(ref[i1])),
+                      std::abs((*norm)(2, row[i2]) - int(ref[i2]))});
       if (d <= t) m[c] = 0;
     }
   }
@@ -173,9 +173,9 @@ void BackgroundModel::learn_reference(const ImageView& image, const cv::Mat& mov
   for (int r = 0; r < image.height; ++r) {
     const std::uint8_t* src = image.row(r);
     std::uint16_t* ref = reference_.data() + std::size_t(r) * row_bytes;
-    const std::uint16_t* lut = normaliser(r);
+    const Normaliser& norm = normaliser(r);
     auto value = [&](std::size_t i) {
-      return identity_ ? int(src[i]) * 16 : int(lut[256 * std::size_t(channel[i % 12]) + src[i]]);
+      return identity_ ? int(src[i]) * 16 : std::clamp(norm(channel[i % 12], src[i]), 0, 65535);
     };
     const std::uint8_t* mv = k > 0 && r / s < moving.rows ? moving.ptr<std::uint8_t>(r / s) : nullptr;
     for (std::size_t i0 = 0, c = 0; i0 < row_bytes; i0 += cell_bytes, ++c) {
@@ -247,7 +247,7 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
   const int bands = (image.height + band_rows - 1) / band_rows;
   histogram_.assign(3 * std::size_t(kRatioBins), 0);
   samples_.clear();
-  samples_.reserve(std::size_t((image.width / step_x + 1) * (image.height / step_y + 1)));
+  samples_.reserve(std::size_t(image.width / step_x + 1) * std::size_t(image.height / step_y + 1));
   // A grid point is room when no foreground cell of the last frame is within
   // two cells of it (the hand moves between the frames the coarse model
   // sees): the foreground cells (few) mark the grid points around them.
@@ -367,53 +367,40 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
     }
   }
   photometry_ = std::move(p);
-  identity_ = false;
-  lut_.assign(std::size_t(bands) * 3 * 256, 0);
-  lut_ready_.assign(std::size_t(bands), 0);
+  // Within 1 % of the reference (2.5 levels at full scale, far inside
+  // pixel_threshold): compared and learned as it is, the fast path.
+  bool near_identity = true;
+  for (int k = 0; k < 3; ++k) {
+    const double g = photometry_.gain[std::size_t(k)];
+    near_identity = near_identity && (bgr || k == 0 ? std::abs(g - 1) < 0.01 : std::abs(g) < 0.5);
+  }
+  for (const float b : photometry_.band) near_identity = near_identity && std::abs(b - 1.0f) < 0.01f;
+  identity_ = near_identity;
+  // Per band and channel 16 v / (gain band) in 16.16 fixed point (YUYV
+  // chroma: 16 (128 + (v - 128 - offset) / (gain band))).
+  normalisers_.resize(std::size_t(bands));
+  for (int b = 0; b < bands; ++b) {
+    Normaliser& to_ref = normalisers_[std::size_t(b)];
+    const auto band = double(photometry_.band[std::size_t(b)]);
+    for (std::size_t k = 0; k < 3; ++k) {
+      const double scale = 16.0 / ((bgr || k == 0 ? photometry_.gain[k] : photometry_.gain[0]) * band);
+      to_ref.scale[k] = std::int64_t(std::llround(scale * 65536));
+      const double base = !bgr && k > 0 ? 128 * 16 - (128 + photometry_.gain[k]) * scale : 0.0;
+      to_ref.base[k] = std::int64_t(std::llround(base * 65536)) + 32768;
+    }
+  }
   return true;
-}
-
-const std::uint16_t* BackgroundModel::normaliser(int y) const {
-  if (identity_) {
-    if (lut_.size() != std::size_t(3 * 256) || lut_ready_.empty() || lut_ready_[0] == 0) {
-      lut_.resize(std::size_t(3 * 256));
-      for (std::size_t k = 0; k < 3; ++k)
-        for (std::size_t v = 0; v < 256; ++v) lut_[k * 256 + v] = std::uint16_t(v * 16);
-      lut_ready_.assign(1, 1);
-    }
-    return lut_.data();
-  }
-  const Photometry& p = photometry_;
-  const int band = std::clamp(y / p.band_rows, 0, int(p.band.size()) - 1);
-  std::uint16_t* lut = lut_.data() + std::size_t(band) * 3 * 256;
-  if (lut_ready_[std::size_t(band)] != 0) return lut;
-  const auto b = double(p.band[std::size_t(band)]);
-  const bool bgr = ref_format_ == PixelFormat::bgr8;
-  // 16 v / (gain band) in 16.16 fixed point (YUYV chroma: 16 (128 + (v - 128
-  // - offset) / (gain band))): a multiply and a shift per entry.
-  for (std::size_t k = 0; k < 3; ++k) {
-    const double scale = 16.0 / ((bgr || k == 0 ? p.gain[k] : p.gain[0]) * b);
-    const auto f = std::int64_t(std::llround(scale * 65536));
-    const bool chroma = !bgr && k > 0;
-    const auto base = chroma ? std::int64_t(std::llround((128 * 16 - (128 + p.gain[k]) * scale) * 65536)) : 0;
-    for (std::int64_t v = 0; v < 256; ++v) {
-      const std::int64_t n = (base + v * f + 32768) >> 16;
-      lut[k * 256 + std::size_t(v)] = std::uint16_t(std::clamp<std::int64_t>(n, 0, 255 * 16));
-    }
-  }
-  lut_ready_[std::size_t(band)] = 1;
-  return lut;
 }
 
 void BackgroundModel::normalise_small(cv::Mat& small) const {
   if (identity_) return;
   for (int r = 0; r < small.rows; ++r) {
-    const std::uint16_t* lut = normaliser(r * params_.scale);
+    const Normaliser& norm = normaliser(r * params_.scale);
     auto* o = small.ptr<std::uint8_t>(r);
     for (int c = 0; c < small.cols; ++c)
-      for (std::size_t k = 0; k < 3; ++k) {
-        std::uint8_t& v = o[3 * std::size_t(c) + k];
-        v = std::uint8_t((lut[k * 256 + v] + 8) / 16);
+      for (int k = 0; k < 3; ++k) {
+        std::uint8_t& v = o[3 * std::size_t(c) + std::size_t(k)];
+        v = std::uint8_t(std::clamp((norm(k, v) + 8) / 16, 0, 255));
       }
   }
 }

@@ -14,6 +14,7 @@
 //    doubled the 3D error on plain walls).
 // Stateful, one per camera; no I/O, no threads.
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
@@ -150,14 +151,22 @@ class BackgroundModel {
   bool estimate_photometry(const ImageView& image);
   /// The downscaled frame brought to the reference's photometry.
   void normalise_small(cv::Mat& small) const;
-  /// Per channel (B G R, or Y Cb Cr) of row y: 8-bit value -> the
-  /// reference's photometry, 16x fixed point (v * 16 when the photometry is
-  /// the identity). Built per band on first use.
-  const std::uint16_t* normaliser(int y) const;
+  /// Per channel (B G R, or Y Cb Cr) of a band of rows: 8-bit value v ->
+  /// the reference's photometry, 16x fixed point: (base + v * scale) >> 16
+  /// (v * 16 when the photometry is the identity).
+  struct Normaliser {
+    std::array<std::int64_t, 3> scale{16 << 16, 16 << 16, 16 << 16}, base{32768, 32768, 32768};
+    int operator()(int k, int v) const { return int((base[std::size_t(k)] + v * scale[std::size_t(k)]) >> 16); }
+  };
+  const Normaliser& normaliser(int y) const {
+    return identity_
+               ? identity_normaliser_
+               : normalisers_[std::size_t(std::clamp(y / photometry_.band_rows, 0, int(normalisers_.size()) - 1))];
+  }
   Photometry photometry_;
   bool identity_ = true;
-  mutable std::vector<std::uint16_t> lut_;  // per band 3 x 256
-  mutable std::vector<std::uint8_t> lut_ready_;
+  Normaliser identity_normaliser_;
+  std::vector<Normaliser> normalisers_;   // per band
   std::vector<std::uint32_t> histogram_;  // estimate_photometry's, reused
   struct Sample {
     int band;

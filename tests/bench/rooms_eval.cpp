@@ -8,6 +8,7 @@
 //       [--hand-free N] [--no-hand-frames N] [--threads N]
 //       [--sets photos,no_hand,...] (only these sets' runs) [--trace] (a line per frame on stderr)
 //       [--camera clean|webcam|webcam-jumping|webcam-mjpeg] (synth/webcam.h)
+//       [--edge-signal chroma|luma] (the tip's edges: FingertipParams::edge_signal)
 //   build/tests/bench/rooms_eval --survey [--photos DIR]   (skin fraction of every image there)
 //
 // Rendering dominates (50 to 100 ms a pair on one core, more where someone
@@ -128,7 +129,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> walls_only;
   rooms::Plan plan;
   int threads = 1;
-  bool do_survey = false, trace = false;
+  bool do_survey = false, trace = false, edge_luma = false;
   std::vector<std::string> sets_only;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -174,6 +175,11 @@ int main(int argc, char** argv) {
         plan.camera = value();
         if (!synth::parse_camera_model(plan.camera))
           throw lippmann::formats::InputError("--camera " + plan.camera + ": must be " + synth::camera_model_names());
+      } else if (a == "--edge-signal") {
+        const std::string v = value();
+        if (v != "chroma" && v != "luma")
+          throw lippmann::formats::InputError("--edge-signal " + v + ": must be chroma or luma");
+        edge_luma = v == "luma";
       } else if (a == "--sets")
         sets_only = split(value());
       else if (a == "--paths") {
@@ -189,7 +195,8 @@ int main(int argc, char** argv) {
     }
     if (do_survey) return survey(photos);
 
-    const lippmann::formats::RigFile rf = lippmann::formats::load_rig_file(rig_file);
+    lippmann::formats::RigFile rf = lippmann::formats::load_rig_file(rig_file);
+    if (edge_luma) rf.tracker.tip.edge_signal = lippmann::vision::EdgeSignal::luma;
     const std::vector<rooms::Wall> walls = rooms::load_walls(photos, walls_only);
     const std::vector<rooms::Run> runs = rooms::plan_runs(rf.rig, walls, plan);
     // One core by default; more render threads only speed the renderer up.

@@ -362,8 +362,7 @@ static void BM_BackgroundPhotometry(benchmark::State& state) {
     benchmark::DoNotOptimize(models[0].photometry().gain[0]);
     ++i;
   }
-  state.counters["relearned"] = double(models[0].relearned() + models[1].relearned());
-  state.counters["gain"] = models[0].photometry().gain[1];
+  state.counters["relearned"] = double(models[0].relearned() + models[1].relearned());  // 0: no room change seen
 }
 BENCHMARK(BM_BackgroundPhotometry)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
