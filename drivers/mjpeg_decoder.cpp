@@ -28,7 +28,12 @@ bool decode_mjpeg(const std::uint8_t* data, std::size_t size, DecodedImage& out,
   out.bgr = std::move(px.pixels);
   switch (r.status) {
     case formats::DecodeStatus::decoded:
-      return true;
+      // A truncated or damaged frame decodes with its missing part filled in
+      // grey: a camera's frame like that is refused, not tracked.
+      if (r.warnings == 0) return true;
+      error = "corrupt JPEG data (" + std::to_string(r.warnings) + " warning" + (r.warnings == 1 ? "" : "s") +
+              " from the decoder: a truncated frame?)";
+      break;
     case formats::DecodeStatus::failed:
       error = r.detail;
       break;

@@ -19,8 +19,10 @@ struct DecodedImage {
 constexpr int kMaxMjpegSide = 16384;
 constexpr std::uint64_t kMaxMjpegPixels = std::uint64_t(8192) * 8192;
 
-/// False (with `error` set) when the data is not a decodable JPEG: USB
-/// cameras send the odd corrupt frame, which the caller skips. The header's
+/// False (with `error` set) when the data is not a decodable JPEG, or
+/// decodes only with libjpeg's corrupt-data warnings (a truncated frame,
+/// its missing rows filled in grey): USB cameras send the odd corrupt frame,
+/// which the caller skips. The header's
 /// size is checked before anything is allocated for the image: against
 /// `expected_width` x `expected_height` (the negotiated format) when they
 /// are given (> 0), else against kMaxMjpegSide and kMaxMjpegPixels; a

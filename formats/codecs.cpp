@@ -1,5 +1,6 @@
 #include "formats/codecs.h"
 
+#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <cstdlib>
@@ -58,7 +59,11 @@ void jpeg_on_error(j_common_ptr info) {
   std::longjmp(err->jump, 1);
 }
 
-void jpeg_on_message(j_common_ptr /*info*/, int /*level*/) {}  // corrupt-data warnings: the image is still used
+// Corrupt-data warnings (a truncated stream, a bad Huffman code): the image
+// is still decoded (the rest filled in), and the warnings are counted.
+void jpeg_on_message(j_common_ptr info, int level) {
+  if (level < 0) ++info->err->num_warnings;
+}
 
 // CMYK (as Adobe writes it, inverted) in place to `layout`, as OpenCV's
 // icvCvt_CMYK2BGR: c' = k - (255 - c) k / 256. Forward: each pixel is
@@ -125,6 +130,7 @@ DecodeReport decode_jpeg(const std::uint8_t* data, std::size_t size, PixelLayout
     jpeg_read_scanlines(&info, &p, 1);
   }
   jpeg_finish_decompress(&info);
+  r.warnings = int(std::min<long>(err.base.num_warnings, 1 << 30));
   jpeg_destroy_decompress(&info);
   if (cmyk) {
     cmyk_to(layout, out.pixels.data(), pixels);

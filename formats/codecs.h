@@ -39,6 +39,9 @@ struct DecodeReport {
   DecodeStatus status = DecodeStatus::failed;
   std::uint32_t width = 0, height = 0;
   std::size_t bytes = 0;  ///< what the pixels needed
+  /// decoded: libjpeg's corrupt-data warnings (a truncated stream is decoded
+  /// with its missing rows filled in, and says so here); 0 for a clean image.
+  int warnings = 0;
   char detail[200] = {};
 };
 

@@ -39,6 +39,26 @@ TEST(MjpegDecoder, CorruptDataIsRejectedNotACrash) {
   EXPECT_FALSE(decode_mjpeg(junk.data(), 0, out, error));
 }
 
+// A frame cut short (a USB transfer that ended early) or damaged in the
+// middle: libjpeg decodes it with the rest filled in and a warning; a camera
+// frame like that is refused (a status, never a tip from half an image).
+TEST(MjpegDecoder, ATruncatedOrDamagedFrameIsRefused) {
+  std::vector<std::uint8_t> bgr(std::size_t(64) * 48 * 3);
+  for (std::size_t i = 0; i < bgr.size(); ++i) bgr[i] = std::uint8_t((i * 7) % 251);
+  const std::vector<std::uint8_t> jpeg = encode_jpeg_bgr(bgr.data(), 64, 48, 80);
+  DecodedImage out;
+  std::string error;
+  ASSERT_TRUE(decode_mjpeg(jpeg.data(), jpeg.size(), out, error, 64, 48)) << error;
+  const std::vector<std::uint8_t> cut(jpeg.begin(), jpeg.begin() + std::ptrdiff_t(jpeg.size() * 6 / 10));
+  EXPECT_FALSE(decode_mjpeg(cut.data(), cut.size(), out, error, 64, 48));
+  EXPECT_NE(error.find("corrupt JPEG data"), std::string::npos) << error;
+  std::vector<std::uint8_t> damaged = jpeg;
+  for (std::size_t i = damaged.size() / 2; i < damaged.size() / 2 + 40; ++i) damaged[i] = 0xff;
+  error.clear();
+  EXPECT_FALSE(decode_mjpeg(damaged.data(), damaged.size(), out, error, 64, 48));
+  EXPECT_FALSE(error.empty());
+}
+
 // A real JPEG whose frame header (SOF0) is rewritten to claim another size:
 // the rest of the file is a valid 16 x 8 image, so a decoder that trusted
 // the header would allocate for the claimed size and decode garbage.
