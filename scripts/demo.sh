@@ -24,7 +24,8 @@ if [ -f "$photo" ]; then
   rm -rf "$out/room/frames"
   # Two cheap webcams (synth/webcam.h): auto-exposure, white balance, flicker,
   # vignetting, motion blur, YUYV or MJPEG.
-  printf '[simulation]\nbackground = "%s"\narrive_s = 3\ncamera = "webcam"\n' "$photo" > "$out/room/lippmann.toml"
+  printf '[simulation]\nbackground = "%s"\narrive_s = 3\ncamera = "webcam"\n[cameras]\npower_line_hz = 50\n' \
+    "$photo" > "$out/room/lippmann.toml"
   build/bin/lippmannd --simulate --config "$out/room/lippmann.toml" --output-dir "$out/room" --max-frames 150
   /usr/bin/python3 - "$out/room/frames.jsonl" <<'PY'
 import json, math, sys
@@ -38,6 +39,10 @@ print(f"demo: cluttered wall through two webcams: {len(before)} frames with nobo
       f" {moved_before}; {len(after)} frames with the hand, it followed on"
       f" {sum(r['layer_mm'] != home for r in after)}" +
       (f", the tip {err[len(err) // 2]:.1f} mm from the finger (median)" if err else ""))
+controls = json.load(open(sys.argv[1].replace("frames.jsonl", "status.json"))).get("camera_controls") or {}
+if controls:
+    print(f"demo: the webcams' controls: {controls.get('phase')}, power line {controls.get('power_line_hz')} Hz,"
+          f" exposure {controls.get('exposure_match') or 'each its own'}")
 PY
 fi
 # A finger that moves as people's do: 313 mm/s on a 25 mm circle, the right
