@@ -51,26 +51,26 @@ struct Frame {
   /// A frame of `image`'s pixels (moved, not copied): what a simulated
   /// camera hands over.
   static Frame from_bgr(common::BgrImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
-    Frame f;
-    f.width = image.width;
-    f.height = image.height;
-    f.stride_bytes = image.width * 3;
-    f.format = common::PixelFormat::bgr8;
-    f.timestamp_ns = timestamp_ns;
-    f.sequence = sequence;
-    f.data = std::move(image.pixels);
-    return f;
+    return packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::bgr8, timestamp_ns,
+                  sequence);
   }
   /// The same for a camera that sends YUYV.
   static Frame from_yuyv(common::YuyvImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
+    return packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::yuyv, timestamp_ns,
+                  sequence);
+  }
+
+ private:
+  static Frame packed(std::vector<std::uint8_t>&& pixels, int width, int height, common::PixelFormat format,
+                      std::int64_t timestamp_ns, std::uint64_t sequence) {
     Frame f;
-    f.width = image.width;
-    f.height = image.height;
-    f.stride_bytes = image.width * 2;
-    f.format = common::PixelFormat::yuyv;
+    f.width = width;
+    f.height = height;
+    f.stride_bytes = width * (format == common::PixelFormat::bgr8 ? 3 : 2);
+    f.format = format;
     f.timestamp_ns = timestamp_ns;
     f.sequence = sequence;
-    f.data = std::move(image.pixels);
+    f.data = std::move(pixels);
     return f;
   }
 };

@@ -3,8 +3,10 @@
 walls, with hand-free frames first and runs without a hand) and writes
 docs/bench/rooms.md: the figures per set, per wall, and the walls' skin.
 
-Usage: python3 scripts/bench-rooms.py [BUILD_DIR] [-- rooms_eval options...]
-(default build dir: build). One core (taskset -c 1) like the other benchmarks;
+Usage: python3 scripts/bench-rooms.py [BUILD_DIR] [--from-json FILE] [-- rooms_eval options...]
+(default build dir: build). With `-- --camera NAME` (a webcam model, synth/webcam.h)
+the page is docs/bench/rooms-NAME.md; --from-json writes the page from a run's JSON
+(rooms_eval --json) instead of running it. One core (taskset -c 1) like the other benchmarks;
 the figures do not depend on the machine, only the track_us column does.
 About five minutes: rendering the 3120 stereo pairs dominates.
 The photos are opencv-doc's (scripts/install-deps.sh installs it)."""
@@ -17,16 +19,25 @@ extra = []
 if "--" in args:
     extra = args[args.index("--") + 1:]
     args = args[:args.index("--")]
+from_json = None
+if "--from-json" in args:
+    i = args.index("--from-json")
+    from_json = args[i + 1]
+    del args[i:i + 2]
 build = args[0] if args else os.path.join(root, "build")
 exe = os.path.join(build, "tests", "bench", "rooms_eval")
+camera = extra[extra.index("--camera") + 1] if "--camera" in extra else "clean"
 
-with tempfile.NamedTemporaryFile(suffix=".json") as tmp:
-    cmd = [exe, "--json", tmp.name] + extra
-    try:
-        subprocess.run(["taskset", "-c", "1"] + cmd, check=True, stdout=subprocess.DEVNULL)
-    except FileNotFoundError:  # no taskset: the whole machine
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-    data = json.load(open(tmp.name))
+if from_json:
+    data = json.load(open(from_json))
+else:
+    with tempfile.NamedTemporaryFile(suffix=".json") as tmp:
+        cmd = [exe, "--json", tmp.name] + extra
+        try:
+            subprocess.run(["taskset", "-c", "1"] + cmd, check=True, stdout=subprocess.DEVNULL)
+        except FileNotFoundError:  # no taskset: the whole machine
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        data = json.load(open(tmp.name))
 
 
 def pct(v):
@@ -50,6 +61,7 @@ def rows(items, first):
 
 
 plan = data["plan"]
+camera = plan.get("camera", camera)
 desc = data["set_descriptions"]
 walls = ["| wall | kind | what | skin in the photo | skin on the wall as the left camera sees it |",
          "| --- | --- | --- | --- | --- |"]
@@ -68,6 +80,9 @@ text = "\n".join([
     f"without a hand, the hand of the {plan['hand_set']} set after them; runs without a hand have",
     f"{plan['no_hand_frames']} frames. Camera noise sigma {plan['noise_sigma']:g}; seed {plan['seed']}",
     f"(held-back photos: {plan['held_back_seed']}). {plan['seconds']:.0f} s for the whole set.",
+    *([] if camera == "clean" else [
+        "", f"**The cameras are the `{camera}` model** (synth/webcam.h; docs/vision.md, \"Webcams\"): "
+        f"`rooms_eval --camera {camera}`."]),
     "",
     "Detection and the 3D errors are over the hand frames whose tip is inside both images (all of them",
     "here); \"within 10 mm\" is of those frames; \"tip with no hand\" is the fraction of frames without a",
@@ -89,6 +104,7 @@ text = "\n".join([
     f"    {example} --rig rigs/default.toml --out DIR",
     "",
 ])
-with open(os.path.join(root, "docs", "bench", "rooms.md"), "w") as f:
+page = "rooms.md" if camera == "clean" else f"rooms-{camera}.md"
+with open(os.path.join(root, "docs", "bench", page), "w") as f:
     f.write(text)
 print(text)

@@ -286,6 +286,7 @@ int main(int argc, char** argv) {
       ordered_json j;
       j["plan"] = {{"rig", rig_file},
                    {"photos", photos.string()},
+                   {"camera", plan.camera},
                    {"frames", plan.frames},
                    {"hand_free", plan.hand_free},
                    {"no_hand_frames", plan.no_hand_frames},
