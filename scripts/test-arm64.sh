@@ -57,11 +57,14 @@ lap "cross build"
 #    about 30 CPU-min, four times the rest; they run natively in the Release
 #    and asan steps, and their code runs here in the shorter tests of the same
 #    programs): the five depths of DepthOfASingleLayer (the optics proof,
-#    reconstructing rendered frames), two long room runs of RoomHardCases and
-#    the Hard and Arm sets of Accuracy (the tracker's figures over many frames).
+#    reconstructing rendered frames), two long room runs of RoomHardCases,
+#    the Hard and Arm sets of Accuracy (the tracker's figures over many frames),
+#    the webcam room runs and the codec eval (30-75 s each: rendering through
+#    the webcam model; beside them the simulated cameras' timing tests fell
+#    behind their rates).
 labels='^(unit|golden)$'
 [ "${LIPPMANN_ARM64_GPU:-0}" = 1 ] && labels='^(unit|golden|gpu)$'
-slow='^(RealAndVirtualField/DepthOfASingleLayer\.|RoomHardCases\.(APersonWalkingBehindTheHand|ATipNearTheImageBorder)|Accuracy\.(Hard|Arm)$)'
+slow='^(RealAndVirtualField/DepthOfASingleLayer\.|RoomHardCases\.(APersonWalkingBehindTheHand|ATipNearTheImageBorder)|Accuracy\.(Hard|Arm)$|WebcamRoom\.|Codec\.)'
 [ "${LIPPMANN_ARM64_ALL:-0}" = 1 ] && slow='^$'
 status=0
 (cd "$dir" && ctest --output-on-failure -j "$jobs" --timeout 1500 -L "$labels" \

@@ -186,10 +186,13 @@ TEST(SimulatedCameras, A15FpsCameraBeside30PairsEveryRightFrameAndDropsEveryOthe
   SimulatedStereo cams(sim, 20, small_rig(), common::monotonic_now_ns());
   const std::vector<Seen> seen = take_pairs(cams, 12);
   // Every right frame has a partner; one left frame in two has none (the
-  // newest may still be waiting for one).
+  // newest may still be waiting for one). The unpaired left frames are the
+  // pairer's drops, or, on a machine too slow to render both at their rates
+  // (qemu-user beside other tests), frames the camera thread skipped to catch
+  // up (never rendered, so never dropped): the pairs' sequences below say
+  // which frames were paired either way.
   const drivers::PairingStats stats = cams.pairing().value_or(drivers::PairingStats{});
   EXPECT_LE(stats.dropped_right, 1u);
-  EXPECT_GE(stats.dropped_left + 2, stats.pairs);
   EXPECT_LE(stats.dropped_left, stats.pairs + 2);
   ASSERT_EQ(seen.size(), 12u);
   for (const Seen& s : seen) EXPECT_EQ(s.left_sequence, 2 * s.right_sequence);  // the same instants
