@@ -92,6 +92,17 @@ inline int next_set(const std::uint8_t* m, int c, int end) {
   return c;
 }
 
+/// The bytes of pixel x's three channels in a row: B, G, R, or (YUYV) its
+/// Y and its macropixel's Cb, Cr.
+inline std::array<std::size_t, 3> channel_bytes(bool bgr, int x) {
+  if (bgr) {
+    const std::size_t i0 = 3 * std::size_t(x);
+    return {i0, i0 + 1, i0 + 2};
+  }
+  const std::size_t mp = 4 * std::size_t(x / 2);
+  return {mp + std::size_t(x & 1) * 2, mp + 1, mp + 3};
+}
+
 }  // namespace
 
 void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int step, Mask& mask) const {
@@ -117,17 +128,7 @@ void BackgroundModel::keep_differing(const ImageView& image, int x0, int y0, int
     for (int c = next_set(m, c_begin, c_end); c < c_end; c = next_set(m, c + 1, c_end)) {
       const int x = x0 + c * step;
       if (known[shift >= 0 ? x >> shift : x / s] < needed) continue;
-      std::size_t i0, i1, i2;
-      if (bgr) {
-        i0 = 3 * std::size_t(x);
-        i1 = i0 + 1;
-        i2 = i0 + 2;
-      } else {  // YUYV: the pixel's Y and its macropixel's Cb, Cr
-        const std::size_t mp = 4 * std::size_t(x / 2);
-        i0 = mp + std::size_t(x & 1) * 2;
-        i1 = mp + 1;
-        i2 = mp + 3;
-      }
+      const auto [i0, i1, i2] = channel_bytes(bgr, x);
       int d;
       if (!norm)
         d = std::max({std::abs(int(row[i0]) * 16 - int(ref[i0])), std::abs(int(row[i1]) * 16 - int(ref[i1])),
@@ -242,7 +243,7 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
     return identity();
   const bool bgr = image.format == PixelFormat::bgr8;
   // The grid: every 32nd column of every 8th row (1200 points on 640 x 480,
-  // 40 in each 16-row band; denser grids cost more and estimated no better).
+  // 40 in each 16-row band; 4800 points cost about 300 us a pair).
   const int s = params_.scale, step_x = 32, step_y = 8, band_rows = photometry_.band_rows;
   const int bands = (image.height + band_rows - 1) / band_rows;
   histogram_.assign(3 * std::size_t(kRatioBins), 0);
@@ -274,22 +275,12 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
     const std::uint8_t* near = near_.data() + std::size_t(gy) * std::size_t(gw);
     for (int gx = 0, x = step_x / 2; x < image.width; ++gx, x += step_x) {
       if (near[gx] != 0) continue;
-      std::size_t i[3];
-      if (bgr) {
-        i[0] = 3 * std::size_t(x);
-        i[1] = i[0] + 1;
-        i[2] = i[0] + 2;
-      } else {
-        const std::size_t mp = 4 * std::size_t(x / 2);
-        i[0] = mp + std::size_t(x & 1) * 2;
-        i[1] = mp + 1;
-        i[2] = mp + 3;
-      }
+      const std::array<std::size_t, 3> i = channel_bytes(bgr, x);
       Sample smp{y / band_rows, {}, {}};
       bool usable = true;
       for (int k = 0; k < 3; ++k) {
-        smp.v[k] = double(row[i[k]]);
-        smp.r[k] = double(ref[i[k]]) / 16.0;
+        smp.v[k] = double(row[i[std::size_t(k)]]);
+        smp.r[k] = double(ref[i[std::size_t(k)]]) / 16.0;
       }
       sum_v += smp.v[0];
       sum_r += smp.r[0];
@@ -336,35 +327,31 @@ bool BackgroundModel::estimate_photometry(const ImageView& image) {
   }
   // Bands of rows: what the global gain leaves (a rolling shutter's flicker),
   // on the sum of the channels (BGR) or luma.
+  // The samples were taken row by row: those of a band are consecutive.
   p.band.assign(std::size_t(bands), 1.0f);
-  band_ratios_.clear();
-  {
-    std::vector<int> counts(std::size_t(bands), 0);
-    for (const Sample& smp : samples_) ++counts[std::size_t(smp.band)];
-    std::vector<std::size_t> start(std::size_t(bands) + 1, 0);
-    for (int b = 0; b < bands; ++b)
-      start[std::size_t(b) + 1] = start[std::size_t(b)] + std::size_t(counts[std::size_t(b)]);
-    band_ratios_.assign(samples_.size(), 0.0f);
-    std::vector<std::size_t> at{start.begin(), start.end() - 1};
-    for (const Sample& smp : samples_) {
-      const double predicted =
-          bgr ? smp.r[0] * p.gain[0] + smp.r[1] * p.gain[1] + smp.r[2] * p.gain[2] : smp.r[0] * p.gain[0];
-      const double seen = bgr ? smp.v[0] + smp.v[1] + smp.v[2] : smp.v[0];
-      band_ratios_[at[std::size_t(smp.band)]++] = float(seen / std::max(1.0, predicted));
-    }
-    std::vector<float> raw(std::size_t(bands), 1.0f);
-    for (int b = 0; b < bands; ++b) {
-      const auto b0 = band_ratios_.begin() + std::ptrdiff_t(start[std::size_t(b)]);
-      const auto b1 = band_ratios_.begin() + std::ptrdiff_t(start[std::size_t(b) + 1]);
-      if (b1 - b0 < 16) continue;  // too few room points: the global gain alone
+  band_ratios_.resize(samples_.size());
+  for (std::size_t j = 0; j < samples_.size(); ++j) {
+    const Sample& smp = samples_[j];
+    const double predicted =
+        bgr ? smp.r[0] * p.gain[0] + smp.r[1] * p.gain[1] + smp.r[2] * p.gain[2] : smp.r[0] * p.gain[0];
+    const double seen = bgr ? smp.v[0] + smp.v[1] + smp.v[2] : smp.v[0];
+    band_ratios_[j] = float(seen / std::max(1.0, predicted));
+  }
+  band_raw_.assign(std::size_t(bands), 1.0f);
+  for (std::size_t j0 = 0; j0 < samples_.size();) {
+    std::size_t j1 = j0;
+    while (j1 < samples_.size() && samples_[j1].band == samples_[j0].band) ++j1;
+    if (j1 - j0 >= 16) {  // fewer room points: the global gain alone
+      const auto b0 = band_ratios_.begin() + std::ptrdiff_t(j0), b1 = band_ratios_.begin() + std::ptrdiff_t(j1);
       const auto mid = b0 + (b1 - b0) / 2;
       std::nth_element(b0, mid, b1);
-      raw[std::size_t(b)] = std::clamp(*mid, 0.7f, 1.3f);
+      band_raw_[std::size_t(samples_[j0].band)] = std::clamp(*mid, 0.7f, 1.3f);
     }
-    for (int b = 0; b < bands; ++b) {  // smoothed [1 2 1] / 4 (a flicker band spans several)
-      const float l = raw[std::size_t(std::max(0, b - 1))], r = raw[std::size_t(std::min(bands - 1, b + 1))];
-      p.band[std::size_t(b)] = 0.25f * l + 0.5f * raw[std::size_t(b)] + 0.25f * r;
-    }
+    j0 = j1;
+  }
+  for (int b = 0; b < bands; ++b) {  // smoothed [1 2 1] / 4 (a flicker band spans several)
+    const float l = band_raw_[std::size_t(std::max(0, b - 1))], r = band_raw_[std::size_t(std::min(bands - 1, b + 1))];
+    p.band[std::size_t(b)] = 0.25f * l + 0.5f * band_raw_[std::size_t(b)] + 0.25f * r;
   }
   photometry_ = std::move(p);
   // Within 1 % of the reference (2.5 levels at full scale, far inside

@@ -173,8 +173,8 @@ class BackgroundModel {
     double v[3], r[3];
   };
   std::vector<Sample> samples_;
-  std::vector<float> band_ratios_;
-  std::vector<std::uint8_t> near_;  // per grid point: near the last foreground
+  std::vector<float> band_ratios_, band_raw_;  // estimate_photometry's, reused
+  std::vector<std::uint8_t> near_;             // per grid point: near the last foreground
   long learned_ = 0, relearned_ = 0;
   int quiet_ = 0;    // consecutive quiet learned frames (counting stops once established)
   long looked_ = 0;  // frames since established
