@@ -10,6 +10,11 @@ add_dependencies(vm_drivers_test lippmannd)
 add_executable(lippmann_vm_render_hand render_hand_frames.cpp)
 target_link_libraries(lippmann_vm_render_hand PRIVATE lippmann_vision lippmann_synth lippmann_warnings)
 
+# The accelerator probe and the qemu watchdog every VM test runs under
+# (accel.sh), against real boots of the guest kernel (about 20 s under TCG).
+add_test(NAME vm_accel COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test-accel.sh)
+set_tests_properties(vm_accel PROPERTIES LABELS vm TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+
 add_test(NAME vm_suite COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-suite.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(vm_suite PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77
   DEPENDS "" RUN_SERIAL TRUE)

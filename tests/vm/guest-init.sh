@@ -7,6 +7,9 @@
 # lippmann.keep=DIR,DIR (host directories the run needs, kept visible even
 # under the guest's tmpfs mounts).
 export PATH=/bin
+# The first line past the firmware: the host's watchdog (tests/vm/accel.sh)
+# waits for it (the kernel itself is quiet here).
+echo "guest-init: started"
 mount -t proc proc /proc
 mount -t sysfs sysfs /sys
 mount -t devtmpfs devtmpfs /dev

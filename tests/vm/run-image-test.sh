@@ -180,9 +180,10 @@ e2fsck -fn "$fs" >"$results/e2fsck.log" 2>&1 || { cat "$results/e2fsck.log"; say
 step_time test-copy "$t"
 
 # --- two boots: systemd as PID 1, the console timestamped as it arrives -----
-accel=tcg,thread=multi
-cpu=max
-if [ -w /dev/kvm ] && [ "${LIPPMANN_VM_NO_KVM:-0}" != 1 ]; then accel=kvm; cpu=host; fi
+vm_prog=image-test
+# shellcheck source=tests/vm/accel.sh
+source "$here/accel.sh"
+vm_accel_choose "$results/image/lippmann.vmlinuz" 2>&1
 # Not quiet (loglevel 6): the kernel's first line, timestamped by the host as
 # it arrives, ties the guest's CLOCK_MONOTONIC to the host clock.
 cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 loglevel=6"
@@ -190,16 +191,14 @@ boot() {  # PHASE
   local phase=$1 t0
   t0=$(date +%s.%N)
   echo "$t0" >"$results/qemu-start-$phase"
-  timeout --foreground "$timeout_s" qemu-system-x86_64 \
-    -accel "$accel" -cpu "$cpu" -smp 2 -m 2048 \
+  vm_qemu "$results/console-$phase.log" "$timeout_s" 1 -- -smp 2 -m 2048 \
     -nographic -vga none -no-reboot -nic none -device virtio-rng-pci \
     -drive "file=$test_img,format=raw,if=virtio" \
     -kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd" \
     -append "$cmdline lippmann.vmtest=$phase" \
-    -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" </dev/null 2>&1 |
-    while IFS= read -r line; do printf '%s %s\n' "$(date +%s.%N)" "$line"; done >"$results/console-$phase.log"
-  local rc=${PIPESTATUS[0]}
-  say "boot $phase: qemu exited $rc after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
+    -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" 2>&1
+  local rc=$?
+  say "boot $phase: qemu exited $rc (accel=${vm_accel%%,*}) after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
   return "$rc"
 }
 t=$(date +%s)

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Boots Debian's kernel under qemu (software emulation, no KVM needed) and runs
+# Boots Debian's kernel under qemu (KVM when a probe boot shows it works, else
+# software emulation: tests/vm/accel.sh) and runs
 # SCRIPT chrooted into this machine's root filesystem (mounted read-only in the
 # guest); RESULTS_DIR is shared writable at the same path. The guest's exit
 # status lands in RESULTS_DIR/guest.rc.
 #
 # Usage: run-vm.sh SCRIPT RESULTS_DIR
-# Env:   LIPPMANN_VM_TIMEOUT_S (default 900), LIPPMANN_VM_CACHE (see build-guest.sh)
+# Env:   LIPPMANN_VM_TIMEOUT_S (default 900), LIPPMANN_VM_CACHE (see build-guest.sh),
+#        LIPPMANN_VM_NO_KVM and the others tests/vm/accel.sh reads
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 script="$(realpath "$1")"
@@ -20,26 +22,25 @@ guest="$(bash "$here/build-guest.sh")"  # exits 77 naming what is missing
 mkdir -p "$results"
 rm -f "$results/guest.rc" "$results/guest.log"
 
-accel=tcg,thread=multi
-cpu=max
-if [ -w /dev/kvm ] && [ "${LIPPMANN_VM_NO_KVM:-0}" != 1 ]; then accel=kvm; cpu=host; fi
+vm_prog=run-vm
+# shellcheck source=tests/vm/accel.sh
+source "$here/accel.sh"
+vm_accel_choose "$guest/vmlinuz"
 
 start=$(date +%s)
 set +e
-timeout --foreground "$timeout_s" qemu-system-x86_64 \
-  -accel "$accel" -cpu "$cpu" -smp 2 -m 2048 \
+vm_qemu "$results/console.log" "$timeout_s" 0 -- -smp 2 -m 2048 \
   -nographic -no-reboot -nic none \
   -kernel "$guest/vmlinuz" -initrd "$guest/initramfs.cpio.gz" \
   -append "console=ttyS0 quiet loglevel=4 panic=-1 lippmann.run=$script lippmann.results=$results lippmann.kroot=$guest/root lippmann.keep=$keep" \
   -virtfs local,path=/,mount_tag=hostroot,security_model=none,readonly=on,multidevs=remap \
-  -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" \
-  </dev/null >"$results/console.log" 2>&1
+  -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap"
 qemu_rc=$?
 set -e
-echo "run-vm: qemu exited $qemu_rc after $(( $(date +%s) - start )) s" >&2
+echo "run-vm: qemu exited $qemu_rc after $(( $(date +%s) - start )) s (accel=${vm_accel%%,*})" >&2
 if [ ! -f "$results/guest.rc" ]; then
   tail -40 "$results/console.log" >&2
-  echo "run-vm: the guest did not finish (timeout ${timeout_s} s or crash); console above" >&2
+  echo "run-vm: the guest did not finish (timeout ${timeout_s} s, silent guest or crash; accel=${vm_accel%%,*}); console above" >&2
   exit 1
 fi
 exit "$(cat "$results/guest.rc")"
