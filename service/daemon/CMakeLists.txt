@@ -35,6 +35,7 @@ add_library(lippmann_daemon STATIC
   follower.cpp
   frame_sink.cpp
   frame_stats.cpp
+  gpu_crash_guard.cpp
   headless_sink.cpp
   latency_stats.cpp
   log.cpp

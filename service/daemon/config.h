@@ -168,8 +168,9 @@ std::string to_string(SimulationConfig::Jitter j);
 struct TestConfig {
   bool hooks = false;  ///< the control verbs test-stall, test-button, test-camera-loss
   /// Fault injection in the GPU renderer: every GPU context fails (context),
-  /// or the GPU fails on its 10th frame (draw). Needs hooks.
-  enum class GpuFault { none, context, draw } gpu_fail = GpuFault::none;
+  /// the GPU fails on its 10th frame (draw), or the process dies of SIGSEGV
+  /// while the GPU renderer is made (crash). Needs hooks.
+  enum class GpuFault { none, context, draw, crash } gpu_fail = GpuFault::none;
   bool operator==(const TestConfig&) const = default;
 };
 std::string to_string(TestConfig::GpuFault f);

@@ -40,8 +40,8 @@ constexpr std::array<Spelling<Estimator>, 4> kEstimators{{{"gated", Estimator::g
                                                           {"one_euro", Estimator::one_euro}}};
 constexpr std::array<Spelling<SkewModel>, 3> kSkewModels{
     {{"velocity", SkewModel::velocity}, {"acceleration", SkewModel::acceleration}, {"off", SkewModel::off}}};
-constexpr std::array<Spelling<GpuFault>, 3> kGpuFaults{
-    {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}}};
+constexpr std::array<Spelling<GpuFault>, 4> kGpuFaults{
+    {{"none", GpuFault::none}, {"context", GpuFault::context}, {"draw", GpuFault::draw}, {"crash", GpuFault::crash}}};
 
 }  // namespace
 

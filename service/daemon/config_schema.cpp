@@ -441,7 +441,8 @@ ConfigSection test() {
                  "[test] value but the default"),
               in("gpu_fail", &TestConfig::gpu_fail, Choice<TestConfig::GpuFault>{},
                  "tests only, with hooks: context makes every GPU context fail, draw makes the GPU fail on its 10th "
-                 "frame (the CPU takes over)"),
+                 "frame (the CPU takes over), crash kills the process with SIGSEGV while the GPU renderer is made "
+                 "(the next start draws on the CPU)"),
           },
       .test_only = true};
 }

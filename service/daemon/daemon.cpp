@@ -183,6 +183,7 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     presenter_.set_parallel(pool_->parallel_for());  // the old pool is gone; the next scene may take a while
   }
   cameras_.configure(config_, tracking_.rig(), start_ns_);
+  presenter_.set_state_dir(config_.state_dir);
   presenter_.configure(config_.output, config_.render, config_.retry_initial_s, config_.retry_max_s, plan.reopen_output,
                        !first && plan.new_renderer);
   const auto idx = library->find(current_scene);

@@ -33,6 +33,10 @@ void Presenter::configure(const OutputConfig& output, const RenderConfig& render
     sink_change(false);
 }
 
+void Presenter::set_state_dir(const std::filesystem::path& dir) {
+  backend_.set_crash_marker(dir.empty() ? std::filesystem::path() : dir / "gpu_attempt");
+}
+
 void Presenter::set_parallel(const common::ParallelFor& parallel) {
   parallel_ = parallel;
   if (renderer_) renderer_->set_parallel(parallel);
@@ -141,6 +145,7 @@ Presenter::Result Presenter::presented(const std::string& backend, std::int64_t 
   last_photon_ns_ = photons_.photon_of_ready(end_ns);
   ++frames_;
   last_backend_ = backend;
+  if (backend == "gpu") backend_.gpu_frame_presented();
   return Result::presented;
 }
 

@@ -12,6 +12,7 @@
 // same sink.
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -55,6 +56,9 @@ class Presenter {
   void configure(const OutputConfig& output, const RenderConfig& render, double retry_initial_s, double retry_max_s,
                  bool reopen_output, bool rechoose);
   /// The CPU renderer's threads from now on (a new thread pool).
+  /// The state directory: the GPU crash marker lives there (gpu_attempt,
+  /// RenderBackend::set_crash_marker). Before configure().
+  void set_state_dir(const std::filesystem::path& dir);
   void set_parallel(const common::ParallelFor& parallel);
 
   /// The scene to draw from now on: `cpu` is its CPU renderer, drawn once

@@ -1,5 +1,7 @@
 #include "service/daemon/render_backend.h"
 
+#include <csignal>
+
 #include "render/gpu/egl_context.h"
 #include "service/daemon/log.h"
 #include "service/daemon/sd_notify.h"
@@ -27,6 +29,10 @@ void RenderBackend::choose(RenderConfig::Backend requested, render::gpu::EglCont
     use_cpu(asked);
   } else if (!absent.empty()) {
     use_cpu(asked + ", but the GPU cannot be used: " + absent);
+  } else if (!crash_.empty()) {
+    use_cpu(asked + ", but an earlier start died in the GPU driver while its renderer was made or drew its first " +
+            "frames (" + crash_ + "): the CPU draws; a new daemon version, a reload with another [render] or the " +
+            "marker removed tries the GPU again");
   } else if (!failure_.empty()) {
     use_cpu(asked + ", but the GPU failed: " + failure_ + " (a reload with another [render] tries it again)");
   } else if (hooks_ && hooks_->gpu_context_fails()) {
@@ -59,6 +65,12 @@ RenderBackend::Adopted RenderBackend::adopt(std::unique_ptr<render::Renderer> cp
   if (!context_ || !cpu) return {std::move(cpu)};
   try {
     const WatchdogLeash leash(notifier_, kGpuBuildWatchdogUsec);
+    guard_.begin(gpu_guard_identity(), context_->info().gl_renderer + ", " + context_->info().gl_version);
+    if (hooks_ && hooks_->gpu_crashes()) {
+      // A fault inside the driver, as the board image's llvmpipe shows one.
+      (void)std::signal(SIGSEGV, SIG_DFL);
+      (void)std::raise(SIGSEGV);
+    }
     return make_gpu_renderer(*context_, scene, effects);
   } catch (const std::exception& e) {
     gpu_failed(e.what());
@@ -66,7 +78,23 @@ RenderBackend::Adopted RenderBackend::adopt(std::unique_ptr<render::Renderer> cp
   }
 }
 
+void RenderBackend::set_crash_marker(const std::filesystem::path& file) {
+  if (file == guard_.file()) return;
+  guard_ = GpuCrashGuard(file);
+  crash_ = guard_.previous_crash(gpu_guard_identity());
+  if (!crash_.empty()) log_error("an earlier start died in the GPU driver (" + crash_ + "): the CPU draws");
+}
+
+void RenderBackend::clear_failure() {
+  failure_.clear();
+  if (!crash_.empty()) {
+    guard_.forget();
+    crash_.clear();
+  }
+}
+
 void RenderBackend::gpu_failed(const std::string& why) {
+  guard_.end();  // caught: not a crash
   log_error("GPU renderer failed, the CPU draws from now on: " + why);
   failure_ = why;
   use_cpu("render.backend = " + to_string(requested_) + ", but the GPU failed: " + why);

@@ -15,6 +15,7 @@
 
 #include "render/renderer.h"
 #include "service/daemon/config.h"
+#include "service/daemon/gpu_crash_guard.h"
 #include "service/daemon/gpu_factory.h"
 
 namespace lippmann::render::gpu {
@@ -61,9 +62,19 @@ class RenderBackend {
   /// The GPU failed while drawing: from now on the CPU (the reason kept),
   /// whatever choose() is asked, until clear_failure().
   void gpu_failed(const std::string& why);
-  /// A reload with another [render]: the GPU may be tried again.
-  void clear_failure() { failure_.clear(); }
-  bool failed() const { return !failure_.empty(); }
+  /// A reload with another [render]: the GPU may be tried again (a crash an
+  /// earlier start left on record included).
+  void clear_failure();
+  /// A failure while drawing, or an earlier process's crash in the driver on
+  /// record (crash_guard): the GPU is not used, the panel not opened for it.
+  bool failed() const { return !failure_.empty() || !crash_.empty(); }
+  /// Where the GPU crash marker lives (the state directory's gpu_attempt;
+  /// empty: no guard). Read at once: a marker another process left means it
+  /// died in the GPU driver, and the CPU draws.
+  void set_crash_marker(const std::filesystem::path& file);
+  /// The GPU presented a frame on show (after GpuCrashGuard::kTrustedFrames
+  /// the marker goes).
+  void gpu_frame_presented() { guard_.frame_drawn(); }
   /// The test hooks (test.gpu_fail = "context": no GPU context at all);
   /// null: none.
   void set_hooks(const TestHooks* hooks) { hooks_ = hooks; }
@@ -88,6 +99,8 @@ class RenderBackend {
   render::gpu::EglContext* context_ = nullptr;  // the panel's or headless_
   std::string reason_;
   std::string failure_;  // why the GPU failed while drawing
+  GpuCrashGuard guard_;
+  std::string crash_;  // what an earlier process's marker says: it died in the driver
   const TestHooks* hooks_ = nullptr;
   Notifier* notifier_ = nullptr;
 };

@@ -11,7 +11,8 @@
 //   test.gpu_fail         fault injection in the GPU path: "context" (every
 //                         GPU context fails, as a driver without GLES 3),
 //                         "draw" (the GPU fails on its 10th frame, as a lost
-//                         context).
+//                         context), "crash" (the process dies of SIGSEGV
+//                         while the GPU renderer is made, as a driver fault).
 // Nothing else in the daemon reads the environment or sleeps for a test.
 
 #include <cstdint>
@@ -40,6 +41,9 @@ class TestHooks {
   bool gpu_draw_fails(std::uint64_t frames_drawn) const {
     return config_.gpu_fail == TestConfig::GpuFault::draw && frames_drawn >= 10;
   }
+
+  /// test.gpu_fail = "crash": SIGSEGV while the GPU renderer is made.
+  bool gpu_crashes() const { return config_.gpu_fail == TestConfig::GpuFault::crash; }
 
   /// Binds the test verbs to what they act on. `press` is the buttons' path
   /// (Daemon::on_button).

@@ -175,7 +175,7 @@ TEST(ConfigSchema, EveryKindRefusesAValueOutOfItsRangeNamingTheFileTheKeyAndTheV
             "calibration.targets_mm = [ 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0 ]: must be a flat list of x, y, z "
             "triples"},
            {"[rig]\nfile = 3", "rig.file = 3: must be a string"},
-           {"[test]\ngpu_fail = \"smoke\"", R"(test.gpu_fail = 'smoke': must be "none", "context" or "draw")"},
+           {"[test]\ngpu_fail = \"smoke\"", R"(test.gpu_fail = 'smoke': must be "none", "context", "draw" or "crash")"},
            {"[limits]\nlayers = 0", "limits.layers = 0: must be an integer between 1 and 256"},
            {"[display]\nfocal_mm = -1", "display.focal_mm = -1"},
        }) {

@@ -126,6 +126,60 @@ TEST(LippmanndGpu, AGpuLostWhileDrawingHandsOverToTheCpuAndFramesGoOn) {
   EXPECT_NE(d.log().find("GPU renderer failed, the CPU draws from now on"), std::string::npos);
 }
 
+TEST(LippmanndGpu, ADriverCrashIsRememberedAndTheNextStartDrawsOnTheCpu) {
+  // A fault inside the GPU driver (test.gpu_fail = "crash": SIGSEGV while the
+  // renderer is made) kills the process; the start after it, as systemd's
+  // Restart= makes it, draws on the CPU with the reason instead of dying the
+  // same way (docs/gpu.md, "A driver that crashes").
+  DaemonProcess d("gpu_crash");
+  const fs::path marker = d.dir() / "state" / "gpu_attempt";
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n", "", "gpu_fail = \"crash\"\n"));
+  d.start({"--simulate"});
+  ASSERT_EQ(d.wait(60), -SIGSEGV) << d.log();
+  ASSERT_TRUE(fs::exists(marker)) << d.log();
+  const std::string text = read_text(marker);
+  EXPECT_NE(text.find("identity lippmannd "), std::string::npos) << text;
+  EXPECT_NE(text.find("driver "), std::string::npos) << text;
+
+  // The same configuration again: the crash is not met a second time.
+  d.start({"--simulate"});
+  json s = wait_frames(d, 5);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "cpu") << s["render"];
+  const std::string reason = s["render"]["reason"].get<std::string>();
+  EXPECT_NE(reason.find("an earlier start died in the GPU driver"), std::string::npos) << reason;
+  EXPECT_NE(reason.find(marker.string()), std::string::npos) << reason;
+  EXPECT_TRUE(fs::exists(marker)) << "the verdict holds for the next start too";
+
+  // A reload with another [render] tries the GPU again (without the hook).
+  d.write_config(d.config_text("[render]\nbackend = \"cpu\"\n"));
+  d.signal(SIGHUP);
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["render"]["requested"] == "cpu"; }, 30).is_null()) << d.log();
+  EXPECT_FALSE(fs::exists(marker)) << "a reload with another [render] forgets the crash";
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
+  d.signal(SIGHUP);
+  s = d.wait_for([](const json& j) { return j["render"]["backend"] == "gpu"; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  // Trusted after its first frames: the marker this process wrote goes.
+  const int f0 = s["frames"].get<int>();
+  s = d.wait_for([&](const json& j) { return j["frames"].get<int>() >= f0 + 40; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_FALSE(fs::exists(marker)) << "the GPU drew its first frames: the marker should be gone";
+}
+
+TEST(LippmanndGpu, AMarkerOfAnotherDaemonVersionIsStaleAndTheGpuIsTried) {
+  DaemonProcess d("gpu_crash_stale");
+  const fs::path marker = d.dir() / "state" / "gpu_attempt";
+  fs::create_directories(marker.parent_path());
+  std::ofstream(marker) << "pid 1\nprocess 1@1\nidentity lippmannd 0.0.0-old\nsince 2026-01-01T00:00:00Z\n";
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n"));
+  d.start({"--simulate"});
+  const json s = wait_frames(d, 3);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "gpu") << s["render"];
+  EXPECT_NE(d.log().find("was for another driver or daemon"), std::string::npos) << d.log();
+}
+
 TEST(LippmanndGpu, AutoOnHeadlessOutputDrawsOnTheCpuAndAReloadSwitchesBackends) {
   DaemonProcess d("gpu_reload");
   d.write_config(d.config_text(""));

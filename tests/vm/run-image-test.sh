@@ -117,16 +117,8 @@ cat >"$add/50-vmtest.toml" <<'EOF'
 chip = "lippmann-buttons"
 next_scene_line = "BTN_NEXT"
 recalibrate_line = "BTN_RECAL"
-# The CPU renderer into dumb buffers (render.backend "auto" would choose the
-# GPU, llvmpipe on vkms here). An open finding on the GPU path in this image
-# under TCG (docs/image.md, "Findings"): lippmannd segfaults in an llvmpipe
-# thread at start since 09d8aba (not reproduced on the host, where valgrind
-# finds nothing of ours; still so at 2d6867d). The other, a scene's GPU
-# renderer built on the loop outlasting WatchdogSec, is mended (a 60 s
-# watchdog leash around the build). The GPU straight into the vkms panel is
-# the VM suite's piece (LippmanndOnDevices.DrawsWithTheGpu...).
-[render]
-backend = "cpu"
+# render.backend stays "auto", the shipped default: the GPU (llvmpipe on
+# vkms here), or after a driver crash the CPU (the gpu piece, docs/image.md).
 EOF
 cat >"$add/lippmann-vmtest-gpio.service" <<'EOF'
 [Unit]
@@ -265,7 +257,7 @@ step_time boot-2 "$t"
 
 # --- report ---------------------------------------------------------------------
 failed=0
-for piece in ready enabled boot panel gpio kill stall persist upgrade purge; do
+for piece in ready enabled gpu boot panel gpio kill stall persist upgrade purge; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
     failed=1
