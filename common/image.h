@@ -29,6 +29,31 @@ inline const char* to_string(PixelFormat format) {
   return "?";
 }
 
+/// What the way from the sensor did to the image's colour (its Cb and Cr):
+/// the tracker's sub-pixel tip chooses the edges it trusts from it
+/// (vision/fingertip.h, EdgeSignal::automatic). The layout alone does not
+/// say it: an MJPEG frame arrives as BGR8, decoded.
+enum class ChromaFidelity {
+  full,        ///< each pixel's own colour (BGR24 from the camera, a rendered image)
+  half_width,  ///< 4:2:2, exact otherwise: one colour per two pixels of a row (YUYV)
+  /// Through a lossy codec: MJPEG (JPEG, mostly 4:2:0 in 8 x 8 DCT blocks),
+  /// whose chroma edges are blurred and shifted by a pixel or more.
+  lossy,
+};
+
+/// "full", "4:2:2", "lossy": for messages and the evaluations' tables.
+inline const char* to_string(ChromaFidelity chroma) {
+  switch (chroma) {
+    case ChromaFidelity::full:
+      return "full";
+    case ChromaFidelity::half_width:
+      return "4:2:2";
+    case ChromaFidelity::lossy:
+      return "lossy";
+  }
+  return "?";
+}
+
 /// A view on pixels owned by someone else (a cv::Mat, a V4L2 buffer, a BgrImage).
 /// stride_bytes is the distance between rows. YUYV needs an even width.
 struct ImageView {
@@ -37,6 +62,7 @@ struct ImageView {
   int height = 0;
   std::size_t stride_bytes = 0;
   PixelFormat format = PixelFormat::bgr8;
+  ChromaFidelity chroma = ChromaFidelity::full;  ///< what the wire did to the colour
 
   bool empty() const { return data == nullptr || width <= 0 || height <= 0; }
   const std::uint8_t* row(int r) const { return data + std::size_t(r) * stride_bytes; }
@@ -56,7 +82,10 @@ struct BgrImage {
   const std::uint8_t* at(int col, int r) const {
     return pixels.data() + (std::size_t(r) * std::size_t(width) + std::size_t(col)) * 3;
   }
-  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 3, PixelFormat::bgr8}; }
+  /// The pixels; `chroma` says where they came from (lossy: decoded from a JPEG).
+  ImageView view(ChromaFidelity chroma = ChromaFidelity::full) const {
+    return {pixels.data(), width, height, std::size_t(width) * 3, PixelFormat::bgr8, chroma};
+  }
 };
 
 /// Owning YUYV image (width even), tightly packed.
@@ -65,7 +94,9 @@ struct YuyvImage {
   int height = 0;
   std::vector<std::uint8_t> pixels;  // width * height * 2
 
-  ImageView view() const { return {pixels.data(), width, height, std::size_t(width) * 2, PixelFormat::yuyv}; }
+  ImageView view() const {
+    return {pixels.data(), width, height, std::size_t(width) * 2, PixelFormat::yuyv, ChromaFidelity::half_width};
+  }
 };
 
 }  // namespace lippmann::common

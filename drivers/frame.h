@@ -22,6 +22,10 @@ struct Frame {
   /// MJPEG from a camera is decoded to bgr8 by the driver, so a Frame carries
   /// only the two layouts the tracker reads.
   common::PixelFormat format = common::PixelFormat::yuyv;
+  /// What the wire did to the colour, set by whoever fills `data`: lossy for
+  /// a decoded MJPEG frame (the tracker then finds the tip's edges on luma),
+  /// half_width for YUYV.
+  common::ChromaFidelity chroma = common::ChromaFidelity::full;
   /// CLOCK_MONOTONIC time the driver stamped the frame with: what it marks
   /// is timestamp_source. The instant the image shows is exposure_mid_ns().
   std::int64_t timestamp_ns = 0;
@@ -45,19 +49,24 @@ struct Frame {
 
   /// The tracker's view on these pixels; valid while the frame lives.
   common::ImageView view() const {
-    return {data.data(), width, height, static_cast<std::size_t>(stride_bytes), format};
+    return {data.data(), width, height, static_cast<std::size_t>(stride_bytes), format, chroma};
   }
 
   /// A frame of `image`'s pixels (moved, not copied): what a simulated
-  /// camera hands over.
-  static Frame from_bgr(common::BgrImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
-    return packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::bgr8, timestamp_ns,
-                  sequence);
+  /// camera hands over; `chroma` lossy for pixels that came through a JPEG.
+  static Frame from_bgr(common::BgrImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence,
+                        common::ChromaFidelity chroma = common::ChromaFidelity::full) {
+    Frame f =
+        packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::bgr8, timestamp_ns, sequence);
+    f.chroma = chroma;
+    return f;
   }
   /// The same for a camera that sends YUYV.
   static Frame from_yuyv(common::YuyvImage&& image, std::int64_t timestamp_ns, std::uint64_t sequence) {
-    return packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::yuyv, timestamp_ns,
-                  sequence);
+    Frame f =
+        packed(std::move(image.pixels), image.width, image.height, common::PixelFormat::yuyv, timestamp_ns, sequence);
+    f.chroma = common::ChromaFidelity::half_width;
+    return f;
   }
 
  private:

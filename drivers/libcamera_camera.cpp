@@ -349,6 +349,7 @@ CaptureEvent LibcameraCamera::next() {
     f.height = height_;
     f.stride_bytes = static_cast<int>(stride_);
     f.format = format_;
+    f.chroma = format_ == common::PixelFormat::yuyv ? common::ChromaFidelity::half_width : common::ChromaFidelity::full;
     const libcamera::ControlList& result = request->metadata();
     const MonotonicStamp stamp = decode_libcamera_stamp(result.get(libcamera::controls::SensorTimestamp),
                                                         static_cast<std::int64_t>(md.timestamp), sample_clocks());

@@ -7,11 +7,18 @@
 #include <string>
 #include <vector>
 
+#include "common/image.h"
+
 namespace lippmann::drivers {
 
 struct DecodedImage {
   int width = 0, height = 0;
   std::vector<std::uint8_t> bgr;  ///< width * height * 3 bytes
+  /// The pixels, marked as what they are: colour through a lossy codec.
+  common::ImageView view() const {
+    return {
+        bgr.data(), width, height, std::size_t(width) * 3, common::PixelFormat::bgr8, common::ChromaFidelity::lossy};
+  }
 };
 
 /// Without an expected size, the largest frame decode_mjpeg accepts (as the

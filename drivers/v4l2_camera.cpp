@@ -325,6 +325,7 @@ CaptureEvent V4l2Camera::next() {
       return event;
     }
     f.format = common::PixelFormat::bgr8;
+    f.chroma = common::ChromaFidelity::lossy;  // 4:2:0 in 8 x 8 blocks, whatever the quality
     f.stride_bytes = width_ * 3;
     f.data = std::move(decoded.bgr);
   } else {
@@ -335,6 +336,7 @@ CaptureEvent V4l2Camera::next() {
                   EIO);
     }
     f.format = fourcc_ == V4L2_PIX_FMT_YUYV ? common::PixelFormat::yuyv : common::PixelFormat::bgr8;
+    f.chroma = fourcc_ == V4L2_PIX_FMT_YUYV ? common::ChromaFidelity::half_width : common::ChromaFidelity::full;
     f.stride_bytes = static_cast<int>(stride_bytes_);
     f.data.assign(bytes, bytes + need);
   }

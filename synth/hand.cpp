@@ -514,8 +514,15 @@ StereoFrame render_stereo(const Rig& rig_in, const HandPose& pose, const SynthEf
       std::normal_distribution<double> noise(0.0, fx.noise_sigma);
       for (std::uint8_t& v : img.pixels) v = std::uint8_t(std::clamp(int(v + noise(rng) + 256.5) - 256, 0, 255));
     }
-    if (fx.webcam && apply_webcam(*fx.webcam, c, fx.frame_index, img) == WebcamWire::yuyv)
-      out.yuyv[std::size_t(c)] = vision::bgr_to_yuyv(img.view());
+    if (fx.webcam) {
+      const WebcamWire wire = apply_webcam(*fx.webcam, c, fx.frame_index, img);
+      if (wire == WebcamWire::yuyv) {
+        out.yuyv[std::size_t(c)] = vision::bgr_to_yuyv(img.view());
+        out.chroma[std::size_t(c)] = common::ChromaFidelity::half_width;
+      } else if (wire == WebcamWire::mjpeg) {
+        out.chroma[std::size_t(c)] = common::ChromaFidelity::lossy;
+      }
+    }
   }
   return out;
 }

@@ -112,10 +112,14 @@ struct StereoFrame {
   /// A webcam that sends YUYV: the frame as it arrives (image holds its BGR
   /// before the conversion); empty otherwise.
   std::array<common::YuyvImage, 2> yuyv;
-  /// What the tracker gets from camera c: the YUYV frame when there is one, else the BGR.
+  /// What the webcam's wire did to each camera's colour: lossy when `image`
+  /// came through its MJPEG, half_width for YUYV, else full.
+  std::array<common::ChromaFidelity, 2> chroma{common::ChromaFidelity::full, common::ChromaFidelity::full};
+  /// What the tracker gets from camera c: the YUYV frame when there is one,
+  /// else the BGR, marked with its chroma.
   common::ImageView view(int c) const {
     const auto i = std::size_t(c);
-    return yuyv[i].pixels.empty() ? image[i].view() : yuyv[i].view();
+    return yuyv[i].pixels.empty() ? image[i].view(chroma[i]) : yuyv[i].view();
   }
 };
 

@@ -432,8 +432,17 @@ std::optional<Centre> colour_centre(const ImageView& image, const SkinParams& sk
 
 }  // namespace
 
+EdgeSignal edge_signal_for(EdgeSignal signal, const ImageView& image) {
+  if (signal != EdgeSignal::automatic) return signal;
+  // MJPEG's 4:2:0 chroma in 8 x 8 blocks moves a chroma edge by a pixel and
+  // more, where luma keeps every pixel; on exact colour (a BGR camera, or
+  // YUYV's 4:2:2) chroma's edge, blind to the finger's shading, is the better.
+  return image.chroma == common::ChromaFidelity::lossy ? EdgeSignal::luma : EdgeSignal::chroma;
+}
+
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
                 double step_px, int edge_chords, EdgeSignal signal) {
+  signal = edge_signal_for(signal, image);
   const std::size_t n = contour.size();
   const Vec2 tip = contour[tip_index];
   if (n < 8) return tip;

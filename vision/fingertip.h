@@ -28,7 +28,15 @@ enum class EdgeSignal {
   /// 8 x 8 blocks blurs and shifts chroma edges by a pixel; shading moves
   /// the luma edge of a finger's darker side inward by up to a pixel.
   luma,
+  /// Per view, from what the wire did to its colour (ImageView::chroma):
+  /// luma for a frame that came through a lossy codec (MJPEG), chroma
+  /// otherwise (docs/vision.md, "Through MJPEG and motion blur").
+  automatic,
 };
+
+/// The edges refine_tip finds on in `image` when asked for `signal`: chroma
+/// or luma as asked, and for automatic the one the view's chroma calls for.
+EdgeSignal edge_signal_for(EdgeSignal signal, const ImageView& image);
 
 struct FingertipParams {
   /// Contour points this close to the searched window's edge (image border or
@@ -46,10 +54,10 @@ struct FingertipParams {
   /// With subpixel: chords across the finger whose colour edges centre the tip
   /// (3..16); 0 centres it on the cap's contour points (whole pixels, cheaper).
   int edge_chords = 6;
-  EdgeSignal edge_signal = EdgeSignal::chroma;  ///< with subpixel: where the colour edges are found
-  bool half_resolution = false;                 ///< segment at half resolution, refine at full
-  bool use_roi = true;                          ///< search around the hint first
-  int roi_half_px = 88;                         ///< ROI = hint +- this, clamped to the image
+  EdgeSignal edge_signal = EdgeSignal::automatic;  ///< with subpixel: where the colour edges are found
+  bool half_resolution = false;                    ///< segment at half resolution, refine at full
+  bool use_roi = true;                             ///< search around the hint first
+  int roi_half_px = 88;                            ///< ROI = hint +- this, clamped to the image
 };
 
 struct TipCandidate {
@@ -150,8 +158,8 @@ double finger_width_px(const std::vector<Vec2>& contour, std::size_t apex, Vec2 
 /// when those fail, on the contour points of the cap), then moved along the
 /// finger axis to where the colour crosses halfway from skin to background
 /// (undoes the median filter's erosion). contour in image pixels, tip_index =
-/// the tip's index on it.
+/// the tip's index on it; signal as edge_signal_for resolves it.
 Vec2 refine_tip(const ImageView& image, const SkinParams& skin, const std::vector<Vec2>& contour, std::size_t tip_index,
-                double contour_step_px, int edge_chords = 6, EdgeSignal signal = EdgeSignal::chroma);
+                double contour_step_px, int edge_chords = 6, EdgeSignal signal = EdgeSignal::automatic);
 
 }  // namespace lippmann::vision

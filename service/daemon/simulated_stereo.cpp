@@ -272,7 +272,7 @@ SimulatedStereo::Shot SimulatedStereo::render(int camera, std::uint64_t sequence
   if (!fx.webcam) add_sensor_noise(f.image[c].pixels, sim_.noise_sigma, std::uint32_t(2 * sequence + c + 1));
   Shot shot;
   shot.camera = camera;
-  shot.frame = f.yuyv[c].pixels.empty() ? drivers::Frame::from_bgr(std::move(f.image[c]), 0, sequence)
+  shot.frame = f.yuyv[c].pixels.empty() ? drivers::Frame::from_bgr(std::move(f.image[c]), 0, sequence, f.chroma[c])
                                         : drivers::Frame::from_yuyv(std::move(f.yuyv[c]), 0, sequence);
   shot.truth = {sequence, times.exposure_mid_ns, f.tip_px[c], double(common::monotonic_now_ns() - t0_ns) * 1e-3};
   return shot;

@@ -8,7 +8,8 @@
 //       [--hand-free N] [--no-hand-frames N] [--threads N]
 //       [--sets photos,no_hand,...] (only these sets' runs) [--trace] (a line per frame on stderr)
 //       [--camera clean|webcam|webcam-jumping|webcam-mjpeg] (synth/webcam.h)
-//       [--edge-signal chroma|luma] (the tip's edges: FingertipParams::edge_signal)
+//       [--edge-signal auto|chroma|luma] (the tip's edges: FingertipParams::edge_signal;
+//       auto, the default, picks luma for a view that came through MJPEG)
 //   build/tests/bench/rooms_eval --survey [--photos DIR]   (skin fraction of every image there)
 //
 // Rendering dominates (50 to 100 ms a pair on one core, more where someone
@@ -21,6 +22,7 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -129,7 +131,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> walls_only;
   rooms::Plan plan;
   int threads = 1;
-  bool do_survey = false, trace = false, edge_luma = false;
+  bool do_survey = false, trace = false;
+  std::optional<lippmann::vision::EdgeSignal> edge_signal;
   std::vector<std::string> sets_only;
   try {
     for (int i = 1; i < argc; ++i) {
@@ -177,9 +180,11 @@ int main(int argc, char** argv) {
           throw lippmann::formats::InputError("--camera " + plan.camera + ": must be " + synth::camera_model_names());
       } else if (a == "--edge-signal") {
         const std::string v = value();
-        if (v != "chroma" && v != "luma")
-          throw lippmann::formats::InputError("--edge-signal " + v + ": must be chroma or luma");
-        edge_luma = v == "luma";
+        if (v != "auto" && v != "chroma" && v != "luma")
+          throw lippmann::formats::InputError("--edge-signal " + v + ": must be auto, chroma or luma");
+        edge_signal = v == "luma"     ? lippmann::vision::EdgeSignal::luma
+                      : v == "chroma" ? lippmann::vision::EdgeSignal::chroma
+                                      : lippmann::vision::EdgeSignal::automatic;
       } else if (a == "--sets")
         sets_only = split(value());
       else if (a == "--paths") {
@@ -196,7 +201,7 @@ int main(int argc, char** argv) {
     if (do_survey) return survey(photos);
 
     lippmann::formats::RigFile rf = lippmann::formats::load_rig_file(rig_file);
-    if (edge_luma) rf.tracker.tip.edge_signal = lippmann::vision::EdgeSignal::luma;
+    if (edge_signal) rf.tracker.tip.edge_signal = *edge_signal;
     const std::vector<rooms::Wall> walls = rooms::load_walls(photos, walls_only);
     const std::vector<rooms::Run> runs = rooms::plan_runs(rf.rig, walls, plan);
     // One core by default; more render threads only speed the renderer up.

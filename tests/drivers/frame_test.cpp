@@ -27,6 +27,22 @@ TEST(Frame, ViewSharesThePixelsStrideAndFormat) {
   EXPECT_EQ(f.view().format, common::PixelFormat::yuyv);
 }
 
+// What the wire did to the colour reaches the tracker with the view: a
+// decoded MJPEG frame is BGR8 like a raw one, and only this tells them apart.
+TEST(Frame, ViewCarriesTheChromaOfTheWire) {
+  Frame f;
+  EXPECT_EQ(f.view().chroma, common::ChromaFidelity::full);
+  f.chroma = common::ChromaFidelity::lossy;
+  EXPECT_EQ(f.view().chroma, common::ChromaFidelity::lossy);
+  common::BgrImage img(2, 2);
+  EXPECT_EQ(Frame::from_bgr(std::move(img), 0, 0).view().chroma, common::ChromaFidelity::full);
+  common::BgrImage decoded(2, 2);
+  EXPECT_EQ(Frame::from_bgr(std::move(decoded), 0, 0, common::ChromaFidelity::lossy).view().chroma,
+            common::ChromaFidelity::lossy);
+  common::YuyvImage yuyv{2, 2, std::vector<std::uint8_t>(8, 0)};
+  EXPECT_EQ(Frame::from_yuyv(std::move(yuyv), 0, 0).view().chroma, common::ChromaFidelity::half_width);
+}
+
 TEST(Frame, TheExposureMidpointFollowsWhatTheStampMarks) {
   constexpr std::int64_t ms = 1'000'000;
   Frame f;

@@ -24,6 +24,8 @@ TEST(MjpegDecoder, RoundTripsAnImageWithinJpegError) {
   ASSERT_TRUE(decode_mjpeg(jpeg.data(), jpeg.size(), out, error)) << error;
   EXPECT_EQ(out.width, w);
   EXPECT_EQ(out.height, h);
+  EXPECT_EQ(out.view().chroma, common::ChromaFidelity::lossy);  // the tracker's cue for luma edges
+  EXPECT_EQ(out.view().data, out.bgr.data());
   ASSERT_EQ(out.bgr.size(), bgr.size());
   int max_diff = 0;
   for (std::size_t i = 0; i < bgr.size(); ++i) max_diff = std::max(max_diff, std::abs(out.bgr[i] - bgr[i]));

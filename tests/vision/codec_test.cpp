@@ -2,11 +2,14 @@
 // synthetic sets tracked on colour alone (no room model), clean, through
 // MJPEG (libjpeg-turbo, 4:2:0, 8 x 8 blocks) at quality 55 and 85, and with
 // a motion blur along a direction of its own per frame, on chroma and on
-// luma edges (FingertipParams::edge_signal). The figures are 3D errors
-// against the exact tip. The test holds luma edges through MJPEG q55 on the
-// easy set, on a seed the eval does not use, to 0.6 of the chroma edges'
+// luma edges and on the default, automatic, which picks per view from what
+// the wire did to its colour (FingertipParams::edge_signal; a view decoded
+// from MJPEG is marked lossy, DecodedImage::view). The figures are 3D errors
+// against the exact tip. The tests hold, on the easy set and a seed the eval
+// does not use, luma edges through MJPEG q55 to 0.6 of the chroma edges'
 // median and 2 x the clean one (the 1.2 x is not reached:
-// docs/vision.md, "Through MJPEG and motion blur").
+// docs/vision.md, "Through MJPEG and motion blur"), and the default edges to
+// the same through MJPEG and to chroma's figures on the clean frames.
 //
 // LIPPMANN_CODEC_EVAL=1 prints the full table (easy, arm and hard; seeds 11
 // and 23; blur 2, 4 and 8 px; 40 frames each) instead:
@@ -15,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -44,14 +48,12 @@ struct Condition {
   double blur_px = 0;
 };
 
-BgrImage through_jpeg(const BgrImage& img, int quality) {
+drivers::DecodedImage through_jpeg(const BgrImage& img, int quality) {
   const std::vector<std::uint8_t> jpeg = drivers::encode_jpeg_bgr(img.pixels.data(), img.width, img.height, quality);
   drivers::DecodedImage d;
   std::string error;
   if (!drivers::decode_mjpeg(jpeg.data(), jpeg.size(), d, error, img.width, img.height)) return {};
-  BgrImage out(d.width, d.height);
-  out.pixels = std::move(d.bgr);
-  return out;
+  return d;
 }
 
 struct Result {
@@ -82,9 +84,15 @@ Result run(const Rig& rig, synth::SynthSet set, std::uint32_t seed, int frames, 
     }
     ++k;
     synth::StereoFrame f = synth::render_stereo(rig, sample.pose, sample.effects, pool.parallel_for());
+    // Through the codec the views are the decoder's, marked lossy as the driver's are.
+    std::array<drivers::DecodedImage, 2> decoded;
+    std::array<ImageView, 2> view{f.image[0].view(), f.image[1].view()};
     if (cond.jpeg_quality > 0)
-      for (BgrImage& img : f.image) img = through_jpeg(img, cond.jpeg_quality);
-    const StereoResult r = tracker.track(f.image[0].view(), f.image[1].view());
+      for (std::size_t c = 0; c < 2; ++c) {
+        decoded[c] = through_jpeg(f.image[c], cond.jpeg_quality);
+        view[c] = decoded[c].view();
+      }
+    const StereoResult r = tracker.track(view[0], view[1]);
     if (!f.hand) continue;
     ++res.frames;
     if (r.status != TrackStatus::ok) continue;
@@ -100,7 +108,7 @@ lippmann::service::ThreadPool& pool() {
 }
 
 const char* name(EdgeSignal s) {
-  return s == EdgeSignal::luma ? "luma" : "chroma";
+  return s == EdgeSignal::luma ? "luma" : s == EdgeSignal::chroma ? "chroma" : "auto";
 }
 
 void print(const char* set, std::uint32_t seed, const Condition& c, EdgeSignal signal, const Result& r,
@@ -123,7 +131,7 @@ TEST(Codec, LumaEdgesHoldTheTipThroughMjpeg) {
       for (const std::uint32_t seed : {11u, 23u}) {
         const Result clean = run(rig, set, seed, 40, conds[0], EdgeSignal::chroma, pool());
         for (const Condition& c : conds)
-          for (const EdgeSignal signal : {EdgeSignal::chroma, EdgeSignal::luma})
+          for (const EdgeSignal signal : {EdgeSignal::chroma, EdgeSignal::luma, EdgeSignal::automatic})
             print(
                 set_name, seed, c, signal,
                 c.name == "clean" && signal == EdgeSignal::chroma ? clean : run(rig, set, seed, 40, c, signal, pool()),
@@ -146,4 +154,25 @@ TEST(Codec, LumaEdgesHoldTheTipThroughMjpeg) {
   // of about 5 on the clean median, luma edges about 1.6 of it.
   EXPECT_LE(q55_luma.median(), 0.6 * q55.median());
   EXPECT_LE(q55_luma.median(), 2.0 * clean.median());
+}
+
+// The default edges (automatic) choose per view: luma for the views the
+// decoder marked lossy, chroma for the clean ones, so that neither pays for
+// the other (the same seed the eval does not use).
+TEST(Codec, DefaultEdgesFollowTheWire) {
+  const Rig rig;
+  if (std::getenv("LIPPMANN_CODEC_EVAL")) GTEST_SKIP() << "the eval prints the automatic column";
+  ASSERT_EQ(FingertipParams{}.edge_signal, EdgeSignal::automatic);
+  const Condition clean_c{"clean"}, q55_c{"mjpeg q55", 55};
+  const Result clean = run(rig, synth::SynthSet::easy, 5, 30, clean_c, EdgeSignal::chroma, pool());
+  const Result clean_auto = run(rig, synth::SynthSet::easy, 5, 30, clean_c, EdgeSignal::automatic, pool());
+  const Result q55 = run(rig, synth::SynthSet::easy, 5, 30, q55_c, EdgeSignal::chroma, pool());
+  const Result q55_auto = run(rig, synth::SynthSet::easy, 5, 30, q55_c, EdgeSignal::automatic, pool());
+  print("easy", 5, clean_c, EdgeSignal::automatic, clean_auto, clean);
+  print("easy", 5, q55_c, EdgeSignal::automatic, q55_auto, clean);
+  EXPECT_GE(q55_auto.detection(), 0.95);
+  // Clean frames keep chroma's edges: the same tips.
+  EXPECT_EQ(clean_auto.err3, clean.err3);
+  EXPECT_LE(q55_auto.median(), 0.6 * q55.median());
+  EXPECT_LE(q55_auto.median(), 2.0 * clean.median());
 }

@@ -172,6 +172,36 @@ TEST(Fingertip, YuyvPathFindsTheSameTip) {
   EXPECT_LT(norm(a.tip - *frame.tip_px[0]), 2.0);
 }
 
+// The default edges follow the view's chroma: luma for a view decoded from
+// a lossy codec, chroma for exact colour (4:2:2 included); an explicit choice
+// holds whatever the view says.
+TEST(Fingertip, AutomaticEdgesFollowTheViewsChroma) {
+  using lippmann::common::ChromaFidelity;
+  BgrImage img(4, 4);
+  EXPECT_EQ(edge_signal_for(EdgeSignal::automatic, img.view()), EdgeSignal::chroma);
+  EXPECT_EQ(edge_signal_for(EdgeSignal::automatic, img.view(ChromaFidelity::half_width)), EdgeSignal::chroma);
+  EXPECT_EQ(edge_signal_for(EdgeSignal::automatic, img.view(ChromaFidelity::lossy)), EdgeSignal::luma);
+  EXPECT_EQ(edge_signal_for(EdgeSignal::chroma, img.view(ChromaFidelity::lossy)), EdgeSignal::chroma);
+  EXPECT_EQ(edge_signal_for(EdgeSignal::luma, img.view()), EdgeSignal::luma);
+
+  // On a rendered finger (shaded toward its sides, so its luma and chroma
+  // edges differ) the default finds chroma's tip on a clean view and luma's
+  // on the same pixels marked lossy.
+  Rig rig;
+  synth::HandPose pose;
+  pose.arm = true;
+  const synth::StereoFrame frame = synth::render_stereo(rig, pose, {});
+  FingertipFinder f;
+  FingertipParams chroma, luma;
+  chroma.edge_signal = EdgeSignal::chroma;
+  luma.edge_signal = EdgeSignal::luma;
+  const Vec2 on_chroma = f.find(frame.image[0].view(), {}, chroma).tip;
+  const Vec2 on_luma = f.find(frame.image[0].view(), {}, luma).tip;
+  ASSERT_GT(norm(on_chroma - on_luma), 1e-3);
+  EXPECT_LT(norm(f.find(frame.image[0].view(), {}, {}).tip - on_chroma), 1e-9);
+  EXPECT_LT(norm(f.find(frame.image[0].view(ChromaFidelity::lossy), {}, {}).tip - on_luma), 1e-9);
+}
+
 TEST(Tracker, StatusesOfTheHardPairs) {
   Rig rig;
   TrackerConfig cfg;

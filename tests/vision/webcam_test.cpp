@@ -129,12 +129,17 @@ TEST(WebcamModel, TheWireIsYuyvOrADecodedJpegAndThePowerLineLockEndsTheBands) {
   synth::WebcamModel m = **synth::parse_camera_model("webcam-yuyv");
   synth::StereoFrame f = synth::render_stereo(rig, none, with(m, 0));
   EXPECT_EQ(f.view(0).format, PixelFormat::yuyv);
+  EXPECT_EQ(f.view(0).chroma, lippmann::common::ChromaFidelity::half_width);
   EXPECT_EQ(f.yuyv[1].pixels.size(), std::size_t(rig.width_px) * std::size_t(rig.height_px) * 2);
   m = **synth::parse_camera_model("webcam-mjpeg");
   const synth::StereoFrame jpeg = synth::render_stereo(rig, none, with(m, 0));
   m.wire = synth::WebcamWire::bgr;
   const synth::StereoFrame raw = synth::render_stereo(rig, none, with(m, 0));
   EXPECT_EQ(jpeg.view(0).format, PixelFormat::bgr8);
+  // Decoded, the layout is a clean camera's; the view says what the wire did.
+  EXPECT_EQ(jpeg.view(0).chroma, lippmann::common::ChromaFidelity::lossy);
+  EXPECT_EQ(jpeg.view(1).chroma, lippmann::common::ChromaFidelity::lossy);
+  EXPECT_EQ(raw.view(0).chroma, lippmann::common::ChromaFidelity::full);
   EXPECT_NE(jpeg.image[0].pixels, raw.image[0].pixels);  // the compression's loss
   EXPECT_LT(std::abs(mean_of(jpeg.image[0]) - mean_of(raw.image[0])), 2.0);
   // Flicker: rows read at different instants of the light's ripple; an
