@@ -9,6 +9,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include "common/clock.h"
@@ -232,6 +234,31 @@ TEST(SimulatedCameras, TheTruthAtAFramesInstantIsWhereItsImageShowsTheFingertip)
     // The pair's truth is at the middle of its views' instants, the tip's (StereoResult::tip_time_ns).
     ASSERT_TRUE(s.truth_mm);
     EXPECT_EQ(vision::norm(*s.truth_mm - *cams.truth_at(s.left_mid_ns + (s.right_mid_ns - s.left_mid_ns) / 2)), 0.0);
+  }
+}
+
+// What the webcam's wire did to the colour reaches the daemon's pair, as a
+// V4L2 MJPEG camera's decode marks it: the tracker's cue for luma edges.
+TEST(SimulatedCameras, AnMjpegWebcamsFramesSayTheirChromaIsLossy) {
+  for (const char* camera : {"webcam-mjpeg", "webcam-yuyv", "clean"}) {
+    SimulationConfig sim = user_present();
+    sim.camera = camera;
+    SimulatedStereo cams(sim, 20, small_rig(), common::monotonic_now_ns());
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    std::optional<drivers::StereoPair> pair;
+    while (!pair && std::chrono::steady_clock::now() < deadline) {
+      pollfd p{cams.poll_fds().at(0), POLLIN, 0};
+      if (::poll(&p, 1, 100) <= 0) continue;
+      SourceEvent ev = cams.poll();
+      if (ev.kind == SourceEvent::Kind::pair) pair = std::move(ev.pair);
+    }
+    ASSERT_TRUE(pair) << camera;
+    const PairViews v = pair_views(*pair);
+    const common::ChromaFidelity want = std::string(camera) == "webcam-mjpeg"  ? common::ChromaFidelity::lossy
+                                        : std::string(camera) == "webcam-yuyv" ? common::ChromaFidelity::half_width
+                                                                               : common::ChromaFidelity::full;
+    EXPECT_EQ(v.left.chroma, want) << camera;
+    EXPECT_EQ(v.right.chroma, want) << camera;
   }
 }
 
