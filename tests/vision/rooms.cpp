@@ -184,6 +184,11 @@ RunResult run_tracker(const Rig& rig, const TrackerConfig& config, const Run& ru
                << (c == 0 ? r.left_candidates.size() : r.right_candidates.size());
       }
       if (r.tip_mm && f.hand) *trace << " | error " << norm(*r.tip_mm - f.tip_mm) << " mm";
+      // Each view's tip against the exact one's projection (col, row px): which view, and which way.
+      const std::array<std::optional<Vec2>, 2> used{r.left_px, r.right_px};
+      for (std::size_t c = 0; c < 2; ++c)
+        if (used[c] && f.tip_px[c] && f.hand)
+          *trace << " | cam" << c << " 2D " << used[c]->x - f.tip_px[c]->x << "," << used[c]->y - f.tip_px[c]->y;
       if (r.tip_mm) *trace << " | tip " << r.tip_mm->x << "," << r.tip_mm->y << "," << r.tip_mm->z;
       *trace << "\n";
     }
