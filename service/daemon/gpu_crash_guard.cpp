@@ -75,7 +75,9 @@ bool read_marker(const std::filesystem::path& file, Marker& m) {
 
 }  // namespace
 
-std::string gpu_guard_identity() { return "lippmannd " + build_report().value("version", std::string("?")); }
+std::string gpu_guard_identity() {
+  return "lippmannd " + build_report().value("version", std::string("?"));
+}
 
 std::string GpuCrashGuard::previous_crash(const std::string& identity) {
   if (file_.empty()) return "";
@@ -106,8 +108,9 @@ void GpuCrashGuard::begin(const std::string& identity, const std::string& driver
     formats::write_file_atomically(file_, text.str());
     armed_ = true;
   } catch (const std::exception& e) {
-    if (!warned_) log_warning("GPU crash marker not written (a driver crash would repeat at every start): " +
-                              std::string(e.what()));
+    if (!warned_)
+      log_warning("GPU crash marker not written (a driver crash would repeat at every start): " +
+                  std::string(e.what()));
     warned_ = true;
   }
 }
