@@ -9,9 +9,14 @@
 
 namespace lippmann::daemon {
 
-RenderBackend::~RenderBackend() = default;
+// A clean stop is no crash: the marker of a GPU renderer still in its first
+// frames goes.
+RenderBackend::~RenderBackend() {
+  guard_.end();
+}
 
 void RenderBackend::use_cpu(const std::string& why) {
+  guard_.end();  // the GPU path left without a crash (a reload, a sink change, a failure)
   context_ = nullptr;
   if (headless_) retired_.push_back(std::move(headless_));
   reason_ = why;

@@ -167,6 +167,39 @@ TEST(LippmanndGpu, ADriverCrashIsRememberedAndTheNextStartDrawsOnTheCpu) {
   EXPECT_FALSE(fs::exists(marker)) << "the GPU drew its first frames: the marker should be gone";
 }
 
+TEST(LippmanndGpu, LeavingTheGpuOrStoppingCleanlyInItsFirstFramesIsNoCrash) {
+  // Two frames a second: the 30 frames after which the GPU is trusted take
+  // 15 s, so the marker is there while the checks run.
+  DaemonProcess d("gpu_crash_clean");
+  const fs::path marker = d.dir() / "state" / "gpu_attempt";
+  const std::string slow = "[simulation]\nfps = 2\n";
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n" + slow));
+  d.start({"--simulate"});
+  json s = d.wait_for([](const json& j) { return j["render"]["backend"] == "gpu" && j["frames"].get<int>() >= 1; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  ASSERT_LT(s["frames"].get<int>(), 25) << "too fast for the check";
+  EXPECT_TRUE(fs::exists(marker)) << "armed during the first frames";
+  // A reload to the CPU leaves the GPU path: no crash on record.
+  d.write_config(d.config_text("[render]\nbackend = \"cpu\"\n" + slow));
+  d.signal(SIGHUP);
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["render"]["backend"] == "cpu"; }, 30).is_null()) << d.log();
+  EXPECT_FALSE(fs::exists(marker)) << "the CPU draws: the marker should be gone";
+  // Back on the GPU, then a clean stop within its first frames.
+  d.write_config(d.config_text("[render]\nbackend = \"gpu\"\n" + slow));
+  d.signal(SIGHUP);
+  s = d.wait_for([](const json& j) { return j["render"]["backend"] == "gpu"; }, 30);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_TRUE(fs::exists(marker));
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(30), 0) << d.log();
+  EXPECT_FALSE(fs::exists(marker)) << "a clean stop is no crash";
+  // And the next start draws on the GPU.
+  d.start({"--simulate"});
+  s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 60);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "gpu") << s["render"];
+}
+
 TEST(LippmanndGpu, AMarkerOfAnotherDaemonVersionIsStaleAndTheGpuIsTried) {
   DaemonProcess d("gpu_crash_stale");
   const fs::path marker = d.dir() / "state" / "gpu_attempt";
