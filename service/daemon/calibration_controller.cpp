@@ -1,7 +1,6 @@
 #include "service/daemon/calibration_controller.h"
 
-#include <ctime>
-
+#include "common/clock.h"
 #include "service/daemon/log.h"
 #include "service/daemon/status_json.h"
 
@@ -10,19 +9,6 @@ namespace lippmann::daemon {
 namespace fs = std::filesystem;
 using nlohmann::json;
 using Event = calibration::CalibrationSession::Event;
-
-namespace {
-
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[32];
-  const std::size_t n = std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);  // 0: did not fit
-  return {buf, n};
-}
-
-}  // namespace
 
 CalibrationController::CalibrationController(TrackingPipeline& tracking, CalibrationEvents events)
     : tracking_(tracking), events_(std::move(events)) {}
@@ -103,7 +89,7 @@ void CalibrationController::finish() {
   c.transform = fit.transform;
   c.rms_mm = fit.rms_mm;
   c.points = session_->points();
-  c.fitted_at = utc_now();
+  c.fitted_at = common::utc_now_iso8601();
   // The skin box: the renewed one, or (not renewed) the one in force before.
   if (const auto renewed = session_->renewed_skin()) {
     c.skin = *renewed;

@@ -2,13 +2,12 @@
 
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
-#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <system_error>
 
+#include "common/clock.h"
 #include "formats/calibration_file.h"
 #include "service/daemon/build_info.h"
 #include "service/daemon/log.h"
@@ -16,15 +15,6 @@
 namespace lippmann::daemon {
 
 namespace {
-
-std::string utc_now() {
-  const auto t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  std::array<char, 32> buf{};
-  if (std::strftime(buf.data(), buf.size(), "%Y-%m-%dT%H:%M:%SZ", &tm) == 0) return "?";
-  return buf.data();
-}
 
 // This process: its pid and a time taken at the guard's first use (pids come
 // again after a reboot: the pid alone does not tell a marker this process
@@ -44,8 +34,9 @@ struct Marker {
   std::string driver;
 };
 
-// The marker's lines: "pid N", "identity TEXT", "since TIME". A line that is
-// not one of them is ignored; a file without a pid is no marker.
+// The marker's lines: "pid N", "process TAG", "identity TEXT", "since TIME",
+// "driver TEXT". A line that is not one of them is ignored; a file without a
+// pid is no marker.
 bool read_marker(const std::filesystem::path& file, Marker& m) {
   std::ifstream in(file);
   if (!in) return false;
@@ -101,8 +92,8 @@ void GpuCrashGuard::begin(const std::string& identity, const std::string& driver
   if (file_.empty()) return;
   std::ostringstream text;
   text << "# lippmannd: the GPU renderer is being made or drawing its first frames (docs/gpu.md)\n"
-       << "pid " << ::getpid() << "\nprocess " << process_tag() << "\nidentity " << identity << "\nsince " << utc_now()
-       << "\ndriver " << driver << "\n";
+       << "pid " << ::getpid() << "\nprocess " << process_tag() << "\nidentity " << identity << "\nsince "
+       << common::utc_now_iso8601() << "\ndriver " << driver << "\n";
   try {
     std::filesystem::create_directories(file_.parent_path());
     formats::write_file_atomically(file_, text.str());
@@ -121,10 +112,7 @@ void GpuCrashGuard::frame_drawn() {
 }
 
 void GpuCrashGuard::end() {
-  if (!armed_) return;
-  armed_ = false;
-  std::error_code ec;
-  std::filesystem::remove(file_, ec);
+  if (armed_) forget();
 }
 
 void GpuCrashGuard::forget() {
