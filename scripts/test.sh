@@ -25,7 +25,9 @@
 #     build-arm64/ through ccache, the unit and golden tests under
 #     qemu-user (less those that start built programs, and a few slow ones).
 # Every step runs even when an earlier one failed; the exit status is 1 when
-# any failed, and the last lines are ctest's own. Tests that need what the
+# any failed, and the last lines name each failed test with the tail of its
+# output (from ctest's Testing/Temporary logs), so a log cut to its end
+# still says what failed. Tests that need what the
 # machine lacks skip loudly.
 # LIPPMANN_TEST_MINIMAL=0 leaves out step 2, LIPPMANN_TEST_TIDY=0 step 3
 # (without step 2 it does not see the stand-ins only build-minimal/ compiles),
@@ -36,11 +38,25 @@ cd "$(dirname "$0")/.."
 jobs="${LIPPMANN_JOBS:-$(nproc)}"
 failed=()
 step() { echo "test.sh: == $* ($(date +%T))"; }
+summary=()
+# failed_tests STEP DIR: queue, for the end, the tests ctest in DIR recorded
+# as failed (LastTestsFailed.log) with the last 25 lines of each one's output.
+failed_tests() {
+  local list="$2/Testing/Temporary/LastTestsFailed.log" log="$2/Testing/Temporary/LastTest.log" name
+  [ -s "$list" ] || return 0
+  while IFS= read -r name; do
+    name="${name#*:}"
+    summary+=("test.sh: $1: FAILED $name, the end of its output:")
+    summary+=("$(awk -v t="$name" '$0 ~ "^[0-9]+/[0-9]+ Test: " && $3 == t {on = 1; n = 0; next}
+      on && /^<end of output>$/ {on = 0} on {buf[n++ % 25] = $0}
+      END {for (i = (n > 25 ? n - 25 : 0); i < n; i++) print "  | " buf[i % 25]}' "$log" 2>/dev/null)")
+  done <"$list"
+}
 
 step "Release build"
 bash scripts/build.sh
 step "Release tests"
-(cd build && ctest --output-on-failure -j "$jobs" --timeout 1500) || failed+=("release tests")
+(cd build && ctest --output-on-failure -j "$jobs" --timeout 1500) || { failed+=("release tests"); failed_tests "release tests" build; }
 
 if [ "${LIPPMANN_TEST_MINIMAL:-1}" != 0 ]; then
   step "minimal build (no libcamera, GPU or libgpiod)"
@@ -48,7 +64,7 @@ if [ "${LIPPMANN_TEST_MINIMAL:-1}" != 0 ]; then
     step "minimal tests (labels integration and features)"
     (cd build-minimal && ctest --output-on-failure -j "$jobs" --timeout 1500 -L '^(integration|features)$' \
       -LE '^(vm|style|package)$') ||
-      failed+=("minimal tests")
+      { failed+=("minimal tests"); failed_tests "minimal tests" build-minimal; }
   else
     failed+=("minimal build")
   fi
@@ -64,7 +80,7 @@ if [ "${LIPPMANN_TEST_ASAN:-1}" != 0 ]; then
   if bash scripts/build.sh debug-asan; then
     step "debug-asan tests (all but labels vm, style and package)"
     (cd build-asan && ctest --output-on-failure -j "$jobs" --timeout 1500 -LE '^(vm|style|package)$') ||
-      failed+=("debug-asan tests")
+      { failed+=("debug-asan tests"); failed_tests "debug-asan tests" build-asan; }
   else
     failed+=("debug-asan build")
   fi
@@ -77,10 +93,11 @@ fi
 
 if [ "${LIPPMANN_TEST_ARM64:-1}" != 0 ]; then
   step "arm64 cross build and its tests under qemu-user"
-  bash scripts/test-arm64.sh || failed+=("arm64")
+  bash scripts/test-arm64.sh || { failed+=("arm64"); failed_tests arm64 build-arm64; }
 fi
 
 if [ "${#failed[@]}" -gt 0 ]; then
+  [ "${#summary[@]}" -eq 0 ] || printf '%s\n' "${summary[@]}"
   echo "test.sh: failed: $(IFS=,; echo "${failed[*]}")"
   exit 1
 fi
