@@ -112,6 +112,11 @@ TEST(LippmanndAlign, ThePatternIsShownAdjustedSavedAndTheNextStartRendersTheScen
   EXPECT_EQ(r["ok"], false);
   EXPECT_NE(r["error"].get<std::string>().find("lens_pitch_px[0] = 0.5"), std::string::npos) << r;
   EXPECT_EQ(d.request("align rotation +nan")["ok"], false);
+  // Within +-10 m but beside the panel (issue 26: it blanked the panel and
+  // was saved): refused live, naming the overlap.
+  r = d.request("align offset-x = 10000");
+  EXPECT_EQ(r["ok"], false);
+  EXPECT_NE(r["error"].get<std::string>().find("covers 0 % of the panel"), std::string::npos) << r;
   s = d.status();
   EXPECT_EQ(s["registration"]["rotation_deg"], want.rotation_deg);
   EXPECT_EQ(s["registration"]["lens_pitch_px"], json({(*want.lens_pitch_px)[0], (*want.lens_pitch_px)[1]}));

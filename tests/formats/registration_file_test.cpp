@@ -77,6 +77,11 @@ TEST(RegistrationFile, BadFilesAreRefusedNamingTheFileTheKeyAndTheValue) {
        "registration.lens_pitch_px = [ 6.8 ]: must be an array of 2"},
       {kHeader + "rotation_deg = 0.0\npanel_offset_mm = [1e9, 0.0]\n",
        "registration.panel_offset_mm[0] = 1000000000: magnitude must be at most 10000 mm"},
+      // Within +-10 m, and the grid beside the panel: every start would show
+      // a black panel (issue 26).
+      {kHeader + "rotation_deg = 0.0\npanel_offset_mm = [10000.0, -10000.0]\n",
+       "registration.panel_offset_mm = [10000, -10000]: the lens grid (rotated 0 degrees) covers 0 % of the panel"},
+      {kHeader + "rotation_deg = 30.0\npanel_offset_mm = [120.0, 0.0]\n", "% of the panel, less than the 50 %"},
       {kHeader + "rotation_deg = 0.0\npanel_offset_mm = [0.0, nan]\n",
        "registration.panel_offset_mm[1] = nan: must be a finite number"},
       {kHeader + "rotation_deg = 0.0\n", "registration.panel_offset_mm: is required"},

@@ -2,6 +2,8 @@
 // docs/registration.md): the display model's rotated grid, the CPU renderer's
 // rotated path against the reference, and the hard cases.
 
+#include "render/registration.h"
+
 #include <gtest/gtest.h>
 #include <rapidcheck.h>
 #include <rapidcheck/gtest.h>
@@ -130,6 +132,69 @@ TEST(Registration, ValidationNamesKeyAndValue) {
   EXPECT_EQ(issues[0].value, "45.5");
   d.rotation_deg = -45.0;
   EXPECT_TRUE(validate(d).empty());
+}
+
+TEST(PanelGridOverlap, IsTheSharedAreaOverTheSmallerOneAndRefusesAGridBesideThePanel) {
+  const DisplayParams seed;  // grid 162 x 162 mm, panel 162.56 x 121.92 mm
+  const double pw = seed.panel_w_px * seed.pixel_pitch_mm, ph = seed.panel_h_px * seed.pixel_pitch_mm;
+  const double grid = seed.lens_nx * seed.lens_pitch_mm;
+  EXPECT_NEAR(panel_grid_overlap(seed), grid * ph / (pw * ph), 1e-12);
+  // Moved right by half the panel: the panel's left half meets the grid's right half.
+  DisplayParams d = seed;
+  d.panel_offset_x_mm = pw / 2;
+  EXPECT_NEAR(panel_grid_overlap(d), (grid / 2) * ph / (pw * ph), 1e-12);
+  d.panel_offset_x_mm = -pw / 2;  // the mirror image
+  EXPECT_NEAR(panel_grid_overlap(d), (grid / 2) * ph / (pw * ph), 1e-12);
+  // A small grid turned 45 degrees inside the panel: all of it (the smaller).
+  d = seed;
+  d.lens_nx = d.lens_ny = 40;
+  d.rotation_deg = 45;
+  EXPECT_NEAR(panel_grid_overlap(d), 1.0, 1e-12);
+  // Its diamond's tip just past the panel's right edge: a triangle is cut off.
+  const double half_diag = 40 * seed.lens_pitch_mm / std::sqrt(2.0);
+  d.panel_offset_x_mm = -(pw / 2 - half_diag) - 5;
+  const double side = 40 * seed.lens_pitch_mm;
+  EXPECT_NEAR(panel_grid_overlap(d), 1 - 5.0 * 5.0 / (side * side), 1e-9);
+  // Beside the panel, far away, or degenerate: 0, never NaN.
+  d = seed;
+  d.panel_offset_x_mm = 10000;
+  d.panel_offset_y_mm = -10000;
+  EXPECT_EQ(panel_grid_overlap(d), 0.0);
+  d.panel_offset_x_mm = pw / 2 + grid / 2;  // edge to edge
+  d.panel_offset_y_mm = 0;
+  EXPECT_EQ(panel_grid_overlap(d), 0.0);
+  // The check: at the edge of kMinPanelGridOverlap, named and with the figure.
+  Registration r;
+  r.offset_x_mm = 10000;
+  r.offset_y_mm = -10000;
+  const auto issues = validate_registration(r, seed);
+  ASSERT_EQ(issues.size(), 1U);
+  EXPECT_EQ(issues[0].key, "registration.panel_offset_mm");
+  EXPECT_EQ(issues[0].value, "[10000, -10000]");
+  EXPECT_NE(issues[0].message.find("covers 0 % of the panel"), std::string::npos) << issues[0].message;
+  r.offset_y_mm = 0;
+  r.offset_x_mm = 0.3 * pw;  // about 0.7 of the panel still covered
+  EXPECT_TRUE(validate_registration(r, seed).empty());
+  r.offset_x_mm = 0.75 * pw;  // the grid's right edge leaves less than half
+  EXPECT_EQ(validate_registration(r, seed).size(), 1U);
+}
+
+RC_GTEST_PROP(PanelGridOverlapProperty, IsAFractionForEveryFiniteRegistration, ()) {
+  DisplayParams d;
+  d.rotation_deg = *rc::gen::inRange(-450, 451) / 10.0;
+  d.panel_offset_x_mm = *rc::gen::inRange(-300000, 300001) / 1000.0;
+  d.panel_offset_y_mm = *rc::gen::inRange(-300000, 300001) / 1000.0;
+  d.lens_nx = *rc::gen::inRange(1, 400);
+  d.lens_ny = *rc::gen::inRange(1, 400);
+  const double f = panel_grid_overlap(d);
+  RC_ASSERT(std::isfinite(f));
+  RC_ASSERT(f >= 0.0);
+  RC_ASSERT(f <= 1.0);
+  // Rotating by 180 degrees about the centre and mirroring the offset is the same picture.
+  DisplayParams m = d;
+  m.panel_offset_x_mm = -d.panel_offset_x_mm;
+  m.panel_offset_y_mm = -d.panel_offset_y_mm;
+  RC_ASSERT(std::abs(panel_grid_overlap(m) - f) <= 1e-9);
 }
 
 TEST(RotatedRenderer, MatchesReferenceOnTheSeedDisplay) {
