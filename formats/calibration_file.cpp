@@ -1,6 +1,7 @@
 #include "formats/calibration_file.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -142,16 +143,42 @@ Calibration load_calibration_or_default(const fs::path& file, std::string& warni
 
 namespace {
 
+const char* file_kind(mode_t mode) {
+  if (S_ISLNK(mode)) return "a symbolic link";
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "of an unknown kind";
+}
+
 [[noreturn]] void fail_errno(const std::string& what, const fs::path& p) {
   throw std::runtime_error(p.string() + ": " + what + ": " + errno_text(errno));
 }
 
 }  // namespace
 
-void write_file_atomically(const fs::path& file, const std::string& text) {
+void write_file_atomically(const fs::path& file, const std::string& text, MissingDirectory missing) {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   std::error_code ec;
-  fs::create_directories(dir, ec);
+  if (missing == MissingDirectory::create) {
+    fs::create_directories(dir, ec);
+  } else if (!fs::is_directory(dir, ec)) {
+    throw std::runtime_error(dir.string() + ": no such directory (it is not created)");
+  }
+  // An existing target must be a regular file. The rename below replaces
+  // the name, not what it points to, but a link or a node at FILE is
+  // someone's (root's /dev/null replaced by a PNG): refused, left as it is.
+  // Checked on the name itself (lstat), so a link is seen as a link.
+  struct stat st {};
+  if (::lstat(file.c_str(), &st) == 0) {
+    if (!S_ISREG(st.st_mode))
+      throw std::runtime_error(file.string() + ": exists and is " + file_kind(st.st_mode) +
+                               ", not a regular file: not replaced");
+  } else if (errno != ENOENT) {
+    fail_errno("cannot inspect", file);
+  }
   const fs::path tmp = file.string() + ".tmp." + std::to_string(::getpid());
   // Created, never opened: O_EXCL | O_NOFOLLOW, so a file or a symbolic link
   // planted at the temporary name (it is predictable) is not written through.

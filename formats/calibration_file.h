@@ -49,10 +49,18 @@ Calibration load_calibration_or_default(const std::filesystem::path& file, std::
 /// naming the path and the system error.
 void save_calibration(const std::filesystem::path& file, const Calibration& c);
 
+/// What write_file_atomically does with a directory that is not there.
+enum class MissingDirectory { create, refuse };
+
 /// Writes `text` to `file` atomically: FILE.tmp.PID (created exclusively,
 /// never through a symbolic link), fsync, rename over FILE, fsync the
-/// directory. A symbolic link at FILE is replaced, not followed.
-void write_file_atomically(const std::filesystem::path& file, const std::string& text);
+/// directory. Files stay what they are: an existing FILE that is not a
+/// regular file (a symbolic link, a device node, a FIFO, a socket, a
+/// directory) is refused, never followed or replaced. A missing directory is
+/// created (the daemon's state) or, `refuse`, an error naming it (a path a
+/// user typed). Throws std::runtime_error naming the path and the reason.
+void write_file_atomically(const std::filesystem::path& file, const std::string& text,
+                           MissingDirectory missing = MissingDirectory::create);
 
 /// Removes the temporary files write_file_atomically(file) left when its
 /// process was killed mid-save: FILE.tmp.PID (PID all digits) beside `file`,

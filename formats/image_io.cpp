@@ -1,11 +1,15 @@
 #include "formats/image_io.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <string>
 #include <system_error>
 
+#include "common/errno_text.h"
 #include "formats/codecs.h"
 #include "formats/errors.h"
 
@@ -233,18 +237,36 @@ std::vector<std::uint8_t> encode_png(const render::ImageRGBA8& image) {
 }
 
 void save_image(const std::filesystem::path& file, const render::ImageRGBA8& image) {
-  const std::string failed = file.string() + ": cannot write image";
   std::vector<std::uint8_t> bytes;
   try {
     bytes = encode(image, file.extension().string());
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(file.string() + ": " + e.what());
   }
-  if (bytes.empty()) throw std::runtime_error(failed);
+  if (bytes.empty()) throw std::runtime_error(file.string() + ": cannot write image: the codec failed");
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  std::ofstream out(file, std::ios::binary);
-  out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  if (!out.flush()) throw std::runtime_error(failed);
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(file.string() + ": cannot write image: " + errno_text(errno));
+  // A write that fails part way (a full disk) leaves no file behind: a
+  // truncated or empty PNG would pass for a frame.
+  const char* p = reinterpret_cast<const char*>(bytes.data());
+  std::size_t left = bytes.size();
+  int error = 0;
+  while (left > 0 && error == 0) {
+    const ssize_t n = ::write(fd, p, left);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      error = n < 0 ? errno : ENOSPC;
+      break;
+    }
+    p += n;
+    left -= std::size_t(n);
+  }
+  if (::close(fd) != 0 && error == 0) error = errno;
+  if (error != 0) {
+    ::unlink(file.c_str());
+    throw std::runtime_error(file.string() + ": cannot write image: " + errno_text(error));
+  }
 }
 
 common::BgrImage load_bgr_image(const std::filesystem::path& file, const ImageLimits& limits) {

@@ -21,6 +21,8 @@ struct OneEuroParams {
   /// A gap longer than this (hand lost, camera stalled) restarts the filter at
   /// the new sample instead of gliding from a stale position.
   double reset_after_s = 0.5;
+
+  bool operator==(const OneEuroParams&) const = default;
 };
 
 class OneEuroFilter3 {

@@ -60,6 +60,8 @@ struct TipEstimatorParams {
   double velocity_cutoff_hz = 4;
   /// No prediction reaches further than this past the last sample.
   double max_horizon_s = 0.1;
+
+  bool operator==(const TipEstimatorParams&) const = default;
 };
 
 std::string to_string(TipEstimatorParams::Kind k);

@@ -64,10 +64,11 @@ void add_ctl(CLI::App& app) {
     const nlohmann::json j = ask(*socket, "screenshot", &png);
     if (png.size() != j.value("png_bytes", std::size_t(0)))
       throw std::runtime_error(*socket + ": screenshot truncated (" + std::to_string(png.size()) + " bytes)");
-    // Never through a link planted at FILE (the tool may run as root in a
-    // directory others can write): a temporary created exclusively beside
-    // it, renamed over it.
-    formats::write_file_atomically(*file, png);
+    // The tool may run as root in a directory others can write: a temporary
+    // created exclusively beside FILE, renamed over it; FILE, when it exists,
+    // must be a regular file (a link, a device node or a FIFO is refused and
+    // left as it is), and a missing directory is an error, not created.
+    formats::write_file_atomically(*file, png, formats::MissingDirectory::refuse);
     std::cout << "wrote " << *file << " (frame " << j.value("frame", 0) << ")\n";
   });
 }

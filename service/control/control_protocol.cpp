@@ -1,7 +1,9 @@
 #include "service/control/control_protocol.h"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <system_error>
@@ -195,6 +197,16 @@ std::optional<AlignRequest> parse_align(std::string_view arg, std::string& error
 std::string error_reply(std::string_view message) {
   return nlohmann::json{{"ok", false}, {"error", std::string(message)}}.dump(-1, ' ', false,
                                                                              nlohmann::json::error_handler_t::replace);
+}
+
+std::string retry_reply(std::string_view message, double retry_after_s, std::string_view retry_request) {
+  const double ms = std::isfinite(retry_after_s) ? std::clamp(std::ceil(retry_after_s * 1e3), 1.0, 60'000.0) : 1000.0;
+  return nlohmann::json{{"ok", false},
+                        {"error", std::string(message)},
+                        {"busy", true},
+                        {"retry_after_ms", static_cast<std::int64_t>(ms)},
+                        {"retry", std::string(retry_request)}}
+      .dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace lippmann::daemon

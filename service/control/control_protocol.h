@@ -88,4 +88,9 @@ const char* to_string(AlignRequest::Quantity q);
 /// {"ok":false,"error":MESSAGE}, MESSAGE escaped and made valid UTF-8.
 std::string error_reply(std::string_view message);
 
+/// A refusal the client retries by itself (control_ask): {"ok": false,
+/// "error": message, "busy": true, "retry_after_ms": N, "retry": request}:
+/// the verb is rate limited, and `retry` is the line to send after N ms.
+std::string retry_reply(std::string_view message, double retry_after_s, std::string_view retry_request);
+
 }  // namespace lippmann::daemon

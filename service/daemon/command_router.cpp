@@ -13,12 +13,16 @@ namespace {
 
 constexpr std::array kVerbs{
     VerbInfo{"status", "", "the status document (its keys: docs/daemon.md, \"Control socket and buttons\")", false},
-    VerbInfo{"reload", "",
-             "reload the configuration as SIGHUP does, answered when done (`lippmannd --reload`, the unit's "
-             "ExecReload); refused with the reason when the configuration is",
+    VerbInfo{"reload", "[since N]",
+             "reload the configuration as SIGHUP does, through the same coalescer (at most one a second), answered "
+             "when done (`lippmannd --reload`, the unit's ExecReload); refused with the reason when the "
+             "configuration is. Within a second of a reload: a retry reply naming `reload since N`, answered by the "
+             "next reload",
              false},
-    VerbInfo{"next-scene", "", "load the next scene (as a short press of the next-scene button)", false},
-    VerbInfo{"recalibrate", "", "start a calibration (as the recalibrate button)", false},
+    VerbInfo{"next-scene", "",
+             "load the next scene (as a short press of the next-scene button); at most two a second (a retry reply)",
+             false},
+    VerbInfo{"recalibrate", "", "start a calibration (as the recalibrate button); at most one a second", false},
     VerbInfo{"align", "[on|off|save|reset|QUANTITY +V|-V|=V]",
              "align mode: the pattern, adjustments, the registration file (docs/daemon.md, \"Alignment\"); none: "
              "toggle (as a long press of next-scene)",

@@ -2,7 +2,10 @@
 
 #include <sys/resource.h>
 
+#include <charconv>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include "common/clock.h"
 #include "formats/calibration_file.h"
@@ -148,7 +151,14 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
   // Everything that can fail is built first, so a failure leaves the old state.
   vision::Rig rig;
   vision::TrackerConfig tracker_config;
+  std::string rig_text;  // what the tracker is made from, to tell a reload that changed it
   if (!next.rig_file.empty()) {
+    // Read before it is loaded: a file replaced in between is then told as
+    // changed by the next reload, never kept stale.
+    std::ifstream in(next.rig_file, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    rig_text = bytes.str();
     const formats::RigFile rf = formats::load_rig_file(next.rig_file);
     rig = rf.rig;
     tracker_config = rf.tracker;
@@ -173,8 +183,15 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     calibration_.load(config_.state_dir);
   }
   tracker_config.motion.model = config_.follow.skew_model;
-  tracking_.configure(rig, tracker_config, !config_.rig_file.empty());
-  tracking_.set_skin(calibration_.active_skin());
+  // A reload that changed nothing the tracker is made from (the rig file's
+  // bytes, the skew model) keeps it: its learned room, its last tips and the
+  // follower's filter (issue 26: one SIGHUP was 3 s of `learning`).
+  const std::string tracker_identity =
+      config_.rig_file.string() + '\n' + rig_text + "\nskew_model=" + std::to_string(int(config_.follow.skew_model));
+  if (tracking_.configure(rig, tracker_config, !config_.rig_file.empty(), tracker_identity)) {
+    tracking_.set_skin(calibration_.active_skin());
+    if (!first) log_info("reload: the tracker is new (rig or tracking settings changed): the room is learned anew");
+  }
   follower_.set_config(config_.follow);
   hooks_.configure(config_.test);
   router_.enable_test_verbs(hooks_.verbs());
@@ -302,17 +319,22 @@ void Daemon::bind_verbs() {
     s["ok"] = true;
     return ControlReply{json_text(s), {}};
   });
-  router_.bind("reload", [this](const std::string&) {
-    // What the unit's ExecReload asks for (`lippmannd --reload`): the same
-    // reload as SIGHUP, answered when it is done, so that `systemctl reload`
-    // fails, with the reason, when the configuration is refused.
-    reloads_.reload_now("reload asked for over the control socket");
-    return reload_error_.empty()
-               ? ok_reply(true, "configuration reloaded (generation " + std::to_string(config_generation_) + ")")
-               : ok_reply(false, "the previous configuration stays in force: " + reload_error_);
+  router_.bind("reload", [this](const std::string& arg) { return reload_verb(arg); });
+  // Verbs that start work are rate limited (rate_limit.h); a request the
+  // state refuses anyway (calibrating, already calibrating) starts nothing
+  // and is answered at once.
+  router_.bind("next-scene", [this, result](const std::string&) {
+    if (calibration_.active()) return result(next_scene());
+    if (const double wait = next_scene_limit_.take(now_ns()); wait > 0)
+      return ControlReply{retry_reply("next-scene: at most two a second", wait, "next-scene"), {}};
+    return result(next_scene());
   });
-  router_.bind("next-scene", [this, result](const std::string&) { return result(next_scene()); });
-  router_.bind("recalibrate", [this, result](const std::string&) { return result(recalibrate()); });
+  router_.bind("recalibrate", [this, result](const std::string&) {
+    if (calibration_.active() || alignment_.on() || !cameras_.is_open()) return result(recalibrate());
+    if (const double wait = recalibrate_limit_.take(now_ns()); wait > 0)
+      return ControlReply{retry_reply("recalibrate: at most one a second", wait, "recalibrate"), {}};
+    return result(recalibrate());
+  });
   router_.bind("align", [this, result](const std::string& arg) {
     std::string error;
     const std::optional<AlignRequest> a = parse_align(arg, error);
@@ -321,6 +343,41 @@ void Daemon::bind_verbs() {
   router_.bind("screenshot", [this](const std::string&) { return screenshot(); });
   hooks_.bind_verbs(router_, cameras_,
                     [this](const std::string& name, const drivers::Press& p) { on_button(name, p); });
+}
+
+ControlReply Daemon::reload_verb(const std::string& arg) {
+  // What the unit's ExecReload asks for (`lippmannd --reload`): the same
+  // reload as SIGHUP, through the same coalescer, answered when it is done,
+  // so that `systemctl reload` fails, with the reason, when the
+  // configuration is refused. Within a second of the last reload the verb
+  // schedules the coalesced one and is told to ask "reload since N" (N: the
+  // reloads so far) after it: the retry is answered by the first reload that
+  // began after the request, however many peers ask meanwhile, and a storm
+  // of verbs costs one reload a second (issue 26).
+  auto outcome = [this] {
+    return reload_error_.empty()
+               ? ok_reply(true, "configuration reloaded (generation " + std::to_string(config_generation_) + ")")
+               : ok_reply(false, "the previous configuration stays in force: " + reload_error_);
+  };
+  std::optional<std::uint64_t> since;
+  if (!arg.empty()) {
+    std::uint64_t n = 0;
+    const char* end = arg.data() + arg.size();
+    if (arg.rfind("since ", 0) != 0 || std::from_chars(arg.data() + 6, end, n).ptr != end || arg.size() == 6)
+      return ok_reply(false, "reload takes no argument, or \"since N\" (a retry)");
+    since = n;
+  }
+  if (since && reloads_.reloads() > *since) return outcome();
+  if (reloads_.due()) {
+    reloads_.reload_now("the reload verb");
+    return outcome();
+  }
+  const std::uint64_t n = since.value_or(reloads_.reloads());
+  reloads_.request("the reload verb");
+  return {retry_reply("a reload is due in " + std::to_string(int(reloads_.wait_s() * 1e3)) +
+                          " ms (reloads are at most one a second)",
+                      reloads_.wait_s() + 0.02, "reload since " + std::to_string(n)),
+          {}};
 }
 
 std::pair<bool, std::string> Daemon::next_scene() {
@@ -456,6 +513,15 @@ json Daemon::status() const {
       {"registration", alignment_.report(scenes_.nominal_display())},
       {"output", out.describe()},
       {"output_dir_error", out.dir_error().empty() ? json(nullptr) : json(out.dir_error())},
+      {"frame_files",
+       [&] {
+         const std::optional<FrameFiles> f = out.sink().frame_files();
+         if (!f) return json(nullptr);
+         return json{{"written", f->written},
+                     {"skipped", f->skipped},
+                     {"failed", f->failed},
+                     {"last_error", f->last_error.empty() ? json(nullptr) : json(f->last_error)}};
+       }()},
       {"uptime_s", double(now_ns() - start_ns_) * 1e-9},
       {"cpu_s", process_cpu_s()},
       {"build", build_report()},
@@ -465,13 +531,15 @@ json Daemon::status() const {
   j.update(scenes_.report());
   if (control_) {
     const ControlCounters& c = control_->counters();
-    j["control"] = {{"connections", control_->connections()},
-                    {"served", c.served},
-                    {"refused_busy", c.refused_busy},
-                    {"bad_requests", c.bad_requests},
-                    {"timed_out", c.timed_out},
-                    {"disconnected", c.disconnected},
-                    {"throttled", c.throttled}};
+    j["control"] = {
+        {"connections", control_->connections()},
+        {"served", c.served},
+        {"refused_busy", c.refused_busy},
+        {"bad_requests", c.bad_requests},
+        {"timed_out", c.timed_out},
+        {"disconnected", c.disconnected},
+        {"throttled", c.throttled},
+        {"rate_limited", {{"next-scene", next_scene_limit_.refused()}, {"recalibrate", recalibrate_limit_.refused()}}}};
   }
   j.update(cameras_.report());
   if (const SimulationProbe* sim = cameras_.simulation())

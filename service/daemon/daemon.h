@@ -30,6 +30,7 @@
 #include "service/daemon/follower.h"
 #include "service/daemon/frame_stats.h"
 #include "service/daemon/presenter.h"
+#include "service/daemon/rate_limit.h"
 #include "service/daemon/reload_coalescer.h"
 #include "service/daemon/scene_player.h"
 #include "service/daemon/screenshot_cache.h"
@@ -86,6 +87,7 @@ class Daemon {
   void bind_verbs();
 
   // what the buttons and the control socket ask for: one code path for both
+  ControlReply reload_verb(const std::string& arg);
   std::pair<bool, std::string> next_scene();
   std::pair<bool, std::string> recalibrate();
   std::pair<bool, std::string> align(const AlignRequest& r);
@@ -126,6 +128,7 @@ class Daemon {
   Cameras cameras_;
   Buttons buttons_;
   ReloadCoalescer reloads_;
+  RateLimit next_scene_limit_{0.5}, recalibrate_limit_{1.0};
   CommandRouter router_;
   ScreenshotCache screenshots_;
   std::unique_ptr<ControlServer> control_;

@@ -10,8 +10,11 @@ Follower::Follower(const FollowConfig& config)
     : config_(config), estimator_(vision::make_tip_estimator(config.estimator)) {}
 
 void Follower::set_config(const FollowConfig& config) {
+  // The same estimator settings (a reload that changed something else) keep
+  // the filter and what it has learned of the motion.
+  const bool same_estimator = estimator_ && config.estimator == config_.estimator;
   config_ = config;
-  estimator_ = vision::make_tip_estimator(config_.estimator);
+  if (!same_estimator) estimator_ = vision::make_tip_estimator(config_.estimator);
 }
 
 void Follower::set_scene(Vec3 home_mm, double half_width_mm, double half_height_mm) {

@@ -29,6 +29,14 @@ struct Scanout {
   std::int64_t capture_ns = 0, scanout_ns = 0;
 };
 
+/// The frame files a sink writes (headless, output.every): written, left
+/// out because the writer was still busy, failed (no file is left behind)
+/// and why the last one failed.
+struct FrameFiles {
+  std::uint64_t written = 0, skipped = 0, failed = 0;
+  std::string last_error;
+};
+
 class FrameSink {
  public:
   virtual ~FrameSink() = default;
@@ -46,6 +54,8 @@ class FrameSink {
   virtual std::vector<Scanout> handle_events() { return {}; }
   /// Finishes pending work (files being written) before the daemon exits.
   virtual void flush() {}
+  /// What became of the frame files, when the sink writes them.
+  virtual std::optional<FrameFiles> frame_files() const { return std::nullopt; }
 
   /// The panel's mode, when the sink is a panel: frames of another size are
   /// centred, not scaled. Nothing: any size is shown as it is.

@@ -42,7 +42,7 @@ void HeadlessSink::present(const render::ImageRGBA8& frame, const FrameTag& tag)
   if (!writer_.joinable() || frame_index % std::uint64_t(every_) != 0) return;
   std::lock_guard<std::mutex> lock(mutex_);
   if (busy_ || pending_) {
-    ++skipped_;
+    ++files_.skipped;
     return;
   }
   pending_.emplace(shown_, frame_index);
@@ -56,13 +56,28 @@ void HeadlessSink::flush() {
 
 std::uint64_t HeadlessSink::written() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return written_;
+  return files_.written;
 }
 
 std::uint64_t HeadlessSink::skipped() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return skipped_;
+  return files_.skipped;
 }
+
+std::optional<FrameFiles> HeadlessSink::frame_files() const {
+  if (!writer_.joinable()) return std::nullopt;
+  std::lock_guard<std::mutex> lock(mutex_);
+  return files_;
+}
+
+namespace {
+
+bool is_power_of_ten(std::uint64_t n) {
+  while (n >= 10 && n % 10 == 0) n /= 10;
+  return n == 1;
+}
+
+}  // namespace
 
 void HeadlessSink::writer_loop() {
   std::unique_lock<std::mutex> lock(mutex_);
@@ -77,16 +92,26 @@ void HeadlessSink::writer_loop() {
     // Fits: 20 digits at most.
     static_cast<void>(
         std::snprintf(name, sizeof name, "frame_%06llu.png", static_cast<unsigned long long>(job.second)));
-    bool ok = true;
+    std::string error;
     try {
       formats::save_image(frames_dir() / name, job.first);
     } catch (const std::exception& e) {
-      ok = false;
-      log_warning(std::string("headless output: ") + e.what());
+      error = e.what();
     }
     lock.lock();
     busy_ = false;
-    if (ok) ++written_;
+    if (error.empty()) {
+      if (files_.failed > 0 && !files_.last_error.empty())
+        log_info("headless output: frame files written again (" + std::to_string(files_.failed) + " failed so far)");
+      files_.last_error.clear();
+      ++files_.written;
+    } else {
+      ++files_.failed;
+      if (is_power_of_ten(files_.failed))
+        log_warning("headless output: " + error + " (" + std::to_string(files_.failed) +
+                    " frame file(s) failed; none is left behind)");
+      files_.last_error = error;
+    }
     idle_.notify_all();
   }
 }

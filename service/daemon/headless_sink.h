@@ -4,6 +4,9 @@
 // also written as DIR/frames/frame_NNNNNN.png by a writer thread, so PNG
 // encoding (tens of ms) never stalls the frame loop. When the writer is still
 // busy with the previous file the frame is not written (counted in skipped()).
+// A write that fails (a full disk) leaves no file and is counted, with its
+// reason, in frame_files(); the log says the first, the 10th, 100th, ... and
+// when writes succeed again.
 
 #include <condition_variable>
 #include <filesystem>
@@ -31,6 +34,7 @@ class HeadlessSink final : public FrameSink {
   void flush() override;
   std::uint64_t written() const;
   std::uint64_t skipped() const;
+  std::optional<FrameFiles> frame_files() const override;
   std::filesystem::path frames_dir() const { return dir_.empty() ? dir_ : dir_ / "frames"; }
 
  private:
@@ -44,7 +48,7 @@ class HeadlessSink final : public FrameSink {
   std::condition_variable wake_, idle_;
   std::optional<std::pair<render::ImageRGBA8, std::uint64_t>> pending_;
   bool busy_ = false, stop_ = false;
-  std::uint64_t written_ = 0, skipped_ = 0;
+  FrameFiles files_;
   std::thread writer_;
 };
 

@@ -1,6 +1,7 @@
 #include "service/daemon/reload_coalescer.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "common/clock.h"
 
@@ -17,9 +18,15 @@ double ReloadCoalescer::delay_s(std::int64_t now_ns, std::int64_t last_reload_ns
   return std::max(0.01, min_interval_s - since_s);
 }
 
-void ReloadCoalescer::request() {
+double ReloadCoalescer::wait_s() const {
+  if (last_reload_ns_ == 0) return 0;
+  return std::max(0.0, min_interval_s_ - double(common::monotonic_now_ns() - last_reload_ns_) * 1e-9);
+}
+
+void ReloadCoalescer::request(const std::string& source) {
   ++requests_;
   ++waiting_;
+  if (sources_.find(source) == std::string::npos) sources_ += (sources_.empty() ? "" : ", ") + source;
   if (scheduled_) return;
   scheduled_ = true;
   timer_.arm(delay_s(common::monotonic_now_ns(), last_reload_ns_, min_interval_s_));
@@ -29,13 +36,14 @@ void ReloadCoalescer::on_timer() {
   if (!scheduled_) return;
   scheduled_ = false;
   const int n = waiting_;
-  reload_now("SIGHUP" + (n > 1 ? " (" + std::to_string(n) + " coalesced)" : std::string()));
+  reload_now(std::exchange(sources_, {}) + (n > 1 ? " (" + std::to_string(n) + " coalesced)" : std::string()));
 }
 
 void ReloadCoalescer::reload_now(const std::string& why) {
   // Stamped first: requests that arrive during the reload wait for its end.
   last_reload_ns_ = common::monotonic_now_ns();
   waiting_ = 0;
+  sources_.clear();
   ++reloads_;
   reload_(why);
 }

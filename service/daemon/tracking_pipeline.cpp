@@ -7,11 +7,15 @@ namespace lippmann::daemon {
 
 TrackingPipeline::TrackingPipeline() : tracker_(std::make_unique<vision::StereoTracker>(rig_, config_)) {}
 
-void TrackingPipeline::configure(const vision::Rig& rig, const vision::TrackerConfig& config, bool from_rig_file) {
+bool TrackingPipeline::configure(const vision::Rig& rig, const vision::TrackerConfig& config, bool from_rig_file,
+                                 const std::string& identity) {
+  if (identity_ && !identity.empty() && *identity_ == identity) return false;
   rig_ = rig;
   config_ = config;
   from_rig_file_ = from_rig_file;
+  identity_ = identity;
   tracker_ = std::make_unique<vision::StereoTracker>(rig_, config_);
+  return true;
 }
 
 vision::StereoResult TrackingPipeline::track(const drivers::StereoPair& pair, std::uint64_t superseded) {

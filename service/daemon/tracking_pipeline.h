@@ -27,8 +27,13 @@ class TrackingPipeline {
 
   /// The rig and the tracker settings (the rig file's, `from_rig_file`; else
   /// the defaults): a new tracker, the room to be learned anew. Its skin box
-  /// is the settings' until set_skin().
-  void configure(const vision::Rig& rig, const vision::TrackerConfig& config, bool from_rig_file);
+  /// is the settings' until set_skin(). `identity` names what rig and config
+  /// were made from (the rig file's path and bytes, the daemon's settings
+  /// that reach the tracker): the same identity again (a reload that changed
+  /// nothing the tracker uses) keeps the tracker, its learned room and its
+  /// last tips, and returns false; a new one returns true.
+  bool configure(const vision::Rig& rig, const vision::TrackerConfig& config, bool from_rig_file,
+                 const std::string& identity = {});
   const vision::Rig& rig() const { return rig_; }
   /// The tracker settings as configured (their skin box is the rig file's
   /// or the default, not the one in force).
@@ -68,6 +73,7 @@ class TrackingPipeline {
   vision::Rig rig_;
   vision::TrackerConfig config_;
   bool from_rig_file_ = false;
+  std::optional<std::string> identity_;  // nothing: the default tracker, never configured
   std::unique_ptr<vision::StereoTracker> tracker_;
   std::optional<vision::Vec3> tip_rig_mm_, tip_display_mm_;
   std::string status_ = "none";

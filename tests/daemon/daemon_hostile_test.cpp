@@ -9,12 +9,18 @@
 // took the loop to 0.07 frames a second.
 
 #include <gtest/gtest.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/un.h>
 
 #include <atomic>
 #include <cstring>
+#include <iostream>
 
+#include "common/errno_text.h"
 #include "common/utf8.h"
 #include "formats/calibration_file.h"
 #include "tests/daemon/daemon_process.h"
@@ -136,6 +142,138 @@ TEST(LippmanndHostile, ASighupStormIsOneReloadASecondAndTheLoopGoesOn) {
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
+/// How often `text` occurs in `log`.
+std::size_t count_of(const std::string& log, const std::string& text) {
+  std::size_t n = 0;
+  for (auto p = log.find(text); p != std::string::npos; p = log.find(text, p + 1)) ++n;
+  return n;
+}
+
+// Issue 26: the reload verb bypassed the SIGHUP coalescing (674 reloads in
+// 10 s, the tracked share 0.91 -> 0.06). Now a storm of verbs from two
+// clients is one reload a second, and `lippmannd --reload` (the unit's
+// ExecReload) asked in the middle of it still gets a real answer.
+TEST(LippmanndHostile, AReloadVerbStormIsCoalescedAndExecReloadStillGetsAnAnswer) {
+  DaemonProcess d("reload_verb_storm");
+  d.write_config(d.config_text("[output]\nevery = 0\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 10; }, 30).is_null()) << d.log();
+  std::atomic<bool> stop{false};
+  std::atomic<int> answered{0}, retry{0};
+  auto storm = [&] {
+    while (!stop) {
+      const json r = d.request_once("reload");
+      if (r.is_null()) continue;
+      ++answered;
+      if (r.contains("retry_after_ms")) {
+        ++retry;
+        EXPECT_EQ(r["busy"], true) << r;
+        EXPECT_EQ(r["retry"].get<std::string>().rfind("reload since ", 0), 0U) << r;
+      }
+    }
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  std::thread a(storm), b(storm);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const std::string cmd = std::string(LIPPMANND_BIN) + " --reload --config " + d.config_file().string() + " >'" +
+                          (d.dir() / "reload.out").string() + "' 2>&1";
+  const int rc = std::system(cmd.c_str());
+  std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  stop = true;
+  a.join();
+  b.join();
+  const double dt = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(rc, 0) << read_text(d.dir() / "reload.out");
+  EXPECT_NE(read_text(d.dir() / "reload.out").find("configuration reloaded"), std::string::npos)
+      << read_text(d.dir() / "reload.out");
+  const std::string log = d.log();
+  const std::size_t reloads = count_of(log, "configuration reloaded (generation");
+  EXPECT_GE(answered.load(), 20) << "the storm was not a storm";
+  EXPECT_GT(retry.load(), answered.load() / 2) << answered << " answered";
+  EXPECT_GE(reloads, 2U) << log;
+  EXPECT_LE(double(reloads), dt + 2) << answered << " verbs in " << dt << " s\n" << log;  // about one a second
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
+// Issue 26: every reload rebuilt the tracker (one SIGHUP: 59 frames of
+// `learning`, the boat at home). A reload that changes nothing the tracker
+// is made from keeps it; one that does (the skew model) makes a new one.
+TEST(LippmanndHostile, AReloadThatChangesNothingTheTrackerUsesKeepsTheLearnedRoom) {
+  DaemonProcess d("reload_keeps_tracker");
+  d.write_config(d.config_text("[output]\nevery = 0\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for_room(30).is_null()) << d.log();
+  // Status polled every 50 ms from each SIGHUP on, for 1.2 s (each SIGHUP
+  // its own reload): how many polls said `learning`.
+  auto learning_after = [&](int sighups) {
+    int learning = 0;
+    for (int k = 0; k < sighups; ++k) {
+      d.signal(SIGHUP);
+      for (int i = 0; i < 24; ++i) {
+        const json s = d.status();
+        if (!s.is_null() && s["fingertip"]["track"] == "learning") ++learning;
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      }
+    }
+    return learning;
+  };
+  const std::size_t before = count_of(d.log(), "configuration reloaded");
+  EXPECT_EQ(learning_after(3), 0) << d.log();
+  EXPECT_EQ(count_of(d.log(), "configuration reloaded"), before + 3) << d.log();
+  EXPECT_EQ(count_of(d.log(), "the tracker is new"), 0U) << d.log();
+  // The skew model reaches the tracker: a new one, which learns the room.
+  d.write_config(d.config_text("[output]\nevery = 0\n[filter]\nskew_model = \"velocity\"\n"));
+  EXPECT_GT(learning_after(1), 0) << d.log();
+  EXPECT_EQ(count_of(d.log(), "the tracker is new"), 1U) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
+// Issue 26: a loop of next-scene requests held the frame rate at 0.66-0.76
+// of quiet. Now at most two a second start a load; the rest are told when
+// to ask again.
+TEST(LippmanndHostile, NextSceneIsRateLimitedWithARetryAndTheLoopKeepsItsRate) {
+  DaemonProcess d("next_scene_storm");
+  d.write_config(d.config_text("[output]\nevery = 0\n"));
+  const fs::path out = d.dir() / "out";
+  d.start({"--simulate", "--output-dir", out.string()});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 20; }, 30).is_null()) << d.log();
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const double quiet = rate_over(out / "status.json", 3.0);
+  std::atomic<bool> stop{false};
+  std::atomic<int> ok{0}, retry{0};
+  std::thread storm([&] {
+    while (!stop) {
+      const json r = d.request_once("next-scene");
+      if (r.is_null()) continue;
+      if (r["ok"] == true) ++ok;
+      if (r.contains("retry_after_ms")) {
+        ++retry;
+        EXPECT_LE(r["retry_after_ms"].get<int>(), 500) << r;
+      }
+    }
+  });
+  const double loaded = rate_over(out / "status.json", 4.0);
+  stop = true;
+  storm.join();
+  EXPECT_GE(ok.load(), 4) << retry;
+  EXPECT_LE(ok.load(), 12) << "at most two a second over about 5 s; " << retry << " told to retry";
+  EXPECT_GT(retry.load(), ok.load());
+  EXPECT_GT(loaded, 0.5 * quiet) << "quiet " << quiet << " fps, storm " << loaded << " fps";
+  const json s = d.status();
+  EXPECT_GT(s["control"]["rate_limited"]["next-scene"].get<int>(), 0) << s["control"];
+  // `lippmann ctl next-scene` retries by itself: asked right after a load
+  // started, it is told to wait, waits, and succeeds.
+  std::this_thread::sleep_for(std::chrono::milliseconds(600));
+  ASSERT_EQ(d.request_once("next-scene")["ok"], true);
+  EXPECT_EQ(d.request_once("next-scene")["busy"], true);
+  const std::string cmd = std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " next-scene >/dev/null";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 TEST(LippmanndHostile, ASceneNamedInLatin1KeepsStatusAndLogWellFormed) {
   DaemonProcess d("latin1");
   const fs::path scenes = d.dir() / "scenes";
@@ -179,24 +317,130 @@ TEST(LippmanndHostile, AnOutputDirectoryThatCannotBeWrittenIsSaidAndTheLoopRuns)
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
-TEST(LippmanndHostile, AScreenshotIsNeverWrittenThroughAPlantedLink) {
-  DaemonProcess d("screenshot_link");
+/// `lippmann ctl screenshot TARGET` against the daemon: its exit status, and
+/// what it printed on stderr.
+std::pair<int, std::string> ctl_screenshot(const DaemonProcess& d, const fs::path& target) {
+  const fs::path err = d.dir() / "ctl.err";
+  const std::string cmd = std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " screenshot '" +
+                          target.string() + "' >/dev/null 2>'" + err.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_text(err)};
+}
+
+TEST(LippmanndHostile, AScreenshotTargetStaysWhatItIsAndAMissingDirectoryIsNotCreated) {
+  DaemonProcess d("screenshot_targets");
   d.write_config(d.config_text("[output]\nevery = 0\n"));
   d.start({"--simulate"});
   ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 2; }, 30).is_null()) << d.log();
-  // Someone who may write the directory plants a link to a file the user owns.
+  // Someone who may write the directory plants a link to a file the user
+  // owns, a link to a device node, and a FIFO: each is refused, named, and
+  // left exactly as it was (before, a link was replaced by a PNG file).
   const fs::path victim = d.dir() / "victim.txt";
   std::ofstream(victim) << "precious";
-  const fs::path shot = d.dir() / "shot.png";
-  fs::create_symlink(victim, shot);
-  const std::string cmd = std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " screenshot " +
-                          shot.string() + " >/dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const fs::path to_file = d.dir() / "to_file.png", to_node = d.dir() / "to_node.png", fifo = d.dir() / "fifo.png";
+  fs::create_symlink(victim, to_file);
+  fs::create_symlink("/dev/null", to_node);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0);
+  for (const fs::path& t : {to_file, to_node}) {
+    const auto [rc, err] = ctl_screenshot(d, t);
+    EXPECT_NE(rc, 0) << t;
+    EXPECT_NE(err.find(t.string() + ": exists and is a symbolic link, not a regular file"), std::string::npos) << err;
+    EXPECT_TRUE(fs::is_symlink(t)) << t;
+  }
+  EXPECT_EQ(fs::read_symlink(to_node), "/dev/null");
   EXPECT_EQ(read_text(victim), "precious");
-  EXPECT_FALSE(fs::is_symlink(shot));
+  {
+    const auto [rc, err] = ctl_screenshot(d, fifo);
+    EXPECT_NE(rc, 0);
+    EXPECT_NE(err.find("is a FIFO, not a regular file"), std::string::npos) << err;
+    EXPECT_TRUE(fs::is_fifo(fifo));
+  }
+  // A real character device node where this machine lets the test make one
+  // (root outside a user namespace): the same refusal.
+  const fs::path node = d.dir() / "null_node.png";
+  if (::mknod(node.c_str(), S_IFCHR | 0666, ::makedev(1, 3)) == 0) {
+    const auto [rc, err] = ctl_screenshot(d, node);
+    EXPECT_NE(rc, 0);
+    EXPECT_NE(err.find("is a character device, not a regular file"), std::string::npos) << err;
+    EXPECT_TRUE(fs::is_character_file(node));
+  } else {
+    std::cout << "NOTE: mknod not permitted here (" << errno_text(errno)
+              << "): the device-node case is covered by the link to /dev/null only\n";
+  }
+  // A missing directory is an error naming it, and stays missing.
+  {
+    const auto [rc, err] = ctl_screenshot(d, d.dir() / "no" / "such" / "dir" / "shot.png");
+    EXPECT_NE(rc, 0);
+    EXPECT_NE(err.find((d.dir() / "no" / "such" / "dir").string() + ": no such directory"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(d.dir() / "no"));
+  }
+  // An existing regular file is replaced, and no temporary is left.
+  const fs::path shot = d.dir() / "shot.png";
+  std::ofstream(shot) << "old";
+  {
+    const auto [rc, err] = ctl_screenshot(d, shot);
+    ASSERT_EQ(rc, 0) << err;
+  }
   EXPECT_EQ(read_text(shot).substr(1, 3), "PNG");
+  for (const auto& e : fs::directory_iterator(d.dir()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
+// A full disk (an 8 MiB tmpfs, in a mount namespace of this test process's
+// own): every frame file fails, none is left behind (before: 283 of 283
+// frames were 0-byte frame_NNNNNN.png files), status counts the failures
+// with the reason, and the loop goes on.
+TEST(LippmanndHostile, FrameWritesOnAFullDiskLeaveNoFilesAndStatusSaysSo) {
+  DaemonProcess d("full_disk");
+  const fs::path out = d.dir() / "out";
+  fs::create_directories(out);
+  if (::unshare(CLONE_NEWNS) != 0 || ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
+      ::mount("lippmann-full", out.c_str(), "tmpfs", 0, "size=8m") != 0)
+    GTEST_SKIP() << "SKIP: NEEDS a private mount namespace and tmpfs (root with CAP_SYS_ADMIN): "
+                 << errno_text(errno);
+  // The frames directory exists and the disk is then full: what a disk
+  // that filled while the daemon ran looks like.
+  fs::create_directories(out / "frames");
+  {
+    std::ofstream fill(out / "fill");
+    const std::string block(65536, 'x');
+    for (int i = 0; i < 256 && fill; ++i) fill << block << std::flush;
+  }
+  d.write_config(d.config_text("[output]\nevery = 1\ndir = \"" + out.string() + "\"\n"));
+  d.start({"--simulate"});
+  const json s = d.wait_for(
+      [](const json& j) {
+        return j["frames"].get<int>() >= 20 && j["frame_files"].is_object() && j["frame_files"]["failed"] >= 5;
+      },
+      30);
+  ASSERT_FALSE(s.is_null()) << d.status() << d.log();
+  EXPECT_EQ(s["frame_files"]["written"], 0) << s["frame_files"];
+  EXPECT_NE(s["frame_files"]["last_error"].get<std::string>().find("No space left on device"), std::string::npos)
+      << s["frame_files"];
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(out / "frames")) {
+    ++files;
+    ADD_FAILURE() << "left behind: " << e.path() << " (" << fs::file_size(e.path()) << " bytes)";
+  }
+  EXPECT_EQ(files, 0);
+  // Logged once, not once a frame (the first, 10th, 100th ...).
+  const std::string log = d.log();
+  std::size_t warnings = 0;
+  for (std::size_t at = log.find("frame file(s) failed"); at != std::string::npos;
+       at = log.find("frame file(s) failed", at + 1))
+    ++warnings;
+  EXPECT_GE(warnings, 1U) << log;
+  EXPECT_LE(warnings, 3U) << log;
+  // Space again: the files are written again, and the log says so.
+  fs::remove(out / "fill");
+  const json again = d.wait_for([](const json& j) { return j["frame_files"]["written"].get<int>() >= 3; }, 30);
+  ASSERT_FALSE(again.is_null()) << d.status()["frame_files"];
+  EXPECT_NE(d.log().find("frame files written again"), std::string::npos) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+  ::umount2(out.c_str(), MNT_DETACH);
 }
 
 TEST(LippmanndHostile, StaleTemporariesGoAtStartAndTheLimitsTableApplies) {
@@ -231,6 +475,33 @@ TEST(AtomicWrite, ALinkPlantedAtTheTemporaryNameIsNotWrittenThrough) {
   EXPECT_EQ(read_text(victim), "precious");
   EXPECT_EQ(read_text(file), "{}\n");
   EXPECT_FALSE(fs::exists(file.string() + ".tmp." + std::to_string(::getpid())));
+  fs::remove_all(dir);
+}
+
+TEST(AtomicWrite, ATargetThatIsNotARegularFileIsRefusedAndAMissingDirectoryOnlyCreatedWhenAsked) {
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_atomic_kinds_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "a_directory");
+  fs::create_symlink("/dev/null", dir / "link");
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0644), 0);
+  const std::pair<const char*, const char*> kinds[] = {
+      {"link", "a symbolic link"}, {"fifo", "a FIFO"}, {"a_directory", "a directory"}};
+  for (const auto& [name, kind] : kinds) {
+    try {
+      formats::write_file_atomically(dir / name, "x");
+      ADD_FAILURE() << name << " was replaced";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()),
+                (dir / name).string() + ": exists and is " + kind + ", not a regular file: not replaced");
+    }
+  }
+  EXPECT_TRUE(fs::is_symlink(dir / "link"));
+  EXPECT_TRUE(fs::is_fifo(dir / "fifo"));
+  EXPECT_THROW(formats::write_file_atomically(dir / "new" / "f", "x", formats::MissingDirectory::refuse),
+               std::runtime_error);
+  EXPECT_FALSE(fs::exists(dir / "new"));
+  formats::write_file_atomically(dir / "new" / "f", "x");  // the daemon's state: created
+  EXPECT_EQ(read_text(dir / "new" / "f"), "x");
   fs::remove_all(dir);
 }
 

@@ -100,8 +100,19 @@ class DaemonProcess {
   void signal(int sig) const { ::kill(pid_, sig); }
   bool running() const { return pid_ > 0; }
 
-  /// One control request; the reply's JSON (null when the daemon does not answer).
+  /// One control request; the reply's JSON (null when the daemon does not
+  /// answer). A rate-limited verb's retry reply is retried as `lippmann ctl`
+  /// does (after retry_after_ms, with its "retry" line); request_once does not.
   nlohmann::json request(const std::string& r, std::string* payload = nullptr) const {
+    std::string asked = r;
+    for (int tries = 0;; ++tries) {
+      nlohmann::json j = request_once(asked, payload);
+      if (j.is_null() || !j.contains("retry_after_ms") || tries >= 20) return j;
+      std::this_thread::sleep_for(std::chrono::milliseconds(j["retry_after_ms"].get<int>()));
+      asked = j.value("retry", asked);
+    }
+  }
+  nlohmann::json request_once(const std::string& r, std::string* payload = nullptr) const {
     try {
       const ControlReply reply = control_request(socket(), r, 10.0);
       if (payload) *payload = reply.payload;

@@ -3,12 +3,17 @@
 #include "formats/image_io.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <opencv2/imgcodecs.hpp>
+
+#include "tests/common/test_files.h"
 
 namespace lippmann::formats {
 namespace {
@@ -62,6 +67,45 @@ TEST(ImageIo, SaveImageWritesTheEncodedPngAndLoadsBack) {
   const std::vector<std::uint8_t> written{std::istreambuf_iterator<char>(in), {}};
   EXPECT_EQ(written, encode_png(img));
   EXPECT_EQ(load_image(file).pixels, img.pixels);
+  fs::remove_all(dir);
+}
+
+// A write the kernel stops part way (here RLIMIT_FSIZE: write(2) fails with
+// EFBIG past the limit, as it fails with ENOSPC on a full disk) leaves no
+// file, and the error names the file and the reason. Before, the frame files
+// of a full disk stayed behind as 0-byte PNGs. Run in a child, whose limit
+// and SIGXFSZ disposition are its own.
+TEST(ImageIo, AWriteThatFailsPartWayLeavesNoFile) {
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_image_io_full_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path file = dir / "frame_000001.png";
+  const fs::path report = dir / "report.txt";
+  const render::ImageRGBA8 img = gradient(64, 64);  // a PNG of some KB
+  ASSERT_GT(encode_png(img).size(), 2048U);
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    static_cast<void>(std::signal(SIGXFSZ, SIG_IGN));
+    const rlimit lim{1024, 1024};
+    ::setrlimit(RLIMIT_FSIZE, &lim);
+    std::string what = "no error";
+    try {
+      save_image(file, img);
+    } catch (const std::exception& e) {
+      what = e.what();
+    }
+    const rlimit unlimited{RLIM_INFINITY, RLIM_INFINITY};
+    ::setrlimit(RLIMIT_FSIZE, &unlimited);
+    std::ofstream(report) << what;
+    ::_exit(0);
+  }
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  const std::string what = test::read_text(report);
+  EXPECT_EQ(what, file.string() + ": cannot write image: File too large");
+  EXPECT_FALSE(fs::exists(file));
   fs::remove_all(dir);
 }
 
