@@ -36,7 +36,39 @@ void epoll_set(int epoll, int op, int fd, std::uint32_t events) {
   ::epoll_ctl(epoll, op, fd, &ev);
 }
 
+// Reads and drops what the client sent and the server will not read (bytes
+// after the request line, the rest of a request over the size limit) before
+// the descriptor is closed: a Unix socket closed with unread data resets the
+// peer (ECONNRESET), and the client could lose the reply already sent.
+// Bounded: a client still sending is not waited for.
+void drain(int fd) {
+  static_cast<void>(::shutdown(fd, SHUT_WR));
+  std::array<char, 4096> sink{};
+  for (int i = 0; i < 16; ++i)
+    if (::recv(fd, sink.data(), sink.size(), MSG_DONTWAIT) <= 0) break;
+}
+
 }  // namespace
+
+std::string slot_refusal(const PeerCredentials& peer, bool privileged, const std::vector<PeerCredentials>& open,
+                         const std::vector<bool>& open_privileged, const ControlLimits& limits) {
+  if (open.size() >= limits.max_clients) return "busy: " + std::to_string(limits.max_clients) + " connections open";
+  std::size_t same_pid = 0, same_uid = 0, unprivileged = 0;
+  for (std::size_t i = 0; i < open.size(); ++i) {
+    same_pid += open[i].pid == peer.pid ? 1 : 0;
+    same_uid += open[i].uid == peer.uid ? 1 : 0;
+    unprivileged += i < open_privileged.size() && open_privileged[i] ? 0 : 1;
+  }
+  const std::string share = std::to_string(limits.max_per_peer);
+  if (same_pid >= limits.max_per_peer) return "busy: this process holds " + share + " connections, its share";
+  if (privileged) return {};
+  if (same_uid >= limits.max_per_peer) return "busy: this user holds " + share + " connections, its share";
+  const std::size_t pool = limits.max_clients - std::min(limits.max_clients, limits.reserved_slots);
+  if (unprivileged >= pool)
+    return "busy: " + std::to_string(pool) + " connections open (the other " +
+           std::to_string(limits.max_clients - pool) + " are kept for root and the daemon's user)";
+  return {};
+}
 
 ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimits limits)
     : path_(std::move(socket_path)), handler_(std::move(handler)), limits_(limits) {
@@ -104,7 +136,10 @@ void ControlServer::serve_ready() {
     bool alive = true;
     if (!c.replying && (what & (EPOLLIN | EPOLLHUP | EPOLLERR))) alive = on_readable(c, now);
     if (alive && c.replying && (what & (EPOLLOUT | EPOLLHUP | EPOLLERR))) alive = on_writable(c);
-    if (!alive) clients_.erase(it);  // closes the descriptor, which leaves the epoll set
+    if (!alive) {
+      drain(fd);
+      clients_.erase(it);  // closes the descriptor, which leaves the epoll set
+    }
   }
   drop_expired(now);
   if (!accepting_ && may_accept(now)) {
@@ -124,13 +159,29 @@ void ControlServer::accept_all(std::int64_t now) {
     if (fd < 0) return;  // EAGAIN: nobody else waiting (or out of descriptors: the next wake-up retries)
     common::UniqueFd client(fd);
     tokens_ -= 1.0;
-    if (clients_.size() >= limits_.max_clients) {
+    ucred cred{};
+    socklen_t len = sizeof cred;
+    PeerCredentials peer;
+    if (::getsockopt(fd, SOL_SOCKET, SO_PEERCRED, &cred, &len) == 0) peer = {.pid = cred.pid, .uid = cred.uid};
+    const bool privileged = peer.uid == 0 || peer.uid == ::geteuid();
+    std::vector<PeerCredentials> open;
+    std::vector<bool> open_privileged;
+    open.reserve(clients_.size());
+    open_privileged.reserve(clients_.size());
+    for (const auto& [other_fd, other] : clients_) {
+      open.push_back(other.peer);
+      open_privileged.push_back(other.privileged);
+    }
+    if (const std::string refusal = slot_refusal(peer, privileged, open, open_privileged, limits_); !refusal.empty()) {
       ++counters_.refused_busy;
-      const std::string busy = error_reply("busy: " + std::to_string(limits_.max_clients) + " connections open") + "\n";
+      const std::string busy = error_reply(refusal) + "\n";
       static_cast<void>(::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT));
+      drain(fd);
       continue;
     }
     Client c{.fd = std::move(client),
+             .peer = peer,
+             .privileged = privileged,
              .reader = RequestReader(limits_.max_request_bytes),
              .out = {},
              .sent = 0,
@@ -209,6 +260,7 @@ void ControlServer::drop_expired(std::int64_t now) {
         const std::string late = error_reply("request not complete within the deadline") + "\n";
         static_cast<void>(::send(it->first, late.data(), late.size(), MSG_NOSIGNAL | MSG_DONTWAIT));
       }
+      drain(it->first);
       it = clients_.erase(it);
     } else {
       ++it;

@@ -18,6 +18,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "common/unique_fd.h"
 #include "service/control/control_protocol.h"
@@ -34,12 +35,31 @@ struct ControlLimits {
   /// (a status reply costs the loop about 0.1-0.2 ms; 64 a second, about 1 %).
   double max_accepts_per_s = 64;
   double accept_burst = 32;
+  /// Per peer (SO_PEERCRED): no process holds more than max_per_peer
+  /// connections, nor does any uid other than root and the daemon's own; and
+  /// those other uids together leave reserved_slots of max_clients free, so
+  /// that `systemctl reload` (root) and the daemon's user always get in
+  /// while a member of the socket's group holds all it may.
+  std::size_t max_per_peer = 4;
+  std::size_t reserved_slots = 2;
 };
+
+/// A connected peer as the kernel tells it (SO_PEERCRED).
+struct PeerCredentials {
+  int pid = 0;
+  unsigned uid = 0;
+};
+
+/// Why a new connection from `peer` gets no slot (empty: it does), given
+/// the peers holding the open connections; `privileged`: root or the
+/// daemon's own uid. The policy of ControlLimits' per-peer limits, pure.
+std::string slot_refusal(const PeerCredentials& peer, bool privileged, const std::vector<PeerCredentials>& open,
+                         const std::vector<bool>& open_privileged, const ControlLimits& limits);
 
 /// What the server has seen since it started (for status).
 struct ControlCounters {
   std::uint64_t served = 0;        ///< requests answered in full
-  std::uint64_t refused_busy = 0;  ///< connections over max_clients
+  std::uint64_t refused_busy = 0;  ///< connections over max_clients, or over a peer's share
   std::uint64_t bad_requests = 0;  ///< too long, not ASCII, empty
   std::uint64_t timed_out = 0;     ///< dropped at a deadline
   std::uint64_t disconnected = 0;  ///< went away before the reply was taken
@@ -72,6 +92,8 @@ class ControlServer {
  private:
   struct Client {
     common::UniqueFd fd;
+    PeerCredentials peer;
+    bool privileged = false;
     RequestReader reader;
     std::string out;  ///< reply line and payload
     std::size_t sent = 0;

@@ -18,8 +18,7 @@ class RateLimit {
   /// 0 when the work may start at `now_ns` (it is then counted as started),
   /// else the seconds until it may (the request is counted as refused).
   double take(std::int64_t now_ns) {
-    const double wait =
-        last_ns_ == 0 ? 0.0 : std::max(0.0, min_interval_s_ - double(now_ns - last_ns_) * 1e-9);
+    const double wait = last_ns_ == 0 ? 0.0 : std::max(0.0, min_interval_s_ - double(now_ns - last_ns_) * 1e-9);
     if (wait > 0) {
       ++refused_;
       return wait;

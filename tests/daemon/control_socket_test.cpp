@@ -7,10 +7,14 @@
 #include <gtest/gtest.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -256,7 +260,7 @@ TEST_F(ControlServerTest, ARequestHasOneDeadlineHoweverItTrickles) {
 }
 
 TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
-  start({.max_clients = 8, .request_timeout_s = 0.2, .accept_burst = 100});
+  start({.max_clients = 8, .request_timeout_s = 0.2, .accept_burst = 100, .max_per_peer = 64});
   std::vector<UniqueFd> idle;
   idle.reserve(40);
   for (int i = 0; i < 40; ++i) idle.push_back(connect_client());
@@ -276,7 +280,7 @@ TEST_F(ControlServerTest, HalfOpenConnectionsAreCappedAndExpire) {
 }
 
 TEST_F(ControlServerTest, AStormOfClientsIsServedAtTheAcceptRateAndWaitsInTheBacklog) {
-  start({.max_accepts_per_s = 20, .accept_burst = 5});
+  start({.max_accepts_per_s = 20, .accept_burst = 5, .max_per_peer = 64});
   std::vector<UniqueFd> storm;
   storm.reserve(20);
   for (int i = 0; i < 20; ++i) {
@@ -345,6 +349,102 @@ TEST_F(ControlServerTest, BadRequestsGetAnErrorNotTheHandler) {
   EXPECT_NE(nlohmann::json::parse(received(long_one.get()))["error"].get<std::string>().find("longer than 64"),
             std::string::npos);
   EXPECT_NE(nlohmann::json::parse(received(latin.get()))["error"].get<std::string>().find("0xe9"), std::string::npos);
+}
+
+TEST(SlotRefusal, NoPeerHoldsMoreThanItsShareAndRootKeepsTheReservedSlots) {
+  const ControlLimits limits{.max_clients = 6, .max_per_peer = 3, .reserved_slots = 2};
+  const PeerCredentials a1{.pid = 100, .uid = 1000}, a2{.pid = 101, .uid = 1000}, b{.pid = 200, .uid = 1001};
+  const PeerCredentials root1{.pid = 1, .uid = 0}, root2{.pid = 2, .uid = 0};
+  // One process, then one user, up to its share.
+  EXPECT_EQ(slot_refusal(a1, false, {a1, a1}, {false, false}, limits), "");
+  EXPECT_NE(slot_refusal(a1, false, {a1, a1, a1}, {false, false, false}, limits).find("this process holds 3"),
+            std::string::npos);
+  EXPECT_NE(slot_refusal(a2, false, {a1, a1, a1}, {false, false, false}, limits).find("this user holds 3"),
+            std::string::npos);
+  // Other users together leave the reserved slots: 4 of 6.
+  const std::vector<PeerCredentials> four{a1, a1, a2, b};
+  const std::vector<bool> none(4, false);
+  EXPECT_NE(slot_refusal(b, false, four, none, limits).find("kept for root and the daemon's user"), std::string::npos);
+  EXPECT_EQ(slot_refusal(root1, true, four, none, limits), "");
+  // Root is held to the per-process share only, and to the total.
+  EXPECT_EQ(slot_refusal(root2, true, {a1, a1, a2, b, root1}, {false, false, false, false, true}, limits), "");
+  EXPECT_NE(slot_refusal(root2, true, {a1, a1, a2, b, root1, root1}, std::vector<bool>(6, true), limits)
+                .find("6 connections open"),
+            std::string::npos);
+  EXPECT_NE(slot_refusal(root1, true, {root1, root1, root1}, {true, true, true}, limits).find("this process"),
+            std::string::npos);
+}
+
+// Issue 26: one member of the socket's group holding every slot left 3 of
+// 10 `ctl status` calls working. Here a real other user (a child that
+// setuid()s to nobody) holds as many connections as it can; it gets its
+// share, and root still gets in. Needs root (to change uid).
+TEST_F(ControlServerTest, AnotherUserHoldingSlotsGetsItsShareAndRootStillGetsIn) {
+  if (::geteuid() != 0) GTEST_SKIP() << "SKIP: NEEDS root (a child changes to another uid)";
+  start({.max_clients = 6, .request_timeout_s = 5.0, .max_per_peer = 3, .reserved_slots = 2});
+  ::chmod(server_->path().c_str(), 0666);  // the other user may connect (the daemon's is 0660 with a group)
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Holds 6 connections, never sending; says how many it has, then waits to be killed.
+    if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(2);
+    std::vector<int> fds;
+    for (int i = 0; i < 6; ++i) {
+      const int fd = ::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0);
+      sockaddr_un a{};
+      a.sun_family = AF_UNIX;
+      std::memcpy(a.sun_path, server_->path().c_str(), server_->path().string().size() + 1);
+      if (::connect(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) fds.push_back(fd);
+    }
+    const char n = char('0' + fds.size());
+    static_cast<void>(::write(ready[1], &n, 1));
+    ::pause();
+    ::_exit(0);
+  }
+  ::close(ready[1]);
+  char n = 0;
+  ASSERT_EQ(::read(ready[0], &n, 1), 1);
+  ::close(ready[0]);
+  EXPECT_EQ(n, '6');  // the kernel queued all six
+  serve_for(50);
+  EXPECT_EQ(server_->connections(), 3U) << "the other user's share";
+  EXPECT_EQ(server_->counters().refused_busy, 3U);
+  // Root: a request from this process is served although the other user
+  // holds what it may.
+  UniqueFd mine = connect_client();
+  send_text(mine.get(), "status\n");
+  serve_for(30);
+  EXPECT_EQ(verbs_, std::vector<std::string>{"status"});
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+}
+
+// Issue 26: a request over the size limit was answered and the connection
+// closed with the client's bytes unread, so the client got ECONNRESET and
+// printed "no reply: Connection reset by peer". The real client now shows
+// the server's reason.
+TEST_F(ControlServerTest, ARefusedRequestsReasonReachesTheRealClient) {
+  start({.max_request_bytes = 64});
+  std::atomic<bool> stop{false};
+  std::thread server([&] {
+    while (!stop) {
+      pollfd p{.fd = server_->poll_fd(), .events = POLLIN, .revents = 0};
+      if (::poll(&p, 1, 10) > 0) server_->serve_ready();
+    }
+  });
+  for (const std::size_t size : {100UL, 5000UL, 300000UL}) {
+    try {
+      control_ask(server_->path(), std::string(size, 'x'), 5.0);
+      ADD_FAILURE() << size << ": no error";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("request longer than 64 bytes"), std::string::npos)
+          << size << " bytes: " << e.what();
+    }
+  }
+  stop = true;
+  server.join();
 }
 
 TEST_F(ControlServerTest, AThrowingHandlerGivesValidJson) {

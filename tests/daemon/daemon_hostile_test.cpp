@@ -398,8 +398,7 @@ TEST(LippmanndHostile, FrameWritesOnAFullDiskLeaveNoFilesAndStatusSaysSo) {
   fs::create_directories(out);
   if (::unshare(CLONE_NEWNS) != 0 || ::mount(nullptr, "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0 ||
       ::mount("lippmann-full", out.c_str(), "tmpfs", 0, "size=8m") != 0)
-    GTEST_SKIP() << "SKIP: NEEDS a private mount namespace and tmpfs (root with CAP_SYS_ADMIN): "
-                 << errno_text(errno);
+    GTEST_SKIP() << "SKIP: NEEDS a private mount namespace and tmpfs (root with CAP_SYS_ADMIN): " << errno_text(errno);
   // The frames directory exists and the disk is then full: what a disk
   // that filled while the daemon ran looks like.
   fs::create_directories(out / "frames");
