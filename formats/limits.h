@@ -28,6 +28,14 @@ struct SceneLimits {
   /// Pixels of all layer images together (512 MiB as RGBA): two images at
   /// the pixel limit, or 64 layers of 2 Mpx each.
   std::uint64_t max_total_pixels = std::uint64_t(128) << 20;
+  /// The daemon's work budget for one frame (frame_samples in
+  /// scene_file.h: panel pixels x rays a pixel x layers). 512 Mi samples
+  /// take 0.27 s on 2 cores of the development machine (1.9 G samples/s
+  /// measured), a few times that on the board: a frame within the budget
+  /// never comes near the unit's 5 s watchdog. The seed's scene at
+  /// supersample 16 is 0.4 G; 64 layers at supersample 16 were 12.9 G (21 s a
+  /// frame, issue 26).
+  std::uint64_t max_frame_samples = std::uint64_t(512) << 20;
 };
 
 }  // namespace lippmann::formats

@@ -1,5 +1,6 @@
 #include "formats/scene_file.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <fstream>
@@ -51,7 +52,27 @@ void read_scene_limits(TomlReader& t, SceneLimits& l) {
   if (auto v = count("image_px", 1LL << 30)) l.image.max_pixels = std::uint64_t(*v);
   if (auto v = count("layers", 256)) l.max_layers = int(*v);
   if (auto v = count("scene_px", 1LL << 32)) l.max_total_pixels = std::uint64_t(*v);
+  // 2^40 samples: about ten minutes a frame; beyond that no watchdog helps.
+  if (auto v = count("frame_samples", 1LL << 40)) l.max_frame_samples = std::uint64_t(*v);
   t.reject_unknown();
+}
+
+std::uint64_t frame_samples(const render::Scene& scene, const render::Effects& effects) {
+  const auto ss = std::uint64_t(std::max(1, effects.supersample));
+  return std::uint64_t(std::max(0, scene.display.panel_w_px)) * std::uint64_t(std::max(0, scene.display.panel_h_px)) *
+         ss * ss * scene.layers.size();
+}
+
+void check_frame_cost(const LoadedScene& s, const SceneLimits& limits) {
+  const std::uint64_t samples = frame_samples(s.scene, s.effects);
+  if (samples <= limits.max_frame_samples) return;
+  const render::DisplayParams& d = s.scene.display;
+  throw_input(s.file, "layer",
+              std::to_string(s.scene.layers.size()) + " layers x " + std::to_string(s.effects.supersample) +
+                  "^2 rays x " + std::to_string(d.panel_w_px) + " x " + std::to_string(d.panel_h_px) + " pixels",
+              "a frame of " + std::to_string(samples) + " samples, more than the limit of " +
+                  std::to_string(limits.max_frame_samples) +
+                  " ([limits] frame_samples: a frame must stay far inside the watchdog)");
 }
 
 namespace {

@@ -26,7 +26,8 @@ struct LoadedScene {
 void read_display(TomlReader& table, render::DisplayParams& d);
 
 /// Reads the keys of a [limits] table into `l` (keys left out keep their
-/// value): image_file_mib, image_px, layers, scene_px (docs/scenes.md, "Limits").
+/// value): image_file_mib, image_px, layers, scene_px, frame_samples
+/// (docs/scenes.md, "Limits").
 void read_scene_limits(TomlReader& table, SceneLimits& l);
 
 /// Loads and validates a scene file. Throws InputError, also when the scene
@@ -36,6 +37,16 @@ LoadedScene load_scene(const std::filesystem::path& file, const SceneLimits& lim
 /// Validates an in-memory scene (as load_scene does after parsing) and decides
 /// its effects. `origin` names it in messages. Throws InputError.
 LoadedScene finish_scene(render::Scene scene, const std::filesystem::path& origin);
+
+/// The work of one frame as the renderers do it: panel pixels x rays a
+/// pixel (supersample^2) x layers. An upper bound: every layer is charged
+/// the whole panel, whatever part of it the layer covers.
+std::uint64_t frame_samples(const render::Scene& scene, const render::Effects& effects);
+
+/// Refuses a scene whose frame_samples exceed limits.max_frame_samples (the
+/// daemon, on the display the scene is finally shown on): an InputError
+/// naming the scene, the figure and the limit ([limits] frame_samples).
+void check_frame_cost(const LoadedScene& scene, const SceneLimits& limits);
 
 /// Writes DIR/scene.toml and one PNG per layer (the [display] is left at its
 /// defaults), with `description` as the file's first comment line.

@@ -52,17 +52,24 @@ formats::LoadedScene SceneLibrary::registered(formats::LoadedScene s, render::Di
 
 formats::LoadedScene SceneLibrary::load(std::size_t index, render::DisplayParams* nominal) const {
   const SceneEntry& e = entries_.at(index);
+  formats::LoadedScene loaded;
   if (e.file.empty()) {
     render::Scene s = synth::default_scene();
     if (display_) s.display = *display_;
-    return registered(formats::finish_scene(std::move(s), "built-in default scene"), nominal);
+    loaded = registered(formats::finish_scene(std::move(s), "built-in default scene"), nominal);
+  } else {
+    loaded = formats::load_scene(e.file, limits_);
+    if (display_) {
+      loaded.scene.display = *display_;
+      loaded = formats::finish_scene(std::move(loaded.scene), e.file);
+    }
+    loaded = registered(std::move(loaded), nominal);
   }
-  formats::LoadedScene loaded = formats::load_scene(e.file, limits_);
-  if (display_) {
-    loaded.scene.display = *display_;
-    loaded = formats::finish_scene(std::move(loaded.scene), e.file);
-  }
-  return registered(std::move(loaded), nominal);
+  // On the display it is shown on: a frame's work within the budget (issue
+  // 26: 64 layers at supersample 16 took 21 s a frame and the watchdog
+  // killed the daemon at every start).
+  formats::check_frame_cost(loaded, limits_);
+  return loaded;
 }
 
 formats::LoadedScene SceneLibrary::load_from(std::size_t start, std::size_t& index, std::vector<std::string>* errors,

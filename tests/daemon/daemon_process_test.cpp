@@ -378,6 +378,54 @@ TEST(Lippmannd, ARefusedCalibrationKeepsTheOldSkinModelToo) {
 
 // ------------------------------------------------------------------ systemd notification
 
+// Issue 26, defect 1: 6 KB of scene within every other limit (64 layers of
+// a 1 x 1 PNG, supersample 16, the default panel: 12.9 G samples a frame)
+// took 21 s a frame; as the initial scene the watchdog killed the daemon at
+// every start. Now the scene check refuses it by its frame cost, naming
+// the figure, the next scene is shown, and the watchdog is kicked
+// throughout (a 1 s watchdog here: kicks at most 250 ms apart).
+TEST(Lippmannd, AScenePastTheFrameBudgetIsRefusedAndTheWatchdogNeverStarves) {
+  DaemonProcess d("frame_budget");
+  NotifySink sink(d.dir() / "notify.sock");
+  const fs::path scenes = d.dir() / "scenes";
+  fs::create_directories(scenes / "a_heavy");
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "default", scenes / "b_default");
+  render::ImageRGBA8 dot(1, 1);
+  dot.at(0, 0)[0] = 200;
+  dot.at(0, 0)[3] = 8;  // nearly transparent: every layer is sampled
+  formats::save_image(scenes / "a_heavy" / "dot.png", dot);
+  std::ofstream toml(scenes / "a_heavy" / "scene.toml");
+  toml << "[effects]\nsupersample = 16\n";
+  for (int i = 0; i < 64; ++i)
+    toml << "[[layer]]\nname = \"l" << i << "\"\nimage = \"dot.png\"\ndepth_mm = " << (i - 32) * 0.5
+         << "\nsize_mm = [150.0]\n";
+  toml.close();
+  d.write_config(d.config_text("[output]\nevery = 0\n", scenes.string()));  // a_heavy: the first
+  d.start({"--simulate"}, {"NOTIFY_SOCKET=" + (d.dir() / "notify.sock").string(), "WATCHDOG_USEC=1000000"});
+  const std::vector<std::pair<double, std::string>> m = sink.collect(5.0);
+  double last = -1, worst_gap = 0;
+  int kicks = 0;
+  for (const auto& [t, what] : m) {
+    if (what != "WATCHDOG=1") continue;
+    if (last >= 0) worst_gap = std::max(worst_gap, t - last);
+    last = t;
+    ++kicks;
+  }
+  EXPECT_GE(kicks, 10) << d.log();
+  EXPECT_LT(worst_gap, 0.9) << "the longest gap between watchdog kicks";
+  const json s = d.status();
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["scene"], "b_default") << s;
+  ASSERT_FALSE(s["scene_errors"].empty()) << s;
+  const std::string e = s["scene_errors"][0].get<std::string>();
+  EXPECT_NE(e.find("64 layers x 16^2 rays x 1024 x 768 pixels"), std::string::npos) << e;
+  EXPECT_NE(e.find("a frame of 12884901888 samples, more than the limit of 536870912 ([limits] frame_samples"),
+            std::string::npos)
+      << e;
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 TEST(Lippmannd, SdNotifyReadyAfterTheFirstFrameWatchdogWhileFramesFlowNoneWhenStalled) {
   DaemonProcess d("notify");
   NotifySink sink(d.dir() / "notify.sock");

@@ -193,7 +193,8 @@ TEST_F(SceneFile, DisplaySizeIsLimitedToWhatRealPanelsNeed) {
 }
 
 TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
-  const toml::table t = toml::parse("image_file_mib = 128\nimage_px = 100000000\nlayers = 100\nscene_px = 300000000\n");
+  const toml::table t = toml::parse(
+      "image_file_mib = 128\nimage_px = 100000000\nlayers = 100\nscene_px = 300000000\nframe_samples = 1000\n");
   TomlReader r(t, "lippmannd.toml", "limits.");
   SceneLimits l;
   read_scene_limits(r, l);
@@ -201,6 +202,7 @@ TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
   EXPECT_EQ(l.image.max_pixels, 100000000u);
   EXPECT_EQ(l.max_layers, 100);
   EXPECT_EQ(l.max_total_pixels, 300000000u);
+  EXPECT_EQ(l.max_frame_samples, 1000u);
   const toml::table bad = toml::parse("layers = 1000\n");
   TomlReader b(bad, "lippmannd.toml", "limits.");
   try {
@@ -214,4 +216,42 @@ TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
 }
 
 }  // namespace
+// Issue 26, defect 1: a frame's work is panel pixels x rays a pixel x
+// layers, refused past [limits] frame_samples with the figures.
+TEST_F(SceneFile, AFramesWorkIsCountedAndAScenePastTheBudgetIsRefused) {
+  render::Scene s;
+  s.display.panel_w_px = 1024;
+  s.display.panel_h_px = 768;
+  s.layers.resize(64);
+  render::Effects e;
+  e.supersample = 16;
+  EXPECT_EQ(frame_samples(s, e), 1024ULL * 768 * 256 * 64);  // 12.9 G: 21 s a frame
+  e.supersample = 1;
+  EXPECT_EQ(frame_samples(s, e), 1024ULL * 768 * 64);
+  s.display.panel_w_px = 8192;
+  s.display.panel_h_px = 5120;
+  EXPECT_EQ(frame_samples(s, e), 8192ULL * 5120 * 64);  // 2.7 G: 3.6 s a frame
+  LoadedScene loaded;
+  loaded.file = "hostile/scene.toml";
+  loaded.scene = s;
+  loaded.effects = e;
+  try {
+    check_frame_cost(loaded, SceneLimits{});
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& err) {
+    EXPECT_EQ(std::string(err.what()),
+              "hostile/scene.toml: layer = 64 layers x 1^2 rays x 8192 x 5120 pixels: a frame of 2684354560 samples, "
+              "more than the limit of 536870912 ([limits] frame_samples: a frame must stay far inside the watchdog)");
+  }
+  // The seed's scene at supersample 16 fits the default budget; a raised limit admits more.
+  loaded.scene.layers.resize(2);
+  loaded.scene.display = render::DisplayParams{};
+  loaded.effects.supersample = 16;
+  EXPECT_NO_THROW(check_frame_cost(loaded, SceneLimits{}));
+  loaded.scene.layers.resize(64);
+  SceneLimits raised;
+  raised.max_frame_samples = std::uint64_t(1) << 40;
+  EXPECT_NO_THROW(check_frame_cost(loaded, raised));
+}
+
 }  // namespace lippmann::formats
