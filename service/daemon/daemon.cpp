@@ -531,15 +531,18 @@ json Daemon::status() const {
   j.update(scenes_.report());
   if (control_) {
     const ControlCounters& c = control_->counters();
-    j["control"] = {
-        {"connections", control_->connections()},
-        {"served", c.served},
-        {"refused_busy", c.refused_busy},
-        {"bad_requests", c.bad_requests},
-        {"timed_out", c.timed_out},
-        {"disconnected", c.disconnected},
-        {"throttled", c.throttled},
-        {"rate_limited", {{"next-scene", next_scene_limit_.refused()}, {"recalibrate", recalibrate_limit_.refused()}}}};
+    j["control"] = {{"connections", control_->connections()},
+                    {"served", c.served},
+                    {"refused_busy", c.refused_busy},
+                    {"bad_requests", c.bad_requests},
+                    {"timed_out", c.timed_out},
+                    {"disconnected", c.disconnected},
+                    {"throttled", c.throttled},
+                    {"rate_limited",
+                     {{"next-scene", next_scene_limit_.refused()},
+                      {"recalibrate", recalibrate_limit_.refused()},
+                      {"screenshot", screenshots_.retries()}}},
+                    {"screenshots_encoded_off_loop", screenshots_.encoded_off_loop()}};
   }
   j.update(cameras_.report());
   if (const SimulationProbe* sim = cameras_.simulation())

@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <thread>
+
+#include "formats/image_io.h"
 #include "service/daemon/backoff.h"
 #include "service/daemon/cameras.h"
 #include "service/daemon/config.h"
@@ -11,6 +15,7 @@
 #include "service/daemon/follower.h"
 #include "service/daemon/frame_stats.h"
 #include "service/daemon/photon_clock.h"
+#include "service/daemon/screenshot_cache.h"
 
 namespace lippmann::daemon {
 namespace {
@@ -273,6 +278,56 @@ TEST(CameraTiming, StatusShowsEachCamerasSourceExposureAndPeriod) {
   EXPECT_TRUE(j["right"]["period_ms"].is_null());
   t.right.reset();
   EXPECT_TRUE(timing_json(t)["right"].is_null());
+}
+
+// Issue 26, defect 6: an 8192 x 5120 panel's PNG took the loop 1.26 s a
+// screenshot. A frame over kInlinePixels is copied, encoded off the loop and
+// answered with a retry; the retry gets the PNG of the frame as it was at
+// the first request. A small frame is encoded at once.
+TEST(ScreenshotCache, ALargeFrameIsEncodedOffTheLoopAndTheRetryGetsThatFrame) {
+  render::ImageRGBA8 big(1500, 1000);  // 1.5 Mpx > kInlinePixels
+  for (std::size_t i = 0; i < big.pixels.size(); ++i) big.pixels[i] = std::uint8_t(i * 7);
+  const render::ImageRGBA8 shown = big;
+  ScreenshotCache cache;
+  const std::int64_t t0 = 5'000'000'000;
+  auto ask = [&](std::int64_t t) {
+    return cache.reply(t, 42, [&]() -> const render::ImageRGBA8& { return big; }, {{"extra", 1}});
+  };
+  const ControlReply first = ask(t0);
+  const auto j = nlohmann::json::parse(first.json);
+  EXPECT_EQ(j["ok"], false);
+  EXPECT_EQ(j["busy"], true);
+  EXPECT_EQ(j["retry"], "screenshot");
+  EXPECT_GE(j["retry_after_ms"].get<int>(), 20);
+  EXPECT_TRUE(first.payload.empty());
+  EXPECT_EQ(cache.encoded_off_loop(), 1U);
+  // The panel changes after the request: the PNG is of what it showed then.
+  std::fill(big.pixels.begin(), big.pixels.end(), std::uint8_t(0));
+  ControlReply r;
+  for (int k = 0; k < 500; ++k) {  // the encode takes some tens of ms
+    r = ask(t0 + 1'000'000);
+    if (nlohmann::json::parse(r.json)["ok"] == true) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  const auto done = nlohmann::json::parse(r.json);
+  ASSERT_EQ(done["ok"], true) << r.json;
+  EXPECT_EQ(done["frame"], 42);
+  EXPECT_EQ(done["extra"], 1);
+  EXPECT_EQ(done["png_bytes"], r.payload.size());
+  const std::vector<std::uint8_t> png(r.payload.begin(), r.payload.end());
+  EXPECT_EQ(formats::decode_image("screenshot", png).pixels, shown.pixels);
+  EXPECT_EQ(cache.encoded_off_loop(), 1U) << "one encode for the request and its retries";
+  // At most four PNG replies a second, all clients together.
+  const auto again = nlohmann::json::parse(ask(t0 + 2'000'000).json);
+  EXPECT_EQ(again["busy"], true) << again;
+  EXPECT_EQ(nlohmann::json::parse(ask(t0 + 260'000'000).json)["ok"], true);
+  // A small frame: at once, on the loop.
+  ScreenshotCache small_cache;
+  const render::ImageRGBA8 small(64, 48);
+  const ControlReply at_once = small_cache.reply(
+      t0, 1, [&]() -> const render::ImageRGBA8& { return small; }, nlohmann::json::object());
+  EXPECT_EQ(nlohmann::json::parse(at_once.json)["ok"], true);
+  EXPECT_EQ(small_cache.encoded_off_loop(), 0U);
 }
 
 }  // namespace

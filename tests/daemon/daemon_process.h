@@ -102,12 +102,14 @@ class DaemonProcess {
 
   /// One control request; the reply's JSON (null when the daemon does not
   /// answer). A rate-limited verb's retry reply is retried as `lippmann ctl`
-  /// does (after retry_after_ms, with its "retry" line); request_once does not.
+  /// does (after retry_after_ms, with its "retry" line, for up to 10 s);
+  /// request_once does not.
   nlohmann::json request(const std::string& r, std::string* payload = nullptr) const {
     std::string asked = r;
-    for (int tries = 0;; ++tries) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    for (;;) {
       nlohmann::json j = request_once(asked, payload);
-      if (j.is_null() || !j.contains("retry_after_ms") || tries >= 20) return j;
+      if (j.is_null() || !j.contains("retry_after_ms") || std::chrono::steady_clock::now() > give_up) return j;
       std::this_thread::sleep_for(std::chrono::milliseconds(j["retry_after_ms"].get<int>()));
       asked = j.value("retry", asked);
     }
