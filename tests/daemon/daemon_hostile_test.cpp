@@ -331,6 +331,16 @@ TEST(LippmanndHostile, AScreenshotStormOnTheLargestPanelNeverStopsTheLoop) {
   const long f0 = frames_of(out / "status.json");
   const double quiet_gap = longest_kick_gap(sink.collect(4.0));
   const double quiet = double(frames_of(out / "status.json") - f0) / 4.0;
+  // The measure needs a loop that draws the largest panel at speed: the
+  // sanitizer build draws 8 frames a second here (a 0.22 s gap quiet, and
+  // its four clients' own copies of 20 MB PNGs contend for the 2 cores).
+  if (quiet < 12) {
+    d.signal(SIGTERM);
+    sink.collect(1.0);
+    d.wait(30);
+    GTEST_SKIP() << "SKIP: NEEDS the loop at >= 12 fps on the 8192 x 5120 panel (here " << quiet
+                 << " fps): a sanitizer build or a loaded machine";
+  }
   std::atomic<bool> stop{false};
   std::atomic<int> pngs{0};
   std::vector<std::thread> clients;
