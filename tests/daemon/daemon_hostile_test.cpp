@@ -144,29 +144,6 @@ TEST(LippmanndHostile, ASighupStormIsOneReloadASecondAndTheLoopGoesOn) {
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
-/// The longest time between two WATCHDOG=1 among notifications (s).
-double longest_kick_gap(const std::vector<std::pair<double, std::string>>& m) {
-  double last = -1, worst = 0;
-  for (const auto& [t, what] : m) {
-    if (what != "WATCHDOG=1") continue;
-    if (last >= 0) worst = std::max(worst, t - last);
-    last = t;
-  }
-  return worst;
-}
-
-/// How many gaps between two WATCHDOG=1 are longer than `bound_s`.
-int kick_gaps_over(const std::vector<std::pair<double, std::string>>& m, double bound_s) {
-  double last = -1;
-  int n = 0;
-  for (const auto& [t, what] : m) {
-    if (what != "WATCHDOG=1") continue;
-    if (last >= 0 && t - last > bound_s) ++n;
-    last = t;
-  }
-  return n;
-}
-
 /// How often `text` occurs in `log`.
 std::size_t count_of(const std::string& log, const std::string& text) {
   std::size_t n = 0;

@@ -403,16 +403,8 @@ TEST(Lippmannd, AScenePastTheFrameBudgetIsRefusedAndTheWatchdogNeverStarves) {
   d.write_config(d.config_text("[output]\nevery = 0\n", scenes.string()));  // a_heavy: the first
   d.start({"--simulate"}, {"NOTIFY_SOCKET=" + (d.dir() / "notify.sock").string(), "WATCHDOG_USEC=1000000"});
   const std::vector<std::pair<double, std::string>> m = sink.collect(5.0);
-  double last = -1, worst_gap = 0;
-  int kicks = 0;
-  for (const auto& [t, what] : m) {
-    if (what != "WATCHDOG=1") continue;
-    if (last >= 0) worst_gap = std::max(worst_gap, t - last);
-    last = t;
-    ++kicks;
-  }
-  EXPECT_GE(kicks, 10) << d.log();
-  EXPECT_LT(worst_gap, 0.9) << "the longest gap between watchdog kicks";
+  EXPECT_GE(count(m, "WATCHDOG=1"), 10) << d.log();
+  EXPECT_LT(longest_kick_gap(m), 0.9) << "the longest gap between watchdog kicks";
   const json s = d.status();
   ASSERT_FALSE(s.is_null()) << d.log();
   EXPECT_EQ(s["scene"], "b_default") << s;

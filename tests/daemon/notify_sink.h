@@ -8,6 +8,7 @@
 #include <sys/un.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -54,6 +55,29 @@ class NotifySink {
 inline int count(const std::vector<std::pair<double, std::string>>& m, const std::string& what) {
   int n = 0;
   for (const auto& x : m) n += x.second == what;
+  return n;
+}
+
+/// The longest time between two WATCHDOG=1 among notifications (s).
+inline double longest_kick_gap(const std::vector<std::pair<double, std::string>>& m) {
+  double last = -1, worst = 0;
+  for (const auto& [t, what] : m) {
+    if (what != "WATCHDOG=1") continue;
+    if (last >= 0) worst = std::max(worst, t - last);
+    last = t;
+  }
+  return worst;
+}
+
+/// How many gaps between two WATCHDOG=1 are longer than `bound_s`.
+inline int kick_gaps_over(const std::vector<std::pair<double, std::string>>& m, double bound_s) {
+  double last = -1;
+  int n = 0;
+  for (const auto& [t, what] : m) {
+    if (what != "WATCHDOG=1") continue;
+    if (last >= 0 && t - last > bound_s) ++n;
+    last = t;
+  }
   return n;
 }
 
