@@ -278,14 +278,11 @@ TEST(LippmanndHostile, NextSceneIsRateLimitedWithARetryAndTheLoopKeepsItsRate) {
 
 // Issue 26, defect 6: on an 8192 x 5120 panel a screenshot's PNG took the
 // loop 1.26 s, and four clients asking in a loop held the frame rate at
-// 0.30 of quiet. Encoded off the loop now: the rate holds.
-// Issue 26, defect 6: on an 8192 x 5120 panel a screenshot's PNG took the
-// loop 1.26 s, and four clients asking in a loop held the frame rate at
 // 0.30 of quiet. Encoded off the loop (and at most four PNG replies a
 // second): the loop never stops for an encode. Measured by the longest gap
 // between watchdog kicks (a 400 ms watchdog: kicks every 100 ms while
 // frames flow); on this 2-core machine the frame rate itself also pays for
-// the clients' and the encoder's CPU, so it is reported, with a loose bound.
+// the clients' and the encoder's CPU, so it is reported, not asserted.
 TEST(LippmanndHostile, AScreenshotStormOnTheLargestPanelNeverStopsTheLoop) {
   DaemonProcess d("screenshot_storm");
   NotifySink sink(d.dir() / "notify.sock");
