@@ -95,23 +95,58 @@ void zero_gaps(const std::vector<std::pair<int, int>>& runs, int v0, int v1, RGB
   for (; k < v1; ++k) A[k] = RGBAf{};
 }
 
+// Texel i of a layer, premultiplied: (c / 255) * a per colour, a = alpha /
+// 255, or 1 without the alpha effect (every layer opaque over its
+// rectangle). Read from the image's bytes as they are: a float copy of each
+// texture is 16 bytes a texel more (issue 26). One 4-byte load, one
+// conversion and two multiplies, in one vector register: read this way a
+// frame takes 1.3 times as long as from the float copy (render_bench,
+// BM_FullFrame; by division by 255 it was 1.7 times, by a table of the 256
+// values 1.4). The reciprocal differs from the division by at most an ulp,
+// far below a level of the output.
+template <bool Alpha>
+[[gnu::always_inline]] inline RGBAf texel(const std::uint8_t* bytes, std::size_t i) {
+#if defined(__SSE2__)
+  int word;
+  std::memcpy(&word, bytes + 4 * i, sizeof word);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i x = _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(word), zero), zero);
+  RGBAf v = RGBAf(_mm_cvtepi32_ps(x)) * (1.0f / 255.0f);
+#else
+  using Bytes4 = std::uint8_t __attribute__((vector_size(4)));
+  Bytes4 b;
+  std::memcpy(&b, bytes + 4 * i, sizeof b);
+  RGBAf v = __builtin_convertvector(b, RGBAf) * (1.0f / 255.0f);
+#endif
+  if constexpr (Alpha) {
+    v *= __builtin_shufflevector(v, RGBAf{1.0f, 1.0f, 1.0f, 1.0f}, 3, 3, 3, 4);
+  } else {
+    v[3] = 1.0f;
+  }
+  return v;
+}
+
 }  // namespace
 
 CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::ParallelFor parallel)
     : effects_(effects), parallel_(std::move(parallel)) {
   check_renderable(scene, effects);
   geometry_ = make_ray_geometry(scene.display, effects.supersample, effects.viewer_distance);
+  std::size_t float_left = kFloatTextureBytes;
   for (const Layer& l : scene.layers) {
     LayerState st;
     st.layer = l;
     st.texture.width = l.image->width;
     st.texture.height = l.image->height;
-    st.texture.texels.resize(l.image->pixels.size() / 4);
-    const std::uint8_t* p = l.image->pixels.data();
-    for (std::size_t i = 0; i < st.texture.texels.size(); ++i, p += 4) {
-      // Without the alpha effect every layer is opaque over its rectangle.
-      const float a = effects.alpha ? float(p[3]) / 255.0f : 1.0f;
-      st.texture.texels[i] = RGBAf{float(p[0]) / 255.0f * a, float(p[1]) / 255.0f * a, float(p[2]) / 255.0f * a, a};
+    st.texture.bytes = l.image->pixels.data();  // st.layer.image keeps it alive
+    const std::size_t texels = std::size_t(st.texture.width) * std::size_t(st.texture.height);
+    if (texels * sizeof(RGBAf) <= float_left) {
+      float_left -= texels * sizeof(RGBAf);
+      st.texture.texels.resize(texels);
+      for (std::size_t i = 0; i < texels; ++i)
+        st.texture.texels[i] = effects.alpha ? texel<true>(st.texture.bytes, i) : texel<false>(st.texture.bytes, i);
+    } else {
+      any_bytes_ = true;
     }
     st.sampling = sample_layer(geometry_, st.layer);
     update_taps(st);
@@ -120,6 +155,12 @@ CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::Par
   }
   sort_layers();
   frame_ = ImageRGBA8(scene.display.panel_w_px, scene.display.panel_h_px);
+}
+
+std::size_t CpuRenderer::float_texture_bytes() const {
+  std::size_t n = 0;
+  for (const LayerState& st : layers_) n += st.texture.texels.size() * sizeof(RGBAf);
+  return n;
 }
 
 void CpuRenderer::update_taps(LayerState& st) {
@@ -172,20 +213,27 @@ void CpuRenderer::render_rect(const PixelRect& rect) {
     std::vector<RGBAf> acc, pix;
     const int r0 = rect.r0 + t0 * kRowsPerTask;
     const int r1 = std::min(rect.r1, rect.r0 + t1 * kRowsPerTask);
-    if (geometry_.rotated) {
-      std::vector<int> active;
-      if (effects_.occlusion)
-        render_rows_rotated<true>(r0, r1, rect.c0, rect.c1, pix, active);
-      else
-        render_rows_rotated<false>(r0, r1, rect.c0, rect.c1, pix, active);
-    } else if (effects_.occlusion)
-      render_rows<true>(r0, r1, rect.c0, rect.c1, line, acc, pix);
+    // The effects as template arguments: an effect that is off costs no
+    // test in the inner loops.
+    const auto rows = [&]<bool Occlusion, bool Alpha>() {
+      if (geometry_.rotated) {
+        std::vector<int> active;
+        if (any_bytes_)
+          render_rows_rotated<Occlusion, Alpha, true>(r0, r1, rect.c0, rect.c1, pix, active);
+        else
+          render_rows_rotated<Occlusion, Alpha, false>(r0, r1, rect.c0, rect.c1, pix, active);
+      } else {
+        render_rows<Occlusion, Alpha>(r0, r1, rect.c0, rect.c1, line, acc, pix);
+      }
+    };
+    if (effects_.occlusion)
+      effects_.alpha ? rows.template operator()<true, true>() : rows.template operator()<true, false>();
     else
-      render_rows<false>(r0, r1, rect.c0, rect.c1, line, acc, pix);
+      effects_.alpha ? rows.template operator()<false, true>() : rows.template operator()<false, false>();
   });
 }
 
-template <bool Occlusion>
+template <bool Occlusion, bool Alpha>
 void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line, std::vector<RGBAf>& acc,
                               std::vector<RGBAf>& pix) {
   const int n = geometry_.supersample;
@@ -206,11 +254,19 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
         const AxisSampling& cs = L.sampling.cols;
         if (!rs.inside[vr] || !cs.any()) continue;  // no ray of this sub-row meets the layer
         // Vertical half of the bilinear filter, once per texel of this line.
-        const RGBAf* ta = L.texture.texels.data() + std::size_t(rs.t0[vr]) * L.texture.width;
-        const RGBAf* tb = L.texture.texels.data() + std::size_t(rs.t1[vr]) * L.texture.width;
+        const std::size_t row_a = std::size_t(rs.t0[vr]) * std::size_t(L.texture.width);
+        const std::size_t row_b = std::size_t(rs.t1[vr]) * std::size_t(L.texture.width);
         const float wv = rs.weight[vr];
         RGBAf* I = line.data();
-        for (int t = cs.texel_min; t <= cs.texel_max; ++t) I[t] = lerp(ta[t], tb[t], wv);
+        if (!L.texture.texels.empty()) {
+          const RGBAf* ta = L.texture.texels.data() + row_a;
+          const RGBAf* tb = L.texture.texels.data() + row_b;
+          for (int t = cs.texel_min; t <= cs.texel_max; ++t) I[t] = lerp(ta[t], tb[t], wv);
+        } else {
+          for (int t = cs.texel_min; t <= cs.texel_max; ++t)
+            I[t] = lerp(texel<Alpha>(L.texture.bytes, row_a + std::size_t(t)),
+                        texel<Alpha>(L.texture.bytes, row_b + std::size_t(t)), wv);
+        }
         I[cs.texel_max + 1] = I[cs.texel_max];
         // Horizontal half, per sub-ray column, composited front to back.
         const Tap* taps = L.taps.data();
@@ -244,7 +300,7 @@ void CpuRenderer::render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>
   }
 }
 
-template <bool Occlusion>
+template <bool Occlusion, bool Alpha, bool AnyBytes>
 void CpuRenderer::render_rows_rotated(int r0, int r1, int c0, int c1, std::vector<RGBAf>& pix,
                                       std::vector<int>& active) {
   const RotatedGeometry& G = *geometry_.rotated;
@@ -279,10 +335,16 @@ void CpuRenderer::render_rows_rotated(int r0, int r1, int c0, int c1, std::vecto
               if (!bilinear_taps(rs.lens_tx[std::size_t(lens)] + rs.col_tx[kc], L.texture.width, i0, i1, wu) ||
                   !bilinear_taps(rs.lens_ty[std::size_t(lens)] + rs.row_ty[kr], L.texture.height, j0, j1, wv))
                 continue;
-              const RGBAf* ta = L.texture.texels.data() + std::size_t(j0) * std::size_t(L.texture.width);
-              const RGBAf* tb = L.texture.texels.data() + std::size_t(j1) * std::size_t(L.texture.width);
+              const std::size_t ra = std::size_t(j0) * std::size_t(L.texture.width);
+              const std::size_t rb = std::size_t(j1) * std::size_t(L.texture.width);
+              const auto at = [&](std::size_t row_start, int i) {
+                const std::size_t k = row_start + std::size_t(i);
+                if constexpr (AnyBytes)
+                  if (L.texture.texels.empty()) return texel<Alpha>(L.texture.bytes, k);
+                return L.texture.texels[k];
+              };
               // Vertical half first, as the separable path filters.
-              const RGBAf c = lerp(lerp(ta[i0], tb[i0], wv), lerp(ta[i1], tb[i1], wv), wu);
+              const RGBAf c = lerp(lerp(at(ra, i0), at(rb, i0), wv), lerp(at(ra, i1), at(rb, i1), wv), wu);
               if constexpr (Occlusion)
                 a += (1.0f - a[3]) * c;  // "under"
               else

@@ -30,6 +30,14 @@ class CpuRenderer final : public Renderer {
 
   const char* backend() const override { return "cpu"; }
 
+  /// What the float copies of the layers' textures may hold together: 64
+  /// MiB, 4 Mi texels (the shipped scenes need at most 1.2 Mi). Past it a
+  /// layer is read from its image's bytes: 4 bytes a texel held instead of
+  /// 20 (docs/scenes.md, "What a scene holds").
+  static constexpr std::size_t kFloatTextureBytes = std::size_t(64) << 20;
+  /// Bytes the float copies hold (at most kFloatTextureBytes).
+  std::size_t float_texture_bytes() const;
+
   /// Recomputes the whole frame.
   void render() override;
 
@@ -51,9 +59,15 @@ class CpuRenderer final : public Renderer {
   int layer_count() const override { return int(layers_.size()); }
 
  private:
+  /// A layer's texels: premultiplied floats while their copies stay within
+  /// kFloatTextureBytes (layers in file order), else read from the image's
+  /// bytes (shared with the scene: no copy) and premultiplied as they are
+  /// read, 1.3 times slower a frame. Every texture copied was 16 bytes a
+  /// texel more: two layers at the pixel limit held 2.7 GB (issue 26).
   struct Texture {
     int width = 0, height = 0;
-    std::vector<RGBAf> texels;
+    const std::uint8_t* bytes = nullptr;  // width * height * 4, row-major
+    std::vector<RGBAf> texels;            // the float copy, or empty
   };
   /// One horizontal bilinear tap pair, packed: texels t0 and t0 + 1 of the
   /// filtered line (which carries one padding texel past the edge), weight w
@@ -72,13 +86,13 @@ class CpuRenderer final : public Renderer {
 
   void sort_layers();
   void render_rect(const PixelRect& rect);
-  template <bool Occlusion>
+  template <bool Occlusion, bool Alpha>
   void render_rows(int r0, int r1, int c0, int c1, std::vector<RGBAf>& line, std::vector<RGBAf>& acc,
                    std::vector<RGBAf>& pix);
   /// The rotated grid's path (RayGeometry::rotated): per pixel its lens from
   /// the table, per layer a per-lens plus a per-axis texel term, a full
   /// bilinear sample per ray and layer.
-  template <bool Occlusion>
+  template <bool Occlusion, bool Alpha, bool AnyBytes>
   void render_rows_rotated(int r0, int r1, int c0, int c1, std::vector<RGBAf>& pix, std::vector<int>& active);
 
   Effects effects_;
@@ -87,6 +101,7 @@ class CpuRenderer final : public Renderer {
   std::vector<LayerState> layers_;
   std::vector<int> order_;  // front to back: depth descending, file order on ties
   int max_texture_width_ = 0;
+  bool any_bytes_ = false;  // a layer is read from its bytes (no float copy)
   ImageRGBA8 frame_;
 };
 

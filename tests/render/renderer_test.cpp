@@ -279,6 +279,25 @@ RC_GTEST_PROP(CpuRendererProperty, AgreesWithReferenceOnRandomScenes, ()) {
 // A rotated grid's layer footprint must reach the sub-samples half a pixel
 // beyond their pixel centres. It did not: on this display (found by a random
 // search) pixel (44, 8), at the footprint's edge, came out black at N = 2.
+// A layer past the float copies' budget is read from its image's bytes
+// (issue 26: the copies made a scene hold 20 bytes a texel): the same frame,
+// on the separable path and on a rotated grid, with the small layers after it
+// still copied.
+TEST(CpuRenderer, ALayerReadFromItsBytesRendersAsTheReference) {
+  for (const double rotation : {0.0, 1.5}) {
+    Scene s = two_layer_scene();
+    s.display.rotation_deg = rotation;
+    // 2048 x 2049 texels: 64 MiB and 32 KiB as floats, past the budget.
+    s.layers.insert(s.layers.begin(), make_layer("big", textured_image(2048, 2049, 3), -30.0, 150.0, 120.0));
+    ASSERT_GT(std::size_t(2048) * 2049 * 16, CpuRenderer::kFloatTextureBytes);
+    CpuRenderer r(s, all_effects());
+    EXPECT_LT(r.float_texture_bytes(), std::size_t(1) << 20) << "only the two small layers are copied";
+    EXPECT_GT(r.float_texture_bytes(), 0u);
+    r.render();
+    EXPECT_LE(max_abs_diff_rgb(r.frame(), render_reference(s, all_effects())), kMaxLevels) << "rotation " << rotation;
+  }
+}
+
 TEST(CpuRenderer, RotatedGridFootprintHoldsTheSubSamples) {
   Scene s;
   s.display.panel_w_px = 57;
