@@ -36,6 +36,25 @@ struct SceneLimits {
   /// supersample 16 is 0.4 G; 64 layers at supersample 16 were 12.9 G (21 s a
   /// frame, issue 26).
   std::uint64_t max_frame_samples = std::uint64_t(512) << 20;
+  /// The daemon's budget for the bytes a scene holds while shown
+  /// (scene_bytes in scene_file.h: its images, the renderer's copies and
+  /// tables, the frame, the GPU's textures). 1.5 GiB: two layers at the
+  /// pixel limit on either backend. The daemon lowers it to what its memory
+  /// limit leaves (memory_limit below).
+  std::uint64_t max_scene_bytes = std::uint64_t(1536) << 20;
+  /// The daemon's memory limit in bytes (its cgroup's, or the RAM; 0: none
+  /// known), read at start and on each reload, not configured: a scene may
+  /// then hold at most half of what is left after kMemoryHeadroom and the
+  /// panel's frames, since the next scene is loaded while one is shown.
+  std::uint64_t memory_limit = 0;
+  /// The daemon may draw on the GPU (render.backend auto or gpu): the GPU's
+  /// textures are counted too.
+  bool count_gpu = false;
 };
+
+/// What the daemon holds besides its scenes: its code and libraries, the
+/// cameras' buffers, the tracker (about 120 MiB measured, docs/hardening.md),
+/// with room to spare.
+inline constexpr std::uint64_t kMemoryHeadroom = std::uint64_t(256) << 20;
 
 }  // namespace lippmann::formats

@@ -11,6 +11,7 @@
 #include "common/format.h"
 #include "formats/errors.h"
 #include "formats/image_io.h"
+#include "render/cpu_renderer.h"
 
 namespace lippmann::formats {
 
@@ -54,6 +55,8 @@ void read_scene_limits(TomlReader& t, SceneLimits& l) {
   if (auto v = count("scene_px", 1LL << 32)) l.max_total_pixels = std::uint64_t(*v);
   // 2^40 samples: about ten minutes a frame; beyond that no watchdog helps.
   if (auto v = count("frame_samples", 1LL << 40)) l.max_frame_samples = std::uint64_t(*v);
+  // 1 TiB: past any board; the memory limit bounds it anyway.
+  if (auto v = count("scene_mib", 1LL << 20)) l.max_scene_bytes = std::uint64_t(*v) << 20;
   t.reject_unknown();
 }
 
@@ -73,6 +76,73 @@ void check_frame_cost(const LoadedScene& s, const SceneLimits& limits) {
               "a frame of " + std::to_string(samples) + " samples, more than the limit of " +
                   std::to_string(limits.max_frame_samples) +
                   " ([limits] frame_samples: a frame must stay far inside the watchdog)");
+}
+
+SceneBytes scene_bytes(const render::Scene& scene, const render::Effects& effects, bool count_gpu) {
+  using U = std::uint64_t;
+  const render::DisplayParams& d = scene.display;
+  const U w = U(std::max(0, d.panel_w_px)), h = U(std::max(0, d.panel_h_px));
+  const U n = U(std::clamp(effects.supersample, 1, 16));
+  const U lenses = U(std::max(0, d.lens_nx)) * U(std::max(0, d.lens_ny));
+  const bool rotated = render::is_rotated(d);
+  SceneBytes b;
+  U copy_left = render::CpuRenderer::kFloatTextureBytes, max_w = 1, max_h = 1;
+  for (const render::Layer& l : scene.layers) {
+    const U iw = l.image ? U(l.image->width) : 0, ih = l.image ? U(l.image->height) : 0;
+    b.images += 4 * iw * ih;
+    if (16 * iw * ih <= copy_left) {  // CpuRenderer's rule: copies in file order while they fit
+      copy_left -= 16 * iw * ih;
+      b.copies += 16 * iw * ih;
+    }
+    max_w = std::max(max_w, iw);
+    max_h = std::max(max_h, ih);
+  }
+  const U layers = scene.layers.size();
+  // The frame; per layer and sub-ray column or row its taps, weights and
+  // flags (AxisSampling, 13 bytes, and the packed taps, 8); a rotated grid's
+  // lens index per pixel, per-lens texel terms per layer, lens centres.
+  b.tables = 4 * w * h + layers * (w + h) * n * 24;
+  if (rotated) b.tables += 4 * w * h + layers * lenses * 16 + lenses * 32 + (w + h) * n * 8 * (layers + 1);
+  if (count_gpu) {
+    // The texture array (every layer as large as the largest), the render
+    // target and its read-back, a rotated grid's RGBA32F lens texture.
+    b.gpu = 4 * layers * max_w * max_h + 8 * w * h;
+    if (rotated) b.gpu += 16 * w * h;
+  }
+  return b;
+}
+
+std::uint64_t scene_byte_budget(const SceneLimits& limits, const render::DisplayParams& display, std::string* why) {
+  if (why) *why = "[limits] scene_mib";
+  std::uint64_t budget = limits.max_scene_bytes;
+  if (limits.memory_limit > 0) {
+    // The frames besides the scene's own: the screenshot's copy, its PNG,
+    // the output's buffers.
+    const std::uint64_t frames = std::uint64_t(16) * std::uint64_t(std::max(0, display.panel_w_px)) *
+                                 std::uint64_t(std::max(0, display.panel_h_px));
+    const std::uint64_t reserved = kMemoryHeadroom + frames;
+    const std::uint64_t share = limits.memory_limit > reserved ? (limits.memory_limit - reserved) / 2 : 0;
+    if (share < budget) {
+      budget = share;
+      if (why)
+        *why = "the daemon's memory limit of " + std::to_string(limits.memory_limit >> 20) +
+               " MiB (half of what its headroom and the panel's frames leave: the next scene loads while one is shown)";
+    }
+  }
+  return budget;
+}
+
+void check_memory_cost(const LoadedScene& s, const SceneLimits& limits) {
+  const SceneBytes b = scene_bytes(s.scene, s.effects, limits.count_gpu);
+  std::string why;
+  const std::uint64_t budget = scene_byte_budget(limits, s.scene.display, &why);
+  if (b.total() <= budget) return;
+  const auto mib = [](std::uint64_t v) { return std::to_string((v + (1 << 20) - 1) >> 20) + " MiB"; };
+  std::string parts = "images " + mib(b.images) + ", float copies " + mib(b.copies) + ", tables " + mib(b.tables);
+  if (limits.count_gpu) parts += ", GPU textures " + mib(b.gpu);
+  throw_input(s.file, "layer", std::to_string(s.scene.layers.size()) + " layers",
+              "the scene would hold " + mib(b.total()) + " (" + parts + "), more than the " + mib(budget) +
+                  " a scene may hold under " + why);
 }
 
 namespace {
@@ -99,6 +169,17 @@ render::Layer read_layer(TomlReader& t, const std::filesystem::path& dir, const 
     t.fail("image", "the scene's images hold " + std::to_string(pixels) +
                         " pixels up to this one, more than the limit of " + std::to_string(limits.max_total_pixels) +
                         " pixels for a scene");
+  // The images alone against what a scene may hold, before decoding (the
+  // whole figure, on the display it is shown on, is checked after:
+  // check_memory_cost): a scene refused for its bytes never held them.
+  std::string why;
+  render::DisplayParams no_panel;
+  no_panel.panel_w_px = no_panel.panel_h_px = 0;
+  const std::uint64_t budget = scene_byte_budget(limits, no_panel, &why);
+  if (4 * pixels > budget)
+    t.fail("image", "the scene's images hold " + std::to_string((4 * pixels) >> 20) +
+                        " MiB up to this one, more than the " + std::to_string(budget >> 20) +
+                        " MiB a scene may hold under " + why);
   try {
     l.image = std::make_shared<render::ImageRGBA8>(load_image(path, limits.image));
   } catch (const InputError& e) {

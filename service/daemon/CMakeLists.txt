@@ -39,6 +39,7 @@ add_library(lippmann_daemon STATIC
   headless_sink.cpp
   latency_stats.cpp
   log.cpp
+  memory_limit.cpp
   output.cpp
   photon_clock.cpp
   presenter.cpp

@@ -188,7 +188,9 @@ ConfigSection scenes() {
 
 ConfigSection limits() {
   DelegatedSection d;
-  d.accepts = "image_file_mib, image_px, layers, scene_px, frame_samples: integers >= 1 (docs/scenes.md, \"Limits\")";
+  d.accepts =
+      "image_file_mib, image_px, layers, scene_px, frame_samples, scene_mib: integers >= 1 (docs/scenes.md, "
+      "\"Limits\")";
   d.doc = "what a scene file may make the daemon load, checked before decoding; raise them for a larger scene";
   d.read = [](TomlReader& t, DaemonConfig& c) { formats::read_scene_limits(t, c.scene_limits); };
   // read_scene_limits' keys (no writer in formats), checked by the round trip.
@@ -200,6 +202,7 @@ ConfigSection limits() {
         {"layers", std::to_string(l.max_layers)},
         {"scene_px", std::to_string(l.max_total_pixels)},
         {"frame_samples", std::to_string(l.max_frame_samples)},
+        {"scene_mib", std::to_string(l.max_scene_bytes >> 20)},
     };
   };
   return {.name = "limits", .delegated = std::move(d)};

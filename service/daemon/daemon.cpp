@@ -14,6 +14,7 @@
 #include "service/daemon/build_info.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/log.h"
+#include "service/daemon/memory_limit.h"
 #include "service/daemon/status_json.h"
 #include "service/thread_pool.h"
 
@@ -164,6 +165,19 @@ void Daemon::apply_config(DaemonConfig next, bool first) {
     tracker_config = rf.tracker;
   }
   if (first) alignment_.load(formats::registration_path(next.state_dir));  // never throws
+  // What a scene may hold: read each time, the unit's MemoryMax= may have
+  // been changed with a daemon-reload (systemctl set-property).
+  const MemoryLimit memory = current_memory_limit();
+  next.scene_limits.memory_limit = memory.bytes;
+  next.scene_limits.count_gpu = next.render.backend != RenderConfig::Backend::cpu;
+  if (first || memory.bytes != config_.scene_limits.memory_limit)
+    log_info("memory: " +
+             (memory.bytes ? std::to_string(memory.bytes >> 20) + " MiB (" + memory.source + ")"
+                           : std::string("no limit known")) +
+             "; a scene may hold " +
+             std::to_string(
+                 formats::scene_byte_budget(next.scene_limits, next.display.value_or(render::DisplayParams{})) >> 20) +
+             " MiB");
   auto library =
       std::make_shared<const SceneLibrary>(next.scenes_dir, next.display, next.scene_limits, alignment_.active());
 

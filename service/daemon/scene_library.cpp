@@ -69,6 +69,10 @@ formats::LoadedScene SceneLibrary::load(std::size_t index, render::DisplayParams
   // 26: 64 layers at supersample 16 took 21 s a frame and the watchdog
   // killed the daemon at every start).
   formats::check_frame_cost(loaded, limits_);
+  // And the bytes it holds within what the memory limit leaves a scene
+  // (issue 26: two layers at the pixel limit held 2.7 GB, and the unit had
+  // no MemoryMax=: the OOM killer decided).
+  formats::check_memory_cost(loaded, limits_);
   return loaded;
 }
 

@@ -18,12 +18,14 @@
 
 #include <atomic>
 #include <cstring>
+#include <fstream>
 #include <iostream>
 
 #include "common/errno_text.h"
 #include "common/utf8.h"
 #include "formats/calibration_file.h"
 #include "formats/image_io.h"
+#include "formats/scene_file.h"
 #include "tests/daemon/daemon_process.h"
 #include "tests/daemon/notify_sink.h"
 
@@ -572,6 +574,167 @@ TEST(AtomicWrite, ATargetThatIsNotARegularFileIsRefusedAndAMissingDirectoryOnlyC
   formats::write_file_atomically(dir / "new" / "f", "x");  // the daemon's state: created
   EXPECT_EQ(read_text(dir / "new" / "f"), "x");
   fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace lippmann::daemon::test
+
+namespace lippmann::daemon::test {
+namespace {
+
+/// A line of /proc/PID/status ("VmRSS", "VmHWM") in bytes; -1 when missing.
+long long proc_status_bytes(pid_t pid, const std::string& key) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(key + ":", 0) == 0) return std::stoll(line.substr(key.size() + 1)) * 1024;
+  return -1;
+}
+
+/// The issue's scene: two layers of 8192 x 8192, exactly the default pixel
+/// limits (files of a few hundred KB), as `dir`/a_big, with the default scene
+/// after it as b_default.
+fs::path pixel_limit_scenes(const DaemonProcess& d) {
+  const fs::path scenes = d.dir() / "scenes";
+  fs::create_directories(scenes / "a_big");
+  fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "default", scenes / "b_default");
+  render::ImageRGBA8 big(8192, 8192);
+  for (int r = 0; r < big.height; ++r)
+    for (int c = 0; c < big.width; ++c) {
+      std::uint8_t* p = big.at(c, r);
+      p[0] = std::uint8_t(c >> 5);
+      p[1] = std::uint8_t(r >> 5);
+      p[2] = 90;
+      p[3] = 255;
+    }
+  formats::save_image(scenes / "a_big" / "one.png", big);
+  fs::copy_file(scenes / "a_big" / "one.png", scenes / "a_big" / "two.png");
+  std::ofstream(scenes / "a_big" / "scene.toml")
+      << "[[layer]]\nname = \"one\"\nimage = \"one.png\"\ndepth_mm = 10.0\nsize_mm = [120.0]\n"
+      << "[[layer]]\nname = \"two\"\nimage = \"two.png\"\ndepth_mm = -10.0\nsize_mm = [120.0]\n";
+  return scenes;
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+// Issue 26, defect 5: two layers at the pixel limit held 2.67 GB while shown
+// (20 bytes a texel: the image and a float copy). Now what the scene holds is
+// its figure (formats::scene_bytes), measured: the daemon's RSS holds the
+// images and stays within the figure and the documented headroom.
+TEST(LippmanndHostile, TwoLayersAtThePixelLimitHoldWhatTheirFigureSays) {
+  if (kAddressSanitizer)
+    GTEST_SKIP() << "SKIPPED: the sanitizer's shadow memory and quarantine are not the daemon's; the RSS bound "
+                    "needs a build without AddressSanitizer";
+  DaemonProcess d("scene_memory");
+  const fs::path scenes = pixel_limit_scenes(d);
+  d.write_config(d.config_text("[output]\nevery = 0\n[render]\nbackend = \"cpu\"\n", scenes.string()));
+  d.start({"--simulate"});
+  const json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 90.0);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  ASSERT_EQ(s["scene"], "a_big") << s;
+  const formats::LoadedScene loaded = formats::load_scene(scenes / "a_big" / "scene.toml");
+  const formats::SceneBytes figure = formats::scene_bytes(loaded.scene, loaded.effects, false);
+  EXPECT_EQ(figure.images, 2ULL * 8192 * 8192 * 4);
+  EXPECT_EQ(figure.copies, 0u) << "both layers are past the float copies' budget";
+  const long long rss = proc_status_bytes(d.pid(), "VmRSS"), peak = proc_status_bytes(d.pid(), "VmHWM");
+  std::cout << "[ figures  ] scene figure " << (figure.total() >> 20) << " MiB, RSS " << (rss >> 20) << " MiB, peak "
+            << (peak >> 20) << " MiB\n";
+  EXPECT_GE(rss, static_cast<long long>(figure.images)) << "the images are held";
+  EXPECT_LE(rss, static_cast<long long>(figure.total() + formats::kMemoryHeadroom)) << "before: 2.67 GB";
+  EXPECT_LE(peak, static_cast<long long>(2 * figure.total() + formats::kMemoryHeadroom)) << "while the scene loaded";
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
+/// A memory cgroup of the test's own under this process's (v1's memory
+/// controller or v2), with a limit; enter() puts this process in it (a child
+/// spawned then starts there), leave() takes it back. ok() is false, with the
+/// reason, where no such cgroup can be made.
+class MemoryCgroup {
+ public:
+  explicit MemoryCgroup(std::uint64_t limit) {
+    std::ifstream in("/proc/self/cgroup");
+    std::string line;
+    while (std::getline(in, line)) {
+      const std::size_t a = line.find(':'), b = line.find(':', a + 1);
+      const std::string controllers = line.substr(a + 1, b - a - 1), path = line.substr(b + 1);
+      if (controllers == "memory") {
+        home_ = fs::path("/sys/fs/cgroup/memory") / fs::path(path).relative_path();
+        limit_file_ = "memory.limit_in_bytes";
+      } else if (controllers.empty() && home_.empty() && fs::exists("/sys/fs/cgroup/cgroup.controllers")) {
+        home_ = fs::path("/sys/fs/cgroup") / fs::path(path).relative_path();
+        limit_file_ = "memory.max";
+      }
+    }
+    if (home_.empty()) {
+      why_ = "no memory cgroup in /proc/self/cgroup";
+      return;
+    }
+    dir_ = home_ / ("lippmann_test_" + std::to_string(::getpid()));
+    std::error_code ec;
+    fs::create_directory(dir_, ec);
+    if (ec) {
+      why_ = "cannot make " + dir_.string() + ": " + ec.message();
+      dir_.clear();
+      return;
+    }
+    if (!(std::ofstream(dir_ / limit_file_) << limit) || !fs::exists(dir_ / limit_file_)) {
+      why_ = "cannot set " + (dir_ / limit_file_).string();
+      return;
+    }
+    ok_ = true;
+  }
+  ~MemoryCgroup() {
+    leave();
+    if (!dir_.empty()) ::rmdir(dir_.c_str());
+  }
+  bool ok() const { return ok_; }
+  const std::string& why() const { return why_; }
+  bool enter() { return bool(std::ofstream(dir_ / "cgroup.procs") << ::getpid()); }
+  void leave() {
+    if (ok_) std::ofstream(home_ / "cgroup.procs") << ::getpid();
+  }
+
+ private:
+  fs::path home_, dir_;
+  std::string limit_file_, why_;
+  bool ok_ = false;
+};
+
+// The unit's MemoryMax= is the daemon's memory limit: a scene that would not
+// fit in what it leaves is refused with the figure and the bound, and the next
+// scene is shown (before: the scene was loaded and the kernel decided).
+TEST(LippmanndHostile, AScenePastTheMemoryLimitIsRefusedAndTheDaemonLives) {
+  MemoryCgroup cgroup(std::uint64_t(768) << 20);
+  if (!cgroup.ok()) GTEST_SKIP() << "SKIPPED: needs a memory cgroup it may create (as root): " << cgroup.why();
+  DaemonProcess d("scene_memory_limit");
+  const fs::path scenes = pixel_limit_scenes(d);
+  d.write_config(d.config_text("[output]\nevery = 0\n[render]\nbackend = \"cpu\"\n", scenes.string()));
+  ASSERT_TRUE(cgroup.enter());
+  d.start({"--simulate"});
+  cgroup.leave();
+  const json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 5; }, 90.0);
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["scene"], "b_default") << s;
+  ASSERT_FALSE(s["scene_errors"].empty()) << s;
+  const std::string e = s["scene_errors"][0].get<std::string>();
+  // Refused from the images' headers, before decoding: the images alone
+  // are more than the share the limit leaves.
+  EXPECT_NE(e.find("the scene's images hold 512 MiB up to this one, more than the 256 MiB"), std::string::npos) << e;
+  EXPECT_NE(e.find("the daemon's memory limit of 768 MiB"), std::string::npos) << e;
+  EXPECT_NE(d.log().find("memory: 768 MiB (cgroup"), std::string::npos) << d.log();
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
 }  // namespace

@@ -99,6 +99,7 @@ class DaemonProcess {
   }
   void signal(int sig) const { ::kill(pid_, sig); }
   bool running() const { return pid_ > 0; }
+  pid_t pid() const { return pid_; }
 
   /// One control request; the reply's JSON (null when the daemon does not
   /// answer). A rate-limited verb's retry reply is retried as `lippmann ctl`

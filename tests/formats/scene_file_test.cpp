@@ -194,7 +194,8 @@ TEST_F(SceneFile, DisplaySizeIsLimitedToWhatRealPanelsNeed) {
 
 TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
   const toml::table t = toml::parse(
-      "image_file_mib = 128\nimage_px = 100000000\nlayers = 100\nscene_px = 300000000\nframe_samples = 1000\n");
+      "image_file_mib = 128\nimage_px = 100000000\nlayers = 100\nscene_px = 300000000\nframe_samples = 1000\n"
+      "scene_mib = 64\n");
   TomlReader r(t, "lippmannd.toml", "limits.");
   SceneLimits l;
   read_scene_limits(r, l);
@@ -203,6 +204,7 @@ TEST_F(SceneFile, LimitsTableRaisesOrLowersTheLimits) {
   EXPECT_EQ(l.max_layers, 100);
   EXPECT_EQ(l.max_total_pixels, 300000000u);
   EXPECT_EQ(l.max_frame_samples, 1000u);
+  EXPECT_EQ(l.max_scene_bytes, std::uint64_t(64) << 20);
   const toml::table bad = toml::parse("layers = 1000\n");
   TomlReader b(bad, "lippmannd.toml", "limits.");
   try {
@@ -254,4 +256,74 @@ TEST_F(SceneFile, AFramesWorkIsCountedAndAScenePastTheBudgetIsRefused) {
   EXPECT_NO_THROW(check_frame_cost(loaded, raised));
 }
 
+}  // namespace lippmann::formats
+
+namespace lippmann::formats {
+namespace {
+
+render::Layer sized_layer(int w, int h) {
+  render::Layer l;
+  l.image = std::make_shared<render::ImageRGBA8>(w, h);
+  return l;
+}
+
+// Issue 26, defect 5: what a scene holds, by part, and the budget the
+// memory limit leaves it.
+TEST(SceneBytes, ImagesCopiesTablesAndTheGpusTexturesAreCounted) {
+  render::Scene s;  // 1024 x 768, axis-aligned
+  s.layers = {sized_layer(1000, 1000), sized_layer(2048, 2049), sized_layer(10, 10)};
+  render::Effects e;
+  const SceneBytes cpu = scene_bytes(s, e, false);
+  EXPECT_EQ(cpu.images, 4ULL * (1000 * 1000 + 2048 * 2049 + 100));
+  // The 2048 x 2049 layer is past the copies' budget after the first; the
+  // third still fits (CpuRenderer's rule, in file order).
+  EXPECT_EQ(cpu.copies, 16ULL * (1000 * 1000 + 100));
+  EXPECT_EQ(cpu.tables, 4ULL * 1024 * 768 + 3ULL * (1024 + 768) * 24);
+  EXPECT_EQ(cpu.gpu, 0u);
+  const SceneBytes gpu = scene_bytes(s, e, true);
+  EXPECT_EQ(gpu.gpu, 4ULL * 3 * 2048 * 2049 + 8ULL * 1024 * 768) << "every layer as large as the largest";
+  s.display.rotation_deg = 1.0;
+  EXPECT_GT(scene_bytes(s, e, true).gpu, gpu.gpu) << "a rotated grid's lens texture";
+  EXPECT_GT(scene_bytes(s, e, false).tables, cpu.tables) << "a rotated grid's lens table";
+  e.supersample = 4;
+  EXPECT_GT(scene_bytes(s, e, false).tables, scene_bytes(s, render::Effects{}, false).tables);
+}
+
+TEST(SceneBytes, TheBudgetIsTheLimitOrHalfOfWhatTheMemoryLimitLeaves) {
+  SceneLimits l;
+  render::DisplayParams d;
+  std::string why;
+  EXPECT_EQ(scene_byte_budget(l, d, &why), std::uint64_t(1536) << 20);
+  EXPECT_EQ(why, "[limits] scene_mib");
+  l.memory_limit = std::uint64_t(24) << 30;  // plenty: the configured limit decides
+  EXPECT_EQ(scene_byte_budget(l, d, &why), std::uint64_t(1536) << 20);
+  l.memory_limit = std::uint64_t(1) << 30;
+  const std::uint64_t frames = 16ULL * 1024 * 768;
+  EXPECT_EQ(scene_byte_budget(l, d, &why), ((std::uint64_t(1) << 30) - kMemoryHeadroom - frames) / 2);
+  EXPECT_NE(why.find("memory limit of 1024 MiB"), std::string::npos) << why;
+  l.memory_limit = 1000;  // less than the headroom: nothing fits, no wrap-around
+  EXPECT_EQ(scene_byte_budget(l, d), 0u);
+}
+
+TEST(SceneBytes, AScenePastTheBudgetIsRefusedWithItsFigureByPart) {
+  LoadedScene loaded;
+  loaded.file = "big/scene.toml";
+  loaded.scene.layers = {sized_layer(4096, 4096)};
+  SceneLimits l;
+  l.max_scene_bytes = std::uint64_t(64) << 20;
+  try {
+    check_memory_cost(loaded, l);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& err) {
+    EXPECT_EQ(std::string(err.what()),
+              "big/scene.toml: layer = 1 layers: the scene would hold 68 MiB (images 64 MiB, float copies 0 MiB, "
+              "tables 4 MiB), more than the 64 MiB a scene may hold under [limits] scene_mib");
+  }
+  l.max_scene_bytes = std::uint64_t(128) << 20;
+  EXPECT_NO_THROW(check_memory_cost(loaded, l));
+  l.count_gpu = true;  // the texture array doubles it
+  EXPECT_THROW(check_memory_cost(loaded, l), InputError);
+}
+
+}  // namespace
 }  // namespace lippmann::formats
