@@ -10,11 +10,11 @@ chip=$(basename "$sysfs")
 echo pull-up >"$sysfs/sim_gpio1/pull"
 echo pull-up >"$sysfs/sim_gpio2/pull"
 echo "$sysfs" >/run/vmtest-gpio
-# The udev rule (60-lippmann-gpio.rules) gives the chip to the lippmann group:
+# The udev rule (60-lippmann-gpio.rules) gives the chip to the lippmann-gpio group:
 # wait for that node only (udevadm settle would wait for the whole coldplug).
 dev="/dev/$chip"
 for _ in $(seq 1 300); do
-  [ "$(stat -c %G "$dev" 2>/dev/null)" = lippmann ] && break
+  [ "$(stat -c %G "$dev" 2>/dev/null)" = lippmann-gpio ] && break
   sleep 0.1
 done
 ls -l /dev/gpiochip*
