@@ -22,6 +22,12 @@ against the unloaded rate of the same run):
   scene      next-scene, three times
   calibrate  recalibrate (the simulated user touches the markers)
   disk       the output directory (a 4 MiB tmpfs) filled up for 6 s, then freed
+  reload     two clients asking `reload` in a loop for 5 s, retries ignored (issue 26)
+  nextscene  a client asking `next-scene` in a loop for 5 s, retries ignored
+  screenshot four clients asking `screenshot` in a loop for 5 s, on the soak's
+             2560 x 1600 panel (past the 1 Mpx at which encoding leaves the loop)
+  holder     a peer opening connections as fast as it is served for 5 s and
+             holding every one it gets, while the sampler's status goes on
 The daemon gets WATCHDOG_USEC=5 s and a notify socket of ours: the longest gap
 between two WATCHDOG=1 is the margin left before systemd would have killed it.
 """
@@ -42,6 +48,9 @@ import threading
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+# Every fault (the f_NAME methods of Soak), in the order the report lists them.
+FAULTS = ["camera", "sighup", "clients", "slowloris", "scene", "calibrate", "reload", "nextscene", "screenshot",
+          "holder", "disk"]
 
 
 def request(sock_path, text, timeout=2.0):
@@ -152,7 +161,7 @@ def sample_lines(samples):
         "ratio to the quiet around it: median (lowest) |",
         "|---|---:|---:|---:|---:|---:|---:|",
     ]
-    for k in ["quiet", "camera", "sighup", "clients", "slowloris", "scene", "calibrate", "disk"]:
+    for k in ["quiet"] + FAULTS:
         v = by_fault.get(k)
         if not v:
             continue
@@ -193,7 +202,11 @@ class Soak:
         with open(self.config, "w") as f:
             f.write(f'[control]\ndir = "{self.dir}/run"\n[test]\nhooks = true\n'
                     f'[state]\ndir = "{self.dir}/state"\n[scenes]\ndir = "{scenes}"\n'
-                    f'[output]\ndir = "{self.out}"\nevery = 15\n')
+                    f'[output]\ndir = "{self.out}"\nevery = 15\n'
+                    # A large panel for the screenshot storm (issue 26: the
+                    # encode of a large frame held the loop); the lens grid
+                    # scaled with it so the scenes fill it.
+                    f'[display]\npanel_px = [2560, 1600]\nlens_count = [375, 250]\n')
         self.samples = []   # (t, fps_window, frames, rss_kb, fds, fault)
         self.events = []    # (t0, t1, fault, note)
         self.fault = "quiet"
@@ -304,6 +317,55 @@ class Soak:
         time.sleep(1)
         return "tmpfs full for 6 s"
 
+    def loop_requests(self, clients, text, seconds):
+        """`clients` threads sending `text` as fast as replies come, retry
+        replies ignored (a hostile client); the replies counted by kind."""
+        stop = time.monotonic() + seconds
+        kinds = {}
+        lock = threading.Lock()
+
+        def one():
+            while time.monotonic() < stop:
+                r = request(self.sock, text, 2.0)
+                k = "none" if r is None else ("retry" if r.get("retry_after_ms") else
+                                              ("busy" if r.get("busy") else ("ok" if r.get("ok", True) else "error")))
+                with lock:
+                    kinds[k] = kinds.get(k, 0) + 1
+        threads = [threading.Thread(target=one) for _ in range(clients)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        time.sleep(1.0)
+        return f"{clients} x {text}: " + ", ".join(f"{k} {v}" for k, v in sorted(kinds.items()))
+
+    def f_reload(self):
+        return self.loop_requests(2, "reload", 5)
+
+    def f_nextscene(self):
+        return self.loop_requests(1, "next-scene", 5)
+
+    def f_screenshot(self):
+        return self.loop_requests(4, "screenshot", 5)
+
+    def f_holder(self):
+        stop = time.monotonic() + 5
+        held = []
+        while time.monotonic() < stop:
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            s.setblocking(False)
+            try:
+                s.connect(self.sock)
+                held.append(s)
+            except OSError:
+                s.close()
+                time.sleep(0.01)
+        n = len(held)
+        for s in held:
+            s.close()
+        time.sleep(1.0)
+        return f"held {n} connections for 5 s"
+
     # ------------------------------------------------------------ sampling
     def sampler(self):
         last = None
@@ -339,7 +401,7 @@ class Soak:
         self.done = False
         th = threading.Thread(target=self.sampler, daemon=True)
         th.start()
-        faults = ["camera", "sighup", "clients", "slowloris", "scene", "calibrate"] + (["disk"] if self.tmpfs else [])
+        faults = [f for f in FAULTS if f != "disk" or self.tmpfs]
         end = self.t0 + self.args.minutes * 60
         time.sleep(10)  # quiet start: the room is learned, the rate settles
         while time.monotonic() < end - 15:
@@ -382,9 +444,11 @@ class Soak:
             f"- watchdog (5 s): {len(self.wd.kicks)} kicks, longest gap {max(gaps) if gaps else float('nan'):.2f} s "
             f"(margin {5 - max(gaps) if gaps else float('nan'):.2f} s)",
             f"- sanitizer reports in the log: {asan}; daemon errors: {self.errors or 'none'}",
-            f"- faults: " + ", ".join(f"{k} {sum(1 for e in self.events if e[2] == k)}" for k in
-                                      ["camera", "sighup", "clients", "slowloris", "scene", "calibrate", "disk"]),
+            f"- faults: " + ", ".join(f"{k} {sum(1 for e in self.events if e[2] == k)}" for k in FAULTS),
         ]
+        # What the hostile clients were answered, their last episode each.
+        notes = {e[2]: e[3] for e in self.events if e[2] in ("reload", "nextscene", "screenshot", "holder")}
+        lines += [f"- {k}: {v}" for k, v in sorted(notes.items())]
         text = "\n".join(lines) + "\n"
         print(text)
         if self.args.samples:

@@ -30,3 +30,37 @@ report=$(systemd-analyze security --offline=yes --threshold=20 "$work/lippmann.s
   exit 1
 }
 echo "$report" | grep -E "✗|Overall exposure"
+
+# The generator (lippmann-generator): a drop-in with MemoryDenyWriteExecute=yes
+# exactly when the configuration says render.backend = "cpu"; none for auto,
+# gpu or a configuration the daemon refuses. The unit with the drop-in merged
+# is verified and scored as well.
+gen="$src/lippmann-generator"
+for case in cpu auto gpu broken; do
+  rm -rf "$work/gen" && mkdir -p "$work/gen"
+  case $case in
+    broken) printf '[render]\nbackend = "fast"\n' >"$work/config.toml" ;;
+    *) printf '[render]\nbackend = "%s"\n' "$case" >"$work/config.toml" ;;
+  esac
+  LIPPMANND=$bin LIPPMANN_CONFIG="$work/config.toml" sh "$gen" "$work/gen" "$work/gen-early" "$work/gen-late" || {
+    echo "generator: exit $? for backend $case"
+    exit 1
+  }
+  dropin="$work/gen/lippmann.service.d/50-lippmann-cpu-backend.conf"
+  if [ "$case" = cpu ]; then
+    grep -qx 'MemoryDenyWriteExecute=yes' "$dropin" || { echo "generator: no MemoryDenyWriteExecute=yes for cpu"; exit 1; }
+  elif [ -e "$dropin" ]; then
+    echo "generator: a drop-in for backend $case"
+    exit 1
+  fi
+done
+echo "generator: MemoryDenyWriteExecute=yes for cpu only (auto, gpu, a refused configuration: none)"
+printf '[render]\nbackend = "cpu"\n' >"$work/config.toml"
+rm -rf "$work/gen" && LIPPMANND=$bin LIPPMANN_CONFIG="$work/config.toml" sh "$gen" "$work/gen"
+mkdir -p "$work/cpu"
+{ cat "$work/lippmann.service"; grep -v '^#' "$work/gen/lippmann.service.d/50-lippmann-cpu-backend.conf"; } \
+  >"$work/cpu/lippmann.service"
+out=$(systemd-analyze verify "$work/cpu/lippmann.service" 2>&1) || { echo "verify (cpu drop-in) failed:"; echo "$out"; exit 1; }
+[ -z "$out" ] || { echo "verify (cpu drop-in) reported:"; echo "$out"; exit 1; }
+systemd-analyze security --offline=yes --threshold=20 "$work/cpu/lippmann.service" 2>&1 |
+  grep -E "Overall exposure" | sed 's/^/with the cpu drop-in: /'

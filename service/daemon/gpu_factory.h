@@ -18,9 +18,10 @@
 
 namespace lippmann::daemon {
 
-/// Empty in a build with the GPU; in one without, why there is none ("this
-/// build has none (LIPPMANN_WITH_GPU=OFF)"), which the backend gives as its
-/// reason to draw on the CPU.
+/// Empty where the GPU may be tried; else why not, which the backend gives
+/// as its reason to draw on the CPU: a build without one ("this build has
+/// none (LIPPMANN_WITH_GPU=OFF)"), or a process that may not map memory
+/// written and executed (MemoryDenyWriteExecute=, found by trying).
 std::string gpu_absent();
 
 /// A renderer and, when it is the GPU's, the same renderer typed (it can then

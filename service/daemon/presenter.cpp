@@ -43,8 +43,8 @@ void Presenter::set_parallel(const common::ParallelFor& parallel) {
 }
 
 void Presenter::open_output() {
-  const bool gpu_scanout =
-      render_config_.backend != RenderConfig::Backend::cpu && !backend_.failed() && !hooks_.gpu_context_fails();
+  const bool gpu_scanout = render_config_.backend != RenderConfig::Backend::cpu && !backend_.failed() &&
+                           !hooks_.gpu_context_fails() && gpu_absent().empty();
   output_.open(output_config_, gpu_scanout, retry_initial_s_, retry_max_s_);
 }
 

@@ -6,7 +6,13 @@
 // drawing with the reason in status, and nothing stops showing.
 
 #include <gtest/gtest.h>
+#include <linux/filter.h>
+#include <linux/seccomp.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/syscall.h>
 
+#include <cstddef>
 #include <fstream>
 #include <string>
 
@@ -111,6 +117,44 @@ TEST(LippmanndGpu, AGpuThatCannotBeUsedLeavesTheCpuDrawingWithTheReason) {
   EXPECT_NE(s["render"]["reason"].get<std::string>().find("test.gpu_fail = \"context\""), std::string::npos)
       << s["render"];
   EXPECT_TRUE(s["degraded"].is_null()) << s;  // nothing degraded: the CPU draws
+}
+
+// What systemd's MemoryDenyWriteExecute=yes does to mmap, as a seccomp
+// filter of the test's own: a mapping both writable and executable is
+// refused with EPERM (systemd also filters mprotect; the daemon's probe
+// tries mmap).
+void deny_write_execute() {
+  static sock_filter code[] = {
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, nr)),
+      BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, __NR_mmap, 0, 3),
+      BPF_STMT(BPF_LD | BPF_W | BPF_ABS, offsetof(seccomp_data, args) + 2 * sizeof(std::uint64_t)),
+      BPF_JUMP(BPF_JMP | BPF_JSET | BPF_K, PROT_EXEC, 0, 1),
+      BPF_JUMP(BPF_JMP | BPF_JSET | BPF_K, PROT_WRITE, 1, 0),
+      BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ALLOW),
+      BPF_STMT(BPF_RET | BPF_K, SECCOMP_RET_ERRNO | (EPERM & SECCOMP_RET_DATA)),
+  };
+  static sock_fprog prog = {static_cast<unsigned short>(sizeof code / sizeof code[0]), code};
+  if (::prctl(PR_SET_NO_NEW_PRIVS, 1, 0, 0, 0) != 0 || ::prctl(PR_SET_SECCOMP, SECCOMP_MODE_FILTER, &prog) != 0)
+    ::_exit(126);
+}
+
+// Issue 26: the CPU backend's drop-in turns MemoryDenyWriteExecute= on; a
+// daemon asked for the GPU under it (render.backend changed without a
+// daemon-reload) finds out by trying and draws on the CPU with the reason,
+// instead of failing in Mesa's shader compiler.
+TEST(LippmanndGpu, UnderMemoryDenyWriteExecuteTheCpuDrawsAndSaysWhy) {
+  DaemonProcess d("gpu_mdwe");
+  d.write_config(d.config_text("[output]\nevery = 0\n[render]\nbackend = \"gpu\"\n"));
+  d.start_with({"--simulate"}, {}, deny_write_execute);
+  const json s = d.wait_for([](const json& j) { return j["frames"].get<int>() >= 3; }, 60.0);
+  if (s.is_null() && d.wait(1) == 126) GTEST_SKIP() << "SKIPPED: needs seccomp filters (PR_SET_SECCOMP), refused here";
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_EQ(s["render"]["backend"], "cpu") << s["render"];
+  const std::string reason = s["render"]["reason"].get<std::string>();
+  EXPECT_NE(reason.find("memory that is written and executed is refused"), std::string::npos) << reason;
+  EXPECT_NE(reason.find("MemoryDenyWriteExecute=yes"), std::string::npos) << reason;
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
 TEST(LippmanndGpu, AGpuLostWhileDrawingHandsOverToTheCpuAndFramesGoOn) {

@@ -595,7 +595,7 @@ long long proc_status_bytes(pid_t pid, const std::string& key) {
 /// limits (files of a few hundred KB), as `dir`/a_big, with the default scene
 /// after it as b_default.
 fs::path pixel_limit_scenes(const DaemonProcess& d) {
-  const fs::path scenes = d.dir() / "scenes";
+  fs::path scenes = d.dir() / "scenes";
   fs::create_directories(scenes / "a_big");
   fs::copy(fs::path(LIPPMANN_SOURCE_DIR) / "scenes" / "default", scenes / "b_default");
   render::ImageRGBA8 big(8192, 8192);

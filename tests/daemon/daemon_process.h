@@ -59,6 +59,11 @@ class DaemonProcess {
   void write_config(const std::string& text) const { std::ofstream(config_file()) << text; }
 
   void start(const std::vector<std::string>& args, const std::vector<std::string>& env = {}) {
+    start_with(args, env, nullptr);
+  }
+  /// As start(), with `in_child` run in the child between fork and exec (it
+  /// may call only what is async-signal-safe: prctl, a seccomp filter).
+  void start_with(const std::vector<std::string>& args, const std::vector<std::string>& env, void (*in_child)()) {
     std::vector<std::string> argv_s{LIPPMANND_BIN, "--config", config_file().string()};
     argv_s.insert(argv_s.end(), args.begin(), args.end());
     std::vector<char*> argv;
@@ -76,6 +81,19 @@ class DaemonProcess {
     envp.reserve(env_s.size() + 1);
     for (auto& e : env_s) envp.push_back(e.data());
     envp.push_back(nullptr);
+    if (in_child) {
+      const std::string err = (dir_ / "stderr.log").string();
+      pid_ = ::fork();
+      if (pid_ == 0) {
+        const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644), n = ::open("/dev/null", O_WRONLY);
+        ::dup2(e, 2);
+        ::dup2(n, 1);
+        in_child();
+        ::execve(argv[0], argv.data(), envp.data());
+        ::_exit(127);
+      }
+      return;
+    }
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr.log").c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);

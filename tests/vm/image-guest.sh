@@ -233,6 +233,29 @@ else
   status persist "PASS (display_registration.toml survived the reboot; the daemon loaded rotation $rot deg from it)"
 fi
 
+# --- cpu: render.backend = "cpu" and a daemon-reload: lippmann-generator's
+# drop-in sets MemoryDenyWriteExecute=yes and the daemon draws under it; taken
+# away again, the setting goes -------------------------------------------------
+mount -o remount,rw / 2>"$R/cpu.log"
+printf '[render]\nbackend = "cpu"\n' >/etc/lippmann/lippmann.toml.d/90-vmtest-cpu.toml
+systemctl daemon-reload
+systemctl restart "$unit" >>"$R/cpu.log" 2>&1
+mdwe=$(prop MemoryDenyWriteExecute)
+cpu_backend=$(ctl_status | awk '/^  "render": \{/{on=1} on&&/"backend"/{print; exit}' | sed -n 's/.*"backend": "\([a-z]*\)".*/\1/p')
+cpu_running=no; running && cpu_running=yes
+{ echo "with the drop-in: MemoryDenyWriteExecute=$mdwe backend=$cpu_backend running=$cpu_running"
+  ls -l /run/systemd/generator/lippmann.service.d/ 2>&1; journalctl -b -u "$unit" --no-pager | tail -8; } >>"$R/cpu.log" 2>&1
+rm -f /etc/lippmann/lippmann.toml.d/90-vmtest-cpu.toml
+systemctl daemon-reload
+systemctl restart "$unit" >>"$R/cpu.log" 2>&1
+mdwe_after=$(prop MemoryDenyWriteExecute)
+echo "without it: MemoryDenyWriteExecute=$mdwe_after" >>"$R/cpu.log"
+if [ "$mdwe" = yes ] && [ "$cpu_backend" = cpu ] && [ "$cpu_running" = yes ] && [ "$mdwe_after" = no ] && running; then
+  status cpu "PASS (render.backend = cpu: MemoryDenyWriteExecute=yes from the generator, READY, drawing on the CPU; without it: no)"
+else
+  status cpu "FAIL (MemoryDenyWriteExecute=$mdwe, backend '$cpu_backend', running $cpu_running; after: $mdwe_after; see cpu.log)"
+fi
+
 # --- upgrade: a newer .deb installed with apt restarts the daemon ------------
 old=$(prop MainPID)
 old_ver=$(dpkg-query -W -f='${Version}' "$pkg")

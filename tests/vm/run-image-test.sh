@@ -257,7 +257,7 @@ step_time boot-2 "$t"
 
 # --- report ---------------------------------------------------------------------
 failed=0
-for piece in ready enabled gpu boot panel gpio kill stall persist upgrade purge; do
+for piece in ready enabled gpu boot panel gpio kill stall persist cpu upgrade purge; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
     failed=1
