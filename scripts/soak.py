@@ -26,7 +26,7 @@ against the unloaded rate of the same run):
   nextscene  a client asking `next-scene` in a loop for 5 s, retries ignored
   screenshot four clients asking `screenshot` in a loop for 5 s, on the soak's
              2560 x 1600 panel (past the 1 Mpx at which encoding leaves the loop)
-  holder     a peer opening connections as fast as it is served for 5 s and
+  holder     another process opening connections as fast as it can for 5 s and
              holding every one it gets, while the sampler's status goes on
 The daemon gets WATCHDOG_USEC=5 s and a notify socket of ours: the longest gap
 between two WATCHDOG=1 is the margin left before systemd would have killed it.
@@ -349,22 +349,22 @@ class Soak:
         return self.loop_requests(4, "screenshot", 5)
 
     def f_holder(self):
-        stop = time.monotonic() + 5
-        held = []
-        while time.monotonic() < stop:
-            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-            s.setblocking(False)
-            try:
-                s.connect(self.sock)
-                held.append(s)
-            except OSError:
-                s.close()
-                time.sleep(0.01)
-        n = len(held)
-        for s in held:
-            s.close()
+        # Another process (the daemon shares slots by peer: a process of its
+        # own, as a hostile peer would be, not this one, whose sampler must
+        # keep getting its status through).
+        code = (
+            "import socket, sys, time\n"
+            "stop = time.monotonic() + float(sys.argv[2]); held = []\n"
+            "while time.monotonic() < stop:\n"
+            "    s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM); s.setblocking(False)\n"
+            "    try:\n"
+            "        s.connect(sys.argv[1]); held.append(s)\n"
+            "    except OSError:\n"
+            "        s.close(); time.sleep(0.01)\n"
+            "print(len(held))\n")
+        r = subprocess.run([sys.executable, "-c", code, self.sock, "5"], capture_output=True, text=True)
         time.sleep(1.0)
-        return f"held {n} connections for 5 s"
+        return f"another process held {r.stdout.strip() or '?'} connections for 5 s"
 
     # ------------------------------------------------------------ sampling
     def sampler(self):

@@ -715,7 +715,10 @@ class MemoryCgroup {
 // fit in what it leaves is refused with the figure and the bound, and the next
 // scene is shown (before: the scene was loaded and the kernel decided).
 TEST(LippmanndHostile, AScenePastTheMemoryLimitIsRefusedAndTheDaemonLives) {
-  MemoryCgroup cgroup(std::uint64_t(768) << 20);
+  // 640 MiB: a scene may hold (640 - 256) / 2 = 192 MiB, less than the
+  // first image alone, so nothing is decoded (and a sanitizer build, whose
+  // daemon is larger, stays far from the limit too).
+  MemoryCgroup cgroup(std::uint64_t(640) << 20);
   if (!cgroup.ok()) GTEST_SKIP() << "SKIPPED: needs a memory cgroup it may create (as root): " << cgroup.why();
   DaemonProcess d("scene_memory_limit");
   const fs::path scenes = pixel_limit_scenes(d);
@@ -728,11 +731,10 @@ TEST(LippmanndHostile, AScenePastTheMemoryLimitIsRefusedAndTheDaemonLives) {
   EXPECT_EQ(s["scene"], "b_default") << s;
   ASSERT_FALSE(s["scene_errors"].empty()) << s;
   const std::string e = s["scene_errors"][0].get<std::string>();
-  // Refused from the images' headers, before decoding: the images alone
-  // are more than the share the limit leaves.
-  EXPECT_NE(e.find("the scene's images hold 512 MiB up to this one, more than the 256 MiB"), std::string::npos) << e;
-  EXPECT_NE(e.find("the daemon's memory limit of 768 MiB"), std::string::npos) << e;
-  EXPECT_NE(d.log().find("memory: 768 MiB (cgroup"), std::string::npos) << d.log();
+  // Refused from the first image's header, before decoding it.
+  EXPECT_NE(e.find("the scene's images hold 256 MiB up to this one, more than the 192 MiB"), std::string::npos) << e;
+  EXPECT_NE(e.find("the daemon's memory limit of 640 MiB"), std::string::npos) << e;
+  EXPECT_NE(d.log().find("memory: 640 MiB (cgroup"), std::string::npos) << d.log();
   d.signal(SIGTERM);
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }

@@ -1,7 +1,8 @@
 // The scene loader (formats/scene_file): load_scene on the bytes as
 // scene.toml, in a directory that holds a small PNG under the name of every
 // image of the shipped scenes (scenes/*/*.png), so that the seeds reach past
-// their layers' images to the keys after them.
+// their layers' images to the keys after them; then the daemon's cost checks
+// (the frame's work, the bytes held).
 
 #include <filesystem>
 #include <string>
@@ -34,9 +35,20 @@ const std::filesystem::path& scene_dir() {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::filesystem::path file = scene_dir() / "scene.toml";
   lippmann::fuzz::write_input("scene/scene.toml", data, size);
+  namespace formats = lippmann::formats;
+  // The daemon's checks too (issue 26): the frame's work and the bytes the
+  // scene holds, as under a 1 GiB memory limit with the GPU counted. A scene
+  // they pass holds no more than its budget.
+  formats::SceneLimits limits;
+  limits.memory_limit = std::uint64_t(1) << 30;
+  limits.count_gpu = true;
   try {
-    static_cast<void>(lippmann::formats::load_scene(file));
-  } catch (const lippmann::formats::InputError&) {
+    const formats::LoadedScene s = formats::load_scene(file, limits);
+    formats::check_frame_cost(s, limits);
+    formats::check_memory_cost(s, limits);
+    if (formats::scene_bytes(s.scene, s.effects, true).total() > formats::scene_byte_budget(limits, s.scene.display))
+      __builtin_trap();
+  } catch (const formats::InputError&) {
   }
   return 0;
 }
