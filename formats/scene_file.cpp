@@ -86,14 +86,13 @@ SceneBytes scene_bytes(const render::Scene& scene, const render::Effects& effect
   const U lenses = U(std::max(0, d.lens_nx)) * U(std::max(0, d.lens_ny));
   const bool rotated = render::is_rotated(d);
   SceneBytes b;
-  U copy_left = render::CpuRenderer::kFloatTextureBytes, max_w = 1, max_h = 1;
-  for (const render::Layer& l : scene.layers) {
+  const std::vector<bool> copied = render::CpuRenderer::float_copied(scene);
+  U max_w = 1, max_h = 1;
+  for (std::size_t i = 0; i < scene.layers.size(); ++i) {
+    const render::Layer& l = scene.layers[i];
     const U iw = l.image ? U(l.image->width) : 0, ih = l.image ? U(l.image->height) : 0;
     b.images += 4 * iw * ih;
-    if (16 * iw * ih <= copy_left) {  // CpuRenderer's rule: copies in file order while they fit
-      copy_left -= 16 * iw * ih;
-      b.copies += 16 * iw * ih;
-    }
+    if (copied[i]) b.copies += 16 * iw * ih;
     max_w = std::max(max_w, iw);
     max_h = std::max(max_h, ih);
   }

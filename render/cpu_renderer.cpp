@@ -132,19 +132,19 @@ CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::Par
     : effects_(effects), parallel_(std::move(parallel)) {
   check_renderable(scene, effects);
   geometry_ = make_ray_geometry(scene.display, effects.supersample, effects.viewer_distance);
-  std::size_t float_left = kFloatTextureBytes;
-  for (const Layer& l : scene.layers) {
+  const std::vector<bool> copied = float_copied(scene);
+  for (std::size_t i = 0; i < scene.layers.size(); ++i) {
+    const Layer& l = scene.layers[i];
     LayerState st;
     st.layer = l;
     st.texture.width = l.image->width;
     st.texture.height = l.image->height;
     st.texture.bytes = l.image->pixels.data();  // st.layer.image keeps it alive
     const std::size_t texels = std::size_t(st.texture.width) * std::size_t(st.texture.height);
-    if (texels * sizeof(RGBAf) <= float_left) {
-      float_left -= texels * sizeof(RGBAf);
+    if (copied[i]) {
       st.texture.texels.resize(texels);
-      for (std::size_t i = 0; i < texels; ++i)
-        st.texture.texels[i] = effects.alpha ? texel<true>(st.texture.bytes, i) : texel<false>(st.texture.bytes, i);
+      for (std::size_t k = 0; k < texels; ++k)
+        st.texture.texels[k] = effects.alpha ? texel<true>(st.texture.bytes, k) : texel<false>(st.texture.bytes, k);
     } else {
       any_bytes_ = true;
     }
@@ -155,6 +155,17 @@ CpuRenderer::CpuRenderer(const Scene& scene, const Effects& effects, common::Par
   }
   sort_layers();
   frame_ = ImageRGBA8(scene.display.panel_w_px, scene.display.panel_h_px);
+}
+
+std::vector<bool> CpuRenderer::float_copied(const Scene& scene) {
+  std::vector<bool> copied;
+  std::size_t left = kFloatTextureBytes;
+  for (const Layer& l : scene.layers) {
+    const std::size_t bytes = l.image ? std::size_t(l.image->width) * std::size_t(l.image->height) * sizeof(RGBAf) : 0;
+    copied.push_back(bytes <= left);
+    if (copied.back()) left -= bytes;
+  }
+  return copied;
 }
 
 std::size_t CpuRenderer::float_texture_bytes() const {

@@ -35,6 +35,10 @@ class CpuRenderer final : public Renderer {
   /// layer is read from its image's bytes: 4 bytes a texel held instead of
   /// 20 (docs/scenes.md, "What a scene holds").
   static constexpr std::size_t kFloatTextureBytes = std::size_t(64) << 20;
+  /// Which layers of `scene` get a float copy: in file order, while the
+  /// copies fit in kFloatTextureBytes together (the rule the constructor
+  /// follows, and formats::scene_bytes counts by).
+  static std::vector<bool> float_copied(const Scene& scene);
   /// Bytes the float copies hold (at most kFloatTextureBytes).
   std::size_t float_texture_bytes() const;
 
