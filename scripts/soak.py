@@ -27,7 +27,9 @@ against the unloaded rate of the same run):
   screenshot four clients asking `screenshot` in a loop for 5 s, on the soak's
              2560 x 1600 panel (past the 1 Mpx at which encoding leaves the loop)
   holder     another process opening connections as fast as it can for 5 s and
-             holding every one it gets, while the sampler's status goes on
+             holding every one it gets, while the sampler's status goes on (through
+             admin.sock, as root's `lippmann ctl` does) and the fault counts root's
+             status through each socket
 The daemon gets WATCHDOG_USEC=5 s and a notify socket of ours: the longest gap
 between two WATCHDOG=1 is the margin left before systemd would have killed it.
 """
@@ -193,6 +195,7 @@ class Soak:
         if not self.tmpfs:
             print("soak: cannot mount a tmpfs (not root?): the disk-full fault is left out", file=sys.stderr)
         self.sock = os.path.join(self.dir, "run", "control.sock")
+        self.admin = os.path.join(self.dir, "run", "admin.sock")  # root's own socket (issue 26)
         scenes = os.path.join(self.dir, "scenes")
         shutil.copytree(os.path.join(ROOT, "scenes"), scenes)
         os.makedirs(os.path.join(scenes, "zz_broken"))
@@ -362,9 +365,22 @@ class Soak:
             "    except OSError:\n"
             "        s.close(); time.sleep(0.01)\n"
             "print(len(held))\n")
-        r = subprocess.run([sys.executable, "-c", code, self.sock, "5"], capture_output=True, text=True)
+        p = subprocess.Popen([sys.executable, "-c", code, self.sock, "5"], stdout=subprocess.PIPE, text=True)
+        # Root's status during the flood, through each socket (issue 26: the
+        # flood kept control.sock's backlog full; admin.sock is root's own).
+        got = {"admin": 0, "control": 0}
+        asked = 0
+        t0 = time.monotonic()
+        while p.poll() is None and time.monotonic() - t0 < 6:
+            asked += 1
+            for name, path in (("admin", self.admin), ("control", self.sock)):
+                r = request(path, "status", 0.5)
+                got[name] += 1 if r and "frames" in r else 0
+            time.sleep(0.2)
+        held = p.communicate()[0].strip() or "?"
         time.sleep(1.0)
-        return f"another process held {r.stdout.strip() or '?'} connections for 5 s"
+        return (f"another process held {held} connections for 5 s; root's status answered "
+                f"{got['admin']}/{asked} through admin.sock, {got['control']}/{asked} through control.sock")
 
     # ------------------------------------------------------------ sampling
     def sampler(self):
@@ -375,7 +391,7 @@ class Soak:
             # A storm may hold every connection slot ("busy"): try again
             # within the second; a sample missed is a longer next window.
             while time.monotonic() - t < 0.9 and not (s and "frames" in s):
-                s = request(self.sock, "status", 0.5)
+                s = request(self.admin if os.path.exists(self.admin) else self.sock, "status", 0.5)
                 if not (s and "frames" in s):
                     time.sleep(0.05)
             try:

@@ -21,7 +21,8 @@ std::string default_socket() {
 }
 
 nlohmann::json ask(const std::string& socket, const std::string& request, std::string* payload = nullptr) {
-  return daemon::control_ask(socket, request, 5.0, payload);
+  // Root and the daemon's user ask through admin.sock when it is there.
+  return daemon::control_ask(daemon::preferred_socket(socket), request, 5.0, payload);
 }
 
 }  // namespace
@@ -31,7 +32,8 @@ void add_ctl(CLI::App& app) {
       "ctl", "Control a running lippmannd (status, reload, next-scene, recalibrate, align, screenshot)");
   auto socket = std::make_shared<std::string>(default_socket());
   cmd->add_option("--socket", *socket,
-                  "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock)");
+                  "control socket (default $LIPPMANN_CONTROL_SOCKET or /run/lippmann/control.sock; root and the "
+                  "daemon's user go through the admin.sock beside a control.sock)");
   cmd->require_subcommand(1);
 
   cmd->add_subcommand("status", "Print the daemon's status as JSON")->callback([socket] {

@@ -3,6 +3,7 @@
 #include <poll.h>
 #include <sys/socket.h>
 #include <sys/un.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
@@ -80,6 +81,12 @@ ControlReply control_request(const fs::path& socket_path, const std::string& req
   r.json = all.substr(0, nl);
   r.payload = all.substr(nl + 1);
   return r;
+}
+
+fs::path preferred_socket(const fs::path& socket_path) {
+  if (socket_path.filename() != "control.sock") return socket_path;
+  const fs::path admin = admin_socket_beside(socket_path);
+  return ::access(admin.c_str(), R_OK | W_OK) == 0 ? admin : socket_path;
 }
 
 nlohmann::json control_ask(const fs::path& socket_path, const std::string& request, double timeout_s,

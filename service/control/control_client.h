@@ -17,6 +17,13 @@ namespace lippmann::daemon {
 ControlReply control_request(const std::filesystem::path& socket_path, const std::string& request,
                              double timeout_s = 5.0);
 
+/// The socket a client should ask through: for a path named control.sock,
+/// the admin.sock beside it when this process may connect to it (root, the
+/// daemon's user: the kernel's own check, access(2)), else `socket_path`
+/// itself. The admin socket has its own backlog, which a group member's
+/// connection flood on control.sock does not reach.
+std::filesystem::path preferred_socket(const std::filesystem::path& socket_path);
+
 /// control_request with its JSON line parsed (lippmann ctl, lippmannd
 /// --reload): the reply when its "ok" is true. Throws std::runtime_error with
 /// the daemon's "error" when it refused, naming the socket when the reply is

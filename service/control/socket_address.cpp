@@ -17,4 +17,8 @@ sockaddr_un socket_address(const std::filesystem::path& path) {
   return a;
 }
 
+std::filesystem::path admin_socket_beside(const std::filesystem::path& control_socket) {
+  return control_socket.parent_path() / "admin.sock";
+}
+
 }  // namespace lippmann::daemon

@@ -12,4 +12,8 @@ namespace lippmann::daemon {
 /// when it does not fit (sun_path holds 107 bytes and the terminating NUL).
 sockaddr_un socket_address(const std::filesystem::path& path);
 
+/// The admin socket beside a control socket: the same directory, admin.sock
+/// (mode 0600, for root and the daemon's user; control_socket.h).
+std::filesystem::path admin_socket_beside(const std::filesystem::path& control_socket);
+
 }  // namespace lippmann::daemon

@@ -70,48 +70,62 @@ std::string slot_refusal(const PeerCredentials& peer, bool privileged, const std
   return {};
 }
 
-ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimits limits)
-    : path_(std::move(socket_path)), handler_(std::move(handler)), limits_(limits) {
-  std::error_code ec;
-  fs::create_directories(path_.parent_path(), ec);
-  ::unlink(path_.c_str());  // a socket left by a killed predecessor
-  listen_.reset(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
-  if (!listen_.valid()) throw std::runtime_error(path_.string() + ": socket: " + errno_text(errno));
-  const sockaddr_un a = socket_address(path_);
-  // Created 0660 from the start (umask), not chmod'ed afterwards: no window
-  // in which others could connect.
-  const mode_t old = ::umask(0117);
-  const int rc = ::bind(listen_.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a);
-  ::umask(old);
-  if (rc != 0) throw std::runtime_error(path_.string() + ": bind: " + errno_text(errno));
-  if (::listen(listen_.get(), 64) != 0) throw std::runtime_error(path_.string() + ": listen: " + errno_text(errno));
+ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimits limits, fs::path admin_path)
+    : handler_(std::move(handler)), limits_(limits) {
   epoll_.reset(::epoll_create1(EPOLL_CLOEXEC));
   timer_.reset(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
   if (!epoll_.valid() || !timer_.valid())
-    throw std::runtime_error(path_.string() + ": epoll/timerfd: " + errno_text(errno));
-  epoll_set(epoll_.get(), EPOLL_CTL_ADD, listen_.get(), EPOLLIN);
+    throw std::runtime_error(socket_path.string() + ": epoll/timerfd: " + errno_text(errno));
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, timer_.get(), EPOLLIN);
-  tokens_ = limits_.accept_burst;
-  tokens_ns_ = common::monotonic_now_ns();
+  listeners_.reserve(2);
+  listen_on(std::move(socket_path), false);
+  if (!admin_path.empty()) listen_on(std::move(admin_path), true);
 }
 
-bool ControlServer::may_accept(std::int64_t now) {
-  tokens_ = std::min(limits_.accept_burst, tokens_ + double(now - tokens_ns_) * 1e-9 * limits_.max_accepts_per_s);
-  tokens_ns_ = now;
-  return tokens_ >= 1.0;
+void ControlServer::listen_on(fs::path path, bool admin) {
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  ::unlink(path.c_str());  // a socket left by a killed predecessor
+  Listener l{.path = std::move(path),
+             .fd = {},
+             .admin = admin,
+             .tokens = limits_.accept_burst,
+             .tokens_ns = common::monotonic_now_ns(),
+             .accepting = true};
+  l.fd.reset(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
+  if (!l.fd.valid()) throw std::runtime_error(l.path.string() + ": socket: " + errno_text(errno));
+  const sockaddr_un a = socket_address(l.path);
+  // Created with its mode from the start (umask), not chmod'ed afterwards:
+  // no window in which others could connect.
+  const mode_t old = ::umask(admin ? 0177 : 0117);
+  const int rc = ::bind(l.fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a);
+  ::umask(old);
+  if (rc != 0) throw std::runtime_error(l.path.string() + ": bind: " + errno_text(errno));
+  if (::listen(l.fd.get(), 64) != 0) {
+    ::unlink(l.path.c_str());
+    throw std::runtime_error(l.path.string() + ": listen: " + errno_text(errno));
+  }
+  epoll_set(epoll_.get(), EPOLL_CTL_ADD, l.fd.get(), EPOLLIN);
+  listeners_.push_back(std::move(l));
 }
 
-void ControlServer::set_accepting(bool on) {
-  if (on == accepting_) return;
+bool ControlServer::may_accept(Listener& l, std::int64_t now) const {
+  l.tokens = std::min(limits_.accept_burst, l.tokens + double(now - l.tokens_ns) * 1e-9 * limits_.max_accepts_per_s);
+  l.tokens_ns = now;
+  return l.tokens >= 1.0;
+}
+
+void ControlServer::set_accepting(Listener& l, bool on) {
+  if (on == l.accepting) return;
   // Out of the set while paused: a level-triggered listening socket with a
   // backlog would wake the loop again and again.
-  epoll_set(epoll_.get(), on ? EPOLL_CTL_ADD : EPOLL_CTL_DEL, listen_.get(), EPOLLIN);
-  accepting_ = on;
+  epoll_set(epoll_.get(), on ? EPOLL_CTL_ADD : EPOLL_CTL_DEL, l.fd.get(), EPOLLIN);
+  l.accepting = on;
   if (!on) ++counters_.throttled;
 }
 
 ControlServer::~ControlServer() {
-  if (listen_.valid()) ::unlink(path_.c_str());
+  for (const Listener& l : listeners_) ::unlink(l.path.c_str());
 }
 
 void ControlServer::serve_ready() {
@@ -121,8 +135,10 @@ void ControlServer::serve_ready() {
   for (int i = 0; i < n; ++i) {
     const int fd = events[std::size_t(i)].data.fd;
     const std::uint32_t what = events[std::size_t(i)].events;
-    if (fd == listen_.get()) {
-      accept_all(now);
+    if (const auto l =
+            std::find_if(listeners_.begin(), listeners_.end(), [fd](const Listener& x) { return x.fd.get() == fd; });
+        l != listeners_.end()) {
+      accept_all(*l, now);
       continue;
     }
     if (fd == timer_.get()) {
@@ -142,23 +158,25 @@ void ControlServer::serve_ready() {
     }
   }
   drop_expired(now);
-  if (!accepting_ && may_accept(now)) {
-    set_accepting(true);
-    accept_all(now);
+  for (Listener& l : listeners_) {
+    if (!l.accepting && may_accept(l, now)) {
+      set_accepting(l, true);
+      accept_all(l, now);
+    }
   }
   arm_deadline_timer();
 }
 
-void ControlServer::accept_all(std::int64_t now) {
+void ControlServer::accept_all(Listener& l, std::int64_t now) {
   for (;;) {
-    if (!may_accept(now)) {
-      set_accepting(false);  // the rest wait in the backlog until the budget refills
+    if (!may_accept(l, now)) {
+      set_accepting(l, false);  // the rest wait in the backlog until the budget refills
       return;
     }
-    const int fd = ::accept4(listen_.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
+    const int fd = ::accept4(l.fd.get(), nullptr, nullptr, SOCK_CLOEXEC | SOCK_NONBLOCK);
     if (fd < 0) return;  // EAGAIN: nobody else waiting (or out of descriptors: the next wake-up retries)
     common::UniqueFd client(fd);
-    tokens_ -= 1.0;
+    l.tokens -= 1.0;
     ucred cred{};
     socklen_t len = sizeof cred;
     PeerCredentials peer;
@@ -172,7 +190,10 @@ void ControlServer::accept_all(std::int64_t now) {
       open.push_back(other.peer);
       open_privileged.push_back(other.privileged);
     }
-    if (const std::string refusal = slot_refusal(peer, privileged, open, open_privileged, limits_); !refusal.empty()) {
+    std::string refusal = l.admin && !privileged
+                              ? "refused: " + l.path.string() + " is for root and the daemon's user only"
+                              : slot_refusal(peer, privileged, open, open_privileged, limits_);
+    if (!refusal.empty()) {
       ++counters_.refused_busy;
       const std::string busy = error_reply(refusal) + "\n";
       static_cast<void>(::send(fd, busy.data(), busy.size(), MSG_NOSIGNAL | MSG_DONTWAIT));
@@ -273,8 +294,9 @@ void ControlServer::arm_deadline_timer() {
   std::int64_t first = INT64_MAX;
   for (const auto& [fd, c] : clients_) first = std::min(first, c.deadline_ns);
   // Paused: wake when the budget has one connection again.
-  if (!accepting_)
-    first = std::min(first, tokens_ns_ + std::int64_t((1.0 - tokens_) / limits_.max_accepts_per_s * 1e9) + 1);
+  for (const Listener& l : listeners_)
+    if (!l.accepting)
+      first = std::min(first, l.tokens_ns + std::int64_t((1.0 - l.tokens) / limits_.max_accepts_per_s * 1e9) + 1);
   if (first != INT64_MAX) {
     // Absolute time; a deadline already past fires at once.
     first = std::max<std::int64_t>(first, 1);

@@ -1,7 +1,11 @@
 #pragma once
 // The control socket's server: RUNTIME_DIR/control.sock (AF_UNIX stream, mode
-// 0660, so only the service's user and group may talk to it); the client is
-// service/control/control_client.h. One request line per
+// 0660, so only the service's user and group may talk to it) and beside it
+// admin.sock (mode 0600: only the daemon's user, and root); the client is
+// service/control/control_client.h. The two serve the same verbs; each has
+// its own backlog and accept budget, so a member of the group who connects
+// faster than control.sock accepts cannot keep `systemctl reload` or root's
+// `lippmann ctl status` waiting (issue 26). One request line per
 // connection (control_protocol.h: "status", "next-scene", "recalibrate",
 // "screenshot"), one JSON line back, for "screenshot" followed by png_bytes of
 // PNG data; then the daemon closes the connection.
@@ -70,9 +74,13 @@ class ControlServer {
  public:
   using Handler = std::function<ControlReply(const ControlRequest& request)>;
 
-  /// Binds `socket_path` (a stale socket file is replaced), mode 0660.
-  /// Throws std::runtime_error naming the path.
-  ControlServer(std::filesystem::path socket_path, Handler handler, ControlLimits limits = {});
+  /// Binds `socket_path` (a stale socket file is replaced), mode 0660, and,
+  /// when `admin_path` is not empty, `admin_path` mode 0600, whose peers
+  /// must be root or the daemon's own uid. Throws std::runtime_error naming
+  /// the path (an admin socket that cannot be bound is an error too: the
+  /// caller decides whether to go on without it).
+  ControlServer(std::filesystem::path socket_path, Handler handler, ControlLimits limits = {},
+                std::filesystem::path admin_path = {});
   ~ControlServer();
   ControlServer(const ControlServer&) = delete;
   ControlServer& operator=(const ControlServer&) = delete;
@@ -80,7 +88,11 @@ class ControlServer {
   /// One descriptor for the event loop (an epoll set of the listening socket,
   /// the connections and the deadline timer): readable when serve_ready has work.
   int poll_fd() const { return epoll_.get(); }
-  const std::filesystem::path& path() const { return path_; }
+  const std::filesystem::path& path() const { return listeners_[0].path; }
+  /// Empty when there is none.
+  std::filesystem::path admin_path() const {
+    return listeners_.size() > 1 ? listeners_[1].path : std::filesystem::path{};
+  }
 
   /// Does what is ready (accepts, reads, answers, writes, drops what is past
   /// its deadline) and returns; never waits.
@@ -90,6 +102,15 @@ class ControlServer {
   const ControlCounters& counters() const { return counters_; }
 
  private:
+  /// A listening socket with its own accept budget (a token bucket).
+  struct Listener {
+    std::filesystem::path path;
+    common::UniqueFd fd;
+    bool admin = false;
+    double tokens = 0;
+    std::int64_t tokens_ns = 0;
+    bool accepting = true;  ///< in the epoll set
+  };
   struct Client {
     common::UniqueFd fd;
     PeerCredentials peer;
@@ -100,26 +121,24 @@ class ControlServer {
     std::int64_t deadline_ns = 0;
     bool replying = false;
   };
-  void accept_all(std::int64_t now);
+  void listen_on(std::filesystem::path path, bool admin);
+  void accept_all(Listener& l, std::int64_t now);
   /// False when the client is finished (answered, gone or refused).
   bool on_readable(Client& c, std::int64_t now);
   bool on_writable(Client& c);
   void answer(Client& c, std::int64_t now);
   void drop_expired(std::int64_t now);
   void arm_deadline_timer();
-  /// Refills the accept budget; true when a connection may be accepted.
-  bool may_accept(std::int64_t now);
-  void set_accepting(bool on);
+  /// Refills the listener's accept budget; true when a connection may be accepted.
+  bool may_accept(Listener& l, std::int64_t now) const;
+  void set_accepting(Listener& l, bool on);
 
-  std::filesystem::path path_;
   Handler handler_;
   ControlLimits limits_;
-  common::UniqueFd listen_, epoll_, timer_;
-  std::map<int, Client> clients_;  ///< by descriptor
+  common::UniqueFd epoll_, timer_;
+  std::vector<Listener> listeners_;  ///< control.sock, then admin.sock when there is one
+  std::map<int, Client> clients_;    ///< by descriptor
   ControlCounters counters_;
-  double tokens_ = 0;
-  std::int64_t tokens_ns_ = 0;
-  bool accepting_ = true;  ///< the listening socket is in the epoll set
 };
 
 }  // namespace lippmann::daemon

@@ -11,6 +11,7 @@
 #include "formats/calibration_file.h"
 #include "formats/registration_file.h"
 #include "formats/rig_file.h"
+#include "service/control/socket_address.h"
 #include "service/daemon/build_info.h"
 #include "service/daemon/control_socket.h"
 #include "service/daemon/log.h"
@@ -112,8 +113,14 @@ Daemon::Daemon(DaemonOptions options)
 
   bind_verbs();
   const fs::path sock = config_.runtime_dir / "control.sock";
+  const auto route = [this](const ControlRequest& r) { return router_.route(r); };
   try {
-    control_ = std::make_unique<ControlServer>(sock, [this](const ControlRequest& r) { return router_.route(r); });
+    try {
+      control_ = std::make_unique<ControlServer>(sock, route, ControlLimits{}, admin_socket_beside(sock));
+    } catch (const std::exception& e) {
+      log_warning(std::string("admin socket disabled (control.sock alone): ") + e.what());
+      control_ = std::make_unique<ControlServer>(sock, route);
+    }
     control_watch_ = loop_.add_fd(control_->poll_fd(), [this] { control_->serve_ready(); });
   } catch (const std::exception& e) {
     log_warning(std::string("control socket disabled: ") + e.what());
@@ -126,7 +133,10 @@ Daemon::Daemon(DaemonOptions options)
   cameras_.open();
   update_state();
   log_info("running: scene " + scenes_.name() + ", cameras " + cameras_.describe() + ", output " +
-           presenter_.output().describe() + (control_ ? ", control " + control_->path().string() : ""));
+           presenter_.output().describe() +
+           (control_ ? ", control " + control_->path().string() +
+                           (control_->admin_path().empty() ? "" : " and " + control_->admin_path().string())
+                     : ""));
 }
 
 Daemon::~Daemon() = default;

@@ -31,10 +31,12 @@ namespace {
 // refused (the reason on stderr, and so in the journal) or cannot be reached.
 int ask_to_reload(const std::string& config, const std::string& socket) {
   using namespace lippmann::daemon;
-  const std::filesystem::path path =
+  // Through admin.sock where this process may (systemctl reload runs this
+  // as the daemon's user): a flood on control.sock does not hold it up.
+  const std::filesystem::path path = preferred_socket(
       socket.empty()
           ? control_dir_of(config.empty() ? kDefaultConfigFile : std::filesystem::path(config)) / "control.sock"
-          : std::filesystem::path(socket);
+          : std::filesystem::path(socket));
   try {
     // A reload reads the configuration and the scene library: allowed a while.
     const nlohmann::json j = control_ask(path, "reload", 60.0);

@@ -26,6 +26,7 @@
 #include "common/unique_fd.h"
 #include "service/control/control_client.h"
 #include "service/control/control_protocol.h"
+#include "service/control/socket_address.h"
 
 namespace lippmann::daemon {
 namespace {
@@ -174,13 +175,14 @@ class ControlServerTest : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  void start(ControlLimits limits, ControlServer::Handler handler = {}) {
+  void start(ControlLimits limits, ControlServer::Handler handler = {}, bool admin = false) {
     if (!handler)
       handler = [this](const ControlRequest& r) {
         verbs_.push_back(r.verb);
         return ControlReply{R"({"ok":true,"verb":")" + r.verb + "\"}", r.verb == "screenshot" ? payload_ : ""};
       };
-    server_ = std::make_unique<ControlServer>(dir_ / "control.sock", handler, limits);
+    server_ = std::make_unique<ControlServer>(dir_ / "control.sock", handler, limits,
+                                              admin ? dir_ / "admin.sock" : fs::path{});
   }
 
   UniqueFd connect_client() const {
@@ -463,6 +465,93 @@ TEST_F(ControlServerTest, TheClientHasOneDeadlineForTheWholeExchange) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_THROW(control_request(server_->path(), "status", 0.2), std::runtime_error);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(3));
+}
+
+// Issue 26: a member of the socket's group connecting faster than the
+// accept budget (64 a second) kept control.sock's backlog full, and root's
+// status waited behind it (1 of 6 seconds got an answer in the soak). Root
+// and the daemon's user now have admin.sock, with a backlog and a budget of
+// its own. Here a thread floods control.sock with non-blocking connects for
+// as long as the test runs; the status through admin.sock is answered
+// within its deadline, and control.sock's budget is spent the whole time.
+TEST_F(ControlServerTest, AConnectionFloodOnControlSockLeavesTheAdminSocketAnswering) {
+  start({.max_accepts_per_s = 20, .accept_burst = 5}, {}, true);
+  ASSERT_EQ(server_->admin_path(), admin_socket_beside(server_->path()));
+  EXPECT_EQ(preferred_socket(server_->path()), server_->admin_path()) << "root may open it";
+  struct stat st {};
+  ASSERT_EQ(::stat(server_->admin_path().c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600U);
+  std::atomic<bool> stop{false};
+  std::atomic<long> flooded{0};
+  std::thread flood([&] {
+    const sockaddr_un a = socket_address(server_->path());
+    std::vector<UniqueFd> open;
+    while (!stop) {
+      UniqueFd fd(::socket(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
+      if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0) {
+        static_cast<void>(::send(fd.get(), "status\n", 7, MSG_NOSIGNAL));
+        open.push_back(std::move(fd));
+        ++flooded;
+        if (open.size() > 400) open.erase(open.begin(), open.begin() + 200);
+      } else {
+        std::this_thread::yield();  // EAGAIN: the backlog is full, as the flooder wants it
+      }
+    }
+  });
+  std::thread server([&] {
+    while (!stop) {
+      pollfd p{.fd = server_->poll_fd(), .events = POLLIN, .revents = 0};
+      if (::poll(&p, 1, 10) > 0) server_->serve_ready();
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the backlog is full by now
+  std::string answered;
+  try {
+    answered = control_ask(server_->admin_path(), "status", 2.0).value("verb", "");
+  } catch (const std::exception& e) {
+    answered = e.what();
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  stop = true;
+  server.join();
+  flood.join();
+  EXPECT_EQ(answered, "status") << "through admin.sock during the flood";
+  EXPECT_GT(flooded.load(), 64) << "the flood filled control.sock's backlog";
+  EXPECT_GE(server_->counters().throttled, 3U) << "control.sock's budget was spent again and again";
+}
+
+// The admin socket is for root and the daemon's user: its mode says so, and
+// a peer of another uid that gets a connection anyway (here: the test makes
+// the socket 0666) is refused with the reason. Needs root (to change uid).
+TEST_F(ControlServerTest, TheAdminSocketRefusesOtherUsers) {
+  if (::geteuid() != 0) GTEST_SKIP() << "SKIP: NEEDS root (a child changes to another uid)";
+  start({}, {}, true);
+  ::chmod(server_->admin_path().c_str(), 0666);
+  int out[2];
+  ASSERT_EQ(::pipe(out), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    if (::setgid(65534) != 0 || ::setuid(65534) != 0) ::_exit(2);
+    ::close(out[0]);
+    std::string said;
+    try {
+      said = control_ask(server_->admin_path(), "status", 2.0).dump();
+    } catch (const std::exception& e) {
+      said = e.what();
+    }
+    static_cast<void>(::write(out[1], said.data(), said.size()));
+    ::_exit(0);
+  }
+  ::close(out[1]);
+  serve_for(300);
+  std::string said;
+  char buf[512];
+  for (ssize_t n = 0; (n = ::read(out[0], buf, sizeof buf)) > 0;) said.append(buf, std::size_t(n));
+  ::close(out[0]);
+  ::waitpid(child, nullptr, 0);
+  EXPECT_NE(said.find("for root and the daemon's user only"), std::string::npos) << said;
+  EXPECT_TRUE(verbs_.empty());
 }
 
 }  // namespace

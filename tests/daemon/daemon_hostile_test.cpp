@@ -200,6 +200,76 @@ TEST(LippmanndHostile, AReloadVerbStormIsCoalescedAndExecReloadStillGetsAnAnswer
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
+// Issue 26 (found by the soak): a peer connecting faster than control.sock
+// accepts (64 a second) kept its backlog full, and root's status waited
+// behind it: 1 of 6 seconds got an answer. Root and the daemon's user now
+// ask through admin.sock. A thread floods control.sock with non-blocking
+// connects; `lippmannd --reload` (as systemctl reload runs it) and
+// `lippmann ctl status`, both given control.sock, answer meanwhile.
+TEST(LippmanndHostile, AConnectionFloodOnControlSockDoesNotStopReloadOrRootsStatus) {
+  DaemonProcess d("connection_flood");
+  d.write_config(d.config_text("[output]\nevery = 0\n"));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 10; }, 30).is_null()) << d.log();
+  const fs::path admin = d.socket().parent_path() / "admin.sock";
+  struct stat st {};
+  ASSERT_EQ(::stat(admin.c_str(), &st), 0) << d.log();
+  EXPECT_EQ(st.st_mode & 0777, 0600U);
+  std::atomic<bool> stop{false};
+  std::atomic<long> flooded{0};
+  std::thread flood([&] {
+    std::vector<int> open;
+    while (!stop) {
+      if (const int fd = connect_to(d.socket()); fd >= 0) {
+        static_cast<void>(::send(fd, "status\n", 7, MSG_NOSIGNAL));
+        open.push_back(fd);
+        ++flooded;
+      } else {
+        std::this_thread::yield();
+      }
+      if (open.size() > 400) {
+        for (std::size_t i = 0; i < 200; ++i) ::close(open[i]);
+        open.erase(open.begin(), open.begin() + 200);
+      }
+    }
+    for (const int fd : open) ::close(fd);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const fs::path out = d.dir() / "flood.out";
+  const std::string reload =
+      std::string(LIPPMANND_BIN) + " --reload --socket " + d.socket().string() + " >'" + out.string() + "' 2>&1";
+  const int reload_rc = std::system(reload.c_str());
+  const std::string reload_said = read_text(out);
+  const std::string status =
+      std::string(LIPPMANN_BIN) + " ctl --socket " + d.socket().string() + " status >'" + out.string() + "' 2>&1";
+  const int status_rc = std::system(status.c_str());
+  const std::string status_said = read_text(out);
+  // Root's status with a deadline of 1 s, as the soak's sampler asks: behind
+  // control.sock's full backlog (64 at 64 a second) most would miss it.
+  int prompt = 0;
+  std::string missed;
+  for (int i = 0; i < 10; ++i) {
+    try {
+      prompt += json::parse(control_request(preferred_socket(d.socket()), "status", 1.0).json).contains("frames");
+    } catch (const std::exception& e) {
+      missed = e.what();
+    }
+  }
+  stop = true;
+  flood.join();
+  EXPECT_GT(flooded.load(), 200) << "the flood was not a flood";
+  EXPECT_EQ(reload_rc, 0) << reload_said;
+  EXPECT_NE(reload_said.find("configuration reloaded"), std::string::npos) << reload_said;
+  EXPECT_EQ(status_rc, 0) << status_said;
+  EXPECT_GE(prompt, 9) << "of 10 statuses within 1 s; " << missed;
+  const json s = d.status();
+  ASSERT_FALSE(s.is_null()) << d.log();
+  EXPECT_GE(s["control"]["throttled"].get<int>(), 5) << "control.sock's budget was spent during the flood: " << s;
+  EXPECT_NE(d.log().find("admin.sock"), std::string::npos) << "the log names both sockets";
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 // Issue 26: every reload rebuilt the tracker (one SIGHUP: 59 frames of
 // `learning`, the boat at home). A reload that changes nothing the tracker
 // is made from keeps it; one that does (the skew model) makes a new one.
