@@ -79,7 +79,12 @@ ControlServer::ControlServer(fs::path socket_path, Handler handler, ControlLimit
   epoll_set(epoll_.get(), EPOLL_CTL_ADD, timer_.get(), EPOLLIN);
   listeners_.reserve(2);
   listen_on(std::move(socket_path), false);
-  if (!admin_path.empty()) listen_on(std::move(admin_path), true);
+  if (admin_path.empty()) return;
+  try {
+    listen_on(std::move(admin_path), true);
+  } catch (const std::exception& e) {
+    admin_error_ = e.what();  // control.sock serves alone; the caller says so
+  }
 }
 
 void ControlServer::listen_on(fs::path path, bool admin) {

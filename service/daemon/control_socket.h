@@ -77,8 +77,8 @@ class ControlServer {
   /// Binds `socket_path` (a stale socket file is replaced), mode 0660, and,
   /// when `admin_path` is not empty, `admin_path` mode 0600, whose peers
   /// must be root or the daemon's own uid. Throws std::runtime_error naming
-  /// the path (an admin socket that cannot be bound is an error too: the
-  /// caller decides whether to go on without it).
+  /// the path when control.sock cannot be bound; an admin socket that cannot
+  /// be is left out, and admin_error() says why.
   ControlServer(std::filesystem::path socket_path, Handler handler, ControlLimits limits = {},
                 std::filesystem::path admin_path = {});
   ~ControlServer();
@@ -93,6 +93,8 @@ class ControlServer {
   std::filesystem::path admin_path() const {
     return listeners_.size() > 1 ? listeners_[1].path : std::filesystem::path{};
   }
+  /// Why the admin socket asked for could not be bound (empty when it was).
+  const std::string& admin_error() const { return admin_error_; }
 
   /// Does what is ready (accepts, reads, answers, writes, drops what is past
   /// its deadline) and returns; never waits.
@@ -139,6 +141,7 @@ class ControlServer {
   std::vector<Listener> listeners_;  ///< control.sock, then admin.sock when there is one
   std::map<int, Client> clients_;    ///< by descriptor
   ControlCounters counters_;
+  std::string admin_error_;
 };
 
 }  // namespace lippmann::daemon

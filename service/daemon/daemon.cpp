@@ -113,14 +113,11 @@ Daemon::Daemon(DaemonOptions options)
 
   bind_verbs();
   const fs::path sock = config_.runtime_dir / "control.sock";
-  const auto route = [this](const ControlRequest& r) { return router_.route(r); };
   try {
-    try {
-      control_ = std::make_unique<ControlServer>(sock, route, ControlLimits{}, admin_socket_beside(sock));
-    } catch (const std::exception& e) {
-      log_warning(std::string("admin socket disabled (control.sock alone): ") + e.what());
-      control_ = std::make_unique<ControlServer>(sock, route);
-    }
+    control_ = std::make_unique<ControlServer>(
+        sock, [this](const ControlRequest& r) { return router_.route(r); }, ControlLimits{}, admin_socket_beside(sock));
+    if (!control_->admin_error().empty())
+      log_warning("admin socket disabled (control.sock alone): " + control_->admin_error());
     control_watch_ = loop_.add_fd(control_->poll_fd(), [this] { control_->serve_ready(); });
   } catch (const std::exception& e) {
     log_warning(std::string("control socket disabled: ") + e.what());

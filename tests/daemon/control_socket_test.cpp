@@ -554,5 +554,23 @@ TEST_F(ControlServerTest, TheAdminSocketRefusesOtherUsers) {
   EXPECT_TRUE(verbs_.empty());
 }
 
+// An admin socket that cannot be bound (here: a path longer than sun_path)
+// leaves control.sock serving alone, with the reason for the caller to log.
+TEST(ControlServer, AnAdminSocketThatCannotBeBoundLeavesControlSockServing) {
+  const fs::path dir = fs::temp_directory_path() / ("lippmann_control_admin_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path too_long = dir / std::string(200, 'a');
+  ControlServer server(
+      dir / "control.sock",
+      [](const ControlRequest&) {
+        return ControlReply{R"({"ok":true})", ""};
+      },
+      {}, too_long);
+  EXPECT_TRUE(server.admin_path().empty());
+  EXPECT_NE(server.admin_error().find("too long"), std::string::npos) << server.admin_error();
+  EXPECT_TRUE(fs::exists(dir / "control.sock"));
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace lippmann::daemon
