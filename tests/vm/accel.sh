@@ -32,6 +32,7 @@
 #                                    (default 60 s under KVM, 240 s under TCG)
 #      LIPPMANN_VM_CACHE             cache root (default /var/cache/lippmann-vm);
 #                                    the verdicts live in its accel/ folder
+#      LIPPMANN_VM_TCG_CPU           the CPU model under TCG (default Nehalem: below)
 #      LIPPMANN_VM_TEST_FREEZE=1     test hook, a stand-in for a broken KVM named
 #                                    as such: qemu starts with its CPUs stopped
 #                                    (-S), so the guest prints nothing at all
@@ -153,11 +154,22 @@ vm_qemu_probe() {  # ACCEL CPU LOG KERNEL DEADLINE_S
   return $((rc == 0 ? 1 : rc))
 }
 
+# The emulated CPU under TCG: a real model without AVX (Nehalem: SSE4.2).
+# QEMU 7.2's TCG (bookworm's; its AVX2 is new in 7.2) computes a wrong
+# address in llvmpipe's vpgatherdd on one vCPU of some boots: the core
+# dump's base, index and mask give a mapped address, the access goes to
+# base - 2^31 (docs/image.md, "The GPU-path segfault: the emulator's
+# gather"). `max,-avx2` avoided that but is no real CPU: apt's file method
+# died of SIGILL on it. Nehalem is what x86-64 boards without AVX are; the
+# boards this is for (arm64) have no AVX either. LIPPMANN_VM_TCG_CPU
+# overrides it (e.g. "max" to see the fault).
+vm_tcg_cpu=${LIPPMANN_VM_TCG_CPU:-Nehalem}
+
 # vm_accel_choose KERNEL
 vm_accel_choose() {
   local kernel=$1
   local dev=${LIPPMANN_VM_KVM_DEVICE:-/dev/kvm}
-  vm_accel=tcg,thread=multi vm_cpu=max vm_accel_cache_file=
+  vm_accel=tcg,thread=multi vm_cpu=$vm_tcg_cpu vm_accel_cache_file=
   if [ "${LIPPMANN_VM_NO_KVM:-0}" = 1 ]; then
     vm_accel_verdict="LIPPMANN_VM_NO_KVM=1"
   elif [ ! -c "$dev" ]; then
@@ -193,5 +205,5 @@ vm_accel_choose() {
     esac
     if [ "$verdict" = kvm ]; then vm_accel=kvm vm_cpu=host; fi
   fi
-  vm_say "accelerator ${vm_accel%%,*}: $vm_accel_verdict"
+  vm_say "accelerator ${vm_accel%%,*} (-cpu $vm_cpu): $vm_accel_verdict"
 }

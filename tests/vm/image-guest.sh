@@ -64,22 +64,20 @@ if [ "$phase" = 1 ]; then
     status ready "FAIL ($unit is $(prop ActiveState)/$(prop SubState), Type=$(prop Type), enabled: $(systemctl is-enabled "$unit" 2>&1))"
   fi
   # --- gpu: render.backend = auto, the shipped default, on the panel's GBM
-  # and EGL (llvmpipe here). Either the GPU draws, or (the open llvmpipe fault
-  # of docs/image.md) the first start died in the driver and the start after
-  # it draws on the CPU with the reason: one restart, no crash loop.
+  # and EGL (llvmpipe here): the GPU must draw, with no crash. (Under TCG the
+  # guest CPU is a Nehalem, no AVX, tests/vm/accel.sh: QEMU 7.2's emulated gather
+  # faulted in llvmpipe, docs/image.md. A driver crash falls back to the CPU
+  # after one restart; the daemon's tests check that path, and this piece
+  # says so when it happens, as a failure.)
   render=$(ctl_status | awk '/^  "render": \{/{on=1} on{print} on&&/^  \}/{exit}')
   backend=$(printf '%s\n' "$render" | sed -n 's/^    "backend": "\([a-z]*\)".*/\1/p')
   reason=$(printf '%s\n' "$render" | sed -n 's/^    "reason": "\(.*\)",\{0,1\}$/\1/p')
   crashes=$(journalctl -b -u "$unit" --no-pager | grep -c 'code=killed, status=11/SEGV')
   { echo "$render"; journalctl -b -u "$unit" --no-pager | grep -E 'renderer|output:|SEGV|earlier start'; } >"$R/gpu.log" 2>&1
-  if [ "$backend" = gpu ]; then
-    status gpu "PASS (auto drew on the GPU: $(printf '%s\n' "$render" | sed -n 's/^    "gl_renderer": "\(.*\)".*/\1/p'); $crashes crashes)"
-  elif [ "$backend" = cpu ] && [ "$crashes" = 1 ] && [ "$(prop NRestarts)" = 1 ] &&
-       case "$reason" in *"an earlier start died in the GPU driver"*) true ;; *) false ;; esac; then
-    status gpu "PASS (the first start died in the GPU driver (SIGSEGV); the next draws on the CPU: $reason)"
-    figure gpu_crash_to_cpu_ready "$(awk "BEGIN{printf \"%.2f\", $(prop ActiveEnterTimestampMonotonic)/1e6}")" "s (kernel start to READY, through one driver crash and the restart on the CPU)"
+  if [ "$backend" = gpu ] && [ "$crashes" = 0 ]; then
+    status gpu "PASS (auto drew on the GPU: $(printf '%s\n' "$render" | sed -n 's/^    "gl_renderer": "\(.*\)".*/\1/p'); no crash)"
   else
-    status gpu "FAIL (backend '$backend', $crashes crashes, NRestarts $(prop NRestarts), reason: $reason)"
+    status gpu "FAIL (backend '$backend', $crashes crashes in the GPU driver, NRestarts $(prop NRestarts), reason: $reason)"
   fi
   by=$(sed -n 's/^enabled_by: //p' /usr/share/lippmann-image/manifest)
   if [ "$(systemctl is-enabled "$unit" 2>&1)" != enabled ]; then
