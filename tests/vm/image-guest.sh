@@ -64,11 +64,11 @@ if [ "$phase" = 1 ]; then
     status ready "FAIL ($unit is $(prop ActiveState)/$(prop SubState), Type=$(prop Type), enabled: $(systemctl is-enabled "$unit" 2>&1))"
   fi
   # --- gpu: render.backend = auto, the shipped default, on the panel's GBM
-  # and EGL (llvmpipe here): the GPU must draw, with no crash. (Under TCG the
-  # guest CPU is a Nehalem, no AVX, tests/vm/accel.sh: QEMU 7.2's emulated gather
-  # faulted in llvmpipe, docs/image.md. A driver crash falls back to the CPU
-  # after one restart; the daemon's tests check that path, and this piece
-  # says so when it happens, as a failure.)
+  # and EGL (llvmpipe here): the GPU must draw, with no crash. Under TCG the
+  # guest CPU is a Nehalem (tests/vm/accel.sh): QEMU 7.2's emulated AVX2
+  # gather faulted in llvmpipe (docs/image.md). A driver crash falls back to
+  # the CPU after one restart; the daemon's tests check that path
+  # (LippmanndGpu.ADriverCrashIsRemembered...), and here it is a failure.
   render=$(ctl_status | awk '/^  "render": \{/{on=1} on{print} on&&/^  \}/{exit}')
   backend=$(printf '%s\n' "$render" | sed -n 's/^    "backend": "\([a-z]*\)".*/\1/p')
   reason=$(printf '%s\n' "$render" | sed -n 's/^    "reason": "\(.*\)",\{0,1\}$/\1/p')
