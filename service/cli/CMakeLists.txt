@@ -18,10 +18,17 @@ target_link_libraries(lippmann_cli
 # build) has no use for it.
 set_target_properties(lippmann_cli PROPERTIES EXCLUDE_FROM_ALL TRUE)
 
+# `ctl`, the control socket's verbs: in lippmann and in lippmannd (ctl_cmd.h),
+# so built in every tree, the cross build's too.
+add_library(lippmann_ctl STATIC ctl_cmd.cpp)
+target_include_directories(lippmann_ctl PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(lippmann_ctl
+  PUBLIC CLI11::CLI11
+  PRIVATE lippmann_control lippmann_formats nlohmann_json::nlohmann_json lippmann_warnings)
+
 add_executable(lippmann
   main.cpp
   calibrate_stereo_cmd.cpp
-  ctl_cmd.cpp
   export_scenes_cmd.cpp
   hand_over.cpp
   optics_cmd.cpp
@@ -29,7 +36,7 @@ add_executable(lippmann
   synth_cmd.cpp
 )
 target_link_libraries(lippmann PRIVATE
-  lippmann_cli lippmann_formats lippmann_formats_any lippmann_synth lippmann_thread_pool lippmann_control
+  lippmann_cli lippmann_ctl lippmann_formats lippmann_formats_any lippmann_synth lippmann_thread_pool
   CLI11::CLI11 nlohmann_json::nlohmann_json
   opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
   lippmann_warnings)

@@ -35,7 +35,6 @@ void add_reconstruct(CLI::App& app);
 void add_export_scenes(CLI::App& app);
 void add_synth(CLI::App& app);
 void add_calibrate_stereo(CLI::App& app);
-void add_ctl(CLI::App& app);
 
 // lippmann-hw.
 void add_track(CLI::App& app);

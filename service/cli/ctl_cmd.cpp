@@ -1,5 +1,9 @@
 // lippmann ctl status|reload|next-scene|recalibrate|align ...|screenshot FILE: talks to a
-// running lippmannd over its control socket (docs/daemon.md).
+// running lippmannd over its control socket (docs/daemon.md). The same verbs
+// are `lippmannd ctl ...`: a board image without lippmann-tools (the arm64
+// one, docs/arm64.md) has them too.
+
+#include "service/cli/ctl_cmd.h"
 
 #include <cstdlib>
 #include <iostream>
@@ -7,7 +11,6 @@
 #include <stdexcept>
 
 #include "formats/calibration_file.h"
-#include "service/cli/commands.h"
 #include "service/control/control_client.h"
 
 namespace lippmann::cli {

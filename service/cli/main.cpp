@@ -4,6 +4,7 @@
 
 #include "service/cli/command_line.h"
 #include "service/cli/commands.h"
+#include "service/cli/ctl_cmd.h"
 #include "service/cli/hand_over.h"
 
 int main(int argc, char** argv) {

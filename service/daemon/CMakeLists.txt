@@ -70,6 +70,6 @@ target_include_directories(lippmann_daemon SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS}
 target_compile_definitions(lippmann_daemon PRIVATE LIPPMANN_TEST_HOOKS=$<BOOL:${LIPPMANN_TEST_HOOKS}>)
 
 add_executable(lippmannd main.cpp)
-target_link_libraries(lippmannd PRIVATE lippmann_daemon lippmann_warnings CLI11::CLI11)
+target_link_libraries(lippmannd PRIVATE lippmann_daemon lippmann_ctl lippmann_warnings CLI11::CLI11)
 install(TARGETS lippmannd RUNTIME DESTINATION ${CMAKE_INSTALL_SBINDIR})
 set_target_properties(lippmannd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

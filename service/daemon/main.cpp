@@ -5,8 +5,9 @@
 //   lippmannd --config-keys-markdown                      (docs/daemon.md's table of the keys)
 //   lippmannd --control-verbs-markdown                    (docs/daemon.md's table of the control verbs)
 //   lippmannd --version                                   (the version and what the build has: build_info.h)
+//   lippmannd ctl [--socket PATH] VERB ...                (the control verbs, as `lippmann ctl`: ctl_cmd.h)
 // Exit status: 0 clean stop, 2 bad configuration or usage, 1 run-time failure
-// (--reload: 0 reloaded, 1 refused or no daemon).
+// (--reload, ctl: 0 done, 1 refused or no daemon).
 
 #include <CLI/CLI.hpp>
 #include <cstdlib>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "formats/errors.h"
+#include "service/cli/ctl_cmd.h"
 #include "service/control/control_client.h"
 #include "service/daemon/build_info.h"
 #include "service/daemon/command_router.h"
@@ -76,12 +78,22 @@ int main(int argc, char** argv) try {
                "print the table of the configuration's keys that docs/daemon.md holds, and exit");
   app.add_flag("--control-verbs-markdown", control_verbs_markdown,
                "print the table of the control socket's verbs that docs/daemon.md holds, and exit");
+  // `lippmannd ctl VERB`: a client of the running daemon, run by the verb's
+  // callback while parsing (the image without lippmann-tools needs it).
+  lippmann::cli::add_ctl(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  } catch (const lippmann::formats::InputError& e) {
+    lippmann::daemon::log_error(std::string("ctl: ") + e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    lippmann::daemon::log_error(std::string("ctl: ") + e.what());
+    return 1;
   }
   using namespace lippmann;
+  if (app.got_subcommand("ctl")) return 0;
   if (reload) return ask_to_reload(config, socket);
   if (config_keys_markdown) {
     std::cout << daemon::config_keys_markdown();

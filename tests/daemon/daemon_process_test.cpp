@@ -217,6 +217,66 @@ TEST(Lippmannd, ControlSocketStatusNextSceneSkipsABrokenSceneScreenshot) {
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
+namespace {
+
+/// Runs `lippmannd ctl ARGS` (stdout and stderr to files in `dir`): its exit
+/// status, stdout and stderr.
+std::tuple<int, std::string, std::string> daemon_ctl(const fs::path& dir, const std::string& args) {
+  const fs::path out = dir / "ctl.out", err = dir / "ctl.err";
+  const std::string cmd =
+      std::string(LIPPMANND_BIN) + " ctl " + args + " >'" + out.string() + "' 2>'" + err.string() + "'";
+  const int rc = std::system(cmd.c_str());
+  return {WIFEXITED(rc) ? WEXITSTATUS(rc) : -1, read_text(out), read_text(err)};
+}
+
+}  // namespace
+
+// The board image without lippmann-tools (arm64: the tool is not cross-built,
+// docs/arm64.md) queries, switches and reads back the daemon with the
+// daemon's own binary: `lippmannd ctl` is `lippmann ctl`.
+TEST(Lippmannd, TheDaemonsOwnCtlQueriesSwitchesAndReadsBackWithoutTheTool) {
+  DaemonProcess d("daemon_ctl");
+  d.write_config(d.config_text(""));
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 2; }, 30).is_null()) << d.log();
+  const std::string sock = "--socket '" + d.socket().string() + "'";
+
+  auto [rc, out, err] = daemon_ctl(d.dir(), sock + " status");
+  ASSERT_EQ(rc, 0) << err;
+  const json s = json::parse(out, nullptr, false);
+  ASSERT_FALSE(s.is_discarded()) << out;
+  EXPECT_GE(s["frames"].get<int>(), 2) << out;
+  EXPECT_EQ(s["scene"], "default") << out;
+
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock + " align on");
+  EXPECT_EQ(rc, 0) << err;
+  EXPECT_FALSE(d.wait_for([](const json& j) { return j["registration"]["align"] == "on"; }, 10).is_null()) << d.log();
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock + " align off");
+  EXPECT_EQ(rc, 0) << err;
+
+  const fs::path shot = d.dir() / "shot.png";
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock + " screenshot '" + shot.string() + "'");
+  ASSERT_EQ(rc, 0) << err;
+  EXPECT_NE(out.find("wrote " + shot.string()), std::string::npos) << out;
+  EXPECT_EQ(formats::load_image(shot).width, 1024);
+
+  // A refusal and a missing daemon: exit 1 with the reason, a usage error 2;
+  // none of them starts a daemon.
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock + " align pitch-x = nonsense");
+  EXPECT_EQ(rc, 1) << out << err;
+  EXPECT_NE(err.find("ctl: "), std::string::npos) << err;
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), "--socket '" + (d.dir() / "none.sock").string() + "' status");
+  EXPECT_EQ(rc, 1) << out << err;
+  EXPECT_NE(err.find((d.dir() / "none.sock").string()), std::string::npos) << err;
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock + " no-such-verb");
+  EXPECT_EQ(rc, 2) << out << err;
+  std::tie(rc, out, err) = daemon_ctl(d.dir(), sock);
+  EXPECT_EQ(rc, 2) << out << err;
+
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProcedure) {
   DaemonProcess d("calib");
   const std::string sim = "[simulation]\nmount_error_deg = [0, 0, 2]\nmount_error_mm = [6, -4, 5]\n";
