@@ -1,14 +1,21 @@
 #!/usr/bin/env bash
-# Builds the Lippmann board image: a GPT disk with a read-only root and a small
+# Builds the Lippmann board image: a disk with a read-only root and a small
 # writable state partition, from Debian's packages (debootstrap, minbase,
 # bookworm) and the project's .debs installed with apt inside the chroot.
+#   amd64: GPT, the root and the state partition (a PC or a VM loads the
+#          kernel: OUT.vmlinuz, OUT.initrd below).
+#   arm64: MBR, a FAT boot partition first (Debian's raspi-firmware: the Pi's
+#          firmware, config.txt, cmdline.txt, the kernel, initramfs and device
+#          trees), then the root and the state partition. Built on an amd64
+#          machine through qemu-user (binfmt_misc); docs/image.md.
 #
-# Usage: build-image.sh OUT.img --deb FILE [--deb FILE...] [--arch amd64]
+# Usage: build-image.sh OUT.img --deb FILE [--deb FILE...] [--arch amd64|arm64]
 #                       [--kernel linux-image-KVER=PKGVER] [--mirror URL]
 #        build-image.sh --base-key --deb FILE...   prints the base's cache key
 # Writes OUT.img, and beside it what a bootloader loads from the image's /boot:
 #   OUT.vmlinuz, OUT.initrd, OUT.cmdline (the kernel command line), and
-#   OUT.manifest (kernel, package versions, partition UUIDs).
+#   OUT.manifest (kernel, package versions, partition UUIDs); OUT.bmap when
+#   bmaptool is installed (writing to an SD card: docs/image.md).
 # Env: LIPPMANN_IMAGE_CACHE (default /var/cache/lippmann-image)
 #
 # The debootstrap result with the kernel, Mesa and the .debs' dependencies
@@ -21,7 +28,7 @@
 set -euo pipefail
 say() { echo "build-image: $*" >&2; }
 missing() { say "MISSING: $*"; exit 77; }
-usage() { sed -n '5,9p' "$0" >&2; exit 2; }
+usage() { sed -n '12,16p' "$0" >&2; exit 2; }
 
 [ $# -ge 1 ] || usage
 key_only=0
@@ -42,21 +49,44 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ ${#debs[@]} -gt 0 ] || { say "give at least one --deb FILE"; usage; }
-[ "$arch" = "$(dpkg --print-architecture)" ] ||
-  { say "only the build machine's architecture ($(dpkg --print-architecture)) is supported, not $arch"; exit 2; }
+native=$(dpkg --print-architecture)
+case "$arch" in
+  "$native" | arm64) ;;
+  *) say "the image is built for $native (this machine) or arm64, not $arch"; exit 2 ;;
+esac
 [ "$(id -u)" -eq 0 ] || missing "root (debootstrap and chroot)"
-for tool in debootstrap mkfs.ext4 tune2fs sfdisk dd chroot sha256sum dpkg-deb; do
-  command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
+tools=(debootstrap mkfs.ext4 tune2fs sfdisk dd chroot sha256sum dpkg-deb)
+[ "$arch" = arm64 ] && tools+=(mkfs.vfat mcopy)
+for tool in "${tools[@]}"; do
+  command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh; for arm64 with --arch arm64)"
 done
+# A foreign root runs its maintainer scripts through qemu-user: binfmt_misc
+# with qemu-user-static's qemu-aarch64 entry (flag F: the interpreter is
+# opened when registered, so a chroot needs no copy of it).
+if [ "$arch" != "$native" ]; then
+  bm=/proc/sys/fs/binfmt_misc
+  [ -e "$bm/register" ] || mount -t binfmt_misc binfmt_misc "$bm" 2>/dev/null ||
+    missing "binfmt_misc (mount -t binfmt_misc binfmt_misc $bm failed)"
+  if ! grep -qx enabled "$bm/qemu-aarch64" 2>/dev/null; then
+    conf=/usr/lib/binfmt.d/qemu-aarch64.conf
+    [ -f "$conf" ] || missing "$conf (package qemu-user-static)"
+    cat "$conf" >"$bm/register" 2>/dev/null || true
+    grep -qx enabled "$bm/qemu-aarch64" 2>/dev/null || missing "the qemu-aarch64 binfmt_misc entry (registering $conf failed)"
+  fi
+  grep -q '^flags:.*F' "$bm/qemu-aarch64" ||
+    missing "a qemu-aarch64 binfmt entry with flag F (qemu-user-static's; this one: $(grep '^interpreter' "$bm/qemu-aarch64"))"
+fi
 
 # The kernel: by default exactly the one the VM suite boots (tests/vm/
 # build-guest.sh: the version linux-headers-amd64 installed), so the test's
-# out-of-tree modules fit it; without those headers Debian's current one.
+# out-of-tree modules fit it; for arm64 the same ABI and version built for
+# arm64; without those headers Debian's current one.
 if [ -z "$kernel" ]; then
-  headers_pkg=$(dpkg-query -W -f='${Depends}' "linux-headers-$arch" 2>/dev/null |
-                grep -o "linux-headers-[0-9][^ ,]*-$arch" | head -1) || true
+  headers_pkg=$(dpkg-query -W -f='${Depends}' "linux-headers-$native" 2>/dev/null |
+                grep -o "linux-headers-[0-9][^ ,]*-$native" | head -1) || true
   if [ -n "$headers_pkg" ]; then
-    kernel="linux-image-${headers_pkg#linux-headers-}=$(dpkg-query -W -f='${Version}' "$headers_pkg")"
+    abi=${headers_pkg#linux-headers-}
+    kernel="linux-image-${abi%-"$native"}-$arch=$(dpkg-query -W -f='${Version}' "$headers_pkg")"
   else
     kernel="linux-image-$arch"
   fi
@@ -68,8 +98,15 @@ fi
 # found by UUID), and Mesa (the daemon draws with the GPU into the panel
 # through GBM; the .deb only recommends it, and images install without
 # recommends).
+# arm64 adds the Pi's boot files (raspi-firmware, in non-free-firmware: the
+# firmware blobs are not free software).
 base_pkgs=(systemd-sysv udev dbus kmod)
 extra_pkgs=(initramfs-tools zstd "$kernel" libegl-mesa0 libgl1-mesa-dri libgbm1)
+components=main
+if [ "$arch" = arm64 ]; then
+  extra_pkgs+=(raspi-firmware)
+  components="main non-free-firmware"
+fi
 
 # The .debs' dependencies go into the cached base (apt-get satisfy), except
 # those on each other: a warm build then installs the .debs offline.
@@ -135,13 +172,19 @@ if [ ! -f "$base/ready" ]; then
     exit 1
   fi
   cat >"$root/etc/apt/sources.list" <<EOF
-deb $mirror $suite main
-deb $mirror $suite-updates main
-deb http://deb.debian.org/debian-security $suite-security main
+deb $mirror $suite $components
+deb $mirror $suite-updates $components
+deb http://deb.debian.org/debian-security $suite-security $components
 EOF
   # Nothing starts in the chroot (invoke-rc.d asks this).
   printf '#!/bin/sh\nexit 101\n' >"$root/usr/sbin/policy-rc.d"
   chmod 0755 "$root/usr/sbin/policy-rc.d"
+  # The initramfs is made once, after every package is in (below), not at the
+  # kernel's install and again at each trigger: under qemu-user one run costs
+  # minutes. update-initramfs is diverted meanwhile, as live-build does.
+  in_root dpkg-divert --local --rename --add /usr/sbin/update-initramfs >>"$log" 2>&1
+  printf '#!/bin/sh\necho "update-initramfs: deferred by build-image.sh"\n' >"$root/usr/sbin/update-initramfs"
+  chmod 0755 "$root/usr/sbin/update-initramfs"
   mount_in "$root"
   in_root apt-get update -q >>"$log" 2>&1 || { tail -5 "$log" >&2; missing "the Debian archive (apt-get update failed in the chroot)"; }
   in_root apt-get install -y -q --no-install-recommends "${extra_pkgs[@]}" >>"$log" 2>&1 ||
@@ -150,6 +193,23 @@ EOF
     in_root apt-get satisfy -y -q --no-install-recommends "$dep_list" >>"$log" 2>&1 ||
       { tail -15 "$log" >&2; say "installing the .debs' dependencies failed: $dep_list"; exit 1; }
   fi
+  rm -f "$root/usr/sbin/update-initramfs"
+  in_root dpkg-divert --local --rename --remove /usr/sbin/update-initramfs >>"$log" 2>&1
+  # arm64: the initramfs holds only the drivers that reach the root (the Pi's
+  # SD card and USB, virtio for the VM test), not MODULES=most: under
+  # qemu-user 42 s instead of 10.8 min, 6.5 MB instead of 30 MB. Everything
+  # else loads from the root (docs/image.md).
+  if [ "$arch" = arm64 ]; then
+    sed -i 's/^MODULES=.*/MODULES=list/' "$root/etc/initramfs-tools/initramfs.conf"
+    printf '%s\n' "# Lippmann board image (packaging/build-image.sh): the drivers that reach the root" \
+      ext4 crc32c_generic sdhci-iproc bcm2835 reset-raspberrypi xhci-pci usb-storage uas \
+      virtio_pci virtio_mmio virtio_blk >>"$root/etc/initramfs-tools/modules"
+  fi
+  for v in "$root"/lib/modules/*; do
+    v=$(basename "$v")
+    in_root update-initramfs -c -k "$v" >>"$log" 2>&1 ||
+      { tail -15 "$log" >&2; say "update-initramfs -c -k $v failed"; exit 1; }
+  done
   in_root apt-get clean
   unmount_all
   rm -rf "$root"/var/lib/apt/lists/* "$root"/var/cache/apt/*.bin
@@ -220,6 +280,36 @@ UUID=$state_uuid /var/lib/lippmann  ext4   rw,noatime,nodev,nosuid,noexec,data=j
 tmpfs            /tmp               tmpfs  nodev,nosuid,mode=1777,size=64m           0 0
 tmpfs            /var/tmp           tmpfs  nodev,nosuid,mode=1777,size=16m           0 0
 EOF
+# arm64: the Pi's boot partition, the files raspi-firmware put in /boot/firmware
+# (a mount point on the root). Mounted read-only: nothing writes it but a
+# kernel or firmware upgrade, done with the root remounted rw (docs/image.md);
+# nofail, so a board whose card lost it still boots what it loaded.
+boot_id=""
+if [ "$arch" = arm64 ]; then
+  boot_id=$(od -An -N4 -tx4 /dev/urandom | tr -d ' ' | tr 'a-f' 'A-F')
+  for f in config.txt "vmlinuz-$kver" "initrd.img-$kver" bcm2711-rpi-4-b.dtb start4.elf; do
+    [ -f "$root/boot/firmware/$f" ] || { say "raspi-firmware left no $f in /boot/firmware"; exit 1; }
+  done
+  echo "UUID=${boot_id:0:4}-${boot_id:4:4} /boot/firmware vfat ro,noatime,nofail,umask=0022,x-systemd.device-timeout=10s 0 2" \
+    >>"$root/etc/fstab"
+  # The Pi's kernel command line, the root by UUID (an SD card or a USB disk
+  # alike), read-only as the fstab says; raspi-firmware rewrites cmdline.txt
+  # from these files at every kernel upgrade.
+  cat >"$root/etc/default/raspi-firmware" <<EOF
+# Lippmann board image (packaging/build-image.sh): see raspi-firmware's own
+# /usr/share/doc/raspi-firmware for the keys.
+ROOTPART="UUID=$root_uuid"
+CONSOLES="ttyS1,115200 tty0"
+EOF
+  echo "rootfstype=ext4 ro panic=-1" >"$root/etc/default/raspi-extra-cmdline"
+  mkdir -p "$work/boot"
+  cp -a "$root/boot/firmware/." "$work/boot/"
+  find "$root/boot/firmware" -mindepth 1 -delete
+  # What raspi-firmware makes of those files (its z50 hook); the later "ro"
+  # wins over its fixed "rw".
+  echo "console=ttyS1,115200 console=tty0 root=UUID=$root_uuid rw fsck.repair=yes net.ifnames=0 cma=64M rootwait rootfstype=ext4 ro panic=-1" \
+    >"$work/boot/cmdline.txt"
+fi
 echo lippmann >"$root/etc/hostname"
 printf '127.0.0.1\tlocalhost\n127.0.1.1\tlippmann\n' >"$root/etc/hosts"
 # Empty machine-id on a read-only root: systemd makes a transient one each boot
@@ -252,6 +342,8 @@ pkgs_installed=$(in_root dpkg-query -W -f='${Package} ${Version}\n')
   echo "enabled_by: $enabled_by"
   echo "root_uuid: $root_uuid"
   echo "state_uuid: $state_uuid"
+  [ -z "$boot_id" ] || echo "boot_id: ${boot_id:0:4}-${boot_id:4:4}"
+  echo "arch: $arch"
   for d in "${debs[@]}"; do echo "deb: $(basename "$d") $(dpkg-deb -f "$d" Version)"; done
   echo "packages: $(echo "$pkgs_installed" | wc -l)"
   while read -r line; do echo "  $line"; done <<<"$pkgs_installed"
@@ -265,21 +357,48 @@ root_used=$(du -sxb "$root" | cut -f1)
 # Room for an upgrade done with the root remounted rw (docs/image.md).
 root_mib=$(( $(mib "$root_used") * 5 / 4 + 160 ))
 state_mib=64
-total_mib=$(( 1 + root_mib + state_mib + 1 ))
+# arm64: the FAT boot partition first (the Pi's firmware reads the first FAT
+# partition of an MBR disk). 256 MiB: twice what one kernel, initramfs and the
+# firmware take, so an upgrade writes the new files beside the old ones.
+boot_mib=0
+if [ "$arch" = arm64 ]; then
+  boot_used=$(mib "$(du -sb "$work/boot" | cut -f1)")
+  boot_mib=$(( boot_used * 2 > 256 ? boot_used * 2 : 256 ))
+fi
+root_off=$(( 1 + boot_mib ))
+state_off=$(( root_off + root_mib ))
+total_mib=$(( state_off + state_mib + 1 ))
+mkdir -p "$(dirname "$out")"
 rm -f "$out"
 truncate -s "${total_mib}M" "$out"
-sfdisk -q "$out" <<EOF
+if [ "$arch" = arm64 ]; then
+  sfdisk -q "$out" <<EOF
+label: dos
+label-id: 0x${disk_uuid:0:8}
+unit: sectors
+start=2048, size=$(( boot_mib * 2048 )), type=c, bootable
+start=$(( root_off * 2048 )), size=$(( root_mib * 2048 )), type=83
+start=$(( state_off * 2048 )), size=$(( state_mib * 2048 )), type=83
+EOF
+  # The FAT made in a file of its own and copied in (mtools: no loop device).
+  mkfs.vfat -F 32 -s 1 -n LIPPMANN -i "$boot_id" -C "$work/boot.fat" $(( boot_mib * 1024 )) >/dev/null
+  (cd "$work/boot" && mcopy -i "$work/boot.fat" -s -p -Q -m ./* ::/)
+  dd if="$work/boot.fat" of="$out" bs=1M seek=1 conv=notrunc,sparse status=none
+  rm -f "$work/boot.fat"
+else
+  sfdisk -q "$out" <<EOF
 label: gpt
 label-id: $disk_uuid
 unit: sectors
 start=2048, size=$(( root_mib * 2048 )), type=4f68bce3-e8cd-4db1-96e7-fbcaf984b709, name=lippmann-root
-start=$(( (1 + root_mib) * 2048 )), size=$(( state_mib * 2048 )), type=0fc63daf-8483-4772-8e79-3d69d8477de4, name=lippmann-state
+start=$(( state_off * 2048 )), size=$(( state_mib * 2048 )), type=0fc63daf-8483-4772-8e79-3d69d8477de4, name=lippmann-state
 EOF
+fi
 # Each filesystem made in place, at its partition's offset (mke2fs -E offset).
-mkfs.ext4 -q -F -L lippmann-root -U "$root_uuid" -m 0 -E offset=$(( 1048576 )) -d "$root" "$out" "${root_mib}M" >/dev/null
-mkfs.ext4 -q -F -L lippmann-state -U "$state_uuid" -m 0 -E offset=$(( (1 + root_mib) * 1048576 )) -d "$work/state" \
+mkfs.ext4 -q -F -L lippmann-root -U "$root_uuid" -m 0 -E offset=$(( root_off * 1048576 )) -d "$root" "$out" "${root_mib}M" >/dev/null
+mkfs.ext4 -q -F -L lippmann-state -U "$state_uuid" -m 0 -E offset=$(( state_off * 1048576 )) -d "$work/state" \
   "$out" "${state_mib}M" >/dev/null
-tune2fs -o journal_data "$out?offset=$(( (1 + root_mib) * 1048576 ))" >/dev/null
+tune2fs -o journal_data "$out?offset=$(( state_off * 1048576 ))" >/dev/null
 sfdisk -q --verify "$out" >/dev/null || { say "the partition table does not verify after mkfs"; exit 1; }
 
 # What a bootloader loads from /boot.
@@ -288,5 +407,9 @@ cp "$root/boot/vmlinuz-$kver" "$stem.vmlinuz"
 cp "$root/boot/initrd.img-$kver" "$stem.initrd"
 echo "root=UUID=$root_uuid ro rootfstype=ext4 panic=-1" >"$stem.cmdline"
 cp "$work/manifest" "$stem.manifest"
+# A block map for writing the image to a card (bmaptool copy skips the holes).
+rm -f "$stem.bmap"
+if command -v bmaptool >/dev/null; then bmaptool -q create -o "$stem.bmap" "$out" || say "WARNING: bmaptool create failed"; fi
+[ "$boot_mib" -eq 0 ] || say "boot partition: ${boot_mib} MiB FAT32 (UUID ${boot_id:0:4}-${boot_id:4:4}), ${boot_used} MiB used"
 say "image $out: $(du -h --apparent-size "$out" | cut -f1) (root ${root_mib} MiB, $(mib "$root_used") MiB used; state ${state_mib} MiB), kernel $kver, in $(( $(date +%s) - start )) s"
 echo "$out"

@@ -43,6 +43,11 @@ if [ "$arch" = arm64 ]; then
     libegl-mesa0:arm64 libgl1-mesa-dri:arm64
     # tests and benchmarks
     libgtest-dev:arm64 libgmock-dev:arm64 librapidcheck-dev:arm64 libbenchmark-dev:arm64
+    # the arm64 board image (packaging/build-image.sh --arch arm64) and its VM
+    # test: the chroot's maintainer scripts through binfmt_misc (the static
+    # qemu, flag F), the Pi's FAT boot partition made without loop devices,
+    # the image booted under qemu-system-aarch64 -M virt
+    qemu-user-static qemu-system-arm dosfstools mtools
   )
   if ! dpkg --print-foreign-architectures | grep -qx arm64; then
     if [ "$(id -u)" -ne 0 ]; then
@@ -82,6 +87,8 @@ packages=(
   # Debian's archive, ext4 filled from directories, the GPT disk; its VM test
   # edits the test copy with debugfs and compares the panel with numpy/PIL
   debootstrap e2fsprogs fdisk python3-numpy python3-pil
+  # a block map beside each image, for writing it to an SD card (bmaptool copy)
+  bmap-tools
 )
 fi
 
