@@ -11,7 +11,12 @@
 #     programs or scripts themselves and a few slow ones (docs/arm64.md names
 #     them and why);
 #  4. the arm64 packages (packaging/build-deb.sh OUT --arch arm64) and a check
-#     that their daemon is an aarch64 program that runs under qemu-aarch64.
+#     that their daemon is an aarch64 program that runs under qemu-aarch64;
+#  5. the arm64 board image (packaging/build-image.sh --arch arm64 from that
+#     package) booted under qemu-system-aarch64 -M virt with the amd64
+#     image's twelve checks (tests/vm/run-image-test.sh, docs/image.md). It
+#     renders the panel's reference with the Release tree's build/bin/lippmann
+#     (scripts/test.sh's first step); without it the step is skipped, said.
 # Prints the time of each step. Exit status: 1 when the build or a test failed.
 #
 # LIPPMANN_JOBS sets the build's and ctest's parallelism (default: nproc);
@@ -88,6 +93,28 @@ if debs=$(LIPPMANN_SKIP_APT=1 bash packaging/build-deb.sh "$dir/package" --arch 
 else
   echo "test-arm64.sh: FAILED: packaging/build-deb.sh --arch arm64"
   status=1
+  deb=""
 fi
 lap "arm64 package"
+
+# 5. The arm64 board image and its VM test (about 3.5 min with the image's
+#    Debian base cached, 10 min cold: docs/ci.md). LIPPMANN_ARM64_IMAGE=0
+#    leaves it out.
+if [ "${LIPPMANN_ARM64_IMAGE:-1}" = 0 ]; then
+  echo "test-arm64.sh: the arm64 image test left out (LIPPMANN_ARM64_IMAGE=0)"
+elif [ ! -x build/bin/lippmann ]; then
+  echo "test-arm64.sh: SKIP the arm64 image test: it needs the Release tree's build/bin/lippmann (scripts/build.sh)"
+elif [ -z "${deb:-}" ]; then
+  echo "test-arm64.sh: FAILED: the arm64 image test has no arm64 package (step 4)"
+  status=1
+else
+  rc=0
+  LIPPMANN_IMAGE_ARCH=arm64 LIPPMANN_IMAGE_DEBS="$deb" bash tests/vm/run-image-test.sh . build || rc=$?
+  case "$rc" in
+    0) echo "test-arm64.sh: arm64 image ok (build/tests/vm/image-results-arm64/figures.txt)" ;;
+    77) echo "test-arm64.sh: SKIP the arm64 image test: this machine lacks what it needs (named above)" ;;
+    *) echo "test-arm64.sh: FAILED: the arm64 image test (build/tests/vm/image-results-arm64/)"; status=1 ;;
+  esac
+fi
+lap "arm64 image"
 exit "$status"

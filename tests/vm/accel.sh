@@ -16,7 +16,7 @@
 #                            one probe boot; 0 when the first kernel line came in
 #                            time; sets vm_probe_s, vm_probe_why
 #   vm_qemu LOG TIMEOUT_S STAMP -- QEMU_ARGS...
-#                            qemu-system-x86_64 -accel $vm_accel -cpu $vm_cpu
+#                            ${vm_qemu_bin:-qemu-system-x86_64} -accel $vm_accel -cpu $vm_cpu
 #                            QEMU_ARGS, console to LOG (each line prefixed by the
 #                            host's time when STAMP is 1); stopped when the guest
 #                            prints nothing past the firmware within
@@ -58,7 +58,7 @@ vm_qemu() {
   state=$(mktemp -d)
   : >"$log"
   {
-    qemu-system-x86_64 -accel "$vm_accel" -cpu "$vm_cpu" "${freeze[@]}" "$@" </dev/null 2>&1 &
+    "${vm_qemu_bin:-qemu-system-x86_64}" -accel "$vm_accel" -cpu "$vm_cpu" "${freeze[@]}" "$@" </dev/null 2>&1 &
     echo $! >"$state/pid"
     wait $!
     echo $? >"$state/rc"

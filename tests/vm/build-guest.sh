@@ -4,6 +4,13 @@
 # vimc, gpio-sim with irq_sim, v4l2loopback), and a busybox initramfs.
 #
 # Usage: build-guest.sh            prints the ready cache directory on stdout
+#        build-guest.sh --arch arm64
+#                                  the arm64 image test's part only: Debian's
+#                                  arm64 kernel of the same version, its module
+#                                  tree with vkms and gpio-sim (irq_sim)
+#                                  cross-built (aarch64-linux-gnu-gcc-12
+#                                  against Debian's arm64 headers, whose kbuild
+#                                  helpers run through qemu-user), no initramfs
 # Env:   LIPPMANN_VM_CACHE         cache root (default /var/cache/lippmann-vm)
 #
 # The cache entry is keyed by the kernel version, the kernel package version
@@ -17,13 +24,26 @@ jobs="${LIPPMANN_VM_JOBS:-2}"
 
 say() { echo "build-guest: $*" >&2; }
 missing() { say "MISSING: $*"; exit 77; }
+arch=amd64
+if [ "${1:-}" = --arch ]; then arch=${2:?build-guest.sh: --arch needs amd64 or arm64}; fi
+case "$arch" in amd64 | arm64) ;; *) say "--arch $arch: amd64 or arm64"; exit 2 ;; esac
 
-for tool in qemu-system-x86_64 cpio depmod modinfo dpkg-deb apt-get make gcc xz; do
-  command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
-done
-[ -x /bin/busybox ] || missing "/bin/busybox (package busybox-static)"
-file_is_static=$(ldd /bin/busybox 2>&1 || true)
-case "$file_is_static" in *"not a dynamic"*) ;; *) missing "a static /bin/busybox (package busybox-static)";; esac
+if [ "$arch" = amd64 ]; then
+  for tool in qemu-system-x86_64 cpio depmod modinfo dpkg-deb apt-get make gcc xz; do
+    command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
+  done
+  [ -x /bin/busybox ] || missing "/bin/busybox (package busybox-static)"
+  file_is_static=$(ldd /bin/busybox 2>&1 || true)
+  case "$file_is_static" in *"not a dynamic"*) ;; *) missing "a static /bin/busybox (package busybox-static)";; esac
+  cross=()
+else
+  for tool in depmod dpkg-deb apt-get make aarch64-linux-gnu-gcc-12 xz; do
+    command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh --arch arm64)"
+  done
+  grep -qx enabled /proc/sys/fs/binfmt_misc/qemu-aarch64 2>/dev/null ||
+    missing "the qemu-aarch64 binfmt_misc entry (the arm64 headers' kbuild helpers are arm64 programs; packaging/build-image.sh --arch arm64 registers it)"
+  cross=(CROSS_COMPILE=aarch64-linux-gnu-)
+fi
 
 # The kernel version is the one whose headers are installed (linux-headers-amd64
 # depends on exactly one); the image must be the same version.
@@ -33,6 +53,12 @@ headers_pkg=$(dpkg-query -W -f='${Depends}' linux-headers-amd64 2>/dev/null | gr
 kver="${headers_pkg#linux-headers-}"
 headers_dir="/usr/src/linux-headers-$kver"
 [ -f "$headers_dir/Module.symvers" ] || missing "$headers_dir (package $headers_pkg)"
+# arm64: the same ABI. Its headers' Makefile includes the -common headers
+# (Architecture: all) from /usr/src, which linux-headers-amd64 installed.
+if [ "$arch" = arm64 ]; then
+  abi=${kver%-amd64}
+  kver=$abi-arm64
+fi
 src_tar=/usr/src/linux-source-6.1.tar.xz
 [ -f "$src_tar" ] || missing "$src_tar (package linux-source-6.1)"
 pkg_ver=$(dpkg-query -W -f='${Version}' "$headers_pkg")
@@ -41,6 +67,7 @@ src_ver=$(dpkg-query -W -f='${Version}' linux-source-6.1 2>/dev/null || echo unk
 
 script_hash=$(sha256sum <"$0" | cut -c1-12)
 key="$kver-$pkg_ver-$script_hash"
+[ "$arch" = amd64 ] || key="$arch-$key"
 dest="$cache_root/$key"
 
 # The initramfs (busybox, the 9p/virtio modules needed to reach the host root,
@@ -74,7 +101,7 @@ build_initramfs() {  # cache-entry
 }
 
 if [ -f "$dest/ready" ]; then
-  build_initramfs "$dest"
+  [ "$arch" = amd64 ] && build_initramfs "$dest"
   say "cached: $dest"
   echo "$dest"
   exit 0
@@ -87,14 +114,27 @@ log="$work/build.log"
 say "building $key in $work (log: $log)"
 start=$(date +%s)
 
-# 1. Debian's kernel image and v4l2loopback's source, straight from the archive.
-download() { (cd "$work" && apt-get download -q "linux-image-$kver=$pkg_ver" v4l2loopback-dkms >>"$log" 2>&1); }
+# 1. Debian's kernel image and v4l2loopback's source, straight from the archive
+#    (arm64: the kernel, its headers and kbuild instead).
+pkgs=("linux-image-$kver=$pkg_ver" v4l2loopback-dkms)
+[ "$arch" = amd64 ] ||
+  pkgs=("linux-image-$kver:arm64=$pkg_ver" "linux-headers-$kver:arm64=$pkg_ver" "linux-kbuild-6.1:arm64=$pkg_ver")
+download() { (cd "$work" && apt-get download -q "${pkgs[@]}" >>"$log" 2>&1); }
 # A machine whose package lists are missing or stale: refresh them once (as root).
 download || { [ "$(id -u)" -eq 0 ] && apt-get update -qq >>"$log" 2>&1 && download; } \
-  || { tail -5 "$log" >&2; missing "the archive's linux-image-$kver=$pkg_ver or v4l2loopback-dkms (apt-get download failed)"; }
+  || { tail -5 "$log" >&2; missing "the archive's ${pkgs[*]} (apt-get download failed)"; }
 mkdir -p "$work/root" "$work/v4l2loopback"
 dpkg-deb -x "$work"/linux-image-"$kver"_*.deb "$work/root"
-dpkg-deb -x "$work"/v4l2loopback-dkms_*.deb "$work/v4l2loopback"
+if [ "$arch" = amd64 ]; then
+  dpkg-deb -x "$work"/v4l2loopback-dkms_*.deb "$work/v4l2loopback"
+else
+  # The arm64 headers beside the module tree (their scripts/ links are relative).
+  mkdir -p "$work/hdr"
+  dpkg-deb -x "$work"/linux-headers-"$kver"_*.deb "$work/hdr"
+  dpkg-deb -x "$work"/linux-kbuild-6.1_*.deb "$work/hdr"
+  headers_dir="$work/hdr/usr/src/linux-headers-$kver"
+  [ -f "$headers_dir/Module.symvers" ] || { say "no Module.symvers in linux-headers-$kver:arm64"; exit 1; }
+fi
 rm -f "$work"/*.deb
 moddir="$work/root/lib/modules/$kver"
 [ -d "$moddir" ] || moddir="$work/root/usr/lib/modules/$kver"
@@ -112,7 +152,7 @@ build_module() {  # name dir make-args...
   local name="$1" dir="$2"
   shift 2
   say "module $name"
-  if ! make -C "$headers_dir" M="$dir" -j"$jobs" "$@" modules >>"$log" 2>&1; then
+  if ! make -C "$headers_dir" M="$dir" -j"$jobs" "${cross[@]}" "$@" modules >>"$log" 2>&1; then
     tail -30 "$log" >&2
     say "FAILED to build module $name against $headers_dir (log above)"
     exit 1
@@ -136,28 +176,29 @@ echo 'obj-m := gpio-sim.o' >"$work/m/gpio_sim/Kbuild"
 build_module gpio-sim "$work/m/gpio_sim" KBUILD_EXTRA_SYMBOLS="$work/m/irq_sim/Module.symvers"
 
 build_module vkms "$src/drivers/gpu/drm/vkms" CONFIG_DRM_VKMS=m
-build_module vimc "$src/drivers/media/test-drivers/vimc" CONFIG_VIDEO_VIMC=m
-v4l2l_src=$(echo "$work"/v4l2loopback/usr/src/v4l2loopback-*)
-build_module v4l2loopback "$v4l2l_src" KERNELRELEASE="$kver"
-
 mkdir -p "$moddir/extra"
-cp "$work/m/irq_sim/irq_sim.ko" "$work/m/gpio_sim/gpio-sim.ko" \
-  "$src/drivers/gpu/drm/vkms/vkms.ko" "$src/drivers/media/test-drivers/vimc/vimc.ko" \
-  "$v4l2l_src/v4l2loopback.ko" "$moddir/extra/"
+cp "$work/m/irq_sim/irq_sim.ko" "$work/m/gpio_sim/gpio-sim.ko" "$src/drivers/gpu/drm/vkms/vkms.ko" "$moddir/extra/"
+# The cameras' drivers: the VM suite's (amd64); the image test needs none.
+if [ "$arch" = amd64 ]; then
+  build_module vimc "$src/drivers/media/test-drivers/vimc" CONFIG_VIDEO_VIMC=m
+  v4l2l_src=$(echo "$work"/v4l2loopback/usr/src/v4l2loopback-*)
+  build_module v4l2loopback "$v4l2l_src" KERNELRELEASE="$kver"
+  cp "$src/drivers/media/test-drivers/vimc/vimc.ko" "$v4l2l_src/v4l2loopback.ko" "$moddir/extra/"
+fi
 depmod -b "$work/root" "$kver"
 
 # 3. Publish atomically: the kernel and the module tree (root/).
 cp "$work"/root/boot/vmlinuz-"$kver" "$work/vmlinuz"
 echo "$kver" >"$work/kernel-version"
-rm -rf "$work/linux-source-6.1" "$work/v4l2loopback" "$work/m"
+rm -rf "$work/linux-source-6.1" "$work/v4l2loopback" "$work/m" "$work/hdr"
 say "built in $(( $(date +%s) - start )) s"
 touch "$work/ready"
 rm -rf "$dest"
 mv "$work" "$dest"
 trap - EXIT
 # Older entries for this kernel (an earlier version of this script) are dead weight.
-for old in "$cache_root/$kver"-*; do
+for old in "${dest%-"$pkg_ver-$script_hash"}"-*; do
   [ "$old" = "$dest" ] || rm -rf "$old"
 done
-build_initramfs "$dest"
+[ "$arch" = amd64 ] && build_initramfs "$dest"
 echo "$dest"

@@ -30,7 +30,10 @@ figure() { echo "$1 $2 $3" >>"$R/figures.txt"; echo "figure: $1 $2 $3"; }
 prop() { systemctl show -P "$1" "$unit"; }
 now() { date +%s.%N; }
 since() { awk "BEGIN{printf \"%.2f\", $(now) - $1}"; }
-ctl_status() { lippmann ctl status 2>/dev/null; }
+# The control client: lippmann-tools' `lippmann ctl` where the image has it,
+# else the daemon's own `lippmannd ctl` (the arm64 image: no tools package).
+ctl() { if command -v lippmann >/dev/null; then lippmann ctl "$@"; else lippmannd ctl "$@"; fi; }
+ctl_status() { ctl status 2>/dev/null; }
 top_key() {  # KEY: a top-level string or number of `lippmann ctl status` (printed with indent 2)
   ctl_status | sed -n "s/^  \"$1\": \"\{0,1\}\([^\",]*\)\"\{0,1\},\{0,1\}$/\1/p"
 }
@@ -109,6 +112,23 @@ if [ "$phase" = 1 ]; then
   [ "$(findmnt -no FSTYPE /tmp)" = tmpfs ] || why+="/tmp not tmpfs; "
   [ -n "$failed" ] && why+="failed units: $failed; "
   [ "$(findmnt -no SOURCE /etc/machine-id)" != "" ] || why+="machine-id not transient; "
+  # arm64: the Pi's boot partition (build-image.sh) mounted read-only, its
+  # config.txt naming a kernel and initramfs that are there, its cmdline.txt
+  # the root this boot runs on.
+  if [ "$(uname -m)" = aarch64 ]; then
+    B=/boot/firmware
+    { findmnt -no FSTYPE,OPTIONS $B; ls -la $B
+      echo "--- config.txt"; cat $B/config.txt; echo "--- cmdline.txt"; cat $B/cmdline.txt; } >>"$R/boot.log" 2>&1
+    [ "$(findmnt -no FSTYPE $B)" = vfat ] || why+="$B not a vfat mount; "
+    findmnt -no OPTIONS $B | grep -qE '(^|,)ro(,|$)' || why+="$B not read-only; "
+    k=$(sed -n 's/^kernel=//p' $B/config.txt 2>/dev/null)
+    i=$(sed -n 's/^initramfs \([^ ]*\).*/\1/p' $B/config.txt 2>/dev/null)
+    { [ -n "$k" ] && [ -f "$B/$k" ]; } || why+="config.txt's kernel '$k' not on $B; "
+    { [ -n "$i" ] && [ -f "$B/$i" ]; } || why+="config.txt's initramfs '$i' not on $B; "
+    [ -f $B/bcm2711-rpi-4-b.dtb ] || why+="no Pi 4 device tree on $B; "
+    grep -q "root=UUID=$(findmnt -no UUID /) " $B/cmdline.txt 2>/dev/null ||
+      why+="cmdline.txt does not name the root's UUID $(findmnt -no UUID /); "
+  fi
   if [ -z "$why" ]; then status boot PASS; else status boot "FAIL (${why%; })"; fi
 
   # Without a READY daemon the rest of boot 1 has nothing to check (and
@@ -156,7 +176,7 @@ if [ "$phase" = 1 ]; then
   # --- panel: what vkms scans out, read back (the host compares it) -----------
   ctl_status >"$R/panel-before.json"
   pid=$(prop MainPID); n0=$(prop NRestarts)
-  if lippmann ctl screenshot "$R/shot.png" >"$R/panel.log" 2>&1; then
+  if ctl screenshot "$R/shot.png" >"$R/panel.log" 2>&1; then
     sleep 6  # past WatchdogSec: a screenshot that stalled the loop shows as a restart
     ctl_status >"$R/panel-after.json"
     if [ "$(prop MainPID)" != "$pid" ] || [ "$(prop NRestarts)" != "$n0" ]; then
@@ -165,7 +185,7 @@ if [ "$phase" = 1 ]; then
       status panel "PENDING (the host compares the read-back with the CPU renderer)"
     fi
   else
-    status panel "FAIL (lippmann ctl screenshot failed: $(tail -1 "$R/panel.log"))"
+    status panel "FAIL (ctl screenshot failed: $(tail -1 "$R/panel.log"))"
   fi
 
   # --- kill: SIGKILL, Restart=on-failure brings it back to READY ------------
@@ -198,10 +218,10 @@ if [ "$phase" = 1 ]; then
 
   # --- registration saved now, checked after the reboot ------------------------
   {
-    lippmann ctl align on
-    lippmann ctl align rotation = 0.25
-    lippmann ctl align save
-    lippmann ctl align off
+    ctl align on
+    ctl align rotation = 0.25
+    ctl align save
+    ctl align off
     ls -la /var/lib/lippmann
     cat /var/lib/lippmann/display_registration.toml
   } >"$R/registration-save.log" 2>&1

@@ -8,21 +8,35 @@
 # Usage: run-image-test.sh SOURCE_DIR BUILD_DIR
 # Env:   LIPPMANN_IMAGE_DEBS  the project's .debs, space-separated (default:
 #                             built here, see build_debs below)
-#        LIPPMANN_IMAGE_TIMEOUT_S  per boot (default 420)
+#        LIPPMANN_IMAGE_TIMEOUT_S  per boot (default 420; arm64 900)
+#        LIPPMANN_IMAGE_ARCH  amd64 (default: this machine's) or arm64: the
+#                             arm64 image (build-image.sh --arch arm64) booted
+#                             under qemu-system-aarch64 -M virt (TCG), its
+#                             kernel and initramfs loaded by qemu, vkms and
+#                             gpio-sim cross-built (build-guest.sh --arch
+#                             arm64); results in image-results-arm64/.
 # Exit 0 all passed, 1 a piece failed or did not run, 77 when this machine
 # lacks what the test needs (named).
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(realpath "$1")"
 build="$(realpath "$2")"
+native=$(dpkg --print-architecture)
+arch="${LIPPMANN_IMAGE_ARCH:-$native}"
 results="$build/tests/vm/image-results"
-timeout_s="${LIPPMANN_IMAGE_TIMEOUT_S:-420}"
+qemu_bin=qemu-system-x86_64
+if [ "$arch" != "$native" ]; then
+  [ "$arch" = arm64 ] || { echo "image-test: LIPPMANN_IMAGE_ARCH=$arch: amd64 or arm64"; exit 2; }
+  results="$build/tests/vm/image-results-$arch"
+  qemu_bin=qemu-system-aarch64
+fi
+timeout_s="${LIPPMANN_IMAGE_TIMEOUT_S:-$([ "$arch" = "$native" ] && echo 420 || echo 900)}"
 t_start=$(date +%s)
 say() { echo "image-test: $*"; }
 missing() { say "SKIP: MISSING $*"; exit 77; }
 step_time() { echo "$1 $(( $(date +%s) - $2 )) s" >>"$results/times.txt"; }
 
-for tool in qemu-system-x86_64 debugfs sfdisk dpkg-deb debootstrap mkfs.ext4; do
+for tool in "$qemu_bin" debugfs dumpe2fs sfdisk dpkg-deb debootstrap mkfs.ext4; do
   command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh)"
 done
 /usr/bin/python3 -c 'import numpy, PIL' 2>/dev/null || missing "python3-numpy and python3-pil (the panel comparison)"
@@ -38,7 +52,9 @@ mkdir -p "$results/debs" "$results/debs-new" "$results/image"
 # tree has it; until then the old `build-deb.sh BUILD_DIR OUT` (one lippmann
 # package from the built tree).
 build_debs() {
-  if [ -n "${LIPPMANN_IMAGE_DEBS:-}" ]; then
+  if [ -z "${LIPPMANN_IMAGE_DEBS:-}" ] && [ "$arch" != "$native" ]; then
+    bash "$src/packaging/build-deb.sh" "$results/debs" --arch "$arch"
+  elif [ -n "${LIPPMANN_IMAGE_DEBS:-}" ]; then
     # shellcheck disable=SC2086
     cp $LIPPMANN_IMAGE_DEBS "$results/debs/"
   elif [ -f "$src/debian/control" ]; then
@@ -70,7 +86,7 @@ rm -rf "$results/repack"
 
 # --- the VM suite's kernel modules (vkms, gpio-sim: not in Debian's config) --
 t=$(date +%s)
-guest="$(bash "$here/build-guest.sh")"
+guest="$(bash "$here/build-guest.sh" --arch "$arch")"
 rc=$?
 [ "$rc" -eq 77 ] && exit 77
 [ "$rc" -eq 0 ] || { say "build-guest.sh failed"; exit 1; }
@@ -82,7 +98,7 @@ t=$(date +%s)
 img="$results/image/lippmann.img"
 deb_args=()
 for d in "${debs[@]}"; do deb_args+=(--deb "$d"); done
-bash "$src/packaging/build-image.sh" "$img" "${deb_args[@]}" 2>&1 | tee "$results/build-image.log"
+bash "$src/packaging/build-image.sh" "$img" --arch "$arch" "${deb_args[@]}" 2>&1 | tee "$results/build-image.log"
 rc=${PIPESTATUS[0]}
 [ "$rc" -eq 77 ] && { say "SKIP: the image could not be built (above)"; exit 77; }
 [ "$rc" -eq 0 ] || { say "build-image.sh failed (above)"; exit 1; }
@@ -101,7 +117,12 @@ case "$guest" in *"-$img_pkgver-"*) ;; *) say "the image's linux-image-$kver $im
 t=$(date +%s)
 test_img="$results/image/test.img"
 cp --sparse=always "$img" "$test_img"
-root_start=$(sfdisk -d "$test_img" | sed -n 's/.*start= *\([0-9]*\).*name="lippmann-root".*/\1/p')
+# The root is the ext4 labelled lippmann-root (GPT on amd64, MBR on arm64).
+root_start=""
+for st in $(sfdisk -d "$test_img" | sed -n 's/.*start= *\([0-9]*\).*/\1/p'); do
+  dumpe2fs -h "$test_img?offset=$(( st * 512 ))" 2>/dev/null | grep -q '^Filesystem volume name: *lippmann-root$' &&
+    { root_start=$st; break; }
+done
 [ -n "$root_start" ] || { say "no lippmann-root partition in $test_img"; exit 1; }
 fs="$test_img?offset=$(( root_start * 512 ))"
 add="$results/add"
@@ -175,16 +196,28 @@ step_time test-copy "$t"
 vm_prog=image-test
 # shellcheck source=tests/vm/accel.sh
 source "$here/accel.sh"
-vm_accel_choose "$results/image/lippmann.vmlinuz" 2>&1
 # Not quiet (loglevel 6): the kernel's first line, timestamped by the host as
 # it arrives, ties the guest's CLOCK_MONOTONIC to the host clock.
-cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 loglevel=6"
+if [ "$arch" = "$native" ]; then
+  vm_accel_choose "$results/image/lippmann.vmlinuz" 2>&1
+  machine=(-vga none)
+  cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyS0 loglevel=6"
+else
+  # Another architecture: TCG, nothing to probe. The Pi 4's cores are
+  # Cortex-A72; -M virt is not a Pi (no VideoCore, no SD card: the disk is
+  # virtio), so what runs here is Debian's arm64 userspace and kernel.
+  vm_qemu_bin=$qemu_bin vm_accel=tcg,thread=multi vm_cpu=cortex-a72
+  vm_accel_verdict="arm64 on $native: TCG"
+  say "accelerator tcg (-M virt -cpu $vm_cpu): $vm_accel_verdict"
+  machine=(-M virt)
+  cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyAMA0 loglevel=6"
+fi
 boot() {  # PHASE
   local phase=$1 t0
   t0=$(date +%s.%N)
   echo "$t0" >"$results/qemu-start-$phase"
-  vm_qemu "$results/console-$phase.log" "$timeout_s" 1 -- -smp 2 -m 2048 \
-    -nographic -vga none -no-reboot -nic none -device virtio-rng-pci \
+  vm_qemu "$results/console-$phase.log" "$timeout_s" 1 -- "${machine[@]}" -smp 2 -m 2048 \
+    -nographic -no-reboot -nic none -device virtio-rng-pci \
     -drive "file=$test_img,format=raw,if=virtio" \
     -kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd" \
     -append "$cmdline lippmann.vmtest=$phase" \
