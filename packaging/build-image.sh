@@ -2,20 +2,27 @@
 # Builds the Lippmann board image: a disk with a read-only root and a small
 # writable state partition, from Debian's packages (debootstrap, minbase,
 # bookworm) and the project's .debs installed with apt inside the chroot.
-#   amd64: GPT, the root and the state partition (a PC or a VM loads the
-#          kernel: OUT.vmlinuz, OUT.initrd below).
+#   amd64: GPT: the EFI system partition (GRUB and its boot selection), two
+#          root slots A and B for RAUC (B empty until the first update), the
+#          state partition (--slots ab, the default; docs/image.md, "Updates");
+#          or with --slots none one root and the state partition, a PC or a
+#          VM loading the kernel (OUT.vmlinuz, OUT.initrd below).
 #   arm64: MBR, a FAT boot partition first (Debian's raspi-firmware: the Pi's
 #          firmware, config.txt, cmdline.txt, the kernel, initramfs and device
 #          trees), then the root and the state partition. Built on an amd64
 #          machine through qemu-user (binfmt_misc); docs/image.md.
 #
 # Usage: build-image.sh OUT.img --deb FILE [--deb FILE...] [--arch amd64|arm64]
+#                       [--slots ab|none] [--keyring CERT.pem]
 #                       [--kernel linux-image-KVER=PKGVER] [--mirror URL]
 #        build-image.sh --base-key --deb FILE...   prints the base's cache key
 # Writes OUT.img, and beside it what a bootloader loads from the image's /boot:
 #   OUT.vmlinuz, OUT.initrd, OUT.cmdline (the kernel command line), and
 #   OUT.manifest (kernel, package versions, partition UUIDs); OUT.bmap when
 #   bmaptool is installed (writing to an SD card: docs/image.md).
+# --keyring: the certificate RAUC checks bundles against (--slots ab). Without
+#   it, a development key made once in $LIPPMANN_IMAGE_CACHE/dev-signing/ is
+#   used (packaging/build-bundle.sh signs with the same): not for a fleet.
 # Env: LIPPMANN_IMAGE_CACHE (default /var/cache/lippmann-image)
 #
 # The debootstrap result with the kernel, Mesa and the .debs' dependencies
@@ -28,7 +35,7 @@
 set -euo pipefail
 say() { echo "build-image: $*" >&2; }
 missing() { say "MISSING: $*"; exit 77; }
-usage() { sed -n '12,16p' "$0" >&2; exit 2; }
+usage() { sed -n '15,20p' "$0" >&2; exit 2; }
 
 [ $# -ge 1 ] || usage
 key_only=0
@@ -37,6 +44,8 @@ shift
 debs=()
 arch=$(dpkg --print-architecture)
 kernel=""
+slots=""
+keyring=""
 mirror=http://deb.debian.org/debian
 suite=bookworm
 while [ $# -gt 0 ]; do
@@ -44,6 +53,8 @@ while [ $# -gt 0 ]; do
     --deb) debs+=("$(realpath "$2")"); shift 2 ;;
     --arch) arch=$2; shift 2 ;;
     --kernel) kernel=$2; shift 2 ;;
+    --slots) slots=$2; shift 2 ;;
+    --keyring) keyring=$(realpath "$2"); shift 2 ;;
     --mirror) mirror=$2; shift 2 ;;
     *) usage ;;
   esac
@@ -54,9 +65,19 @@ case "$arch" in
   "$native" | arm64) ;;
   *) say "the image is built for $native (this machine) or arm64, not $arch"; exit 2 ;;
 esac
+# The Pi boots from its firmware, which has no A/B selection of ours yet
+# (U-Boot or the firmware's tryboot: docs/image.md): arm64 images have one root.
+[ -n "$slots" ] || slots=$([ "$arch" = arm64 ] && echo none || echo ab)
+case "$slots:$arch" in
+  none:* | ab:amd64) ;;
+  ab:*) say "--slots ab: the A/B boot selection is GRUB's on amd64 only; $arch images use --slots none (docs/image.md)"; exit 2 ;;
+  *) say "--slots $slots: ab or none"; exit 2 ;;
+esac
+[ -z "$keyring" ] || [ -f "$keyring" ] || { say "--keyring $keyring: no such file"; exit 2; }
 [ "$(id -u)" -eq 0 ] || missing "root (debootstrap and chroot)"
 tools=(debootstrap mkfs.ext4 tune2fs sfdisk dd chroot sha256sum dpkg-deb)
-[ "$arch" = arm64 ] && tools+=(mkfs.vfat mcopy)
+[ "$arch" = arm64 ] || [ "$slots" = ab ] && tools+=(mkfs.vfat mcopy)
+[ "$slots" = ab ] && tools+=(openssl)
 for tool in "${tools[@]}"; do
   command -v "$tool" >/dev/null || missing "tool '$tool' (run scripts/install-deps.sh; for arm64 with --arch arm64)"
 done
@@ -103,6 +124,10 @@ fi
 base_pkgs=(systemd-sysv udev dbus kmod)
 extra_pkgs=(initramfs-tools zstd "$kernel" libegl-mesa0 libgl1-mesa-dri libgbm1)
 components=main
+# amd64 adds RAUC (the updates between the slots) with grub-editenv, its grub
+# backend's tool, and GRUB's EFI modules (the image's GRUB is made from its
+# own packages); in every amd64 base, so both layouts share it.
+[ "$arch" = amd64 ] && extra_pkgs+=(rauc grub-common grub-efi-amd64-bin)
 if [ "$arch" = arm64 ]; then
   extra_pkgs+=(raspi-firmware)
   components="main non-free-firmware"
@@ -273,10 +298,21 @@ if [ -z "$kver" ] || [ ! -f "$root/boot/initrd.img-$kver" ]; then say "no kernel
 # data=journal a file's data goes through the journal too, so after a power
 # cut a file is whole (old or new) even for a writer that did not fsync, at
 # the cost of writing the few KB of calibration twice. nodelalloc is implied.
+# With slots the root is not in fstab: each slot holds the same filesystem
+# (the bundle's), so the kernel command line names the slot's partition
+# (root=PARTUUID=..., ro) and nothing else may.
+# The state partition is then named by its partition label: a bundle's root,
+# built elsewhere, must mount the board's own state partition.
+root_line="UUID=$root_uuid  /                  ext4   ro,noatime,errors=remount-ro              0 1"
+state_dev="UUID=$state_uuid"
+if [ "$slots" = ab ]; then
+  root_line="# / is the booted slot's partition (GRUB's root=PARTUUID=..., read-only): not listed here"
+  state_dev=PARTLABEL=lippmann-state
+fi
 cat >"$root/etc/fstab" <<EOF
 # Lippmann board image (packaging/build-image.sh, docs/image.md)
-UUID=$root_uuid  /                  ext4   ro,noatime,errors=remount-ro              0 1
-UUID=$state_uuid /var/lib/lippmann  ext4   rw,noatime,nodev,nosuid,noexec,data=journal,errors=remount-ro 0 2
+$root_line
+$state_dev /var/lib/lippmann  ext4   rw,noatime,nodev,nosuid,noexec,data=journal,errors=remount-ro 0 2
 tmpfs            /tmp               tmpfs  nodev,nosuid,mode=1777,size=64m           0 0
 tmpfs            /var/tmp           tmpfs  nodev,nosuid,mode=1777,size=16m           0 0
 EOF
@@ -310,6 +346,130 @@ EOF
   echo "console=ttyS1,115200 console=tty0 root=UUID=$root_uuid rw fsck.repair=yes net.ifnames=0 cma=64M rootwait rootfstype=ext4 ro panic=-1" \
     >"$work/boot/cmdline.txt"
 fi
+# amd64 with slots: GRUB on the EFI system partition chooses slot A or B
+# (packaging/grub-ab.cfg, its state in grubenv beside it); RAUC installs
+# bundles into the other slot and keeps grubenv (docs/image.md, "Updates").
+# The EFI partition is mounted on demand (an automount, unmounted after 30 s
+# idle): it is written only by RAUC's grub-editenv and GRUB's own tries.
+efi_id="" slot_a="" slot_b=""
+if [ "$slots" = ab ]; then
+  efi_id=$(od -An -N4 -tx4 /dev/urandom | tr -d ' ' | tr 'a-f' 'A-F')
+  slot_a=$(cat /proc/sys/kernel/random/uuid)
+  slot_b=$(cat /proc/sys/kernel/random/uuid)
+  echo "PARTLABEL=lippmann-efi /boot/efi vfat rw,noatime,nofail,umask=0077,x-systemd.automount,x-systemd.idle-timeout=30 0 2" \
+    >>"$root/etc/fstab"
+  mkdir -p "$root/boot/efi" "$work/efi/EFI/BOOT" "$root/etc/rauc"
+  # GRUB from the image's own packages: the modules the script uses.
+  in_root grub-mkimage -O x86_64-efi -o /tmp/BOOTX64.EFI -p /EFI/BOOT \
+    part_gpt fat ext2 normal linux echo test loadenv configfile regexp serial terminal gzio efi_gop all_video ||
+    { say "grub-mkimage in the image failed"; exit 1; }
+  mv "$root/tmp/BOOTX64.EFI" "$work/efi/EFI/BOOT/BOOTX64.EFI"
+  sed -e "s/@ROOT_A@/$slot_a/; s/@ROOT_B@/$slot_b/" "$(dirname "$0")/grub-ab.cfg" >"$work/efi/EFI/BOOT/grub.cfg"
+  # Slot A good and preferred, B empty (not bootable) until the first install.
+  in_root grub-editenv /tmp/grubenv create
+  in_root grub-editenv /tmp/grubenv set ORDER="A B" A_OK=1 A_TRY=0 B_OK=0 B_TRY=0
+  mv "$root/tmp/grubenv" "$work/efi/EFI/BOOT/grubenv"
+  # The keyring RAUC checks every bundle against: the given certificate, or
+  # the development key's (made once, kept in the cache, used by
+  # build-bundle.sh too). A fleet's key stays off the build tree: docs/image.md.
+  if [ -z "$keyring" ]; then
+    dev="$cache/dev-signing"
+    if [ ! -f "$dev/cert.pem" ]; then
+      mkdir -p "$dev" && chmod 0700 "$dev"
+      openssl req -x509 -newkey rsa:3072 -nodes -keyout "$dev/key.pem" -out "$dev/cert.pem" -days 36500 \
+        -subj "/O=Lippmann development/CN=Lippmann development signing key (not for a fleet)" 2>/dev/null ||
+        { say "openssl could not make the development signing key"; exit 1; }
+    fi
+    keyring="$dev/cert.pem"
+    say "bundles are checked against the DEVELOPMENT key $keyring (give --keyring CERT.pem for a fleet)"
+  fi
+  cp "$keyring" "$root/etc/rauc/keyring.pem"
+  cat >"$root/etc/rauc/system.conf" <<EOF
+# Lippmann board image (packaging/build-image.sh --slots ab, docs/image.md).
+[system]
+compatible=lippmann-board-$arch
+bootloader=grub
+grubenv=/boot/efi/EFI/BOOT/grubenv
+# The root is read-only: RAUC mounts bundles and slots under /run.
+mountprefix=/run/rauc
+bundle-formats=-plain
+
+[keyring]
+path=/etc/rauc/keyring.pem
+
+# By partition label, the same on every board (this file comes with each
+# bundle's root); GRUB's command line names the partitions' UUIDs.
+[slot.rootfs.0]
+device=/dev/disk/by-partlabel/lippmann-root-a
+type=ext4
+bootname=A
+
+[slot.rootfs.1]
+device=/dev/disk/by-partlabel/lippmann-root-b
+type=ext4
+bootname=B
+EOF
+  # Debian's rauc 1.8 ships the program alone: its service (the D-Bus service
+  # every `rauc install` and `rauc status` talks to), the service's
+  # activation file and its bus policy (root only) are written here.
+  cat >"$root/etc/systemd/system/rauc.service" <<'EOF'
+[Unit]
+Description=RAUC update service (Lippmann board image)
+Documentation=https://rauc.readthedocs.io
+
+[Service]
+Type=dbus
+BusName=de.pengutronix.rauc
+ExecStart=/usr/bin/rauc --mount=/run/rauc service
+RuntimeDirectory=rauc
+EOF
+  mkdir -p "$root/usr/share/dbus-1/system-services" "$root/etc/dbus-1/system.d"
+  cat >"$root/usr/share/dbus-1/system-services/de.pengutronix.rauc.service" <<'EOF'
+[D-BUS Service]
+Name=de.pengutronix.rauc
+Exec=/usr/bin/rauc --mount=/run/rauc service
+User=root
+SystemdService=rauc.service
+EOF
+  cat >"$root/etc/dbus-1/system.d/de.pengutronix.rauc.conf" <<'EOF'
+<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-BUS Bus Configuration 1.0//EN"
+ "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
+<!-- Lippmann board image: only root installs bundles and marks slots. -->
+<busconfig>
+  <policy context="default">
+    <deny send_destination="de.pengutronix.rauc"/>
+    <allow receive_sender="de.pengutronix.rauc"/>
+  </policy>
+  <policy user="root">
+    <allow own="de.pengutronix.rauc"/>
+    <allow send_destination="de.pengutronix.rauc"/>
+  </policy>
+</busconfig>
+EOF
+  # A boot proves itself: the slot is marked good only once lippmann.service
+  # is active, that is after lippmannd's READY=1, which it sends after its
+  # first presented frame (Type=notify). A daemon that never gets there fails
+  # the start job, this unit's dependency fails with it, and GRUB counts the
+  # boot as one of the slot's three tries.
+  cat >"$root/etc/systemd/system/lippmann-mark-good.service" <<'EOF'
+[Unit]
+Description=Mark the booted root slot good after the appliance's first frame (RAUC)
+Documentation=file:///usr/share/doc/lippmannd/daemon.md
+Requires=lippmann.service
+After=lippmann.service
+ConditionPathExists=/etc/rauc/system.conf
+
+[Service]
+Type=oneshot
+RemainAfterExit=yes
+ExecStart=/usr/bin/rauc status mark-good booted
+
+[Install]
+WantedBy=multi-user.target
+EOF
+  ln -sf /etc/systemd/system/lippmann-mark-good.service \
+    "$root/etc/systemd/system/multi-user.target.wants/lippmann-mark-good.service"
+fi
 echo lippmann >"$root/etc/hostname"
 printf '127.0.0.1\tlocalhost\n127.0.1.1\tlippmann\n' >"$root/etc/hosts"
 # Empty machine-id on a read-only root: systemd makes a transient one each boot
@@ -342,6 +502,13 @@ pkgs_installed=$(in_root dpkg-query -W -f='${Package} ${Version}\n')
   echo "enabled_by: $enabled_by"
   echo "root_uuid: $root_uuid"
   echo "state_uuid: $state_uuid"
+  echo "slots: $slots"
+  if [ "$slots" = ab ]; then
+    echo "slot_a_partuuid: $slot_a"
+    echo "slot_b_partuuid: $slot_b"
+    echo "efi_id: ${efi_id:0:4}-${efi_id:4:4}"
+    echo "keyring: $(openssl x509 -in "$keyring" -noout -subject -fingerprint -sha256 | paste -sd' ')"
+  fi
   [ -z "$boot_id" ] || echo "boot_id: ${boot_id:0:4}-${boot_id:4:4}"
   echo "arch: $arch"
   for d in "${debs[@]}"; do echo "deb: $(basename "$d") $(dpkg-deb -f "$d" Version)"; done
@@ -354,19 +521,30 @@ cp "$work/manifest" "$root/usr/share/lippmann-image/manifest"
 # --- 4. filesystems from directories and the GPT disk (no loop devices) -------
 mib() { echo $(( ($1 + 1048575) / 1048576 )); }
 root_used=$(du -sxb "$root" | cut -f1)
-# Room for an upgrade done with the root remounted rw (docs/image.md).
+# Room for an upgrade done with the root remounted rw (docs/image.md), and
+# with slots for the next bundles' roots growing: a slot is that size.
 root_mib=$(( $(mib "$root_used") * 5 / 4 + 160 ))
 state_mib=64
 # arm64: the FAT boot partition first (the Pi's firmware reads the first FAT
 # partition of an MBR disk). 256 MiB: twice what one kernel, initramfs and the
 # firmware take, so an upgrade writes the new files beside the old ones.
-boot_mib=0
+# amd64 with slots: the EFI system partition first (64 MiB: GRUB is 0.7 MiB;
+# room for a kernel there should a later layout want it), then slot A and
+# slot B of the same size.
+boot_mib=0 fat_dir="" fat_id="" fat_label=""
 if [ "$arch" = arm64 ]; then
   boot_used=$(mib "$(du -sb "$work/boot" | cut -f1)")
   boot_mib=$(( boot_used * 2 > 256 ? boot_used * 2 : 256 ))
+  fat_dir=$work/boot fat_id=$boot_id fat_label=LIPPMANN
+elif [ "$slots" = ab ]; then
+  boot_used=$(mib "$(du -sb "$work/efi" | cut -f1)")
+  boot_mib=64
+  fat_dir=$work/efi fat_id=$efi_id fat_label=LIPPMANNEFI
 fi
 root_off=$(( 1 + boot_mib ))
+slot_b_off=$(( root_off + root_mib ))
 state_off=$(( root_off + root_mib ))
+[ "$slots" = ab ] && state_off=$(( slot_b_off + root_mib ))
 total_mib=$(( state_off + state_mib + 1 ))
 mkdir -p "$(dirname "$out")"
 rm -f "$out"
@@ -380,11 +558,16 @@ start=2048, size=$(( boot_mib * 2048 )), type=c, bootable
 start=$(( root_off * 2048 )), size=$(( root_mib * 2048 )), type=83
 start=$(( state_off * 2048 )), size=$(( state_mib * 2048 )), type=83
 EOF
-  # The FAT made in a file of its own and copied in (mtools: no loop device).
-  mkfs.vfat -F 32 -s 1 -n LIPPMANN -i "$boot_id" -C "$work/boot.fat" $(( boot_mib * 1024 )) >/dev/null
-  (cd "$work/boot" && mcopy -i "$work/boot.fat" -s -p -Q -m ./* ::/)
-  dd if="$work/boot.fat" of="$out" bs=1M seek=1 conv=notrunc,sparse status=none
-  rm -f "$work/boot.fat"
+elif [ "$slots" = ab ]; then
+  sfdisk -q "$out" <<EOF
+label: gpt
+label-id: $disk_uuid
+unit: sectors
+start=2048, size=$(( boot_mib * 2048 )), type=c12a7328-f81f-11d2-ba4b-00a0c93ec93b, name=lippmann-efi
+start=$(( root_off * 2048 )), size=$(( root_mib * 2048 )), type=4f68bce3-e8cd-4db1-96e7-fbcaf984b709, uuid=$slot_a, name=lippmann-root-a
+start=$(( slot_b_off * 2048 )), size=$(( root_mib * 2048 )), type=4f68bce3-e8cd-4db1-96e7-fbcaf984b709, uuid=$slot_b, name=lippmann-root-b
+start=$(( state_off * 2048 )), size=$(( state_mib * 2048 )), type=0fc63daf-8483-4772-8e79-3d69d8477de4, name=lippmann-state
+EOF
 else
   sfdisk -q "$out" <<EOF
 label: gpt
@@ -394,7 +577,15 @@ start=2048, size=$(( root_mib * 2048 )), type=4f68bce3-e8cd-4db1-96e7-fbcaf984b7
 start=$(( state_off * 2048 )), size=$(( state_mib * 2048 )), type=0fc63daf-8483-4772-8e79-3d69d8477de4, name=lippmann-state
 EOF
 fi
-# Each filesystem made in place, at its partition's offset (mke2fs -E offset).
+# The FAT made in a file of its own and copied in (mtools: no loop device).
+if [ -n "$fat_dir" ]; then
+  mkfs.vfat -F 32 -s 1 -n "$fat_label" -i "$fat_id" -C "$work/boot.fat" $(( boot_mib * 1024 )) >/dev/null
+  (cd "$fat_dir" && mcopy -i "$work/boot.fat" -s -p -Q -m ./* ::/)
+  dd if="$work/boot.fat" of="$out" bs=1M seek=1 conv=notrunc,sparse status=none
+  rm -f "$work/boot.fat"
+fi
+# Each filesystem made in place, at its partition's offset (mke2fs -E offset);
+# slot B stays empty (zeros, not allocated) until RAUC writes it.
 mkfs.ext4 -q -F -L lippmann-root -U "$root_uuid" -m 0 -E offset=$(( root_off * 1048576 )) -d "$root" "$out" "${root_mib}M" >/dev/null
 mkfs.ext4 -q -F -L lippmann-state -U "$state_uuid" -m 0 -E offset=$(( state_off * 1048576 )) -d "$work/state" \
   "$out" "${state_mib}M" >/dev/null
@@ -405,11 +596,16 @@ sfdisk -q --verify "$out" >/dev/null || { say "the partition table does not veri
 stem=${out%.img}
 cp "$root/boot/vmlinuz-$kver" "$stem.vmlinuz"
 cp "$root/boot/initrd.img-$kver" "$stem.initrd"
-echo "root=UUID=$root_uuid ro rootfstype=ext4 panic=-1" >"$stem.cmdline"
+if [ "$slots" = ab ]; then
+  echo "root=PARTUUID=$slot_a ro rootfstype=ext4 rootflags=errors=remount-ro panic=-1 rauc.slot=A" >"$stem.cmdline"
+else
+  echo "root=UUID=$root_uuid ro rootfstype=ext4 panic=-1" >"$stem.cmdline"
+fi
 cp "$work/manifest" "$stem.manifest"
 # A block map for writing the image to a card (bmaptool copy skips the holes).
 rm -f "$stem.bmap"
 if command -v bmaptool >/dev/null; then bmaptool -q create -o "$stem.bmap" "$out" || say "WARNING: bmaptool create failed"; fi
-[ "$boot_mib" -eq 0 ] || say "boot partition: ${boot_mib} MiB FAT32 (UUID ${boot_id:0:4}-${boot_id:4:4}), ${boot_used} MiB used"
+[ "$boot_mib" -eq 0 ] || say "boot partition: ${boot_mib} MiB FAT32 (UUID ${fat_id:0:4}-${fat_id:4:4}), ${boot_used} MiB used"
+[ "$slots" = ab ] && say "slots: A and B of ${root_mib} MiB each (B empty), GRUB on the EFI partition"
 say "image $out: $(du -h --apparent-size "$out" | cut -f1) (root ${root_mib} MiB, $(mib "$root_used") MiB used; state ${state_mib} MiB), kernel $kver, in $(( $(date +%s) - start )) s"
 echo "$out"

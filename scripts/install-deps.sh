@@ -89,6 +89,9 @@ packages=(
   debootstrap e2fsprogs fdisk python3-numpy python3-pil
   # a block map beside each image, for writing it to an SD card (bmaptool copy)
   bmap-tools
+  # the image with slots: its EFI partition made without loop devices, the
+  # UEFI firmware its test boots through, the RAUC bundles (build-bundle.sh)
+  dosfstools mtools ovmf openssl rauc squashfs-tools
 )
 fi
 

@@ -16,7 +16,10 @@ mountpoint -q "$R" || mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 
   systemctl poweroff --no-block
   exit 1
 }
+# The phase: on the kernel command line, or (an image booted through its own
+# GRUB, whose command line the host cannot add to) in the share's "phase".
 phase=$(sed -n 's/.*lippmann\.vmtest=\([0-9]*\).*/\1/p' /proc/cmdline)
+[ -n "$phase" ] || phase=$(cat "$R/phase" 2>/dev/null)
 exec >>"$R/guest-$phase.log" 2>&1
 echo "image-guest: phase $phase, kernel $(uname -r), uptime $(cut -d' ' -f1 /proc/uptime) s"
 
@@ -130,6 +133,35 @@ if [ "$phase" = 1 ]; then
       why+="cmdline.txt does not name the root's UUID $(findmnt -no UUID /); "
   fi
   if [ -z "$why" ]; then status boot PASS; else status boot "FAIL (${why%; })"; fi
+
+  # --- slots (an image with slots): GRUB booted slot A, RAUC knows the two
+  # slots, and the boot was marked good after READY (lippmann-mark-good) ----
+  if [ -f /etc/rauc/system.conf ]; then
+    mg=lippmann-mark-good.service
+    until=$(( $(date +%s) + 90 ))
+    while [ "$(date +%s)" -lt "$until" ]; do
+      case "$(systemctl show -P ActiveState $mg)" in active | failed) break ;; esac
+      sleep 0.5
+    done
+    env_list=$(grub-editenv /boot/efi/EFI/BOOT/grubenv list 2>&1)
+    rs=$(rauc status --detailed --output-format=json 2>"$R/slots.err")
+    { echo "$env_list"; echo "$rs"; cat "$R/slots.err"; systemctl status --no-pager $mg; cat /proc/cmdline; } >"$R/slots.log" 2>&1
+    booted=$(printf '%s' "$rs" | sed -n 's/.*"booted":"\([^"]*\)".*/\1/p')
+    why=""
+    [ "$booted" = A ] || why+="rauc says booted '${booted}', not A; "
+    grep -q 'rauc.slot=A' /proc/cmdline || why+="the kernel command line has no rauc.slot=A; "
+    [ "$(systemctl show -P ActiveState $mg)" = active ] || why+="$mg is $(systemctl show -P ActiveState $mg); "
+    printf '%s\n' "$env_list" | grep -qx 'A_OK=1' || why+="grubenv A_OK is not 1; "
+    printf '%s\n' "$env_list" | grep -qx 'A_TRY=0' || why+="grubenv A_TRY is not 0 after mark-good; "
+    printf '%s\n' "$env_list" | grep -qx 'B_OK=0' || why+="grubenv B_OK is not 0 (B is empty); "
+    if [ -z "$why" ]; then
+      status slots "PASS (GRUB booted slot A, rauc: booted $booted; marked good after READY: $(printf '%s\n' "$env_list" | paste -sd' '))"
+      figure ready_to_marked_good "$(awk "BEGIN{printf \"%.2f\", ($(systemctl show -P ActiveEnterTimestampMonotonic $mg) - $(prop ActiveEnterTimestampMonotonic))/1e6}")" \
+        "s (lippmann.service READY to the slot marked good)"
+    else
+      status slots "FAIL (${why%; })"
+    fi
+  fi
 
   # Without a READY daemon the rest of boot 1 has nothing to check (and
   # `kill 0` would hit this script's own process group).

@@ -212,15 +212,31 @@ else
   machine=(-M virt)
   cmdline="$(cat "$results/image/lippmann.cmdline") console=ttyAMA0 loglevel=6"
 fi
+# An image with slots boots as a PC does: UEFI firmware (OVMF), the image's
+# GRUB on its EFI partition choosing the slot (the phase is then read from
+# the results share: nothing can be appended to GRUB's command line). One
+# without slots gets its kernel from qemu.
+slots=$(sed -n 's/^slots: //p' "$results/image/lippmann.manifest")
+ovmf=/usr/share/OVMF/OVMF_CODE_4M.fd
+if [ "$slots" = ab ]; then
+  [ -f "$ovmf" ] || missing "$ovmf (package ovmf: the UEFI firmware the image with slots boots through)"
+  cp /usr/share/OVMF/OVMF_VARS_4M.fd "$results/image/ovmf-vars.fd"
+fi
 boot() {  # PHASE
-  local phase=$1 t0
+  local phase=$1 t0 how
   t0=$(date +%s.%N)
   echo "$t0" >"$results/qemu-start-$phase"
+  echo "$phase" >"$results/phase"
+  if [ "$slots" = ab ]; then
+    how=(-M q35 -drive "if=pflash,format=raw,readonly=on,file=$ovmf"
+         -drive "if=pflash,format=raw,file=$results/image/ovmf-vars.fd")
+  else
+    how=(-kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd"
+         -append "$cmdline lippmann.vmtest=$phase")
+  fi
   vm_qemu "$results/console-$phase.log" "$timeout_s" 1 -- "${machine[@]}" -smp 2 -m 2048 \
     -nographic -no-reboot -nic none -device virtio-rng-pci \
-    -drive "file=$test_img,format=raw,if=virtio" \
-    -kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd" \
-    -append "$cmdline lippmann.vmtest=$phase" \
+    -drive "file=$test_img,format=raw,if=virtio" "${how[@]}" \
     -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" 2>&1
   local rc=$?
   say "boot $phase: qemu exited $rc (accel=${vm_accel%%,*}) after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
@@ -290,7 +306,9 @@ step_time boot-2 "$t"
 
 # --- report ---------------------------------------------------------------------
 failed=0
-for piece in ready enabled gpu boot panel gpio kill stall persist cpu upgrade purge; do
+pieces=(ready enabled gpu boot panel gpio kill stall persist cpu upgrade purge)
+[ "$slots" = ab ] && pieces+=(slots)
+for piece in "${pieces[@]}"; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
     failed=1
