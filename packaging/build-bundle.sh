@@ -8,8 +8,8 @@
 #                        [--kernel linux-image-KVER=PKGVER] [--mirror URL]
 # The root is build-image.sh's, made from the same cached Debian base with
 # the same steps, and taken from its slot A: what a fresh image would boot.
-# Bundle format verity (dm-verity over the squashfs payload: every block is
-# checked as it is read during the install), compatible
+# Bundle format verity (dm-verity over the squashfs payload, zstd: every
+# block is checked as it is read during the install), compatible
 # lippmann-board-amd64, version the lippmannd package's unless --version.
 # Without --cert/--key it is signed with the development key build-image.sh
 # makes ($LIPPMANN_IMAGE_CACHE/dev-signing/), which images built here trust:
@@ -91,7 +91,11 @@ filename=rootfs.ext4
 EOF
 mkdir -p "$(dirname "$out")"
 rm -f "$out"
-rauc bundle --cert="$cert" --key="$key" --keyring="$cert" "$work/bundle" "$out" >"$work/bundle.log" 2>&1 ||
+# zstd at level 3: the same size as mksquashfs's default gzip (433 against
+# 426 MiB for this root) in 9 s instead of 221 s; the kernel reads it
+# (CONFIG_SQUASHFS_ZSTD).
+rauc bundle --cert="$cert" --key="$key" --keyring="$cert" --mksquashfs-args="-comp zstd -Xcompression-level 3" \
+  "$work/bundle" "$out" >"$work/bundle.log" 2>&1 ||
   { cat "$work/bundle.log" >&2; say "rauc bundle failed"; exit 1; }
 rauc info --keyring="$cert" "$out" 2>/dev/null || { say "rauc info cannot verify $out"; exit 1; }
 say "bundle $out: $(du -h "$out" | cut -f1), version $version, root $(( a_size / 2048 )) MiB, in $(( $(date +%s) - start )) s"

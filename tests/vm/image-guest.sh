@@ -51,6 +51,25 @@ wait_new_ready() {  # OLD_PID TIMEOUT_S: until a different main PID is active/ru
   return 1
 }
 
+# --- purge: the state goes with the package ---------------------------------
+purge_piece() {
+  ls -la /var/lib/lippmann >"$R/purge.log" 2>&1
+  apt-get purge -y "$pkg" >>"$R/purge.log" 2>&1
+  local rc=$? left
+  left=$(find /var/lib/lippmann -mindepth 1 -maxdepth 1 ! -name lost+found 2>/dev/null | paste -sd' ')
+  { echo "left: $left"; ls -la /var/lib/lippmann; systemctl status --no-pager "$unit"; } >>"$R/purge.log" 2>&1
+  if [ "$rc" -ne 0 ]; then
+    status purge "FAIL (apt-get purge $pkg exited $rc)"
+  elif dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -qE ' (installed|config-files|half-installed|half-configured|unpacked)$'; then
+    status purge "FAIL ($pkg still $(dpkg-query -W -f='${Status}' "$pkg"))"
+  elif [ -n "$left" ]; then
+    status purge "FAIL (the state stayed in /var/lib/lippmann: $left)"
+  else
+    status purge PASS
+  fi
+}
+grubenv_list() { grub-editenv /boot/efi/EFI/BOOT/grubenv list 2>&1; }
+
 if [ "$phase" = 1 ]; then
   # --- ready: the unit reached READY (Type=notify) with no manual step ------
   ok=0
@@ -265,6 +284,48 @@ if [ "$phase" = 1 ]; then
   exit 0
 fi
 
+if [ "$phase" = 3 ]; then
+  # --- phase 3 (an image with slots, after the install): GRUB boots slot B,
+  # the bundle's daemon reaches READY, the slot is marked good, the state
+  # partition kept the registration, then the purge on B --------------------------
+  until=$(( $(date +%s) + 120 ))
+  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  mg=lippmann-mark-good.service
+  until=$(( $(date +%s) + 90 ))
+  while [ "$(date +%s)" -lt "$until" ]; do
+    case "$(systemctl show -P ActiveState $mg)" in active | failed) break ;; esac
+    sleep 0.5
+  done
+  env_list=$(grubenv_list)
+  rs=$(rauc status --output-format=json 2>&1)
+  ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
+  want=$(cat "$R/registration.sha" 2>/dev/null)
+  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
+  { cat /proc/cmdline; echo "$env_list"; echo "$rs"; echo "lippmannd $ver"; systemctl status --no-pager "$unit" $mg; } >"$R/updated.log" 2>&1
+  why=""
+  grep -q 'rauc.slot=B' /proc/cmdline || why+="GRUB did not boot slot B ($(tr ' ' '\n' </proc/cmdline | grep rauc.slot)); "
+  printf '%s' "$rs" | grep -q '"booted":"B"' || why+="rauc does not say booted B; "
+  running || why+="$unit is $(prop ActiveState)/$(prop SubState); "
+  [ "$(systemctl show -P ActiveState $mg)" = active ] || why+="$mg is $(systemctl show -P ActiveState $mg); "
+  printf '%s\n' "$env_list" | grep -qx 'B_TRY=0' || why+="grubenv B_TRY is not 0 after mark-good; "
+  case "$ver" in *+vmtest1) ;; *) why+="slot B runs lippmannd $ver, not the bundle's +vmtest1; " ;; esac
+  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive the update (sha ${have:-missing}, before ${want:-none}); "
+  if [ -z "$why" ]; then
+    status updated "PASS (booted slot B, lippmannd $ver READY, marked good: $(printf '%s\n' "$env_list" | paste -sd' '); the registration kept)"
+    figure kernel_start_to_ready_slot_b "$(awk "BEGIN{printf \"%.2f\", $(prop ActiveEnterTimestampMonotonic)/1e6}")" "s (guest CLOCK_MONOTONIC, the first boot of slot B)"
+  else
+    status updated "FAIL (${why%; })"
+  fi
+  mount -o remount,rw / 2>>"$R/purge.log"
+  purge_piece
+  journalctl -b --no-pager >"$R/journal-3.log" 2>&1
+  mount -o remount,ro / 2>/dev/null
+  sync
+  echo "image-guest: phase 3 done"
+  systemctl poweroff --no-block
+  exit 0
+fi
+
 # --- phase 2 ------------------------------------------------------------------
 until=$(( $(date +%s) + 120 ))
 while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
@@ -332,20 +393,29 @@ else
   figure upgrade_install_to_ready "$dt" "s (apt-get install of the newer .deb to the new daemon READY)"
 fi
 
-# --- purge: the state goes with the package ---------------------------------
-ls -la /var/lib/lippmann >"$R/purge.log" 2>&1
-apt-get purge -y "$pkg" >>"$R/purge.log" 2>&1
-rc=$?
-left=$(find /var/lib/lippmann -mindepth 1 -maxdepth 1 ! -name lost+found 2>/dev/null | paste -sd' ')
-{ echo "left: $left"; ls -la /var/lib/lippmann; systemctl status --no-pager "$unit"; } >>"$R/purge.log" 2>&1
-if [ "$rc" -ne 0 ]; then
-  status purge "FAIL (apt-get purge $pkg exited $rc)"
-elif dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -qE ' (installed|config-files|half-installed|half-configured|unpacked)$'; then
-  status purge "FAIL ($pkg still $(dpkg-query -W -f='${Status}' "$pkg"))"
-elif [ -n "$left" ]; then
-  status purge "FAIL (the state stayed in /var/lib/lippmann: $left)"
+# --- install (an image with slots, a bundle in the share): rauc install
+# writes slot B and makes it the one GRUB tries next; the purge then runs
+# on B, after the reboot (phase 3), so that the state is checked there --
+if [ -f /etc/rauc/system.conf ] && [ -f "$R/update.raucb" ]; then
+  mount -o remount,ro / 2>/dev/null
+  t0=$(now)
+  rauc install "$R/update.raucb" >"$R/install.log" 2>&1
+  rc=$?
+  dt=$(since "$t0")
+  env_list=$(grubenv_list)
+  { echo "rc $rc after $dt s"; echo "$env_list"; rauc status --detailed 2>&1; } >>"$R/install.log"
+  why=""
+  [ "$rc" = 0 ] || why+="rauc install exited $rc ($(grep -v '^$' "$R/install.log" | tail -3 | paste -sd' ')); "
+  printf '%s\n' "$env_list" | grep -qx 'ORDER=B A' || why+="grubenv ORDER is not 'B A'; "
+  printf '%s\n' "$env_list" | grep -qx 'B_OK=1' || why+="grubenv B_OK is not 1; "
+  if [ -z "$why" ]; then
+    status install "PASS (rauc install into slot B in $dt s: $(printf '%s\n' "$env_list" | paste -sd' '))"
+    figure bundle_install "$dt" "s (rauc install of the bundle from the 9p share into slot B)"
+  else
+    status install "FAIL (${why%; })"
+  fi
 else
-  status purge PASS
+  purge_piece
 fi
 journalctl -b --no-pager >"$R/journal-2.log" 2>&1
 mount -o remount,ro / 2>/dev/null

@@ -222,6 +222,24 @@ if [ "$slots" = ab ]; then
   [ -f "$ovmf" ] || missing "$ovmf (package ovmf: the UEFI firmware the image with slots boots through)"
   cp /usr/share/OVMF/OVMF_VARS_4M.fd "$results/image/ovmf-vars.fd"
 fi
+# The update (an image with slots): a bundle of the bumped packages, made
+# with build-bundle.sh and the development key this image trusts, installed
+# from the share at the end of boot 2 (rauc install into slot B); boot 3 is
+# then slot B's first. LIPPMANN_IMAGE_UPDATE=0 leaves it out.
+update=0
+if [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ]; then
+  t=$(date +%s)
+  new_args=()
+  for d in "$results"/debs-new/*.deb; do new_args+=(--deb "$d"); done
+  if bash "$src/packaging/build-bundle.sh" "$results/update.raucb" "${new_args[@]}" >"$results/build-bundle.log" 2>&1; then
+    update=1
+    sed -n 's/^build-bundle: bundle .*: \(.*\)$/bundle \1/p' "$results/build-bundle.log" >>"$results/figures.txt"
+  else
+    tail -20 "$results/build-bundle.log"
+    say "build-bundle.sh failed (above): the install and updated pieces will not run"
+  fi
+  step_time bundle "$t"
+fi
 boot() {  # PHASE
   local phase=$1 t0 how
   t0=$(date +%s.%N)
@@ -303,11 +321,17 @@ fi
 t=$(date +%s)
 boot 2
 step_time boot-2 "$t"
+if [ "$update" = 1 ]; then
+  t=$(date +%s)
+  boot 3
+  step_time boot-3 "$t"
+fi
 
 # --- report ---------------------------------------------------------------------
 failed=0
 pieces=(ready enabled gpu boot panel gpio kill stall persist cpu upgrade purge)
 [ "$slots" = ab ] && pieces+=(slots)
+[ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ] && pieces+=(install updated)
 for piece in "${pieces[@]}"; do
   if [ ! -f "$results/$piece.status" ]; then
     echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
