@@ -6,6 +6,9 @@
 # Usage: build-bundle.sh OUT.raucb --deb FILE [--deb FILE...]
 #                        [--cert CERT.pem --key KEY.pem] [--version V]
 #                        [--kernel linux-image-KVER=PKGVER] [--mirror URL]
+#        build-bundle.sh OUT.raucb --root-ext4 FILE --version V [--cert ... --key ...]
+#                        a root filesystem made elsewhere (a release pipeline's,
+#                        or the VM test's copy with its own additions)
 # The root is build-image.sh's, made from the same cached Debian base with
 # the same steps, and taken from its slot A: what a fresh image would boot.
 # Bundle format verity (dm-verity over the squashfs payload, zstd: every
@@ -20,14 +23,14 @@
 set -euo pipefail
 say() { echo "build-bundle: $*" >&2; }
 missing() { say "MISSING: $*"; exit 77; }
-usage() { sed -n '6,8p' "$0" >&2; exit 2; }
+usage() { sed -n '6,11p' "$0" >&2; exit 2; }
 
 [ $# -ge 1 ] || usage
 out=$(realpath -m "$1")
 shift
 case "$out" in *.raucb) ;; *) say "$out: a bundle's name ends in .raucb (RAUC refuses others)"; exit 2 ;; esac
 image_args=()
-cert="" key="" version=""
+cert="" key="" version="" root_ext4=""
 debs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -35,11 +38,18 @@ while [ $# -gt 0 ]; do
     --cert) cert=$(realpath "$2"); shift 2 ;;
     --key) key=$(realpath "$2"); shift 2 ;;
     --version) version=$2; shift 2 ;;
+    --root-ext4) root_ext4=$(realpath "$2"); shift 2 ;;
     --kernel | --mirror) image_args+=("$1" "$2"); shift 2 ;;
     *) usage ;;
   esac
 done
-[ ${#debs[@]} -gt 0 ] || { say "give at least one --deb FILE"; usage; }
+if [ -n "$root_ext4" ]; then
+  [ -f "$root_ext4" ] || { say "--root-ext4 $root_ext4: no such file"; exit 2; }
+  [ ${#debs[@]} -eq 0 ] || { say "--root-ext4 and --deb exclude each other"; exit 2; }
+  [ -n "$version" ] || { say "--root-ext4 needs --version"; exit 2; }
+else
+  [ ${#debs[@]} -gt 0 ] || { say "give at least one --deb FILE"; usage; }
+fi
 { [ -z "$cert" ] && [ -z "$key" ]; } || { [ -f "$cert" ] && [ -f "$key" ]; } ||
   { say "--cert and --key go together, and both must exist (cert '$cert', key '$key')"; exit 2; }
 [ "$(id -u)" -eq 0 ] || missing "root (build-image.sh: debootstrap and chroot)"
@@ -61,18 +71,24 @@ start=$(date +%s)
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
-# 1. The root: an image built as for a board (its slot A), the same keyring.
-keyring_args=()
-[ -f "$cert" ] && keyring_args=(--keyring "$cert")
-bash "$(dirname "$0")/build-image.sh" "$work/image.img" --slots ab "${keyring_args[@]}" "${image_args[@]}" >"$work/image.log" 2>&1 ||
-  { rc=$?; tail -20 "$work/image.log" >&2; say "build-image.sh failed"; exit "$rc"; }
-[ -f "$cert" ] || { say "no signing certificate at $cert"; exit 1; }
-line=$(sfdisk -d "$work/image.img" | grep 'name="lippmann-root-a"') || { say "no slot A in the image"; exit 1; }
-a_start=$(sed -n 's/.*start= *\([0-9]*\).*/\1/p' <<<"$line")
-a_size=$(sed -n 's/.*size= *\([0-9]*\).*/\1/p' <<<"$line")
+# 1. The root: an image built as for a board (its slot A), the same keyring;
+#    or the one given.
 mkdir -p "$work/bundle"
-dd if="$work/image.img" of="$work/bundle/rootfs.ext4" bs=512 skip="$a_start" count="$a_size" conv=sparse status=none
-rm -f "$work/image.img"
+if [ -n "$root_ext4" ]; then
+  cp --sparse=always "$root_ext4" "$work/bundle/rootfs.ext4"
+  a_size=$(( $(stat -c %s "$root_ext4") / 512 ))
+else
+  keyring_args=()
+  [ -f "$cert" ] && keyring_args=(--keyring "$cert")
+  bash "$(dirname "$0")/build-image.sh" "$work/image.img" --slots ab "${keyring_args[@]}" "${image_args[@]}" >"$work/image.log" 2>&1 ||
+    { rc=$?; tail -20 "$work/image.log" >&2; say "build-image.sh failed"; exit "$rc"; }
+  line=$(sfdisk -d "$work/image.img" | grep 'name="lippmann-root-a"') || { say "no slot A in the image"; exit 1; }
+  a_start=$(sed -n 's/.*start= *\([0-9]*\).*/\1/p' <<<"$line")
+  a_size=$(sed -n 's/.*size= *\([0-9]*\).*/\1/p' <<<"$line")
+  dd if="$work/image.img" of="$work/bundle/rootfs.ext4" bs=512 skip="$a_start" count="$a_size" conv=sparse status=none
+  rm -f "$work/image.img"
+fi
+[ -f "$cert" ] || { say "no signing certificate at $cert (build-image.sh makes the development one)"; exit 1; }
 e2fsck -fn "$work/bundle/rootfs.ext4" >"$work/e2fsck.log" 2>&1 || { cat "$work/e2fsck.log" >&2; say "the root does not check clean"; exit 1; }
 
 # 2. The manifest and the signed bundle.

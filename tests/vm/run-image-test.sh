@@ -184,12 +184,18 @@ m="/lib/modules/$kver"
   echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service /etc/systemd/system/lippmann-vmtest.service"
   echo "symlink /etc/systemd/system/multi-user.target.wants/lippmann-vmtest-gpio.service /etc/systemd/system/lippmann-vmtest-gpio.service"
 } >"$add/debugfs.cmds"
-debugfs -w -f "$add/debugfs.cmds" "$fs" >"$results/debugfs.log" 2>&1
-for p in "$m/extra/vkms.ko" "$m/extra/gpio-sim.ko" /usr/local/sbin/lippmann-vmtest /usr/local/sbin/lippmann-vmtest-gpio-chip /etc/lippmann/lippmann.toml.d/50-vmtest.toml \
-         /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service; do
-  debugfs -R "stat $p" "$fs" 2>&1 | grep -q '^Inode:' || { cat "$results/debugfs.log"; say "debugfs did not write $p into the test copy"; exit 1; }
-done
-e2fsck -fn "$fs" >"$results/e2fsck.log" 2>&1 || { cat "$results/e2fsck.log"; say "the test copy's root does not check clean"; exit 1; }
+# add_test_files FS: the test's additions into the ext4 FS (a path, or
+# FILE?offset=N), checked; also the update bundle's root (below).
+add_test_files() {
+  local fs=$1 p
+  debugfs -w -f "$add/debugfs.cmds" "$fs" >>"$results/debugfs.log" 2>&1
+  for p in "$m/extra/vkms.ko" "$m/extra/gpio-sim.ko" /usr/local/sbin/lippmann-vmtest /usr/local/sbin/lippmann-vmtest-gpio-chip \
+           /etc/lippmann/lippmann.toml.d/50-vmtest.toml /etc/systemd/system/multi-user.target.wants/lippmann-vmtest.service; do
+    debugfs -R "stat $p" "$fs" 2>&1 | grep -q '^Inode:' || { cat "$results/debugfs.log"; say "debugfs did not write $p into $fs"; exit 1; }
+  done
+  e2fsck -fn "$fs" >>"$results/e2fsck.log" 2>&1 || { cat "$results/e2fsck.log"; say "$fs does not check clean after the test's additions"; exit 1; }
+}
+add_test_files "$fs"
 step_time test-copy "$t"
 
 # --- two boots: systemd as PID 1, the console timestamped as it arrives -----
@@ -222,16 +228,35 @@ if [ "$slots" = ab ]; then
   [ -f "$ovmf" ] || missing "$ovmf (package ovmf: the UEFI firmware the image with slots boots through)"
   cp /usr/share/OVMF/OVMF_VARS_4M.fd "$results/image/ovmf-vars.fd"
 fi
-# The update (an image with slots): a bundle of the bumped packages, made
-# with build-bundle.sh and the development key this image trusts, installed
-# from the share at the end of boot 2 (rauc install into slot B); boot 3 is
-# then slot B's first. LIPPMANN_IMAGE_UPDATE=0 leaves it out.
+# The update (an image with slots): a bundle of the bumped packages,
+# installed from the share at the end of boot 2 (rauc install into slot B);
+# boot 3 is then slot B's first. Its root is the bumped image's slot A with
+# the test's own additions (as the test copy's), signed by build-bundle.sh
+# with the development key this image trusts. LIPPMANN_IMAGE_UPDATE=0
+# leaves it out.
 update=0
 if [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ]; then
   t=$(date +%s)
   new_args=()
   for d in "$results"/debs-new/*.deb; do new_args+=(--deb "$d"); done
-  if bash "$src/packaging/build-bundle.sh" "$results/update.raucb" "${new_args[@]}" >"$results/build-bundle.log" 2>&1; then
+  new_img="$results/image/new.img"
+  new_root="$results/image/new-root.ext4"
+  bundle_ok=0
+  if bash "$src/packaging/build-image.sh" "$new_img" --slots ab "${new_args[@]}" >"$results/build-new-image.log" 2>&1; then
+    line=$(sfdisk -d "$new_img" | grep 'name="lippmann-root-a"')
+    a_start=$(sed -n 's/.*start= *\([0-9]*\).*/\1/p' <<<"$line")
+    a_size=$(sed -n 's/.*size= *\([0-9]*\).*/\1/p' <<<"$line")
+    dd if="$new_img" of="$new_root" bs=512 skip="$a_start" count="$a_size" conv=sparse status=none
+    rm -f "$new_img"
+    add_test_files "$new_root"
+    new_ver=$(dpkg-deb -f "$(ls "$results"/debs-new/lippmannd_*.deb)" Version)
+    bash "$src/packaging/build-bundle.sh" "$results/update.raucb" --root-ext4 "$new_root" --version "$new_ver" \
+      >"$results/build-bundle.log" 2>&1 && bundle_ok=1
+    rm -f "$new_root"
+  else
+    tail -20 "$results/build-new-image.log"
+  fi
+  if [ "$bundle_ok" = 1 ]; then
     update=1
     sed -n 's/^build-bundle: bundle .*: \(.*\)$/bundle \1/p' "$results/build-bundle.log" >>"$results/figures.txt"
   else
