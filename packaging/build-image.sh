@@ -409,66 +409,40 @@ device=/dev/disk/by-partlabel/lippmann-root-b
 type=ext4
 bootname=B
 EOF
-  # Debian's rauc 1.8 ships the program alone: its service (the D-Bus service
-  # every `rauc install` and `rauc status` talks to), the service's
-  # activation file and its bus policy (root only) are written here.
-  cat >"$root/etc/systemd/system/rauc.service" <<'EOF'
-[Unit]
-Description=RAUC update service (Lippmann board image)
-Documentation=https://rauc.readthedocs.io
-
-[Service]
-Type=dbus
-BusName=de.pengutronix.rauc
-ExecStart=/usr/bin/rauc --mount=/run/rauc service
-RuntimeDirectory=rauc
+  # RAUC's service, activation and bus policy (Debian's rauc 1.8 ships the
+  # program alone), the boot's proof (lippmann-mark-good.service after READY)
+  # and what counts a failed try (lippmann-slot: a daemon whose restarts run
+  # out before READY, or a boot not proven in time): packaging/slots/.
+  sl="$(dirname "$0")/slots"
+  sd="$root/etc/systemd/system"
+  mkdir -p "$root/usr/share/dbus-1/system-services" "$root/etc/dbus-1/system.d" "$root/usr/libexec" \
+    "$sd/lippmann.service.d" "$sd/multi-user.target.wants" "$sd/timers.target.wants"
+  install -m 0644 "$sl/de.pengutronix.rauc.service" "$root/usr/share/dbus-1/system-services/"
+  install -m 0644 "$sl/de.pengutronix.rauc.conf" "$root/etc/dbus-1/system.d/"
+  install -m 0755 "$sl/lippmann-slot" "$root/usr/libexec/lippmann-slot"
+  install -m 0644 "$sl/lippmann-slots.conf" "$sd/lippmann.service.d/lippmann-slots.conf"
+  for u in rauc.service lippmann-mark-good.service lippmann-slot-report.service lippmann-slot-failed.service \
+           lippmann-slot-deadline.service lippmann-slot-deadline.timer; do
+    install -m 0644 "$sl/$u" "$sd/$u"
+  done
+  for u in lippmann-mark-good.service lippmann-slot-report.service; do
+    ln -sf "/etc/systemd/system/$u" "$sd/multi-user.target.wants/$u"
+  done
+  ln -sf /etc/systemd/system/lippmann-slot-deadline.timer "$sd/timers.target.wants/lippmann-slot-deadline.timer"
+  # Slot A's RAUC status (what `rauc status --detailed` and lippmannd's
+  # status say of it): the image's lippmannd, as a bundle's would be.
+  # shellcheck disable=SC2016
+  a_ver=$(in_root dpkg-query -W -f='${Version}' lippmannd 2>/dev/null || echo unknown)
+  cat >"$root/slot.raucs" <<EOF
+[slot]
+bundle.compatible=lippmann-board-$arch
+bundle.version=$a_ver
+bundle.description=Lippmann board image (packaging/build-image.sh)
+bundle.build=$(date -u +%Y%m%dT%H%M%SZ)
+status=ok
+installed.timestamp=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+installed.count=1
 EOF
-  mkdir -p "$root/usr/share/dbus-1/system-services" "$root/etc/dbus-1/system.d"
-  cat >"$root/usr/share/dbus-1/system-services/de.pengutronix.rauc.service" <<'EOF'
-[D-BUS Service]
-Name=de.pengutronix.rauc
-Exec=/usr/bin/rauc --mount=/run/rauc service
-User=root
-SystemdService=rauc.service
-EOF
-  cat >"$root/etc/dbus-1/system.d/de.pengutronix.rauc.conf" <<'EOF'
-<!DOCTYPE busconfig PUBLIC "-//freedesktop//DTD D-BUS Bus Configuration 1.0//EN"
- "http://www.freedesktop.org/standards/dbus/1.0/busconfig.dtd">
-<!-- Lippmann board image: only root installs bundles and marks slots. -->
-<busconfig>
-  <policy context="default">
-    <deny send_destination="de.pengutronix.rauc"/>
-    <allow receive_sender="de.pengutronix.rauc"/>
-  </policy>
-  <policy user="root">
-    <allow own="de.pengutronix.rauc"/>
-    <allow send_destination="de.pengutronix.rauc"/>
-  </policy>
-</busconfig>
-EOF
-  # A boot proves itself: the slot is marked good only once lippmann.service
-  # is active, that is after lippmannd's READY=1, which it sends after its
-  # first presented frame (Type=notify). A daemon that never gets there fails
-  # the start job, this unit's dependency fails with it, and GRUB counts the
-  # boot as one of the slot's three tries.
-  cat >"$root/etc/systemd/system/lippmann-mark-good.service" <<'EOF'
-[Unit]
-Description=Mark the booted root slot good after the appliance's first frame (RAUC)
-Documentation=file:///usr/share/doc/lippmannd/daemon.md
-Requires=lippmann.service
-After=lippmann.service
-ConditionPathExists=/etc/rauc/system.conf
-
-[Service]
-Type=oneshot
-RemainAfterExit=yes
-ExecStart=/usr/bin/rauc status mark-good booted
-
-[Install]
-WantedBy=multi-user.target
-EOF
-  ln -sf /etc/systemd/system/lippmann-mark-good.service \
-    "$root/etc/systemd/system/multi-user.target.wants/lippmann-mark-good.service"
 fi
 echo lippmann >"$root/etc/hostname"
 printf '127.0.0.1\tlocalhost\n127.0.1.1\tlippmann\n' >"$root/etc/hosts"
