@@ -55,6 +55,7 @@ add_library(lippmann_daemon STATIC
   simulated_controls.cpp
   simulated_stereo.cpp
   simulated_timing.cpp
+  slot_report.cpp
   test_hooks.cpp
   tracking_pipeline.cpp
   ${gpu_sources}

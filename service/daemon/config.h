@@ -191,6 +191,9 @@ struct DaemonConfig {
   SimulationConfig simulation;
   std::filesystem::path state_dir = "/var/lib/lippmann";
   std::filesystem::path runtime_dir = "/run/lippmann";
+  /// The board image's report of its root slots (packaging/slots/lippmann-slot):
+  /// status.slots; none there, null (an image without slots).
+  std::filesystem::path slots_report = "/run/lippmann-slots/status.json";
   TestConfig test;
   double retry_initial_s = 0.5, retry_max_s = 10;
 };

@@ -423,7 +423,10 @@ ConfigSection state() {
       .name = "state",
       .keys = {own("dir", &DaemonConfig::state_dir, FilePath{},
                    "calibration.toml, display_registration.toml; $STATE_DIRECTORY (the unit's) replaces the default. "
-                   "Changes on restart only")}};
+                   "Changes on restart only"),
+               own("slots_report", &DaemonConfig::slots_report, FilePath{},
+                   "the board image's report of its root slots (lippmann-slot, docs/image.md \"Updates\"), shown "
+                   "as status.slots; absent: null")}};
 }
 
 ConfigSection control() {

@@ -16,6 +16,7 @@
 #include "service/daemon/control_socket.h"
 #include "service/daemon/log.h"
 #include "service/daemon/memory_limit.h"
+#include "service/daemon/slot_report.h"
 #include "service/daemon/status_json.h"
 #include "service/thread_pool.h"
 
@@ -546,6 +547,7 @@ json Daemon::status() const {
       {"uptime_s", double(now_ns() - start_ns_) * 1e-9},
       {"cpu_s", process_cpu_s()},
       {"build", build_report()},
+      {"slots", read_slot_report(config_.slots_report.string())},
   };
   j.update(tracking_.report());
   j.update(calibration_.report());

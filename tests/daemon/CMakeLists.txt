@@ -3,6 +3,7 @@
 lippmann_add_gtest(daemon_unit_test SOURCES daemon_unit_test.cpp daemon_parts_test.cpp daemon_controllers_test.cpp
   control_socket_test.cpp log_test.cpp config_schema_test.cpp simulated_path_test.cpp simulated_cameras_test.cpp
   camera_control_policy_test.cpp simulated_controls_test.cpp gpu_crash_guard_test.cpp memory_limit_test.cpp
+  slot_report_test.cpp
   LIBS lippmann_daemon rapidcheck rapidcheck_gtest)
 lippmann_add_gtest(daemon_process_test SOURCES daemon_process_test.cpp LIBS lippmann_daemon LABELS integration)
 target_compile_definitions(daemon_process_test PRIVATE LIPPMANND_BIN="$<TARGET_FILE:lippmannd>"

@@ -277,6 +277,40 @@ TEST(Lippmannd, TheDaemonsOwnCtlQueriesSwitchesAndReadsBackWithoutTheTool) {
   EXPECT_EQ(d.wait(20), 0) << d.log();
 }
 
+// status.slots (docs/image.md, "Updates"): the board image's slot report,
+// read at each status; none there, null; a broken one, an error naming the
+// file, and the daemon goes on.
+TEST(Lippmannd, StatusShowsTheSlotReportReadAtEachRequest) {
+  DaemonProcess d("slots");
+  const fs::path report = d.dir() / "slots.json";
+  std::string cfg = d.config_text("");
+  const std::string state = "[state]\n";
+  cfg.insert(cfg.find(state) + state.size(), "slots_report = \"" + report.string() + "\"\n");
+  d.write_config(cfg);
+  d.start({"--simulate"});
+  ASSERT_FALSE(d.wait_for([](const json& j) { return j["frames"].get<int>() >= 1; }, 30).is_null()) << d.log();
+  EXPECT_TRUE(d.status()["slots"].is_null()) << d.status().dump();
+
+  std::ofstream(report)
+      << R"({"booted": "B", "grubenv": {"ORDER": "B A", "A_OK": "1", "A_TRY": "0", "B_OK": "1", "B_TRY": "1"},
+    "failures": [], "rauc": {"slots": [{"rootfs.1": {"bootname": "B", "boot_status": "good",
+      "slot_status": {"bundle": {"version": "9.9.9"}}}}]}})";
+  const json s = d.status()["slots"];
+  EXPECT_EQ(s["booted"], "B") << s.dump();
+  EXPECT_EQ(s["version"], "9.9.9") << s.dump();
+  EXPECT_EQ(s["other"]["slot"], "A") << s.dump();
+  EXPECT_EQ(s["next_boot"], "B") << s.dump();
+
+  std::ofstream(report) << "{\"booted\": ";
+  const json broken = d.status();
+  ASSERT_TRUE(broken["slots"].contains("error")) << broken.dump();
+  EXPECT_NE(broken["slots"]["error"].get<std::string>().find(report.string()), std::string::npos);
+  EXPECT_GE(broken["frames"].get<int>(), 1);
+
+  d.signal(SIGTERM);
+  EXPECT_EQ(d.wait(20), 0) << d.log();
+}
+
 TEST(Lippmannd, RecalibrateFitsTheSimulatedMountSavesItAndRefusesADegenerateProcedure) {
   DaemonProcess d("calib");
   const std::string sim = "[simulation]\nmount_error_deg = [0, 0, 2]\nmount_error_mm = [6, -4, 5]\n";
