@@ -7,13 +7,16 @@
 #                        [--cert CERT.pem --key KEY.pem] [--version V]
 #                        [--kernel linux-image-KVER=PKGVER] [--mirror URL]
 #        build-bundle.sh OUT.raucb --root-ext4 FILE --version V [--cert ... --key ...]
+#                        [--arch amd64|arm64]
 #                        a root filesystem made elsewhere (a release pipeline's,
 #                        or the VM test's copy with its own additions)
 # The root is build-image.sh's, made from the same cached Debian base with
 # the same steps, and taken from its slot A: what a fresh image would boot.
 # Bundle format verity (dm-verity over the squashfs payload, zstd: every
 # block is checked as it is read during the install), compatible
-# lippmann-board-amd64, version the lippmannd package's unless --version.
+# lippmann-board-ARCH (amd64, the one with slots; --arch with --root-ext4
+# names another, which such a board refuses), version the lippmannd
+# package's unless --version.
 # Without --cert/--key it is signed with the development key build-image.sh
 # makes ($LIPPMANN_IMAGE_CACHE/dev-signing/), which images built here trust:
 # for tests and a desk, not a fleet (docs/image.md says how to keep a real
@@ -23,14 +26,14 @@
 set -euo pipefail
 say() { echo "build-bundle: $*" >&2; }
 missing() { say "MISSING: $*"; exit 77; }
-usage() { sed -n '6,11p' "$0" >&2; exit 2; }
+usage() { sed -n '6,12p' "$0" >&2; exit 2; }
 
 [ $# -ge 1 ] || usage
 out=$(realpath -m "$1")
 shift
 case "$out" in *.raucb) ;; *) say "$out: a bundle's name ends in .raucb (RAUC refuses others)"; exit 2 ;; esac
 image_args=()
-cert="" key="" version="" root_ext4=""
+cert="" key="" version="" root_ext4="" arch=amd64
 debs=()
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -39,6 +42,7 @@ while [ $# -gt 0 ]; do
     --key) key=$(realpath "$2"); shift 2 ;;
     --version) version=$2; shift 2 ;;
     --root-ext4) root_ext4=$(realpath "$2"); shift 2 ;;
+    --arch) arch=$2; shift 2 ;;
     --kernel | --mirror) image_args+=("$1" "$2"); shift 2 ;;
     *) usage ;;
   esac
@@ -47,7 +51,9 @@ if [ -n "$root_ext4" ]; then
   [ -f "$root_ext4" ] || { say "--root-ext4 $root_ext4: no such file"; exit 2; }
   [ ${#debs[@]} -eq 0 ] || { say "--root-ext4 and --deb exclude each other"; exit 2; }
   [ -n "$version" ] || { say "--root-ext4 needs --version"; exit 2; }
+  case "$arch" in amd64 | arm64) ;; *) say "--arch $arch: amd64 or arm64"; exit 2 ;; esac
 else
+  [ "$arch" = amd64 ] || { say "--arch $arch: with --deb only amd64 (the image with slots; docs/image.md)"; exit 2; }
   [ ${#debs[@]} -gt 0 ] || { say "give at least one --deb FILE"; usage; }
 fi
 { [ -z "$cert" ] && [ -z "$key" ]; } || { [ -f "$cert" ] && [ -f "$key" ]; } ||
@@ -94,7 +100,7 @@ e2fsck -fn "$work/bundle/rootfs.ext4" >"$work/e2fsck.log" 2>&1 || { cat "$work/e
 # 2. The manifest and the signed bundle.
 cat >"$work/bundle/manifest.raucm" <<EOF
 [update]
-compatible=lippmann-board-amd64
+compatible=lippmann-board-$arch
 version=$version
 description=Lippmann board root filesystem (packaging/build-bundle.sh)
 build=$(date -u +%Y%m%dT%H%M%SZ)

@@ -45,6 +45,8 @@ vm_say() { echo "${vm_prog:-vm}: $*" >&2; }
 vm_guest_marker='\[ *[0-9]+\.[0-9]{6}\]|Linux version|guest-init:'
 
 # vm_qemu LOG TIMEOUT_S STAMP -- ARGS...
+# With vm_kill_file set, qemu is SIGKILLed as soon as that file exists (the
+# image test's power cut in the middle of an update): returns 137.
 vm_qemu() {
   local log=$1 timeout_s=$2 stamp=$3
   shift 4
@@ -77,6 +79,12 @@ vm_qemu() {
     elif awk "BEGIN{exit !($now - $t0 >= $timeout_s)}"; then
       why=timeout
     fi
+    # The image test's power cut: the guest asks for it (vm_kill_file).
+    if [ -n "${vm_kill_file:-}" ] && [ -f "$vm_kill_file" ]; then
+      [ -f "$state/pid" ] && kill -KILL "$(cat "$state/pid")" 2>/dev/null
+      why=killed
+      break
+    fi
     if [ -n "$why" ]; then
       [ -f "$state/pid" ] && kill "$(cat "$state/pid")" 2>/dev/null
       break
@@ -100,6 +108,9 @@ vm_qemu() {
     timeout)
       vm_say "the guest did not finish within ${timeout_s} s under accel=$vm_accel; stopped"
       return 124 ;;
+    killed)
+      vm_say "qemu killed (SIGKILL) as the guest asked ($vm_kill_file)"
+      return 137 ;;
   esac
   return "$rc"
 }

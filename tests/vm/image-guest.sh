@@ -4,9 +4,14 @@
 # with systemd as PID 1. Results go to the 9p share "results" (the host's
 # results directory): <piece>.status (PASS, FAIL or SKIP with the reason),
 # <piece>.log, figures.txt ("name value unit"). The boot's phase comes on the
-# kernel command line: lippmann.vmtest=1 (ready, panel, gpio, kill, stall,
-# registration saved, then power off) or 2 (the registration survived the
-# reboot, upgrade, purge). Host side: tests/vm/run-image-test.sh.
+# kernel command line (lippmann.vmtest=N) or, for an image booted through its
+# own GRUB (with slots), in the share's "phase": 1 (ready, panel, gpio, kill,
+# stall, slots, registration saved, then power off); 2 (the registration
+# survived the reboot, cpu, upgrade, then purge, or with slots the refused
+# bundles and an install into B); with slots 3 (B's failing tries, each
+# rebooted by the board itself, then on A the rollback and the install that
+# the host kills), 4 (A as before after the kill; the install again), 5 (B's
+# first boot: updated, purge). Host side: tests/vm/run-image-test.sh.
 set -uo pipefail
 export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin
 R=/run/vmtest
@@ -69,6 +74,67 @@ purge_piece() {
   fi
 }
 grubenv_list() { grub-editenv /boot/efi/EFI/BOOT/grubenv list 2>&1; }
+# status.slots (lippmannd's report of lippmann-slot's): its block, a key of
+# it, a key of its "other" (printed with indent 2, keys sorted).
+slots_block() { ctl_status | sed -n '/^  "slots": {/,/^  }/p'; }
+# A string's value (may hold commas; escaped quotes stay escaped), else a
+# number's, a boolean's or null.
+json_val() {  # INDENT KEY
+  sed -n -e "s/^$1\"$2\": \"\(.*\)\",\{0,1\}$/\1/p" -e t -e "s/^$1\"$2\": \([^\",]*\),\{0,1\}$/\1/p"
+}
+slot_key() { slots_block | json_val '    ' "$1"; }
+other_key() { slots_block | sed -n '/^    "other": {/,/^    }/p' | json_val '      ' "$1"; }
+booted_slot() { sed -n 's/.*rauc\.slot=\([A-Z]\).*/\1/p' /proc/cmdline; }
+wait_marked() {  # until lippmann-mark-good.service is active or failed (90 s)
+  local until=$(( $(date +%s) + 90 ))
+  while [ "$(date +%s)" -lt "$until" ]; do
+    case "$(systemctl show -P ActiveState lippmann-mark-good.service)" in active | failed) return 0 ;; esac
+    sleep 0.5
+  done
+}
+
+# --- install (an image with slots, a bundle in the share): rauc install
+# writes the other slot and makes it the one GRUB tries next ----------------
+install_piece() {  # PIECE BUNDLE SLOT
+  local piece=$1 bundle=$2 to=$3 t0 rc dt env_list why=""
+  mount -o remount,ro / 2>/dev/null
+  t0=$(now)
+  rauc install "$bundle" >"$R/$piece.log" 2>&1
+  rc=$?
+  dt=$(since "$t0")
+  env_list=$(grubenv_list)
+  { echo "rc $rc after $dt s"; echo "$env_list"; rauc status --detailed 2>&1; } >>"$R/$piece.log"
+  [ "$rc" = 0 ] || why+="rauc install exited $rc ($(grep -v '^$' "$R/$piece.log" | tail -3 | paste -sd' ')); "
+  printf '%s\n' "$env_list" | grep -qx "ORDER=$to [AB]" || why+="grubenv ORDER does not start with $to; "
+  printf '%s\n' "$env_list" | grep -qx "${to}_OK=1" || why+="grubenv ${to}_OK is not 1; "
+  if [ -z "$why" ]; then
+    status "$piece" "PASS (rauc install of $(basename "$bundle") into slot $to in $dt s: $(printf '%s\n' "$env_list" | paste -sd' '))"
+    figure "bundle_$piece" "$dt" "s (rauc install of $(basename "$bundle") from the 9p share into slot $to)"
+  else
+    status "$piece" "FAIL (${why%; })"
+  fi
+}
+
+# --- refused: a bundle signed with another key, and one for the other
+# architecture: rauc refuses each with a message, and nothing changes -------
+refused_piece() {
+  local before after b out rc why="" said=""
+  before=$(grubenv_list; rauc status --output-format=json 2>&1)
+  for b in other-key other-arch; do
+    out=$(rauc install "$R/$b.raucb" 2>&1)
+    rc=$?
+    { echo "== $b.raucb: rc $rc"; echo "$out"; } >>"$R/refused.log"
+    [ "$rc" != 0 ] || why+="$b.raucb was installed (rc 0); "
+    case "$b" in
+      other-key) printf '%s' "$out" | grep -qiE 'signature|verif|certificate' || why+="$b: no word of the signature in '$(printf '%s' "$out" | tail -1)'; " ;;
+      other-arch) printf '%s' "$out" | grep -qi 'compatible' || why+="$b: no word of the compatible in '$(printf '%s' "$out" | tail -1)'; " ;;
+    esac
+    said+="$b: '$(printf '%s' "$out" | grep -iE 'signature|verif|certificate|compatible' | tail -1 | cut -c1-140)'; "
+  done
+  after=$(grubenv_list; rauc status --output-format=json 2>&1)
+  [ "$before" = "$after" ] || why+="the slots changed: '$before' -> '$after'; "
+  if [ -z "$why" ]; then status refused "PASS (${said%; }; grubenv and slots unchanged)"; else status refused "FAIL (${why%; })"; fi
+}
 
 if [ "$phase" = 1 ]; then
   # --- ready: the unit reached READY (Type=notify) with no manual step ------
@@ -173,8 +239,16 @@ if [ "$phase" = 1 ]; then
     printf '%s\n' "$env_list" | grep -qx 'A_OK=1' || why+="grubenv A_OK is not 1; "
     printf '%s\n' "$env_list" | grep -qx 'A_TRY=0' || why+="grubenv A_TRY is not 0 after mark-good; "
     printf '%s\n' "$env_list" | grep -qx 'B_OK=0' || why+="grubenv B_OK is not 0 (B is empty); "
+    # lippmannd's status says it too (lippmann-slot's report, after the mark).
+    slots_block >>"$R/slots.log"
+    v=$(dpkg-query -W -f='${Version}' "$pkg")
+    [ "$(slot_key booted)" = A ] || why+="status.slots.booted is '$(slot_key booted)', not A; "
+    [ "$(slot_key version)" = "$v" ] || why+="status.slots.version is '$(slot_key version)', not the image's lippmannd $v; "
+    [ "$(slot_key boot_status)" = good ] || why+="status.slots.boot_status is '$(slot_key boot_status)', not good; "
+    [ "$(other_key slot)" = B ] && [ "$(other_key bootable)" = false ] ||
+      why+="status.slots.other is '$(other_key slot)' bootable '$(other_key bootable)', not B false; "
     if [ -z "$why" ]; then
-      status slots "PASS (GRUB booted slot A, rauc: booted $booted; marked good after READY: $(printf '%s\n' "$env_list" | paste -sd' '))"
+      status slots "PASS (GRUB booted slot A, rauc: booted $booted; marked good after READY: $(printf '%s\n' "$env_list" | paste -sd' '); status.slots: booted A $v good, other B not bootable)"
       figure ready_to_marked_good "$(awk "BEGIN{printf \"%.2f\", ($(systemctl show -P ActiveEnterTimestampMonotonic $mg) - $(prop ActiveEnterTimestampMonotonic))/1e6}")" \
         "s (lippmann.service READY to the slot marked good)"
     else
@@ -285,17 +359,116 @@ if [ "$phase" = 1 ]; then
 fi
 
 if [ "$phase" = 3 ]; then
-  # --- phase 3 (an image with slots, after the install): GRUB boots slot B,
+  # --- phase 3 (the faults): slot B holds a bundle whose daemon cannot start.
+  # Each boot of B is one try: lippmann.service's restarts run out, and
+  # lippmann-slot reboots (the host boots again with the same phase). After
+  # three, GRUB boots A, marked bad by then: the rollback piece. Then the
+  # good bundle's install into B begins, and the host kills qemu in the middle
+  # of it (phase 4 checks that A boots as before). ------------------------------
+  b=$(booted_slot)
+  if [ "$b" = B ]; then
+    echo "$(date -u +%H:%M:%S) uptime $(cut -d' ' -f1 /proc/uptime) s: slot B, $(grubenv_list | paste -sd' ')" >>"$R/tries-B.txt"
+    # The board reboots itself; if it does not, the piece fails here.
+    sleep 240
+    { systemctl status --no-pager "$unit" lippmann-slot-failed.service; journalctl -b --no-pager | tail -60; } >"$R/rollback.log" 2>&1
+    status rollback "FAIL (slot B's failing boot was not rebooted 240 s after the test started: $(prop ActiveState)/$(prop SubState), NRestarts $(prop NRestarts); see rollback.log)"
+    systemctl poweroff --no-block
+    exit 0
+  fi
+  until=$(( $(date +%s) + 120 ))
+  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  wait_marked
+  awk "BEGIN{printf \"%.2f\n\", $(prop ActiveEnterTimestampMonotonic)/1e6}" >"$R/ready-mono-3"
+  env_list=$(grubenv_list)
+  rs=$(rauc status --output-format=json 2>&1)
+  ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
+  want=$(cat "$R/registration.sha" 2>/dev/null)
+  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
+  tries=$(wc -l <"$R/tries-B.txt" 2>/dev/null || echo 0)
+  { cat /proc/cmdline; echo "$env_list"; echo "$rs"; cat "$R/tries-B.txt"; cat /var/lib/lippmann/slot-failures.log; slots_block; } >"$R/rollback.log" 2>&1
+  why=""
+  [ "$b" = A ] || why+="the board booted '$b', not A; "
+  [ "$tries" = 3 ] || why+="slot B was booted $tries times, not 3; "
+  running || why+="$unit is $(prop ActiveState)/$(prop SubState); "
+  [ "$ver" = "$(cat "$R/version-A")" ] || why+="A runs lippmannd $ver, not $(cat "$R/version-A") as before; "
+  printf '%s' "$rs" | grep -q '"bootname":"B"[^}]*"boot_status":"bad"' || why+="rauc does not say slot B is bad; "
+  [ "$(other_key slot)" = B ] && [ "$(other_key boot_status)" = bad ] && [ "$(other_key bootable)" = false ] ||
+    why+="status.slots.other is '$(other_key slot)' '$(other_key boot_status)' bootable '$(other_key bootable)', not B bad false; "
+  last=$(slot_key last_failure)
+  case "$last" in *"slot B"*"try 3 of 3"*"lippmann.service failed"*) ;; *) why+="status.slots.last_failure is '$last'; " ;; esac
+  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive (sha ${have:-missing}, before ${want:-none}); "
+  if [ -z "$why" ]; then
+    status rollback "PASS (3 boots of B, then A: lippmannd $ver READY, B bad; status.slots.last_failure: '$(printf '%s' "$last" | cut -c1-160)'; the registration kept)"
+  else
+    status rollback "FAIL (${why%; })"
+  fi
+  journalctl -b --no-pager >"$R/journal-3.log" 2>&1
+  # --- killed, its first half: the good bundle's install, qemu killed while
+  # rauc writes slot B (the host kills it when kill-qemu appears) ------------
+  # The kill comes once rauc has written 256 MiB into B's partition (of its
+  # 1.7 GB): the slot half written, whatever rauc prints.
+  pb=$(basename "$(readlink -f /dev/disk/by-partlabel/lippmann-root-b)")
+  w0=$(awk '{print $7}' "/sys/class/block/$pb/stat")
+  rauc install "$R/update.raucb" >"$R/killed-install.log" 2>&1 &
+  until=$(( $(date +%s) + 120 ))
+  mib=0
+  while [ "$(date +%s)" -lt "$until" ]; do
+    mib=$(( ($(awk '{print $7}' "/sys/class/block/$pb/stat") - w0) / 2048 ))
+    [ "$mib" -ge 256 ] && break
+    kill -0 $! 2>/dev/null || break
+    sleep 0.2
+  done
+  { echo "at the kill: $mib MiB written into $pb, rauc install $(kill -0 $! 2>/dev/null && echo running || echo ended), $(grubenv_list | paste -sd' ')"
+    tail -3 "$R/killed-install.log"; } >"$R/killed-at.txt" 2>&1
+  sync
+  echo "image-guest: phase 3: asking the host to kill qemu during the install"
+  : >"$R/kill-qemu"
+  sleep 300
+  exit 0
+fi
+
+if [ "$phase" = 4 ]; then
+  # --- killed: after qemu was killed in the middle of the install, A boots
+  # as before (B was marked bad when the install began); then the good
+  # bundle's install, whole (phase 5 boots it) --------------------------------
+  until=$(( $(date +%s) + 120 ))
+  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  wait_marked
+  env_list=$(grubenv_list)
+  ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
+  want=$(cat "$R/registration.sha" 2>/dev/null)
+  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
+  { cat "$R/killed-at.txt"; cat /proc/cmdline; echo "$env_list"; rauc status --detailed 2>&1; slots_block; } >"$R/killed.log" 2>&1
+  why=""
+  [ -f "$R/killed-at.txt" ] || why+="phase 3 never reached the install; "
+  grep -q 'rauc install running' "$R/killed-at.txt" 2>/dev/null || why+="the install was not running at the kill ($(head -1 "$R/killed-at.txt" 2>/dev/null)); "
+  [ "$(booted_slot)" = A ] || why+="the board booted '$(booted_slot)', not A; "
+  running || why+="$unit is $(prop ActiveState)/$(prop SubState); "
+  [ "$(systemctl show -P ActiveState lippmann-mark-good.service)" = active ] || why+="A was not marked good; "
+  [ "$ver" = "$(cat "$R/version-A")" ] || why+="A runs lippmannd $ver, not $(cat "$R/version-A") as before; "
+  [ "$(other_key bootable)" = false ] || why+="status.slots says the half-written B is bootable; "
+  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive (sha ${have:-missing}, before ${want:-none}); "
+  if [ -z "$why" ]; then
+    status killed "PASS (qemu killed during rauc install ($(head -1 "$R/killed-at.txt" | cut -c1-100)); A booted as before: lippmannd $ver READY, marked good, B not bootable; the registration kept)"
+  else
+    status killed "FAIL (${why%; })"
+  fi
+  install_piece reinstall "$R/update.raucb" B
+  journalctl -b --no-pager >"$R/journal-4.log" 2>&1
+  sync
+  echo "image-guest: phase 4 done"
+  systemctl poweroff --no-block
+  exit 0
+fi
+
+if [ "$phase" = 5 ]; then
+  # --- phase 5 (an image with slots, after the install): GRUB boots slot B,
   # the bundle's daemon reaches READY, the slot is marked good, the state
   # partition kept the registration, then the purge on B --------------------------
   until=$(( $(date +%s) + 120 ))
   while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
   mg=lippmann-mark-good.service
-  until=$(( $(date +%s) + 90 ))
-  while [ "$(date +%s)" -lt "$until" ]; do
-    case "$(systemctl show -P ActiveState $mg)" in active | failed) break ;; esac
-    sleep 0.5
-  done
+  wait_marked
   env_list=$(grubenv_list)
   rs=$(rauc status --output-format=json 2>&1)
   ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
@@ -310,6 +483,9 @@ if [ "$phase" = 3 ]; then
   printf '%s\n' "$env_list" | grep -qx 'B_TRY=0' || why+="grubenv B_TRY is not 0 after mark-good; "
   case "$ver" in *+vmtest1) ;; *) why+="slot B runs lippmannd $ver, not the bundle's +vmtest1; " ;; esac
   [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive the update (sha ${have:-missing}, before ${want:-none}); "
+  slots_block >>"$R/updated.log"
+  [ "$(slot_key booted)" = B ] && [ "$(slot_key version)" = "$ver" ] ||
+    why+="status.slots says booted '$(slot_key booted)' version '$(slot_key version)', not B $ver; "
   if [ -z "$why" ]; then
     status updated "PASS (booted slot B, lippmannd $ver READY, marked good: $(printf '%s\n' "$env_list" | paste -sd' '); the registration kept)"
     figure kernel_start_to_ready_slot_b "$(awk "BEGIN{printf \"%.2f\", $(prop ActiveEnterTimestampMonotonic)/1e6}")" "s (guest CLOCK_MONOTONIC, the first boot of slot B)"
@@ -318,10 +494,10 @@ if [ "$phase" = 3 ]; then
   fi
   mount -o remount,rw / 2>>"$R/purge.log"
   purge_piece
-  journalctl -b --no-pager >"$R/journal-3.log" 2>&1
+  journalctl -b --no-pager >"$R/journal-5.log" 2>&1
   mount -o remount,ro / 2>/dev/null
   sync
-  echo "image-guest: phase 3 done"
+  echo "image-guest: phase 5 done"
   systemctl poweroff --no-block
   exit 0
 fi
@@ -393,26 +569,38 @@ else
   figure upgrade_install_to_ready "$dt" "s (apt-get install of the newer .deb to the new daemon READY)"
 fi
 
-# --- install (an image with slots, a bundle in the share): rauc install
-# writes slot B and makes it the one GRUB tries next; the purge then runs
-# on B, after the reboot (phase 3), so that the state is checked there --
+# --- downgrade: the development path's rollback, the older .debs installed
+# over the upgrade with apt (an image without slots has no other) ---------
+old=$(prop MainPID)
+up_ver=$(dpkg-query -W -f='${Version}' "$pkg")
+t0=$(now)
+apt-get install -y --allow-downgrades --no-install-recommends "$R"/debs/*.deb >"$R/downgrade.log" 2>&1
+rc=$?
+down_ver=$(dpkg-query -W -f='${Version}' "$pkg")
+new=$(wait_new_ready "$old" 90)
+dt=$(since "$t0")
+{ echo "pid $old ($up_ver) -> ${new:-none} ($down_ver)"; journalctl -b -u "$unit" --no-pager | tail -8; } >>"$R/downgrade.log"
+if [ "$rc" -ne 0 ]; then
+  status downgrade "FAIL (apt-get install --allow-downgrades of the older .debs exited $rc)"
+elif [ "$down_ver" != "$old_ver" ]; then
+  status downgrade "FAIL ($pkg is $down_ver after the downgrade, not $old_ver)"
+elif [ -z "$new" ]; then
+  status downgrade "FAIL ($up_ver -> $down_ver installed, but no new daemon READY within 90 s)"
+else
+  status downgrade "PASS ($up_ver -> $down_ver with apt, pid $old -> $new READY in $dt s)"
+  figure downgrade_install_to_ready "$dt" "s (apt-get install --allow-downgrades of the older .deb to the daemon READY)"
+fi
+
+# --- install, refused (an image with slots): the functions above.
 if [ -f /etc/rauc/system.conf ] && [ -f "$R/update.raucb" ]; then
-  mount -o remount,ro / 2>/dev/null
-  t0=$(now)
-  rauc install "$R/update.raucb" >"$R/install.log" 2>&1
-  rc=$?
-  dt=$(since "$t0")
-  env_list=$(grubenv_list)
-  { echo "rc $rc after $dt s"; echo "$env_list"; rauc status --detailed 2>&1; } >>"$R/install.log"
-  why=""
-  [ "$rc" = 0 ] || why+="rauc install exited $rc ($(grep -v '^$' "$R/install.log" | tail -3 | paste -sd' ')); "
-  printf '%s\n' "$env_list" | grep -qx 'ORDER=B A' || why+="grubenv ORDER is not 'B A'; "
-  printf '%s\n' "$env_list" | grep -qx 'B_OK=1' || why+="grubenv B_OK is not 1; "
-  if [ -z "$why" ]; then
-    status install "PASS (rauc install into slot B in $dt s: $(printf '%s\n' "$env_list" | paste -sd' '))"
-    figure bundle_install "$dt" "s (rauc install of the bundle from the 9p share into slot B)"
+  [ -f "$R/other-key.raucb" ] && refused_piece
+  # With the faults: the broken bundle first (phase 3 then tries it and
+  # falls back to A); else the good one (phase 5 is B's first boot).
+  if [ -f "$R/bad.raucb" ]; then
+    dpkg-query -W -f='${Version}' "$pkg" >"$R/version-A"
+    install_piece install "$R/bad.raucb" B
   else
-    status install "FAIL (${why%; })"
+    install_piece install "$R/update.raucb" B
   fi
 else
   purge_piece

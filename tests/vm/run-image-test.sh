@@ -229,12 +229,19 @@ if [ "$slots" = ab ]; then
   cp /usr/share/OVMF/OVMF_VARS_4M.fd "$results/image/ovmf-vars.fd"
 fi
 # The update (an image with slots): a bundle of the bumped packages,
-# installed from the share at the end of boot 2 (rauc install into slot B);
-# boot 3 is then slot B's first. Its root is the bumped image's slot A with
-# the test's own additions (as the test copy's), signed by build-bundle.sh
-# with the development key this image trusts. LIPPMANN_IMAGE_UPDATE=0
-# leaves it out.
-update=0
+# installed from the share (rauc install into slot B). Its root is the bumped
+# image's slot A with the test's own additions (as the test copy's), signed
+# by build-bundle.sh with the development key this image trusts.
+# LIPPMANN_IMAGE_UPDATE=0 leaves the update out.
+# The faults (LIPPMANN_IMAGE_FAULTS=0 leaves them out): a bundle whose daemon
+# cannot start (the same root, /usr/sbin/lippmannd cut to its first 4 KiB: a
+# broken build), installed first; one signed with another key and one for
+# arm64, both refused. Then the boots: 1, 2 (ends with the broken bundle's
+# install), 3 as often as the board reboots itself (B's tries, then A: the
+# rollback; ends with qemu killed during the good bundle's install), 4 (A as
+# before; the good bundle's install), 5 (B's first boot). Without the faults:
+# 1, 2 (the good bundle's install), 5.
+update=0 faults=0
 if [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ]; then
   t=$(date +%s)
   new_args=()
@@ -252,6 +259,38 @@ if [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ]; then
     new_ver=$(dpkg-deb -f "$(ls "$results"/debs-new/lippmannd_*.deb)" Version)
     bash "$src/packaging/build-bundle.sh" "$results/update.raucb" --root-ext4 "$new_root" --version "$new_ver" \
       >"$results/build-bundle.log" 2>&1 && bundle_ok=1
+    if [ "$bundle_ok" = 1 ] && [ "${LIPPMANN_IMAGE_FAULTS:-1}" != 0 ]; then
+      faults=1
+      bad_root="$results/image/bad-root.ext4"
+      mv "$new_root" "$bad_root"
+      debugfs -R "dump /usr/sbin/lippmannd $results/image/lippmannd" "$bad_root" >>"$results/debugfs.log" 2>&1
+      head -c 4096 "$results/image/lippmannd" >"$results/image/lippmannd.broken"
+      chmod 0755 "$results/image/lippmannd.broken"
+      printf 'rm /usr/sbin/lippmannd\nwrite %s /usr/sbin/lippmannd\n' "$results/image/lippmannd.broken" |
+        debugfs -w -f - "$bad_root" >>"$results/debugfs.log" 2>&1
+      [ "$(debugfs -R 'stat /usr/sbin/lippmannd' "$bad_root" 2>/dev/null | sed -n 's/.*Size: *\([0-9]*\).*/\1/p' | head -1)" = 4096 ] ||
+        { faults=0; say "could not write the broken lippmannd into the bad bundle's root (debugfs.log)"; }
+      e2fsck -fn "$bad_root" >>"$results/e2fsck.log" 2>&1 || { faults=0; say "the bad bundle's root does not check clean"; }
+      [ "$faults" = 1 ] && { bash "$src/packaging/build-bundle.sh" "$results/bad.raucb" --root-ext4 "$bad_root" --version "$new_ver.broken" \
+        >"$results/build-bad-bundle.log" 2>&1 || { faults=0; tail -20 "$results/build-bad-bundle.log"; say "the bad bundle failed (above)"; }; }
+      rm -f "$bad_root" "$results/image/lippmannd" "$results/image/lippmannd.broken"
+      # The refused ones: small roots; another key (made here), another
+      # architecture (the development key, compatible lippmann-board-arm64).
+      small="$results/image/small-root.ext4"
+      # (with 2 MiB of noise: RAUC refuses a squashfs of a single block)
+      mkdir -p "$results/image/small" && head -c 2M /dev/urandom >"$results/image/small/noise"
+      truncate -s 8M "$small" && mkfs.ext4 -q -F -L lippmann-root -d "$results/image/small" "$small"
+      mkdir -p "$results/image/other-key"
+      openssl req -x509 -newkey rsa:2048 -nodes -keyout "$results/image/other-key/key.pem" -out "$results/image/other-key/cert.pem" \
+        -days 2 -subj "/O=Not Lippmann/CN=a key the board does not trust" 2>/dev/null
+      bash "$src/packaging/build-bundle.sh" "$results/other-key.raucb" --root-ext4 "$small" --version "$new_ver.otherkey" \
+        --cert "$results/image/other-key/cert.pem" --key "$results/image/other-key/key.pem" >"$results/build-refused-bundles.log" 2>&1 &&
+      bash "$src/packaging/build-bundle.sh" "$results/other-arch.raucb" --root-ext4 "$small" --version "$new_ver.arm64" \
+        --arch arm64 >>"$results/build-refused-bundles.log" 2>&1 ||
+        { faults=0; tail -20 "$results/build-refused-bundles.log"; say "the refused bundles failed (above)"; }
+      rm -rf "$small" "$results/image/small" "$results/image/other-key"
+      [ "$faults" = 1 ] || rm -f "$results/bad.raucb" "$results/other-key.raucb" "$results/other-arch.raucb"
+    fi
     rm -f "$new_root"
   else
     tail -20 "$results/build-new-image.log"
@@ -265,10 +304,10 @@ if [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ]; then
   fi
   step_time bundle "$t"
 fi
-boot() {  # PHASE
-  local phase=$1 t0 how
+boot() {  # PHASE [TAG]: TAG names the console log and start time (default PHASE)
+  local phase=$1 tag=${2:-$1} t0 how
   t0=$(date +%s.%N)
-  echo "$t0" >"$results/qemu-start-$phase"
+  echo "$t0" >"$results/qemu-start-$tag"
   echo "$phase" >"$results/phase"
   if [ "$slots" = ab ]; then
     how=(-M q35 -drive "if=pflash,format=raw,readonly=on,file=$ovmf"
@@ -277,12 +316,12 @@ boot() {  # PHASE
     how=(-kernel "$results/image/lippmann.vmlinuz" -initrd "$results/image/lippmann.initrd"
          -append "$cmdline lippmann.vmtest=$phase")
   fi
-  vm_qemu "$results/console-$phase.log" "$timeout_s" 1 -- "${machine[@]}" -smp 2 -m 2048 \
+  vm_kill_file="$results/kill-qemu" vm_qemu "$results/console-$tag.log" "$timeout_s" 1 -- "${machine[@]}" -smp 2 -m 2048 \
     -nographic -no-reboot -nic none -device virtio-rng-pci \
     -drive "file=$test_img,format=raw,if=virtio" "${how[@]}" \
     -virtfs "local,path=$results,mount_tag=results,security_model=none,multidevs=remap" 2>&1
   local rc=$?
-  say "boot $phase: qemu exited $rc (accel=${vm_accel%%,*}) after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
+  say "boot $tag: qemu exited $rc (accel=${vm_accel%%,*}) after $(awk "BEGIN{printf \"%.0f\", $(date +%s.%N) - $t0}") s"
   return "$rc"
 }
 t=$(date +%s)
@@ -292,15 +331,29 @@ step_time boot-1 "$t"
 # frame). The host saw the kernel's first line at host time H with printk time
 # P, so the kernel started at H - P; READY came at the unit's
 # ActiveEnterTimestampMonotonic (guest kernel clock) after that.
-first=$(grep -m1 -aE '^[0-9.]+ \[ *[0-9]+\.[0-9]+\]' "$results/console-1.log")
-ready_mono=$(sed -n 's/^kernel_start_to_ready \([0-9.]*\) .*/\1/p' "$results/figures.txt")
-if [ -n "$first" ] && [ -n "$ready_mono" ]; then
+# host_ready_time TAG READY_MONO: the host's clock when READY came in boot
+# TAG: the host saw the kernel's first line at host time H with printk time P,
+# so the kernel started at H - P; READY came READY_MONO (the unit's
+# ActiveEnterTimestampMonotonic, guest kernel clock) after that.
+kernel_host_start() {  # TAG
+  local first h p
+  first=$(grep -m1 -aE '^[0-9.]+ \[ *[0-9]+\.[0-9]+\]' "$results/console-$1.log") || return 1
   h=${first%% *}
   p=${first#*[}
   p=${p%%]*}
   p=${p// /}
-  echo "qemu_start_to_kernel_start $(awk "BEGIN{printf \"%.1f\", $h - $p - $(cat "$results/qemu-start-1")}") s (firmware, loading the kernel and initramfs)" >>"$results/figures.txt"
-  echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $h - $p - $(cat "$results/qemu-start-1") + $ready_mono}") s (qemu start to the daemon's READY=1, sent after its first presented frame; first boot, empty state partition)" >>"$results/figures.txt"
+  awk "BEGIN{printf \"%.3f\", $h - $p}"
+}
+host_ready_time() {  # TAG READY_MONO
+  local k
+  [ -n "$2" ] && k=$(kernel_host_start "$1") || return 0
+  awk "BEGIN{printf \"%.3f\", $k + $2}"
+}
+# Boot to first frame: qemu start to READY=1 (sent after the first presented frame).
+ready_mono=$(sed -n 's/^kernel_start_to_ready \([0-9.]*\) .*/\1/p' "$results/figures.txt")
+if k=$(kernel_host_start 1) && [ -n "$ready_mono" ]; then
+  echo "qemu_start_to_kernel_start $(awk "BEGIN{printf \"%.1f\", $k - $(cat "$results/qemu-start-1")}") s (firmware, loading the kernel and initramfs)" >>"$results/figures.txt"
+  echo "boot_to_first_frame $(awk "BEGIN{printf \"%.1f\", $(host_ready_time 1 "$ready_mono") - $(cat "$results/qemu-start-1")}") s (qemu start to the daemon's READY=1, sent after its first presented frame; first boot, empty state partition)" >>"$results/figures.txt"
 fi
 
 # The panel: the read-back against the CPU renderer's image of the scene the
@@ -346,20 +399,45 @@ fi
 t=$(date +%s)
 boot 2
 step_time boot-2 "$t"
+if [ "$faults" = 1 ] && [ -f "$results/install.status" ]; then
+  # B's tries: each boot of B reboots itself (qemu exits: -no-reboot) until
+  # GRUB boots A, whose test writes rollback.status and asks for the kill.
+  t=$(date +%s)
+  n=0
+  rm -f "$results/kill-qemu"
+  while [ "$n" -lt 5 ] && [ ! -f "$results/rollback.status" ]; do
+    n=$(( n + 1 ))
+    boot 3 "3-$n"
+  done
+  step_time "boot-3 ($n boots)" "$t"
+  # A bad update to the old slot's first frame: the first boot of B's qemu
+  # start to the READY of A's (the host's clock, through A's kernel line).
+  h_ready=$(host_ready_time "3-$n" "$(cat "$results/ready-mono-3" 2>/dev/null)")
+  [ -n "$h_ready" ] && echo "bad_update_to_old_slot_first_frame $(awk "BEGIN{printf \"%.1f\", $h_ready - $(cat "$results/qemu-start-3-1")}") s ($(( n - 1 )) boots of B that rebooted themselves, then A to READY)" >>"$results/figures.txt"
+  if [ -f "$results/kill-qemu" ]; then
+    echo "killed_install_after $(awk "BEGIN{printf \"%.1f\", $(stat -c %Y "$results/kill-qemu") - $(stat -c %Y "$results/killed-install.log")}") s (qemu SIGKILLed while rauc wrote slot B)" >>"$results/figures.txt"
+    rm -f "$results/kill-qemu"
+    t=$(date +%s)
+    boot 4
+    step_time boot-4 "$t"
+  fi
+fi
 if [ "$update" = 1 ]; then
   t=$(date +%s)
-  boot 3
-  step_time boot-3 "$t"
+  boot 5
+  step_time boot-5 "$t"
 fi
 
 # --- report ---------------------------------------------------------------------
 failed=0
-pieces=(ready enabled gpu boot panel gpio kill stall persist cpu upgrade purge)
+pieces=(ready enabled gpu boot panel gpio kill stall persist cpu upgrade downgrade purge)
 [ "$slots" = ab ] && pieces+=(slots)
 [ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ] && pieces+=(install updated)
+[ "$slots" = ab ] && [ "${LIPPMANN_IMAGE_UPDATE:-1}" != 0 ] && [ "${LIPPMANN_IMAGE_FAULTS:-1}" != 0 ] &&
+  pieces+=(refused rollback killed reinstall)
 for piece in "${pieces[@]}"; do
   if [ ! -f "$results/$piece.status" ]; then
-    echo "== $piece: DID NOT RUN (see $results/guest-1.log, guest-2.log, console-*.log)"
+    echo "== $piece: DID NOT RUN (see $results/guest-*.log, console-*.log)"
     failed=1
     continue
   fi
