@@ -85,6 +85,28 @@ json_val() {  # INDENT KEY
 slot_key() { slots_block | json_val '    ' "$1"; }
 other_key() { slots_block | sed -n '/^    "other": {/,/^    }/p' | json_val '      ' "$1"; }
 booted_slot() { sed -n 's/.*rauc\.slot=\([A-Z]\).*/\1/p' /proc/cmdline; }
+wait_running() {  # until the unit is active/running (READY), at most 120 s
+  local until=$(( $(date +%s) + 120 ))
+  while [ "$(date +%s)" -lt "$until" ]; do running && return 0; sleep 0.5; done
+  return 1
+}
+# registration_kept: the registration saved in boot 1 is the same file now.
+registration_kept() {
+  local want have
+  want=$(cat "$R/registration.sha" 2>/dev/null)
+  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
+  [ -n "$want" ] && [ "$have" = "$want" ] && return 0
+  echo "the registration did not survive (sha ${have:-missing}, before ${want:-none}); "
+  return 1
+}
+end_phase() {  # N: the journal saved, the root read-only, synced, powered off
+  journalctl -b --no-pager >"$R/journal-$1.log" 2>&1
+  mount -o remount,ro / 2>/dev/null
+  sync
+  echo "image-guest: phase $1 done"
+  systemctl poweroff --no-block
+  exit 0
+}
 wait_marked() {  # until lippmann-mark-good.service is active or failed (90 s)
   local until=$(( $(date +%s) + 90 ))
   while [ "$(date +%s)" -lt "$until" ]; do
@@ -351,11 +373,7 @@ if [ "$phase" = 1 ]; then
     cat /var/lib/lippmann/display_registration.toml
   } >"$R/registration-save.log" 2>&1
   sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1 >"$R/registration.sha"
-  journalctl -b --no-pager >"$R/journal-1.log" 2>&1
-  sync
-  echo "image-guest: phase 1 done"
-  systemctl poweroff --no-block
-  exit 0
+  end_phase 1
 fi
 
 if [ "$phase" = 3 ]; then
@@ -375,15 +393,12 @@ if [ "$phase" = 3 ]; then
     systemctl poweroff --no-block
     exit 0
   fi
-  until=$(( $(date +%s) + 120 ))
-  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  wait_running
   wait_marked
   awk "BEGIN{printf \"%.2f\n\", $(prop ActiveEnterTimestampMonotonic)/1e6}" >"$R/ready-mono-3"
   env_list=$(grubenv_list)
   rs=$(rauc status --output-format=json 2>&1)
   ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
-  want=$(cat "$R/registration.sha" 2>/dev/null)
-  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
   tries=$(wc -l <"$R/tries-B.txt" 2>/dev/null || echo 0)
   { cat /proc/cmdline; echo "$env_list"; echo "$rs"; cat "$R/tries-B.txt"; cat /var/lib/lippmann/slot-failures.log; slots_block; } >"$R/rollback.log" 2>&1
   why=""
@@ -396,7 +411,7 @@ if [ "$phase" = 3 ]; then
     why+="status.slots.other is '$(other_key slot)' '$(other_key boot_status)' bootable '$(other_key bootable)', not B bad false; "
   last=$(slot_key last_failure)
   case "$last" in *"slot B"*"try 3 of 3"*"lippmann.service failed"*) ;; *) why+="status.slots.last_failure is '$last'; " ;; esac
-  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive (sha ${have:-missing}, before ${want:-none}); "
+  why+=$(registration_kept)
   if [ -z "$why" ]; then
     status rollback "PASS (3 boots of B, then A: lippmannd $ver READY, B bad; status.slots.last_failure: '$(printf '%s' "$last" | cut -c1-160)'; the registration kept)"
   else
@@ -431,13 +446,10 @@ if [ "$phase" = 4 ]; then
   # --- killed: after qemu was killed in the middle of the install, A boots
   # as before (B was marked bad when the install began); then the good
   # bundle's install, whole (phase 5 boots it) --------------------------------
-  until=$(( $(date +%s) + 120 ))
-  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  wait_running
   wait_marked
   env_list=$(grubenv_list)
   ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
-  want=$(cat "$R/registration.sha" 2>/dev/null)
-  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
   { cat "$R/killed-at.txt"; cat /proc/cmdline; echo "$env_list"; rauc status --detailed 2>&1; slots_block; } >"$R/killed.log" 2>&1
   why=""
   [ -f "$R/killed-at.txt" ] || why+="phase 3 never reached the install; "
@@ -447,33 +459,26 @@ if [ "$phase" = 4 ]; then
   [ "$(systemctl show -P ActiveState lippmann-mark-good.service)" = active ] || why+="A was not marked good; "
   [ "$ver" = "$(cat "$R/version-A")" ] || why+="A runs lippmannd $ver, not $(cat "$R/version-A") as before; "
   [ "$(other_key bootable)" = false ] || why+="status.slots says the half-written B is bootable; "
-  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive (sha ${have:-missing}, before ${want:-none}); "
+  why+=$(registration_kept)
   if [ -z "$why" ]; then
     status killed "PASS (qemu killed during rauc install ($(head -1 "$R/killed-at.txt" | cut -c1-100)); A booted as before: lippmannd $ver READY, marked good, B not bootable; the registration kept)"
   else
     status killed "FAIL (${why%; })"
   fi
   install_piece reinstall "$R/update.raucb" B
-  journalctl -b --no-pager >"$R/journal-4.log" 2>&1
-  sync
-  echo "image-guest: phase 4 done"
-  systemctl poweroff --no-block
-  exit 0
+  end_phase 4
 fi
 
 if [ "$phase" = 5 ]; then
   # --- phase 5 (an image with slots, after the install): GRUB boots slot B,
   # the bundle's daemon reaches READY, the slot is marked good, the state
   # partition kept the registration, then the purge on B --------------------------
-  until=$(( $(date +%s) + 120 ))
-  while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+  wait_running
   mg=lippmann-mark-good.service
   wait_marked
   env_list=$(grubenv_list)
   rs=$(rauc status --output-format=json 2>&1)
   ver=$(dpkg-query -W -f='${Version}' "$pkg" 2>/dev/null)
-  want=$(cat "$R/registration.sha" 2>/dev/null)
-  have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
   { cat /proc/cmdline; echo "$env_list"; echo "$rs"; echo "lippmannd $ver"; systemctl status --no-pager "$unit" $mg; } >"$R/updated.log" 2>&1
   why=""
   grep -q 'rauc.slot=B' /proc/cmdline || why+="GRUB did not boot slot B ($(tr ' ' '\n' </proc/cmdline | grep rauc.slot)); "
@@ -482,7 +487,7 @@ if [ "$phase" = 5 ]; then
   [ "$(systemctl show -P ActiveState $mg)" = active ] || why+="$mg is $(systemctl show -P ActiveState $mg); "
   printf '%s\n' "$env_list" | grep -qx 'B_TRY=0' || why+="grubenv B_TRY is not 0 after mark-good; "
   case "$ver" in *+vmtest1) ;; *) why+="slot B runs lippmannd $ver, not the bundle's +vmtest1; " ;; esac
-  [ -n "$want" ] && [ "$have" = "$want" ] || why+="the registration did not survive the update (sha ${have:-missing}, before ${want:-none}); "
+  why+=$(registration_kept)
   slots_block >>"$R/updated.log"
   [ "$(slot_key booted)" = B ] && [ "$(slot_key version)" = "$ver" ] ||
     why+="status.slots says booted '$(slot_key booted)' version '$(slot_key version)', not B $ver; "
@@ -494,17 +499,11 @@ if [ "$phase" = 5 ]; then
   fi
   mount -o remount,rw / 2>>"$R/purge.log"
   purge_piece
-  journalctl -b --no-pager >"$R/journal-5.log" 2>&1
-  mount -o remount,ro / 2>/dev/null
-  sync
-  echo "image-guest: phase 5 done"
-  systemctl poweroff --no-block
-  exit 0
+  end_phase 5
 fi
 
 # --- phase 2 ------------------------------------------------------------------
-until=$(( $(date +%s) + 120 ))
-while [ "$(date +%s)" -lt "$until" ]; do running && break; sleep 0.5; done
+wait_running
 ctl_status >"$R/persist.json"
 want=$(cat "$R/registration.sha" 2>/dev/null)
 have=$(sha256sum /var/lib/lippmann/display_registration.toml 2>/dev/null | cut -d' ' -f1)
@@ -605,9 +604,4 @@ if [ -f /etc/rauc/system.conf ] && [ -f "$R/update.raucb" ]; then
 else
   purge_piece
 fi
-journalctl -b --no-pager >"$R/journal-2.log" 2>&1
-mount -o remount,ro / 2>/dev/null
-sync
-echo "image-guest: phase 2 done"
-systemctl poweroff --no-block
-exit 0
+end_phase 2
