@@ -1,9 +1,9 @@
 #include "service/daemon/slot_report.h"
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <system_error>
-#include <filesystem>
 
 namespace lippmann::daemon {
 namespace {
@@ -46,8 +46,7 @@ bool bootable(const json& env, const std::string& s) {
 
 json slot_report(const std::string& text, const std::string& path) {
   const json raw = json::parse(text, nullptr, /*allow_exceptions=*/false);
-  if (raw.is_discarded() || !raw.is_object())
-    return {{"error", path + ": not the JSON object lippmann-slot writes"}};
+  if (raw.is_discarded() || !raw.is_object()) return {{"error", path + ": not the JSON object lippmann-slot writes"}};
   const std::string booted = str_or(raw, "booted", "");
   if (booted.empty()) return {{"error", path + ": no booted slot (the kernel command line had no rauc.slot=)"}};
   const json rauc = raw.value("rauc", json(nullptr));
@@ -64,13 +63,14 @@ json slot_report(const std::string& text, const std::string& path) {
   for (std::string s; order2 >> s;)
     if (next_boot.empty() && bootable(env, s)) next_boot = s;
 
-  json r = {{"booted", booted},
-            {"version", slot_version(mine)},
-            {"boot_status", str_or(mine, "boot_status")},
-            {"next_boot", next_boot.empty() ? json("none (GRUB falls back to the first slot marked good)") : json(next_boot)},
-            {"reported", str_or(raw, "reported")},
-            {"last_failure", nullptr},
-            {"failures", 0}};
+  json r = {
+      {"booted", booted},
+      {"version", slot_version(mine)},
+      {"boot_status", str_or(mine, "boot_status")},
+      {"next_boot", next_boot.empty() ? json("none (GRUB falls back to the first slot marked good)") : json(next_boot)},
+      {"reported", str_or(raw, "reported")},
+      {"last_failure", nullptr},
+      {"failures", 0}};
   if (!other.empty()) {
     const json theirs = rauc_slot(rauc, other);
     r["other"] = {{"slot", other},

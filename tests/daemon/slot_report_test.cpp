@@ -58,8 +58,10 @@ TEST(SlotReport, ASlotWithTriesLeftIsBootableAndOneWithThreeIsNot) {
 
 TEST(SlotReport, WhatRaucDidNotSayIsUnknownNotMissing) {
   // The first boot of a fresh image: no failures, RAUC not answering.
-  const json raw = {{"booted", "A"}, {"grubenv", {{"ORDER", "A B"}, {"A_OK", "1"}, {"A_TRY", "1"}}},
-                    {"failures", json::array()}, {"rauc", nullptr}};
+  const json raw = {{"booted", "A"},
+                    {"grubenv", {{"ORDER", "A B"}, {"A_OK", "1"}, {"A_TRY", "1"}}},
+                    {"failures", json::array()},
+                    {"rauc", nullptr}};
   const json r = slot_report(raw.dump(), "p");
   EXPECT_EQ(r["version"], "unknown");
   EXPECT_EQ(r["other"]["slot"], "B");
