@@ -37,9 +37,11 @@ target_link_libraries(vm_gbm_test PRIVATE lippmann_drivers lippmann_render_gpu l
 execute_process(COMMAND dpkg --print-architecture OUTPUT_VARIABLE LIPPMANN_DEB_ARCH OUTPUT_STRIP_TRAILING_WHITESPACE
   ERROR_QUIET)
 # The board image (docs/image.md): packaging/build-image.sh's disk booted under
-# qemu with systemd as PID 1; the appliance checked as installed.
+# qemu with systemd as PID 1; the appliance checked as installed, then updated
+# through its slots with the faults (about 12 min warm; a cold Debian base
+# adds up to 10: hence 40 min).
 add_test(NAME vm_image COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run-image-test.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 # The .debs daemon_package built and checked (fixture lippmann_debs), not a second package build.
-set_tests_properties(vm_image PROPERTIES LABELS vm TIMEOUT 1500 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
+set_tests_properties(vm_image PROPERTIES LABELS vm TIMEOUT 2400 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE
   FIXTURES_REQUIRED lippmann_debs
   ENVIRONMENT "LIPPMANN_IMAGE_DEBS=${PROJECT_BINARY_DIR}/package/lippmannd_${PROJECT_VERSION}_${LIPPMANN_DEB_ARCH}.deb ${PROJECT_BINARY_DIR}/package/lippmann-tools_${PROJECT_VERSION}_${LIPPMANN_DEB_ARCH}.deb")
