@@ -380,6 +380,7 @@ light_rgb = [1.25, 1, 0.7]
 camera = "webcam-jumping"
 [state]
 dir = "/var/lib/other"
+slots_report = "/run/other-slots/status.json"
 [control]
 dir = "/run/other"
 [retry]
