@@ -162,6 +162,14 @@ bool date_then_t(std::string_view run) {
   return true;
 }
 
+// A scanned value's run [start, end): a date and a 'T' must be followed by
+// the digits of a time (toml++ asserts, or assumes, that they are).
+void check_scanned_run(std::string_view text, std::size_t start, std::size_t end, const std::filesystem::path& origin) {
+  const std::string_view run = text.substr(start, end - start);
+  if (date_then_t(run) && (run.size() == 11 || !is_digit(run[11])))
+    fail_at(text, start + 11, origin, "a date and 'T' not followed by the digits of a time");
+}
+
 }  // namespace
 
 void check_toml_text(std::string_view text, const std::filesystem::path& origin) {
@@ -192,11 +200,8 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
         ++i;
         continue;
       }
-      const std::string_view run = text.substr(run_start, i - run_start);
-      // A date and a 'T': toml++ asserts (assumes) that the time's digits follow.
-      if (date_then_t(run) && (run.size() == 11 || !is_digit(run[11])))
-        fail_at(text, run_start + 11, origin, "a date and 'T' not followed by the digits of a time");
-      const bool dated = run.find('-') != std::string_view::npos;
+      check_scanned_run(text, run_start, i, origin);
+      const bool dated = text.substr(run_start, i - run_start).find('-') != std::string_view::npos;
       in = In::code;
       if (c == ' ' && dated && !run_went_on) {
         // toml++ takes the digit after the space and asserts (assumes) that
@@ -319,6 +324,10 @@ void check_toml_text(std::string_view text, const std::filesystem::path& origin)
     }
     i += n;
   }
+  // A value that runs to the end of the text (no terminator after it: NUL
+  // bytes, letters) is checked as one that ends there: found by the fuzzer
+  // in an array's last element, a date, 'T' and '-' followed by no terminator.
+  if (in == In::scanned) check_scanned_run(text, run_start, text.size(), origin);
 }
 
 toml::table parse_toml(std::string_view text, const std::filesystem::path& origin) {

@@ -120,9 +120,11 @@ TEST_F(TomlReaderTest, WhatParseValueAssertsIsNoTerminatorIsRefusedBeforeThePars
   // Nor, after a date and a space, that the digit it takes next is followed
   // by more: found in "=2026-01-0[ 7, ". Nor, in parse_time, that a date
   // and a 'T' are followed by a digit: found in "0027-01-01T-'''0:00Z".
-  for (const std::string doc :
-       {"a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1", "a = 1\v", "a = 2026-01-0[ 7, 1",
-        "a = 2026-01-01 7\n", "a = 0027-01-01T-'''0:00Z\n", "a = 2026-01-01t:00:00\n", "a = [2026-01-01T]"}) {
+  for (const std::string& doc : std::initializer_list<std::string>{
+           "a = [nan, inf, }", "a = [ # c\n }", "a = [1, \v2]", "a = \f1", "a = 1\v", "a = 2026-01-0[ 7, 1",
+           "a = 2026-01-01 7\n", "a = 0027-01-01T-'''0:00Z\n", "a = 2026-01-01t:00:00\n", "a = [2026-01-01T]",
+           // The same at the end of the text, with no terminator after the value.
+           "a = 2026-01-01T", "a = [1, 0027-01-01T-'''0:00Z\"02", std::string("a = [0027-01-01T-x\0\0", 20)}) {
     const std::string m = error_of(doc);
     EXPECT_TRUE(m.find("an array element must be a value, not '}'") != std::string::npos ||
                 m.find("a control character outside a string") != std::string::npos ||
