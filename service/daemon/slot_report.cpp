@@ -53,15 +53,14 @@ json slot_report(const std::string& text, const std::string& path) {
   const json env = raw.value("grubenv", json::object());
   const json mine = rauc_slot(rauc, booted);
 
-  // The other slot: the one of ORDER (or of RAUC's list) that is not booted.
-  std::string other;
+  // Over ORDER: the other slot (the last one not booted) and the next boot
+  // (the first one GRUB would boot).
+  std::string other, next_boot;
   std::istringstream order(str_or(env, "ORDER", ""));
-  for (std::string s; order >> s;)
+  for (std::string s; order >> s;) {
     if (s != booted) other = s;
-  std::string next_boot;
-  std::istringstream order2(str_or(env, "ORDER", ""));
-  for (std::string s; order2 >> s;)
     if (next_boot.empty() && bootable(env, s)) next_boot = s;
+  }
 
   json r = {
       {"booted", booted},
